@@ -1,0 +1,105 @@
+#include "afford/robot.hpp"
+
+#include "afford/behaviours.hpp"
+#include "afford/robot_description.hpp"
+#include "bindings.hpp"
+
+namespace afford::bindings {
+
+void BindRobot(py::module_& m) {
+  py::class_<RoundedPrism>(m, "RoundedPrism", "A box with rounded vertical edges (two crossed boxes, four cylinders).")
+      .def(py::init<>())
+      .def_readwrite("length", &RoundedPrism::length)
+      .def_readwrite("width", &RoundedPrism::width)
+      .def_readwrite("height", &RoundedPrism::height)
+      .def_readwrite("corner_radius", &RoundedPrism::corner_radius)
+      .def_readwrite("bottom", &RoundedPrism::bottom)
+      .def_readwrite("mass", &RoundedPrism::mass);
+
+  py::class_<RobotDescription>(m, "RobotDescription", "Every dimension (m), mass (kg) and motor limit of the robot.")
+      .def(py::init<>())
+      .def_static("kurt3d", &RobotDescription::kurt3d, "Kurt3D: 45 x 33 x 47 cm, 22.6 kg, 90 W motors.")
+      .def("scaled", &RobotDescription::scaled, py::arg("sx"), py::arg("sy"), py::arg("sz"))
+      .def("validate", &RobotDescription::validate)
+      .def("total_mass", &RobotDescription::total_mass)
+      .def("extent", &RobotDescription::extent, "Length, width, height in metres.")
+      .def("side_torque_at", &RobotDescription::side_torque_at, py::arg("rim_speed"))
+      .def_readwrite("name", &RobotDescription::name)
+      .def_readwrite("base", &RobotDescription::base)
+      .def_readwrite("bulk", &RobotDescription::bulk)
+      .def_readwrite("wheel_radius", &RobotDescription::wheel_radius)
+      .def_readwrite("wheel_width", &RobotDescription::wheel_width)
+      .def_readwrite("wheel_mass", &RobotDescription::wheel_mass)
+      .def_readwrite("wheel_x", &RobotDescription::wheel_x)
+      .def_readwrite("wheel_track", &RobotDescription::wheel_track)
+      .def_readwrite("motor_power", &RobotDescription::motor_power)
+      .def_readwrite("max_wheel_speed", &RobotDescription::max_wheel_speed)
+      .def_readwrite("max_side_torque", &RobotDescription::max_side_torque)
+      .def_readwrite("wheel_friction", &RobotDescription::wheel_friction)
+      .def_readwrite("wheel_lateral_friction", &RobotDescription::wheel_lateral_friction)
+      .def_readwrite("body_friction", &RobotDescription::body_friction)
+      .def_readwrite("scanner_mount_size", &RobotDescription::scanner_mount_size)
+      .def_readwrite("scanner_mount_mass", &RobotDescription::scanner_mount_mass)
+      .def_readwrite("scanner_size", &RobotDescription::scanner_size)
+      .def_readwrite("scanner_mass", &RobotDescription::scanner_mass)
+      .def_readwrite("scanner_x", &RobotDescription::scanner_x)
+      .def_readwrite("scanner_z", &RobotDescription::scanner_z)
+      .def_readwrite("scanner_min_pitch", &RobotDescription::scanner_min_pitch)
+      .def_readwrite("scanner_max_pitch", &RobotDescription::scanner_max_pitch)
+      .def_readwrite("scanner_motor_torque", &RobotDescription::scanner_motor_torque);
+
+  py::class_<Behaviour>(m, "Behaviour", "An open-loop behaviour: wheel rim speeds (m/s) held for steps of 80 ms.")
+      .def(py::init([](std::string name, double v_left, double v_right, int steps) {
+             return Behaviour{std::move(name), v_left, v_right, steps, 0.0, 0.0};
+           }),
+           py::arg("name"), py::arg("v_left"), py::arg("v_right"), py::arg("steps"))
+      .def_readonly("name", &Behaviour::name)
+      .def_readonly("v_left", &Behaviour::v_left)
+      .def_readonly("v_right", &Behaviour::v_right)
+      .def_readonly("steps", &Behaviour::steps)
+      .def_readonly("thesis_d1", &Behaviour::thesis_d1, "Table 5.1's d1 (m).")
+      .def_readonly("thesis_d2", &Behaviour::thesis_d2, "Table 5.1's d2 (m), thesis sign: negative = left.")
+      .def("__repr__", [](const Behaviour& b) { return "Behaviour('" + b.name + "')"; });
+  m.def("table_5_1", &table_5_1, "The seven behaviours of Table 5.1, turn-sharp-left ... turn-sharp-right.");
+  m.def("behaviour_named", &behaviour_named, py::arg("name"));
+
+  py::class_<SuccessCriterion>(m, "SuccessCriterion",
+                               "Required displacement in the start frame (m, y left): longitudinal >= "
+                               "min_longitudinal and, if min_lateral != 0, lateral*sign(min_lateral) >= |min_lateral|.")
+      .def(py::init([](double lon, double lat) { return SuccessCriterion{lon, lat}; }), py::arg("min_longitudinal"),
+           py::arg("min_lateral"))
+      .def_readwrite("min_longitudinal", &SuccessCriterion::min_longitudinal)
+      .def_readwrite("min_lateral", &SuccessCriterion::min_lateral)
+      .def("met", &SuccessCriterion::met, py::arg("longitudinal"), py::arg("lateral"));
+
+  py::class_<Outcome>(m, "Outcome", "What a behaviour produced; displacement in the start frame (x forward, y left).")
+      .def_readonly("behaviour", &Outcome::behaviour)
+      .def_readonly("longitudinal", &Outcome::longitudinal, "m")
+      .def_readonly("lateral", &Outcome::lateral, "m, left positive")
+      .def_readonly("heading_change", &Outcome::heading_change, "rad, counter-clockwise positive")
+      .def_readonly("final_pose", &Outcome::final_pose)
+      .def_readonly("touched", &Outcome::touched, "Objects touched, in first-touch order.")
+      .def_readonly("success", &Outcome::success)
+      .def_readonly("duration", &Outcome::duration, "s")
+      .def("__repr__", [](const Outcome& o) {
+        return "Outcome('" + o.behaviour + "', longitudinal=" + std::to_string(o.longitudinal) +
+               ", lateral=" + std::to_string(o.lateral) + ", success=" + (o.success ? "True" : "False") + ")";
+      });
+
+  using release = py::call_guard<py::gil_scoped_release>;
+  py::class_<Robot>(m, "Robot", "The robot inside a World (owned by it).")
+      .def_property_readonly("description", &Robot::description)
+      .def("pose", &Robot::pose, "Robot frame (ground under the body centre) in the world frame.")
+      .def("velocity", &Robot::velocity)
+      .def("set_wheel_speeds", &Robot::set_wheel_speeds, py::arg("left"), py::arg("right"))
+      .def("set_scanner_pitch", &Robot::set_scanner_pitch, py::arg("pitch"))
+      .def_property_readonly("scanner_pitch", &Robot::scanner_pitch)
+      .def("scanner_pose", &Robot::scanner_pose)
+      .def("perform", &Robot::perform, py::arg("behaviour"), release(),
+           "Runs a whole behaviour open-loop in the core and judges its success from the displacement.")
+      .def("criterion", &Robot::criterion, py::arg("behaviour"), release())
+      .def("free_space_outcome", &Robot::free_space_outcome, py::arg("behaviour"), release())
+      .def_property("success_fraction", &Robot::success_fraction, &Robot::set_success_fraction);
+}
+
+}  // namespace afford::bindings

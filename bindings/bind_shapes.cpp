@@ -1,0 +1,71 @@
+#include <pybind11/numpy.h>
+
+#include <cmath>
+#include <sstream>
+
+#include "afford/shapes.hpp"
+#include "bindings.hpp"
+
+namespace afford::bindings {
+
+namespace {
+Eigen::Quaterniond quaternion_from(const Eigen::Vector4d& wxyz) {
+  if (!wxyz.allFinite() || std::abs(wxyz.norm() - 1.0) > 1e-6) {
+    std::ostringstream s;
+    s << "orientation must be a unit quaternion (w, x, y, z), got norm " << wxyz.norm();
+    throw std::invalid_argument(s.str());
+  }
+  return Eigen::Quaterniond(wxyz[0], wxyz[1], wxyz[2], wxyz[3]);
+}
+Eigen::Vector4d wxyz_of(const Eigen::Quaterniond& q) { return {q.w(), q.x(), q.y(), q.z()}; }
+}  // namespace
+
+void BindShapes(py::module_& m) {
+  py::class_<Pose>(m, "Pose", "A rigid transform: position (m) and unit quaternion (w, x, y, z); world frame x forward, y left, z up.")
+      .def(py::init([](const Eigen::Vector3d& position, const Eigen::Vector4d& orientation) {
+             return Pose{position, quaternion_from(orientation)};
+           }),
+           py::arg("position") = Eigen::Vector3d::Zero(), py::arg("orientation") = Eigen::Vector4d(1, 0, 0, 0))
+      .def_static("from_rpy", &Pose::from_rpy, py::arg("position"), py::arg("roll"), py::arg("pitch"), py::arg("yaw"),
+                  "Pose from a position (m) and roll, pitch, yaw (rad), R = Rz(yaw) Ry(pitch) Rx(roll).")
+      .def_readwrite("position", &Pose::position, "Position in metres.")
+      .def_property(
+          "orientation", [](const Pose& p) { return wxyz_of(p.orientation); },
+          [](Pose& p, const Eigen::Vector4d& q) { p.orientation = quaternion_from(q); },
+          "Unit quaternion (w, x, y, z).")
+      .def("rpy", &Pose::rpy, "Roll, pitch, yaw in radians.")
+      .def_property_readonly("yaw", &Pose::yaw, "Heading about +z in radians.")
+      .def("apply", &Pose::apply, py::arg("point"), "A point of this pose's frame, in the parent frame.")
+      .def("compose", &Pose::compose, py::arg("child"), "This pose followed by a pose in its frame.")
+      .def("rotation_matrix", [](const Pose& p) { return Eigen::Matrix3d(p.orientation.toRotationMatrix()); })
+      .def("__repr__", [](const Pose& p) {
+        std::ostringstream s;
+        s << "Pose(position=(" << p.position.x() << ", " << p.position.y() << ", " << p.position.z()
+          << "), orientation=(" << p.orientation.w() << ", " << p.orientation.x() << ", " << p.orientation.y() << ", "
+          << p.orientation.z() << "))";
+        return s.str();
+      });
+
+  py::enum_<ShapeType>(m, "ShapeType", "The basic collision primitives.")
+      .value("BOX", ShapeType::Box)
+      .value("SPHERE", ShapeType::Sphere)
+      .value("CYLINDER", ShapeType::Cylinder)
+      .value("CAPSULE", ShapeType::Capsule);
+
+  py::class_<Shape>(m, "Shape",
+                    "A primitive in its owner's frame. dims (m): box = sides (x, y, z); sphere = (radius, 0, 0); "
+                    "cylinder/capsule = (radius, length along local z, 0).")
+      .def(py::init([](ShapeType type, const Eigen::Vector3d& dims, const Pose& offset) {
+             Shape s{type, dims, offset};
+             s.validate();
+             return s;
+           }),
+           py::arg("type"), py::arg("dims"), py::arg("offset") = Pose{})
+      .def_readwrite("type", &Shape::type)
+      .def_readwrite("dims", &Shape::dims)
+      .def_readwrite("offset", &Shape::offset)
+      .def("volume", &Shape::volume, "Volume in m^3.")
+      .def("validate", &Shape::validate, "Raises ValueError when a dimension is not as the type needs.");
+}
+
+}  // namespace afford::bindings

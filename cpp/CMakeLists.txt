@@ -1,0 +1,11 @@
+add_library(afford_core STATIC
+  src/error.cpp
+  src/shapes.cpp
+  src/world.cpp
+  src/robot.cpp
+  src/behaviours.cpp
+  src/world_xml.cpp
+)
+target_include_directories(afford_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(afford_core PUBLIC PkgConfig::ODE Eigen3::Eigen tinyxml2::tinyxml2)
+target_compile_options(afford_core PRIVATE -Wall -Wextra -Wpedantic)

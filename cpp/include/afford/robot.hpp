@@ -1,0 +1,97 @@
+#pragma once
+// The simulated robot inside a World: its bodies, joints and motors, and performing behaviours.
+#include <ode/ode.h>
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include "afford/behaviours.hpp"
+#include "afford/robot_description.hpp"
+#include "afford/world.hpp"
+
+namespace afford {
+
+class Robot {
+ public:
+  // Built by World; `start` places the robot frame (ground level, centre of the footprint).
+  Robot(World& world, const RobotDescription& description, const RobotStart& start);
+  ~Robot();
+  Robot(const Robot&) = delete;
+  Robot& operator=(const Robot&) = delete;
+
+  const RobotDescription& description() const { return description_; }
+  // Robot frame (origin on the ground under the body centre, x forward, y left) in the world frame.
+  Pose pose() const;
+  // Velocity of the chassis (world frame).
+  Twist velocity() const;
+  // Holds both wheel systems at rim speeds (m/s); throws std::invalid_argument above the motor's limit.
+  void set_wheel_speeds(double left, double right);
+  // Drives the scanner hinge towards a pitch (rad, within the hinge limits; positive = nose up).
+  void set_scanner_pitch(double pitch);
+  // Current scanner hinge angle (rad).
+  double scanner_pitch() const;
+  // Laser origin (scanner hinge centre) and orientation in the world frame.
+  Pose scanner_pose() const;
+
+  // Runs a whole behaviour open-loop inside the core (b.steps control steps), then stops the wheels.
+  // Success is judged from the displacement alone against criterion(b).
+  Outcome perform(const Behaviour& b);
+  // The success criterion of a behaviour for this robot, calibrated once from a free-space run in an
+  // empty world with the same physics: each required displacement is success_fraction() of the
+  // displacement achieved there.
+  SuccessCriterion criterion(const Behaviour& b);
+  // The free-space outcome the criterion was calibrated from (computed once per process for each
+  // robot description, physics configuration and behaviour).
+  Outcome free_space_outcome(const Behaviour& b);
+  double success_fraction() const { return success_fraction_; }
+  // Sets the fraction (0, 1] of the free-space displacement that counts as success.
+  void set_success_fraction(double fraction);
+
+  // --- for World ---
+  const std::vector<dGeomID>& geoms() const { return geoms_; }
+  const std::vector<dBodyID>& bodies() const { return bodies_; }
+  // Puts every body at the given start (bodies at rest, wheels stopped) and makes it home.
+  void place(const RobotStart& start);
+  // Restores every body to its home state bit for bit.
+  void restore_home();
+  // Called from collision handling when a robot geom touches object slot `slot`.
+  void note_touch(int slot, const std::string& name);
+  // Called by World before every physics substep (the scanner hinge's position servo).
+  void before_substep();
+
+  // Free-space lateral displacement (m) below which a behaviour gets no lateral requirement.
+  static constexpr double kMinLateralForCriterion = 0.05;
+
+ private:
+  struct BodyHome {
+    dBodyID body;
+    dReal position[3];
+    dReal quaternion[4];
+  };
+  void build();
+  // Drives the behaviour and measures the displacement, without judging success.
+  Outcome run(const Behaviour& b);
+  void add_prism(const RoundedPrism& p, dMass& total, std::vector<std::pair<dGeomID, Eigen::Vector3d>>& placed);
+
+  World& world_;
+  RobotDescription description_;
+  dBodyID chassis_ = nullptr;
+  dBodyID scanner_ = nullptr;
+  std::vector<dBodyID> wheels_left_, wheels_right_;
+  std::vector<dJointID> hinges_left_, hinges_right_;
+  dJointID scanner_hinge_ = nullptr;
+  std::vector<dGeomID> geoms_;
+  std::vector<dBodyID> bodies_;
+  std::vector<BodyHome> home_;
+  std::vector<Pose> placed_local_;  // each body's pose in the robot frame
+  Eigen::Vector3d chassis_com_ = Eigen::Vector3d::Zero();  // robot frame
+  Eigen::Vector3d scanner_com_ = Eigen::Vector3d::Zero();  // robot frame (hinge centre)
+  double scanner_target_ = 0.0;  // rad
+  double success_fraction_ = 0.8;
+  bool recording_ = false;
+  std::vector<std::string> touched_;
+  std::vector<int> touched_slots_;
+};
+
+}  // namespace afford

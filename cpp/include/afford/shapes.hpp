@@ -1,0 +1,51 @@
+#pragma once
+// Geometric primitives and poses: the vocabulary shared by objects, the robot and the XML format.
+#include <Eigen/Geometry>
+#include <string>
+
+namespace afford {
+
+// A rigid transform. In the world frame: x forward (robot start), y left, z up; metres.
+struct Pose {
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();
+  Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();  // unit quaternion, w x y z
+
+  // The transform applied to a point expressed in this pose's frame.
+  Eigen::Vector3d apply(const Eigen::Vector3d& p) const { return position + orientation * p; }
+  // This pose composed with a pose expressed in its frame.
+  Pose compose(const Pose& child) const { return {apply(child.position), (orientation * child.orientation).normalized()}; }
+  // Pose from a position and roll-pitch-yaw angles (radians, R = Rz(yaw) Ry(pitch) Rx(roll)).
+  static Pose from_rpy(const Eigen::Vector3d& position, double roll, double pitch, double yaw);
+  // Roll, pitch, yaw (radians) of the orientation, inverse of from_rpy.
+  Eigen::Vector3d rpy() const;
+  // Heading about +z (radians, in (-pi, pi]) of the frame's x axis projected on the ground.
+  double yaw() const;
+};
+
+// The basic collision primitives.
+enum class ShapeType { Box, Sphere, Cylinder, Capsule };
+
+// "box", "sphere", "cylinder", "capsule".
+const char* shape_type_name(ShapeType type);
+// Inverse of shape_type_name; throws std::invalid_argument naming the accepted names.
+ShapeType parse_shape_type(const std::string& name);
+
+// One primitive placed in its owner's frame.
+// dims (metres): box = full side lengths (x, y, z); sphere = (radius, 0, 0);
+// cylinder and capsule = (radius, length along local z, 0), a capsule's length excluding its caps.
+struct Shape {
+  ShapeType type = ShapeType::Box;
+  Eigen::Vector3d dims = Eigen::Vector3d::Zero();
+  Pose offset;  // in the owner's frame
+
+  // Throws std::invalid_argument if a used dimension is not finite and positive or an unused one is not 0.
+  void validate() const;
+  // Volume in m^3.
+  double volume() const;
+  // Lowest z (metres) of the shape when its owner is at `owner` (exact for all four primitives).
+  double lowest_z(const Pose& owner) const;
+  // How many entries of dims the type uses (box 3, sphere 1, cylinder/capsule 2).
+  static int dims_used(ShapeType type);
+};
+
+}  // namespace afford

@@ -1,0 +1,218 @@
+#pragma once
+// The simulated world: ODE world and collision spaces, ground plane, contact model, objects,
+// fixed-step stepping and the supervisor API for changing all of it on the fly.
+#include <ode/ode.h>
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <deque>
+#include <memory>
+#include <optional>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include "afford/robot_description.hpp"
+#include "afford/shapes.hpp"
+
+namespace afford {
+
+class Robot;
+
+// Physics parameters of a world. Defaults are documented in worlds/README.md.
+struct PhysicsConfig {
+  Eigen::Vector3d gravity{0.0, 0.0, -9.81};  // m/s^2, world frame
+  double control_step = 0.08;                // s; one behaviour step of the thesis (Table 5.1)
+  int substeps = 8;                          // ODE steps per control step (10 ms each by default)
+  int solver_iterations = 30;                // dWorldQuickStep iterations
+  double erp = 0.2;                          // joint error reduction
+  double cfm = 1e-6;                         // joint constraint force mixing
+  double contact_erp = 0.3;                  // contact softness (dContactSoftERP)
+  double contact_cfm = 1e-5;                 // contact softness (dContactSoftCFM)
+  double ground_friction = 0.6;              // Coulomb mu of the ground plane
+  int max_contacts = 8;                      // contact points per geom pair
+  double penetration_tolerance = 0.001;      // m; deeper overlap on insert/move is refused
+  double max_linear_speed = 30.0;            // m/s; faster is an exploding state
+  double max_angular_speed = 300.0;          // rad/s; faster is an exploding state
+  std::uint32_t seed = 0;                    // seed of ODE's solver constraint reordering
+
+  // Throws std::invalid_argument naming the first field out of range.
+  void validate() const;
+  // Substep length in seconds.
+  double dt() const { return control_step / substeps; }
+};
+
+// The physical description of an object: one primitive (basic) or several rigidly joined (composite).
+struct ObjectSpec {
+  std::string name;           // unique within a world
+  std::string label;          // free text for reports ("sphere", "lying-cylinder"); never read by physics
+  std::vector<Shape> shapes;  // offsets in the object frame
+  Pose pose;                  // object frame in the world frame
+  double mass = 0.0;          // kg; exactly one of mass and density is > 0
+  double density = 0.0;       // kg/m^3
+  double friction = 0.6;      // Coulomb mu; a pair's mu is the geometric mean of both
+  bool fixed = false;         // attached to the world (no body) or portable
+  Eigen::Vector3d color{0.6, 0.6, 0.6};  // RGB in [0, 1], for pictures
+
+  // Throws std::invalid_argument naming the object and what was expected.
+  void validate() const;
+  // True when made of more than one primitive.
+  bool composite() const { return shapes.size() > 1; }
+  // Sum of the shapes' volumes (m^3); composites may overlap, which this does not subtract.
+  double volume() const;
+};
+
+// The robot's start on the ground: position (m) and heading about +z (rad).
+struct RobotStart {
+  double x = 0.0;
+  double y = 0.0;
+  double yaw = 0.0;
+};
+
+// A whole world as data: what the XML format holds and what World is built from.
+struct WorldSpec {
+  PhysicsConfig physics;
+  std::optional<RobotStart> robot;  // no robot when empty
+  std::vector<ObjectSpec> objects;
+};
+
+// Linear and angular velocity of an object (world frame, m/s and rad/s).
+struct Twist {
+  Eigen::Vector3d linear = Eigen::Vector3d::Zero();
+  Eigen::Vector3d angular = Eigen::Vector3d::Zero();
+};
+
+// Force (N) and torque (N m, about the object's centre of mass) that contacts applied to an object,
+// averaged over the last control step; world frame.
+struct Wrench {
+  Eigen::Vector3d force = Eigen::Vector3d::Zero();
+  Eigen::Vector3d torque = Eigen::Vector3d::Zero();
+};
+
+// What the supervisor reports of one object.
+struct ObjectInfo {
+  ObjectSpec spec;    // with the current pose, dimensions and mass
+  Twist velocity;     // zero for fixed objects
+  Eigen::Vector3d centre_of_mass = Eigen::Vector3d::Zero();  // world frame
+};
+
+// An ODE world with a ground plane at z = 0, objects and at most one robot.
+// Not copyable; one thread at a time may call a World.
+class World {
+ public:
+  // Builds the world; throws WorldFormatError-compatible std::invalid_argument or InterpenetrationError.
+  explicit World(const WorldSpec& spec = {}, const RobotDescription& robot = RobotDescription::kurt3d());
+  ~World();
+  World(const World&) = delete;
+  World& operator=(const World&) = delete;
+
+  // --- stepping ---
+  // Advances by n control steps of physics().control_step seconds, each split into substeps.
+  // Throws SimulationError on a non-finite or exploding state; the world must then be reset().
+  void step(int control_steps = 1);
+  // Restores the robot and every object to its home state (the state last set through this API),
+  // clears contacts and the time; bit-identical to the state the world had when that home was set.
+  void reset();
+  // Simulated seconds since construction or the last reset().
+  double time() const { return time_; }
+  const PhysicsConfig& physics() const { return physics_; }
+
+  // --- supervisor: objects ---
+  // Inserts an object; throws InterpenetrationError naming both bodies when it would overlap another.
+  void insert(const ObjectSpec& spec);
+  // Deletes an object by name; throws std::out_of_range naming it when absent.
+  void remove(const std::string& name);
+  bool contains(const std::string& name) const;
+  // Object names in insertion order.
+  std::vector<std::string> names() const;
+  ObjectInfo info(const std::string& name) const;
+  std::vector<ObjectInfo> objects() const;
+  // Moves an object (and makes that its home); refused like insert() when it would overlap.
+  void set_pose(const std::string& name, const Pose& pose);
+  Pose pose(const std::string& name) const;
+  // Changes the dims of a basic object's primitive (see Shape); mass is kept if it was given,
+  // otherwise recomputed from density. Refused when the new size would overlap another body.
+  void set_dimensions(const std::string& name, const Eigen::Vector3d& dims);
+  // Sets total mass (kg), keeping the volume: density follows.
+  void set_mass(const std::string& name, double mass);
+  // Sets density (kg/m^3), keeping the volume: mass follows.
+  void set_density(const std::string& name, double density);
+  double mass(const std::string& name) const;
+  // Sets an object's velocity (and makes it part of its home state). Fixed objects refuse.
+  void set_velocity(const std::string& name, const Twist& twist);
+  Twist velocity(const std::string& name) const;
+  // Contact force and torque on an object over the last control step.
+  Wrench contact_wrench(const std::string& name) const;
+
+  // --- the robot ---
+  bool has_robot() const { return robot_ != nullptr; }
+  // Throws std::logic_error when the world has no robot.
+  Robot& robot();
+  const Robot& robot() const;
+  // Places the robot on the ground (and makes that its home). Refused when it would overlap.
+  void set_robot_start(const RobotStart& start);
+  RobotStart robot_start() const { return robot_start_; }
+
+  // The world as data (current poses and dimensions; robot start as last set).
+  WorldSpec spec() const;
+
+  // --- for the core's own modules (robot, scanner) ---
+  dWorldID ode_world() const { return world_; }
+  dSpaceID robot_space() const { return robot_space_; }
+  dSpaceID object_space() const { return object_space_; }
+  dSpaceID top_space() const { return top_space_; }
+  // What a geom belongs to, set through dGeomSetData on every geom the world creates.
+  struct GeomTag {
+    enum Kind { Ground, Robot, Object } kind;
+    int index;        // object slot for Object, robot part for Robot
+    bool wheel;       // robot wheels get anisotropic friction
+    double friction;  // Coulomb mu of this geom
+  };
+  // Name of the object a geom belongs to ("ground", "robot" or the object's name).
+  std::string owner_name(dGeomID geom) const;
+  // A tag owned by the world, stable for its lifetime.
+  GeomTag* make_tag(GeomTag tag);
+
+ private:
+  struct Object;
+  struct ContactRecord {
+    const dJointFeedback* feedback;  // filled by the solver
+    int object;                      // object slot receiving the wrench
+    int side;                        // 1 or 2: which end of the joint the object is on (0: fixed object)
+    Eigen::Vector3d point;           // contact point, world frame
+  };
+
+  static void near_callback(void* data, dGeomID a, dGeomID b);
+  void collide_pair(dGeomID a, dGeomID b);
+  void substep();
+  void check_state();
+  Object& find(const std::string& name);
+  const Object& find(const std::string& name) const;
+  void build_object(Object& obj);
+  void destroy_object(Object& obj);
+  void place_object(Object& obj);
+  // Throws InterpenetrationError when any geom of `geoms` overlaps a geom not in `geoms` deeper than the tolerance.
+  void check_clear(const std::vector<dGeomID>& geoms, const std::string& what) const;
+
+  PhysicsConfig physics_;
+  dWorldID world_ = nullptr;
+  dSpaceID top_space_ = nullptr;
+  dSpaceID robot_space_ = nullptr;
+  dSpaceID object_space_ = nullptr;
+  dJointGroupID contact_group_ = nullptr;
+  dGeomID ground_ = nullptr;
+  std::deque<GeomTag> tags_;
+  std::vector<std::unique_ptr<Object>> slots_;  // insertion order; removed objects leave nullptr
+  std::unordered_map<std::string, int> by_name_;
+  std::deque<dJointFeedback> feedback_;  // stable addresses while the solver writes them
+  std::vector<ContactRecord> contacts_;
+  std::unique_ptr<Robot> robot_;
+  RobotStart robot_start_;
+  std::uint32_t ode_seed_ = 0;
+  double time_ = 0.0;
+  int substeps_in_control_step_ = 0;
+  bool broken_ = false;
+  std::string broken_reason_;
+};
+
+}  // namespace afford

@@ -1,0 +1,660 @@
+#include "afford/world.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <mutex>
+#include <sstream>
+#include <stdexcept>
+
+#include "afford/error.hpp"
+#include "afford/robot.hpp"
+
+namespace afford {
+namespace {
+
+// ODE's quick-step solver reorders constraints with one process-wide generator. Each World keeps
+// its own generator state and swaps it in around its solver call, under this lock, so that worlds
+// stepping in the same process (or thread pool) stay bit-deterministic.
+std::mutex g_solver_mutex;
+
+std::string fmt_m(double v) {
+  std::ostringstream s;
+  s.precision(4);
+  s << v;
+  return s.str();
+}
+
+void to_ode(const Eigen::Quaterniond& q, dReal out[4]) {
+  out[0] = q.w();
+  out[1] = q.x();
+  out[2] = q.y();
+  out[3] = q.z();
+}
+
+dGeomID create_geom(dSpaceID space, const Shape& s) {
+  switch (s.type) {
+    case ShapeType::Box: return dCreateBox(space, s.dims[0], s.dims[1], s.dims[2]);
+    case ShapeType::Sphere: return dCreateSphere(space, s.dims[0]);
+    case ShapeType::Cylinder: return dCreateCylinder(space, s.dims[0], s.dims[1]);
+    case ShapeType::Capsule: return dCreateCapsule(space, s.dims[0], s.dims[1]);
+  }
+  return nullptr;
+}
+
+// Mass of one primitive of unit density, in its owner's frame.
+dMass unit_mass(const Shape& s) {
+  dMass m;
+  switch (s.type) {
+    case ShapeType::Box: dMassSetBox(&m, 1.0, s.dims[0], s.dims[1], s.dims[2]); break;
+    case ShapeType::Sphere: dMassSetSphere(&m, 1.0, s.dims[0]); break;
+    case ShapeType::Cylinder: dMassSetCylinder(&m, 1.0, 3, s.dims[0], s.dims[1]); break;
+    case ShapeType::Capsule: dMassSetCapsule(&m, 1.0, 3, s.dims[0], s.dims[1]); break;
+  }
+  dMatrix3 R;
+  dQuaternion q;
+  to_ode(s.offset.orientation, q);
+  dQtoR(q, R);
+  dMassRotate(&m, R);
+  dMassTranslate(&m, s.offset.position.x(), s.offset.position.y(), s.offset.position.z());
+  return m;
+}
+
+bool finite3(const dReal* v) { return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]); }
+double norm3(const dReal* v) { return std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]); }
+
+}  // namespace
+
+void PhysicsConfig::validate() const {
+  auto need = [](bool ok, const char* what) {
+    if (!ok) throw std::invalid_argument(std::string("physics: ") + what);
+  };
+  need(gravity.allFinite(), "gravity must be 3 finite numbers (m/s^2)");
+  need(std::isfinite(control_step) && control_step > 0 && control_step <= 1.0, "control_step must be in (0, 1] s");
+  need(substeps >= 1 && substeps <= 1000, "substeps must be an integer in [1, 1000]");
+  need(solver_iterations >= 1 && solver_iterations <= 1000, "solver_iterations must be in [1, 1000]");
+  need(std::isfinite(erp) && erp > 0 && erp <= 1, "erp must be in (0, 1]");
+  need(std::isfinite(cfm) && cfm >= 0 && cfm < 1, "cfm must be in [0, 1)");
+  need(std::isfinite(contact_erp) && contact_erp > 0 && contact_erp <= 1, "contact_erp must be in (0, 1]");
+  need(std::isfinite(contact_cfm) && contact_cfm >= 0 && contact_cfm < 1, "contact_cfm must be in [0, 1)");
+  need(std::isfinite(ground_friction) && ground_friction >= 0, "ground_friction must be finite and >= 0");
+  need(max_contacts >= 1 && max_contacts <= 64, "max_contacts must be in [1, 64]");
+  need(std::isfinite(penetration_tolerance) && penetration_tolerance >= 0, "penetration_tolerance must be >= 0 m");
+  need(std::isfinite(max_linear_speed) && max_linear_speed > 0, "max_linear_speed must be > 0 m/s");
+  need(std::isfinite(max_angular_speed) && max_angular_speed > 0, "max_angular_speed must be > 0 rad/s");
+}
+
+void ObjectSpec::validate() const {
+  const std::string who = "object '" + name + "': ";
+  if (name.empty()) throw std::invalid_argument("object: name must not be empty");
+  if (name == "ground" || name == "robot") throw std::invalid_argument(who + "the names 'ground' and 'robot' are reserved");
+  if (shapes.empty()) throw std::invalid_argument(who + "needs at least one shape");
+  for (const Shape& s : shapes) {
+    try {
+      s.validate();
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument(who + e.what());
+    }
+  }
+  if (!pose.position.allFinite() || !pose.orientation.coeffs().allFinite() ||
+      std::abs(pose.orientation.norm() - 1.0) > 1e-6)
+    throw std::invalid_argument(who + "pose must be a finite position and a unit quaternion");
+  const bool has_mass = mass > 0, has_density = density > 0;
+  if (!std::isfinite(mass) || !std::isfinite(density) || mass < 0 || density < 0 || has_mass == has_density)
+    throw std::invalid_argument(who + "exactly one of mass (kg) and density (kg/m^3) must be a finite positive number");
+  if (!std::isfinite(friction) || friction < 0) throw std::invalid_argument(who + "friction must be finite and >= 0");
+  if (!color.allFinite() || color.minCoeff() < 0 || color.maxCoeff() > 1)
+    throw std::invalid_argument(who + "color must be 3 numbers in [0, 1]");
+}
+
+double ObjectSpec::volume() const {
+  double v = 0;
+  for (const Shape& s : shapes) v += s.volume();
+  return v;
+}
+
+struct World::Object {
+  ObjectSpec spec;  // spec.pose is the home pose
+  Twist home_twist;
+  int slot = -1;
+  dBodyID body = nullptr;
+  std::vector<dGeomID> geoms;
+  Eigen::Vector3d com = Eigen::Vector3d::Zero();  // centre of mass in the object frame
+  double body_mass = 0.0;
+  dReal home_position[3] = {0, 0, 0};
+  dReal home_quaternion[4] = {1, 0, 0, 0};
+  Wrench wrench;
+  Wrench accumulated;
+};
+
+World::World(const WorldSpec& spec, const RobotDescription& robot) : physics_(spec.physics) {
+  ensure_ode_ready();
+  physics_.validate();
+  world_ = dWorldCreate();
+  dWorldSetGravity(world_, physics_.gravity.x(), physics_.gravity.y(), physics_.gravity.z());
+  dWorldSetERP(world_, physics_.erp);
+  dWorldSetCFM(world_, physics_.cfm);
+  dWorldSetQuickStepNumIterations(world_, physics_.solver_iterations);
+  dWorldSetAutoDisableFlag(world_, 0);
+  top_space_ = dSimpleSpaceCreate(nullptr);
+  robot_space_ = dSimpleSpaceCreate(top_space_);
+  object_space_ = dHashSpaceCreate(top_space_);
+  contact_group_ = dJointGroupCreate(0);
+  ground_ = dCreatePlane(top_space_, 0, 0, 1, 0);
+  dGeomSetData(ground_, make_tag({GeomTag::Ground, -1, false, physics_.ground_friction}));
+  ode_seed_ = physics_.seed;
+  try {
+    for (const ObjectSpec& o : spec.objects) insert(o);
+    if (spec.robot) {
+      robot.validate();
+      robot_start_ = *spec.robot;
+      robot_ = std::make_unique<Robot>(*this, robot, robot_start_);
+      check_clear(robot_->geoms(), "robot");
+    }
+  } catch (...) {
+    robot_.reset();
+    dJointGroupDestroy(contact_group_);
+    dSpaceDestroy(top_space_);
+    dWorldDestroy(world_);
+    throw;
+  }
+}
+
+World::~World() {
+  robot_.reset();
+  dJointGroupDestroy(contact_group_);
+  dSpaceDestroy(top_space_);  // destroys the nested spaces and every geom
+  dWorldDestroy(world_);      // destroys every body and joint
+}
+
+World::GeomTag* World::make_tag(GeomTag tag) {
+  tags_.push_back(tag);
+  return &tags_.back();
+}
+
+std::string World::owner_name(dGeomID geom) const {
+  const auto* tag = static_cast<const GeomTag*>(dGeomGetData(geom));
+  if (!tag || tag->kind == GeomTag::Ground) return "ground";
+  if (tag->kind == GeomTag::Robot) return "robot";
+  const auto& obj = slots_.at(tag->index);
+  return obj ? obj->spec.name : "?";
+}
+
+// ---------------------------------------------------------------- objects
+
+World::Object& World::find(const std::string& name) {
+  auto it = by_name_.find(name);
+  if (it == by_name_.end()) throw std::out_of_range("no object named '" + name + "' in the world");
+  return *slots_[it->second];
+}
+
+const World::Object& World::find(const std::string& name) const { return const_cast<World*>(this)->find(name); }
+
+bool World::contains(const std::string& name) const { return by_name_.count(name) > 0; }
+
+std::vector<std::string> World::names() const {
+  std::vector<std::string> out;
+  for (const auto& o : slots_)
+    if (o) out.push_back(o->spec.name);
+  return out;
+}
+
+void World::build_object(Object& obj) {
+  const ObjectSpec& s = obj.spec;
+  dMass total;
+  dMassSetZero(&total);
+  for (const Shape& sh : s.shapes) {
+    dMass m = unit_mass(sh);
+    dMassAdd(&total, &m);
+  }
+  // total now has unit density: scale to the requested density or mass.
+  const double volume = total.mass;
+  if (s.mass > 0) dMassAdjust(&total, s.mass);
+  else dMassAdjust(&total, s.density * volume);
+  obj.com = Eigen::Vector3d(total.c[0], total.c[1], total.c[2]);
+  obj.body_mass = total.mass;
+  dMassTranslate(&total, -total.c[0], -total.c[1], -total.c[2]);  // ODE wants the centre of mass at the body origin
+
+  const GeomTag tag{GeomTag::Object, obj.slot, false, s.friction};
+  GeomTag* t = make_tag(tag);
+  if (!s.fixed) {
+    obj.body = dBodyCreate(world_);
+    dBodySetMass(obj.body, &total);
+  }
+  for (const Shape& sh : s.shapes) {
+    dGeomID g = create_geom(object_space_, sh);
+    dGeomSetData(g, t);
+    if (obj.body) {
+      dGeomSetBody(g, obj.body);
+      const Eigen::Vector3d p = sh.offset.position - obj.com;
+      dGeomSetOffsetPosition(g, p.x(), p.y(), p.z());
+      dQuaternion q;
+      to_ode(sh.offset.orientation, q);
+      dGeomSetOffsetQuaternion(g, q);
+    }
+    obj.geoms.push_back(g);
+  }
+}
+
+void World::destroy_object(Object& obj) {
+  for (dGeomID g : obj.geoms) dGeomDestroy(g);
+  obj.geoms.clear();
+  if (obj.body) dBodyDestroy(obj.body);
+  obj.body = nullptr;
+}
+
+void World::place_object(Object& obj) {
+  const Pose& pose = obj.spec.pose;
+  if (obj.body) {
+    const Eigen::Vector3d p = pose.apply(obj.com);
+    obj.home_position[0] = p.x();
+    obj.home_position[1] = p.y();
+    obj.home_position[2] = p.z();
+    to_ode(pose.orientation, obj.home_quaternion);
+    dBodySetPosition(obj.body, obj.home_position[0], obj.home_position[1], obj.home_position[2]);
+    dBodySetQuaternion(obj.body, obj.home_quaternion);
+    const Twist& v = obj.home_twist;
+    dBodySetLinearVel(obj.body, v.linear.x(), v.linear.y(), v.linear.z());
+    dBodySetAngularVel(obj.body, v.angular.x(), v.angular.y(), v.angular.z());
+    dBodySetForce(obj.body, 0, 0, 0);
+    dBodySetTorque(obj.body, 0, 0, 0);
+    dBodyEnable(obj.body);
+  } else {
+    for (size_t i = 0; i < obj.geoms.size(); ++i) {
+      const Pose p = pose.compose(obj.spec.shapes[i].offset);
+      dGeomSetPosition(obj.geoms[i], p.position.x(), p.position.y(), p.position.z());
+      dQuaternion q;
+      to_ode(p.orientation, q);
+      dGeomSetQuaternion(obj.geoms[i], q);
+    }
+  }
+  obj.wrench = obj.accumulated = Wrench{};
+}
+
+namespace {
+struct ClearCheck {
+  const std::vector<dGeomID>* own;
+  int max_contacts;
+  double worst = 0.0;
+  dGeomID worst_geom = nullptr;
+};
+
+void clear_callback(void* data, dGeomID a, dGeomID b) {
+  auto* c = static_cast<ClearCheck*>(data);
+  if (dGeomIsSpace(a) || dGeomIsSpace(b)) {
+    dSpaceCollide2(a, b, data, &clear_callback);
+    return;
+  }
+  const bool own_a = std::find(c->own->begin(), c->own->end(), a) != c->own->end();
+  const bool own_b = std::find(c->own->begin(), c->own->end(), b) != c->own->end();
+  if (own_a == own_b) return;  // both ours or both foreign: not this check's business
+  dContactGeom contacts[64];
+  const int n = dCollide(a, b, std::min(c->max_contacts, 64), contacts, sizeof(dContactGeom));
+  for (int i = 0; i < n; ++i) {
+    if (contacts[i].depth > c->worst) {
+      c->worst = contacts[i].depth;
+      c->worst_geom = own_a ? b : a;
+    }
+  }
+}
+}  // namespace
+
+void World::check_clear(const std::vector<dGeomID>& geoms, const std::string& what) const {
+  ensure_ode_ready();
+  ClearCheck check{&geoms, physics_.max_contacts};
+  for (dGeomID g : geoms) dSpaceCollide2(g, reinterpret_cast<dGeomID>(top_space_), &check, &clear_callback);
+  if (check.worst > physics_.penetration_tolerance) {
+    throw InterpenetrationError(what + " would interpenetrate " +
+                                (owner_name(check.worst_geom) == "ground" ? std::string("the ground")
+                                                                          : "'" + owner_name(check.worst_geom) + "'") +
+                                " by " + fmt_m(check.worst * 1000.0) + " mm (tolerance " +
+                                fmt_m(physics_.penetration_tolerance * 1000.0) + " mm): refused");
+  }
+}
+
+void World::insert(const ObjectSpec& spec) {
+  ensure_ode_ready();
+  spec.validate();
+  if (contains(spec.name)) throw std::invalid_argument("an object named '" + spec.name + "' already exists");
+  auto obj = std::make_unique<Object>();
+  obj->spec = spec;
+  obj->slot = static_cast<int>(slots_.size());
+  build_object(*obj);
+  place_object(*obj);
+  try {
+    check_clear(obj->geoms, "object '" + spec.name + "'");
+  } catch (...) {
+    destroy_object(*obj);
+    throw;
+  }
+  by_name_[spec.name] = obj->slot;
+  slots_.push_back(std::move(obj));
+}
+
+void World::remove(const std::string& name) {
+  ensure_ode_ready();
+  Object& obj = find(name);
+  const int slot = obj.slot;
+  destroy_object(obj);
+  by_name_.erase(name);
+  slots_[slot].reset();
+}
+
+Pose World::pose(const std::string& name) const {
+  const Object& obj = find(name);
+  if (!obj.body) return obj.spec.pose;
+  const dReal* p = dBodyGetPosition(obj.body);
+  const dReal* q = dBodyGetQuaternion(obj.body);
+  Pose out;
+  out.orientation = Eigen::Quaterniond(q[0], q[1], q[2], q[3]);
+  out.position = Eigen::Vector3d(p[0], p[1], p[2]) - out.orientation * obj.com;
+  return out;
+}
+
+ObjectInfo World::info(const std::string& name) const {
+  const Object& obj = find(name);
+  ObjectInfo info;
+  info.spec = obj.spec;
+  info.spec.pose = pose(name);
+  info.velocity = velocity(name);
+  info.centre_of_mass = info.spec.pose.apply(obj.com);
+  return info;
+}
+
+std::vector<ObjectInfo> World::objects() const {
+  std::vector<ObjectInfo> out;
+  for (const auto& o : slots_)
+    if (o) out.push_back(info(o->spec.name));
+  return out;
+}
+
+void World::set_pose(const std::string& name, const Pose& pose) {
+  ensure_ode_ready();
+  Object& obj = find(name);
+  ObjectSpec probe = obj.spec;
+  probe.pose = pose;
+  probe.validate();
+  const Pose old = obj.spec.pose;
+  obj.spec.pose = pose;
+  place_object(obj);
+  try {
+    check_clear(obj.geoms, "moving object '" + name + "'");
+  } catch (...) {
+    obj.spec.pose = old;
+    place_object(obj);
+    throw;
+  }
+}
+
+void World::set_dimensions(const std::string& name, const Eigen::Vector3d& dims) {
+  ensure_ode_ready();
+  Object& obj = find(name);
+  if (obj.spec.composite())
+    throw std::invalid_argument("object '" + name + "' is composite (" + std::to_string(obj.spec.shapes.size()) +
+                                " shapes): only basic objects' dimensions can be set");
+  const ObjectSpec old = obj.spec;
+  ObjectSpec next = obj.spec;
+  next.shapes[0].dims = dims;
+  next.validate();
+  destroy_object(obj);
+  obj.spec = next;
+  build_object(obj);
+  place_object(obj);
+  try {
+    check_clear(obj.geoms, "resizing object '" + name + "'");
+  } catch (...) {
+    destroy_object(obj);
+    obj.spec = old;
+    build_object(obj);
+    place_object(obj);
+    throw;
+  }
+}
+
+void World::set_mass(const std::string& name, double mass) {
+  if (!std::isfinite(mass) || mass <= 0) throw std::invalid_argument("mass must be a finite positive number of kg");
+  ensure_ode_ready();
+  Object& obj = find(name);
+  destroy_object(obj);
+  obj.spec.mass = mass;
+  obj.spec.density = 0.0;
+  build_object(obj);
+  place_object(obj);
+}
+
+void World::set_density(const std::string& name, double density) {
+  if (!std::isfinite(density) || density <= 0)
+    throw std::invalid_argument("density must be a finite positive number of kg/m^3");
+  ensure_ode_ready();
+  Object& obj = find(name);
+  destroy_object(obj);
+  obj.spec.density = density;
+  obj.spec.mass = 0.0;
+  build_object(obj);
+  place_object(obj);
+}
+
+double World::mass(const std::string& name) const { return find(name).body_mass; }
+
+void World::set_velocity(const std::string& name, const Twist& twist) {
+  Object& obj = find(name);
+  if (!obj.body) throw std::invalid_argument("object '" + name + "' is fixed: it has no velocity to set");
+  if (!twist.linear.allFinite() || !twist.angular.allFinite())
+    throw std::invalid_argument("velocity must be finite (m/s, rad/s)");
+  obj.home_twist = twist;
+  dBodySetLinearVel(obj.body, twist.linear.x(), twist.linear.y(), twist.linear.z());
+  dBodySetAngularVel(obj.body, twist.angular.x(), twist.angular.y(), twist.angular.z());
+}
+
+Twist World::velocity(const std::string& name) const {
+  const Object& obj = find(name);
+  Twist t;
+  if (!obj.body) return t;
+  const dReal* l = dBodyGetLinearVel(obj.body);
+  const dReal* a = dBodyGetAngularVel(obj.body);
+  t.linear = Eigen::Vector3d(l[0], l[1], l[2]);
+  t.angular = Eigen::Vector3d(a[0], a[1], a[2]);
+  return t;
+}
+
+Wrench World::contact_wrench(const std::string& name) const { return find(name).wrench; }
+
+// ---------------------------------------------------------------- robot
+
+Robot& World::robot() {
+  if (!robot_) throw std::logic_error("this world has no robot (add a <robot> element)");
+  return *robot_;
+}
+
+const Robot& World::robot() const { return const_cast<World*>(this)->robot(); }
+
+void World::set_robot_start(const RobotStart& start) {
+  if (!std::isfinite(start.x) || !std::isfinite(start.y) || !std::isfinite(start.yaw))
+    throw std::invalid_argument("robot start must be finite (x, y in m, yaw in rad)");
+  ensure_ode_ready();
+  Robot& r = robot();
+  const RobotStart old = robot_start_;
+  r.place(start);
+  try {
+    check_clear(r.geoms(), "robot");
+  } catch (...) {
+    r.place(old);
+    throw;
+  }
+  robot_start_ = start;
+}
+
+WorldSpec World::spec() const {
+  WorldSpec s;
+  s.physics = physics_;
+  if (robot_) s.robot = robot_start_;
+  for (const auto& o : slots_)
+    if (o) s.objects.push_back(o->spec);
+  return s;
+}
+
+// ---------------------------------------------------------------- stepping
+
+void World::near_callback(void* data, dGeomID a, dGeomID b) {
+  if (dGeomIsSpace(a) || dGeomIsSpace(b)) {
+    dSpaceCollide2(a, b, data, &near_callback);
+    return;
+  }
+  static_cast<World*>(data)->collide_pair(a, b);
+}
+
+void World::collide_pair(dGeomID a, dGeomID b) {
+  dBodyID ba = dGeomGetBody(a), bb = dGeomGetBody(b);
+  if (!ba && !bb) return;               // static against static
+  if (ba == bb) return;                 // parts of one composite
+  if (!ba) {                            // keep the moving body first so body1 is never null
+    std::swap(a, b);
+    std::swap(ba, bb);
+  }
+  const auto* ta = static_cast<const GeomTag*>(dGeomGetData(a));
+  const auto* tb = static_cast<const GeomTag*>(dGeomGetData(b));
+  if (ta->kind == GeomTag::Robot && tb->kind == GeomTag::Robot) return;
+
+  dContact contact[64];
+  const int n = dCollide(a, b, physics_.max_contacts, &contact[0].geom, sizeof(dContact));
+  if (n == 0) return;
+
+  const double mu = std::sqrt(ta->friction * tb->friction);
+  const GeomTag* wheel = ta->wheel ? ta : (tb->wheel ? tb : nullptr);
+  const dGeomID wheel_geom = ta->wheel ? a : b;
+  for (int i = 0; i < n; ++i) {
+    dSurfaceParameters& s = contact[i].surface;
+    s.mode = dContactApprox1 | dContactSoftERP | dContactSoftCFM;
+    s.soft_erp = physics_.contact_erp;
+    s.soft_cfm = physics_.contact_cfm;
+    s.mu = mu;
+    if (wheel) {
+      // Skid-steer wheels: mu along the rolling direction (axis x normal), a lower mu along the axis.
+      const dReal* R = dGeomGetRotation(wheel_geom);
+      const Eigen::Vector3d axis(R[2], R[6], R[10]);  // the cylinder's local z
+      const dReal* nrm = contact[i].geom.normal;
+      Eigen::Vector3d dir = axis.cross(Eigen::Vector3d(nrm[0], nrm[1], nrm[2]));
+      if (dir.norm() > 1e-9) {
+        dir.normalize();
+        const GeomTag* other = (wheel == ta) ? tb : ta;
+        s.mode |= dContactMu2 | dContactFDir1;
+        s.mu = std::sqrt(robot_->description().wheel_friction * other->friction);
+        s.mu2 = std::sqrt(robot_->description().wheel_lateral_friction * other->friction);
+        contact[i].fdir1[0] = dir.x();
+        contact[i].fdir1[1] = dir.y();
+        contact[i].fdir1[2] = dir.z();
+      }
+    }
+    dJointID j = dJointCreateContact(world_, contact_group_, &contact[i]);
+    dJointAttach(j, ba, bb);
+    // Record the contact's force on each object it involves, for contact_wrench().
+    const Eigen::Vector3d point(contact[i].geom.pos[0], contact[i].geom.pos[1], contact[i].geom.pos[2]);
+    if (ta->kind == GeomTag::Object || tb->kind == GeomTag::Object) {
+      feedback_.emplace_back();
+      dJointFeedback* fb = &feedback_.back();
+      dJointSetFeedback(j, fb);
+      if (ta->kind == GeomTag::Object) contacts_.push_back({fb, ta->index, 1, point});
+      if (tb->kind == GeomTag::Object) contacts_.push_back({fb, tb->index, bb ? 2 : 0, point});
+    }
+  }
+  if (robot_) {
+    if (ta->kind == GeomTag::Robot && tb->kind == GeomTag::Object) robot_->note_touch(tb->index, owner_name(b));
+    if (tb->kind == GeomTag::Robot && ta->kind == GeomTag::Object) robot_->note_touch(ta->index, owner_name(a));
+  }
+}
+
+void World::substep() {
+  contacts_.clear();
+  feedback_.clear();
+  if (robot_) robot_->before_substep();
+  dSpaceCollide(top_space_, this, &near_callback);     // ground, robot and objects against each other
+  dSpaceCollide(object_space_, this, &near_callback);  // objects among themselves
+  {
+    std::lock_guard<std::mutex> lock(g_solver_mutex);
+    dRandSetSeed(ode_seed_);
+    dWorldQuickStep(world_, physics_.dt());
+    ode_seed_ = static_cast<std::uint32_t>(dRandGetSeed());
+  }
+  // Contact forces the solver found, onto the objects they act on.
+  for (const ContactRecord& c : contacts_) {
+    auto& obj = slots_[c.object];
+    if (!obj) continue;
+    const dJointFeedback& f = *c.feedback;
+    Eigen::Vector3d force, torque;
+    if (c.side == 1) {
+      force = {f.f1[0], f.f1[1], f.f1[2]};
+      torque = {f.t1[0], f.t1[1], f.t1[2]};
+    } else if (c.side == 2) {
+      force = {f.f2[0], f.f2[1], f.f2[2]};
+      torque = {f.t2[0], f.t2[1], f.t2[2]};
+    } else {  // a fixed object: the reaction to the force on the moving body, applied at the contact
+      force = -Eigen::Vector3d(f.f1[0], f.f1[1], f.f1[2]);
+      torque = (c.point - obj->spec.pose.apply(obj->com)).cross(force);
+    }
+    obj->accumulated.force += force;
+    obj->accumulated.torque += torque;
+  }
+  dJointGroupEmpty(contact_group_);
+  time_ += physics_.dt();
+  check_state();
+}
+
+void World::check_state() {
+  auto check = [&](dBodyID b, const std::string& who) {
+    const dReal* p = dBodyGetPosition(b);
+    const dReal* q = dBodyGetQuaternion(b);
+    const dReal* v = dBodyGetLinearVel(b);
+    const dReal* w = dBodyGetAngularVel(b);
+    std::string why;
+    if (!finite3(p) || !std::isfinite(q[3]) || !finite3(q) || !finite3(v) || !finite3(w)) why = "a non-finite state (NaN or Inf)";
+    else if (norm3(v) > physics_.max_linear_speed)
+      why = "linear speed " + fmt_m(norm3(v)) + " m/s (limit " + fmt_m(physics_.max_linear_speed) + ")";
+    else if (norm3(w) > physics_.max_angular_speed)
+      why = "angular speed " + fmt_m(norm3(w)) + " rad/s (limit " + fmt_m(physics_.max_angular_speed) + ")";
+    if (!why.empty())
+      throw SimulationError("simulation became unstable at t = " + fmt_m(time_) + " s: " + who + " has " + why +
+                            "; call reset() before stepping again");
+  };
+  if (robot_)
+    for (dBodyID b : robot_->bodies()) check(b, "the robot");
+  for (const auto& o : slots_)
+    if (o && o->body) check(o->body, "object '" + o->spec.name + "'");
+}
+
+void World::step(int control_steps) {
+  if (control_steps < 0) throw std::invalid_argument("control_steps must be >= 0");
+  if (broken_) throw SimulationError("the world is broken (" + broken_reason_ + "); call reset() before stepping again");
+  ensure_ode_ready();
+  try {
+    for (int k = 0; k < control_steps; ++k) {
+      for (auto& o : slots_)
+        if (o) o->accumulated = Wrench{};
+      for (int s = 0; s < physics_.substeps; ++s) substep();
+      for (auto& o : slots_) {
+        if (!o) continue;
+        o->wrench.force = o->accumulated.force / physics_.substeps;
+        o->wrench.torque = o->accumulated.torque / physics_.substeps;
+      }
+    }
+  } catch (const std::exception& e) {
+    dJointGroupEmpty(contact_group_);
+    broken_ = true;
+    broken_reason_ = e.what();
+    throw;
+  }
+}
+
+void World::reset() {
+  ensure_ode_ready();
+  dJointGroupEmpty(contact_group_);
+  contacts_.clear();
+  feedback_.clear();
+  for (auto& o : slots_)
+    if (o) place_object(*o);
+  if (robot_) robot_->restore_home();
+  ode_seed_ = physics_.seed;
+  time_ = 0.0;
+  broken_ = false;
+  broken_reason_.clear();
+}
+
+}  // namespace afford
