@@ -21,6 +21,11 @@ if(AFFORD_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+# The fuzz build instruments the core for coverage too, so libFuzzer sees into the loader.
+if(AFFORD_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
+
 # System libraries, each found with a message naming the Debian package to install.
 find_package(PkgConfig)
 if(NOT PKG_CONFIG_FOUND)

@@ -6,8 +6,19 @@
 
 namespace afford::bindings {
 
+void DeclareRobot(py::module_& m) {
+  py::class_<RoundedPrism>(m, "RoundedPrism", "A box with rounded vertical edges (two crossed boxes, four cylinders).");
+  py::class_<RobotDescription>(m, "RobotDescription", "Every dimension (m), mass (kg) and motor limit of the robot.");
+  py::class_<Behaviour>(m, "Behaviour", "An open-loop behaviour: wheel rim speeds (m/s) held for steps of 80 ms.");
+  py::class_<SuccessCriterion>(m, "SuccessCriterion",
+                               "Required displacement in the start frame (m, y left): longitudinal >= "
+                               "min_longitudinal and, if min_lateral != 0, lateral*sign(min_lateral) >= |min_lateral|.");
+  py::class_<Outcome>(m, "Outcome", "What a behaviour produced; displacement in the start frame (x forward, y left).");
+  py::class_<Robot>(m, "Robot", "The robot inside a World (owned by it).");
+}
+
 void BindRobot(py::module_& m) {
-  py::class_<RoundedPrism>(m, "RoundedPrism", "A box with rounded vertical edges (two crossed boxes, four cylinders).")
+  declared<RoundedPrism>(m, "RoundedPrism")
       .def(py::init<>())
       .def_readwrite("length", &RoundedPrism::length)
       .def_readwrite("width", &RoundedPrism::width)
@@ -16,7 +27,7 @@ void BindRobot(py::module_& m) {
       .def_readwrite("bottom", &RoundedPrism::bottom)
       .def_readwrite("mass", &RoundedPrism::mass);
 
-  py::class_<RobotDescription>(m, "RobotDescription", "Every dimension (m), mass (kg) and motor limit of the robot.")
+  declared<RobotDescription>(m, "RobotDescription")
       .def(py::init<>())
       .def_static("kurt3d", &RobotDescription::kurt3d, "Kurt3D: 45 x 33 x 47 cm, 22.6 kg, 90 W motors.")
       .def("scaled", &RobotDescription::scaled, py::arg("sx"), py::arg("sy"), py::arg("sz"))
@@ -48,7 +59,7 @@ void BindRobot(py::module_& m) {
       .def_readwrite("scanner_max_pitch", &RobotDescription::scanner_max_pitch)
       .def_readwrite("scanner_motor_torque", &RobotDescription::scanner_motor_torque);
 
-  py::class_<Behaviour>(m, "Behaviour", "An open-loop behaviour: wheel rim speeds (m/s) held for steps of 80 ms.")
+  declared<Behaviour>(m, "Behaviour")
       .def(py::init([](std::string name, double v_left, double v_right, int steps) {
              return Behaviour{std::move(name), v_left, v_right, steps, 0.0, 0.0};
            }),
@@ -63,16 +74,14 @@ void BindRobot(py::module_& m) {
   m.def("table_5_1", &table_5_1, "The seven behaviours of Table 5.1, turn-sharp-left ... turn-sharp-right.");
   m.def("behaviour_named", &behaviour_named, py::arg("name"));
 
-  py::class_<SuccessCriterion>(m, "SuccessCriterion",
-                               "Required displacement in the start frame (m, y left): longitudinal >= "
-                               "min_longitudinal and, if min_lateral != 0, lateral*sign(min_lateral) >= |min_lateral|.")
+  declared<SuccessCriterion>(m, "SuccessCriterion")
       .def(py::init([](double lon, double lat) { return SuccessCriterion{lon, lat}; }), py::arg("min_longitudinal"),
            py::arg("min_lateral"))
       .def_readwrite("min_longitudinal", &SuccessCriterion::min_longitudinal)
       .def_readwrite("min_lateral", &SuccessCriterion::min_lateral)
       .def("met", &SuccessCriterion::met, py::arg("longitudinal"), py::arg("lateral"));
 
-  py::class_<Outcome>(m, "Outcome", "What a behaviour produced; displacement in the start frame (x forward, y left).")
+  declared<Outcome>(m, "Outcome")
       .def_readonly("behaviour", &Outcome::behaviour)
       .def_readonly("longitudinal", &Outcome::longitudinal, "m")
       .def_readonly("lateral", &Outcome::lateral, "m, left positive")
@@ -87,7 +96,7 @@ void BindRobot(py::module_& m) {
       });
 
   using release = py::call_guard<py::gil_scoped_release>;
-  py::class_<Robot>(m, "Robot", "The robot inside a World (owned by it).")
+  declared<Robot>(m, "Robot")
       .def_property_readonly("description", &Robot::description)
       .def("pose", &Robot::pose, "Robot frame (ground under the body centre) in the world frame.")
       .def("velocity", &Robot::velocity)

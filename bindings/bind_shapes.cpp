@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "afford/shapes.hpp"
+#include "afford/world_xml.hpp"  // exact operator== of the specs
 #include "bindings.hpp"
 
 namespace afford::bindings {
@@ -20,12 +21,25 @@ Eigen::Quaterniond quaternion_from(const Eigen::Vector4d& wxyz) {
 Eigen::Vector4d wxyz_of(const Eigen::Quaterniond& q) { return {q.w(), q.x(), q.y(), q.z()}; }
 }  // namespace
 
+void DeclareShapes(py::module_& m) {
+  py::class_<Pose>(m, "Pose", "A rigid transform: position (m) and unit quaternion (w, x, y, z); world frame x forward, y left, z up.");
+  py::class_<Shape>(m, "Shape",
+                    "A primitive in its owner's frame. dims (m): box = sides (x, y, z); sphere = (radius, 0, 0); "
+                    "cylinder/capsule = (radius, length along local z, 0).");
+  py::enum_<ShapeType>(m, "ShapeType", "The basic collision primitives.")
+      .value("BOX", ShapeType::Box)
+      .value("SPHERE", ShapeType::Sphere)
+      .value("CYLINDER", ShapeType::Cylinder)
+      .value("CAPSULE", ShapeType::Capsule);
+}
+
 void BindShapes(py::module_& m) {
-  py::class_<Pose>(m, "Pose", "A rigid transform: position (m) and unit quaternion (w, x, y, z); world frame x forward, y left, z up.")
+  declared<Pose>(m, "Pose")
       .def(py::init([](const Eigen::Vector3d& position, const Eigen::Vector4d& orientation) {
              return Pose{position, quaternion_from(orientation)};
            }),
-           py::arg("position") = Eigen::Vector3d::Zero(), py::arg("orientation") = Eigen::Vector4d(1, 0, 0, 0))
+           py::arg_v("position", Eigen::Vector3d::Zero(), "(0.0, 0.0, 0.0)"),
+           py::arg_v("orientation", Eigen::Vector4d(1, 0, 0, 0), "(1.0, 0.0, 0.0, 0.0)"))
       .def_static("from_rpy", &Pose::from_rpy, py::arg("position"), py::arg("roll"), py::arg("pitch"), py::arg("yaw"),
                   "Pose from a position (m) and roll, pitch, yaw (rad), R = Rz(yaw) Ry(pitch) Rx(roll).")
       .def_readwrite("position", &Pose::position, "Position in metres.")
@@ -46,26 +60,23 @@ void BindShapes(py::module_& m) {
         return s.str();
       });
 
-  py::enum_<ShapeType>(m, "ShapeType", "The basic collision primitives.")
-      .value("BOX", ShapeType::Box)
-      .value("SPHERE", ShapeType::Sphere)
-      .value("CYLINDER", ShapeType::Cylinder)
-      .value("CAPSULE", ShapeType::Capsule);
-
-  py::class_<Shape>(m, "Shape",
-                    "A primitive in its owner's frame. dims (m): box = sides (x, y, z); sphere = (radius, 0, 0); "
-                    "cylinder/capsule = (radius, length along local z, 0).")
+  declared<Shape>(m, "Shape")
       .def(py::init([](ShapeType type, const Eigen::Vector3d& dims, const Pose& offset) {
              Shape s{type, dims, offset};
              s.validate();
              return s;
            }),
-           py::arg("type"), py::arg("dims"), py::arg("offset") = Pose{})
+           py::arg("type"), py::arg("dims"), py::arg_v("offset", Pose{}, "Pose()"))
       .def_readwrite("type", &Shape::type)
       .def_readwrite("dims", &Shape::dims)
       .def_readwrite("offset", &Shape::offset)
       .def("volume", &Shape::volume, "Volume in m^3.")
       .def("validate", &Shape::validate, "Raises ValueError when a dimension is not as the type needs.");
+
+  auto pose = declared<Pose>(m, "Pose");
+  def_equality(pose);
+  auto shape = declared<Shape>(m, "Shape");
+  def_equality(shape);
 }
 
 }  // namespace afford::bindings

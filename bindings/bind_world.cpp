@@ -6,8 +6,21 @@
 
 namespace afford::bindings {
 
+void DeclareWorld(py::module_& m) {
+  py::class_<PhysicsConfig>(m, "PhysicsConfig", "Physics parameters of a world (SI units); see worlds/README.md.");
+  py::class_<ObjectSpec>(m, "ObjectSpec", "An object as data: one primitive (basic) or several (composite).");
+  py::class_<RobotStart>(m, "RobotStart", "The robot's start on the ground: x, y (m), yaw (rad).");
+  py::class_<WorldSpec>(m, "WorldSpec", "A whole world as data; what the XML format holds.");
+  py::class_<Twist>(m, "Twist", "Linear (m/s) and angular (rad/s) velocity, world frame.");
+  py::class_<Wrench>(m, "Wrench", "Contact force (N) and torque (N m, about the centre of mass), world frame.");
+  py::class_<ObjectInfo>(m, "ObjectInfo", "What the supervisor reports of an object.");
+  py::class_<World>(m, "World",
+                    "An ODE world: ground plane at z = 0, objects, at most one robot, and the supervisor API. "
+                    "Use one World from one thread at a time.");
+}
+
 void BindWorld(py::module_& m) {
-  py::class_<PhysicsConfig>(m, "PhysicsConfig", "Physics parameters of a world (SI units); see worlds/README.md.")
+  declared<PhysicsConfig>(m, "PhysicsConfig")
       .def(py::init<>())
       .def_readwrite("gravity", &PhysicsConfig::gravity, "m/s^2, world frame")
       .def_readwrite("control_step", &PhysicsConfig::control_step, "s; one behaviour step (80 ms)")
@@ -24,10 +37,9 @@ void BindWorld(py::module_& m) {
       .def_readwrite("max_angular_speed", &PhysicsConfig::max_angular_speed, "rad/s")
       .def_readwrite("seed", &PhysicsConfig::seed)
       .def_property_readonly("dt", &PhysicsConfig::dt, "Substep length in seconds.")
-      .def("validate", &PhysicsConfig::validate)
-      .def("__eq__", [](const PhysicsConfig& a, const PhysicsConfig& b) { return a == b; });
+      .def("validate", &PhysicsConfig::validate);
 
-  py::class_<ObjectSpec>(m, "ObjectSpec", "An object as data: one primitive (basic) or several (composite).")
+  declared<ObjectSpec>(m, "ObjectSpec")
       .def(py::init<>())
       .def_readwrite("name", &ObjectSpec::name)
       .def_readwrite("label", &ObjectSpec::label, "Free text for reports; never read by physics.")
@@ -41,42 +53,41 @@ void BindWorld(py::module_& m) {
       .def_property_readonly("composite", &ObjectSpec::composite)
       .def("volume", &ObjectSpec::volume, "Sum of the shapes' volumes in m^3.")
       .def("validate", &ObjectSpec::validate)
-      .def("__eq__", [](const ObjectSpec& a, const ObjectSpec& b) { return a == b; })
       .def("__repr__", [](const ObjectSpec& o) {
         return "ObjectSpec(name='" + o.name + "', label='" + o.label + "', shapes=" + std::to_string(o.shapes.size()) +
                ", fixed=" + (o.fixed ? "True" : "False") + ")";
       });
 
-  py::class_<RobotStart>(m, "RobotStart", "The robot's start on the ground: x, y (m), yaw (rad).")
+  declared<RobotStart>(m, "RobotStart")
       .def(py::init([](double x, double y, double yaw) { return RobotStart{x, y, yaw}; }), py::arg("x") = 0.0,
            py::arg("y") = 0.0, py::arg("yaw") = 0.0)
       .def_readwrite("x", &RobotStart::x)
       .def_readwrite("y", &RobotStart::y)
       .def_readwrite("yaw", &RobotStart::yaw);
 
-  py::class_<WorldSpec>(m, "WorldSpec", "A whole world as data; what the XML format holds.")
+  declared<WorldSpec>(m, "WorldSpec")
       .def(py::init([](const PhysicsConfig& physics, std::optional<RobotStart> robot, std::vector<ObjectSpec> objects) {
              return WorldSpec{physics, robot, std::move(objects)};
            }),
-           py::arg("physics") = PhysicsConfig{}, py::arg("robot") = std::nullopt,
-           py::arg("objects") = std::vector<ObjectSpec>{})
+           py::arg_v("physics", PhysicsConfig{}, "PhysicsConfig()"), py::arg("robot") = std::nullopt,
+           py::arg_v("objects", std::vector<ObjectSpec>{}, "[]"))
       .def_readwrite("physics", &WorldSpec::physics)
       .def_readwrite("robot", &WorldSpec::robot)
-      .def_readwrite("objects", &WorldSpec::objects)
-      .def("__eq__", [](const WorldSpec& a, const WorldSpec& b) { return a == b; });
+      .def_readwrite("objects", &WorldSpec::objects);
 
-  py::class_<Twist>(m, "Twist", "Linear (m/s) and angular (rad/s) velocity, world frame.")
+  declared<Twist>(m, "Twist")
       .def(py::init([](const Eigen::Vector3d& l, const Eigen::Vector3d& a) { return Twist{l, a}; }),
-           py::arg("linear") = Eigen::Vector3d::Zero(), py::arg("angular") = Eigen::Vector3d::Zero())
+           py::arg_v("linear", Eigen::Vector3d::Zero(), "(0.0, 0.0, 0.0)"),
+           py::arg_v("angular", Eigen::Vector3d::Zero(), "(0.0, 0.0, 0.0)"))
       .def_readwrite("linear", &Twist::linear)
       .def_readwrite("angular", &Twist::angular);
 
-  py::class_<Wrench>(m, "Wrench", "Contact force (N) and torque (N m, about the centre of mass), world frame.")
+  declared<Wrench>(m, "Wrench")
       .def(py::init<>())
       .def_readwrite("force", &Wrench::force)
       .def_readwrite("torque", &Wrench::torque);
 
-  py::class_<ObjectInfo>(m, "ObjectInfo", "What the supervisor reports of an object.")
+  declared<ObjectInfo>(m, "ObjectInfo")
       .def_readonly("spec", &ObjectInfo::spec, "With the current pose.")
       .def_readonly("velocity", &ObjectInfo::velocity)
       .def_readonly("centre_of_mass", &ObjectInfo::centre_of_mass)
@@ -87,16 +98,15 @@ void BindWorld(py::module_& m) {
       });
 
   using release = py::call_guard<py::gil_scoped_release>;
-  py::class_<World>(m, "World",
-                    "An ODE world: ground plane at z = 0, objects, at most one robot, and the supervisor API. "
-                    "Use one World from one thread at a time.")
-      .def(py::init<const WorldSpec&, const RobotDescription&>(), py::arg("spec") = WorldSpec{},
-           py::arg("robot") = RobotDescription::kurt3d())
+  declared<World>(m, "World")
+      .def(py::init<const WorldSpec&, const RobotDescription&>(), py::arg_v("spec", WorldSpec{}, "WorldSpec()"),
+           py::arg_v("robot", RobotDescription::kurt3d(), "RobotDescription.kurt3d()"))
       .def_static(
           "load", [](const std::string& path, const RobotDescription& robot) {
             return std::make_unique<World>(load_world_xml(path), robot);
           },
-          py::arg("path"), py::arg("robot") = RobotDescription::kurt3d(), "Builds a world from an XML file.")
+          py::arg("path"), py::arg_v("robot", RobotDescription::kurt3d(), "RobotDescription.kurt3d()"),
+          "Builds a world from an XML file.")
       .def("step", &World::step, py::arg("control_steps") = 1, release(),
            "Advances by control steps of physics.control_step seconds.")
       .def("reset", &World::reset, release(), "Robot and objects back to their home state, bit for bit.")
@@ -122,6 +132,13 @@ void BindWorld(py::module_& m) {
       .def("set_robot_start", &World::set_robot_start, py::arg("start"))
       .def_property_readonly("robot_start", &World::robot_start)
       .def("spec", &World::spec, "The world as data (home poses).");
+
+  auto physics = declared<PhysicsConfig>(m, "PhysicsConfig");
+  def_equality(physics);
+  auto object = declared<ObjectSpec>(m, "ObjectSpec");
+  def_equality(object);
+  auto world_spec = declared<WorldSpec>(m, "WorldSpec");
+  def_equality(world_spec);
 }
 
 }  // namespace afford::bindings

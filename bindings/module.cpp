@@ -28,8 +28,13 @@ PYBIND11_MODULE(_core, m) {
     }
   });
 
-  afford::bindings::BindShapes(m);
-  afford::bindings::BindRobot(m);  // before World: its constructor defaults to a RobotDescription
-  afford::bindings::BindWorld(m);
-  afford::bindings::BindWorldXml(m);
+  using namespace afford::bindings;
+  DeclareShapes(m);
+  DeclareRobot(m);
+  DeclareWorld(m);
+  DeclareWorldXml(m);
+  BindShapes(m);
+  BindRobot(m);  // before World: World's constructor defaults to a RobotDescription
+  BindWorld(m);
+  BindWorldXml(m);
 }

@@ -210,7 +210,6 @@ class World {
   RobotStart robot_start_;
   std::uint32_t ode_seed_ = 0;
   double time_ = 0.0;
-  int substeps_in_control_step_ = 0;
   bool broken_ = false;
   std::string broken_reason_;
 };

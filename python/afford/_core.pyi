@@ -1,0 +1,883 @@
+"""
+afford's C++ core: ODE world, Kurt3D robot, behaviours, XML worlds.
+"""
+from __future__ import annotations
+import collections.abc
+import numpy
+import numpy.typing
+import typing
+__all__: list[str] = ['Behaviour', 'InterpenetrationError', 'ObjectInfo', 'ObjectSpec', 'Outcome', 'PhysicsConfig', 'Pose', 'Robot', 'RobotDescription', 'RobotStart', 'RoundedPrism', 'Shape', 'ShapeType', 'SimulationError', 'SuccessCriterion', 'Twist', 'World', 'WorldFormatError', 'WorldSpec', 'Wrench', 'XmlLimits', 'behaviour_named', 'load_world_xml', 'parse_world_xml', 'save_world_xml', 'table_5_1', 'world_to_xml']
+class WorldFormatError(ValueError):
+    pass
+class InterpenetrationError(ValueError):
+    pass
+class SimulationError(RuntimeError):
+    pass
+class Pose:
+    """
+    A rigid transform: position (m) and unit quaternion (w, x, y, z); world frame x forward, y left, z up.
+    """
+    __hash__: typing.ClassVar[None] = None
+    @staticmethod
+    def from_rpy(position: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"], roll: typing.SupportsFloat | typing.SupportsIndex, pitch: typing.SupportsFloat | typing.SupportsIndex, yaw: typing.SupportsFloat | typing.SupportsIndex) -> Pose:
+        """
+        Pose from a position (m) and roll, pitch, yaw (rad), R = Rz(yaw) Ry(pitch) Rx(roll).
+        """
+    def __eq__(self, other: typing.Any) -> typing.Any:
+        ...
+    def __init__(self, position: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"] = (0.0, 0.0, 0.0), orientation: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[4, 1]"] = (1.0, 0.0, 0.0, 0.0)) -> None:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def apply(self, point: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        """
+        A point of this pose's frame, in the parent frame.
+        """
+    def compose(self, child: Pose) -> Pose:
+        """
+        This pose followed by a pose in its frame.
+        """
+    def rotation_matrix(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 3]"]:
+        ...
+    def rpy(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        """
+        Roll, pitch, yaw in radians.
+        """
+    @property
+    def orientation(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[4, 1]"]:
+        """
+        Unit quaternion (w, x, y, z).
+        """
+    @orientation.setter
+    def orientation(self, arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[4, 1]"]) -> None:
+        ...
+    @property
+    def position(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        """
+        Position in metres.
+        """
+    @position.setter
+    def position(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
+        ...
+    @property
+    def yaw(self) -> float:
+        """
+        Heading about +z in radians.
+        """
+class Shape:
+    """
+    A primitive in its owner's frame. dims (m): box = sides (x, y, z); sphere = (radius, 0, 0); cylinder/capsule = (radius, length along local z, 0).
+    """
+    __hash__: typing.ClassVar[None] = None
+    offset: Pose
+    type: ShapeType
+    def __eq__(self, other: typing.Any) -> typing.Any:
+        ...
+    def __init__(self, type: ShapeType, dims: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"], offset: Pose = ...) -> None:
+        ...
+    def validate(self) -> None:
+        """
+        Raises ValueError when a dimension is not as the type needs.
+        """
+    def volume(self) -> float:
+        """
+        Volume in m^3.
+        """
+    @property
+    def dims(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        ...
+    @dims.setter
+    def dims(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
+        ...
+class ShapeType:
+    """
+    The basic collision primitives.
+    
+    Members:
+    
+      BOX
+    
+      SPHERE
+    
+      CYLINDER
+    
+      CAPSULE
+    """
+    BOX: typing.ClassVar[ShapeType]
+    CAPSULE: typing.ClassVar[ShapeType]
+    CYLINDER: typing.ClassVar[ShapeType]
+    SPHERE: typing.ClassVar[ShapeType]
+    __members__: typing.ClassVar[dict[str, ShapeType]]
+    @typing.overload
+    def __eq__(self, other: ShapeType) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: ShapeType) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+class RoundedPrism:
+    """
+    A box with rounded vertical edges (two crossed boxes, four cylinders).
+    """
+    def __init__(self) -> None:
+        ...
+    @property
+    def bottom(self) -> float:
+        ...
+    @bottom.setter
+    def bottom(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def corner_radius(self) -> float:
+        ...
+    @corner_radius.setter
+    def corner_radius(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def height(self) -> float:
+        ...
+    @height.setter
+    def height(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def length(self) -> float:
+        ...
+    @length.setter
+    def length(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def mass(self) -> float:
+        ...
+    @mass.setter
+    def mass(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def width(self) -> float:
+        ...
+    @width.setter
+    def width(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class RobotDescription:
+    """
+    Every dimension (m), mass (kg) and motor limit of the robot.
+    """
+    base: RoundedPrism
+    bulk: RoundedPrism
+    name: str
+    @staticmethod
+    def kurt3d() -> RobotDescription:
+        """
+        Kurt3D: 45 x 33 x 47 cm, 22.6 kg, 90 W motors.
+        """
+    def __init__(self) -> None:
+        ...
+    def extent(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        """
+        Length, width, height in metres.
+        """
+    def scaled(self, sx: typing.SupportsFloat | typing.SupportsIndex, sy: typing.SupportsFloat | typing.SupportsIndex, sz: typing.SupportsFloat | typing.SupportsIndex) -> RobotDescription:
+        ...
+    def side_torque_at(self, rim_speed: typing.SupportsFloat | typing.SupportsIndex) -> float:
+        ...
+    def total_mass(self) -> float:
+        ...
+    def validate(self) -> None:
+        ...
+    @property
+    def body_friction(self) -> float:
+        ...
+    @body_friction.setter
+    def body_friction(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_side_torque(self) -> float:
+        ...
+    @max_side_torque.setter
+    def max_side_torque(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_wheel_speed(self) -> float:
+        ...
+    @max_wheel_speed.setter
+    def max_wheel_speed(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def motor_power(self) -> float:
+        ...
+    @motor_power.setter
+    def motor_power(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def scanner_mass(self) -> float:
+        ...
+    @scanner_mass.setter
+    def scanner_mass(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def scanner_max_pitch(self) -> float:
+        ...
+    @scanner_max_pitch.setter
+    def scanner_max_pitch(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def scanner_min_pitch(self) -> float:
+        ...
+    @scanner_min_pitch.setter
+    def scanner_min_pitch(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def scanner_motor_torque(self) -> float:
+        ...
+    @scanner_motor_torque.setter
+    def scanner_motor_torque(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def scanner_mount_mass(self) -> float:
+        ...
+    @scanner_mount_mass.setter
+    def scanner_mount_mass(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def scanner_mount_size(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        ...
+    @scanner_mount_size.setter
+    def scanner_mount_size(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
+        ...
+    @property
+    def scanner_size(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        ...
+    @scanner_size.setter
+    def scanner_size(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
+        ...
+    @property
+    def scanner_x(self) -> float:
+        ...
+    @scanner_x.setter
+    def scanner_x(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def scanner_z(self) -> float:
+        ...
+    @scanner_z.setter
+    def scanner_z(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def wheel_friction(self) -> float:
+        ...
+    @wheel_friction.setter
+    def wheel_friction(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def wheel_lateral_friction(self) -> float:
+        ...
+    @wheel_lateral_friction.setter
+    def wheel_lateral_friction(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def wheel_mass(self) -> float:
+        ...
+    @wheel_mass.setter
+    def wheel_mass(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def wheel_radius(self) -> float:
+        ...
+    @wheel_radius.setter
+    def wheel_radius(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def wheel_track(self) -> float:
+        ...
+    @wheel_track.setter
+    def wheel_track(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def wheel_width(self) -> float:
+        ...
+    @wheel_width.setter
+    def wheel_width(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def wheel_x(self) -> list[float]:
+        ...
+    @wheel_x.setter
+    def wheel_x(self, arg0: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex]) -> None:
+        ...
+class Behaviour:
+    """
+    An open-loop behaviour: wheel rim speeds (m/s) held for steps of 80 ms.
+    """
+    def __init__(self, name: str, v_left: typing.SupportsFloat | typing.SupportsIndex, v_right: typing.SupportsFloat | typing.SupportsIndex, steps: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __repr__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def steps(self) -> int:
+        ...
+    @property
+    def thesis_d1(self) -> float:
+        """
+        Table 5.1's d1 (m).
+        """
+    @property
+    def thesis_d2(self) -> float:
+        """
+        Table 5.1's d2 (m), thesis sign: negative = left.
+        """
+    @property
+    def v_left(self) -> float:
+        ...
+    @property
+    def v_right(self) -> float:
+        ...
+class SuccessCriterion:
+    """
+    Required displacement in the start frame (m, y left): longitudinal >= min_longitudinal and, if min_lateral != 0, lateral*sign(min_lateral) >= |min_lateral|.
+    """
+    def __init__(self, min_longitudinal: typing.SupportsFloat | typing.SupportsIndex, min_lateral: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    def met(self, longitudinal: typing.SupportsFloat | typing.SupportsIndex, lateral: typing.SupportsFloat | typing.SupportsIndex) -> bool:
+        ...
+    @property
+    def min_lateral(self) -> float:
+        ...
+    @min_lateral.setter
+    def min_lateral(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def min_longitudinal(self) -> float:
+        ...
+    @min_longitudinal.setter
+    def min_longitudinal(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class Outcome:
+    """
+    What a behaviour produced; displacement in the start frame (x forward, y left).
+    """
+    def __repr__(self) -> str:
+        ...
+    @property
+    def behaviour(self) -> str:
+        ...
+    @property
+    def duration(self) -> float:
+        """
+        s
+        """
+    @property
+    def final_pose(self) -> Pose:
+        ...
+    @property
+    def heading_change(self) -> float:
+        """
+        rad, counter-clockwise positive
+        """
+    @property
+    def lateral(self) -> float:
+        """
+        m, left positive
+        """
+    @property
+    def longitudinal(self) -> float:
+        """
+        m
+        """
+    @property
+    def success(self) -> bool:
+        ...
+    @property
+    def touched(self) -> list[str]:
+        """
+        Objects touched, in first-touch order.
+        """
+class Robot:
+    """
+    The robot inside a World (owned by it).
+    """
+    def criterion(self, behaviour: Behaviour) -> SuccessCriterion:
+        ...
+    def free_space_outcome(self, behaviour: Behaviour) -> Outcome:
+        ...
+    def perform(self, behaviour: Behaviour) -> Outcome:
+        """
+        Runs a whole behaviour open-loop in the core and judges its success from the displacement.
+        """
+    def pose(self) -> Pose:
+        """
+        Robot frame (ground under the body centre) in the world frame.
+        """
+    def scanner_pose(self) -> Pose:
+        ...
+    def set_scanner_pitch(self, pitch: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    def set_wheel_speeds(self, left: typing.SupportsFloat | typing.SupportsIndex, right: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    def velocity(self) -> Twist:
+        ...
+    @property
+    def description(self) -> RobotDescription:
+        ...
+    @property
+    def scanner_pitch(self) -> float:
+        ...
+    @property
+    def success_fraction(self) -> float:
+        ...
+    @success_fraction.setter
+    def success_fraction(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class PhysicsConfig:
+    """
+    Physics parameters of a world (SI units); see worlds/README.md.
+    """
+    __hash__: typing.ClassVar[None] = None
+    def __eq__(self, other: typing.Any) -> typing.Any:
+        ...
+    def __init__(self) -> None:
+        ...
+    def validate(self) -> None:
+        ...
+    @property
+    def cfm(self) -> float:
+        ...
+    @cfm.setter
+    def cfm(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def contact_cfm(self) -> float:
+        ...
+    @contact_cfm.setter
+    def contact_cfm(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def contact_erp(self) -> float:
+        ...
+    @contact_erp.setter
+    def contact_erp(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def control_step(self) -> float:
+        """
+        s; one behaviour step (80 ms)
+        """
+    @control_step.setter
+    def control_step(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def dt(self) -> float:
+        """
+        Substep length in seconds.
+        """
+    @property
+    def erp(self) -> float:
+        ...
+    @erp.setter
+    def erp(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def gravity(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        """
+        m/s^2, world frame
+        """
+    @gravity.setter
+    def gravity(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
+        ...
+    @property
+    def ground_friction(self) -> float:
+        ...
+    @ground_friction.setter
+    def ground_friction(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_angular_speed(self) -> float:
+        """
+        rad/s
+        """
+    @max_angular_speed.setter
+    def max_angular_speed(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_contacts(self) -> int:
+        ...
+    @max_contacts.setter
+    def max_contacts(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_linear_speed(self) -> float:
+        """
+        m/s
+        """
+    @max_linear_speed.setter
+    def max_linear_speed(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def penetration_tolerance(self) -> float:
+        """
+        m
+        """
+    @penetration_tolerance.setter
+    def penetration_tolerance(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def seed(self) -> int:
+        ...
+    @seed.setter
+    def seed(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def solver_iterations(self) -> int:
+        ...
+    @solver_iterations.setter
+    def solver_iterations(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def substeps(self) -> int:
+        """
+        ODE steps per control step
+        """
+    @substeps.setter
+    def substeps(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+class ObjectSpec:
+    """
+    An object as data: one primitive (basic) or several (composite).
+    """
+    __hash__: typing.ClassVar[None] = None
+    name: str
+    pose: Pose
+    def __eq__(self, other: typing.Any) -> typing.Any:
+        ...
+    def __init__(self) -> None:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def validate(self) -> None:
+        ...
+    def volume(self) -> float:
+        """
+        Sum of the shapes' volumes in m^3.
+        """
+    @property
+    def color(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        """
+        RGB in [0, 1]
+        """
+    @color.setter
+    def color(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
+        ...
+    @property
+    def composite(self) -> bool:
+        ...
+    @property
+    def density(self) -> float:
+        """
+        kg/m^3
+        """
+    @density.setter
+    def density(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def fixed(self) -> bool:
+        """
+        Attached to the world, or portable.
+        """
+    @fixed.setter
+    def fixed(self, arg0: bool) -> None:
+        ...
+    @property
+    def friction(self) -> float:
+        """
+        Coulomb mu
+        """
+    @friction.setter
+    def friction(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def label(self) -> str:
+        """
+        Free text for reports; never read by physics.
+        """
+    @label.setter
+    def label(self, arg0: str) -> None:
+        ...
+    @property
+    def mass(self) -> float:
+        """
+        kg; exactly one of mass and density is > 0
+        """
+    @mass.setter
+    def mass(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def shapes(self) -> list[Shape]:
+        """
+        Primitives in the object frame (assign a new list to change).
+        """
+    @shapes.setter
+    def shapes(self, arg0: collections.abc.Sequence[Shape]) -> None:
+        ...
+class RobotStart:
+    """
+    The robot's start on the ground: x, y (m), yaw (rad).
+    """
+    def __init__(self, x: typing.SupportsFloat | typing.SupportsIndex = 0.0, y: typing.SupportsFloat | typing.SupportsIndex = 0.0, yaw: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> None:
+        ...
+    @property
+    def x(self) -> float:
+        ...
+    @x.setter
+    def x(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def y(self) -> float:
+        ...
+    @y.setter
+    def y(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def yaw(self) -> float:
+        ...
+    @yaw.setter
+    def yaw(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class WorldSpec:
+    """
+    A whole world as data; what the XML format holds.
+    """
+    __hash__: typing.ClassVar[None] = None
+    physics: PhysicsConfig
+    robot: RobotStart | None
+    def __eq__(self, other: typing.Any) -> typing.Any:
+        ...
+    def __init__(self, physics: PhysicsConfig = ..., robot: RobotStart | None = None, objects: collections.abc.Sequence[ObjectSpec] = []) -> None:
+        ...
+    @property
+    def objects(self) -> list[ObjectSpec]:
+        ...
+    @objects.setter
+    def objects(self, arg0: collections.abc.Sequence[ObjectSpec]) -> None:
+        ...
+class Twist:
+    """
+    Linear (m/s) and angular (rad/s) velocity, world frame.
+    """
+    def __init__(self, linear: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"] = (0.0, 0.0, 0.0), angular: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"] = (0.0, 0.0, 0.0)) -> None:
+        ...
+    @property
+    def angular(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        ...
+    @angular.setter
+    def angular(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
+        ...
+    @property
+    def linear(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        ...
+    @linear.setter
+    def linear(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
+        ...
+class Wrench:
+    """
+    Contact force (N) and torque (N m, about the centre of mass), world frame.
+    """
+    def __init__(self) -> None:
+        ...
+    @property
+    def force(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        ...
+    @force.setter
+    def force(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
+        ...
+    @property
+    def torque(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        ...
+    @torque.setter
+    def torque(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
+        ...
+class ObjectInfo:
+    """
+    What the supervisor reports of an object.
+    """
+    @property
+    def centre_of_mass(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        ...
+    @property
+    def mass(self) -> float:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def pose(self) -> Pose:
+        ...
+    @property
+    def spec(self) -> ObjectSpec:
+        """
+        With the current pose.
+        """
+    @property
+    def velocity(self) -> Twist:
+        ...
+class World:
+    """
+    An ODE world: ground plane at z = 0, objects, at most one robot, and the supervisor API. Use one World from one thread at a time.
+    """
+    @staticmethod
+    def load(path: str, robot: RobotDescription = ...) -> World:
+        """
+        Builds a world from an XML file.
+        """
+    def __contains__(self, name: str) -> bool:
+        ...
+    def __init__(self, spec: WorldSpec = ..., robot: RobotDescription = ...) -> None:
+        ...
+    def contact_wrench(self, name: str) -> Wrench:
+        ...
+    def info(self, name: str) -> ObjectInfo:
+        ...
+    def insert(self, spec: ObjectSpec) -> None:
+        """
+        Inserts an object; InterpenetrationError if it overlaps.
+        """
+    def mass(self, name: str) -> float:
+        ...
+    def names(self) -> list[str]:
+        """
+        Object names in insertion order.
+        """
+    def objects(self) -> list[ObjectInfo]:
+        """
+        Every object with type, dimensions, pose and mass.
+        """
+    def pose(self, name: str) -> Pose:
+        ...
+    def remove(self, name: str) -> None:
+        ...
+    def reset(self) -> None:
+        """
+        Robot and objects back to their home state, bit for bit.
+        """
+    def set_density(self, name: str, density: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    def set_dimensions(self, name: str, dims: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
+        ...
+    def set_mass(self, name: str, mass: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    def set_pose(self, name: str, pose: Pose) -> None:
+        ...
+    def set_robot_start(self, start: RobotStart) -> None:
+        ...
+    def set_velocity(self, name: str, twist: Twist) -> None:
+        ...
+    def spec(self) -> WorldSpec:
+        """
+        The world as data (home poses).
+        """
+    def step(self, control_steps: typing.SupportsInt | typing.SupportsIndex = 1) -> None:
+        """
+        Advances by control steps of physics.control_step seconds.
+        """
+    def velocity(self, name: str) -> Twist:
+        ...
+    @property
+    def has_robot(self) -> bool:
+        ...
+    @property
+    def physics(self) -> PhysicsConfig:
+        ...
+    @property
+    def robot(self) -> Robot:
+        ...
+    @property
+    def robot_start(self) -> RobotStart:
+        ...
+    @property
+    def time(self) -> float:
+        """
+        Simulated seconds since construction or reset().
+        """
+class XmlLimits:
+    """
+    What a world file may ask of the reader.
+    """
+    def __init__(self) -> None:
+        ...
+    @property
+    def max_element_depth(self) -> int:
+        ...
+    @max_element_depth.setter
+    def max_element_depth(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_extent(self) -> float:
+        ...
+    @max_extent.setter
+    def max_extent(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_file_bytes(self) -> int:
+        ...
+    @max_file_bytes.setter
+    def max_file_bytes(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_include_depth(self) -> int:
+        ...
+    @max_include_depth.setter
+    def max_include_depth(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_objects(self) -> int:
+        ...
+    @max_objects.setter
+    def max_objects(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+def behaviour_named(name: str) -> Behaviour:
+    ...
+def load_world_xml(path: str, limits: XmlLimits = ...) -> WorldSpec:
+    """
+    Reads a world file; WorldFormatError names file:line and what was expected.
+    """
+def parse_world_xml(text: str, path: str, limits: XmlLimits = ...) -> WorldSpec:
+    """
+    Reads a world from text; path names it and anchors relative includes.
+    """
+def save_world_xml(spec: WorldSpec, path: str) -> None:
+    ...
+def table_5_1() -> list[Behaviour]:
+    """
+    The seven behaviours of Table 5.1, turn-sharp-left ... turn-sharp-right.
+    """
+def world_to_xml(spec: WorldSpec) -> str:
+    """
+    Fully resolved, exact XML of a world spec.
+    """

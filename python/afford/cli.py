@@ -1,0 +1,92 @@
+"""The ``afford`` command line."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+
+def _write_json(path: str | None, payload: Any) -> None:
+    if path:
+        Path(path).parent.mkdir(parents=True, exist_ok=True)
+        Path(path).write_text(json.dumps(payload, indent=2) + "\n")
+
+
+def _demo(args: argparse.Namespace) -> int:
+    from afford.demo import rows_as_json, run_demo
+
+    text, rows = run_demo(args.world)
+    print(text)
+    _write_json(args.json, {"world": args.world, "behaviours": rows_as_json(rows)})
+    return 0
+
+
+def _behaviours(args: argparse.Namespace) -> int:
+    from afford.demo import behaviour_rows, format_table, rows_as_json
+    from afford.worlds import load_world
+
+    rows = behaviour_rows(load_world("empty_arena"))
+    print("Free-space displacement of each behaviour next to Table 5.1 (the empty arena; d2 left-positive):")
+    print(format_table(rows))
+    _write_json(args.json, {"behaviours": rows_as_json(rows)})
+    return 0
+
+
+def _bench(args: argparse.Namespace) -> int:
+    from afford.bench import physics
+
+    if args.suite == "physics":
+        result = physics.run(repeats=args.repeats, anchors=args.anchors)
+        print(physics.format_result(result))
+    else:  # pragma: no cover - argparse restricts choices
+        raise SystemExit(f"unknown suite {args.suite}")
+    _write_json(args.json, result)
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of every subcommand."""
+    from afford import __version__
+
+    parser = argparse.ArgumentParser(prog="afford", description=__doc__)
+    parser.add_argument("--version", action="version", version=f"afford {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True)
+
+    demo = sub.add_parser("demo", help="drive the seven behaviours in the default world and print what happened")
+    demo.add_argument("--world", default="complex_arena", help="a shipped world's name or an XML file")
+    demo.add_argument("--json", metavar="PATH", help="also write the table as JSON")
+    demo.set_defaults(func=_demo)
+
+    beh = sub.add_parser("behaviours", help="free-space displacement of each behaviour next to Table 5.1")
+    beh.add_argument("--json", metavar="PATH")
+    beh.set_defaults(func=_behaviours)
+
+    bench = sub.add_parser("bench", help="benchmarks against the anchors (prints, and writes JSON with --json)")
+    bench.add_argument("suite", choices=["physics"])
+    bench.add_argument("--json", metavar="PATH")
+    bench.add_argument("--repeats", type=int, default=3, help="timed repetitions per figure (best is kept)")
+    bench.add_argument("--anchors", metavar="DIR", help="folder with the anchor programs (default: ../shared/anchors)")
+    bench.set_defaults(func=_bench)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the ``afford`` command."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if getattr(args, "repeats", 1) is not None and getattr(args, "repeats", 1) < 1:
+        parser.error("--repeats must be at least 1")
+    try:
+        code: int = args.func(args)
+    except (FileNotFoundError, ValueError) as exc:
+        print(f"afford {args.command}: error: {exc}", file=sys.stderr)
+        return 2
+    return code
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

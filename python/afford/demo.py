@@ -1,0 +1,100 @@
+"""``afford demo``: the seven behaviours of Table 5.1, each from the same start, in one world."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+from afford._core import Outcome, Robot, World, table_5_1
+from afford.worlds import load_world, world_path
+
+
+@dataclass(frozen=True)
+class BehaviourRow:
+    """One behaviour's line of the demo table. Displacements in metres in the start frame
+    (x forward, y left); turns in degrees, counter-clockwise positive."""
+
+    behaviour: str
+    v_left: float
+    v_right: float
+    steps: int
+    thesis_d1: float
+    thesis_d2_left: float  # Table 5.1's d2 in afford's sign (left positive)
+    free_longitudinal: float
+    free_lateral: float
+    free_turn_deg: float
+    required_longitudinal: float
+    required_lateral: float
+    longitudinal: float
+    lateral: float
+    turn_deg: float
+    touched: tuple[str, ...]
+    success: bool
+
+
+def behaviour_rows(world: World) -> list[BehaviourRow]:
+    """Performs every behaviour of Table 5.1 from the world's home state, resetting in between."""
+    robot: Robot = world.robot
+    rows = []
+    for b in table_5_1():
+        free: Outcome = robot.free_space_outcome(b)
+        crit = robot.criterion(b)
+        out = robot.perform(b)
+        world.reset()
+        rows.append(BehaviourRow(
+            behaviour=b.name, v_left=b.v_left, v_right=b.v_right, steps=b.steps,
+            thesis_d1=b.thesis_d1, thesis_d2_left=-b.thesis_d2 + 0.0,
+            free_longitudinal=free.longitudinal, free_lateral=free.lateral,
+            free_turn_deg=math.degrees(free.heading_change),
+            required_longitudinal=crit.min_longitudinal, required_lateral=crit.min_lateral,
+            longitudinal=out.longitudinal, lateral=out.lateral, turn_deg=math.degrees(out.heading_change),
+            touched=tuple(out.touched), success=out.success,
+        ))
+    return rows
+
+
+def format_table(rows: list[BehaviourRow]) -> str:
+    """The rows as a fixed-width text table."""
+    head = (
+        f"{'behaviour':18s} {'V_l':>5s} {'V_r':>5s} {'t':>3s} | {'Table 5.1':^11s} | {'free space':^17s} |"
+        f" {'required':^11s} | {'in this world':^17s} | {'success':7s} touched\n"
+        f"{'':18s} {'m/s':>5s} {'m/s':>5s} {'80ms':>3s} | {'d1':>5s} {'d2':>5s} | {'dx':>5s} {'dy':>5s} {'turn':>5s} |"
+        f" {'dx':>5s} {'dy':>5s} | {'dx':>5s} {'dy':>5s} {'turn':>5s} |"
+    )
+    lines = [head, "-" * len(head.splitlines()[0])]
+    for r in rows:
+        lines.append(
+            f"{r.behaviour:18s} {r.v_left:5.2f} {r.v_right:5.2f} {r.steps:3d} |"
+            f" {r.thesis_d1:5.2f} {r.thesis_d2_left:+5.2f} |"
+            f" {r.free_longitudinal:5.2f} {r.free_lateral:+5.2f} {r.free_turn_deg:+5.0f} |"
+            f" {r.required_longitudinal:5.2f} {r.required_lateral:+5.2f} |"
+            f" {r.longitudinal:5.2f} {r.lateral:+5.2f} {r.turn_deg:+5.0f} |"
+            f" {'yes' if r.success else 'no':7s} {', '.join(r.touched) or '-'}"
+        )
+    return "\n".join(lines)
+
+
+def run_demo(world_name: str = "complex_arena") -> tuple[str, list[BehaviourRow]]:
+    """Loads a world, performs the seven behaviours and returns the report text and the rows."""
+    path: Path = world_path(world_name)
+    world = load_world(path)
+    rows = behaviour_rows(world)
+    n = len(world.names())
+    succeeded = sum(r.success for r in rows)
+    text = "\n".join([
+        f"afford demo: Kurt3D performs the seven behaviours of Table 5.1, each from the same start,",
+        f"in {path.name} ({n} objects). Success is judged from the displacement alone: at least",
+        f"{world.robot.success_fraction:.0%} of what the behaviour achieves in free space (d2 is shown left-positive;",
+        f"the thesis writes left as negative).",
+        "",
+        format_table(rows),
+        "",
+        f"{succeeded} of {len(rows)} behaviours afforded here; the physics decided each one.",
+    ])
+    return text, rows
+
+
+def rows_as_json(rows: list[BehaviourRow]) -> list[dict[str, object]]:
+    """The rows as JSON-ready dictionaries."""
+    return [asdict(r) for r in rows]

@@ -1,0 +1,58 @@
+"""Object specs for the four categories of the thesis (section 5.2), resting on the ground.
+
+Every category is made of the same material, so that shape alone separates them: concrete of
+``CONCRETE_DENSITY`` kg/m^3 with Coulomb friction ``OBJECT_FRICTION``. The category is written to
+``ObjectSpec.label`` for reports; physics never reads it.
+"""
+
+from __future__ import annotations
+
+import math
+
+from afford._core import ObjectSpec, Pose, Shape, ShapeType
+
+#: kg/m^3, the density of concrete; heavy enough that Kurt3D cannot slide a 20 cm object.
+CONCRETE_DENSITY = 2400.0
+#: Coulomb friction of objects (a contact's coefficient is the geometric mean of both sides).
+OBJECT_FRICTION = 0.6
+
+
+def _spec(name: str, label: str, shape: Shape, x: float, y: float, z: float, yaw: float, density: float) -> ObjectSpec:
+    spec = ObjectSpec()
+    spec.name = name
+    spec.label = label
+    spec.shapes = [shape]
+    spec.pose = Pose.from_rpy([x, y, z], 0.0, 0.0, yaw)
+    spec.density = density
+    spec.friction = OBJECT_FRICTION
+    spec.validate()
+    return spec
+
+
+def box(name: str, size: tuple[float, float, float], x: float, y: float, yaw: float = 0.0,
+        density: float = CONCRETE_DENSITY) -> ObjectSpec:
+    """A box of side lengths ``size`` (m) standing on the ground at (x, y), turned by ``yaw`` (rad)."""
+    return _spec(name, "box", Shape(ShapeType.BOX, list(size)), x, y, size[2] / 2, yaw, density)
+
+
+def sphere(name: str, diameter: float, x: float, y: float, yaw: float = 0.0,
+           density: float = CONCRETE_DENSITY) -> ObjectSpec:
+    """A sphere of ``diameter`` (m) resting on the ground at (x, y)."""
+    r = diameter / 2
+    return _spec(name, "sphere", Shape(ShapeType.SPHERE, [r, 0.0, 0.0]), x, y, r, yaw, density)
+
+
+def cylinder(name: str, diameter: float, height: float, x: float, y: float, yaw: float = 0.0,
+             density: float = CONCRETE_DENSITY) -> ObjectSpec:
+    """An upright cylinder standing on the ground at (x, y)."""
+    return _spec(name, "upright-cylinder", Shape(ShapeType.CYLINDER, [diameter / 2, height, 0.0]),
+                 x, y, height / 2, yaw, density)
+
+
+def lying_cylinder(name: str, diameter: float, length: float, x: float, y: float, yaw: float = 0.0,
+                   density: float = CONCRETE_DENSITY) -> ObjectSpec:
+    """A cylinder lying on the ground at (x, y); at ``yaw`` = 0 its axis lies along y (across the
+    robot's forward direction), and ``yaw`` turns the axis about the vertical."""
+    axis_on_y = Pose.from_rpy([0.0, 0.0, 0.0], math.pi / 2, 0.0, 0.0)
+    shape = Shape(ShapeType.CYLINDER, [diameter / 2, length, 0.0], axis_on_y)
+    return _spec(name, "lying-cylinder", shape, x, y, diameter / 2, yaw, density)

@@ -1,0 +1,196 @@
+// The World: supervisor API, interpenetration refusal, contact wrenches, stability guard, ODE's
+// error choke point, reset and determinism.
+#include "afford/world.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "afford/error.hpp"
+#include "afford/robot.hpp"
+
+using namespace afford;
+
+namespace {
+
+ObjectSpec box_at(const std::string& name, double x, double y, double side = 0.3, double density = 2400) {
+  ObjectSpec o;
+  o.name = name;
+  o.shapes = {Shape{ShapeType::Box, {side, side, side}, {}}};
+  o.pose.position = {x, y, side / 2};
+  o.density = density;
+  return o;
+}
+
+ObjectSpec sphere_at(const std::string& name, double x, double y, double r) {
+  ObjectSpec o;
+  o.name = name;
+  o.shapes = {Shape{ShapeType::Sphere, {r, 0, 0}, {}}};
+  o.pose.position = {x, y, r};
+  o.density = 2400;
+  return o;
+}
+
+}  // namespace
+
+TEST(World, InsertListAndMassFromDensity) {
+  World w;
+  w.insert(box_at("a", 1, 0, 0.2, 1000));
+  w.insert(sphere_at("b", 2, 0, 0.1));
+  ASSERT_EQ(w.names(), (std::vector<std::string>{"a", "b"}));
+  EXPECT_NEAR(w.mass("a"), 0.2 * 0.2 * 0.2 * 1000, 1e-12);
+  EXPECT_NEAR(w.mass("b"), 4.0 / 3.0 * M_PI * 1e-3 * 2400, 1e-9);
+  const auto all = w.objects();
+  ASSERT_EQ(all.size(), 2u);
+  EXPECT_EQ(all[1].spec.shapes[0].type, ShapeType::Sphere);
+  EXPECT_DOUBLE_EQ(all[1].spec.pose.position.x(), 2.0);
+}
+
+TEST(World, CompositeCentreOfMassAndPoseAreConsistent) {
+  // Two equal boxes side by side along x: the centre of mass lies midway, the object frame stays put.
+  ObjectSpec o;
+  o.name = "dumbbell";
+  o.shapes = {Shape{ShapeType::Box, {0.2, 0.2, 0.2}, Pose{{0.0, 0, 0}}},
+              Shape{ShapeType::Box, {0.2, 0.2, 0.2}, Pose{{0.6, 0, 0}}}};
+  o.pose.position = {1, 0, 0.1};
+  o.mass = 10;
+  World w;
+  w.insert(o);
+  const ObjectInfo info = w.info("dumbbell");
+  EXPECT_NEAR(info.centre_of_mass.x(), 1.3, 1e-12);
+  EXPECT_NEAR(info.spec.pose.position.x(), 1.0, 1e-12);
+  EXPECT_NEAR(w.mass("dumbbell"), 10.0, 1e-12);
+  w.step(5);  // resting on the ground, it stays where it is
+  EXPECT_NEAR(w.pose("dumbbell").position.x(), 1.0, 1e-4);
+}
+
+TEST(World, RefusesInterpenetrationNamingBoth) {
+  World w;
+  w.insert(box_at("first", 1, 0));
+  try {
+    w.insert(box_at("second", 1.1, 0));
+    FAIL() << "overlapping insert was accepted";
+  } catch (const InterpenetrationError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("'second'"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("'first'"), std::string::npos) << msg;
+  }
+  EXPECT_FALSE(w.contains("second"));
+  // Sinking into the ground is refused too; resting on it is not.
+  ObjectSpec low = box_at("low", 3, 0);
+  low.pose.position.z() = 0.1;
+  EXPECT_THROW(w.insert(low), InterpenetrationError);
+  w.insert(box_at("ok", 3, 0));
+  // A move into another object is refused and leaves the object where it was.
+  Pose into;
+  into.position = {1.05, 0, 0.15};
+  EXPECT_THROW(w.set_pose("ok", into), InterpenetrationError);
+  EXPECT_DOUBLE_EQ(w.pose("ok").position.x(), 3.0);
+}
+
+TEST(World, RefusesRobotOverlap) {
+  WorldSpec spec;
+  spec.robot = RobotStart{};
+  spec.objects = {box_at("in-the-way", 0.1, 0)};
+  EXPECT_THROW(World{spec}, InterpenetrationError);
+}
+
+TEST(World, SupervisorEditsOnTheFly) {
+  World w;
+  w.insert(box_at("b", 1, 0, 0.2, 1000));
+  w.set_dimensions("b", {0.4, 0.2, 0.2});
+  EXPECT_NEAR(w.mass("b"), 0.4 * 0.2 * 0.2 * 1000, 1e-12);  // density kept, mass follows
+  w.set_mass("b", 3.0);
+  EXPECT_NEAR(w.mass("b"), 3.0, 1e-12);
+  w.set_dimensions("b", {0.2, 0.2, 0.2});
+  EXPECT_NEAR(w.mass("b"), 3.0, 1e-12);  // mass kept when it was given
+  w.set_density("b", 500);
+  EXPECT_NEAR(w.mass("b"), 0.2 * 0.2 * 0.2 * 500, 1e-12);
+  EXPECT_THROW(w.set_dimensions("b", {0.2, -1, 0.2}), std::invalid_argument);
+  EXPECT_THROW(w.set_mass("b", std::nan("")), std::invalid_argument);
+  w.remove("b");
+  EXPECT_FALSE(w.contains("b"));
+  EXPECT_THROW(w.remove("b"), std::out_of_range);
+}
+
+TEST(World, VelocityDrivesASphereAndFixedObjectsRefuse) {
+  WorldSpec spec;
+  spec.physics.gravity = {0, 0, 0};
+  World w(spec);
+  ObjectSpec s = sphere_at("s", 0, 0, 0.1);
+  s.pose.position.z() = 1.0;  // floating, no gravity, no contacts
+  w.insert(s);
+  w.set_velocity("s", Twist{{0.5, 0, 0}, {0, 0, 0}});
+  w.step(10);  // 0.8 s at 0.5 m/s
+  EXPECT_NEAR(w.pose("s").position.x(), 0.4, 1e-9);
+  ObjectSpec f = box_at("f", 3, 0);
+  f.fixed = true;
+  w.insert(f);
+  EXPECT_THROW(w.set_velocity("f", Twist{}), std::invalid_argument);
+}
+
+TEST(World, ContactForceOfARestingBoxIsItsWeight) {
+  World w;
+  w.insert(box_at("b", 1, 0, 0.3, 1000));
+  w.step(10);
+  const Wrench f = w.contact_wrench("b");
+  EXPECT_NEAR(f.force.z(), 27.0 * 9.81, 27.0 * 9.81 * 0.01);
+  EXPECT_NEAR(f.force.x(), 0.0, 0.5);
+  EXPECT_NEAR(f.torque.norm(), 0.0, 0.5);
+}
+
+TEST(World, ExplodingStateRaisesAndResetRecovers) {
+  World w;
+  w.insert(sphere_at("s", 1, 0, 0.1));
+  w.set_velocity("s", Twist{{1e6, 0, 0}, {0, 0, 0}});
+  try {
+    w.step(1);
+    FAIL() << "an exploding state was not caught";
+  } catch (const SimulationError& e) {
+    EXPECT_NE(std::string(e.what()).find("'s'"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(w.step(1), SimulationError);  // refuses until reset
+  w.set_velocity("s", Twist{});
+  w.reset();
+  w.step(2);
+  EXPECT_NEAR(w.pose("s").position.x(), 1.0, 1e-6);
+}
+
+TEST(World, OdeErrorsBecomeExceptionsNotAborts) {
+  ensure_ode_ready();
+  dWorldID ode = dWorldCreate();
+  dBodyID b = dBodyCreate(ode);
+  dJointID j = dJointCreateHinge(ode, nullptr);
+  EXPECT_THROW(dJointAttach(j, b, b), SimulationError);  // ODE's "can't have body1==body2"
+  dWorldDestroy(ode);
+}
+
+TEST(World, ResetAndRebuildAreBitIdentical) {
+  WorldSpec spec;
+  spec.robot = RobotStart{};
+  spec.objects = {sphere_at("s", 0.6, 0.05, 0.15), box_at("b", 1.2, -0.5)};
+  auto run = [](World& w) {
+    std::vector<double> state;
+    for (const Behaviour& b : table_5_1()) {
+      const Outcome o = w.robot().perform(b);
+      state.insert(state.end(), {o.longitudinal, o.lateral, o.heading_change});
+      for (const auto& n : w.names())
+        for (int i = 0; i < 3; ++i) state.push_back(w.pose(n).position[i]);
+      w.reset();
+    }
+    return state;
+  };
+  World a(spec), b(spec);
+  const auto first = run(a);
+  EXPECT_EQ(first, run(a));  // after resets
+  EXPECT_EQ(first, run(b));  // a fresh world from the same spec
+}
+
+TEST(World, PhysicsConfigValidation) {
+  WorldSpec spec;
+  spec.physics.substeps = 0;
+  EXPECT_THROW(World{spec}, std::invalid_argument);
+  spec.physics = PhysicsConfig{};
+  spec.physics.control_step = std::nan("");
+  EXPECT_THROW(World{spec}, std::invalid_argument);
+}

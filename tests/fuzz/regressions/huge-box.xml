@@ -1,0 +1,1 @@
+<world version="1"><object name="a" shape="box" size="1e308 1e308 1e308" pos="0 0 0" density="1"/></world>

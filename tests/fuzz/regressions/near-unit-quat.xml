@@ -1,0 +1,1 @@
+<world version="1"><object name="x" shape="box" size="1 1 1" pos="0 0 0.5" quat="1e-3 0 0 1" density="1"/></world>

@@ -1,0 +1,1 @@
+<world version="1"><physics substeps="1" control_step="1e-300"/><object name="s" shape="sphere" radius="1e-300" pos="1 0 1" mass="1e300"/></world>

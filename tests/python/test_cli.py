@@ -1,0 +1,61 @@
+"""The command line: the demo's table, the behaviours table and the physics benchmark's JSON."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import afford
+from afford.cli import main
+
+
+def test_demo_prints_the_seven_behaviours(tmp_path: Path, capsys) -> None:  # type: ignore[no-untyped-def]
+    out_json = tmp_path / "demo.json"
+    assert main(["demo", "--json", str(out_json)]) == 0
+    text = capsys.readouterr().out
+    for b in afford.BEHAVIOURS:
+        assert b.name in text
+    rows = json.loads(out_json.read_text())["behaviours"]
+    assert [r["behaviour"] for r in rows] == [b.name for b in afford.BEHAVIOURS]
+    # The demo's outcomes are the core's: re-run one and compare.
+    world = afford.load_world("complex_arena")
+    fwd = world.robot.perform(afford.behaviour_named("move-forward"))
+    row = rows[3]
+    assert row["longitudinal"] == fwd.longitudinal and row["success"] == fwd.success
+    assert f"{sum(r['success'] for r in rows)} of 7 behaviours afforded" in text
+
+
+def test_demo_as_a_command() -> None:
+    done = subprocess.run([sys.executable, "-m", "afford.cli", "demo"], capture_output=True, text=True, check=True)
+    assert "turn-sharp-right" in done.stdout
+
+
+def test_bad_world_is_a_clear_error(tmp_path: Path, capsys) -> None:  # type: ignore[no-untyped-def]
+    bad = tmp_path / "bad.xml"
+    bad.write_text('<world version="1"><object name="x"/></world>')
+    assert main(["demo", "--world", str(bad)]) == 2
+    assert "bad.xml:1:" in capsys.readouterr().err
+
+
+def test_behaviours_json(tmp_path: Path) -> None:
+    out = tmp_path / "b.json"
+    assert main(["behaviours", "--json", str(out)]) == 0
+    rows = json.loads(out.read_text())["behaviours"]
+    fwd = next(r for r in rows if r["behaviour"] == "move-forward")
+    assert abs(fwd["free_longitudinal"] - 0.8) < 0.03
+    assert all(r["success"] for r in rows)  # the empty arena affords everything
+
+
+def test_bench_physics_json(tmp_path: Path, report: list[str]) -> None:
+    out = tmp_path / "physics.json"
+    assert main(["bench", "physics", "--repeats", "1", "--json", str(out)]) == 0
+    r = json.loads(out.read_text())
+    assert set(r["ms_per_behaviour"]) == {"0", "10", "40"}
+    # More objects never make a behaviour cheaper by more than noise; all figures are positive.
+    assert all(v > 0 for v in r["ms_per_behaviour"].values())
+    assert r["trials_per_s"] > 0
+    if r["anchor"] is not None:
+        report.append("physics bench (one run, noisy): us per substep afford / anchor at 10 ms: "
+                      + ", ".join(f"{n} objects {v:.2f}x" for n, v in r["ratio_us_per_substep_vs_anchor"].items()))

@@ -1,0 +1,65 @@
+"""The package as installed: generated stubs in sync, mypy clean, and the build's message when a
+system library is missing."""
+
+from __future__ import annotations
+
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+import afford
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def test_version_matches_pyproject() -> None:
+    import tomllib
+
+    assert afford.__version__ == tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["version"]
+
+
+def test_shipped_worlds_are_installed() -> None:
+    names = {p.stem for p in afford.worlds_dir().glob("*.xml")}
+    assert {"empty_arena", "simple_arena", "complex_arena"} <= names
+    assert (afford.worlds_dir() / "library" / "objects.xml").is_file()
+
+
+def test_stubs_are_generated_and_current(tmp_path: Path) -> None:
+    """python/afford/_core.pyi is pybind11-stubgen's output for the built module (regenerate with
+    `pybind11-stubgen afford._core -o python --numpy-array-use-type-var` after changing bindings)."""
+    subprocess.run([sys.executable, "-m", "pybind11_stubgen", "afford._core", "-o", str(tmp_path),
+                    "--numpy-array-use-type-var"], check=True, capture_output=True)
+    generated = (tmp_path / "afford" / "_core.pyi").read_text()
+    assert generated == (ROOT / "python" / "afford" / "_core.pyi").read_text()
+
+
+def test_mypy_strict_passes() -> None:
+    done = subprocess.run([sys.executable, "-m", "mypy", "--config-file", str(ROOT / "pyproject.toml"),
+                           str(ROOT / "python" / "afford")], capture_output=True, text=True, cwd=ROOT)
+    assert done.returncode == 0, done.stdout + done.stderr
+
+
+@pytest.mark.parametrize("hide,package", [("ode", "libode-dev"), ("tinyxml2", "libtinyxml2-dev")])
+def test_missing_system_library_is_named(tmp_path: Path, hide: str, package: str) -> None:
+    """Configuring the build where a library's pkg-config file is absent says which package to install."""
+    cmake = shutil.which("cmake")
+    assert cmake, "cmake is installed by the test command"
+    # A pkg-config search path holding every .pc file but the hidden one.
+    pc_dir = tmp_path / "pc"
+    pc_dir.mkdir()
+    found = subprocess.run(["pkg-config", "--variable", "pc_path", "pkg-config"], capture_output=True, text=True)
+    for d in found.stdout.strip().split(":"):
+        for pc in Path(d).glob("*.pc") if Path(d).is_dir() else []:
+            if pc.stem != hide:
+                (pc_dir / pc.name).symlink_to(pc)
+    env = {"PATH": "/usr/bin:/bin", "PKG_CONFIG_LIBDIR": str(pc_dir), "PKG_CONFIG_PATH": ""}
+    args = [cmake, "-S", str(ROOT), "-B", str(tmp_path / "build"), "-DAFFORD_BUILD_TESTS=OFF"]
+    if hide == "tinyxml2":  # its CMake package config would be found without pkg-config
+        args.append("-DCMAKE_DISABLE_FIND_PACKAGE_tinyxml2=ON")
+    done = subprocess.run(args, capture_output=True, text=True, env=env)
+    assert done.returncode != 0
+    said = " ".join((done.stdout + done.stderr).split())  # cmake wraps long messages
+    assert f"apt-get install {package}" in said
