@@ -87,6 +87,14 @@ void BindRobot(py::module_& m) {
       .def_readonly("lateral", &Outcome::lateral, "m, left positive")
       .def_readonly("heading_change", &Outcome::heading_change, "rad, counter-clockwise positive")
       .def_readonly("final_pose", &Outcome::final_pose)
+      .def_property_readonly(
+          "path",
+          [](const Outcome& o) {
+            Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor> m(o.path.size(), 3);
+            for (size_t i = 0; i < o.path.size(); ++i) m.row(i) = o.path[i].transpose();
+            return m;
+          },
+          "Robot (x, y, yaw) in the world frame (m, rad): the start, then after each control step; shape (steps + 1, 3).")
       .def_readonly("touched", &Outcome::touched, "Objects touched, in first-touch order.")
       .def_readonly("success", &Outcome::success)
       .def_readonly("duration", &Outcome::duration, "s")

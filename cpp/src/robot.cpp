@@ -381,8 +381,15 @@ Outcome Robot::run(const Behaviour& b) {
   touched_slots_.clear();
   recording_ = true;
   const double t0 = world_.time();
+  Outcome o;
+  o.path.reserve(b.steps + 1);
+  o.path.emplace_back(start.position.x(), start.position.y(), yaw0);
   try {
-    world_.step(b.steps);
+    for (int k = 0; k < b.steps; ++k) {
+      world_.step(1);
+      const Pose p = pose();
+      o.path.emplace_back(p.position.x(), p.position.y(), p.yaw());
+    }
   } catch (...) {
     recording_ = false;
     throw;
@@ -390,7 +397,6 @@ Outcome Robot::run(const Behaviour& b) {
   recording_ = false;
   set_wheel_speeds(0, 0);
   const Pose end = pose();
-  Outcome o;
   o.behaviour = b.name;
   const Eigen::Vector3d d = end.position - start.position;
   o.longitudinal = std::cos(yaw0) * d.x() + std::sin(yaw0) * d.y();
@@ -450,6 +456,7 @@ Outcome Robot::free_space_outcome(const Behaviour& b) {
   empty.robot = RobotStart{};
   World free(empty, description_);
   Outcome o = free.robot().run(b);
+  o.success = true;  // free space meets the criterion it defines (success_fraction <= 1)
   std::lock_guard<std::mutex> lock(g_calibration_mutex);
   g_calibrations.emplace(key, o);
   return o;

@@ -19,7 +19,7 @@ def _write_json(path: str | None, payload: Any) -> None:
 def _demo(args: argparse.Namespace) -> int:
     from afford.demo import rows_as_json, run_demo
 
-    text, rows = run_demo(args.world)
+    text, rows = run_demo(args.world, args.picture)
     print(text)
     _write_json(args.json, {"world": args.world, "behaviours": rows_as_json(rows)})
     return 0
@@ -59,6 +59,7 @@ def build_parser() -> argparse.ArgumentParser:
     demo = sub.add_parser("demo", help="drive the seven behaviours in the default world and print what happened")
     demo.add_argument("--world", default="complex_arena", help="a shipped world's name or an XML file")
     demo.add_argument("--json", metavar="PATH", help="also write the table as JSON")
+    demo.add_argument("--picture", metavar="PNG", help="also draw the paths top-down (free space beside the world)")
     demo.set_defaults(func=_demo)
 
     beh = sub.add_parser("behaviours", help="free-space displacement of each behaviour next to Table 5.1")

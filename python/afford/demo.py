@@ -33,15 +33,24 @@ class BehaviourRow:
     success: bool
 
 
-def behaviour_rows(world: World) -> list[BehaviourRow]:
-    """Performs every behaviour of Table 5.1 from the world's home state, resetting in between."""
-    robot: Robot = world.robot
-    rows = []
+def perform_all(world: World) -> tuple[list[Outcome], list[Outcome]]:
+    """Free-space outcomes and outcomes in `world` of every behaviour of Table 5.1, each from the
+    world's home state (reset in between)."""
+    free, here = [], []
     for b in table_5_1():
-        free: Outcome = robot.free_space_outcome(b)
-        crit = robot.criterion(b)
-        out = robot.perform(b)
+        free.append(world.robot.free_space_outcome(b))
+        here.append(world.robot.perform(b))
         world.reset()
+    return free, here
+
+
+def behaviour_rows(world: World, outcomes: tuple[list[Outcome], list[Outcome]] | None = None) -> list[BehaviourRow]:
+    """The demo table's rows: Table 5.1, free space, the calibrated criterion and what happened here."""
+    robot: Robot = world.robot
+    free_all, here_all = outcomes if outcomes is not None else perform_all(world)
+    rows = []
+    for b, free, out in zip(table_5_1(), free_all, here_all):
+        crit = robot.criterion(b)
         rows.append(BehaviourRow(
             behaviour=b.name, v_left=b.v_left, v_right=b.v_right, steps=b.steps,
             thesis_d1=b.thesis_d1, thesis_d2_left=-b.thesis_d2 + 0.0,
@@ -75,11 +84,18 @@ def format_table(rows: list[BehaviourRow]) -> str:
     return "\n".join(lines)
 
 
-def run_demo(world_name: str = "complex_arena") -> tuple[str, list[BehaviourRow]]:
-    """Loads a world, performs the seven behaviours and returns the report text and the rows."""
+def run_demo(world_name: str = "complex_arena", picture: str | Path | None = None) -> tuple[str, list[BehaviourRow]]:
+    """Loads a world, performs the seven behaviours and returns the report text and the rows; with
+    `picture`, also draws their paths top-down beside the free-space ones (PNG)."""
     path: Path = world_path(world_name)
     world = load_world(path)
-    rows = behaviour_rows(world)
+    outcomes = perform_all(world)
+    rows = behaviour_rows(world, outcomes)
+    if picture is not None:
+        from afford.topdown import save_behaviour_picture
+
+        save_behaviour_picture(picture, outcomes[0], outcomes[1], world.spec().objects, world.robot.description,
+                               path.name)
     n = len(world.names())
     succeeded = sum(r.success for r in rows)
     text = "\n".join([
@@ -91,7 +107,7 @@ def run_demo(world_name: str = "complex_arena") -> tuple[str, list[BehaviourRow]
         format_table(rows),
         "",
         f"{succeeded} of {len(rows)} behaviours afforded here; the physics decided each one.",
-    ])
+    ] + ([f"paths drawn in {picture}"] if picture is not None else []))
     return text, rows
 
 

@@ -1,5 +1,6 @@
 #pragma once
 // The seven open-loop behaviours of Table 5.1 and what performing one produced.
+#include <Eigen/Core>
 #include <string>
 #include <vector>
 
@@ -42,6 +43,7 @@ struct Outcome {
   double lateral = 0.0;            // m, left positive (Table 5.1's d2 has the opposite sign)
   double heading_change = 0.0;     // rad
   Pose final_pose;                 // robot frame in the world frame
+  std::vector<Eigen::Vector3d> path; // robot (x, y, yaw) in the world frame (m, rad) at the start and after each control step
   std::vector<std::string> touched;  // objects the robot touched, in first-touch order
   bool success = false;            // judged from the displacement alone
   double duration = 0.0;           // simulated seconds
