@@ -413,6 +413,11 @@ class Outcome:
         m
         """
     @property
+    def path(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 3]"]:
+        """
+        Robot (x, y, yaw) in the world frame (m, rad): the start, then after each control step; shape (steps + 1, 3).
+        """
+    @property
     def success(self) -> bool:
         ...
     @property

@@ -46,7 +46,7 @@ def footprint(shape: Shape, owner: Pose) -> FloatArray:
         local = np.array([[sx * d[0], sy * d[1], sz * d[2]] for sx in (-.5, .5) for sy in (-.5, .5) for sz in (-.5, .5)])
     elif shape.type == ShapeType.SPHERE:
         local = d[0] * np.stack([np.cos(ring), np.sin(ring), 0 * ring], 1)
-        return (c + local)[:, :2]
+        return np.asarray((c + local)[:, :2], dtype=np.float64)
     else:  # cylinder or capsule: both end circles (a capsule's caps add a sphere's outline at each end)
         r, half = d[0], d[1] / 2
         circle = r * np.stack([np.cos(ring), np.sin(ring), 0 * ring], 1)
@@ -64,7 +64,7 @@ def robot_outline(x: float, y: float, yaw: float, robot: RobotDescription) -> Fl
     corners = np.array([[length / 2, width / 2], [-length / 2, width / 2], [-length / 2, -width / 2],
                         [length / 2, -width / 2]])
     c, s = math.cos(yaw), math.sin(yaw)
-    return corners @ np.array([[c, s], [-s, c]]) + [x, y]
+    return np.asarray(corners @ np.array([[c, s], [-s, c]]) + [x, y], dtype=np.float64)
 
 
 def draw_paths(ax: object, objects: Sequence[ObjectSpec], outcomes: Sequence[Outcome], robot: RobotDescription,
@@ -84,9 +84,10 @@ def draw_paths(ax: object, objects: Sequence[ObjectSpec], outcomes: Sequence[Out
         path = out.path
         colour, style = ("tab:green", "-") if out.success else ("tab:red", "--")
         ax.plot(path[:, 0], path[:, 1], style, color=colour, linewidth=1.6)
-        ax.add_patch(Polygon(robot_outline(*path[-1], robot), closed=True, fill=False, edgecolor=colour,
+        x, y, yaw = (float(v) for v in path[-1])
+        ax.add_patch(Polygon(robot_outline(x, y, yaw, robot), closed=True, fill=False, edgecolor=colour,
                              linestyle=style, linewidth=0.8))
-        ax.annotate(out.behaviour.replace("turn-", ""), path[-1, :2], fontsize=6, ha="center", va="center")
+        ax.annotate(out.behaviour.replace("turn-", ""), (x, y), fontsize=6, ha="center", va="center")
     ax.set_aspect("equal")
     ax.set_title(title, fontsize=9)
     ax.set_xlabel("x (m)")
