@@ -478,6 +478,7 @@ void Robot::set_success_fraction(double fraction) {
 }
 
 Outcome Robot::perform(const Behaviour& b) {
+  WorldEntry entry(world_);  // the whole behaviour, not just each step, belongs to this thread
   const SuccessCriterion c = criterion(b);  // calibrated in a world of its own, before this one moves
   Outcome o = run(b);
   o.success = c.met(o.longitudinal, o.lateral);

@@ -64,6 +64,18 @@ double norm3(const dReal* v) { return std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2]
 
 }  // namespace
 
+WorldEntry::WorldEntry(World& w) : w_(w) {
+  static thread_local char me;
+  const void* expected = nullptr;
+  if (!w_.owner_.compare_exchange_strong(expected, &me) && expected != &me)
+    throw std::logic_error("this World is in use by another thread; use one World per thread");
+  ++w_.busy_;
+}
+
+WorldEntry::~WorldEntry() {
+  if (--w_.busy_ == 0) w_.owner_.store(nullptr);
+}
+
 void PhysicsConfig::validate() const {
   auto need = [](bool ok, const char* what) {
     if (!ok) throw std::invalid_argument(std::string("physics: ") + what);
@@ -312,6 +324,7 @@ void World::check_clear(const std::vector<dGeomID>& geoms, const std::string& wh
 }
 
 void World::insert(const ObjectSpec& spec) {
+  WorldEntry entry(*this);
   ensure_ode_ready();
   spec.validate();
   if (contains(spec.name)) throw std::invalid_argument("an object named '" + spec.name + "' already exists");
@@ -331,6 +344,7 @@ void World::insert(const ObjectSpec& spec) {
 }
 
 void World::remove(const std::string& name) {
+  WorldEntry entry(*this);
   ensure_ode_ready();
   Object& obj = find(name);
   const int slot = obj.slot;
@@ -368,6 +382,7 @@ std::vector<ObjectInfo> World::objects() const {
 }
 
 void World::set_pose(const std::string& name, const Pose& pose) {
+  WorldEntry entry(*this);
   ensure_ode_ready();
   Object& obj = find(name);
   ObjectSpec probe = obj.spec;
@@ -386,6 +401,7 @@ void World::set_pose(const std::string& name, const Pose& pose) {
 }
 
 void World::set_dimensions(const std::string& name, const Eigen::Vector3d& dims) {
+  WorldEntry entry(*this);
   ensure_ode_ready();
   Object& obj = find(name);
   if (obj.spec.composite())
@@ -411,6 +427,7 @@ void World::set_dimensions(const std::string& name, const Eigen::Vector3d& dims)
 }
 
 void World::set_mass(const std::string& name, double mass) {
+  WorldEntry entry(*this);
   if (!std::isfinite(mass) || mass <= 0) throw std::invalid_argument("mass must be a finite positive number of kg");
   ensure_ode_ready();
   Object& obj = find(name);
@@ -422,6 +439,7 @@ void World::set_mass(const std::string& name, double mass) {
 }
 
 void World::set_density(const std::string& name, double density) {
+  WorldEntry entry(*this);
   if (!std::isfinite(density) || density <= 0)
     throw std::invalid_argument("density must be a finite positive number of kg/m^3");
   ensure_ode_ready();
@@ -436,6 +454,7 @@ void World::set_density(const std::string& name, double density) {
 double World::mass(const std::string& name) const { return find(name).body_mass; }
 
 void World::set_velocity(const std::string& name, const Twist& twist) {
+  WorldEntry entry(*this);
   Object& obj = find(name);
   if (!obj.body) throw std::invalid_argument("object '" + name + "' is fixed: it has no velocity to set");
   if (!twist.linear.allFinite() || !twist.angular.allFinite())
@@ -468,6 +487,7 @@ Robot& World::robot() {
 const Robot& World::robot() const { return const_cast<World*>(this)->robot(); }
 
 void World::set_robot_start(const RobotStart& start) {
+  WorldEntry entry(*this);
   if (!std::isfinite(start.x) || !std::isfinite(start.y) || !std::isfinite(start.yaw))
     throw std::invalid_argument("robot start must be finite (x, y in m, yaw in rad)");
   ensure_ode_ready();
@@ -622,6 +642,7 @@ void World::check_state() {
 
 void World::step(int control_steps) {
   if (control_steps < 0) throw std::invalid_argument("control_steps must be >= 0");
+  WorldEntry entry(*this);
   if (broken_) throw SimulationError("the world is broken (" + broken_reason_ + "); call reset() before stepping again");
   ensure_ode_ready();
   try {
@@ -644,6 +665,7 @@ void World::step(int control_steps) {
 }
 
 void World::reset() {
+  WorldEntry entry(*this);
   ensure_ode_ready();
   dJointGroupEmpty(contact_group_);
   contacts_.clear();

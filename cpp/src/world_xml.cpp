@@ -173,7 +173,11 @@ class Reader {
     if (file.value.empty()) fail(file.origin, "include: 'file' must name a file");
     if (fs::path(file.value).is_absolute())
       fail(file.origin, "include: '" + file.value + "' is absolute: expected a path relative to the including file");
-    const fs::path target = fs::weakly_canonical(fs::absolute(fs::path(from).parent_path() / file.value));
+    std::error_code resolve_error;
+    const fs::path target =
+        fs::weakly_canonical(fs::absolute(fs::path(from).parent_path() / file.value, resolve_error), resolve_error);
+    if (resolve_error)
+      fail(file.origin, "include: cannot resolve '" + file.value + "' (" + resolve_error.message() + ")");
     const fs::path rel = target.lexically_relative(root_);
     if (rel.empty() || *rel.begin() == "..")
       fail(file.origin, "include: '" + file.value + "' escapes the world's folder " + root_.string());
@@ -497,7 +501,9 @@ std::string dims_attrs(const Shape& s) {
 }  // namespace
 
 WorldSpec parse_world_xml(const std::string& text, const std::string& path, const XmlLimits& limits) {
-  const fs::path root = fs::weakly_canonical(fs::absolute(fs::path(path)).parent_path());
+  std::error_code ec;
+  const fs::path root = fs::weakly_canonical(fs::absolute(fs::path(path), ec).parent_path(), ec);
+  if (ec) throw WorldFormatError(path + ":0: cannot resolve the world's folder (" + ec.message() + ")");
   Reader reader(limits, root);
   return reader.read_top(text, path);
 }

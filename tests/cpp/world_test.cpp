@@ -4,7 +4,9 @@
 
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <cmath>
+#include <thread>
 
 #include "afford/error.hpp"
 #include "afford/robot.hpp"
@@ -193,4 +195,35 @@ TEST(World, PhysicsConfigValidation) {
   spec.physics = PhysicsConfig{};
   spec.physics.control_step = std::nan("");
   EXPECT_THROW(World{spec}, std::invalid_argument);
+}
+
+TEST(World, SecondThreadIsRefusedWhileOneSteps) {
+  WorldSpec spec;
+  spec.robot = RobotStart{};
+  World w(spec);
+  w.robot().criterion(behaviour_named("move-forward"));  // calibrate outside the race
+  std::atomic<bool> done{false};
+  std::atomic<int> refused{0};
+  std::thread performer([&] {
+    for (int i = 0; i < 5; ++i) {
+      try {
+        w.robot().perform(behaviour_named("move-forward"));
+      } catch (const std::logic_error&) {
+        ++refused;
+      }
+    }
+    done = true;
+  });
+  while (!done) {
+    try {
+      w.step(1);
+    } catch (const std::logic_error& e) {
+      EXPECT_NE(std::string(e.what()).find("in use by another thread"), std::string::npos);
+      ++refused;
+    }
+  }
+  performer.join();
+  EXPECT_GT(refused.load(), 0);
+  // Nested entries of one thread are fine: perform() steps the world it already holds.
+  EXPECT_NO_THROW(w.robot().perform(behaviour_named("move-forward")));
 }

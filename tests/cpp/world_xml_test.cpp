@@ -144,6 +144,12 @@ TEST_F(Xml, IncludeEscapingTheWorldsFolder) {
   EXPECT_ERROR(error_of("abs.xml"), "abs.xml:2:", "is absolute");
 }
 
+TEST_F(Xml, IncludeNameTooLongForTheFilesystem) {
+  // Found by the fuzzer: a path component over NAME_MAX made std::filesystem throw past the reader.
+  write("w.xml", world("<include file=\"lib/" + std::string(300, 'a') + ".xml\"/>"));
+  EXPECT_ERROR(error_of("w.xml"), "w.xml:2:", "include: cannot");
+}
+
 TEST_F(Xml, MissingInclude) {
   write("w.xml", world(R"(<include file="lib/nope.xml"/>)"));
   EXPECT_ERROR(error_of("w.xml"), "w.xml:2:", "cannot read 'lib/nope.xml'");

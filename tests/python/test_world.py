@@ -127,3 +127,37 @@ def test_robot_description_is_data() -> None:
     world = World(WorldSpec(robot=RobotStart()), wide)
     assert world.robot.description.extent()[1] == pytest.approx(0.33 * 1.4)
     assert math.isfinite(world.robot.free_space_outcome(afford.behaviour_named("move-forward")).longitudinal)
+
+
+def test_one_world_from_two_threads_is_refused_not_raced() -> None:
+    """While one thread performs in a World, another thread's step gets a clear RuntimeError
+    instead of racing inside ODE (which could crash the interpreter), and vice versa."""
+    world = afford.load_world("complex_arena")
+    refused: list[str] = []
+    stop = threading.Event()
+
+    def guarded(call: object) -> None:
+        try:
+            call()  # type: ignore[operator]
+        except RuntimeError as exc:
+            refused.append(str(exc))
+
+    def perform() -> None:
+        try:
+            for b in afford.BEHAVIOURS * 3:
+                guarded(lambda: world.robot.perform(b))
+        finally:
+            stop.set()
+
+    def meddle() -> None:
+        while not stop.is_set():
+            guarded(world.step)
+
+    threads = [threading.Thread(target=perform), threading.Thread(target=meddle)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join(timeout=120)
+    assert not any(t.is_alive() for t in threads)
+    assert refused, "neither thread was ever refused"
+    assert all("in use by another thread" in r for r in refused), refused[:3]

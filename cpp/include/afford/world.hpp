@@ -4,6 +4,7 @@
 #include <ode/ode.h>
 
 #include <Eigen/Core>
+#include <atomic>
 #include <cstdint>
 #include <deque>
 #include <memory>
@@ -18,6 +19,22 @@
 namespace afford {
 
 class Robot;
+class World;
+
+// Marks a World as in use by the calling thread for the scope of one public call that steps or
+// changes it. The same thread may nest entries (perform() steps the world); another thread gets
+// std::logic_error, so that concurrent calls from Python (the GIL is released while stepping)
+// never race inside ODE.
+class WorldEntry {
+ public:
+  explicit WorldEntry(World& world);
+  ~WorldEntry();
+  WorldEntry(const WorldEntry&) = delete;
+  WorldEntry& operator=(const WorldEntry&) = delete;
+
+ private:
+  World& w_;
+};
 
 // Physics parameters of a world. Defaults are documented in worlds/README.md.
 struct PhysicsConfig {
@@ -97,7 +114,8 @@ struct ObjectInfo {
 };
 
 // An ODE world with a ground plane at z = 0, objects and at most one robot.
-// Not copyable; one thread at a time may call a World.
+// Not copyable. One thread at a time may change or step a World: a second thread doing so while
+// the first is inside step(), reset() or a supervisor edit gets std::logic_error, not a race.
 class World {
  public:
   // Builds the world; throws WorldFormatError-compatible std::invalid_argument or InterpenetrationError.
@@ -211,6 +229,9 @@ class World {
   std::uint32_t ode_seed_ = 0;
   double time_ = 0.0;
   bool broken_ = false;
+  std::atomic<int> busy_{0};  // depth of the calling thread's nested entries; see Entry in world.cpp
+  std::atomic<const void*> owner_{nullptr};
+  friend class WorldEntry;
   std::string broken_reason_;
 };
 
