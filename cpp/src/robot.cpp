@@ -308,7 +308,6 @@ void Robot::restore_home() {
   scanner_target_ = 0.0;
   dJointSetHingeParam(scanner_hinge_, dParamVel, 0.0);
   recording_ = false;
-  touched_.clear();
   touched_slots_.clear();
 }
 
@@ -365,11 +364,10 @@ void Robot::before_substep() {
   dJointSetHingeParam(scanner_hinge_, dParamVel, std::clamp(20.0 * error, -3.0, 3.0));
 }
 
-void Robot::note_touch(int slot, const std::string& name) {
+void Robot::note_touch(int slot) {
   if (!recording_) return;
   if (std::find(touched_slots_.begin(), touched_slots_.end(), slot) != touched_slots_.end()) return;
   touched_slots_.push_back(slot);
-  touched_.push_back(name);
 }
 
 Outcome Robot::run(const Behaviour& b) {
@@ -377,7 +375,6 @@ Outcome Robot::run(const Behaviour& b) {
   const Pose start = pose();
   const double yaw0 = start.yaw();
   set_wheel_speeds(b.v_left, b.v_right);
-  touched_.clear();
   touched_slots_.clear();
   recording_ = true;
   const double t0 = world_.time();
@@ -403,7 +400,7 @@ Outcome Robot::run(const Behaviour& b) {
   o.lateral = -std::sin(yaw0) * d.x() + std::cos(yaw0) * d.y();
   o.heading_change = std::remainder(end.yaw() - yaw0, 2 * M_PI);
   o.final_pose = end;
-  o.touched = touched_;
+  for (int slot : touched_slots_) o.touched.push_back(world_.slot_name(slot));
   o.duration = world_.time() - t0;
   return o;
 }

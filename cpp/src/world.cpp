@@ -163,15 +163,14 @@ World::World(const WorldSpec& spec, const RobotDescription& robot) : physics_(sp
       check_clear(robot_->geoms(), "robot");
     }
   } catch (...) {
-    robot_.reset();
-    dJointGroupDestroy(contact_group_);
-    dSpaceDestroy(top_space_);
-    dWorldDestroy(world_);
+    destroy();
     throw;
   }
 }
 
-World::~World() {
+World::~World() { destroy(); }
+
+void World::destroy() {
   robot_.reset();
   dJointGroupDestroy(contact_group_);
   dSpaceDestroy(top_space_);  // destroys the nested spaces and every geom
@@ -187,7 +186,11 @@ std::string World::owner_name(dGeomID geom) const {
   const auto* tag = static_cast<const GeomTag*>(dGeomGetData(geom));
   if (!tag || tag->kind == GeomTag::Ground) return "ground";
   if (tag->kind == GeomTag::Robot) return "robot";
-  const auto& obj = slots_.at(tag->index);
+  return slot_name(tag->index);
+}
+
+std::string World::slot_name(int slot) const {
+  const auto& obj = slots_.at(slot);
   return obj ? obj->spec.name : "?";
 }
 
@@ -427,26 +430,23 @@ void World::set_dimensions(const std::string& name, const Eigen::Vector3d& dims)
 }
 
 void World::set_mass(const std::string& name, double mass) {
-  WorldEntry entry(*this);
   if (!std::isfinite(mass) || mass <= 0) throw std::invalid_argument("mass must be a finite positive number of kg");
-  ensure_ode_ready();
-  Object& obj = find(name);
-  destroy_object(obj);
-  obj.spec.mass = mass;
-  obj.spec.density = 0.0;
-  build_object(obj);
-  place_object(obj);
+  set_material(name, mass, 0.0);
 }
 
 void World::set_density(const std::string& name, double density) {
-  WorldEntry entry(*this);
   if (!std::isfinite(density) || density <= 0)
     throw std::invalid_argument("density must be a finite positive number of kg/m^3");
+  set_material(name, 0.0, density);
+}
+
+void World::set_material(const std::string& name, double mass, double density) {
+  WorldEntry entry(*this);
   ensure_ode_ready();
   Object& obj = find(name);
-  destroy_object(obj);
+  destroy_object(obj);  // ODE bodies take a new mass whole: rebuild with the same geometry and pose
+  obj.spec.mass = mass;
   obj.spec.density = density;
-  obj.spec.mass = 0.0;
   build_object(obj);
   place_object(obj);
 }
@@ -577,8 +577,8 @@ void World::collide_pair(dGeomID a, dGeomID b) {
     }
   }
   if (robot_) {
-    if (ta->kind == GeomTag::Robot && tb->kind == GeomTag::Object) robot_->note_touch(tb->index, owner_name(b));
-    if (tb->kind == GeomTag::Robot && ta->kind == GeomTag::Object) robot_->note_touch(ta->index, owner_name(a));
+    if (ta->kind == GeomTag::Robot && tb->kind == GeomTag::Object) robot_->note_touch(tb->index);
+    if (tb->kind == GeomTag::Robot && ta->kind == GeomTag::Object) robot_->note_touch(ta->index);
   }
 }
 

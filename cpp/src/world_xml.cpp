@@ -51,7 +51,7 @@ class Reader {
 
   WorldSpec read_top(const std::string& text, const std::string& path) {
     tinyxml2::XMLDocument doc;
-    const tinyxml2::XMLElement* top = parse(doc, text, path, 0);
+    const tinyxml2::XMLElement* top = parse(doc, text, path);
     if (std::string(top->Name()) != "world")
       fail({path, top->GetLineNum()}, "the root element must be <world>, got <" + std::string(top->Name()) + ">");
     read_children(top, path, true, 0);
@@ -59,9 +59,7 @@ class Reader {
   }
 
  private:
-  const tinyxml2::XMLElement* parse(tinyxml2::XMLDocument& doc, const std::string& text, const std::string& path,
-                                    int include_depth) {
-    (void)include_depth;
+  const tinyxml2::XMLElement* parse(tinyxml2::XMLDocument& doc, const std::string& text, const std::string& path) {
     if (text.size() > limits_.max_file_bytes)
       fail({path, 0}, "file is " + std::to_string(text.size()) + " bytes, over the limit of " +
                           std::to_string(limits_.max_file_bytes));
@@ -90,12 +88,19 @@ class Reader {
     }
   }
 
-  static Node detach(const tinyxml2::XMLElement* e, const std::string& path) {
+  // An element's attributes only.
+  static Node detach_attrs_only(const tinyxml2::XMLElement* e, const std::string& path) {
     Node n;
     n.tag = e->Name();
     n.origin = {path, e->GetLineNum()};
     for (const tinyxml2::XMLAttribute* a = e->FirstAttribute(); a; a = a->Next())
       n.attrs[a->Name()] = {a->Value(), {path, a->GetLineNum()}};
+    return n;
+  }
+
+  // An element's attributes and its <shape> children (the only children an element may have).
+  static Node detach(const tinyxml2::XMLElement* e, const std::string& path) {
+    Node n = detach_attrs_only(e, path);
     for (const tinyxml2::XMLElement* c = e->FirstChildElement(); c; c = c->NextSiblingElement()) {
       if (std::string(c->Name()) != "shape")
         fail({path, c->GetLineNum()}, "unknown element <" + std::string(c->Name()) + "> inside <" + n.tag +
@@ -157,15 +162,6 @@ class Reader {
     }
   }
 
-  static Node detach_attrs_only(const tinyxml2::XMLElement* e, const std::string& path) {
-    Node n;
-    n.tag = e->Name();
-    n.origin = {path, e->GetLineNum()};
-    for (const tinyxml2::XMLAttribute* a = e->FirstAttribute(); a; a = a->Next())
-      n.attrs[a->Name()] = {a->Value(), {path, a->GetLineNum()}};
-    return n;
-  }
-
   void include(const Attr& file, const std::string& from, const Origin& at, int depth) {
     if (depth > limits_.max_include_depth)
       fail(at, "includes nested " + std::to_string(depth) + " deep, over the limit of " +
@@ -195,7 +191,7 @@ class Reader {
     buf << in.rdbuf();
     stack_.push_back(key);
     tinyxml2::XMLDocument doc;
-    const tinyxml2::XMLElement* top = parse(doc, buf.str(), key, depth);
+    const tinyxml2::XMLElement* top = parse(doc, buf.str(), key);
     if (std::string(top->Name()) != "library")
       fail({key, top->GetLineNum()}, "an included file's root must be <library>, got <" + std::string(top->Name()) + ">");
     read_children(top, key, false, depth);
@@ -364,11 +360,10 @@ class Reader {
         o.shapes.push_back(s);
       }
     }
-    if (!has_shape_attr || !is_template) {
+    if (!has_shape_attr)
       for (const char* k : {"size", "radius", "length"})
-        if (!has_shape_attr && n.attrs.count(k))
+        if (n.attrs.count(k))
           fail(n.attrs[k].origin, "a composite takes its dimensions on its <shape> children, not '" + std::string(k) + "'");
-    }
     if (!is_template) o.pose = read_pose(n);
     const bool has_mass = n.attrs.count("mass"), has_density = n.attrs.count("density");
     if (has_mass == has_density) {

@@ -56,7 +56,7 @@ class Robot {
   // Restores every body to its home state bit for bit.
   void restore_home();
   // Called from collision handling when a robot geom touches object slot `slot`.
-  void note_touch(int slot, const std::string& name);
+  void note_touch(int slot);
   // Called by World before every physics substep (the scanner hinge's position servo).
   void before_substep();
 
@@ -90,8 +90,7 @@ class Robot {
   double scanner_target_ = 0.0;  // rad
   double success_fraction_ = 0.8;
   bool recording_ = false;
-  std::vector<std::string> touched_;
-  std::vector<int> touched_slots_;
+  std::vector<int> touched_slots_;  // object slots in first-touch order
 };
 
 }  // namespace afford

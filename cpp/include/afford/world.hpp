@@ -188,6 +188,8 @@ class World {
   };
   // Name of the object a geom belongs to ("ground", "robot" or the object's name).
   std::string owner_name(dGeomID geom) const;
+  // Name of the object in a slot (GeomTag::index); "?" once it was removed.
+  std::string slot_name(int slot) const;
   // A tag owned by the world, stable for its lifetime.
   GeomTag* make_tag(GeomTag tag);
 
@@ -200,6 +202,9 @@ class World {
     Eigen::Vector3d point;           // contact point, world frame
   };
 
+  void destroy();
+  // Sets mass or density (the other 0) and rebuilds the body.
+  void set_material(const std::string& name, double mass, double density);
   static void near_callback(void* data, dGeomID a, dGeomID b);
   void collide_pair(dGeomID a, dGeomID b);
   void substep();
