@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # afford's whole set-up, then one job:
 #   ./setup.sh demo   install everything, then run `afford demo`
-#   ./setup.sh test   install everything, then run every test: the C++ suite under AddressSanitizer
-#                     and UndefinedBehaviorSanitizer, the XML fuzzer for a bounded time, and pytest
+#   ./setup.sh test   install everything, then run every test: clang-format's check, the C++ suite
+#                     under AddressSanitizer and UndefinedBehaviorSanitizer, the XML fuzzer for a
+#                     bounded time, and pytest (which also runs mypy and ruff)
 # Run as root or a user with sudo, on Debian or Ubuntu. Running it again is cheap: installed system
 # packages are skipped and the package is rebuilt only when its sources changed.
 set -euo pipefail
@@ -14,7 +15,7 @@ as_root() { if [ "$(id -u)" -eq 0 ]; then "$@"; else sudo "$@"; fi; }
 
 # --- system packages (apt), only those missing
 packages=(g++ pkg-config libode-dev libeigen3-dev libtinyxml2-dev libgtest-dev)
-[ "$job" = test ] && packages+=(cmake ninja-build clang libclang-rt-14-dev)
+[ "$job" = test ] && packages+=(cmake ninja-build clang libclang-rt-14-dev clang-format)
 python3 -c 'import ensurepip' 2>/dev/null || packages+=(python3-venv)
 python3 -c 'import sysconfig, os, sys; sys.exit(not os.path.exists(os.path.join(sysconfig.get_paths()["include"], "Python.h")))' \
   2>/dev/null || packages+=(python3-dev)
@@ -47,6 +48,10 @@ fi
 
 # --- every test
 export PATH="$PWD/.venv/bin:$PATH"
+echo "== C++ formatting (clang-format, .clang-format)"
+clang-format --dry-run --Werror cpp/include/afford/*.hpp cpp/src/*.cpp bindings/*.cpp bindings/*.hpp \
+  tests/cpp/*.cpp tests/fuzz/*.cpp
+
 echo "== C++ tests under AddressSanitizer + UndefinedBehaviorSanitizer"
 CC=clang CXX=clang++ cmake -S . -B build/sanitize -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DAFFORD_BUILD_TESTS=ON -DAFFORD_SANITIZE=ON -DAFFORD_FUZZ=ON >/dev/null

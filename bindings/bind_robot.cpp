@@ -1,6 +1,5 @@
-#include "afford/robot.hpp"
-
 #include "afford/behaviours.hpp"
+#include "afford/robot.hpp"
 #include "afford/robot_description.hpp"
 #include "bindings.hpp"
 
@@ -10,9 +9,10 @@ void DeclareRobot(py::module_& m) {
   py::class_<RoundedPrism>(m, "RoundedPrism", "A box with rounded vertical edges (two crossed boxes, four cylinders).");
   py::class_<RobotDescription>(m, "RobotDescription", "Every dimension (m), mass (kg) and motor limit of the robot.");
   py::class_<Behaviour>(m, "Behaviour", "An open-loop behaviour: wheel rim speeds (m/s) held for steps of 80 ms.");
-  py::class_<SuccessCriterion>(m, "SuccessCriterion",
-                               "Required displacement in the start frame (m, y left): longitudinal >= "
-                               "min_longitudinal and, if min_lateral != 0, lateral*sign(min_lateral) >= |min_lateral|.");
+  py::class_<SuccessCriterion>(
+      m, "SuccessCriterion",
+      "Required displacement in the start frame (m, y left): longitudinal >= "
+      "min_longitudinal and, if min_lateral != 0, lateral*sign(min_lateral) >= |min_lateral|.");
   py::class_<Outcome>(m, "Outcome", "What a behaviour produced; displacement in the start frame (x forward, y left).");
   py::class_<Robot>(m, "Robot", "The robot inside a World (owned by it).");
 }
@@ -75,8 +75,10 @@ void BindRobot(py::module_& m) {
   m.def("behaviour_named", &behaviour_named, py::arg("name"));
 
   declared<SuccessCriterion>(m, "SuccessCriterion")
-      .def(py::init([](double lon, double lat) { return SuccessCriterion{lon, lat}; }), py::arg("min_longitudinal"),
-           py::arg("min_lateral"))
+      .def(py::init([](double lon, double lat) {
+             return SuccessCriterion{lon, lat};
+           }),
+           py::arg("min_longitudinal"), py::arg("min_lateral"))
       .def_readwrite("min_longitudinal", &SuccessCriterion::min_longitudinal)
       .def_readwrite("min_lateral", &SuccessCriterion::min_lateral)
       .def("met", &SuccessCriterion::met, py::arg("longitudinal"), py::arg("lateral"));
@@ -94,7 +96,8 @@ void BindRobot(py::module_& m) {
             for (size_t i = 0; i < o.path.size(); ++i) m.row(i) = o.path[i].transpose();
             return m;
           },
-          "Robot (x, y, yaw) in the world frame (m, rad): the start, then after each control step; shape (steps + 1, 3).")
+          "Robot (x, y, yaw) in the world frame (m, rad): the start, then after each control step; shape (steps + 1, "
+          "3).")
       .def_readonly("touched", &Outcome::touched, "Objects touched, in first-touch order.")
       .def_readonly("success", &Outcome::success)
       .def_readonly("duration", &Outcome::duration, "s")

@@ -22,7 +22,9 @@ Eigen::Vector4d wxyz_of(const Eigen::Quaterniond& q) { return {q.w(), q.x(), q.y
 }  // namespace
 
 void DeclareShapes(py::module_& m) {
-  py::class_<Pose>(m, "Pose", "A rigid transform: position (m) and unit quaternion (w, x, y, z); world frame x forward, y left, z up.");
+  py::class_<Pose>(
+      m, "Pose",
+      "A rigid transform: position (m) and unit quaternion (w, x, y, z); world frame x forward, y left, z up.");
   py::class_<Shape>(m, "Shape",
                     "A primitive in its owner's frame. dims (m): box = sides (x, y, z); sphere = (radius, 0, 0); "
                     "cylinder/capsule = (radius, length along local z, 0).");

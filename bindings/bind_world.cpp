@@ -1,6 +1,5 @@
-#include "afford/world.hpp"
-
 #include "afford/robot.hpp"
+#include "afford/world.hpp"
 #include "afford/world_xml.hpp"
 #include "bindings.hpp"
 
@@ -59,8 +58,10 @@ void BindWorld(py::module_& m) {
       });
 
   declared<RobotStart>(m, "RobotStart")
-      .def(py::init([](double x, double y, double yaw) { return RobotStart{x, y, yaw}; }), py::arg("x") = 0.0,
-           py::arg("y") = 0.0, py::arg("yaw") = 0.0)
+      .def(py::init([](double x, double y, double yaw) {
+             return RobotStart{x, y, yaw};
+           }),
+           py::arg("x") = 0.0, py::arg("y") = 0.0, py::arg("yaw") = 0.0)
       .def_readwrite("x", &RobotStart::x)
       .def_readwrite("y", &RobotStart::y)
       .def_readwrite("yaw", &RobotStart::yaw);
@@ -76,7 +77,9 @@ void BindWorld(py::module_& m) {
       .def_readwrite("objects", &WorldSpec::objects);
 
   declared<Twist>(m, "Twist")
-      .def(py::init([](const Eigen::Vector3d& l, const Eigen::Vector3d& a) { return Twist{l, a}; }),
+      .def(py::init([](const Eigen::Vector3d& l, const Eigen::Vector3d& a) {
+             return Twist{l, a};
+           }),
            py::arg_v("linear", Eigen::Vector3d::Zero(), "(0.0, 0.0, 0.0)"),
            py::arg_v("angular", Eigen::Vector3d::Zero(), "(0.0, 0.0, 0.0)"))
       .def_readwrite("linear", &Twist::linear)
@@ -93,16 +96,16 @@ void BindWorld(py::module_& m) {
       .def_readonly("centre_of_mass", &ObjectInfo::centre_of_mass)
       .def_property_readonly("name", [](const ObjectInfo& i) { return i.spec.name; })
       .def_property_readonly("pose", [](const ObjectInfo& i) { return i.spec.pose; })
-      .def_property_readonly("mass", [](const ObjectInfo& i) {
-        return i.spec.mass > 0 ? i.spec.mass : i.spec.density * i.spec.volume();
-      });
+      .def_property_readonly(
+          "mass", [](const ObjectInfo& i) { return i.spec.mass > 0 ? i.spec.mass : i.spec.density * i.spec.volume(); });
 
   using release = py::call_guard<py::gil_scoped_release>;
   declared<World>(m, "World")
       .def(py::init<const WorldSpec&, const RobotDescription&>(), py::arg_v("spec", WorldSpec{}, "WorldSpec()"),
            py::arg_v("robot", RobotDescription::kurt3d(), "RobotDescription.kurt3d()"))
       .def_static(
-          "load", [](const std::string& path, const RobotDescription& robot) {
+          "load",
+          [](const std::string& path, const RobotDescription& robot) {
             return std::make_unique<World>(load_world_xml(path), robot);
           },
           py::arg("path"), py::arg_v("robot", RobotDescription::kurt3d(), "RobotDescription.kurt3d()"),

@@ -1,5 +1,4 @@
 #include "afford/world_xml.hpp"
-
 #include "bindings.hpp"
 
 namespace afford::bindings {
@@ -18,7 +17,8 @@ void BindWorldXml(py::module_& m) {
       .def_readwrite("max_extent", &XmlLimits::max_extent);
   m.def("load_world_xml", &load_world_xml, py::arg("path"), py::arg_v("limits", XmlLimits{}, "XmlLimits()"),
         "Reads a world file; WorldFormatError names file:line and what was expected.");
-  m.def("parse_world_xml", &parse_world_xml, py::arg("text"), py::arg("path"), py::arg_v("limits", XmlLimits{}, "XmlLimits()"),
+  m.def("parse_world_xml", &parse_world_xml, py::arg("text"), py::arg("path"),
+        py::arg_v("limits", XmlLimits{}, "XmlLimits()"),
         "Reads a world from text; path names it and anchors relative includes.");
   m.def("world_to_xml", &world_to_xml, py::arg("spec"), "Fully resolved, exact XML of a world spec.");
   m.def("save_world_xml", &save_world_xml, py::arg("spec"), py::arg("path"));

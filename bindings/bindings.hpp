@@ -28,10 +28,13 @@ py::class_<T> declared(py::module_& m, const char* name) {
 // Python equality from the core's exact operator==; other types compare unequal, as in Python.
 template <class T>
 void def_equality(py::class_<T>& cls) {
-  cls.def("__eq__", [](const T& a, const py::object& b) -> py::object {
-    if (!py::isinstance<T>(b)) return py::reinterpret_borrow<py::object>(Py_NotImplemented);
-    return py::bool_(a == b.cast<const T&>());
-  }, py::arg("other"));
+  cls.def(
+      "__eq__",
+      [](const T& a, const py::object& b) -> py::object {
+        if (!py::isinstance<T>(b)) return py::reinterpret_borrow<py::object>(Py_NotImplemented);
+        return py::bool_(a == b.cast<const T&>());
+      },
+      py::arg("other"));
 }
 
 }  // namespace afford::bindings

@@ -9,12 +9,9 @@ const std::vector<Behaviour>& table_5_1() {
   // Table 5.1 of the thesis: wheel speeds (m/s), duration (80 ms steps), required displacements
   // d1 (longitudinal) and d2 (lateral, thesis sign: negative = to the left).
   static const std::vector<Behaviour> table = {
-      {"turn-sharp-left", 0.06, 0.30, 30, 0.50, -0.33},
-      {"turn-left", 0.15, 0.30, 40, 0.47, -0.49},
-      {"turn-smooth-left", 0.21, 0.30, 40, 0.72, -0.36},
-      {"move-forward", 0.25, 0.25, 40, 0.80, 0.00},
-      {"turn-smooth-right", 0.30, 0.21, 40, 0.72, 0.36},
-      {"turn-right", 0.30, 0.15, 40, 0.47, 0.49},
+      {"turn-sharp-left", 0.06, 0.30, 30, 0.50, -0.33},  {"turn-left", 0.15, 0.30, 40, 0.47, -0.49},
+      {"turn-smooth-left", 0.21, 0.30, 40, 0.72, -0.36}, {"move-forward", 0.25, 0.25, 40, 0.80, 0.00},
+      {"turn-smooth-right", 0.30, 0.21, 40, 0.72, 0.36}, {"turn-right", 0.30, 0.15, 40, 0.47, 0.49},
       {"turn-sharp-right", 0.30, 0.06, 30, 0.50, 0.33},
   };
   return table;

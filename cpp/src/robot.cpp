@@ -92,7 +92,8 @@ void RobotDescription::validate() const {
     need(std::isfinite(p->bottom) && p->bottom >= 0, which + " bottom must be >= 0 m");
   }
   need(bulk.bottom >= base.bottom + base.height - 1e-9, "the bulk must sit on or above the base");
-  need(positive(wheel_radius) && positive(wheel_width) && positive(wheel_mass), "wheel radius, width, mass must be positive");
+  need(positive(wheel_radius) && positive(wheel_width) && positive(wheel_mass),
+       "wheel radius, width, mass must be positive");
   need(!wheel_x.empty(), "wheel_x needs at least one axle position");
   for (double x : wheel_x) need(std::isfinite(x), "wheel_x entries must be finite");
   need(base.bottom < 2 * wheel_radius, "the base must clear the ground less than a wheel diameter up");
@@ -122,7 +123,8 @@ Eigen::Vector3d RobotDescription::extent() const {
   double half_len = std::max(base.length, bulk.length) / 2;
   for (double x : wheel_x) half_len = std::max(half_len, std::abs(x) + wheel_radius);
   const double width = std::max({wheel_track + wheel_width, base.width, bulk.width});
-  const double height = std::max({bulk.bottom + bulk.height + scanner_mount_size.z(), scanner_z + scanner_size.z() / 2});
+  const double height =
+      std::max({bulk.bottom + bulk.height + scanner_mount_size.z(), scanner_z + scanner_size.z() / 2});
   return {2 * half_len, width, height};
 }
 
@@ -416,18 +418,18 @@ std::string calibration_key(const RobotDescription& d, const PhysicsConfig& p, c
   };
   for (const RoundedPrism* r : {&d.base, &d.bulk})
     for (double v : {r->length, r->width, r->height, r->corner_radius, r->bottom, r->mass}) add(v);
-  for (double v : {d.wheel_radius, d.wheel_width, d.wheel_mass, d.wheel_track, d.motor_power, d.max_wheel_speed,
-                   d.max_side_torque, d.wheel_friction, d.wheel_lateral_friction, d.body_friction, d.scanner_mount_mass,
-                   d.scanner_mass, d.scanner_x, d.scanner_z, d.scanner_min_pitch, d.scanner_max_pitch,
-                   d.scanner_motor_torque})
+  for (double v :
+       {d.wheel_radius, d.wheel_width, d.wheel_mass, d.wheel_track, d.motor_power, d.max_wheel_speed, d.max_side_torque,
+        d.wheel_friction, d.wheel_lateral_friction, d.body_friction, d.scanner_mount_mass, d.scanner_mass, d.scanner_x,
+        d.scanner_z, d.scanner_min_pitch, d.scanner_max_pitch, d.scanner_motor_torque})
     add(v);
   for (double v : d.wheel_x) add(v);
   for (int i = 0; i < 3; ++i) add(d.scanner_mount_size[i]), add(d.scanner_size[i]), add(p.gravity[i]);
   for (double v : {p.control_step, p.erp, p.cfm, p.contact_erp, p.contact_cfm, p.ground_friction,
                    p.penetration_tolerance, p.max_linear_speed, p.max_angular_speed})
     add(v);
-  for (double v : {double(p.substeps), double(p.solver_iterations), double(p.max_contacts), double(p.seed),
-                   b.v_left, b.v_right, double(b.steps)})
+  for (double v : {double(p.substeps), double(p.solver_iterations), double(p.max_contacts), double(p.seed), b.v_left,
+                   b.v_right, double(b.steps)})
     add(v);
   return k;
 }
@@ -475,7 +477,7 @@ void Robot::set_success_fraction(double fraction) {
 }
 
 Outcome Robot::perform(const Behaviour& b) {
-  WorldEntry entry(world_);  // the whole behaviour, not just each step, belongs to this thread
+  WorldEntry entry(world_);                 // the whole behaviour, not just each step, belongs to this thread
   const SuccessCriterion c = criterion(b);  // calibrated in a world of its own, before this one moves
   Outcome o = run(b);
   o.success = c.met(o.longitudinal, o.lateral);

@@ -28,10 +28,14 @@ double Pose::yaw() const {
 
 const char* shape_type_name(ShapeType type) {
   switch (type) {
-    case ShapeType::Box: return "box";
-    case ShapeType::Sphere: return "sphere";
-    case ShapeType::Cylinder: return "cylinder";
-    case ShapeType::Capsule: return "capsule";
+    case ShapeType::Box:
+      return "box";
+    case ShapeType::Sphere:
+      return "sphere";
+    case ShapeType::Cylinder:
+      return "cylinder";
+    case ShapeType::Capsule:
+      return "capsule";
   }
   return "?";
 }
@@ -46,9 +50,12 @@ ShapeType parse_shape_type(const std::string& name) {
 
 int Shape::dims_used(ShapeType type) {
   switch (type) {
-    case ShapeType::Box: return 3;
-    case ShapeType::Sphere: return 1;
-    default: return 2;
+    case ShapeType::Box:
+      return 3;
+    case ShapeType::Sphere:
+      return 1;
+    default:
+      return 2;
   }
 }
 
@@ -59,10 +66,9 @@ void Shape::validate() const {
     const double v = dims[i];
     const bool ok = i < used ? (std::isfinite(v) && v > 0.0) : v == 0.0;
     if (!ok) {
-      throw std::invalid_argument(std::string(shape_type_name(type)) + " dimensions must be " +
-                                  std::to_string(used) + " finite positive numbers (" +
-                                  meaning[static_cast<int>(type)] + ", metres), got dims[" +
-                                  std::to_string(i) + "] = " + std::to_string(v));
+      throw std::invalid_argument(std::string(shape_type_name(type)) + " dimensions must be " + std::to_string(used) +
+                                  " finite positive numbers (" + meaning[static_cast<int>(type)] +
+                                  ", metres), got dims[" + std::to_string(i) + "] = " + std::to_string(v));
     }
   }
   if (!offset.position.allFinite() || !offset.orientation.coeffs().allFinite() ||
@@ -74,10 +80,14 @@ void Shape::validate() const {
 double Shape::volume() const {
   const double r = dims[0];
   switch (type) {
-    case ShapeType::Box: return dims[0] * dims[1] * dims[2];
-    case ShapeType::Sphere: return 4.0 / 3.0 * M_PI * r * r * r;
-    case ShapeType::Cylinder: return M_PI * r * r * dims[1];
-    case ShapeType::Capsule: return M_PI * r * r * dims[1] + 4.0 / 3.0 * M_PI * r * r * r;
+    case ShapeType::Box:
+      return dims[0] * dims[1] * dims[2];
+    case ShapeType::Sphere:
+      return 4.0 / 3.0 * M_PI * r * r * r;
+    case ShapeType::Cylinder:
+      return M_PI * r * r * dims[1];
+    case ShapeType::Capsule:
+      return M_PI * r * r * dims[1] + 4.0 / 3.0 * M_PI * r * r * r;
   }
   return 0.0;
 }
@@ -90,12 +100,14 @@ double Shape::lowest_z(const Pose& owner) const {
   switch (type) {
     case ShapeType::Box:
       return c - 0.5 * (std::abs(zrow.x()) * dims[0] + std::abs(zrow.y()) * dims[1] + std::abs(zrow.z()) * dims[2]);
-    case ShapeType::Sphere: return c - dims[0];
+    case ShapeType::Sphere:
+      return c - dims[0];
     case ShapeType::Cylinder: {
       const double az = std::abs(zrow.z());
       return c - 0.5 * dims[1] * az - dims[0] * std::sqrt(std::max(0.0, 1.0 - az * az));
     }
-    case ShapeType::Capsule: return c - 0.5 * dims[1] * std::abs(zrow.z()) - dims[0];
+    case ShapeType::Capsule:
+      return c - 0.5 * dims[1] * std::abs(zrow.z()) - dims[0];
   }
   return c;
 }

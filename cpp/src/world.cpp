@@ -33,10 +33,14 @@ void to_ode(const Eigen::Quaterniond& q, dReal out[4]) {
 
 dGeomID create_geom(dSpaceID space, const Shape& s) {
   switch (s.type) {
-    case ShapeType::Box: return dCreateBox(space, s.dims[0], s.dims[1], s.dims[2]);
-    case ShapeType::Sphere: return dCreateSphere(space, s.dims[0]);
-    case ShapeType::Cylinder: return dCreateCylinder(space, s.dims[0], s.dims[1]);
-    case ShapeType::Capsule: return dCreateCapsule(space, s.dims[0], s.dims[1]);
+    case ShapeType::Box:
+      return dCreateBox(space, s.dims[0], s.dims[1], s.dims[2]);
+    case ShapeType::Sphere:
+      return dCreateSphere(space, s.dims[0]);
+    case ShapeType::Cylinder:
+      return dCreateCylinder(space, s.dims[0], s.dims[1]);
+    case ShapeType::Capsule:
+      return dCreateCapsule(space, s.dims[0], s.dims[1]);
   }
   return nullptr;
 }
@@ -45,10 +49,18 @@ dGeomID create_geom(dSpaceID space, const Shape& s) {
 dMass unit_mass(const Shape& s) {
   dMass m;
   switch (s.type) {
-    case ShapeType::Box: dMassSetBox(&m, 1.0, s.dims[0], s.dims[1], s.dims[2]); break;
-    case ShapeType::Sphere: dMassSetSphere(&m, 1.0, s.dims[0]); break;
-    case ShapeType::Cylinder: dMassSetCylinder(&m, 1.0, 3, s.dims[0], s.dims[1]); break;
-    case ShapeType::Capsule: dMassSetCapsule(&m, 1.0, 3, s.dims[0], s.dims[1]); break;
+    case ShapeType::Box:
+      dMassSetBox(&m, 1.0, s.dims[0], s.dims[1], s.dims[2]);
+      break;
+    case ShapeType::Sphere:
+      dMassSetSphere(&m, 1.0, s.dims[0]);
+      break;
+    case ShapeType::Cylinder:
+      dMassSetCylinder(&m, 1.0, 3, s.dims[0], s.dims[1]);
+      break;
+    case ShapeType::Capsule:
+      dMassSetCapsule(&m, 1.0, 3, s.dims[0], s.dims[1]);
+      break;
   }
   dMatrix3 R;
   dQuaternion q;
@@ -98,7 +110,8 @@ void PhysicsConfig::validate() const {
 void ObjectSpec::validate() const {
   const std::string who = "object '" + name + "': ";
   if (name.empty()) throw std::invalid_argument("object: name must not be empty");
-  if (name == "ground" || name == "robot") throw std::invalid_argument(who + "the names 'ground' and 'robot' are reserved");
+  if (name == "ground" || name == "robot")
+    throw std::invalid_argument(who + "the names 'ground' and 'robot' are reserved");
   if (shapes.empty()) throw std::invalid_argument(who + "needs at least one shape");
   for (const Shape& s : shapes) {
     try {
@@ -223,8 +236,10 @@ void World::build_object(Object& obj) {
   }
   // total now has unit density: scale to the requested density or mass.
   const double volume = total.mass;
-  if (s.mass > 0) dMassAdjust(&total, s.mass);
-  else dMassAdjust(&total, s.density * volume);
+  if (s.mass > 0)
+    dMassAdjust(&total, s.mass);
+  else
+    dMassAdjust(&total, s.density * volume);
   obj.com = Eigen::Vector3d(total.c[0], total.c[1], total.c[2]);
   obj.body_mass = total.mass;
   dMassTranslate(&total, -total.c[0], -total.c[1], -total.c[2]);  // ODE wants the centre of mass at the body origin
@@ -524,9 +539,9 @@ void World::near_callback(void* data, dGeomID a, dGeomID b) {
 
 void World::collide_pair(dGeomID a, dGeomID b) {
   dBodyID ba = dGeomGetBody(a), bb = dGeomGetBody(b);
-  if (!ba && !bb) return;               // static against static
-  if (ba == bb) return;                 // parts of one composite
-  if (!ba) {                            // keep the moving body first so body1 is never null
+  if (!ba && !bb) return;  // static against static
+  if (ba == bb) return;    // parts of one composite
+  if (!ba) {               // keep the moving body first so body1 is never null
     std::swap(a, b);
     std::swap(ba, bb);
   }
@@ -625,7 +640,8 @@ void World::check_state() {
     const dReal* v = dBodyGetLinearVel(b);
     const dReal* w = dBodyGetAngularVel(b);
     std::string why;
-    if (!finite3(p) || !std::isfinite(q[3]) || !finite3(q) || !finite3(v) || !finite3(w)) why = "a non-finite state (NaN or Inf)";
+    if (!finite3(p) || !std::isfinite(q[3]) || !finite3(q) || !finite3(v) || !finite3(w))
+      why = "a non-finite state (NaN or Inf)";
     else if (norm3(v) > physics_.max_linear_speed)
       why = "linear speed " + fmt_m(norm3(v)) + " m/s (limit " + fmt_m(physics_.max_linear_speed) + ")";
     else if (norm3(w) > physics_.max_angular_speed)
@@ -643,7 +659,8 @@ void World::check_state() {
 void World::step(int control_steps) {
   if (control_steps < 0) throw std::invalid_argument("control_steps must be >= 0");
   WorldEntry entry(*this);
-  if (broken_) throw SimulationError("the world is broken (" + broken_reason_ + "); call reset() before stepping again");
+  if (broken_)
+    throw SimulationError("the world is broken (" + broken_reason_ + "); call reset() before stepping again");
   ensure_ode_ready();
   try {
     for (int k = 0; k < control_steps; ++k) {

@@ -76,7 +76,8 @@ class Reader {
       fail({path, e->GetLineNum()}, "elements nested " + std::to_string(depth) + " deep, over the limit of " +
                                         std::to_string(limits_.max_element_depth));
     for (const tinyxml2::XMLNode* n = e->FirstChild(); n; n = n->NextSibling()) {
-      if (const auto* c = n->ToElement()) check_depth(c, path, depth + 1);
+      if (const auto* c = n->ToElement())
+        check_depth(c, path, depth + 1);
       else if (const auto* t = n->ToText()) {
         const std::string s = t->Value();
         if (s.find_first_not_of(" \t\r\n") != std::string::npos)
@@ -103,8 +104,8 @@ class Reader {
     Node n = detach_attrs_only(e, path);
     for (const tinyxml2::XMLElement* c = e->FirstChildElement(); c; c = c->NextSiblingElement()) {
       if (std::string(c->Name()) != "shape")
-        fail({path, c->GetLineNum()}, "unknown element <" + std::string(c->Name()) + "> inside <" + n.tag +
-                                          ">: expected <shape>");
+        fail({path, c->GetLineNum()},
+             "unknown element <" + std::string(c->Name()) + "> inside <" + n.tag + ">: expected <shape>");
       if (c->FirstChildElement()) fail({path, c->GetLineNum()}, "<shape> takes no child elements");
       n.shapes.push_back(detach(c, path));
     }
@@ -126,8 +127,8 @@ class Reader {
       } else if (tag == "template") {
         Node n = detach(e, path);
         const std::string name = require(n, "name").value;
-        if (templates_.count(name)) fail(at, "template '" + name + "' is defined twice (first at " +
-                                                 templates_[name].origin.where() + ")");
+        if (templates_.count(name))
+          fail(at, "template '" + name + "' is defined twice (first at " + templates_[name].origin.where() + ")");
         templates_[name] = n;
         read_object(n, true);  // validate it now, standing alone
       } else if (is_world && tag == "object") {
@@ -193,7 +194,8 @@ class Reader {
     tinyxml2::XMLDocument doc;
     const tinyxml2::XMLElement* top = parse(doc, buf.str(), key);
     if (std::string(top->Name()) != "library")
-      fail({key, top->GetLineNum()}, "an included file's root must be <library>, got <" + std::string(top->Name()) + ">");
+      fail({key, top->GetLineNum()},
+           "an included file's root must be <library>, got <" + std::string(top->Name()) + ">");
     read_children(top, key, false, depth);
     stack_.pop_back();
   }
@@ -301,8 +303,12 @@ class Reader {
         s.dims = Eigen::Vector3d(v[0], v[1], v[2]);
         break;
       }
-      case ShapeType::Sphere: s.dims = Eigen::Vector3d(positive_length(n, "radius"), 0, 0); break;
-      default: s.dims = Eigen::Vector3d(positive_length(n, "radius"), positive_length(n, "length"), 0); break;
+      case ShapeType::Sphere:
+        s.dims = Eigen::Vector3d(positive_length(n, "radius"), 0, 0);
+        break;
+      default:
+        s.dims = Eigen::Vector3d(positive_length(n, "radius"), positive_length(n, "length"), 0);
+        break;
     }
     // A box has no radius; a sphere has no size or length; and so on.
     const std::set<std::string> dim_keys = {"size", "radius", "length"};
@@ -318,8 +324,8 @@ class Reader {
   // An <object> (optionally from a template) or a <template>, into a spec.
   ObjectSpec read_object(Node n, bool is_template) {
     static const std::initializer_list<const char*> kObjectAttrs = {
-        "name", "use", "label", "shape", "size", "radius", "length", "pos", "rpy_deg", "yaw_deg", "quat",
-        "mass", "density", "friction", "fixed", "color"};
+        "name",    "use",     "label", "shape", "size",    "radius",   "length", "pos",
+        "rpy_deg", "yaw_deg", "quat",  "mass",  "density", "friction", "fixed",  "color"};
     static const std::initializer_list<const char*> kTemplateAttrs = {
         "name", "label", "shape", "size", "radius", "length", "mass", "density", "friction", "fixed", "color"};
     check_attrs(n, is_template ? kTemplateAttrs : kObjectAttrs);
@@ -363,7 +369,8 @@ class Reader {
     if (!has_shape_attr)
       for (const char* k : {"size", "radius", "length"})
         if (n.attrs.count(k))
-          fail(n.attrs[k].origin, "a composite takes its dimensions on its <shape> children, not '" + std::string(k) + "'");
+          fail(n.attrs[k].origin,
+               "a composite takes its dimensions on its <shape> children, not '" + std::string(k) + "'");
     if (!is_template) o.pose = read_pose(n);
     const bool has_mass = n.attrs.count("mass"), has_density = n.attrs.count("density");
     if (has_mass == has_density) {
@@ -372,7 +379,8 @@ class Reader {
     }
     if (has_mass) {
       o.mass = numbers(n.attrs["mass"], "mass", 1, "kilograms")[0];
-      if (!(o.mass > 0)) fail(n.attrs["mass"].origin, "'mass' must be positive (kg), got '" + n.attrs["mass"].value + "'");
+      if (!(o.mass > 0))
+        fail(n.attrs["mass"].origin, "'mass' must be positive (kg), got '" + n.attrs["mass"].value + "'");
     }
     if (has_density) {
       o.density = numbers(n.attrs["density"], "density", 1, "kg/m^3")[0];
@@ -385,9 +393,12 @@ class Reader {
     }
     if (n.attrs.count("fixed")) {
       const Attr& f = n.attrs["fixed"];
-      if (f.value == "true") o.fixed = true;
-      else if (f.value == "false") o.fixed = false;
-      else fail(f.origin, "'fixed' must be true or false, got '" + f.value + "'");
+      if (f.value == "true")
+        o.fixed = true;
+      else if (f.value == "false")
+        o.fixed = false;
+      else
+        fail(f.origin, "'fixed' must be true or false, got '" + f.value + "'");
     }
     if (n.attrs.count("color")) {
       const auto v = numbers(n.attrs["color"], "color", 3, "r g b in [0, 1]");
@@ -418,7 +429,8 @@ class Reader {
       auto it = n.attrs.find(k);
       if (it == n.attrs.end()) return;
       const double v = numbers(it->second, k, 1, "an integer")[0];
-      if (v != std::floor(v) || std::abs(v) > 1e9) fail(it->second.origin, std::string("'") + k + "' must be an integer");
+      if (v != std::floor(v) || std::abs(v) > 1e9)
+        fail(it->second.origin, std::string("'") + k + "' must be an integer");
       out = static_cast<int>(v);
     };
     p.control_step = number(n, "control_step", p.control_step);
@@ -466,14 +478,29 @@ std::string escape(const std::string& s) {
   std::string out;
   for (char c : s) {
     switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      case '\n': out += "&#10;"; break;
-      case '\r': out += "&#13;"; break;
-      case '\t': out += "&#9;"; break;
-      default: out += c;
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      case '\n':
+        out += "&#10;";
+        break;
+      case '\r':
+        out += "&#13;";
+        break;
+      case '\t':
+        out += "&#9;";
+        break;
+      default:
+        out += c;
     }
   }
   return out;
@@ -481,15 +508,18 @@ std::string escape(const std::string& s) {
 
 std::string pose_attrs(const Pose& p) {
   const auto& q = p.orientation;
-  return " pos=\"" + exact3(p.position) + "\" quat=\"" + exact(q.w()) + " " + exact(q.x()) + " " + exact(q.y()) +
-         " " + exact(q.z()) + "\"";
+  return " pos=\"" + exact3(p.position) + "\" quat=\"" + exact(q.w()) + " " + exact(q.x()) + " " + exact(q.y()) + " " +
+         exact(q.z()) + "\"";
 }
 
 std::string dims_attrs(const Shape& s) {
   switch (s.type) {
-    case ShapeType::Box: return " size=\"" + exact3(s.dims) + "\"";
-    case ShapeType::Sphere: return " radius=\"" + exact(s.dims[0]) + "\"";
-    default: return " radius=\"" + exact(s.dims[0]) + "\" length=\"" + exact(s.dims[1]) + "\"";
+    case ShapeType::Box:
+      return " size=\"" + exact3(s.dims) + "\"";
+    case ShapeType::Sphere:
+      return " radius=\"" + exact(s.dims[0]) + "\"";
+    default:
+      return " radius=\"" + exact(s.dims[0]) + "\" length=\"" + exact(s.dims[1]) + "\"";
   }
 }
 
@@ -536,8 +566,10 @@ std::string world_to_xml(const WorldSpec& spec) {
     const bool basic = o.shapes.size() == 1 && o.shapes[0].offset == Pose{};
     if (basic) out << " shape=\"" << shape_type_name(o.shapes[0].type) << "\"" << dims_attrs(o.shapes[0]);
     out << pose_attrs(o.pose);
-    if (o.mass > 0) out << " mass=\"" << exact(o.mass) << "\"";
-    else out << " density=\"" << exact(o.density) << "\"";
+    if (o.mass > 0)
+      out << " mass=\"" << exact(o.mass) << "\"";
+    else
+      out << " density=\"" << exact(o.density) << "\"";
     out << " friction=\"" << exact(o.friction) << "\" fixed=\"" << (o.fixed ? "true" : "false") << "\" color=\""
         << exact3(o.color) << "\"";
     if (basic) {
@@ -578,8 +610,9 @@ bool operator==(const PhysicsConfig& a, const PhysicsConfig& b) {
          a.max_linear_speed == b.max_linear_speed && a.max_angular_speed == b.max_angular_speed && a.seed == b.seed;
 }
 bool operator==(const WorldSpec& a, const WorldSpec& b) {
-  const bool robots = a.robot.has_value() == b.robot.has_value() &&
-                      (!a.robot || (a.robot->x == b.robot->x && a.robot->y == b.robot->y && a.robot->yaw == b.robot->yaw));
+  const bool robots =
+      a.robot.has_value() == b.robot.has_value() &&
+      (!a.robot || (a.robot->x == b.robot->x && a.robot->y == b.robot->y && a.robot->yaw == b.robot->yaw));
   return robots && a.physics == b.physics && a.objects == b.objects;
 }
 

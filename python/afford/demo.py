@@ -49,7 +49,7 @@ def behaviour_rows(world: World, outcomes: tuple[list[Outcome], list[Outcome]] |
     robot: Robot = world.robot
     free_all, here_all = outcomes if outcomes is not None else perform_all(world)
     rows = []
-    for b, free, out in zip(table_5_1(), free_all, here_all):
+    for b, free, out in zip(table_5_1(), free_all, here_all, strict=True):
         crit = robot.criterion(b)
         rows.append(BehaviourRow(
             behaviour=b.name, v_left=b.v_left, v_right=b.v_right, steps=b.steps,
@@ -99,10 +99,10 @@ def run_demo(world_name: str = "complex_arena", picture: str | Path | None = Non
     n = len(world.names())
     succeeded = sum(r.success for r in rows)
     text = "\n".join([
-        f"afford demo: Kurt3D performs the seven behaviours of Table 5.1, each from the same start,",
+        "afford demo: Kurt3D performs the seven behaviours of Table 5.1, each from the same start,",
         f"in {path.name} ({n} objects). Success is judged from the displacement alone: at least",
         f"{world.robot.success_fraction:.0%} of what the behaviour achieves in free space (d2 is shown left-positive;",
-        f"the thesis writes left as negative).",
+        "the thesis writes left as negative).",
         "",
         format_table(rows),
         "",

@@ -43,7 +43,8 @@ def footprint(shape: Shape, owner: Pose) -> FloatArray:
     d = shape.dims
     ring = np.linspace(0, 2 * math.pi, 48, endpoint=False)
     if shape.type == ShapeType.BOX:
-        local = np.array([[sx * d[0], sy * d[1], sz * d[2]] for sx in (-.5, .5) for sy in (-.5, .5) for sz in (-.5, .5)])
+        signs = (-0.5, 0.5)
+        local = np.array([[sx * d[0], sy * d[1], sz * d[2]] for sx in signs for sy in signs for sz in signs])
     elif shape.type == ShapeType.SPHERE:
         local = d[0] * np.stack([np.cos(ring), np.sin(ring), 0 * ring], 1)
         return np.asarray((c + local)[:, :2], dtype=np.float64)

@@ -45,7 +45,8 @@ const char* kBox = R"(<object name="b" shape="box" size="0.3 0.3 0.3" pos="1 0 0
 
 // The message names the place (file:line) and says what was expected.
 ::testing::AssertionResult names(const std::string& msg, const std::string& where, const std::string& what) {
-  if (msg.find(where) == std::string::npos) return ::testing::AssertionFailure() << "location '" << where << "' missing: " << msg;
+  if (msg.find(where) == std::string::npos)
+    return ::testing::AssertionFailure() << "location '" << where << "' missing: " << msg;
   if (msg.find(what) == std::string::npos) return ::testing::AssertionFailure() << "'" << what << "' missing: " << msg;
   return ::testing::AssertionSuccess();
 }
@@ -191,7 +192,8 @@ TEST_F(Xml, DuplicateNamesAndSecondRobot) {
 }
 
 TEST_F(Xml, OrientationChoicesAreExclusive) {
-  write("w.xml", world(R"(<object name="b" shape="box" size="1 1 1" pos="3 0 0.5" yaw_deg="3" quat="1 0 0 0" density="1"/>)"));
+  write("w.xml",
+        world(R"(<object name="b" shape="box" size="1 1 1" pos="3 0 0.5" yaw_deg="3" quat="1 0 0 0" density="1"/>)"));
   EXPECT_ERROR(error_of("w.xml"), "w.xml:2:", "at most one of 'rpy_deg', 'yaw_deg' and 'quat'");
   write("q.xml", world(R"(<object name="b" shape="box" size="1 1 1" pos="3 0 0.5" quat="2 0 0 0" density="1"/>)"));
   EXPECT_ERROR(error_of("q.xml"), "q.xml:2:", "unit quaternion");
@@ -206,7 +208,10 @@ TEST_F(Xml, Composite) {
   ASSERT_EQ(s.objects[0].shapes.size(), 2u);
   EXPECT_TRUE(s.objects[0].composite());
   EXPECT_EQ(s.objects[0].shapes[1].type, ShapeType::Capsule);
-  write("bad.xml", world(R"(<object name="t" shape="box" size="1 1 1" pos="2 0 0.5" mass="1"><shape type="box" size="1 1 1"/></object>)"));
+  write(
+      "bad.xml",
+      world(
+          R"(<object name="t" shape="box" size="1 1 1" pos="2 0 0.5" mass="1"><shape type="box" size="1 1 1"/></object>)"));
   EXPECT_ERROR(error_of("bad.xml"), "bad.xml:2:", "not both");
 }
 

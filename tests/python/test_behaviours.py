@@ -18,7 +18,8 @@ def free() -> dict[str, afford.Outcome]:
 
 def test_free_space_next_to_table_5_1(free: dict[str, afford.Outcome], report: list[str]) -> None:
     report.append("free-space displacement next to Table 5.1 (lateral left-positive; thesis d2 converted):")
-    report.append(f"  {'behaviour':18s} {'dx':>6s} {'dy':>6s} {'turn':>6s} | {'d1':>5s} {'d2':>6s} | {'ideal dx':>8s} {'ideal dy':>8s}")
+    report.append(f"  {'behaviour':18s} {'dx':>6s} {'dy':>6s} {'turn':>6s} | {'d1':>5s} {'d2':>6s} |"
+                  f" {'ideal dx':>8s} {'ideal dy':>8s}")
     track = afford.RobotDescription.kurt3d().wheel_track
     for b in afford.BEHAVIOURS:
         o = free[b.name]

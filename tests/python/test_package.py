@@ -63,3 +63,9 @@ def test_missing_system_library_is_named(tmp_path: Path, hide: str, package: str
     assert done.returncode != 0
     said = " ".join((done.stdout + done.stderr).split())  # cmake wraps long messages
     assert f"apt-get install {package}" in said
+
+
+def test_python_sources_pass_ruff() -> None:
+    done = subprocess.run([sys.executable, "-m", "ruff", "check", "--config", str(ROOT / "pyproject.toml"),
+                           str(ROOT / "python"), str(ROOT / "tests" / "python")], capture_output=True, text=True)
+    assert done.returncode == 0, done.stdout + done.stderr

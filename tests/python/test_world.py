@@ -145,7 +145,7 @@ def test_one_world_from_two_threads_is_refused_not_raced() -> None:
     def perform() -> None:
         try:
             for b in afford.BEHAVIOURS * 3:
-                guarded(lambda: world.robot.perform(b))
+                guarded(lambda b=b: world.robot.perform(b))
         finally:
             stop.set()
 

@@ -13,7 +13,8 @@ from afford import WorldFormatError
 
 @pytest.mark.parametrize("body,expected", [
     ('<teapot/>', "unknown element <teapot>"),
-    ('<object name="b" shape="box" size="1 1 1" pos="3 0 .5" density="1" colour="1 0 0"/>', "unknown attribute 'colour'"),
+    ('<object name="b" shape="box" size="1 1 1" pos="3 0 .5" density="1" colour="1 0 0"/>',
+     "unknown attribute 'colour'"),
     ('<object name="b" shape="box" pos="3 0 .5" density="1"/>', "needs the attribute 'size'"),
     ('<object name="b" shape="box" size="a b c" pos="3 0 .5" density="1"/>', "'size' must be 3"),
     ('<object name="b" shape="sphere" radius="nan" pos="3 0 .5" density="1"/>', "'radius' must be 1 finite"),

@@ -39,14 +39,15 @@ struct SuccessCriterion {
 // start frame (x forward, y left); heading change in radians, counter-clockwise positive.
 struct Outcome {
   std::string behaviour;
-  double longitudinal = 0.0;       // m
-  double lateral = 0.0;            // m, left positive (Table 5.1's d2 has the opposite sign)
-  double heading_change = 0.0;     // rad
-  Pose final_pose;                 // robot frame in the world frame
-  std::vector<Eigen::Vector3d> path; // robot (x, y, yaw) in the world frame (m, rad) at the start and after each control step
+  double longitudinal = 0.0;    // m
+  double lateral = 0.0;         // m, left positive (Table 5.1's d2 has the opposite sign)
+  double heading_change = 0.0;  // rad
+  Pose final_pose;              // robot frame in the world frame
+  std::vector<Eigen::Vector3d>
+      path;  // robot (x, y, yaw) in the world frame (m, rad) at the start and after each control step
   std::vector<std::string> touched;  // objects the robot touched, in first-touch order
-  bool success = false;            // judged from the displacement alone
-  double duration = 0.0;           // simulated seconds
+  bool success = false;              // judged from the displacement alone
+  double duration = 0.0;             // simulated seconds
 };
 
 }  // namespace afford

@@ -84,10 +84,10 @@ class Robot {
   std::vector<dGeomID> geoms_;
   std::vector<dBodyID> bodies_;
   std::vector<BodyHome> home_;
-  std::vector<Pose> placed_local_;  // each body's pose in the robot frame
+  std::vector<Pose> placed_local_;                         // each body's pose in the robot frame
   Eigen::Vector3d chassis_com_ = Eigen::Vector3d::Zero();  // robot frame
   Eigen::Vector3d scanner_com_ = Eigen::Vector3d::Zero();  // robot frame (hinge centre)
-  double scanner_target_ = 0.0;  // rad
+  double scanner_target_ = 0.0;                            // rad
   double success_fraction_ = 0.8;
   bool recording_ = false;
   std::vector<int> touched_slots_;  // object slots in first-touch order

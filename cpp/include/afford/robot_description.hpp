@@ -27,16 +27,16 @@ struct RobotDescription {
   RoundedPrism bulk;
 
   // Wheels (thesis 3.1, 4.2.2): cylinders on hinges, axes along y; three a side.
-  double wheel_radius = 0.0;          // m
-  double wheel_width = 0.0;           // m
-  double wheel_mass = 0.0;            // kg, each
-  std::vector<double> wheel_x;        // m, axle positions along x (one entry per wheel pair)
-  double wheel_track = 0.0;           // m, distance between left and right wheel centre planes
+  double wheel_radius = 0.0;    // m
+  double wheel_width = 0.0;     // m
+  double wheel_mass = 0.0;      // kg, each
+  std::vector<double> wheel_x;  // m, axle positions along x (one entry per wheel pair)
+  double wheel_track = 0.0;     // m, distance between left and right wheel centre planes
 
   // Motors, one per wheel system (side), belt-coupled so all wheels of a side turn alike.
-  double motor_power = 0.0;           // W per wheel system
-  double max_wheel_speed = 0.0;       // m/s at the wheel rim (no-load speed)
-  double max_side_torque = 0.0;       // N m, stall torque summed over a side's axles
+  double motor_power = 0.0;      // W per wheel system
+  double max_wheel_speed = 0.0;  // m/s at the wheel rim (no-load speed)
+  double max_side_torque = 0.0;  // N m, stall torque summed over a side's axles
 
   // Friction (Coulomb mu; a contact's mu is the geometric mean of its two geoms).
   double wheel_friction = 0.0;          // along the wheel's rolling direction

@@ -13,7 +13,9 @@ struct Pose {
   // The transform applied to a point expressed in this pose's frame.
   Eigen::Vector3d apply(const Eigen::Vector3d& p) const { return position + orientation * p; }
   // This pose composed with a pose expressed in its frame.
-  Pose compose(const Pose& child) const { return {apply(child.position), (orientation * child.orientation).normalized()}; }
+  Pose compose(const Pose& child) const {
+    return {apply(child.position), (orientation * child.orientation).normalized()};
+  }
   // Pose from a position and roll-pitch-yaw angles (radians, R = Rz(yaw) Ry(pitch) Rx(roll)).
   static Pose from_rpy(const Eigen::Vector3d& position, double roll, double pitch, double yaw);
   // Roll, pitch, yaw (radians) of the orientation, inverse of from_rpy.

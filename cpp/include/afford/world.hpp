@@ -61,14 +61,14 @@ struct PhysicsConfig {
 
 // The physical description of an object: one primitive (basic) or several rigidly joined (composite).
 struct ObjectSpec {
-  std::string name;           // unique within a world
-  std::string label;          // free text for reports ("sphere", "lying-cylinder"); never read by physics
-  std::vector<Shape> shapes;  // offsets in the object frame
-  Pose pose;                  // object frame in the world frame
-  double mass = 0.0;          // kg; exactly one of mass and density is > 0
-  double density = 0.0;       // kg/m^3
-  double friction = 0.6;      // Coulomb mu; a pair's mu is the geometric mean of both
-  bool fixed = false;         // attached to the world (no body) or portable
+  std::string name;                      // unique within a world
+  std::string label;                     // free text for reports ("sphere", "lying-cylinder"); never read by physics
+  std::vector<Shape> shapes;             // offsets in the object frame
+  Pose pose;                             // object frame in the world frame
+  double mass = 0.0;                     // kg; exactly one of mass and density is > 0
+  double density = 0.0;                  // kg/m^3
+  double friction = 0.6;                 // Coulomb mu; a pair's mu is the geometric mean of both
+  bool fixed = false;                    // attached to the world (no body) or portable
   Eigen::Vector3d color{0.6, 0.6, 0.6};  // RGB in [0, 1], for pictures
 
   // Throws std::invalid_argument naming the object and what was expected.
@@ -108,8 +108,8 @@ struct Wrench {
 
 // What the supervisor reports of one object.
 struct ObjectInfo {
-  ObjectSpec spec;    // with the current pose, dimensions and mass
-  Twist velocity;     // zero for fixed objects
+  ObjectSpec spec;                                           // with the current pose, dimensions and mass
+  Twist velocity;                                            // zero for fixed objects
   Eigen::Vector3d centre_of_mass = Eigen::Vector3d::Zero();  // world frame
 };
 

@@ -25,7 +25,8 @@ def find_anchors(explicit: str | None = None) -> Path | None:
         if (c / "README.md").is_file():
             return c
     if explicit:
-        raise FileNotFoundError(f"no anchors folder at {explicit}: expected a folder holding README.md and the anchor programs")
+        raise FileNotFoundError(
+            f"no anchors folder at {explicit}: expected a folder holding README.md and the anchor programs")
     return None
 
 

@@ -62,7 +62,7 @@ def measure_afford(repeats: int = 3) -> dict[str, Any]:
         for b in behaviours:  # calibrate the success criteria outside the timed region
             world.robot.criterion(b)
 
-        def seven() -> None:
+        def seven(world: World = world) -> None:
             for b in behaviours:
                 world.robot.perform(b)
                 world.reset()
@@ -130,7 +130,8 @@ def run(repeats: int = 3, anchors: str | None = None) -> dict[str, Any]:
 def format_result(r: dict[str, Any]) -> str:
     """A readable summary of run()."""
     lines = [f"physics: substep {r['substep_s'] * 1e3:.0f} ms, behaviours of 2.4-3.2 s simulated, one core"]
-    lines.append(f"{'objects':>8s} {'ms/behaviour':>13s} {'us/substep':>11s} {'anchor us/step (10 ms)':>23s} {'ratio':>6s}")
+    lines.append(f"{'objects':>8s} {'ms/behaviour':>13s} {'us/substep':>11s} "
+                 f"{'anchor us/step (10 ms)':>23s} {'ratio':>6s}")
     for n in r["ms_per_behaviour"]:
         anchor = r["anchor"]["dt_0.01"].get(n) if r.get("anchor") else None
         a = f"{anchor['us_per_step']:.1f}" if anchor else "-"
