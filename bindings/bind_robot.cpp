@@ -115,6 +115,10 @@ void BindRobot(py::module_& m) {
       .def("set_scanner_pitch", &Robot::set_scanner_pitch, py::arg("pitch"))
       .def_property_readonly("scanner_pitch", &Robot::scanner_pitch)
       .def("scanner_pose", &Robot::scanner_pose)
+      .def("scanner_frame", &Robot::scanner_frame, "The frame a scan sweeps from: hinge centre, robot-aligned.")
+      .def("scan", &Robot::scan, py::arg_v("config", ScannerConfig{}, "ScannerConfig()"),
+           py::arg_v("backend", ScanBackend::Analytic, "ScanBackend.ANALYTIC"), release(),
+           "A 3-D scan of the world as it is now, from scanner_frame().")
       .def("perform", &Robot::perform, py::arg("behaviour"), release(),
            "Runs a whole behaviour open-loop in the core and judges its success from the displacement.")
       .def("criterion", &Robot::criterion, py::arg("behaviour"), release())

@@ -33,8 +33,10 @@ PYBIND11_MODULE(_core, m) {
   DeclareRobot(m);
   DeclareWorld(m);
   DeclareWorldXml(m);
+  DeclareScanner(m);
   BindShapes(m);
-  BindRobot(m);  // before World: World's constructor defaults to a RobotDescription
+  BindScanner(m);  // before Robot: Robot.scan defaults to a ScannerConfig
+  BindRobot(m);    // before World: World's constructor defaults to a RobotDescription
   BindWorld(m);
   BindWorldXml(m);
 }

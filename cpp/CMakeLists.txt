@@ -6,6 +6,7 @@ add_library(afford_core STATIC
   src/behaviours.cpp
   src/world_xml.cpp
   src/raycast.cpp
+  src/scanner.cpp
 )
 target_include_directories(afford_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(afford_core PUBLIC PkgConfig::ODE Eigen3::Eigen tinyxml2::tinyxml2)

@@ -253,6 +253,7 @@ void Robot::build() {
   dGeomSetData(sg, world_.make_tag({World::GeomTag::Robot, 2, false, d.body_friction}));
   dGeomSetBody(sg, scanner_);
   geoms_.push_back(sg);
+  scanner_geom_ = sg;
   scanner_hinge_ = dJointCreateHinge(w, nullptr);
   dJointAttach(scanner_hinge_, scanner_, chassis_);
   dJointSetHingeAnchor(scanner_hinge_, scanner_com_.x(), scanner_com_.y(), scanner_com_.z());
@@ -358,6 +359,15 @@ Pose Robot::scanner_pose() const {
   const dReal* p = dBodyGetPosition(scanner_);
   const dReal* q = dBodyGetQuaternion(scanner_);
   return {Eigen::Vector3d(p[0], p[1], p[2]), Eigen::Quaterniond(q[0], q[1], q[2], q[3])};
+}
+
+RangeImage Robot::scan(const ScannerConfig& config, ScanBackend backend) const {
+  return afford::scan(world_, scanner_frame(), config, backend);
+}
+
+Pose Robot::scanner_frame() const {
+  const Pose robot = pose();
+  return {robot.apply(Eigen::Vector3d(description_.scanner_x, 0, description_.scanner_z)), robot.orientation};
 }
 
 void Robot::before_substep() {

@@ -14,6 +14,7 @@ from __future__ import annotations
 from importlib.metadata import PackageNotFoundError, version
 
 from afford._core import (
+    NO_RETURN,
     Behaviour,
     InterpenetrationError,
     ObjectInfo,
@@ -21,10 +22,13 @@ from afford._core import (
     Outcome,
     PhysicsConfig,
     Pose,
+    RangeImage,
     Robot,
     RobotDescription,
     RobotStart,
     RoundedPrism,
+    ScanBackend,
+    ScannerConfig,
     Shape,
     ShapeType,
     SimulationError,
@@ -39,6 +43,7 @@ from afford._core import (
     load_world_xml,
     parse_world_xml,
     save_world_xml,
+    scan,
     table_5_1,
     world_to_xml,
 )
@@ -55,6 +60,11 @@ BEHAVIOURS: tuple[Behaviour, ...] = tuple(table_5_1())
 
 __all__ = [
     "BEHAVIOURS",
+    "NO_RETURN",
+    "RangeImage",
+    "ScanBackend",
+    "ScannerConfig",
+    "scan",
     "CONCRETE_DENSITY",
     "OBJECT_FRICTION",
     "Behaviour",

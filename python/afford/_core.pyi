@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['Behaviour', 'InterpenetrationError', 'ObjectInfo', 'ObjectSpec', 'Outcome', 'PhysicsConfig', 'Pose', 'Robot', 'RobotDescription', 'RobotStart', 'RoundedPrism', 'Shape', 'ShapeType', 'SimulationError', 'SuccessCriterion', 'Twist', 'World', 'WorldFormatError', 'WorldSpec', 'Wrench', 'XmlLimits', 'behaviour_named', 'load_world_xml', 'parse_world_xml', 'save_world_xml', 'table_5_1', 'world_to_xml']
+__all__: list[str] = ['Behaviour', 'InterpenetrationError', 'NO_RETURN', 'ObjectInfo', 'ObjectSpec', 'Outcome', 'PhysicsConfig', 'Pose', 'RangeImage', 'Robot', 'RobotDescription', 'RobotStart', 'RoundedPrism', 'ScanBackend', 'ScannerConfig', 'Shape', 'ShapeType', 'SimulationError', 'SuccessCriterion', 'Twist', 'World', 'WorldFormatError', 'WorldSpec', 'Wrench', 'XmlLimits', 'behaviour_named', 'load_world_xml', 'parse_world_xml', 'save_world_xml', 'scan', 'table_5_1', 'world_to_xml']
 class WorldFormatError(ValueError):
     pass
 class InterpenetrationError(ValueError):
@@ -441,6 +441,14 @@ class Robot:
         """
         Robot frame (ground under the body centre) in the world frame.
         """
+    def scan(self, config: ScannerConfig = ..., backend: ScanBackend = ...) -> RangeImage:
+        """
+        A 3-D scan of the world as it is now, from scanner_frame().
+        """
+    def scanner_frame(self) -> Pose:
+        """
+        The frame a scan sweeps from: hinge centre, robot-aligned.
+        """
     def scanner_pose(self) -> Pose:
         ...
     def set_scanner_pitch(self, pitch: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -866,6 +874,184 @@ class XmlLimits:
     @max_objects.setter
     def max_objects(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
+class ScannerConfig:
+    """
+    Where a scan's rays go (angles in rad, ranges in m); see afford/scanner.hpp for the frame: alpha 0 = left .. pi = right, beta > 0 looks down, row 0 is up.
+    """
+    def __init__(self) -> None:
+        ...
+    def direction(self, alpha: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        """
+        Unit beam direction in the scanner frame.
+        """
+    def validate(self) -> None:
+        ...
+    @property
+    def alpha_max(self) -> float:
+        """
+        rad, last column (right)
+        """
+    @alpha_max.setter
+    def alpha_max(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def alpha_min(self) -> float:
+        """
+        rad, column 0 (left)
+        """
+    @alpha_min.setter
+    def alpha_min(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def beta_max(self) -> float:
+        """
+        rad, last row (down)
+        """
+    @beta_max.setter
+    def beta_max(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def beta_min(self) -> float:
+        """
+        rad, row 0 (up)
+        """
+    @beta_min.setter
+    def beta_min(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def cols(self) -> int:
+        ...
+    @cols.setter
+    def cols(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_range(self) -> float:
+        """
+        m
+        """
+    @max_range.setter
+    def max_range(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def noise_sigma(self) -> float:
+        """
+        m; 0 switches the noise off
+        """
+    @noise_sigma.setter
+    def noise_sigma(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def row_begin(self) -> int:
+        """
+        first row of the band scanned
+        """
+    @row_begin.setter
+    def row_begin(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def row_end(self) -> int:
+        """
+        one past the band's last row; -1 = rows
+        """
+    @row_end.setter
+    def row_end(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def rows(self) -> int:
+        ...
+    @rows.setter
+    def rows(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def seed(self) -> int:
+        ...
+    @seed.setter
+    def seed(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+class RangeImage:
+    """
+    A scan: ranges (rows x cols, float32 metres, +inf = no return), the angle of each column (alpha) and row (beta), and the scanner pose.
+    """
+    @property
+    def alphas(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        rad, the mirror angle of each column
+        """
+    @property
+    def betas(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        rad, the pitch angle of each row
+        """
+    @property
+    def cols(self) -> int:
+        ...
+    @property
+    def max_range(self) -> float:
+        ...
+    @property
+    def ranges(self) -> numpy.typing.NDArray[numpy.float32]:
+        """
+        float32 (rows, cols) view of the ranges in metres; +inf where nothing returned.
+        """
+    @property
+    def row_begin(self) -> int:
+        ...
+    @property
+    def row_end(self) -> int:
+        ...
+    @property
+    def rows(self) -> int:
+        ...
+    @property
+    def scanner_pose(self) -> Pose:
+        ...
+class ScanBackend:
+    """
+    How rays are cast.
+    
+    Members:
+    
+      ANALYTIC
+    
+      ODE
+    """
+    ANALYTIC: typing.ClassVar[ScanBackend]
+    ODE: typing.ClassVar[ScanBackend]
+    __members__: typing.ClassVar[dict[str, ScanBackend]]
+    @typing.overload
+    def __eq__(self, other: ScanBackend) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: ScanBackend) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
 def behaviour_named(name: str) -> Behaviour:
     ...
 def load_world_xml(path: str, limits: XmlLimits = ...) -> WorldSpec:
@@ -878,6 +1064,10 @@ def parse_world_xml(text: str, path: str, limits: XmlLimits = ...) -> WorldSpec:
     """
 def save_world_xml(spec: WorldSpec, path: str) -> None:
     ...
+def scan(world: World, scanner: Pose, config: ScannerConfig = ..., backend: ScanBackend = ...) -> RangeImage:
+    """
+    Casts a scan from a scanner frame (world frame) against the ground, objects and robot.
+    """
 def table_5_1() -> list[Behaviour]:
     """
     The seven behaviours of Table 5.1, turn-sharp-left ... turn-sharp-right.
@@ -886,3 +1076,4 @@ def world_to_xml(spec: WorldSpec) -> str:
     """
     Fully resolved, exact XML of a world spec.
     """
+NO_RETURN: float

@@ -8,6 +8,7 @@
 
 #include "afford/behaviours.hpp"
 #include "afford/robot_description.hpp"
+#include "afford/scanner.hpp"
 #include "afford/world.hpp"
 
 namespace afford {
@@ -33,6 +34,12 @@ class Robot {
   double scanner_pitch() const;
   // Laser origin (scanner hinge centre) and orientation in the world frame.
   Pose scanner_pose() const;
+  // The scanner frame a scan sweeps from: the hinge centre, aligned with the robot (pitch 0).
+  Pose scanner_frame() const;
+  // A 3-D scan from scanner_frame() of the world as it is now (the robot does not move during it).
+  RangeImage scan(const ScannerConfig& config = {}, ScanBackend backend = ScanBackend::Analytic) const;
+  // The scanner housing's geom, which the beams start inside of and so do not see.
+  dGeomID scanner_housing() const { return scanner_geom_; }
 
   // Runs a whole behaviour open-loop inside the core (b.steps control steps), then stops the wheels.
   // Success is judged from the displacement alone against criterion(b).
@@ -81,6 +88,7 @@ class Robot {
   std::vector<dBodyID> wheels_left_, wheels_right_;
   std::vector<dJointID> hinges_left_, hinges_right_;
   dJointID scanner_hinge_ = nullptr;
+  dGeomID scanner_geom_ = nullptr;
   std::vector<dGeomID> geoms_;
   std::vector<dBodyID> bodies_;
   std::vector<BodyHome> home_;

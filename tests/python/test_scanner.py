@@ -1,0 +1,69 @@
+"""The scanner from Python: a float32 view that keeps its image alive, geometry, the robot's own
+parts, and errors. (tests/cpp/scanner_test.cpp holds the backend cross-check and the noise.)"""
+
+from __future__ import annotations
+
+import gc
+import math
+
+import numpy as np
+import pytest
+
+import afford
+from afford import Pose, RobotStart, ScanBackend, ScannerConfig, World, WorldSpec
+
+
+def small(noise: float = 0.0) -> ScannerConfig:
+    c = ScannerConfig()
+    c.rows, c.cols, c.noise_sigma = 91, 91, noise  # odd: a beam exactly ahead at the horizon
+    return c
+
+
+def test_ranges_are_a_read_only_float32_view_that_outlives_its_image() -> None:
+    world = afford.load_world("complex_arena")
+    ranges = world.robot.scan(small()).ranges
+    gc.collect()
+    assert ranges.dtype == np.float32 and ranges.shape == (91, 91) and ranges.flags.c_contiguous
+    assert not ranges.flags.writeable
+    assert np.isfinite(ranges).any() and np.isinf(ranges).any()  # returns, and the sky: NO_RETURN
+    assert not np.isnan(ranges).any()
+    assert afford.NO_RETURN == math.inf
+
+
+def test_floor_from_python_is_geometry() -> None:
+    cfg = small()
+    img = afford.scan(World(), Pose([0.0, 0.0, 0.47]), cfg)
+    row = cfg.rows - 1
+    d = cfg.direction(img.alphas[cfg.cols // 2], img.betas[row])
+    assert img.ranges[row, cfg.cols // 2] == pytest.approx(0.47 / -d[2], rel=1e-6)
+
+
+def test_an_object_ahead_is_nearer_than_the_floor_behind_it() -> None:
+    spec = WorldSpec(robot=RobotStart(), objects=[afford.box("b", (0.3, 0.6, 0.6), 1.0, 0.0)])
+    world = World(spec)
+    img = world.robot.scan(small())
+    frame = world.robot.scanner_frame()
+    centre_row = int(np.argmin(np.abs(img.betas)))  # the horizon
+    expected = 1.0 - 0.15 - frame.position[0]       # the box's face, straight ahead
+    assert img.ranges[centre_row, 45] == pytest.approx(expected, abs=1e-6)
+
+
+def test_both_backends_agree_from_python() -> None:
+    world = afford.load_world("complex_arena")
+    a = world.robot.scan(small(), ScanBackend.ANALYTIC).ranges
+    b = world.robot.scan(small(), ScanBackend.ODE).ranges
+    both = np.isfinite(a) & np.isfinite(b)
+    assert both.mean() > 0.3
+    np.testing.assert_array_equal(np.isfinite(a), np.isfinite(b))
+    np.testing.assert_allclose(a[both], b[both], atol=1e-6)
+
+
+def test_bad_config_is_a_value_error() -> None:
+    cfg = small()
+    cfg.row_begin, cfg.row_end = 50, 10
+    with pytest.raises(ValueError, match="band"):
+        afford.load_world("empty_arena").robot.scan(cfg)
+    cfg = small()
+    cfg.alpha_max = 4.0
+    with pytest.raises(ValueError, match="alpha"):
+        afford.scan(World(), Pose(), cfg)
