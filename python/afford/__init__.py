@@ -48,6 +48,7 @@ from afford._core import (
     world_to_xml,
 )
 from afford.objects import CONCRETE_DENSITY, OBJECT_FRICTION, box, cylinder, lying_cylinder, sphere
+from afford.range_images import save_range_image, to_colour, to_grey
 from afford.worlds import load_world, world_path, worlds_dir
 
 try:
@@ -65,6 +66,9 @@ __all__ = [
     "ScanBackend",
     "ScannerConfig",
     "scan",
+    "save_range_image",
+    "to_colour",
+    "to_grey",
     "CONCRETE_DENSITY",
     "OBJECT_FRICTION",
     "Behaviour",

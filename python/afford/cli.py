@@ -36,6 +36,20 @@ def _behaviours(args: argparse.Namespace) -> int:
     return 0
 
 
+def _scan(args: argparse.Namespace) -> int:
+    from afford._core import ScannerConfig
+    from afford.range_images import save_range_image
+    from afford.worlds import load_world
+
+    world = load_world(args.world)
+    config = ScannerConfig()
+    config.seed = args.seed
+    image = world.robot.scan(config)
+    out = save_range_image(image, args.png, colour=args.colour)
+    print(f"scanned {args.world}: {image.rows} x {image.cols} beams, written to {out}")
+    return 0
+
+
 def _bench(args: argparse.Namespace) -> int:
     from afford.bench import physics
 
@@ -65,6 +79,13 @@ def build_parser() -> argparse.ArgumentParser:
     beh = sub.add_parser("behaviours", help="free-space displacement of each behaviour next to Table 5.1")
     beh.add_argument("--json", metavar="PATH")
     beh.set_defaults(func=_behaviours)
+
+    scan = sub.add_parser("scan", help="a 720 x 720 laser scan of a world, written as a PNG range image")
+    scan.add_argument("--world", default="complex_arena", help="a shipped world's name or an XML file")
+    scan.add_argument("--png", required=True, metavar="PATH")
+    scan.add_argument("--colour", action="store_true", help="a colour map instead of grey levels")
+    scan.add_argument("--seed", type=int, default=0, help="seed of the range noise")
+    scan.set_defaults(func=_scan)
 
     bench = sub.add_parser("bench", help="benchmarks against the anchors (prints, and writes JSON with --json)")
     bench.add_argument("suite", choices=["physics"])

@@ -67,3 +67,26 @@ def test_bad_config_is_a_value_error() -> None:
     cfg.alpha_max = 4.0
     with pytest.raises(ValueError, match="alpha"):
         afford.scan(World(), Pose(), cfg)
+
+
+def test_grey_levels_follow_range_and_png_round_trips(tmp_path) -> None:  # type: ignore[no-untyped-def]
+    import cv2
+
+    img = afford.load_world("complex_arena").robot.scan(small())
+    grey = afford.to_grey(img)
+    r = np.asarray(img.ranges)
+    hit = np.isfinite(r)
+    np.testing.assert_array_equal(grey[hit], np.round(np.clip(r[hit] / 8.0, 0, 1) * 255).astype(np.uint8))
+    assert (grey[~hit] == 0).all()  # no return is black, as Figure 6.6's unscanned band
+    path = afford.save_range_image(img, tmp_path / "scan.png")
+    np.testing.assert_array_equal(cv2.imread(str(path), cv2.IMREAD_GRAYSCALE), grey)
+    colour = afford.to_colour(img)
+    assert colour.shape == (91, 91, 3) and (colour[~hit] == 0).all()
+
+
+def test_scan_command_writes_a_png(tmp_path) -> None:  # type: ignore[no-untyped-def]
+    from afford.cli import main
+
+    out = tmp_path / "s.png"
+    assert main(["scan", "--world", "simple_arena", "--png", str(out)]) == 0
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
