@@ -15,11 +15,13 @@ void DeclareWorld(py::module_& m);
 void DeclareRobot(py::module_& m);
 void DeclareWorldXml(py::module_& m);
 void DeclareScanner(py::module_& m);
+void DeclareFeatures(py::module_& m);
 void BindShapes(py::module_& m);
 void BindWorld(py::module_& m);
 void BindRobot(py::module_& m);
 void BindWorldXml(py::module_& m);
 void BindScanner(py::module_& m);
+void BindFeatures(py::module_& m);
 
 // The class a Declare* function registered under `name`.
 template <class T>

@@ -20,8 +20,10 @@ PYBIND11_MODULE(_core, m) {
       py::set_error(interpenetration, e.what());
     } catch (const afford::SimulationError& e) {
       py::set_error(simulation, e.what());
-    } catch (const std::out_of_range& e) {  // an unknown object name
+    } catch (const afford::UnknownObjectError& e) {
       py::set_error(PyExc_KeyError, e.what());
+    } catch (const std::out_of_range& e) {  // an index outside a layout or table
+      py::set_error(PyExc_IndexError, e.what());
     } catch (const std::logic_error& e) {
       if (dynamic_cast<const std::invalid_argument*>(&e)) throw;
       py::set_error(PyExc_RuntimeError, e.what());
@@ -34,9 +36,11 @@ PYBIND11_MODULE(_core, m) {
   DeclareWorld(m);
   DeclareWorldXml(m);
   DeclareScanner(m);
+  DeclareFeatures(m);
   BindShapes(m);
   BindScanner(m);  // before Robot: Robot.scan defaults to a ScannerConfig
   BindRobot(m);    // before World: World's constructor defaults to a RobotDescription
   BindWorld(m);
   BindWorldXml(m);
+  BindFeatures(m);
 }

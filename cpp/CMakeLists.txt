@@ -7,6 +7,7 @@ add_library(afford_core STATIC
   src/world_xml.cpp
   src/raycast.cpp
   src/scanner.cpp
+  src/features.cpp
 )
 target_include_directories(afford_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(afford_core PUBLIC PkgConfig::ODE Eigen3::Eigen tinyxml2::tinyxml2)

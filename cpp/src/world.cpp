@@ -211,7 +211,7 @@ std::string World::slot_name(int slot) const {
 
 World::Object& World::find(const std::string& name) {
   auto it = by_name_.find(name);
-  if (it == by_name_.end()) throw std::out_of_range("no object named '" + name + "' in the world");
+  if (it == by_name_.end()) throw UnknownObjectError("no object named '" + name + "' in the world");
   return *slots_[it->second];
 }
 

@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['Behaviour', 'InterpenetrationError', 'NO_RETURN', 'ObjectInfo', 'ObjectSpec', 'Outcome', 'PhysicsConfig', 'Pose', 'RangeImage', 'Robot', 'RobotDescription', 'RobotStart', 'RoundedPrism', 'ScanBackend', 'ScannerConfig', 'Shape', 'ShapeType', 'SimulationError', 'SuccessCriterion', 'Twist', 'World', 'WorldFormatError', 'WorldSpec', 'Wrench', 'XmlLimits', 'behaviour_named', 'load_world_xml', 'parse_world_xml', 'save_world_xml', 'scan', 'table_5_1', 'world_to_xml']
+__all__: list[str] = ['Behaviour', 'FeatureKind', 'FeatureLayout', 'FeatureLocation', 'InterpenetrationError', 'NO_RETURN', 'ObjectInfo', 'ObjectSpec', 'Outcome', 'PhysicsConfig', 'Pose', 'RangeImage', 'Robot', 'RobotDescription', 'RobotStart', 'RoundedPrism', 'ScanBackend', 'ScannerConfig', 'Shape', 'ShapeType', 'SimulationError', 'SuccessCriterion', 'Twist', 'World', 'WorldFormatError', 'WorldSpec', 'Wrench', 'XmlLimits', 'behaviour_named', 'extract_features', 'extract_features_batch', 'extract_grid_features', 'load_world_xml', 'parse_world_xml', 'save_world_xml', 'scan', 'table_5_1', 'world_to_xml']
 class WorldFormatError(ValueError):
     pass
 class InterpenetrationError(ValueError):
@@ -1052,8 +1052,131 @@ class ScanBackend:
     @property
     def value(self) -> int:
         ...
+class FeatureKind:
+    """
+    What a feature is.
+    
+    Members:
+    
+      MIN_RANGE
+    
+      MAX_RANGE
+    
+      MEAN_RANGE
+    
+      THETA
+    
+      PHI
+    """
+    MAX_RANGE: typing.ClassVar[FeatureKind]
+    MEAN_RANGE: typing.ClassVar[FeatureKind]
+    MIN_RANGE: typing.ClassVar[FeatureKind]
+    PHI: typing.ClassVar[FeatureKind]
+    THETA: typing.ClassVar[FeatureKind]
+    __members__: typing.ClassVar[dict[str, FeatureKind]]
+    @typing.overload
+    def __eq__(self, other: FeatureKind) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: FeatureKind) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+class FeatureLocation:
+    """
+    A feature's grid (row, col), kind and histogram bin.
+    """
+    __hash__: typing.ClassVar[None] = None
+    def __eq__(self, other: typing.Any) -> typing.Any:
+        ...
+    def __init__(self, grid_row: typing.SupportsInt | typing.SupportsIndex, grid_col: typing.SupportsInt | typing.SupportsIndex, kind: FeatureKind, bin: typing.SupportsInt | typing.SupportsIndex = 0) -> None:
+        ...
+    @property
+    def bin(self) -> int:
+        ...
+    @property
+    def grid_col(self) -> int:
+        ...
+    @property
+    def grid_row(self) -> int:
+        ...
+    @property
+    def kind(self) -> FeatureKind:
+        ...
+class FeatureLayout:
+    """
+    The feature vector's layout: grid-major, 39 a grid (min, max, mean, 18 theta bins, 18 phi bins). Map indices through it, never by arithmetic of your own.
+    """
+    def __init__(self, grid_rows: typing.SupportsInt | typing.SupportsIndex = 30, grid_cols: typing.SupportsInt | typing.SupportsIndex = 30, bins: typing.SupportsInt | typing.SupportsIndex = 18, pixels_per_grid: typing.SupportsInt | typing.SupportsIndex = 12) -> None:
+        ...
+    def __len__(self) -> int:
+        ...
+    def bin_low_deg(self, kind: FeatureKind, bin: typing.SupportsInt | typing.SupportsIndex) -> float:
+        ...
+    def index(self, location: FeatureLocation) -> int:
+        ...
+    def locate(self, index: typing.SupportsInt | typing.SupportsIndex) -> FeatureLocation:
+        ...
+    def name(self, index: typing.SupportsInt | typing.SupportsIndex) -> str:
+        ...
+    @property
+    def bins(self) -> int:
+        ...
+    @property
+    def grid_cols(self) -> int:
+        ...
+    @property
+    def grid_rows(self) -> int:
+        ...
+    @property
+    def per_grid(self) -> int:
+        ...
+    @property
+    def pixels_per_grid(self) -> int:
+        ...
+    @property
+    def size(self) -> int:
+        ...
 def behaviour_named(name: str) -> Behaviour:
     ...
+def extract_features(image: RangeImage, layout: FeatureLayout = ...) -> numpy.typing.NDArray[numpy.float32]:
+    """
+    The 35,100 features of a 720 x 720 range image (float32).
+    """
+def extract_features_batch(ranges: numpy.ndarray[typing.Any, numpy.dtype[typing.Any]], alphas: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex], betas: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex], max_range: typing.SupportsFloat | typing.SupportsIndex = 8.0, layout: FeatureLayout = ...) -> numpy.typing.NDArray[numpy.float32]:
+    """
+    Features of many range images (n x rows x cols float32, sharing their angles): (n, 35100) float32.
+    """
+def extract_grid_features(image: RangeImage, grids: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], layout: FeatureLayout = ...) -> numpy.typing.NDArray[numpy.float32]:
+    """
+    Only the given grids' features (grid_row * grid_cols + grid_col), each exactly as extract_features gives it.
+    """
 def load_world_xml(path: str, limits: XmlLimits = ...) -> WorldSpec:
     """
     Reads a world file; WorldFormatError names file:line and what was expected.

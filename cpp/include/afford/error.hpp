@@ -17,6 +17,12 @@ class InterpenetrationError : public std::invalid_argument {
   using std::invalid_argument::invalid_argument;
 };
 
+// A name that no object of the world has (Python: KeyError).
+class UnknownObjectError : public std::out_of_range {
+ public:
+  using std::out_of_range::out_of_range;
+};
+
 // A step that produced a non-finite or exploding state, or an error raised inside ODE.
 // The world refuses to step again until reset().
 class SimulationError : public std::runtime_error {

@@ -1,0 +1,81 @@
+#pragma once
+// The range-image features of the thesis (section 5.2, Figures 5.4-5.8): 35,100 per scan.
+//
+//  1. 2 x 2 averaging: the 720 x 720 image becomes 360 x 360; a pixel is the mean of its returns
+//     (no-return beams excluded; no return if none of the four returned); its angles are the means
+//     of its beams' angles.
+//  2. Points from (alpha, beta, r) in the scanner frame (x forward, y left, z up):
+//     p = r (sin a cos b, cos a, -sin a sin b), the thesis's formulas written in this frame.
+//  3. A normal per pixel: the mean of the four cross products (p1 - p) x (p2 - p) over the
+//     counter-clockwise pairs of its 4-neighbours (right, up), (up, left), (left, down), (down,
+//     right) that both returned; turned to face the scanner; none if no pair returned.
+//  4. The normal's angles: phi = its angle from the up axis, in [0, 180] deg (floor 0, wall 90,
+//     ceiling 180); theta = the heading of its horizontal part, atan2(n_y, -n_x), in (-180, 180]
+//     deg: 0 for a surface faced head-on (normal along -x), +90 for one facing the robot's left
+//     (normal along +y), and 0 for a normal with no horizontal part.
+//  5. 30 x 30 grids of 12 x 12 pixels; per grid: minimum, maximum and mean range of its returns,
+//     then the 18-bin histogram of theta (20-deg bins from -180) and of phi (10-deg bins from 0),
+//     as fractions of the grid's pixels that have a normal. A grid with no return has the three
+//     ranges at max_range and empty histograms: never a NaN.
+#include <array>
+#include <string>
+#include <vector>
+
+#include "afford/scanner.hpp"
+
+namespace afford {
+
+// What one feature is.
+enum class FeatureKind { MinRange, MaxRange, MeanRange, Theta, Phi };
+
+// Where a feature sits: its grid, its kind and, for histograms, its bin.
+struct FeatureLocation {
+  int grid_row = 0, grid_col = 0;
+  FeatureKind kind = FeatureKind::MinRange;
+  int bin = 0;  // 0 for the three ranges
+  bool operator==(const FeatureLocation& o) const {
+    return grid_row == o.grid_row && grid_col == o.grid_col && kind == o.kind && bin == o.bin;
+  }
+};
+
+// The layout of the feature vector: grid-major, 39 features a grid (min, max, mean, 18 theta bins,
+// 18 phi bins). Every later stage maps indices through it, never by arithmetic of its own.
+class FeatureLayout {
+ public:
+  FeatureLayout(int grid_rows = 30, int grid_cols = 30, int bins = 18, int pixels_per_grid = 12);
+  int grid_rows() const { return grid_rows_; }
+  int grid_cols() const { return grid_cols_; }
+  int bins() const { return bins_; }
+  int pixels_per_grid() const { return pixels_; }
+  int per_grid() const { return 3 + 2 * bins_; }
+  int size() const { return grid_rows_ * grid_cols_ * per_grid(); }
+  // The downscaled image the grids tile (rows, cols).
+  int image_rows() const { return grid_rows_ * pixels_; }
+  int image_cols() const { return grid_cols_ * pixels_; }
+  // Index -> location and back; both throw std::out_of_range naming the bad value.
+  FeatureLocation locate(int index) const;
+  int index(const FeatureLocation& where) const;
+  // "g03_17.min", "g03_17.theta[05]", ... (grid row, grid col, kind, bin).
+  std::string name(int index) const;
+  // Bin edges in degrees: theta [-180 + 360 k / bins], phi [180 k / bins].
+  double bin_low_deg(FeatureKind kind, int bin) const;
+
+ private:
+  int grid_rows_, grid_cols_, bins_, pixels_;
+};
+
+// The features of a range image; the image must be 2 x layout.image_rows() by 2 x image_cols().
+// Throws std::invalid_argument naming the expected and the actual sizes.
+std::vector<float> extract_features(const RangeImage& image, const FeatureLayout& layout = {});
+// Only the features of the given grids (grid_row * grid_cols + grid_col), in that order, each
+// grid's 39 values exactly as extract_features computes them; costs in proportion to the grids.
+std::vector<float> extract_grid_features(const RangeImage& image, const std::vector<int>& grids,
+                                         const FeatureLayout& layout = {});
+
+// Features of n range images stored back to back (n x rows x cols float32, row-major) that share
+// their angles and max_range; out receives n x layout.size() floats.
+void extract_features_batch(const float* ranges, std::size_t n, const std::vector<double>& alphas,
+                            const std::vector<double>& betas, double max_range, const FeatureLayout& layout,
+                            float* out);
+
+}  // namespace afford
