@@ -51,13 +51,17 @@ def _scan(args: argparse.Namespace) -> int:
 
 
 def _bench(args: argparse.Namespace) -> int:
-    from afford.bench import physics
+    from afford.bench import features, physics, scan
 
     if args.suite == "physics":
         result = physics.run(repeats=args.repeats, anchors=args.anchors)
         print(physics.format_result(result))
-    else:  # pragma: no cover - argparse restricts choices
-        raise SystemExit(f"unknown suite {args.suite}")
+    elif args.suite == "scan":
+        result = scan.run(repeats=args.repeats)
+        print(scan.format_result(result))
+    else:
+        result = features.run(repeats=args.repeats)
+        print(features.format_result(result))
     _write_json(args.json, result)
     return 0
 
@@ -88,7 +92,7 @@ def build_parser() -> argparse.ArgumentParser:
     scan.set_defaults(func=_scan)
 
     bench = sub.add_parser("bench", help="benchmarks against the anchors (prints, and writes JSON with --json)")
-    bench.add_argument("suite", choices=["physics"])
+    bench.add_argument("suite", choices=["physics", "scan", "features"])
     bench.add_argument("--json", metavar="PATH")
     bench.add_argument("--repeats", type=int, default=3, help="timed repetitions per figure (best is kept)")
     bench.add_argument("--anchors", metavar="DIR", help="folder with the anchor programs (default: ../shared/anchors)")

@@ -59,3 +59,24 @@ def test_bench_physics_json(tmp_path: Path, report: list[str]) -> None:
     if r["anchor"] is not None:
         report.append("physics bench (one run, noisy): us per substep afford / anchor at 10 ms: "
                       + ", ".join(f"{n} objects {v:.2f}x" for n, v in r["ratio_us_per_substep_vs_anchor"].items()))
+
+
+def test_bench_scan_json(tmp_path: Path, report: list[str]) -> None:
+    out = tmp_path / "scan.json"
+    assert main(["bench", "scan", "--repeats", "1", "--json", str(out)]) == 0
+    r = json.loads(out.read_text())
+    for n in ("10", "40"):
+        s = r["scenes"][n]
+        assert {"afford_ms", "ode_ms", "embree_ms"} <= set(s)
+        assert s["afford_ms"] < s["ode_ms"]  # an exact caster that exploits the scan beats one ray at a time
+    ratios = [f"{n} objects {s['afford_vs_ode']:.0f}x, vs Embree {s['afford_vs_embree']:.1f}x"
+              for n, s in r["scenes"].items()]
+    report.append("scan bench (one run, noisy): afford vs ODE " + "; ".join(ratios))
+
+
+def test_bench_features_json(tmp_path: Path) -> None:
+    out = tmp_path / "features.json"
+    assert main(["bench", "features", "--repeats", "1", "--json", str(out)]) == 0
+    r = json.loads(out.read_text())
+    assert {"afford_full_ms", "afford_relevant_ms", "numpy_ms"} <= set(r)
+    assert r["afford_relevant_ms"] < r["afford_full_ms"]  # 45 of 900 grids cost a fraction of all
