@@ -78,33 +78,57 @@ namespace {
 
 constexpr double kRadToDeg = 180.0 / M_PI;
 
-// The downscaled image, computed lazily per pixel so that any set of grids sees exactly the values
-// the whole image would give (each value depends on the source beams alone).
+// The downscaled image over a window of pixels (plus a one-pixel margin for the normals), with its
+// points. Every value depends on the source beams alone and is computed by the same arithmetic
+// whatever the window, so any set of grids sees exactly what the whole image gives.
 class Downscaled {
  public:
-  Downscaled(const RangeImage& img) : img_(img), rows_(img.rows / 2), cols_(img.cols / 2) {}
-  int rows() const { return rows_; }
-  int cols() const { return cols_; }
-
-  // Mean of the returns of the 2 x 2 beams (kNoReturn if none returned), in metres.
-  float range(int i, int j) const {
-    float sum = 0;
-    int n = 0;
-    for (int di = 0; di < 2; ++di)
-      for (int dj = 0; dj < 2; ++dj) {
-        const float r = img_.at(2 * i + di, 2 * j + dj);
-        if (r != kNoReturn) sum += r, ++n;
+  Downscaled(const RangeImage& img, int row0, int row1, int col0, int col1)
+      : rows_(img.rows / 2),
+        cols_(img.cols / 2),
+        r0_(std::max(0, row0 - 1)),
+        c0_(std::max(0, col0 - 1)),
+        h_(std::min(rows_, row1 + 1) - r0_),
+        w_(std::min(cols_, col1 + 1) - c0_),
+        range_(static_cast<size_t>(h_) * w_),
+        point_(static_cast<size_t>(h_) * w_) {
+    std::vector<double> sin_a(w_), cos_a(w_);
+    for (int j = 0; j < w_; ++j) {
+      const int c = c0_ + j;
+      const double a = 0.5 * (img.alphas[2 * c] + img.alphas[2 * c + 1]);
+      sin_a[j] = std::sin(a);
+      cos_a[j] = std::cos(a);
+    }
+    for (int i = 0; i < h_; ++i) {
+      const int r = r0_ + i;
+      const double b = 0.5 * (img.betas[2 * r] + img.betas[2 * r + 1]);
+      const double sin_b = std::sin(b), cos_b = std::cos(b);
+      const float* top = img.ranges.data() + static_cast<size_t>(2 * r) * img.cols;
+      const float* bottom = top + img.cols;
+      for (int j = 0; j < w_; ++j) {
+        const int c = 2 * (c0_ + j);
+        // Mean of the 2 x 2 beams' returns, always summed in the same order.
+        float sum = 0;
+        int n = 0;
+        for (float v : {top[c], top[c + 1], bottom[c], bottom[c + 1]})
+          if (v != kNoReturn) sum += v, ++n;
+        const float mean = n ? sum / n : kNoReturn;
+        range_[i * w_ + j] = mean;
+        point_[i * w_ + j] = Eigen::Vector3d::Zero();
+        if (mean != kNoReturn)
+          point_[i * w_ + j] = double(mean) * Eigen::Vector3d(sin_a[j] * cos_b, cos_a[j], -sin_a[j] * sin_b);
       }
-    return n ? sum / n : kNoReturn;
+    }
   }
-  // The point of a pixel in the scanner frame; false when it has no return or lies outside.
+
+  // Mean range of a pixel of the window (kNoReturn if none of its beams returned), metres.
+  float range(int i, int j) const { return range_[(i - r0_) * w_ + (j - c0_)]; }
+  // The point of a pixel in the scanner frame; false when it has no return or lies outside the image.
   bool point(int i, int j, Eigen::Vector3d& p) const {
     if (i < 0 || j < 0 || i >= rows_ || j >= cols_) return false;
-    const float r = range(i, j);
-    if (r == kNoReturn) return false;
-    const double a = 0.5 * (img_.alphas[2 * j] + img_.alphas[2 * j + 1]);
-    const double b = 0.5 * (img_.betas[2 * i] + img_.betas[2 * i + 1]);
-    p = double(r) * Eigen::Vector3d(std::sin(a) * std::cos(b), std::cos(a), -std::sin(a) * std::sin(b));
+    const size_t k = static_cast<size_t>(i - r0_) * w_ + (j - c0_);
+    if (range_[k] == kNoReturn) return false;
+    p = point_[k];
     return true;
   }
   // The unit normal of a pixel, facing the scanner; false when no neighbour pair returned.
@@ -129,8 +153,10 @@ class Downscaled {
   }
 
  private:
-  const RangeImage& img_;
-  int rows_, cols_;
+  int rows_, cols_;      // the whole downscaled image
+  int r0_, c0_, h_, w_;  // the window held, margin included
+  std::vector<float> range_;
+  std::vector<Eigen::Vector3d> point_;
 };
 
 // The 39 (3 + 2 bins) features of one grid, written to out.
@@ -184,7 +210,7 @@ void check_size(const RangeImage& image, const FeatureLayout& L) {
 
 std::vector<float> extract_features(const RangeImage& image, const FeatureLayout& layout) {
   check_size(image, layout);
-  const Downscaled d(image);
+  const Downscaled d(image, 0, layout.image_rows(), 0, layout.image_cols());
   std::vector<float> out(layout.size());
   for (int gr = 0; gr < layout.grid_rows(); ++gr)
     for (int gc = 0; gc < layout.grid_cols(); ++gc)
@@ -200,11 +226,13 @@ std::vector<float> extract_grid_features(const RangeImage& image, const std::vec
   for (int g : grids)
     if (g < 0 || g >= n)
       throw std::out_of_range("grid " + std::to_string(g) + " outside [0, " + std::to_string(n) + ")");
-  const Downscaled d(image);
   std::vector<float> out(grids.size() * layout.per_grid());
-  for (size_t k = 0; k < grids.size(); ++k)
-    grid_features(d, layout, grids[k] / layout.grid_cols(), grids[k] % layout.grid_cols(), image.max_range,
-                  out.data() + k * layout.per_grid());
+  const int s = layout.pixels_per_grid();
+  for (size_t k = 0; k < grids.size(); ++k) {
+    const int gr = grids[k] / layout.grid_cols(), gc = grids[k] % layout.grid_cols();
+    const Downscaled d(image, gr * s, (gr + 1) * s, gc * s, (gc + 1) * s);  // this grid and its margin
+    grid_features(d, layout, gr, gc, image.max_range, out.data() + k * layout.per_grid());
+  }
   return out;
 }
 
