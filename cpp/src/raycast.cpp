@@ -131,21 +131,25 @@ double intersect_capsule(const Ray& ray, double radius, double length) {
   return kNoHit;
 }
 
+double intersect_local(const Ray& local, ShapeType type, const Eigen::Vector3d& dims) {
+  switch (type) {
+    case ShapeType::Box:
+      return intersect_box(local, dims);
+    case ShapeType::Sphere:
+      return intersect_sphere(local, dims[0]);
+    case ShapeType::Cylinder:
+      return intersect_cylinder(local, dims[0], dims[1]);
+    case ShapeType::Capsule:
+      return intersect_capsule(local, dims[0], dims[1]);
+  }
+  return kNoHit;
+}
+
 double intersect(const Ray& ray, const Shape& shape, const Pose& pose) {
   // The ray in the shape's frame.
   const Eigen::Matrix3d Rt = pose.orientation.toRotationMatrix().transpose();
-  Ray local{Rt * (ray.origin - pose.position), Rt * ray.direction, ray.max_range};
-  switch (shape.type) {
-    case ShapeType::Box:
-      return intersect_box(local, shape.dims);
-    case ShapeType::Sphere:
-      return intersect_sphere(local, shape.dims[0]);
-    case ShapeType::Cylinder:
-      return intersect_cylinder(local, shape.dims[0], shape.dims[1]);
-    case ShapeType::Capsule:
-      return intersect_capsule(local, shape.dims[0], shape.dims[1]);
-  }
-  return kNoHit;
+  return intersect_local({Rt * (ray.origin - pose.position), Rt * ray.direction, ray.max_range}, shape.type,
+                         shape.dims);
 }
 
 }  // namespace afford

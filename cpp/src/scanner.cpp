@@ -99,20 +99,6 @@ void collect(dSpaceID space, dGeomID skip, std::vector<Primitive>& out) {
   }
 }
 
-double intersect_local(const Primitive& p, const Ray& local) {
-  switch (p.type) {
-    case ShapeType::Box:
-      return intersect_box(local, p.dims);
-    case ShapeType::Sphere:
-      return intersect_sphere(local, p.dims[0]);
-    case ShapeType::Cylinder:
-      return intersect_cylinder(local, p.dims[0], p.dims[1]);
-    case ShapeType::Capsule:
-      return intersect_capsule(local, p.dims[0], p.dims[1]);
-  }
-  return kNoHit;
-}
-
 // A standard normal deviate that depends on (seed, index) alone (splitmix64, then Box-Muller).
 double normal_at(std::uint64_t seed, std::uint64_t index) {
   auto mix = [](std::uint64_t z) {
@@ -170,7 +156,7 @@ void cast_analytic(const std::vector<Primitive>& prims, const Pose& frame, const
       const Eigen::Vector3d lu = p.to_local * u, lv = p.to_local * v;
       for (int j = j0; j <= j1; ++j) {
         local.direction = sin_a[j] * lu + cos_a[j] * lv;
-        const double t = intersect_local(p, local);
+        const double t = intersect_local(local, p.type, p.dims);
         if (t < best[j]) best[j] = t;
       }
     }

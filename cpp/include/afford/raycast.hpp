@@ -25,6 +25,8 @@ double intersect_box(const Ray& ray, const Eigen::Vector3d& sides);       // ray
 double intersect_sphere(const Ray& ray, double radius);                   // ray in the sphere's frame
 double intersect_cylinder(const Ray& ray, double radius, double length);  // axis z, centred, capped
 double intersect_capsule(const Ray& ray, double radius, double length);   // axis z, centred, length without caps
+// A primitive of the given type and dims (see Shape), ray in the primitive's frame.
+double intersect_local(const Ray& local, ShapeType type, const Eigen::Vector3d& dims);
 // A shape placed at `pose` (its owner's pose composed with the shape's offset), ray in the world frame.
 double intersect(const Ray& ray, const Shape& shape, const Pose& pose);
 

@@ -4,34 +4,25 @@ numpy implementation of the same definitions; one thread."""
 
 from __future__ import annotations
 
-import time
 from typing import Any
 
 import numpy as np
 
 from afford._core import ScannerConfig, extract_features, extract_grid_features
 from afford.bench.numpy_features import features as numpy_features
+from afford.bench.timing import best_of
 from afford.worlds import load_world
 
 # The thesis's move-forward example: 45 relevant grids in the middle band (rows 13-15, cols 8-22).
 RELEVANT_GRIDS = [r * 30 + c for r in range(13, 16) for c in range(8, 23)]
 
 
-def _best(repeats: int, fn: Any) -> float:
-    times = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return min(times)
-
-
 def run(repeats: int = 3) -> dict[str, Any]:
     image = load_world("complex_arena").robot.scan(ScannerConfig())
     ranges, alphas, betas = np.asarray(image.ranges), np.asarray(image.alphas), np.asarray(image.betas)
-    full = _best(repeats, lambda: extract_features(image))
-    relevant = _best(repeats, lambda: extract_grid_features(image, RELEVANT_GRIDS))
-    numpy_s = _best(1, lambda: numpy_features(ranges, alphas, betas, image.max_range))
+    full = best_of(repeats, lambda: extract_features(image))
+    relevant = best_of(repeats, lambda: extract_grid_features(image, RELEVANT_GRIDS))
+    numpy_s = best_of(1, lambda: numpy_features(ranges, alphas, betas, image.max_range))
     return {"suite": "features", "features": 35100, "relevant_grids": len(RELEVANT_GRIDS),
             "afford_full_ms": 1e3 * full, "afford_relevant_ms": 1e3 * relevant, "numpy_ms": 1e3 * numpy_s,
             "afford_vs_numpy": numpy_s / full}

@@ -6,11 +6,11 @@ from __future__ import annotations
 import math
 import random
 import re
-import time
 from typing import Any
 
 from afford._core import InterpenetrationError, RobotStart, World, WorldSpec, table_5_1
 from afford.bench.anchors import build_anchor, find_anchors, run_anchor
+from afford.bench.timing import best_of
 from afford.objects import box, cylinder, lying_cylinder, sphere
 
 OBJECT_COUNTS = (0, 10, 40)
@@ -42,15 +42,6 @@ def scene(n_objects: int, seed: int = 7) -> WorldSpec:
     return world.spec()
 
 
-def _best(repeats: int, fn: Any) -> float:
-    times = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return min(times)
-
-
 def measure_afford(repeats: int = 3) -> dict[str, Any]:
     """Milliseconds per behaviour and microseconds per substep for each object count, and trials per
     second for one trial (build the world, seven behaviours with resets) among 10 objects; one core."""
@@ -67,7 +58,7 @@ def measure_afford(repeats: int = 3) -> dict[str, Any]:
                 world.robot.perform(b)
                 world.reset()
 
-        t = _best(repeats, seven)
+        t = best_of(repeats, seven)
         substeps = sum(b.steps for b in behaviours) * world.physics.substeps
         ms_per_behaviour[str(n)] = 1e3 * t / len(behaviours)
         us_per_substep[str(n)] = 1e6 * t / substeps
@@ -80,7 +71,7 @@ def measure_afford(repeats: int = 3) -> dict[str, Any]:
             world.reset()
 
     trial()  # warm the calibration cache
-    t_trial = _best(repeats, trial)
+    t_trial = best_of(repeats, trial)
     return {
         "ms_per_behaviour": ms_per_behaviour,
         "us_per_substep": us_per_substep,

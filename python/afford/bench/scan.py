@@ -5,7 +5,7 @@ scene (ground plus 10 or 40 objects ahead, origin 0.47 m up, 720 x 720 rays of 8
 from __future__ import annotations
 
 import math
-import time
+from functools import partial
 from typing import Any
 
 import numpy as np
@@ -13,17 +13,9 @@ import numpy.typing as npt
 
 from afford._core import Pose, ScanBackend, ScannerConfig, Shape, ShapeType, World, WorldSpec, scan
 from afford.bench.physics import scene
+from afford.bench.timing import best_of
 
 ORIGIN_Z = 0.47  # m, the anchors' scanner height
-
-
-def _best(repeats: int, fn: Any) -> float:
-    times = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return min(times)
 
 
 def _tessellate(shape: Shape, pose: Pose, segments: int = 32) -> npt.NDArray[np.float32]:
@@ -108,20 +100,20 @@ def run(repeats: int = 3, object_counts: tuple[int, ...] = (10, 40)) -> dict[str
         spec = scene(n)
         spec.robot = None  # the anchors' scene: ground and objects only
         world = World(spec)
-        afford_s = _best(repeats, lambda world=world: scan(world, origin, cfg))
-        ode_s = _best(1, lambda world=world: scan(world, origin, cfg, ScanBackend.ODE))
+        afford_s = best_of(repeats, partial(scan, world, origin, cfg))
+        ode_s = best_of(1, partial(scan, world, origin, cfg, ScanBackend.ODE))
         row: dict[str, Any] = {"afford_ms": 1e3 * afford_s, "ode_ms": 1e3 * ode_s,
                                "afford_mrays_per_s": rays / afford_s / 1e6, "ode_mrays_per_s": rays / ode_s / 1e6,
                                "afford_vs_ode": ode_s / afford_s}
         if have_embree:
             embree = embree_scene(spec)
-            embree_s = _best(repeats, lambda embree=embree: embree.run(origins, dirs, output=1))
+            embree_s = best_of(repeats, partial(embree.run, origins, dirs, output=1))
             row.update({"embree_ms": 1e3 * embree_s, "embree_mrays_per_s": rays / embree_s / 1e6,
                         "afford_vs_embree": embree_s / afford_s})
         # The same scan with Kurt3D in the scene (its own parts are seen too, as in a real scan).
         with_robot = scene(n)
         robot_world = World(with_robot)
-        row["afford_with_robot_ms"] = 1e3 * _best(repeats, lambda w=robot_world: w.robot.scan(cfg))
+        row["afford_with_robot_ms"] = 1e3 * best_of(repeats, partial(robot_world.robot.scan, cfg))
         out["scenes"][str(n)] = row
     out["embree"] = "embreex (rtcIntersect1 per ray)" if have_embree else None
     return out
