@@ -17,7 +17,6 @@
 //     then the 18-bin histogram of theta (20-deg bins from -180) and of phi (10-deg bins from 0),
 //     as fractions of the grid's pixels that have a normal. A grid with no return has the three
 //     ranges at max_range and empty histograms: never a NaN.
-#include <array>
 #include <string>
 #include <vector>
 

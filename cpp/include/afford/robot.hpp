@@ -2,7 +2,6 @@
 // The simulated robot inside a World: its bodies, joints and motors, and performing behaviours.
 #include <ode/ode.h>
 
-#include <map>
 #include <string>
 #include <vector>
 
