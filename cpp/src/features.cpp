@@ -1,6 +1,7 @@
 #include "afford/features.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <stdexcept>
 
@@ -76,121 +77,250 @@ double FeatureLayout::bin_low_deg(FeatureKind kind, int bin) const {
 
 namespace {
 
-constexpr double kRadToDeg = 180.0 / M_PI;
+// theta's pseudo-angle: a function of the direction (hx, hy) that increases with
+// theta = atan2(hy, hx) over (-180, 180] deg (the "diamond angle", in (-2, 2]), computed with one
+// division. theta >= theta_k iff P(hx, hy) >= P(cos theta_k, sin theta_k), so binning needs no
+// arctangent. On the x axis it follows atan2's zeros: P = 0 for theta = 0 (and for (0, 0), whose
+// theta is 0 by the definition), 2 for +180, -2 for -180 (hy = -0).
+inline double pseudo_angle(double hx, double hy) {
+  const double ax = std::abs(hx), ay = std::abs(hy);
+  const double sum = ax + ay;
+  const double q = sum > 0 ? ay / sum : 0.0;           // in [0, 1] within the quadrant
+  const double upper = hx >= 0 ? q : 2.0 - q;          // theta in [0, 180] for hy >= 0
+  const double p = std::signbit(hy) ? -upper : upper;  // mirrored below the axis
+  return p;
+}
 
-// The downscaled image over a window of pixels (plus a one-pixel margin for the normals), with its
-// points. Every value depends on the source beams alone and is computed by the same arithmetic
-// whatever the window, so any set of grids sees exactly what the whole image gives.
-class Downscaled {
+// The bins of a layout. A pixel's bin counts the interior edges at or below its angle:
+// phi >= phi_k iff n_z <= cos(phi_k), theta >= theta_k iff P >= P_k. A table over the value gives
+// a guess within one bin (its cells are at most half the narrowest bin wide), which one comparison
+// with each of the guessed bin's two edges corrects; so the table affects speed, never a bin.
+class Binner {
  public:
-  Downscaled(const RangeImage& img, int row0, int row1, int col0, int col1)
-      : rows_(img.rows / 2),
-        cols_(img.cols / 2),
-        r0_(std::max(0, row0 - 1)),
-        c0_(std::max(0, col0 - 1)),
-        h_(std::min(rows_, row1 + 1) - r0_),
-        w_(std::min(cols_, col1 + 1) - c0_),
-        range_(static_cast<size_t>(h_) * w_),
-        point_(static_cast<size_t>(h_) * w_) {
-    std::vector<double> sin_a(w_), cos_a(w_);
-    for (int j = 0; j < w_; ++j) {
-      const int c = c0_ + j;
-      const double a = 0.5 * (img.alphas[2 * c] + img.alphas[2 * c + 1]);
-      sin_a[j] = std::sin(a);
-      cos_a[j] = std::cos(a);
+  explicit Binner(int bins) : bins_(bins) {
+    phi_edge_.push_back(kHuge);  // edges k = 0 .. bins, outer ones unreachable
+    theta_edge_.push_back(-kHuge);
+    for (int k = 1; k < bins; ++k) {
+      phi_edge_.push_back(std::cos(M_PI * k / bins));
+      const double e = -M_PI + 2 * M_PI * k / bins;
+      theta_edge_.push_back(pseudo_angle(std::cos(e), std::sin(e)));
     }
-    for (int i = 0; i < h_; ++i) {
-      const int r = r0_ + i;
-      const double b = 0.5 * (img.betas[2 * r] + img.betas[2 * r + 1]);
-      const double sin_b = std::sin(b), cos_b = std::cos(b);
-      const float* top = img.ranges.data() + static_cast<size_t>(2 * r) * img.cols;
-      const float* bottom = top + img.cols;
-      for (int j = 0; j < w_; ++j) {
-        const int c = 2 * (c0_ + j);
-        // Mean of the 2 x 2 beams' returns, always summed in the same order.
-        float sum = 0;
-        int n = 0;
-        for (float v : {top[c], top[c + 1], bottom[c], bottom[c + 1]})
-          if (v != kNoReturn) sum += v, ++n;
-        const float mean = n ? sum / n : kNoReturn;
-        range_[i * w_ + j] = mean;
-        point_[i * w_ + j] = Eigen::Vector3d::Zero();
-        if (mean != kNoReturn)
-          point_[i * w_ + j] = double(mean) * Eigen::Vector3d(sin_a[j] * cos_b, cos_a[j], -sin_a[j] * sin_b);
-      }
-    }
+    phi_edge_.push_back(-kHuge);
+    theta_edge_.push_back(kHuge);
+    // n_z spans [-1, 1] and P (-2, 2]: cells of at most half the narrowest gap between edges.
+    phi_table_ = table(
+        phi_edge_, -1.0, 1.0,
+        [](double v, const std::vector<double>& e) {
+          int b = 0;
+          for (size_t k = 1; k + 1 < e.size(); ++k) b += v <= e[k];
+          return b;
+        },
+        phi_scale_);
+    theta_table_ = table(
+        theta_edge_, -2.0, 2.0,
+        [](double v, const std::vector<double>& e) {
+          int b = 0;
+          for (size_t k = 1; k + 1 < e.size(); ++k) b += v >= e[k];
+          return b;
+        },
+        theta_scale_);
   }
 
-  // Mean range of a pixel of the window (kNoReturn if none of its beams returned), metres.
-  float range(int i, int j) const { return range_[(i - r0_) * w_ + (j - c0_)]; }
-  // The point of a pixel in the scanner frame; false when it has no return or lies outside the image.
-  bool point(int i, int j, Eigen::Vector3d& p) const {
-    if (i < 0 || j < 0 || i >= rows_ || j >= cols_) return false;
-    const size_t k = static_cast<size_t>(i - r0_) * w_ + (j - c0_);
-    if (range_[k] == kNoReturn) return false;
-    p = point_[k];
-    return true;
+  int phi(double nz) const {
+    const int g = phi_table_[cell(nz, -1.0, phi_scale_, phi_table_.size())];
+    return g + (nz <= phi_edge_[g + 1]) - (nz > phi_edge_[g]);
   }
-  // The unit normal of a pixel, facing the scanner; false when no neighbour pair returned.
-  bool normal(int i, int j, Eigen::Vector3d& n) const {
-    Eigen::Vector3d p, q[4];
-    if (!point(i, j, p)) return false;
-    // Right, up, left, down: consecutive pairs turn counter-clockwise in the image.
-    const bool ok[4] = {point(i, j + 1, q[0]), point(i - 1, j, q[1]), point(i, j - 1, q[2]), point(i + 1, j, q[3])};
-    n.setZero();
-    int pairs = 0;
-    for (int k = 0; k < 4; ++k) {
-      const int l = (k + 1) % 4;
-      if (!ok[k] || !ok[l]) continue;
-      n += (q[k] - p).cross(q[l] - p);
-      ++pairs;
-    }
-    const double len = n.norm();
-    if (pairs == 0 || !(len > 0)) return false;
-    n /= len;
-    if (n.dot(p) > 0) n = -n;  // face the scanner
-    return true;
+  int theta(double p) const {
+    const int g = theta_table_[cell(p, -2.0, theta_scale_, theta_table_.size())];
+    return g + (p >= theta_edge_[g + 1]) - (p < theta_edge_[g]);
   }
 
  private:
-  int rows_, cols_;      // the whole downscaled image
-  int r0_, c0_, h_, w_;  // the window held, margin included
-  std::vector<float> range_;
-  std::vector<Eigen::Vector3d> point_;
+  static constexpr double kHuge = 1e300;
+  static size_t cell(double v, double lo, double scale, size_t n) {
+    const double c = (v - lo) * scale;
+    return static_cast<size_t>(std::clamp(c, 0.0, static_cast<double>(n - 1)));
+  }
+  template <class Bin>
+  static std::vector<int> table(const std::vector<double>& edges, double lo, double hi, Bin bin, double& scale) {
+    double gap = hi - lo;
+    for (size_t k = 1; k + 2 < edges.size(); ++k) gap = std::min(gap, std::abs(edges[k + 1] - edges[k]));
+    const size_t n = std::min<size_t>(1u << 22, static_cast<size_t>(std::ceil(2.0 * (hi - lo) / gap)) + 1);
+    scale = n / (hi - lo);
+    std::vector<int> t(n);
+    for (size_t q = 0; q < n; ++q) t[q] = bin(lo + (q + 0.5) / scale, edges);  // the bin at the cell's centre
+    return t;
+  }
+
+  int bins_;
+  std::vector<double> phi_edge_, theta_edge_;
+  std::vector<int> phi_table_, theta_table_;
+  double phi_scale_ = 0, theta_scale_ = 0;  // cells per unit of n_z and of P
 };
 
-// The 39 (3 + 2 bins) features of one grid, written to out.
-void grid_features(const Downscaled& d, const FeatureLayout& L, int grid_row, int grid_col, double max_range,
-                   float* out) {
-  const int s = L.pixels_per_grid(), bins = L.bins();
-  float lo = kNoReturn, hi = -kNoReturn;
-  double sum = 0;
-  int returns = 0, normals = 0;
-  std::vector<int> theta(bins, 0), phi(bins, 0);
-  for (int i = grid_row * s; i < (grid_row + 1) * s; ++i)
-    for (int j = grid_col * s; j < (grid_col + 1) * s; ++j) {
-      const float r = d.range(i, j);
-      if (r == kNoReturn) continue;
-      lo = std::min(lo, r);
-      hi = std::max(hi, r);
-      sum += r;
-      ++returns;
-      Eigen::Vector3d n;
-      if (!d.normal(i, j, n)) continue;
-      const double ph = std::acos(std::clamp(n.z(), -1.0, 1.0)) * kRadToDeg;  // [0, 180]
-      const double th = std::atan2(n.y(), -n.x() + 0.0) * kRadToDeg;          // (-180, 180]
-      ++phi[std::min(bins - 1, static_cast<int>(ph / (180.0 / bins)))];
-      ++theta[std::min(bins - 1, static_cast<int>((th + 180.0) / (360.0 / bins)))];
-      ++normals;
+// One row of the downscaled image over a window of columns (a margin column on each side): each
+// pixel's mean range and point, then its normal's bins. Columns outside the image are invalid.
+// Structure of arrays, so that each pass over a row vectorises.
+struct PixelRow {
+  std::vector<float> range;     // m; kNoReturn when none of the 2 x 2 beams returned
+  std::vector<double> x, y, z;  // point in the scanner frame, m (0 when invalid)
+  std::vector<double> valid;    // 1 if the pixel returned, else 0
+  void resize(int w) { range.resize(w), x.resize(w), y.resize(w), z.resize(w), valid.resize(w); }
+};
+
+// The features of a strip of grids (one grid row, grid columns [gc0, gc1)), streamed row by row
+// through three rows of points, so nothing larger than a few rows is ever held. Every value is a
+// function of its source beams alone, computed by the same arithmetic and accumulated in the same
+// order whatever the strip, so a single grid gets exactly what the whole image gives it.
+class Strip {
+ public:
+  Strip(const RangeImage& img, const FeatureLayout& L, const Binner& binner)
+      : img_(img), L_(L), binner_(binner), rows_(img.rows / 2), cols_(img.cols / 2) {}
+
+  // Writes the strip's grids' 39 features each, back to back, to out.
+  void compute(int grid_row, int gc0, int gc1, float* out) {
+    const int s = L_.pixels_per_grid(), bins = L_.bins();
+    c0_ = gc0 * s - 1;
+    w_ = (gc1 - gc0) * s + 2;
+    column_angles();
+    for (PixelRow& r : buf_) r.resize(w_);
+    nz_.resize(w_), p_.resize(w_), has_.resize(w_);
+    const int n = gc1 - gc0;
+    lo_.assign(n, kNoReturn), hi_.assign(n, -kNoReturn), sum_.assign(n, 0.0);
+    returns_.assign(n, 0), normals_.assign(n, 0), hist_.assign(static_cast<size_t>(n) * 2 * bins, 0);
+    const int i0 = grid_row * s, i1 = i0 + s;
+    PixelRow *up = &buf_[0], *mid = &buf_[1], *down = &buf_[2];
+    fill(*up, i0 - 1);
+    fill(*mid, i0);
+    for (int i = i0; i < i1; ++i) {
+      fill(*down, i + 1);
+      normals(*up, *mid, *down);
+      accumulate(*mid, n);
+      std::swap(up, mid);    // mid's row becomes the one above
+      std::swap(mid, down);  // and the row below becomes mid; the old up is refilled next
     }
-  out[0] = returns ? lo : static_cast<float>(max_range);
-  out[1] = returns ? hi : static_cast<float>(max_range);
-  out[2] = returns ? static_cast<float>(sum / returns) : static_cast<float>(max_range);
-  for (int b = 0; b < bins; ++b) {
-    out[3 + b] = normals ? static_cast<float>(theta[b]) / normals : 0.0f;
-    out[3 + bins + b] = normals ? static_cast<float>(phi[b]) / normals : 0.0f;
+    for (int g = 0; g < n; ++g) {
+      float* f = out + static_cast<size_t>(g) * L_.per_grid();
+      const float none = static_cast<float>(img_.max_range);  // a grid with no return
+      f[0] = returns_[g] ? lo_[g] : none;
+      f[1] = returns_[g] ? hi_[g] : none;
+      f[2] = returns_[g] ? static_cast<float>(sum_[g] / returns_[g]) : none;
+      const int* h = hist_.data() + static_cast<size_t>(g) * 2 * bins;
+      for (int b = 0; b < 2 * bins; ++b) f[3 + b] = normals_[g] ? static_cast<float>(h[b]) / normals_[g] : 0.0f;
+    }
   }
-}
+
+ private:
+  void column_angles() {
+    sin_a_.resize(w_), cos_a_.resize(w_);
+    for (int j = 0; j < w_; ++j) {
+      const int c = std::clamp(c0_ + j, 0, cols_ - 1);
+      const double a = 0.5 * (img_.alphas[2 * c] + img_.alphas[2 * c + 1]);
+      sin_a_[j] = std::sin(a);
+      cos_a_[j] = std::cos(a);
+    }
+  }
+
+  // Downscaled row r of the window: 2 x 2 means (returns only, summed in a fixed order) and points.
+  void fill(PixelRow& row, int r) {
+    std::fill(row.range.begin(), row.range.end(), kNoReturn);
+    std::fill(row.valid.begin(), row.valid.end(), 0.0);
+    std::fill(row.x.begin(), row.x.end(), 0.0);
+    std::fill(row.y.begin(), row.y.end(), 0.0);
+    std::fill(row.z.begin(), row.z.end(), 0.0);
+    if (r < 0 || r >= rows_) return;
+    const double b = 0.5 * (img_.betas[2 * r] + img_.betas[2 * r + 1]);
+    const double sin_b = std::sin(b), cos_b = std::cos(b);
+    const float* top = img_.ranges.data() + static_cast<size_t>(2 * r) * img_.cols;
+    const float* bottom = top + img_.cols;
+    const int j0 = std::max(0, -c0_), j1 = std::min(w_, cols_ - c0_);
+    const float* t = top + 2 * c0_;
+    const float* u = bottom + 2 * c0_;
+    for (int j = j0; j < j1; ++j) {
+      const float v0 = t[2 * j], v1 = t[2 * j + 1], v2 = u[2 * j], v3 = u[2 * j + 1];
+      const float h0 = v0 != kNoReturn, h1 = v1 != kNoReturn, h2 = v2 != kNoReturn, h3 = v3 != kNoReturn;
+      const float count = ((h0 + h1) + h2) + h3;
+      const float sum = (((h0 > 0 ? v0 : 0.0f) + (h1 > 0 ? v1 : 0.0f)) + (h2 > 0 ? v2 : 0.0f)) + (h3 > 0 ? v3 : 0.0f);
+      const float mean = count > 0 ? sum / count : kNoReturn;
+      const double m = count > 0 ? static_cast<double>(mean) : 0.0;
+      row.range[j] = mean;
+      row.valid[j] = count > 0 ? 1.0 : 0.0;
+      row.x[j] = m * (sin_a_[j] * cos_b), row.y[j] = m * cos_a_[j], row.z[j] = m * (-sin_a_[j] * sin_b);
+    }
+  }
+
+  // Each inner pixel's unit normal facing the scanner: the sum of the cross products
+  // (q_k - p) x (q_l - p) over the counter-clockwise pairs of its neighbours right, up, left, down
+  // that both returned (each pair weighted 1 or 0, so the pass has no branch). Stores n_z and the
+  // pseudo-angle of (-n_x, n_y); has_ is 0 where the pixel has no return or no normal.
+  void normals(const PixelRow& up, const PixelRow& mid, const PixelRow& down) {
+    const double *X = mid.x.data(), *Y = mid.y.data(), *Z = mid.z.data(), *V = mid.valid.data();
+    const double *ux = up.x.data(), *uy = up.y.data(), *uz = up.z.data(), *uv = up.valid.data();
+    const double *dx = down.x.data(), *dy = down.y.data(), *dz = down.z.data(), *dv = down.valid.data();
+    for (int j = 1; j < w_ - 1; ++j) {
+      const double x = X[j], y = Y[j], z = Z[j];
+      // Neighbours relative to p: right, up, left, down.
+      const double ax = X[j + 1] - x, ay = Y[j + 1] - y, az = Z[j + 1] - z;
+      const double bx = ux[j] - x, by = uy[j] - y, bz = uz[j] - z;
+      const double cx = X[j - 1] - x, cy = Y[j - 1] - y, cz = Z[j - 1] - z;
+      const double ex = dx[j] - x, ey = dy[j] - y, ez = dz[j] - z;
+      const double va = V[j + 1], vb = uv[j], vc = V[j - 1], ve = dv[j];
+      const double w0 = va * vb, w1 = vb * vc, w2 = vc * ve, w3 = ve * va;
+      const double nx =
+          ((w0 * (ay * bz - az * by) + w1 * (by * cz - bz * cy)) + w2 * (cy * ez - cz * ey)) + w3 * (ey * az - ez * ay);
+      const double ny =
+          ((w0 * (az * bx - ax * bz) + w1 * (bz * cx - bx * cz)) + w2 * (cz * ex - cx * ez)) + w3 * (ez * ax - ex * az);
+      const double nz =
+          ((w0 * (ax * by - ay * bx) + w1 * (bx * cy - by * cx)) + w2 * (cx * ey - cy * ex)) + w3 * (ex * ay - ey * ax);
+      const double len2 = (nx * nx + ny * ny) + nz * nz;
+      const bool ok = V[j] > 0 && len2 > 0;
+      const double len = std::sqrt(ok ? len2 : 1.0);
+      const double scale = ((nx * x + ny * y) + nz * z > 0 ? -1.0 : 1.0) / len;  // unit, facing the scanner
+      nz_[j] = nz * scale;
+      p_[j] = pseudo_angle(-(nx * scale) + 0.0, ny * scale);
+      has_[j] = ok ? 1 : 0;
+    }
+  }
+
+  // Adds the pixels of the middle row to the strip's grids.
+  void accumulate(const PixelRow& mid, int n) {
+    const int s = L_.pixels_per_grid(), bins = L_.bins();
+    for (int g = 0; g < n; ++g) {
+      int* theta = hist_.data() + static_cast<size_t>(g) * 2 * bins;
+      int* phi = theta + bins;
+      float lo = lo_[g], hi = hi_[g];
+      double sum = sum_[g];
+      int returns = 0, normals = 0;
+      for (int j = 1 + g * s; j < 1 + (g + 1) * s; ++j) {
+        if (mid.valid[j] == 0) continue;
+        const float r = mid.range[j];
+        lo = std::min(lo, r);
+        hi = std::max(hi, r);
+        sum += r;
+        ++returns;
+        if (!has_[j]) continue;
+        ++phi[binner_.phi(nz_[j])];
+        ++theta[binner_.theta(p_[j])];
+        ++normals;
+      }
+      lo_[g] = lo, hi_[g] = hi, sum_[g] = sum;
+      returns_[g] += returns, normals_[g] += normals;
+    }
+  }
+
+  const RangeImage& img_;
+  const FeatureLayout& L_;
+  const Binner& binner_;
+  int rows_, cols_;     // the whole downscaled image
+  int c0_ = 0, w_ = 0;  // the window's first column (margin included) and width
+  std::vector<double> sin_a_, cos_a_;
+  PixelRow buf_[3];
+  std::vector<double> nz_, p_;  // per column of the middle row
+  std::vector<int> has_;
+  std::vector<float> lo_, hi_;
+  std::vector<double> sum_;
+  std::vector<int> returns_, normals_, hist_;
+};
 
 void check_size(const RangeImage& image, const FeatureLayout& L) {
   if (image.rows != 2 * L.image_rows() || image.cols != 2 * L.image_cols() ||
@@ -199,23 +329,24 @@ void check_size(const RangeImage& image, const FeatureLayout& L) {
     throw std::invalid_argument("features need a " + std::to_string(2 * L.image_rows()) + " x " +
                                 std::to_string(2 * L.image_cols()) + " range image with its angles, got " +
                                 std::to_string(image.rows) + " x " + std::to_string(image.cols));
-  for (float r : image.ranges)
-    if (std::isnan(r) || r < 0 || (std::isinf(r) && r != kNoReturn))
-      throw std::invalid_argument(
-          "range image holds a NaN, negative or -inf range: expected metres >= 0 or +inf "
-          "(no return)");
+  size_t ok = 0;  // a range is metres >= 0 or +inf; NaN and -inf fail r >= 0 (counted, so it vectorises)
+  for (float r : image.ranges) ok += r >= 0.0f;
+  if (ok != image.ranges.size())
+    throw std::invalid_argument(
+        "range image holds a NaN, negative or -inf range: expected metres >= 0 or +inf "
+        "(no return)");
 }
 
 }  // namespace
 
 std::vector<float> extract_features(const RangeImage& image, const FeatureLayout& layout) {
   check_size(image, layout);
-  const Downscaled d(image, 0, layout.image_rows(), 0, layout.image_cols());
+  const Binner binner(layout.bins());
+  Strip strip(image, layout, binner);
   std::vector<float> out(layout.size());
   for (int gr = 0; gr < layout.grid_rows(); ++gr)
-    for (int gc = 0; gc < layout.grid_cols(); ++gc)
-      grid_features(d, layout, gr, gc, image.max_range,
-                    out.data() + (gr * layout.grid_cols() + gc) * layout.per_grid());
+    strip.compute(gr, 0, layout.grid_cols(),
+                  out.data() + static_cast<size_t>(gr) * layout.grid_cols() * layout.per_grid());
   return out;
 }
 
@@ -226,12 +357,12 @@ std::vector<float> extract_grid_features(const RangeImage& image, const std::vec
   for (int g : grids)
     if (g < 0 || g >= n)
       throw std::out_of_range("grid " + std::to_string(g) + " outside [0, " + std::to_string(n) + ")");
+  const Binner binner(layout.bins());
+  Strip strip(image, layout, binner);
   std::vector<float> out(grids.size() * layout.per_grid());
-  const int s = layout.pixels_per_grid();
   for (size_t k = 0; k < grids.size(); ++k) {
     const int gr = grids[k] / layout.grid_cols(), gc = grids[k] % layout.grid_cols();
-    const Downscaled d(image, gr * s, (gr + 1) * s, gc * s, (gc + 1) * s);  // this grid and its margin
-    grid_features(d, layout, gr, gc, image.max_range, out.data() + k * layout.per_grid());
+    strip.compute(gr, gc, gc + 1, out.data() + k * layout.per_grid());  // this grid and its margin
   }
   return out;
 }

@@ -8,8 +8,11 @@ from afford._core import RobotDescription, World
 
 
 def worlds_dir() -> Path:
-    """The folder holding the shipped worlds and the object library."""
-    return Path(__file__).resolve().parent / "worlds"
+    """The folder holding the shipped worlds and the object library: installed beside the package,
+    or, in an editable install (``pip install -e .``), the repository's own ``worlds/``."""
+    here = Path(__file__).resolve().parent
+    installed = here / "worlds"
+    return installed if installed.is_dir() else here.parent.parent / "worlds"
 
 
 def world_path(name: str | Path) -> Path:
