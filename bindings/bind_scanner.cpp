@@ -1,5 +1,7 @@
 #include <pybind11/numpy.h>
 
+#include <optional>
+
 #include "afford/scanner.hpp"
 #include "afford/world.hpp"
 #include "bindings.hpp"
@@ -34,7 +36,17 @@ void BindScanner(py::module_& m) {
       .def_readwrite("seed", &ScannerConfig::seed)
       .def("validate", &ScannerConfig::validate)
       .def("direction", &ScannerConfig::direction, py::arg("alpha"), py::arg("beta"),
-           "Unit beam direction in the scanner frame.");
+           "Unit beam direction in the scanner frame.")
+      .def(
+          "beam_towards",
+          [](const ScannerConfig& c, const Eigen::Vector3d& point) -> std::optional<std::pair<double, double>> {
+            double row, col;
+            if (!c.beam_towards(point, row, col)) return std::nullopt;
+            return std::make_pair(row, col);
+          },
+          py::arg("point"),
+          "The fractional (row, col) of the beam pointing at a point of the scanner frame (m), or None when no beam "
+          "of the sweep does.");
 
   declared<RangeImage>(m, "RangeImage")
       .def_readonly("rows", &RangeImage::rows)

@@ -53,6 +53,7 @@ void BindShapes(py::module_& m) {
       .def_property_readonly("yaw", &Pose::yaw, "Heading about +z in radians.")
       .def("apply", &Pose::apply, py::arg("point"), "A point of this pose's frame, in the parent frame.")
       .def("compose", &Pose::compose, py::arg("child"), "This pose followed by a pose in its frame.")
+      .def("inverse", &Pose::inverse, "The inverse transform: parent-frame points into this pose's frame.")
       .def("rotation_matrix", [](const Pose& p) { return Eigen::Matrix3d(p.orientation.toRotationMatrix()); })
       .def("__repr__", [](const Pose& p) {
         std::ostringstream s;

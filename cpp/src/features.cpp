@@ -223,21 +223,20 @@ class Strip {
 
   // Downscaled row r of the window: 2 x 2 means (returns only, summed in a fixed order) and points.
   void fill(PixelRow& row, int r) {
-    std::fill(row.range.begin(), row.range.end(), kNoReturn);
-    std::fill(row.valid.begin(), row.valid.end(), 0.0);
-    std::fill(row.x.begin(), row.x.end(), 0.0);
-    std::fill(row.y.begin(), row.y.end(), 0.0);
-    std::fill(row.z.begin(), row.z.end(), 0.0);
-    if (r < 0 || r >= rows_) return;
+    const int j0 = (r < 0 || r >= rows_) ? w_ : std::max(0, -c0_), j1 = std::max(j0, std::min(w_, cols_ - c0_));
+    for (int j = 0; j < w_; ++j) {  // outside the image: no return
+      if (j == j0) j = j1;
+      if (j >= w_) break;
+      row.range[j] = kNoReturn, row.valid[j] = 0.0, row.x[j] = row.y[j] = row.z[j] = 0.0;
+    }
+    if (j0 >= j1) return;
     const double b = 0.5 * (img_.betas[2 * r] + img_.betas[2 * r + 1]);
     const double sin_b = std::sin(b), cos_b = std::cos(b);
     const float* top = img_.ranges.data() + static_cast<size_t>(2 * r) * img_.cols;
     const float* bottom = top + img_.cols;
-    const int j0 = std::max(0, -c0_), j1 = std::min(w_, cols_ - c0_);
-    const float* t = top + 2 * c0_;
-    const float* u = bottom + 2 * c0_;
     for (int j = j0; j < j1; ++j) {
-      const float v0 = t[2 * j], v1 = t[2 * j + 1], v2 = u[2 * j], v3 = u[2 * j + 1];
+      const int c = 2 * (c0_ + j);  // the 2 x 2 beams' first column
+      const float v0 = top[c], v1 = top[c + 1], v2 = bottom[c], v3 = bottom[c + 1];
       const float h0 = v0 != kNoReturn, h1 = v1 != kNoReturn, h2 = v2 != kNoReturn, h3 = v3 != kNoReturn;
       const float count = ((h0 + h1) + h2) + h3;
       const float sum = (((h0 > 0 ? v0 : 0.0f) + (h1 > 0 ? v1 : 0.0f)) + (h2 > 0 ? v2 : 0.0f)) + (h3 > 0 ? v3 : 0.0f);
@@ -258,6 +257,10 @@ class Strip {
     const double *ux = up.x.data(), *uy = up.y.data(), *uz = up.z.data(), *uv = up.valid.data();
     const double *dx = down.x.data(), *dy = down.y.data(), *dz = down.z.data(), *dv = down.valid.data();
     for (int j = 1; j < w_ - 1; ++j) {
+      if (V[j] == 0) {
+        has_[j] = 0;
+        continue;
+      }
       const double x = X[j], y = Y[j], z = Z[j];
       // Neighbours relative to p: right, up, left, down.
       const double ax = X[j + 1] - x, ay = Y[j + 1] - y, az = Z[j + 1] - z;
@@ -265,15 +268,25 @@ class Strip {
       const double cx = X[j - 1] - x, cy = Y[j - 1] - y, cz = Z[j - 1] - z;
       const double ex = dx[j] - x, ey = dy[j] - y, ez = dz[j] - z;
       const double va = V[j + 1], vb = uv[j], vc = V[j - 1], ve = dv[j];
-      const double w0 = va * vb, w1 = vb * vc, w2 = vc * ve, w3 = ve * va;
-      const double nx =
-          ((w0 * (ay * bz - az * by) + w1 * (by * cz - bz * cy)) + w2 * (cy * ez - cz * ey)) + w3 * (ey * az - ez * ay);
-      const double ny =
-          ((w0 * (az * bx - ax * bz) + w1 * (bz * cx - bx * cz)) + w2 * (cz * ex - cx * ez)) + w3 * (ez * ax - ex * az);
-      const double nz =
-          ((w0 * (ax * by - ay * bx) + w1 * (bx * cy - by * cx)) + w2 * (cx * ey - cy * ex)) + w3 * (ex * ay - ey * ax);
+      double nx, ny, nz;
+      if (va * vb * vc * ve > 0) {
+        // All four pairs: a x b + b x c + c x d + d x a = (a - c) x (b - d), right - left across up - down.
+        const double rx = X[j + 1] - X[j - 1], ry = Y[j + 1] - Y[j - 1], rz = Z[j + 1] - Z[j - 1];
+        const double sx = ux[j] - dx[j], sy = uy[j] - dy[j], sz = uz[j] - dz[j];
+        nx = ry * sz - rz * sy;
+        ny = rz * sx - rx * sz;
+        nz = rx * sy - ry * sx;
+      } else {
+        const double w0 = va * vb, w1 = vb * vc, w2 = vc * ve, w3 = ve * va;
+        nx = ((w0 * (ay * bz - az * by) + w1 * (by * cz - bz * cy)) + w2 * (cy * ez - cz * ey)) +
+             w3 * (ey * az - ez * ay);
+        ny = ((w0 * (az * bx - ax * bz) + w1 * (bz * cx - bx * cz)) + w2 * (cz * ex - cx * ez)) +
+             w3 * (ez * ax - ex * az);
+        nz = ((w0 * (ax * by - ay * bx) + w1 * (bx * cy - by * cx)) + w2 * (cx * ey - cy * ex)) +
+             w3 * (ex * ay - ey * ax);
+      }
       const double len2 = (nx * nx + ny * ny) + nz * nz;
-      const bool ok = V[j] > 0 && len2 > 0;
+      const bool ok = len2 > 0;
       const double len = std::sqrt(ok ? len2 : 1.0);
       const double scale = ((nx * x + ny * y) + nz * z > 0 ? -1.0 : 1.0) / len;  // unit, facing the scanner
       nz_[j] = nz * scale;

@@ -45,23 +45,29 @@ double intersect_ground(const Ray& ray) {
   return (t >= 0 && t <= ray.max_range) ? t : kNoHit;
 }
 
-double intersect_box(const Ray& ray, const Eigen::Vector3d& sides) {
+bool line_box_interval(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction, const Eigen::Vector3d& half,
+                       double& t_in, double& t_out) {
   // Slabs: entry is the largest near-plane crossing, exit the smallest far-plane crossing.
-  const Eigen::Vector3d h = sides / 2;
-  double t_near = -kNoHit, t_far = kNoHit;
+  t_in = -kNoHit, t_out = kNoHit;
   for (int i = 0; i < 3; ++i) {
-    const double o = ray.origin[i], d = ray.direction[i];
+    const double o = origin[i], d = direction[i], h = half[i];
     if (d == 0) {
-      if (o < -h[i] || o > h[i]) return kNoHit;
+      if (o < -h || o > h) return false;
       continue;
     }
-    double a = (-h[i] - o) / d, b = (h[i] - o) / d;
+    double a = (-h - o) / d, b = (h - o) / d;
     if (a > b) std::swap(a, b);
-    t_near = std::max(t_near, a);
-    t_far = std::min(t_far, b);
-    if (t_near > t_far) return kNoHit;
+    t_in = std::max(t_in, a);
+    t_out = std::min(t_out, b);
+    if (t_in > t_out) return false;
   }
-  return first_in_range(t_near, t_far, ray.max_range);
+  return true;
+}
+
+double intersect_box(const Ray& ray, const Eigen::Vector3d& sides) {
+  double t_in, t_out;
+  if (!line_box_interval(ray.origin, ray.direction, sides / 2, t_in, t_out)) return kNoHit;
+  return first_in_range(t_in, t_out, ray.max_range);
 }
 
 double intersect_sphere(const Ray& ray, double radius) {

@@ -41,6 +41,20 @@ Eigen::Vector3d ScannerConfig::direction(double a, double b) const {
   return {std::sin(a) * std::cos(b), std::cos(a), -std::sin(a) * std::sin(b)};
 }
 
+bool ScannerConfig::beam_towards(const Eigen::Vector3d& point, double& row, double& col) const {
+  const double len = point.norm();
+  if (!(len > 0) || !point.allFinite()) return false;
+  const Eigen::Vector3d d = point / len;
+  // d = (sin a cos b, cos a, -sin a sin b): a from d_y, b from the other two (any b when sin a = 0).
+  const double a = std::acos(std::clamp(d.y(), -1.0, 1.0));
+  const double b = (d.x() == 0 && d.z() == 0) ? 0.0 : std::atan2(-d.z(), d.x());
+  const double eps = 1e-12;
+  if (a < alpha_min - eps || a > alpha_max + eps || b < beta_min - eps || b > beta_max + eps) return false;
+  col = cols == 1 ? 0.0 : (a - alpha_min) / (alpha_max - alpha_min) * (cols - 1);
+  row = rows == 1 ? 0.0 : (b - beta_min) / (beta_max - beta_min) * (rows - 1);
+  return true;
+}
+
 namespace {
 
 // One geom of the world as the caster sees it: its primitive, its frame and a bounding sphere.
@@ -49,7 +63,8 @@ struct Primitive {
   Eigen::Vector3d dims;
   Eigen::Matrix3d to_local;  // world -> primitive rotation
   Eigen::Vector3d position;  // world
-  double radius;             // bounding sphere about position
+  Eigen::Vector3d half;      // half-sides of the primitive's bounding box in its frame, m
+  double radius;             // bounding sphere about position, m
 };
 
 void collect(dSpaceID space, dGeomID skip, std::vector<Primitive>& out) {
@@ -68,23 +83,27 @@ void collect(dSpaceID space, dGeomID skip, std::vector<Primitive>& out) {
         dGeomBoxGetLengths(g, v);
         p.type = ShapeType::Box;
         p.dims = {v[0], v[1], v[2]};
+        p.half = p.dims / 2;
         p.radius = 0.5 * p.dims.norm();
         break;
       case dSphereClass:
         p.type = ShapeType::Sphere;
         p.dims = {dGeomSphereGetRadius(g), 0, 0};
+        p.half = Eigen::Vector3d::Constant(p.dims[0]);
         p.radius = p.dims[0];
         break;
       case dCylinderClass:
         dGeomCylinderGetParams(g, &v[0], &v[1]);
         p.type = ShapeType::Cylinder;
         p.dims = {v[0], v[1], 0};
+        p.half = {v[0], v[0], v[1] / 2};
         p.radius = std::hypot(v[0], v[1] / 2);
         break;
       case dCapsuleClass:
         dGeomCapsuleGetParams(g, &v[0], &v[1]);
         p.type = ShapeType::Capsule;
         p.dims = {v[0], v[1], 0};
+        p.half = {v[0], v[0], v[0] + v[1] / 2};
         p.radius = v[0] + v[1] / 2;
         break;
       default:
@@ -99,29 +118,155 @@ void collect(dSpaceID space, dGeomID skip, std::vector<Primitive>& out) {
   }
 }
 
-// A standard normal deviate that depends on (seed, index) alone (splitmix64, then Box-Muller).
-double normal_at(std::uint64_t seed, std::uint64_t index) {
-  auto mix = [](std::uint64_t z) {
-    z += 0x9e3779b97f4a7c15ULL;
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-    return z ^ (z >> 31);
-  };
-  const std::uint64_t a = mix(seed ^ mix(2 * index)), b = mix(seed ^ mix(2 * index + 1));
-  const double u1 = (static_cast<double>(a >> 11) + 1.0) * 0x1.0p-53;  // (0, 1]
-  const double u2 = static_cast<double>(b >> 11) * 0x1.0p-53;          // [0, 1)
-  return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2);
+// splitmix64's finaliser: a bijective mix of 64 bits.
+inline std::uint64_t mix64(std::uint64_t z) {
+  z += 0x9e3779b97f4a7c15ULL;
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+  return z ^ (z >> 31);
 }
 
-void cast_analytic(const std::vector<Primitive>& prims, const Pose& frame, const ScannerConfig& c, RangeImage& img) {
+// Standard normal deviates by Marsaglia and Tsang's ziggurat (128 layers), drawing its uniform
+// bits from a counter-based stream: deviate(key) depends on key alone, so the noise of a beam is
+// a function of (seed, row, col) whatever was scanned before. About 99% of deviates cost one hash
+// and one multiply; the rest take the exact wedge and tail corrections.
+class Ziggurat {
+ public:
+  Ziggurat() {
+    constexpr double m = 2147483648.0;  // 2^31
+    double d = kR, t = d;
+    const double q = kArea / std::exp(-0.5 * d * d);
+    k_[0] = static_cast<std::uint32_t>((d / q) * m);
+    k_[1] = 0;
+    w_[0] = q / m;
+    w_[127] = d / m;
+    f_[0] = 1.0;
+    f_[127] = std::exp(-0.5 * d * d);
+    for (int i = 126; i >= 1; --i) {
+      d = std::sqrt(-2.0 * std::log(kArea / d + std::exp(-0.5 * d * d)));
+      k_[i + 1] = static_cast<std::uint32_t>((d / t) * m);
+      t = d;
+      f_[i] = std::exp(-0.5 * d * d);
+      w_[i] = d / m;
+    }
+  }
+
+  double operator()(std::uint64_t key) const {
+    std::uint64_t draw = 0;
+    auto next = [&] { return mix64(key + 0xd1b54a32d192ed03ULL * ++draw); };
+    auto uniform = [&] { return (static_cast<double>(next() >> 11) + 1.0) * 0x1.0p-53; };  // (0, 1]
+    for (;;) {
+      const std::uint64_t h = next();
+      const auto hz = static_cast<std::int32_t>(static_cast<std::uint32_t>(h >> 32));  // value bits
+      const int iz = static_cast<int>(h & 127);                                        // layer bits
+      const double x = hz * w_[iz];
+      if (static_cast<std::uint32_t>(std::abs(static_cast<std::int64_t>(hz))) < k_[iz]) return x;  // inside
+      if (iz == 0) {                                                                               // the tail beyond r
+        double tx, ty;
+        do {
+          tx = -std::log(uniform()) / kR;
+          ty = -std::log(uniform());
+        } while (ty + ty < tx * tx);
+        return hz > 0 ? kR + tx : -kR - tx;
+      }
+      if (f_[iz] + uniform() * (f_[iz - 1] - f_[iz]) < std::exp(-0.5 * x * x)) return x;  // the wedge
+    }
+  }
+
+ private:
+  static constexpr double kR = 3.442619855899;          // start of the tail
+  static constexpr double kArea = 9.91256303526217e-3;  // area of each layer
+  std::uint32_t k_[128];
+  double w_[128], f_[128];
+};
+
+const Ziggurat& ziggurat() {
+  static const Ziggurat z;
+  return z;
+}
+
+// The mirror angles (rad) at which the beams of a slice can meet a primitive, from the section of
+// its bounding box by the slice's plane: that section is a convex polygon, and the beams that reach
+// it are those between its extreme vertex angles, over its part with s >= 0 (beams have
+// s = sin(alpha) >= 0). The slice plane is o + s u + t v, given in the primitive's frame (lo, lu,
+// lv, normal ln). False when no beam can reach it; lo and hi span [0, pi] when the origin is inside.
+bool section_angles(const Primitive& p, const Eigen::Vector3d& lo, const Eigen::Vector3d& lu, const Eigen::Vector3d& lv,
+                    const Eigen::Vector3d& ln, double& lo_angle, double& hi_angle) {
+  const Eigen::Vector3d& h = p.half;
+  Eigen::Vector3d corner[8];
+  double f[8];  // signed distance of each corner from the plane
+  for (int k = 0; k < 8; ++k) {
+    corner[k] = {(k & 1) ? h.x() : -h.x(), (k & 2) ? h.y() : -h.y(), (k & 4) ? h.z() : -h.z()};
+    f[k] = ln.dot(corner[k] - lo);
+  }
+  lo_angle = kNoHit, hi_angle = -kNoHit;
+  auto vertex = [&](const Eigen::Vector3d& q) {
+    const Eigen::Vector3d r = q - lo;
+    const double su = lu.dot(r);
+    if (su < 0) return;  // behind the beams' half-plane
+    const double a = std::atan2(su, lv.dot(r));
+    lo_angle = std::min(lo_angle, a), hi_angle = std::max(hi_angle, a);
+  };
+  for (int k = 0; k < 8; ++k)
+    for (int bit : {1, 2, 4}) {
+      if (k & bit) continue;
+      const int l = k | bit;  // the edge from corner k to corner l
+      if (f[k] == 0) vertex(corner[k]);
+      if (f[l] == 0) vertex(corner[l]);
+      if ((f[k] < 0 && f[l] > 0) || (f[k] > 0 && f[l] < 0))
+        vertex(corner[k] + (corner[l] - corner[k]) * (f[k] / (f[k] - f[l])));
+    }
+  // Where the section crosses s = 0, the line lo + t lv: its ends are vertices at alpha = 0 (t > 0)
+  // or pi (t < 0) of the part with s >= 0.
+  double t_in, t_out;
+  if (line_box_interval(lo, lv, h, t_in, t_out)) {
+    if (t_in <= 0 && t_out >= 0) {  // the origin is inside the box: every beam may hit
+      lo_angle = 0, hi_angle = M_PI;
+      return true;
+    }
+    if (t_out > 0) lo_angle = std::min(lo_angle, 0.0), hi_angle = std::max(hi_angle, 0.0);
+    if (t_in < 0) lo_angle = std::min(lo_angle, M_PI), hi_angle = std::max(hi_angle, M_PI);
+  }
+  return lo_angle <= hi_angle;
+}
+
+// Casts the beams [j0, j1] of a slice at one primitive (its frame), keeping the nearest return per
+// beam; `near` bounds any hit on it from below, so beams already nearer are skipped.
+template <ShapeType Type>
+void cast_columns(const Primitive& p, Ray local, const Eigen::Vector3d& lu, const Eigen::Vector3d& lv,
+                  const double* sin_a, const double* cos_a, int j0, int j1, double near, double* best) {
+  for (int j = j0; j <= j1; ++j) {
+    if (best[j] <= near) continue;
+    local.direction = sin_a[j] * lu + cos_a[j] * lv;
+    double t;
+    if constexpr (Type == ShapeType::Box)
+      t = intersect_box(local, p.dims);
+    else if constexpr (Type == ShapeType::Sphere)
+      t = intersect_sphere(local, p.dims[0]);
+    else if constexpr (Type == ShapeType::Cylinder)
+      t = intersect_cylinder(local, p.dims[0], p.dims[1]);
+    else
+      t = intersect_capsule(local, p.dims[0], p.dims[1]);
+    if (t < best[j]) best[j] = t;
+  }
+}
+
+void cast_analytic(std::vector<Primitive> prims, const Pose& frame, const ScannerConfig& c, RangeImage& img) {
   const Eigen::Matrix3d R = frame.orientation.toRotationMatrix();
   const Eigen::Vector3d& o = frame.position;
   const double da = c.cols > 1 ? (c.alpha_max - c.alpha_min) / (c.cols - 1) : 1.0;
+  // Nearest first, so that beams stopped by near surfaces skip what lies behind them.
+  std::sort(prims.begin(), prims.end(), [&](const Primitive& a, const Primitive& b) {
+    return (a.position - o).norm() - a.radius < (b.position - o).norm() - b.radius;
+  });
   std::vector<double> sin_a(c.cols), cos_a(c.cols);
   for (int j = 0; j < c.cols; ++j) {
     sin_a[j] = std::sin(img.alphas[j]);
     cos_a[j] = std::cos(img.alphas[j]);
   }
+  // Beyond this many columns a primitive's exact section is worth computing (about as costly as
+  // a few dozen beam tests) to narrow its bounding circle's columns.
+  constexpr int kSectionColumns = 32;
   std::vector<double> best(c.cols);
   for (int i = c.row_begin; i < c.band_end(); ++i) {
     // The slice: beams d(alpha) = sin(alpha) u + cos(alpha) v in the plane through o with normal n.
@@ -135,14 +280,14 @@ void cast_analytic(const std::vector<Primitive>& prims, const Pose& frame, const
       const double t = dz < 0 ? -o.z() / dz : kNoHit;
       best[j] = (t >= 0 && t <= c.max_range) ? t : kNoHit;
     }
-    // Each primitive whose bounding sphere meets the slice, over the columns its sphere subtends.
+    // Each primitive whose bounding sphere meets the slice's half-plane, over the columns it subtends.
     for (const Primitive& p : prims) {
       const Eigen::Vector3d rel = p.position - o;
       const double off = n.dot(rel);
       if (std::abs(off) > p.radius) continue;
       const double rho = std::sqrt(p.radius * p.radius - off * off);  // bounding circle in the slice
       const double x = u.dot(rel), y = v.dot(rel), dist = std::hypot(x, y);
-      if (dist - rho > c.max_range) continue;
+      if (x < -rho || dist - rho > c.max_range) continue;  // wholly behind the beams, or out of range
       int j0 = 0, j1 = c.cols - 1;
       if (dist > rho) {
         double centre = std::atan2(x, y);            // in (-pi, pi]; beams span [0, pi]
@@ -154,10 +299,27 @@ void cast_analytic(const std::vector<Primitive>& prims, const Pose& frame, const
       if (j0 > j1) continue;
       Ray local{p.to_local * (o - p.position), Eigen::Vector3d::Zero(), c.max_range};
       const Eigen::Vector3d lu = p.to_local * u, lv = p.to_local * v;
-      for (int j = j0; j <= j1; ++j) {
-        local.direction = sin_a[j] * lu + cos_a[j] * lv;
-        const double t = intersect_local(local, p.type, p.dims);
-        if (t < best[j]) best[j] = t;
+      if (j1 - j0 > kSectionColumns) {
+        double a0, a1;
+        if (!section_angles(p, local.origin, lu, lv, p.to_local * n, a0, a1)) continue;
+        j0 = std::max(j0, static_cast<int>(std::floor((a0 - c.alpha_min) / da)) - 1);
+        j1 = std::min(j1, static_cast<int>(std::ceil((a1 - c.alpha_min) / da)) + 1);
+        if (j0 > j1) continue;
+      }
+      const double near = std::max(0.0, dist - rho);
+      switch (p.type) {
+        case ShapeType::Box:
+          cast_columns<ShapeType::Box>(p, local, lu, lv, sin_a.data(), cos_a.data(), j0, j1, near, best.data());
+          break;
+        case ShapeType::Sphere:
+          cast_columns<ShapeType::Sphere>(p, local, lu, lv, sin_a.data(), cos_a.data(), j0, j1, near, best.data());
+          break;
+        case ShapeType::Cylinder:
+          cast_columns<ShapeType::Cylinder>(p, local, lu, lv, sin_a.data(), cos_a.data(), j0, j1, near, best.data());
+          break;
+        case ShapeType::Capsule:
+          cast_columns<ShapeType::Capsule>(p, local, lu, lv, sin_a.data(), cos_a.data(), j0, j1, near, best.data());
+          break;
       }
     }
     float* row = img.ranges.data() + static_cast<size_t>(i) * c.cols;
@@ -222,17 +384,18 @@ RangeImage scan(const World& world, const Pose& scanner, const ScannerConfig& co
     std::vector<Primitive> prims;
     collect(world.robot_space(), housing, prims);
     collect(world.object_space(), housing, prims);
-    cast_analytic(prims, scanner, config, img);
+    cast_analytic(std::move(prims), scanner, config, img);
   } else {
     cast_ode(world, housing, scanner, config, img);
   }
   if (config.noise_sigma > 0) {
+    const Ziggurat& zig = ziggurat();
     for (int i = img.row_begin; i < img.row_end; ++i)
       for (int j = 0; j < img.cols; ++j) {
         float& r = img.ranges[static_cast<size_t>(i) * img.cols + j];
         if (r == kNoReturn) continue;
-        const double noisy =
-            r + config.noise_sigma * normal_at(config.seed, static_cast<std::uint64_t>(i) * img.cols + j);
+        const std::uint64_t key = mix64(config.seed ^ mix64(static_cast<std::uint64_t>(i) * img.cols + j));
+        const double noisy = r + config.noise_sigma * zig(key);
         r = static_cast<float>(std::max(0.0, noisy));
       }
   }

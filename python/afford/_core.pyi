@@ -37,6 +37,10 @@ class Pose:
         """
         This pose followed by a pose in its frame.
         """
+    def inverse(self) -> Pose:
+        """
+        The inverse transform: parent-frame points into this pose's frame.
+        """
     def rotation_matrix(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 3]"]:
         ...
     def rpy(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
@@ -880,6 +884,10 @@ class ScannerConfig:
     """
     def __init__(self) -> None:
         ...
+    def beam_towards(self, point: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> tuple[float, float] | None:
+        """
+        The fractional (row, col) of the beam pointing at a point of the scanner frame (m), or None when no beam of the sweep does.
+        """
     def direction(self, alpha: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
         """
         Unit beam direction in the scanner frame.

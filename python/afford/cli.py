@@ -47,6 +47,19 @@ def _scan(args: argparse.Namespace) -> int:
     image = world.robot.scan(config)
     out = save_range_image(image, args.png, colour=args.colour)
     print(f"scanned {args.world}: {image.rows} x {image.cols} beams, written to {out}")
+    if args.footprint:
+        from afford._core import table_5_1
+        from afford.range_images import footprint_grids, save_grid_overlay
+
+        behaviours = {b.name: b for b in table_5_1()}
+        if args.footprint not in behaviours:
+            print(f"afford scan: error: --footprint must name a behaviour ({', '.join(behaviours)}), "
+                  f"got {args.footprint!r}", file=sys.stderr)
+            return 2
+        grids = footprint_grids(behaviours[args.footprint], world.robot.description, config)
+        target = Path(args.footprint_png) if args.footprint_png else out.with_name(f"{out.stem}_{args.footprint}.png")
+        save_grid_overlay(image, grids, target)
+        print(f"{len(grids)} grids see the ground {args.footprint} sweeps: overlay written to {target}")
     return 0
 
 
@@ -57,7 +70,7 @@ def _bench(args: argparse.Namespace) -> int:
         result = physics.run(repeats=args.repeats, anchors=args.anchors)
         print(physics.format_result(result))
     elif args.suite == "scan":
-        result = scan.run(repeats=args.repeats)
+        result = scan.run(repeats=args.repeats, anchors=args.anchors)
         print(scan.format_result(result))
     else:
         result = features.run(repeats=args.repeats)
@@ -89,6 +102,9 @@ def build_parser() -> argparse.ArgumentParser:
     scan.add_argument("--png", required=True, metavar="PATH")
     scan.add_argument("--colour", action="store_true", help="a colour map instead of grey levels")
     scan.add_argument("--seed", type=int, default=0, help="seed of the range noise")
+    scan.add_argument("--footprint", metavar="BEHAVIOUR",
+                      help="also draw the grids that see the ground this behaviour's footprint sweeps")
+    scan.add_argument("--footprint-png", metavar="PATH", help="where the overlay goes (default: beside --png)")
     scan.set_defaults(func=_scan)
 
     bench = sub.add_parser("bench", help="benchmarks against the anchors (prints, and writes JSON with --json)")

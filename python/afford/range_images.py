@@ -1,14 +1,26 @@
 """Range images as pictures (OpenCV): grey levels as in the thesis's Figure 5.3 (nearer is darker),
-or a colour map; beams with no return are black, as the unscanned band of Figure 6.6."""
+or a colour map; beams with no return are black, as the unscanned band of Figure 6.6. Grids of the
+feature layout drawn over them, and the grids that look at the space a behaviour sweeps."""
 
 from __future__ import annotations
 
+import math
+from collections.abc import Iterable
 from pathlib import Path
 
 import numpy as np
 import numpy.typing as npt
 
-from afford._core import RangeImage
+from afford._core import (
+    Behaviour,
+    FeatureLayout,
+    RangeImage,
+    RobotDescription,
+    RobotStart,
+    ScannerConfig,
+    World,
+    WorldSpec,
+)
 
 
 def to_grey(image: RangeImage) -> npt.NDArray[np.uint8]:
@@ -43,3 +55,103 @@ def save_range_image(image: RangeImage, path: str | Path, colour: bool = False) 
     if not cv2.imwrite(str(out), to_colour(image) if colour else to_grey(image)):
         raise OSError(f"could not write the range image to {out}")
     return out
+
+
+def grid_overlay(image: RangeImage, grids: Iterable[int], layout: FeatureLayout | None = None,
+                 colour_bgr: tuple[int, int, int] = (0, 140, 255)) -> npt.NDArray[np.uint8]:
+    """The range image in grey with the layout's grid lattice, and the given grids
+    (``grid_row * grid_cols + grid_col``) tinted and outlined, as in Figure 6.5 over Figure 5.3.
+
+    Raises
+    ------
+    ValueError
+        When a grid index is outside the layout, or the image does not match it.
+    """
+    import cv2
+
+    layout = layout if layout is not None else FeatureLayout()
+    if image.rows != 2 * layout.grid_rows * layout.pixels_per_grid or \
+            image.cols != 2 * layout.grid_cols * layout.pixels_per_grid:
+        raise ValueError(f"a {image.rows} x {image.cols} range image does not match the layout's "
+                         f"{2 * layout.grid_rows * layout.pixels_per_grid} x "
+                         f"{2 * layout.grid_cols * layout.pixels_per_grid}")
+    n = layout.grid_rows * layout.grid_cols
+    chosen = sorted(set(int(g) for g in grids))
+    bad = [g for g in chosen if not 0 <= g < n]
+    if bad:
+        raise ValueError(f"grid indices must be in [0, {n}), got {bad[:5]}")
+    out = cv2.cvtColor(to_grey(image), cv2.COLOR_GRAY2BGR)
+    step = 2 * layout.pixels_per_grid  # beams per grid side
+    tint = out.copy()
+    for g in chosen:
+        r, c = divmod(g, layout.grid_cols)
+        cv2.rectangle(tint, (c * step, r * step), ((c + 1) * step - 1, (r + 1) * step - 1), colour_bgr, -1)
+    out = cv2.addWeighted(tint, 0.45, out, 0.55, 0.0)
+    lattice = (90, 90, 90)
+    for k in range(1, layout.grid_cols):
+        out[:, k * step] = lattice
+    for k in range(1, layout.grid_rows):
+        out[k * step, :] = lattice
+    for g in chosen:
+        r, c = divmod(g, layout.grid_cols)
+        cv2.rectangle(out, (c * step, r * step), ((c + 1) * step - 1, (r + 1) * step - 1), colour_bgr, 1)
+    return np.asarray(out, dtype=np.uint8)
+
+
+def save_grid_overlay(image: RangeImage, grids: Iterable[int], path: str | Path,
+                      layout: FeatureLayout | None = None) -> Path:
+    """Writes grid_overlay() as a PNG; returns the path.
+
+    Raises
+    ------
+    OSError
+        When OpenCV cannot write the file.
+    """
+    import cv2
+
+    out = Path(path)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    if not cv2.imwrite(str(out), grid_overlay(image, grids, layout)):
+        raise OSError(f"could not write the grid overlay to {out}")
+    return out
+
+
+def footprint_grids(behaviour: Behaviour, robot: RobotDescription | None = None,
+                    config: ScannerConfig | None = None, layout: FeatureLayout | None = None,
+                    spacing: float = 0.02) -> list[int]:
+    """The grids whose beams see the ground that the robot's footprint sweeps performing
+    ``behaviour`` in free space, as seen from the start: its length x width rectangle along the
+    free-space path, sampled every ``spacing`` metres, outside the rectangle it starts on.
+
+    A geometric reference for the relevant grids that learning finds (Figure 6.5): what stands in
+    the way of a behaviour stands on this ground.
+    """
+    robot = robot if robot is not None else RobotDescription.kurt3d()
+    config = config if config is not None else ScannerConfig()
+    layout = layout if layout is not None else FeatureLayout()
+    world = World(WorldSpec(robot=RobotStart()), robot)
+    to_scanner = world.robot.scanner_frame().inverse()
+    path = np.asarray(world.robot.perform(behaviour).path)
+    length, width, _ = robot.extent()
+    xs = np.linspace(-length / 2, length / 2, max(2, math.ceil(length / spacing) + 1))
+    ys = np.linspace(-width / 2, width / 2, max(2, math.ceil(width / spacing) + 1))
+    beams_per_grid = 2 * layout.pixels_per_grid
+    x0, y0, yaw0 = path[0]
+    c0, s0 = math.cos(yaw0), math.sin(yaw0)
+    grids: set[int] = set()
+    for x, y, yaw in path:
+        c, s = math.cos(yaw), math.sin(yaw)
+        for bx in xs:
+            for by in ys:
+                gx, gy = x + c * bx - s * by, y + s * bx + c * by
+                dx, dy = gx - x0, gy - y0
+                if abs(c0 * dx + s0 * dy) <= length / 2 and abs(-s0 * dx + c0 * dy) <= width / 2:
+                    continue  # under the robot at the start: hidden by its own body
+                beam = config.beam_towards(to_scanner.apply((gx, gy, 0.0)))
+                if beam is None:
+                    continue
+                row, col = beam
+                gr = min(layout.grid_rows - 1, int(round(row)) // beams_per_grid)
+                gc = min(layout.grid_cols - 1, int(round(col)) // beams_per_grid)
+                grids.add(gr * layout.grid_cols + gc)
+    return sorted(grids)

@@ -87,8 +87,8 @@ TEST(Scanner, NoiseHasTheConfiguredSigmaAndIsSeeded) {
   c.noise_sigma = 0.0025;
   c.seed = 7;
   const RangeImage noisy = scan(w, at_height(0.47), c);
-  double sum = 0, sum2 = 0;
-  int n = 0;
+  double sum = 0, sum2 = 0, sum4 = 0;
+  int n = 0, beyond2 = 0, beyond3 = 0, tail = 0;
   for (size_t k = 0; k < clean.ranges.size(); ++k) {
     if (clean.ranges[k] == kNoReturn) {
       ASSERT_EQ(noisy.ranges[k], kNoReturn);  // no noise on a missing return
@@ -97,12 +97,22 @@ TEST(Scanner, NoiseHasTheConfiguredSigmaAndIsSeeded) {
     const double e = double(noisy.ranges[k]) - double(clean.ranges[k]);
     sum += e;
     sum2 += e * e;
+    sum4 += e * e * e * e;
+    beyond2 += std::abs(e) > 2 * 0.0025;
+    beyond3 += std::abs(e) > 3 * 0.0025;
+    tail += std::abs(e) > 3.5 * 0.0025;  // the ziggurat's tail starts at 3.44 sigma
     ++n;
   }
   const double mean = sum / n, sigma = std::sqrt(sum2 / n - mean * mean);
   EXPECT_GT(n, 30000);
   EXPECT_NEAR(sigma, 0.0025, 0.0025 * 0.03);
   EXPECT_NEAR(mean, 0.0, 3 * 0.0025 / std::sqrt(n));
+  // Gaussian, tails included (the ziggurat's wedges and tail are where a generator goes wrong):
+  // P(|e| > 2 sigma) = 4.55%, P(|e| > 3 sigma) = 0.27%, P(|e| > 3.5 sigma) = 0.047%, kurtosis 3.
+  EXPECT_NEAR(double(beyond2) / n, 0.0455, 0.004);
+  EXPECT_NEAR(double(beyond3) / n, 0.0027, 0.0007);
+  EXPECT_NEAR(double(tail) / n, 0.000465, 0.00025);
+  EXPECT_NEAR(sum4 / n / std::pow(sum2 / n, 2), 3.0, 0.15);
   EXPECT_EQ(scan(w, at_height(0.47), c).ranges, noisy.ranges);  // same seed, same bits
   c.seed = 8;
   EXPECT_NE(scan(w, at_height(0.47), c).ranges, noisy.ranges);

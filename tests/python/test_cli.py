@@ -72,6 +72,12 @@ def test_bench_scan_json(tmp_path: Path, report: list[str]) -> None:
     ratios = [f"{n} objects {s['afford_vs_ode']:.0f}x, vs Embree {s['afford_vs_embree']:.1f}x"
               for n, s in r["scenes"].items()]
     report.append("scan bench (one run, noisy): afford vs ODE " + "; ".join(ratios))
+    anchor = r["anchor"]
+    if anchor is not None and "skipped" not in anchor:
+        for n in ("10", "40"):
+            assert anchor[n]["embree16_ms"] > 0 and anchor[n]["ode_ms"] > anchor[n]["embree16_ms"]
+        report.append("scan bench: afford vs the raybench anchor's coherent Embree (rtcIntersect16), same run: "
+                      + ", ".join(f"{n} objects {s['afford_vs_anchor_embree16']:.2f}x" for n, s in r["scenes"].items()))
 
 
 def test_bench_features_json(tmp_path: Path) -> None:

@@ -25,6 +25,10 @@ double intersect_box(const Ray& ray, const Eigen::Vector3d& sides);       // ray
 double intersect_sphere(const Ray& ray, double radius);                   // ray in the sphere's frame
 double intersect_cylinder(const Ray& ray, double radius, double length);  // axis z, centred, capped
 double intersect_capsule(const Ray& ray, double radius, double length);   // axis z, centred, length without caps
+// The interval [t_in, t_out] of the whole line origin + t direction (t unbounded) inside the box
+// centred at 0 with half-sides `half` (its own frame); false when the line misses it.
+bool line_box_interval(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction, const Eigen::Vector3d& half,
+                       double& t_in, double& t_out);
 // A primitive of the given type and dims (see Shape), ray in the primitive's frame.
 double intersect_local(const Ray& local, ShapeType type, const Eigen::Vector3d& dims);
 // A shape placed at `pose` (its owner's pose composed with the shape's offset), ray in the world frame.

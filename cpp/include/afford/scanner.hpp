@@ -43,6 +43,9 @@ struct ScannerConfig {
   double beta(int row) const;
   // Unit beam direction in the scanner frame.
   Eigen::Vector3d direction(double alpha, double beta) const;
+  // The inverse: the fractional (row, col) of the beam pointing at `point` (scanner frame, m), or
+  // false when no beam of the sweep does (behind the scanner, or outside the angle ranges).
+  bool beam_towards(const Eigen::Vector3d& point, double& row, double& col) const;
 };
 
 // What a scan measured. ranges is row-major rows x cols, metres; a beam that returned nothing

@@ -12,6 +12,11 @@ struct Pose {
 
   // The transform applied to a point expressed in this pose's frame.
   Eigen::Vector3d apply(const Eigen::Vector3d& p) const { return position + orientation * p; }
+  // The inverse transform: parent-frame points into this pose's frame.
+  Pose inverse() const {
+    const Eigen::Quaterniond q = orientation.conjugate();
+    return {-(q * position), q};
+  }
   // This pose composed with a pose expressed in its frame.
   Pose compose(const Pose& child) const {
     return {apply(child.position), (orientation * child.orientation).normalized()};

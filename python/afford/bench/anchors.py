@@ -30,8 +30,15 @@ def find_anchors(explicit: str | None = None) -> Path | None:
     return None
 
 
-def build_anchor(source: Path, libs: list[str]) -> Path:
-    """Compiles one anchor program with g++ -O3 -march=native into a cache keyed by its source."""
+def build_anchor(source: Path, libs: list[str], link: tuple[str, ...] = ()) -> Path:
+    """Compiles one anchor program with g++ -O3 -march=native into a cache keyed by its source:
+    ``libs`` are pkg-config names, ``link`` extra linker flags (for libraries without a .pc file).
+
+    Raises
+    ------
+    RuntimeError
+        When g++ is missing or the program does not compile, with the compiler's message.
+    """
     compiler = shutil.which("g++")
     if compiler is None:
         raise RuntimeError("g++ is needed to build the anchor programs: apt-get install g++")
@@ -42,8 +49,10 @@ def build_anchor(source: Path, libs: list[str]) -> Path:
     if not binary.exists():
         flags = subprocess.run(["pkg-config", "--cflags", "--libs", *libs], check=True, capture_output=True,
                                text=True).stdout.split()
-        subprocess.run([compiler, "-O3", "-march=native", "-o", str(binary), str(source), *flags], check=True,
-                       capture_output=True, text=True)
+        done = subprocess.run([compiler, "-O3", "-march=native", "-o", str(binary), str(source), *flags, *link],
+                              capture_output=True, text=True)
+        if done.returncode != 0:
+            raise RuntimeError(f"could not build the anchor {source.name}:\n{done.stderr.strip()[-2000:]}")
     return binary
 
 

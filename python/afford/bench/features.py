@@ -1,6 +1,6 @@
 """``afford bench features``: milliseconds from a 720 x 720 scan to its 35,100 features, for the
-whole vector and for the 45 grids of the thesis's move-forward example (section 6.2), beside the
-numpy implementation of the same definitions; one thread."""
+whole vector and for 45 grids (as many as the thesis's move-forward behaviour needs, section 6.2),
+beside the numpy implementation of the same definitions; one thread."""
 
 from __future__ import annotations
 
@@ -13,7 +13,8 @@ from afford.bench.numpy_features import features as numpy_features
 from afford.bench.timing import best_of
 from afford.worlds import load_world
 
-# The thesis's move-forward example: 45 relevant grids in the middle band (rows 13-15, cols 8-22).
+# 45 grids, as many as the thesis's move-forward behaviour uses (its grids are not listed there): a
+# band ahead, rows 13-15, columns 8-22. The cost is per grid, so which 45 hardly matters.
 RELEVANT_GRIDS = [r * 30 + c for r in range(13, 16) for c in range(8, 23)]
 
 

@@ -5,6 +5,7 @@ scene (ground plus 10 or 40 objects ahead, origin 0.47 m up, 720 x 720 rays of 8
 from __future__ import annotations
 
 import math
+import re
 from functools import partial
 from typing import Any
 
@@ -12,6 +13,7 @@ import numpy as np
 import numpy.typing as npt
 
 from afford._core import Pose, ScanBackend, ScannerConfig, Shape, ShapeType, World, WorldSpec, scan
+from afford.bench.anchors import build_anchor, find_anchors, run_anchor
 from afford.bench.physics import scene
 from afford.bench.timing import best_of
 
@@ -80,8 +82,40 @@ def _directions(cfg: ScannerConfig) -> npt.NDArray[np.float32]:
     return d.astype(np.float32)
 
 
-def run(repeats: int = 3, object_counts: tuple[int, ...] = (10, 40)) -> dict[str, Any]:
-    """ms per 720 x 720 scan for each backend and scene, with rays per second and ratios."""
+_ANCHOR_LINES = {
+    "ode_ms": re.compile(r"ODE\s+dSpaceCollide2: ([0-9.]+) s per"),
+    "embree1_ms": re.compile(r"Embree rtcIntersect1 .*?: ([0-9.]+) s per"),
+    "embree16_ms": re.compile(r"Embree rtcIntersect16 coherent .*?: ([0-9.]+) s per"),
+}
+
+
+def measure_anchor(anchors: str | None, object_counts: tuple[int, ...]) -> dict[str, Any] | None:
+    """The raybench anchor (ODE, Embree per ray and Embree's coherent 16-ray packets, its own scene
+    of the same make-up) for each object count; None without the anchors folder. Needs Embree 3
+    (apt-get install libembree-dev); without it the reason is returned instead of figures."""
+    folder = find_anchors(anchors)
+    if folder is None or not (folder / "raybench.cpp").is_file():
+        return None
+    try:
+        binary = build_anchor(folder / "raybench.cpp", ["ode"], link=("-lembree3",))
+    except RuntimeError as e:
+        return {"skipped": f"raybench did not build (Embree 3 comes from apt-get install libembree-dev): {e}"}
+    out: dict[str, Any] = {"source": str(folder / "raybench.cpp")}
+    for n in object_counts:
+        text = run_anchor(binary, str(n))
+        row = {}
+        for key, pattern in _ANCHOR_LINES.items():
+            m = pattern.search(text)
+            if m is None:
+                raise RuntimeError(f"unexpected raybench output (no {key}): {text!r}")
+            row[key] = 1e3 * float(m.group(1))
+        out[str(n)] = row
+    return out
+
+
+def run(repeats: int = 3, object_counts: tuple[int, ...] = (10, 40), anchors: str | None = None) -> dict[str, Any]:
+    """ms per 720 x 720 scan for each backend and scene, with rays per second and ratios, beside the
+    raybench anchor run in the same process tree."""
     cfg = ScannerConfig()
     cfg.noise_sigma = 0.0  # geometry only: the casters are compared, not the noise generator
     rays = cfg.rows * cfg.cols
@@ -116,6 +150,14 @@ def run(repeats: int = 3, object_counts: tuple[int, ...] = (10, 40)) -> dict[str
         row["afford_with_robot_ms"] = 1e3 * best_of(repeats, partial(robot_world.robot.scan, cfg))
         out["scenes"][str(n)] = row
     out["embree"] = "embreex (rtcIntersect1 per ray)" if have_embree else None
+    anchor = measure_anchor(anchors, object_counts)
+    out["anchor"] = anchor
+    if anchor is not None and "skipped" not in anchor:
+        for n, row in out["scenes"].items():
+            a = anchor[n]
+            row["anchor_embree16_ms"] = a["embree16_ms"]
+            row["afford_vs_anchor_embree16"] = a["embree16_ms"] / row["afford_ms"]
+            row["afford_vs_anchor_ode"] = a["ode_ms"] / row["afford_ms"]
     return out
 
 
@@ -128,4 +170,16 @@ def format_result(r: dict[str, Any]) -> str:
         vs_emb = f"{s['afford_vs_embree']:9.2f}x" if "afford_vs_embree" in s else f"{'-':>10s}"
         lines.append(f"{n:>8s} {s['afford_ms']:8.1f} {s['ode_ms']:8.1f} {emb} {s['afford_vs_ode']:6.1f}x {vs_emb} "
                      f"{s['afford_with_robot_ms']:13.1f}")
+    anchor = r.get("anchor")
+    if anchor is None:
+        lines.append("anchor not found (pass --anchors DIR or set AFFORD_ANCHORS): no side-by-side figure")
+    elif "skipped" in anchor:
+        lines.append(f"anchor: {anchor['skipped'].splitlines()[0]}")
+    else:
+        lines.append("anchor raybench, same run (its own scene of the same make-up; ms per scan):")
+        lines.append(f"{'objects':>8s} {'ODE':>8s} {'Embree1':>8s} {'Embree16':>9s} {'afford vs Embree16':>19s}")
+        for n, s in r["scenes"].items():
+            a = anchor[n]
+            lines.append(f"{n:>8s} {a['ode_ms']:8.1f} {a['embree1_ms']:8.1f} {a['embree16_ms']:9.1f} "
+                         f"{s['afford_vs_anchor_embree16']:18.2f}x")
     return "\n".join(lines)
