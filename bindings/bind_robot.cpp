@@ -14,6 +14,9 @@ void DeclareRobot(py::module_& m) {
       "Required displacement in the start frame (m, y left): longitudinal >= "
       "min_longitudinal and, if min_lateral != 0, lateral*sign(min_lateral) >= |min_lateral|.");
   py::class_<Outcome>(m, "Outcome", "What a behaviour produced; displacement in the start frame (x forward, y left).");
+  py::class_<Shortcuts>(m, "Shortcuts",
+                        "Ways to reach a behaviour's outcome with less simulation; all off by default. "
+                        "Shortcuts.all() turns every one on.");
   py::class_<Robot>(m, "Robot", "The robot inside a World (owned by it).");
 }
 
@@ -101,12 +104,28 @@ void BindRobot(py::module_& m) {
       .def_readonly("touched", &Outcome::touched, "Objects touched, in first-touch order.")
       .def_readonly("success", &Outcome::success)
       .def_readonly("duration", &Outcome::duration, "s")
+      .def_readonly("simulated_steps", &Outcome::simulated_steps, "control steps actually simulated")
+      .def_readonly("shortcut", &Outcome::shortcut, "'' (simulated to the end), 'clear' or 'stalled'")
       .def("__repr__", [](const Outcome& o) {
         return "Outcome('" + o.behaviour + "', longitudinal=" + std::to_string(o.longitudinal) +
                ", lateral=" + std::to_string(o.lateral) + ", success=" + (o.success ? "True" : "False") + ")";
       });
 
   using release = py::call_guard<py::gil_scoped_release>;
+  declared<Shortcuts>(m, "Shortcuts")
+      .def(py::init<>())
+      .def_static("all", &Shortcuts::all)
+      .def_readwrite("skip_clear_steps", &Shortcuts::skip_clear_steps,
+                     "the leading steps whose free-space sweep is out of every object's reach are taken from the "
+                     "free-space run; all of them (nothing simulated, the world left as it was) when it is all clear")
+      .def_readwrite("clearance", &Shortcuts::clearance, "m, kept around the sweep")
+      .def_readwrite("sleep_objects", &Shortcuts::sleep_objects, "objects at rest sleep until touched")
+      .def_readwrite("stop_when_stalled", &Shortcuts::stop_when_stalled,
+                     "end once the robot, touching an object, has stood still for stall_steps control steps")
+      .def_readwrite("stall_steps", &Shortcuts::stall_steps)
+      .def_readwrite("stall_distance", &Shortcuts::stall_distance, "m")
+      .def_readwrite("stall_angle", &Shortcuts::stall_angle, "rad");
+
   declared<Robot>(m, "Robot")
       .def_property_readonly("description", &Robot::description)
       .def("pose", &Robot::pose, "Robot frame (ground under the body centre) in the world frame.")
@@ -119,8 +138,13 @@ void BindRobot(py::module_& m) {
       .def("scan", &Robot::scan, py::arg_v("config", ScannerConfig{}, "ScannerConfig()"),
            py::arg_v("backend", ScanBackend::Analytic, "ScanBackend.ANALYTIC"), release(),
            "A 3-D scan of the world as it is now, from scanner_frame().")
-      .def("perform", &Robot::perform, py::arg("behaviour"), release(),
-           "Runs a whole behaviour open-loop in the core and judges its success from the displacement.")
+      .def("perform", &Robot::perform, py::arg("behaviour"), py::arg_v("shortcuts", Shortcuts{}, "Shortcuts()"),
+           release(),
+           "Runs a whole behaviour open-loop in the core and judges its success from the displacement; shortcuts "
+           "may end or skip the simulation (Outcome.shortcut says which).")
+      .def("clear_steps", &Robot::clear_steps, py::arg("behaviour"), py::arg("clearance") = 0.03, release(),
+           "How many leading control steps of the behaviour's free-space sweep from here keep `clearance` (m) from "
+           "every object (all of them when the whole sweep is clear).")
       .def("criterion", &Robot::criterion, py::arg("behaviour"), release())
       .def("free_space_outcome", &Robot::free_space_outcome, py::arg("behaviour"), release())
       .def_property("success_fraction", &Robot::success_fraction, &Robot::set_success_fraction);

@@ -113,6 +113,10 @@ void BindWorld(py::module_& m) {
       .def("step", &World::step, py::arg("control_steps") = 1, release(),
            "Advances by control steps of physics.control_step seconds.")
       .def("reset", &World::reset, release(), "Robot and objects back to their home state, bit for bit.")
+      .def("sleep_objects_at_rest", &World::sleep_objects_at_rest,
+           "Objects at rest stop being simulated until something awake touches them.")
+      .def("wake_objects", &World::wake_objects)
+      .def_property_readonly("sleeping_objects", &World::sleeping_objects)
       .def_property_readonly("time", &World::time, "Simulated seconds since construction or reset().")
       .def_property_readonly("physics", &World::physics)
       .def("insert", &World::insert, py::arg("spec"), "Inserts an object; InterpenetrationError if it overlaps.")

@@ -382,28 +382,78 @@ void Robot::note_touch(int slot) {
   touched_slots_.push_back(slot);
 }
 
-Outcome Robot::run(const Behaviour& b) {
+namespace {
+Robot::BodyState state_of(dBodyID body) {
+  const dReal *p = dBodyGetPosition(body), *q = dBodyGetQuaternion(body);
+  const dReal *v = dBodyGetLinearVel(body), *w = dBodyGetAngularVel(body);
+  return {{p[0], p[1], p[2]}, {v[0], v[1], v[2]}, {w[0], w[1], w[2]}, Eigen::Quaterniond(q[0], q[1], q[2], q[3])};
+}
+}  // namespace
+
+Robot::BodyState Robot::from_calibration(const BodyState& s, const Pose& start) const {
+  const Eigen::Quaterniond turn(Eigen::AngleAxisd(start.yaw(), Eigen::Vector3d::UnitZ()));
+  const Eigen::Vector3d shift(start.position.x(), start.position.y(), 0.0);  // both starts on the ground
+  return {shift + turn * s.position, turn * s.linear, turn * s.angular, (turn * s.orientation).normalized()};
+}
+
+Outcome Robot::run(const Behaviour& b, const Shortcuts& shortcuts, int first_step,
+                   std::vector<std::vector<BodyState>>* states) {
   if (b.steps < 0) throw std::invalid_argument("behaviour '" + b.name + "': steps must be >= 0");
   const Pose start = pose();
   const double yaw0 = start.yaw();
-  set_wheel_speeds(b.v_left, b.v_right);
-  touched_slots_.clear();
-  recording_ = true;
-  const double t0 = world_.time();
   Outcome o;
   o.path.reserve(b.steps + 1);
   o.path.emplace_back(start.position.x(), start.position.y(), yaw0);
+  auto record = [&] {
+    if (!states) return;
+    states->emplace_back();
+    for (dBodyID body : bodies_) states->back().push_back(state_of(body));
+  };
+  record();
+  if (first_step > 0) {
+    // Fast-forward: the free-space run's path and body states after first_step steps, moved here.
+    const Outcome free = free_space_from_here(b);
+    o.path.assign(free.path.begin(), free.path.begin() + first_step + 1);
+    const std::vector<BodyState>& then = calibration(b).states[first_step];
+    for (size_t i = 0; i < bodies_.size(); ++i) {
+      const BodyState s = from_calibration(then[i], start);
+      dBodySetPosition(bodies_[i], s.position.x(), s.position.y(), s.position.z());
+      const dQuaternion q = {s.orientation.w(), s.orientation.x(), s.orientation.y(), s.orientation.z()};
+      dBodySetQuaternion(bodies_[i], q);
+      dBodySetLinearVel(bodies_[i], s.linear.x(), s.linear.y(), s.linear.z());
+      dBodySetAngularVel(bodies_[i], s.angular.x(), s.angular.y(), s.angular.z());
+    }
+  }
+  set_wheel_speeds(b.v_left, b.v_right);
+  touched_slots_.clear();
+  recording_ = true;
+  if (shortcuts.sleep_objects) world_.sleep_objects_at_rest();
   try {
-    for (int k = 0; k < b.steps; ++k) {
+    for (int k = first_step; k < b.steps; ++k) {
       world_.step(1);
+      ++o.simulated_steps;
+      record();
       const Pose p = pose();
       o.path.emplace_back(p.position.x(), p.position.y(), p.yaw());
+      // Stalled against an object: the pose over the last stall_steps steps has not changed.
+      const int w = shortcuts.stall_steps;
+      if (shortcuts.stop_when_stalled && !touched_slots_.empty() && w > 0 && k + 1 >= w && k + 1 < b.steps) {
+        const Eigen::Vector3d& now = o.path.back();
+        const Eigen::Vector3d& then = o.path[o.path.size() - 1 - w];
+        if (std::hypot(now.x() - then.x(), now.y() - then.y()) < shortcuts.stall_distance &&
+            std::abs(std::remainder(now.z() - then.z(), 2 * M_PI)) < shortcuts.stall_angle) {
+          o.shortcut = "stalled";
+          break;
+        }
+      }
     }
   } catch (...) {
     recording_ = false;
+    world_.wake_objects();
     throw;
   }
   recording_ = false;
+  world_.wake_objects();
   set_wheel_speeds(0, 0);
   const Pose end = pose();
   o.behaviour = b.name;
@@ -413,7 +463,7 @@ Outcome Robot::run(const Behaviour& b) {
   o.heading_change = std::remainder(end.yaw() - yaw0, 2 * M_PI);
   o.final_pose = end;
   for (int slot : touched_slots_) o.touched.push_back(world_.slot_name(slot));
-  o.duration = world_.time() - t0;
+  o.duration = b.steps * world_.physics().control_step;
   return o;
 }
 
@@ -445,30 +495,96 @@ std::string calibration_key(const RobotDescription& d, const PhysicsConfig& p, c
 }
 
 // Free-space runs are deterministic, so one per (robot, physics, behaviour) serves the whole process.
+// Entries are never erased, so references to them stay valid.
 std::mutex g_calibration_mutex;
-std::map<std::string, Outcome> g_calibrations;
+std::map<std::string, Robot::Calibration> g_calibrations;
 }  // namespace
 
-Outcome Robot::free_space_outcome(const Behaviour& b) {
+const Robot::Calibration& Robot::calibration(const Behaviour& b) {
   const std::string key = calibration_key(description_, world_.physics(), b);
   {
     std::lock_guard<std::mutex> lock(g_calibration_mutex);
     auto it = g_calibrations.find(key);
-    if (it != g_calibrations.end()) {
-      Outcome o = it->second;
-      o.behaviour = b.name;
-      return o;
-    }
+    if (it != g_calibrations.end()) return it->second;
   }
   WorldSpec empty;
   empty.physics = world_.physics();
   empty.robot = RobotStart{};
   World free(empty, description_);
-  Outcome o = free.robot().run(b);
-  o.success = true;  // free space meets the criterion it defines (success_fraction <= 1)
+  Calibration c;
+  c.outcome = free.robot().run(b, {}, 0, &c.states);
+  c.outcome.success = true;  // free space meets the criterion it defines (success_fraction <= 1)
   std::lock_guard<std::mutex> lock(g_calibration_mutex);
-  g_calibrations.emplace(key, o);
+  return g_calibrations.emplace(key, std::move(c)).first->second;
+}
+
+Outcome Robot::free_space_outcome(const Behaviour& b) {
+  Outcome o = calibration(b).outcome;
+  o.behaviour = b.name;
   return o;
+}
+
+Outcome Robot::free_space_from_here(const Behaviour& b) {
+  Outcome free = free_space_outcome(b);
+  // The calibration ran from the origin facing +x: carry its path and end onto this start.
+  const Pose start = pose();
+  const Eigen::Vector3d first = free.path.front();
+  const double dyaw = start.yaw() - first.z(), c = std::cos(dyaw), s = std::sin(dyaw);
+  auto move = [&](const Eigen::Vector3d& q) {
+    const double x = q.x() - first.x(), y = q.y() - first.y();
+    return Eigen::Vector3d(start.position.x() + c * x - s * y, start.position.y() + s * x + c * y,
+                           std::remainder(q.z() + dyaw, 2 * M_PI));
+  };
+  for (Eigen::Vector3d& q : free.path) q = move(q);
+  const Eigen::Vector3d end = free.path.back();
+  free.final_pose = Pose::from_rpy({end.x(), end.y(), start.position.z()}, 0, 0, end.z());
+  free.touched.clear();
+  free.simulated_steps = 0;
+  free.shortcut = "clear";
+  return free;
+}
+
+int Robot::clear_steps(const Behaviour& b, double clearance) {
+  // The free-space run applies only from rest at the start it was calibrated from.
+  const std::vector<BodyState>& initial = calibration(b).states.front();
+  const Pose here = pose();
+  for (size_t i = 0; i < bodies_.size(); ++i) {
+    const BodyState expected = from_calibration(initial[i], here), now = state_of(bodies_[i]);
+    if ((expected.position - now.position).norm() > 1e-9 || now.linear.norm() > 1e-9 || now.angular.norm() > 1e-9 ||
+        expected.orientation.angularDistance(now.orientation) > 1e-9)
+      return 0;
+  }
+  const Outcome free = free_space_from_here(b);
+  const Eigen::Vector3d size = description_.extent();
+  double step = 0;  // the longest travel of a footprint corner between two path samples
+  const double corner = 0.5 * std::hypot(size.x(), size.y());
+  for (size_t k = 1; k < free.path.size(); ++k) {
+    const Eigen::Vector3d d = free.path[k] - free.path[k - 1];
+    step = std::max(step, std::hypot(d.x(), d.y()) + corner * std::abs(std::remainder(d.z(), 2 * M_PI)));
+  }
+  const double margin = clearance + step;
+  int first_in_reach = static_cast<int>(free.path.size());  // the first path pose within reach of an object
+  for (const ObjectInfo& obj : world_.objects()) {
+    if (obj.velocity.linear.norm() > 1e-9 || obj.velocity.angular.norm() > 1e-9) return 0;  // it moves anyway
+    for (const Shape& shape : obj.spec.shapes) {
+      const Eigen::Vector3d c = obj.spec.pose.compose(shape.offset).position;
+      const double reach = shape.bounding_radius() + margin;
+      // Distance from the shape's centre to the footprint rectangle at each pose of the path.
+      for (int k = 0; k < first_in_reach; ++k) {
+        const Eigen::Vector3d& q = free.path[k];
+        const double dx = c.x() - q.x(), dy = c.y() - q.y(), cy = std::cos(q.z()), sy = std::sin(q.z());
+        const double lx = std::max(0.0, std::abs(cy * dx + sy * dy) - size.x() / 2);
+        const double ly = std::max(0.0, std::abs(-sy * dx + cy * dy) - size.y() / 2);
+        if (std::hypot(lx, ly) < reach) {
+          first_in_reach = k;
+          break;
+        }
+      }
+    }
+  }
+  // Steps 0 .. first_in_reach - 2 move between poses out of reach; the next one may not.
+  if (first_in_reach >= static_cast<int>(free.path.size())) return b.steps;
+  return std::max(0, first_in_reach - 1);
 }
 
 SuccessCriterion Robot::criterion(const Behaviour& b) {
@@ -486,10 +602,16 @@ void Robot::set_success_fraction(double fraction) {
   success_fraction_ = fraction;
 }
 
-Outcome Robot::perform(const Behaviour& b) {
+Outcome Robot::perform(const Behaviour& b, const Shortcuts& shortcuts) {
   WorldEntry entry(world_);                 // the whole behaviour, not just each step, belongs to this thread
   const SuccessCriterion c = criterion(b);  // calibrated in a world of its own, before this one moves
-  Outcome o = run(b);
+  const int skip = shortcuts.skip_clear_steps ? clear_steps(b, shortcuts.clearance) : 0;
+  if (skip >= b.steps && b.steps > 0) {
+    Outcome o = free_space_from_here(b);
+    o.success = c.met(o.longitudinal, o.lateral);
+    return o;
+  }
+  Outcome o = run(b, shortcuts, skip);
   o.success = c.met(o.longitudinal, o.lateral);
   return o;
 }

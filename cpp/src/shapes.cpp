@@ -112,4 +112,18 @@ double Shape::lowest_z(const Pose& owner) const {
   return c;
 }
 
+double Shape::bounding_radius() const {
+  switch (type) {
+    case ShapeType::Box:
+      return 0.5 * dims.norm();
+    case ShapeType::Sphere:
+      return dims[0];
+    case ShapeType::Cylinder:
+      return std::hypot(dims[0], dims[1] / 2);
+    case ShapeType::Capsule:
+      return dims[0] + dims[1] / 2;
+  }
+  return 0.0;
+}
+
 }  // namespace afford

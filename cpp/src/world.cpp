@@ -537,11 +537,24 @@ void World::near_callback(void* data, dGeomID a, dGeomID b) {
   static_cast<World*>(data)->collide_pair(a, b);
 }
 
+void World::static_callback(void* data, dGeomID a, dGeomID b) {
+  if (dGeomIsSpace(a) || dGeomIsSpace(b)) {
+    dSpaceCollide2(a, b, data, &static_callback);
+    return;
+  }
+  if (dGeomGetBody(a) && dGeomGetBody(b)) return;  // only the static partners of a woken body
+  static_cast<World*>(data)->collide_pair(a, b);
+}
+
 void World::collide_pair(dGeomID a, dGeomID b) {
   dBodyID ba = dGeomGetBody(a), bb = dGeomGetBody(b);
   if (!ba && !bb) return;  // static against static
   if (ba == bb) return;    // parts of one composite
-  if (!ba) {               // keep the moving body first so body1 is never null
+  const bool awake_a = ba && dBodyIsEnabled(ba), awake_b = bb && dBodyIsEnabled(bb);
+  if (!awake_a && !awake_b) return;  // sleeping against sleeping or static: nothing moves
+  for (dBodyID sleeper : {awake_a ? nullptr : ba, awake_b ? nullptr : bb})
+    if (sleeper && std::find(woken_.begin(), woken_.end(), sleeper) == woken_.end()) woken_.push_back(sleeper);
+  if (!ba) {  // keep the moving body first so body1 is never null
     std::swap(a, b);
     std::swap(ba, bb);
   }
@@ -601,8 +614,16 @@ void World::substep() {
   contacts_.clear();
   feedback_.clear();
   if (robot_) robot_->before_substep();
+  woken_.clear();
   dSpaceCollide(top_space_, this, &near_callback);     // ground, robot and objects against each other
   dSpaceCollide(object_space_, this, &near_callback);  // objects among themselves
+  // Bodies woken by a touch in this pass: awake now, with the contacts that their sleep skipped
+  // (ground and fixed objects; sleeping neighbours wake at their own first touch).
+  for (size_t i = 0; i < woken_.size(); ++i) {
+    dBodyEnable(woken_[i]);
+    for (dGeomID g = dBodyGetFirstGeom(woken_[i]); g; g = dBodyGetNextGeom(g))
+      dSpaceCollide2(g, reinterpret_cast<dGeomID>(top_space_), this, &static_callback);
+  }
   {
     std::lock_guard<std::mutex> lock(g_solver_mutex);
     dRandSetSeed(ode_seed_);
@@ -679,6 +700,24 @@ void World::step(int control_steps) {
     broken_reason_ = e.what();
     throw;
   }
+}
+
+void World::sleep_objects_at_rest() {
+  for (auto& o : slots_) {
+    if (!o || !o->body) continue;
+    if (norm3(dBodyGetLinearVel(o->body)) < 1e-9 && norm3(dBodyGetAngularVel(o->body)) < 1e-9) dBodyDisable(o->body);
+  }
+}
+
+void World::wake_objects() {
+  for (auto& o : slots_)
+    if (o && o->body) dBodyEnable(o->body);
+}
+
+int World::sleeping_objects() const {
+  int n = 0;
+  for (const auto& o : slots_) n += o && o->body && !dBodyIsEnabled(o->body);
+  return n;
 }
 
 void World::reset() {

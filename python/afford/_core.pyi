@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['Behaviour', 'FeatureKind', 'FeatureLayout', 'FeatureLocation', 'InterpenetrationError', 'NO_RETURN', 'ObjectInfo', 'ObjectSpec', 'Outcome', 'PhysicsConfig', 'Pose', 'RangeImage', 'Robot', 'RobotDescription', 'RobotStart', 'RoundedPrism', 'ScanBackend', 'ScannerConfig', 'Shape', 'ShapeType', 'SimulationError', 'SuccessCriterion', 'Twist', 'World', 'WorldFormatError', 'WorldSpec', 'Wrench', 'XmlLimits', 'behaviour_named', 'extract_features', 'extract_features_batch', 'extract_grid_features', 'load_world_xml', 'parse_world_xml', 'save_world_xml', 'scan', 'table_5_1', 'world_to_xml']
+__all__: list[str] = ['Behaviour', 'FeatureKind', 'FeatureLayout', 'FeatureLocation', 'InterpenetrationError', 'NO_RETURN', 'ObjectInfo', 'ObjectSpec', 'Outcome', 'PhysicsConfig', 'Pose', 'RangeImage', 'Robot', 'RobotDescription', 'RobotStart', 'RoundedPrism', 'ScanBackend', 'ScannerConfig', 'Shape', 'ShapeType', 'Shortcuts', 'SimulationError', 'SuccessCriterion', 'Twist', 'World', 'WorldFormatError', 'WorldSpec', 'Wrench', 'XmlLimits', 'behaviour_named', 'extract_features', 'extract_features_batch', 'extract_grid_features', 'load_world_xml', 'parse_world_xml', 'save_world_xml', 'scan', 'table_5_1', 'world_to_xml']
 class WorldFormatError(ValueError):
     pass
 class InterpenetrationError(ValueError):
@@ -422,6 +422,16 @@ class Outcome:
         Robot (x, y, yaw) in the world frame (m, rad): the start, then after each control step; shape (steps + 1, 3).
         """
     @property
+    def shortcut(self) -> str:
+        """
+        '' (simulated to the end), 'clear' or 'stalled'
+        """
+    @property
+    def simulated_steps(self) -> int:
+        """
+        control steps actually simulated
+        """
+    @property
     def success(self) -> bool:
         ...
     @property
@@ -429,17 +439,84 @@ class Outcome:
         """
         Objects touched, in first-touch order.
         """
+class Shortcuts:
+    """
+    Ways to reach a behaviour's outcome with less simulation; all off by default. Shortcuts.all() turns every one on.
+    """
+    @staticmethod
+    def all() -> Shortcuts:
+        ...
+    def __init__(self) -> None:
+        ...
+    @property
+    def clearance(self) -> float:
+        """
+        m, kept around the sweep
+        """
+    @clearance.setter
+    def clearance(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def skip_clear_steps(self) -> bool:
+        """
+        the leading steps whose free-space sweep is out of every object's reach are taken from the free-space run; all of them (nothing simulated, the world left as it was) when it is all clear
+        """
+    @skip_clear_steps.setter
+    def skip_clear_steps(self, arg0: bool) -> None:
+        ...
+    @property
+    def sleep_objects(self) -> bool:
+        """
+        objects at rest sleep until touched
+        """
+    @sleep_objects.setter
+    def sleep_objects(self, arg0: bool) -> None:
+        ...
+    @property
+    def stall_angle(self) -> float:
+        """
+        rad
+        """
+    @stall_angle.setter
+    def stall_angle(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def stall_distance(self) -> float:
+        """
+        m
+        """
+    @stall_distance.setter
+    def stall_distance(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def stall_steps(self) -> int:
+        ...
+    @stall_steps.setter
+    def stall_steps(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def stop_when_stalled(self) -> bool:
+        """
+        end once the robot, touching an object, has stood still for stall_steps control steps
+        """
+    @stop_when_stalled.setter
+    def stop_when_stalled(self, arg0: bool) -> None:
+        ...
 class Robot:
     """
     The robot inside a World (owned by it).
     """
+    def clear_steps(self, behaviour: Behaviour, clearance: typing.SupportsFloat | typing.SupportsIndex = 0.03) -> int:
+        """
+        How many leading control steps of the behaviour's free-space sweep from here keep `clearance` (m) from every object (all of them when the whole sweep is clear).
+        """
     def criterion(self, behaviour: Behaviour) -> SuccessCriterion:
         ...
     def free_space_outcome(self, behaviour: Behaviour) -> Outcome:
         ...
-    def perform(self, behaviour: Behaviour) -> Outcome:
+    def perform(self, behaviour: Behaviour, shortcuts: Shortcuts = ...) -> Outcome:
         """
-        Runs a whole behaviour open-loop in the core and judges its success from the displacement.
+        Runs a whole behaviour open-loop in the core and judges its success from the displacement; shortcuts may end or skip the simulation (Outcome.shortcut says which).
         """
     def pose(self) -> Pose:
         """
@@ -815,6 +892,10 @@ class World:
         ...
     def set_velocity(self, name: str, twist: Twist) -> None:
         ...
+    def sleep_objects_at_rest(self) -> None:
+        """
+        Objects at rest stop being simulated until something awake touches them.
+        """
     def spec(self) -> WorldSpec:
         """
         The world as data (home poses).
@@ -824,6 +905,8 @@ class World:
         Advances by control steps of physics.control_step seconds.
         """
     def velocity(self, name: str) -> Twist:
+        ...
+    def wake_objects(self) -> None:
         ...
     @property
     def has_robot(self) -> bool:
@@ -836,6 +919,9 @@ class World:
         ...
     @property
     def robot_start(self) -> RobotStart:
+        ...
+    @property
+    def sleeping_objects(self) -> int:
         ...
     @property
     def time(self) -> float:

@@ -47,7 +47,37 @@ struct Outcome {
       path;  // robot (x, y, yaw) in the world frame (m, rad) at the start and after each control step
   std::vector<std::string> touched;  // objects the robot touched, in first-touch order
   bool success = false;              // judged from the displacement alone
-  double duration = 0.0;             // simulated seconds
+  double duration = 0.0;             // seconds of the behaviour (its steps x the control step)
+  int simulated_steps = 0;           // control steps actually simulated (fewer when a shortcut applied)
+  std::string shortcut;              // "" (simulated to the end), "clear" (nothing simulated) or "stalled"
+};
+
+// Ways to reach a behaviour's outcome with less simulation. All off by default: perform() then
+// simulates every step. Each is checked against the full simulation (bench explore, tests).
+struct Shortcuts {
+  // The leading control steps whose free-space sweep (the robot's footprint along its free-space
+  // path, widened by `clearance` plus one control step's travel) is out of reach of every object
+  // are not simulated: the robot starts from the free-space run's state after them. When the whole
+  // sweep is clear the outcome is the free-space one and nothing is simulated (the world is left as
+  // it was). Applies only with every object at rest and the robot at rest at its start.
+  bool skip_clear_steps = false;
+  double clearance = 0.03;  // m
+  // Objects at rest sleep until something awake touches them (World::sleep_objects_at_rest).
+  bool sleep_objects = false;
+  // End the behaviour once the robot, touching an object, has moved less than stall_distance (m)
+  // and turned less than stall_angle (rad) over the last stall_steps control steps: open-loop
+  // wheels against something that does not yield stay where they are.
+  bool stop_when_stalled = false;
+  int stall_steps = 6;
+  double stall_distance = 0.002;
+  double stall_angle = 0.002;
+
+  // Every shortcut on, with the defaults above.
+  static Shortcuts all() {
+    Shortcuts s;
+    s.skip_clear_steps = s.sleep_objects = s.stop_when_stalled = true;
+    return s;
+  }
 };
 
 }  // namespace afford

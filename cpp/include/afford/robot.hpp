@@ -14,6 +14,17 @@ namespace afford {
 
 class Robot {
  public:
+  // One body's state: position, linear and angular velocity (world frame), orientation.
+  struct BodyState {
+    Eigen::Vector3d position, linear, angular;
+    Eigen::Quaterniond orientation;
+  };
+  // The calibration of a behaviour: its free-space outcome and every body's state after each
+  // control step (index 0: the start), in the calibration world (start at the origin, facing +x).
+  struct Calibration {
+    Outcome outcome;
+    std::vector<std::vector<BodyState>> states;
+  };
   // Built by World; `start` places the robot frame (ground level, centre of the footprint).
   Robot(World& world, const RobotDescription& description, const RobotStart& start);
   ~Robot();
@@ -41,8 +52,13 @@ class Robot {
   dGeomID scanner_housing() const { return scanner_geom_; }
 
   // Runs a whole behaviour open-loop inside the core (b.steps control steps), then stops the wheels.
-  // Success is judged from the displacement alone against criterion(b).
-  Outcome perform(const Behaviour& b);
+  // Success is judged from the displacement alone against criterion(b). `shortcuts` may end the
+  // simulation early or skip it (Outcome::shortcut says which); objects are awake afterwards.
+  Outcome perform(const Behaviour& b, const Shortcuts& shortcuts = {});
+  // How many leading control steps of the behaviour's free-space sweep from here keep `clearance`
+  // (m, plus one step's travel) from every object: b.steps when the whole sweep is clear; 0 when an
+  // object moves or the robot is not at rest at its start (the free-space run does not apply).
+  int clear_steps(const Behaviour& b, double clearance);
   // The success criterion of a behaviour for this robot, calibrated once from a free-space run in an
   // empty world with the same physics: each required displacement is success_fraction() of the
   // displacement achieved there.
@@ -76,8 +92,16 @@ class Robot {
     dReal quaternion[4];
   };
   void build();
-  // Drives the behaviour and measures the displacement, without judging success.
-  Outcome run(const Behaviour& b);
+  const Calibration& calibration(const Behaviour& b);
+  // Drives the behaviour and measures the displacement, without judging success; with first_step
+  // > 0 the robot is first put in the free-space run's state after that many steps (moved here).
+  // `states`, when given, receives every body's state at the start and after each simulated step.
+  Outcome run(const Behaviour& b, const Shortcuts& shortcuts = {}, int first_step = 0,
+              std::vector<std::vector<BodyState>>* states = nullptr);
+  // The free-space outcome moved to start from the current pose.
+  Outcome free_space_from_here(const Behaviour& b);
+  // Maps a calibration-frame body state onto a start (robot frame in the world frame).
+  BodyState from_calibration(const BodyState& s, const Pose& start) const;
   void add_prism(const RoundedPrism& p, dMass& total, std::vector<std::pair<dGeomID, Eigen::Vector3d>>& placed);
 
   World& world_;

@@ -51,6 +51,8 @@ struct Shape {
   double volume() const;
   // Lowest z (metres) of the shape when its owner is at `owner` (exact for all four primitives).
   double lowest_z(const Pose& owner) const;
+  // Radius (m) of a sphere about the shape's centre that holds all of it.
+  double bounding_radius() const;
   // How many entries of dims the type uses (box 3, sphere 1, cylinder/capsule 2).
   static int dims_used(ShapeType type);
 };

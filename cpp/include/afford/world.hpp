@@ -171,6 +171,14 @@ class World {
   void set_robot_start(const RobotStart& start);
   RobotStart robot_start() const { return robot_start_; }
 
+  // Sleeping: objects at rest (speed below 1e-9) stop being simulated, so their ground contacts cost
+  // nothing, until something awake touches them; then they wake within that substep, with their
+  // contacts. A shortcut for behaviours (see Shortcuts); reset() and wake_objects() end it.
+  void sleep_objects_at_rest();
+  void wake_objects();
+  // Objects asleep now.
+  int sleeping_objects() const;
+
   // The world as data (current poses and dimensions; robot start as last set).
   WorldSpec spec() const;
 
@@ -206,6 +214,7 @@ class World {
   // Sets mass or density (the other 0) and rebuilds the body.
   void set_material(const std::string& name, double mass, double density);
   static void near_callback(void* data, dGeomID a, dGeomID b);
+  static void static_callback(void* data, dGeomID a, dGeomID b);
   void collide_pair(dGeomID a, dGeomID b);
   void substep();
   void check_state();
@@ -229,6 +238,7 @@ class World {
   std::unordered_map<std::string, int> by_name_;
   std::deque<dJointFeedback> feedback_;  // stable addresses while the solver writes them
   std::vector<ContactRecord> contacts_;
+  std::vector<dBodyID> woken_;  // sleeping bodies touched in this substep's collision pass
   std::unique_ptr<Robot> robot_;
   RobotStart robot_start_;
   std::uint32_t ode_seed_ = 0;

@@ -1,0 +1,95 @@
+"""Physics shortcuts against the full simulation: a clear sweep reuses the free-space run exactly,
+a partly clear one fast-forwards through it, a stalled robot ends early with the same outcome, and
+sleeping objects wake when touched, by the robot or by another object."""
+
+from __future__ import annotations
+
+import numpy as np
+
+import afford
+from afford._core import Shortcuts
+from afford.bench.physics import scene
+
+FORWARD = afford.behaviour_named("move-forward")
+
+
+def only(**flags: bool) -> Shortcuts:
+    s = Shortcuts()
+    for k, v in flags.items():
+        setattr(s, k, v)
+    return s
+
+
+def world(*objects: afford.ObjectSpec, yaw: float = 0.0) -> afford.World:
+    return afford.World(afford.WorldSpec(robot=afford.RobotStart(0.3, -0.2, yaw), objects=list(objects)))
+
+
+def test_a_clear_sweep_is_the_free_space_run_moved_to_the_start() -> None:
+    w = world(afford.box("far", (0.3, 0.3, 0.3), -2.0, 2.0, 0.0), yaw=0.7)
+    free = w.robot.free_space_outcome(FORWARD)
+    o = w.robot.perform(FORWARD, Shortcuts.all())
+    assert o.shortcut == "clear" and o.simulated_steps == 0 and o.success
+    assert o.longitudinal == free.longitudinal and o.lateral == free.lateral
+    # Nothing was simulated, so the world is still at the start. Simulated from this start, with a box
+    # elsewhere whose contacts reorder the solver's constraints, the path is the same within 5 mm.
+    full = w.robot.perform(FORWARD)
+    assert full.success and abs(full.longitudinal - o.longitudinal) < 5e-3 and abs(full.lateral - o.lateral) < 5e-3
+    np.testing.assert_allclose(np.asarray(full.path)[:, :2], np.asarray(o.path)[:, :2], atol=5e-3)
+
+
+def test_fast_forward_through_the_clear_part_of_the_sweep() -> None:
+    # A box beside the end of the forward path: in reach of the sweep's margin, never touched.
+    w = world(afford.box("beside", (0.2, 0.2, 0.2), 1.2, 0.1, 0.0))
+    skip = w.robot.clear_steps(FORWARD, 0.03)
+    assert 0 < skip < FORWARD.steps
+    full = w.robot.perform(FORWARD)
+    w.reset()
+    fast = w.robot.perform(FORWARD, only(skip_clear_steps=True))
+    assert fast.simulated_steps == FORWARD.steps - skip and fast.shortcut == ""
+    assert full.touched == [] and fast.touched == []
+    assert abs(fast.longitudinal - full.longitudinal) < 2e-3 and fast.success == full.success
+
+
+def test_a_stalled_robot_ends_early_with_the_full_outcome() -> None:
+    w = world(afford.box("wall", (0.3, 1.0, 0.4), 0.3 + 0.225 + 0.2, -0.2, 0.0))
+    full = w.robot.perform(FORWARD)
+    w.reset()
+    fast = w.robot.perform(FORWARD, only(stop_when_stalled=True))
+    assert fast.shortcut == "stalled" and fast.simulated_steps < FORWARD.steps / 2
+    assert not full.success and not fast.success
+    assert abs(fast.longitudinal - full.longitudinal) < 0.01
+
+
+def test_sleeping_objects_wake_when_the_robot_or_another_object_touches_them() -> None:
+    ball = afford.sphere("ball", 0.3, 0.3 + 0.225 + 0.2, -0.2)
+    second = afford.sphere("second", 0.3, 0.3 + 0.225 + 0.55, -0.2)
+    w = world(ball, second)
+    w.sleep_objects_at_rest()
+    assert w.sleeping_objects == 2
+    w.wake_objects()
+    o = w.robot.perform(FORWARD, only(sleep_objects=True))
+    assert w.sleeping_objects == 0  # everything awake again afterwards
+    assert o.success and "ball" in o.touched
+    moved = {i.spec.name: float(np.linalg.norm(i.spec.pose.position[:2] - np.array(p)))
+             for i, p in zip(w.objects(), [(0.725, -0.2), (1.075, -0.2)], strict=True)}
+    assert moved["ball"] > 0.3 and moved["second"] > 0.1  # the ball woke the second sphere it hit
+
+
+def test_shortcuts_agree_with_the_full_simulation(report: list[str]) -> None:
+    n, disagree, steps_full, steps_fast = 12, 0, 0, 0
+    for seed in range(n):
+        spec = scene(10, 500 + seed)
+        full_world, fast_world = afford.World(spec), afford.World(spec)
+        for b in afford.BEHAVIOURS:
+            full = full_world.robot.perform(b)
+            fast = fast_world.robot.perform(b, Shortcuts.all())
+            full_world.reset()
+            fast_world.reset()
+            disagree += full.success != fast.success
+            steps_full += full.simulated_steps
+            steps_fast += fast.simulated_steps
+    outcomes = 7 * n
+    report.append(f"shortcuts: {outcomes - disagree}/{outcomes} outcomes as the full simulation, "
+                  f"{steps_fast / steps_full:.0%} of its control steps simulated (10-object scenes)")
+    assert disagree <= 2  # chaotic wedges flip with the solver's seed too (see bench explore)
+    assert steps_fast < 0.8 * steps_full
