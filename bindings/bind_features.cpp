@@ -67,6 +67,24 @@ void BindFeatures(py::module_& m) {
       py::arg("image"), py::arg_v("layout", FeatureLayout{}, "FeatureLayout()"),
       "The 35,100 features of a 720 x 720 range image (float32).");
   m.def(
+      "downscale_ranges",
+      [](const RangeImage& img) {
+        std::vector<float> r;
+        {
+          py::gil_scoped_release release;
+          r = downscale_ranges(img);
+        }
+        const auto h = static_cast<py::ssize_t>(img.rows / 2), w = static_cast<py::ssize_t>(img.cols / 2);
+        auto* owner = new std::vector<float>(std::move(r));
+        py::capsule free_when_done(owner, [](void* p) { delete static_cast<std::vector<float>*>(p); });
+        return py::array_t<float>(
+            {h, w}, {w * static_cast<py::ssize_t>(sizeof(float)), static_cast<py::ssize_t>(sizeof(float))},
+            owner->data(), free_when_done);
+      },
+      py::arg("image"),
+      "The 2 x 2 means of the returns, (rows/2, cols/2) float32 metres, +inf where none returned: the ranges the "
+      "features see.");
+  m.def(
       "extract_grid_features",
       [](const RangeImage& img, const std::vector<int>& grids, const FeatureLayout& layout) {
         std::vector<float> f;

@@ -77,6 +77,15 @@ double FeatureLayout::bin_low_deg(FeatureKind kind, int bin) const {
 
 namespace {
 
+// The mean of a 2 x 2 block's returns (beams with no return left out), always summed in the same
+// order; kNoReturn when none returned.
+inline float mean_of_returns(float v0, float v1, float v2, float v3) {
+  const float h0 = v0 != kNoReturn, h1 = v1 != kNoReturn, h2 = v2 != kNoReturn, h3 = v3 != kNoReturn;
+  const float count = ((h0 + h1) + h2) + h3;
+  const float sum = (((h0 > 0 ? v0 : 0.0f) + (h1 > 0 ? v1 : 0.0f)) + (h2 > 0 ? v2 : 0.0f)) + (h3 > 0 ? v3 : 0.0f);
+  return count > 0 ? sum / count : kNoReturn;
+}
+
 // theta's pseudo-angle: a function of the direction (hx, hy) that increases with
 // theta = atan2(hy, hx) over (-180, 180] deg (the "diamond angle", in (-2, 2]), computed with one
 // division. theta >= theta_k iff P(hx, hy) >= P(cos theta_k, sin theta_k), so binning needs no
@@ -236,14 +245,11 @@ class Strip {
     const float* bottom = top + img_.cols;
     for (int j = j0; j < j1; ++j) {
       const int c = 2 * (c0_ + j);  // the 2 x 2 beams' first column
-      const float v0 = top[c], v1 = top[c + 1], v2 = bottom[c], v3 = bottom[c + 1];
-      const float h0 = v0 != kNoReturn, h1 = v1 != kNoReturn, h2 = v2 != kNoReturn, h3 = v3 != kNoReturn;
-      const float count = ((h0 + h1) + h2) + h3;
-      const float sum = (((h0 > 0 ? v0 : 0.0f) + (h1 > 0 ? v1 : 0.0f)) + (h2 > 0 ? v2 : 0.0f)) + (h3 > 0 ? v3 : 0.0f);
-      const float mean = count > 0 ? sum / count : kNoReturn;
-      const double m = count > 0 ? static_cast<double>(mean) : 0.0;
+      const float mean = mean_of_returns(top[c], top[c + 1], bottom[c], bottom[c + 1]);
+      const bool hit = mean != kNoReturn;
+      const double m = hit ? static_cast<double>(mean) : 0.0;
       row.range[j] = mean;
-      row.valid[j] = count > 0 ? 1.0 : 0.0;
+      row.valid[j] = hit ? 1.0 : 0.0;
       row.x[j] = m * (sin_a_[j] * cos_b), row.y[j] = m * cos_a_[j], row.z[j] = m * (-sin_a_[j] * sin_b);
     }
   }
@@ -351,6 +357,22 @@ void check_size(const RangeImage& image, const FeatureLayout& L) {
 }
 
 }  // namespace
+
+std::vector<float> downscale_ranges(const RangeImage& image) {
+  if (image.rows % 2 || image.cols % 2 || image.ranges.size() != static_cast<size_t>(image.rows) * image.cols)
+    throw std::invalid_argument("downscaling needs a range image of even rows and cols, got " +
+                                std::to_string(image.rows) + " x " + std::to_string(image.cols));
+  const int h = image.rows / 2, w = image.cols / 2;
+  std::vector<float> out(static_cast<size_t>(h) * w);
+  for (int r = 0; r < h; ++r) {
+    const float* top = image.ranges.data() + static_cast<size_t>(2 * r) * image.cols;
+    const float* bottom = top + image.cols;
+    for (int c = 0; c < w; ++c)
+      out[static_cast<size_t>(r) * w + c] =
+          mean_of_returns(top[2 * c], top[2 * c + 1], bottom[2 * c], bottom[2 * c + 1]);
+  }
+  return out;
+}
 
 std::vector<float> extract_features(const RangeImage& image, const FeatureLayout& layout) {
   check_size(image, layout);

@@ -63,10 +63,46 @@ def _scan(args: argparse.Namespace) -> int:
     return 0
 
 
-def _bench(args: argparse.Namespace) -> int:
-    from afford.bench import features, physics, scan
+def _explore(args: argparse.Namespace) -> int:
+    from afford.exploration import EnvironmentConfig, TrialConfig, format_summary, run_trials
+    from afford.exploration.runner import dask_client
 
-    if args.suite == "physics":
+    if args.trials < 1:
+        raise ValueError(f"--trials must be at least 1, got {args.trials}")
+    if args.workers is not None and args.workers < 1:
+        raise ValueError(f"--workers must be at least 1, got {args.workers}")
+    if args.workers is not None and args.scheduler:
+        raise ValueError("--workers is for local processes; a Dask cluster (--scheduler) has its own workers")
+    categories = tuple(c.strip() for c in args.categories.split(",")) if args.categories else None
+    env = EnvironmentConfig.named(args.env, *(() if categories is None else (categories,)))
+    config = TrialConfig(environment=env, shortcuts=not args.no_shortcuts, save_range_images=args.save_range_images)
+    out = Path(args.out)
+    if out.exists() and not (out / "commits.log").exists():
+        raise ValueError(f"{out} exists and is not an exploration store: refusing to write into it")
+    executor = None
+    client: Any = None
+    if args.scheduler:
+        client = dask_client(args.scheduler)
+        executor = client.get_executor()
+    try:
+        summary = run_trials(config, args.trials, seed=args.seed, out=out, executor=executor, workers=args.workers,
+                             chunk=args.chunk, progress=not args.quiet)
+    finally:
+        if client is not None:
+            client.close()
+    print(format_summary(summary))
+    if args.json:
+        _write_json(args.json, summary.to_json())
+    return 0
+
+
+def _bench(args: argparse.Namespace) -> int:
+    from afford.bench import explore, features, physics, scan
+
+    if args.suite == "explore":
+        result = explore.run(trials=args.trials, workers=args.workers, agreement=args.agreement, progress=True)
+        print(explore.format_result(result))
+    elif args.suite == "physics":
         result = physics.run(repeats=args.repeats, anchors=args.anchors)
         print(physics.format_result(result))
     elif args.suite == "scan":
@@ -107,11 +143,32 @@ def build_parser() -> argparse.ArgumentParser:
     scan.add_argument("--footprint-png", metavar="PATH", help="where the overlay goes (default: beside --png)")
     scan.set_defaults(func=_scan)
 
+    explore = sub.add_parser("explore", help="exploration trials (scan, then try every behaviour) into a Zarr store")
+    explore.add_argument("--env", choices=["simple", "complex"], default="complex",
+                         help="Table 6.1's set-up (default: complex)")
+    explore.add_argument("--trials", type=int, required=True)
+    explore.add_argument("--out", required=True, metavar="PATH", help="the Zarr store: created, or resumed")
+    explore.add_argument("--seed", type=int, default=0, help="seed of the run (every trial's seed derives from it)")
+    explore.add_argument("--workers", type=int, help="local worker processes (default: every core)")
+    explore.add_argument("--scheduler", metavar="ADDRESS", help="a Dask scheduler to run the trials on")
+    explore.add_argument("--categories", metavar="LIST",
+                         help="comma-separated object categories to draw from (default: all four)")
+    explore.add_argument("--save-range-images", action="store_true", help="also keep the 360 x 360 range images")
+    explore.add_argument("--no-shortcuts", action="store_true", help="simulate every step of every behaviour")
+    explore.add_argument("--chunk", type=int, default=16, help="trials written and committed together")
+    explore.add_argument("--quiet", action="store_true", help="no progress bar")
+    explore.add_argument("--json", metavar="PATH", help="also write the summary as JSON")
+    explore.set_defaults(func=_explore)
+
     bench = sub.add_parser("bench", help="benchmarks against the anchors (prints, and writes JSON with --json)")
-    bench.add_argument("suite", choices=["physics", "scan", "features"])
+    bench.add_argument("suite", choices=["physics", "scan", "features", "explore"])
     bench.add_argument("--json", metavar="PATH")
     bench.add_argument("--repeats", type=int, default=3, help="timed repetitions per figure (best is kept)")
     bench.add_argument("--anchors", metavar="DIR", help="folder with the anchor programs (default: ../shared/anchors)")
+    bench.add_argument("--trials", type=int, default=64, help="explore: trials timed")
+    bench.add_argument("--workers", type=int, help="explore: worker processes (default: every core)")
+    bench.add_argument("--agreement", type=int, default=0, metavar="N",
+                       help="explore: also check the shortcuts' outcomes against the full simulation over N trials")
     bench.set_defaults(func=_bench)
     return parser
 

@@ -12,6 +12,7 @@ import pytest
 
 import afford
 from afford import ObjectSpec, RobotStart, World, WorldSpec
+from afford.exploration import random_object
 
 FRONT = 0.225  # m, Kurt3D's front face ahead of its centre
 AHEAD = 0.40   # m, Table 6.1: the object 40 cm from the robot body, at angle 0
@@ -23,14 +24,7 @@ SAMPLES = 60
 def simple_object(category: str, rng: random.Random) -> ObjectSpec:
     """One object of Table 6.1's simple environment."""
     x, yaw = FRONT + AHEAD, rng.uniform(0, 2 * math.pi)
-    u = lambda: rng.uniform(0.2, 0.4)  # noqa: E731
-    if category == "box":
-        return afford.box("object", (u(), u(), u()), x, 0.0, yaw)
-    if category == "sphere":
-        return afford.sphere("object", u(), x, 0.0, yaw)
-    if category == "upright-cylinder":
-        return afford.cylinder("object", u(), u(), x, 0.0, yaw)
-    return afford.lying_cylinder("object", u(), u(), x, 0.0, yaw)
+    return random_object(category, "object", x, 0.0, yaw, rng)
 
 
 def success_rate(category: str, seed: int = 0) -> tuple[float, list[afford.Outcome]]:

@@ -63,6 +63,9 @@ class FeatureLayout {
   int grid_rows_, grid_cols_, bins_, pixels_;
 };
 
+// Step 1 alone: the 2 x 2 mean of each block's returns (kNoReturn where none returned), row-major
+// (rows / 2) x (cols / 2), metres; exactly the ranges the features see.
+std::vector<float> downscale_ranges(const RangeImage& image);
 // The features of a range image; the image must be 2 x layout.image_rows() by 2 x image_cols().
 // Throws std::invalid_argument naming the expected and the actual sizes.
 std::vector<float> extract_features(const RangeImage& image, const FeatureLayout& layout = {});

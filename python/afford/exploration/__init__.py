@@ -1,0 +1,31 @@
+"""Exploration (Algorithm 1's first phase, Table 6.1): seeded environments, trials that scan and
+try every behaviour, many of them on any executor, into a crash-safe Zarr repository."""
+
+from afford.exploration.environments import (
+    CATEGORIES,
+    EnvironmentConfig,
+    EnvironmentSpec,
+    generate,
+    random_object,
+)
+from afford.exploration.repository import Repository
+from afford.exploration.runner import THESIS_TABLE_6_3, RunSummary, format_summary, run_trials
+from afford.exploration.trial import TrialConfig, TrialResult, behaviours, run_trial, trial_seed
+
+__all__ = [
+    "CATEGORIES",
+    "EnvironmentConfig",
+    "EnvironmentSpec",
+    "generate",
+    "random_object",
+    "Repository",
+    "RunSummary",
+    "THESIS_TABLE_6_3",
+    "format_summary",
+    "run_trials",
+    "TrialConfig",
+    "TrialResult",
+    "behaviours",
+    "run_trial",
+    "trial_seed",
+]

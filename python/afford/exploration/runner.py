@@ -1,0 +1,190 @@
+"""Running many trials on any ``concurrent.futures.Executor`` into a repository.
+
+Workers receive only (index, run seed, configuration) and build their own simulator; results come
+back as numpy arrays and are written by this process alone, a chunk at a time, each committed once
+complete. Rerunning an interrupted run with the same arguments skips the committed chunks and
+gives the same data as an uninterrupted run: every trial is a pure function of its arguments.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+import time
+from collections.abc import Callable
+from concurrent.futures import Executor, Future, ProcessPoolExecutor, as_completed
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from afford._core import RobotDescription
+from afford.exploration.repository import Repository
+from afford.exploration.trial import TrialConfig, TrialResult, behaviours, run_trial
+
+#: Environment variable of the crash tests: "CHUNK:ARRAY" makes the writer kill its process group
+#: right after writing ARRAY of chunk CHUNK (before the commit).
+CRASH_HOOK = "AFFORD_TEST_CRASH_WRITING"
+
+
+@dataclass
+class RunSummary:
+    """What a run did."""
+
+    path: str | None
+    trials: int                       # committed trials in the store (or returned) at the end
+    ran: int                          # trials this call computed
+    skipped: int                      # trials already committed before this call
+    wall_s: float
+    workers: int | None
+    success_rate: dict[str, float]    # per behaviour, over the committed trials
+    by_category: dict[str, dict[str, float]] = field(default_factory=dict)  # simple runs: category -> rate
+
+    def to_json(self) -> dict[str, Any]:
+        return {"path": self.path, "trials": self.trials, "ran": self.ran, "skipped": self.skipped,
+                "wall_s": self.wall_s, "trials_per_s": self.ran / self.wall_s if self.wall_s > 0 else None,
+                "workers": self.workers, "success_rate": self.success_rate, "by_category": self.by_category}
+
+
+def dask_client(address: str) -> Any:
+    """A Dask client of the scheduler at `address`; its ``get_executor()`` runs trials on the cluster.
+
+    Raises
+    ------
+    RuntimeError
+        When Dask's distributed package is missing, naming the extra that installs it.
+    """
+    try:
+        import distributed
+    except ImportError as e:
+        raise RuntimeError("a Dask scheduler needs the distributed package: pip install 'afford[dask]'") from e
+    client_type: Any = distributed.Client  # untyped upstream
+    return client_type(address)
+
+
+def default_workers() -> int:
+    return max(1, len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1))
+
+
+def _progress(total: int, initial: int, enabled: bool) -> Any:
+    if not enabled:
+        return None
+    import tqdm as tqdm_module
+    from tqdm import tqdm
+
+    tqdm_module.tqdm.monitor_interval = 0  # no monitor thread: worker processes may be forked later
+    return tqdm(total=total, initial=initial, unit="trial", desc="exploring", smoothing=0.05, file=sys.stderr,
+                dynamic_ncols=True)
+
+
+def run_trials(config: TrialConfig, n_trials: int, seed: int = 0, out: str | Path | None = None,
+               executor: Executor | None = None, workers: int | None = None, chunk: int = 16,
+               robot: RobotDescription | None = None, progress: bool = True,
+               on_result: Callable[[TrialResult], None] | None = None) -> RunSummary:
+    """Runs trials 0 .. n_trials - 1 of the run seeded `seed`.
+
+    Parameters
+    ----------
+    out
+        A repository path: created, or resumed when it holds this same run (see Repository.resume).
+        Without it nothing is stored; `on_result` sees every result.
+    executor
+        Any concurrent.futures executor (a Dask ``Client.get_executor()`` for a cluster); by default
+        a local process pool of `workers` processes (every core).
+    chunk
+        Trials written and committed together.
+
+    Raises
+    ------
+    ValueError
+        For a bad count, or a store at `out` of another configuration.
+    """
+    if n_trials < 1:
+        raise ValueError(f"n_trials must be >= 1, got {n_trials}")
+    repo = Repository.resume(out, config, n_trials, seed, robot, chunk) if out is not None else None
+    done_chunks = repo.committed_chunks() if repo is not None else set()
+    n_chunks = -(-n_trials // chunk)
+    todo = [c for c in range(n_chunks) if c not in done_chunks]
+    rows = {c: list(range(c * chunk, min(n_trials, (c + 1) * chunk))) for c in todo}
+    skipped = n_trials - sum(len(r) for r in rows.values())
+    crash = os.environ.get(CRASH_HOOK)
+    crash_chunk, crash_array = (int(crash.split(":")[0]), crash.split(":")[1]) if crash else (-1, None)
+
+    own = executor is None
+    n_workers = workers if workers is not None else (default_workers() if own else None)
+    pool: Executor = ProcessPoolExecutor(max_workers=n_workers) if own else executor  # type: ignore[assignment]
+    pending: dict[int, list[TrialResult]] = {c: [] for c in todo}
+    t0 = time.perf_counter()
+    ran = 0
+    bar = None
+    try:
+        futures: dict[Future[TrialResult], int] = {}
+        for c in todo:
+            for i in rows[c]:
+                futures[pool.submit(run_trial, i, seed, config, robot)] = c
+        bar = _progress(n_trials, skipped, progress)  # after the workers exist
+        for fut in as_completed(futures):
+            result = fut.result()
+            ran += 1
+            c = futures[fut]
+            if on_result is not None:
+                on_result(result)
+            if repo is not None:
+                pending[c].append(result)
+                if len(pending[c]) == len(rows[c]):
+                    repo.write_chunk(c, pending.pop(c), crash_array if c == crash_chunk else None)
+            if bar is not None:
+                bar.update(1)
+    finally:
+        if bar is not None:
+            bar.close()
+        if own:
+            pool.shutdown(wait=True, cancel_futures=True)
+    wall = time.perf_counter() - t0
+    summary = RunSummary(path=str(out) if out is not None else None, trials=len(repo) if repo else ran, ran=ran,
+                         skipped=skipped, wall_s=wall, workers=n_workers, success_rate={})
+    if repo is not None:
+        summarise(repo, summary)
+    return summary
+
+
+def summarise(repo: Repository, summary: RunSummary) -> None:
+    """Success rate per behaviour over the committed trials and, for one-object runs, the
+    move-forward success per category (Table 6.3)."""
+    idx = repo.committed()
+    if idx.size == 0:
+        return
+    success = repo.array("success").get_orthogonal_selection((idx, slice(None)))
+    for k, name in enumerate(repo.behaviour_names):
+        summary.success_rate[name] = float(np.mean(success[:, k]))
+    if repo.attrs["trial_config"]["environment"]["n_objects"] == 1:
+        cats = repo.array("categories").get_orthogonal_selection((idx,))
+        forward = repo.behaviour_index("move-forward")
+        for cat in sorted(set(cats.tolist())):
+            mask = np.asarray(cats == cat)
+            summary.by_category[cat] = {"move_forward_success": float(np.mean(success[mask, forward])),
+                                        "trials": int(mask.sum())}
+
+
+#: Table 6.3 of the thesis: move-forward success per category in the simple environment.
+THESIS_TABLE_6_3 = {"box": 0.00, "sphere": 1.00, "upright-cylinder": 0.00, "lying-cylinder": 0.53}
+
+
+def format_summary(s: RunSummary) -> str:
+    lines = [f"{s.trials} trials in {s.path or '(not stored)'}: {s.ran} run now in {s.wall_s:.1f} s"
+             + (f" ({s.ran / s.wall_s:.1f} trials/s on {s.workers or '?'} workers)" if s.ran and s.wall_s > 0 else "")
+             + (f", {s.skipped} already committed" if s.skipped else "")]
+    if s.success_rate:
+        lines.append(f"{'behaviour':20s} {'success':>8s}")
+        for b in behaviours():
+            if b.name in s.success_rate:
+                lines.append(f"{b.name:20s} {s.success_rate[b.name]:8.1%}")
+    if s.by_category:
+        lines.append("move-forward success per category, beside the thesis's Table 6.3:")
+        lines.append(f"{'category':20s} {'afford':>8s} {'thesis':>8s} {'trials':>7s}")
+        for cat, row in s.by_category.items():
+            thesis = THESIS_TABLE_6_3.get(cat)
+            lines.append(f"{cat:20s} {row['move_forward_success']:8.0%} "
+                         f"{(f'{thesis:.0%}' if thesis is not None else '-'):>8s} {row['trials']:7d}")
+    return "\n".join(lines)

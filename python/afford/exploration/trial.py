@@ -1,0 +1,131 @@
+"""One exploration trial (Algorithm 1's exploration phase): build the environment, scan, extract
+the features, then perform every behaviour from the same start and record what the physics did.
+
+A trial is a pure function of (index, seed, configuration): workers rebuild their own simulator
+from those, so nothing from the C++ core is ever pickled, and a repeated trial gives the same bits.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import asdict, dataclass, field
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+from afford._core import (
+    Behaviour,
+    FeatureLayout,
+    RobotDescription,
+    ScannerConfig,
+    Shortcuts,
+    World,
+    downscale_ranges,
+    extract_features,
+    table_5_1,
+)
+from afford.exploration.environments import EnvironmentConfig, EnvironmentSpec, generate
+
+
+@dataclass(frozen=True)
+class TrialConfig:
+    """What every trial of a run shares."""
+
+    environment: EnvironmentConfig = field(default_factory=EnvironmentConfig.complex)
+    shortcuts: bool = True             # the physics shortcuts of Shortcuts.all() (checked by bench explore)
+    noise_sigma: float = 0.0025        # m, range noise of the scanner (seeded per trial)
+    save_range_images: bool = False    # keep the 360 x 360 downscaled ranges the features see
+    physics_seed: int = 0              # seed of ODE's solver (PhysicsConfig.seed)
+
+    def to_json(self) -> dict[str, Any]:
+        d = asdict(self)
+        d["environment"] = self.environment.to_json()
+        return d
+
+    @classmethod
+    def from_json(cls, d: dict[str, Any]) -> TrialConfig:
+        d = dict(d)
+        d["environment"] = EnvironmentConfig.from_json(d["environment"])
+        return cls(**d)
+
+
+def behaviours() -> list[Behaviour]:
+    """The behaviours every trial tries: Table 5.1's seven, in its order."""
+    return list(table_5_1())
+
+
+def trial_seed(run_seed: int, index: int) -> int:
+    """The seed of trial `index` of a run: a 63-bit mix of both (splitmix64), so neighbouring trials
+    and neighbouring runs share no stream."""
+    z = (run_seed * 0x9E3779B97F4A7C15 + index + 1) & 0xFFFFFFFFFFFFFFFF
+    z = ((z ^ (z >> 30)) * 0xBF58476D1CE4E5B9) & 0xFFFFFFFFFFFFFFFF
+    z = ((z ^ (z >> 27)) * 0x94D049BB133111EB) & 0xFFFFFFFFFFFFFFFF
+    return (z ^ (z >> 31)) >> 1
+
+
+@dataclass
+class TrialResult:
+    """What one trial produced. Outcome arrays are per behaviour, in behaviours() order."""
+
+    index: int
+    seed: int
+    environment_xml: str
+    categories: list[str]
+    features: npt.NDArray[np.float32]                 # (35100,)
+    success: npt.NDArray[np.bool_]                    # (7,)
+    longitudinal: npt.NDArray[np.float32]             # (7,) m
+    lateral: npt.NDArray[np.float32]                  # (7,) m, left positive
+    heading_change: npt.NDArray[np.float32]           # (7,) rad
+    touched: npt.NDArray[np.int16]                    # (7,) objects touched
+    simulated_steps: npt.NDArray[np.int16]            # (7,) control steps simulated
+    range_image: npt.NDArray[np.float32] | None       # (360, 360) m, +inf no return; when asked for
+    seconds: dict[str, float]                         # wall time of each stage
+
+
+def run_trial(index: int, run_seed: int, config: TrialConfig, robot: RobotDescription | None = None) -> TrialResult:
+    """Trial `index` of the run seeded `run_seed`."""
+    times: dict[str, float] = {}
+    t = time.perf_counter()
+    seed = trial_seed(run_seed, index)
+    env: EnvironmentSpec = generate(config.environment, seed, robot)
+    spec = env.world_spec()
+    spec.physics.seed = config.physics_seed
+    world = World(spec, robot if robot is not None else RobotDescription.kurt3d())
+    times["build"] = time.perf_counter() - t
+
+    t = time.perf_counter()
+    scanner = ScannerConfig()
+    scanner.noise_sigma = config.noise_sigma
+    scanner.seed = seed
+    image = world.robot.scan(scanner)
+    times["scan"] = time.perf_counter() - t
+
+    t = time.perf_counter()
+    features = np.asarray(extract_features(image, FeatureLayout()), dtype=np.float32)
+    downscaled = np.asarray(downscale_ranges(image), dtype=np.float32) if config.save_range_images else None
+    times["features"] = time.perf_counter() - t
+
+    shortcuts = Shortcuts.all() if config.shortcuts else Shortcuts()
+    rows: list[Any] = []
+    for b in behaviours():
+        t = time.perf_counter()
+        o = world.robot.perform(b, shortcuts)
+        world.reset()
+        times[b.name] = time.perf_counter() - t
+        rows.append(o)
+    return TrialResult(
+        index=index,
+        seed=seed,
+        environment_xml=env.to_xml(),
+        categories=env.categories(),
+        features=features,
+        success=np.array([o.success for o in rows], dtype=bool),
+        longitudinal=np.array([o.longitudinal for o in rows], dtype=np.float32),
+        lateral=np.array([o.lateral for o in rows], dtype=np.float32),
+        heading_change=np.array([o.heading_change for o in rows], dtype=np.float32),
+        touched=np.array([len(o.touched) for o in rows], dtype=np.int16),
+        simulated_steps=np.array([o.simulated_steps for o in rows], dtype=np.int16),
+        range_image=downscaled,
+        seconds=times,
+    )

@@ -1,0 +1,241 @@
+"""Exploration: environments against Table 6.1's geometry, trials against the core run by hand,
+the repository's commits, splits and errors, resume after SIGKILL, and the Dask path."""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import afford
+from afford.cli import main
+from afford.exploration import (
+    CATEGORIES,
+    EnvironmentConfig,
+    EnvironmentSpec,
+    Repository,
+    TrialConfig,
+    generate,
+    run_trial,
+    run_trials,
+)
+from afford.exploration.repository import COMMIT_LOG
+from afford.exploration.runner import CRASH_HOOK
+
+LENGTH, WIDTH, _ = afford.RobotDescription.kurt3d().extent()
+
+
+def beyond_footprint(x: float, y: float) -> tuple[float, float]:
+    """(distance beyond the footprint along the ray from the centre, bearing in degrees)."""
+    a = math.atan2(y, x)
+    c, s = abs(math.cos(a)), abs(math.sin(a))
+    edge = min(LENGTH / 2 / c if c > 1e-12 else math.inf, WIDTH / 2 / s if s > 1e-12 else math.inf)
+    return math.hypot(x, y) - edge, math.degrees(a)
+
+
+def test_simple_environment_is_one_object_40_cm_ahead() -> None:
+    for seed in range(20):
+        env = generate(EnvironmentConfig.simple(), seed)
+        assert len(env.objects) == 1
+        obj = env.objects[0]
+        assert obj.pose.position[0] == pytest.approx(LENGTH / 2 + 0.4, abs=1e-12)
+        assert obj.pose.position[1] == pytest.approx(0.0, abs=1e-12)
+        assert obj.label in CATEGORIES
+        dims = [d for d in obj.shapes[0].dims if d > 0]
+        size = [2 * dims[0]] + dims[1:] if obj.label != "box" else dims
+        assert all(0.2 - 1e-12 <= d <= 0.4 + 1e-12 for d in size)
+
+
+def test_complex_environment_follows_table_6_1_and_touches_nothing() -> None:
+    config = EnvironmentConfig.complex()
+    seen = set()
+    for seed in range(8):
+        env = generate(config, seed)
+        assert len(env.objects) == 10
+        for o in env.objects:
+            d, bearing = beyond_footprint(o.pose.position[0], o.pose.position[1])
+            assert 0.2 - 1e-9 <= d <= 1.7 + 1e-9 and -90 - 1e-9 <= bearing <= 90 + 1e-9
+            seen.add(o.label)
+        afford.World(env.world_spec())  # the core's own overlap check accepts the whole layout
+    assert seen == set(CATEGORIES)
+
+
+def test_environments_are_functions_of_their_seed() -> None:
+    config = EnvironmentConfig.complex()
+    a, b, c = generate(config, 3).to_xml(), generate(config, 3).to_xml(), generate(config, 4).to_xml()
+    assert a == b and a != c
+    back = EnvironmentSpec.from_xml(a, 3)
+    assert back.to_xml() == a
+
+
+def test_categories_can_be_restricted_and_bad_configs_are_named() -> None:
+    env = generate(EnvironmentConfig.complex(categories=("sphere", "box")), 1)
+    assert {o.label for o in env.objects} <= {"sphere", "box"}
+    with pytest.raises(ValueError, match="unknown categories"):
+        EnvironmentConfig.complex(categories=("pyramid",))
+    with pytest.raises(ValueError, match="size must be a range"):
+        EnvironmentConfig(size=(0.4, 0.2))
+    with pytest.raises(ValueError, match="expected 'simple' or 'complex'"):
+        EnvironmentConfig.named("cluttered")
+    with pytest.raises(RuntimeError, match="found no free place"):
+        generate(EnvironmentConfig(n_objects=40, distance=(0.2, 0.3), max_attempts=50), 0)
+
+
+def test_a_trial_is_the_core_run_by_hand() -> None:
+    config = TrialConfig(environment=EnvironmentConfig.complex())
+    r = run_trial(5, 11, config)
+    again = run_trial(5, 11, config)
+    np.testing.assert_array_equal(r.features, again.features)
+    np.testing.assert_array_equal(r.longitudinal, again.longitudinal)
+    # By hand, from the stored world: the same scan noise seed, the same behaviours and shortcuts.
+    world = afford.World(afford.parse_world_xml(r.environment_xml, "<trial>"))
+    scanner = afford.ScannerConfig()
+    scanner.seed = r.seed
+    np.testing.assert_array_equal(afford.extract_features(world.robot.scan(scanner)), r.features)
+    for k, b in enumerate(afford.BEHAVIOURS):
+        o = world.robot.perform(b, afford.Shortcuts.all())
+        world.reset()
+        assert o.success == r.success[k] and np.float32(o.longitudinal) == r.longitudinal[k]
+
+
+def test_repository_round_trip_commits_and_splits(tmp_path: Path) -> None:
+    config = TrialConfig(environment=EnvironmentConfig.simple(), save_range_images=True)
+    summary = run_trials(config, 10, seed=2, out=tmp_path / "s.zarr", workers=2, chunk=4, progress=False)
+    assert summary.trials == 10 and summary.ran == 10
+    repo = Repository.open(tmp_path / "s.zarr")
+    np.testing.assert_array_equal(repo.committed(), np.arange(10))
+    X, y = repo.dataset("move-forward")
+    assert X.shape == (10, 35100) and X.dtype == np.float32 and y.dtype == bool
+    r7 = run_trial(7, 2, config)
+    np.testing.assert_array_equal(X[7], r7.features)
+    assert y[7] == r7.success[3]
+    np.testing.assert_array_equal(repo.array("range_images")[7], r7.range_image)
+    assert repo.array("environments")[7] == r7.environment_xml
+    train, test = repo.split(6, 4, seed=0)
+    assert len(train) == 6 and len(test) == 4 and not set(train) & set(test)
+    with pytest.raises(ValueError, match="cannot split 10 committed trials"):
+        repo.split(8, 4)
+    with pytest.raises(KeyError, match="no behaviour 'fly'"):
+        repo.dataset("fly")
+    attrs = repo.attrs
+    assert attrs["afford_version"] == afford.__version__ and attrs["feature_layout"]["size"] == 35100
+    assert attrs["robot"]["wheel_radius"] == afford.RobotDescription.kurt3d().wheel_radius
+    # A torn last line of the commit log is no commit; a committed chunk is never rewritten.
+    with open(tmp_path / "s.zarr" / COMMIT_LOG) as f:
+        log = f.read()
+    (tmp_path / "s.zarr" / COMMIT_LOG).write_text(log.replace("2\n", "") + "2")
+    assert 2 not in Repository.open(tmp_path / "s.zarr").committed_chunks()
+    writable = Repository.open(tmp_path / "s.zarr", mode="r+")
+    with pytest.raises(ValueError, match="committed already"):
+        writable.write_chunk(0, [run_trial(i, 2, config) for i in range(4)])
+
+
+def test_a_store_of_another_run_is_refused(tmp_path: Path, capsys) -> None:  # type: ignore[no-untyped-def]
+    out = tmp_path / "s.zarr"
+    assert main(["explore", "--env", "simple", "--trials", "4", "--chunk", "2", "--out", str(out), "--workers", "1",
+                 "--quiet"]) == 0
+    assert main(["explore", "--env", "complex", "--trials", "4", "--chunk", "2", "--out", str(out), "--quiet"]) == 2
+    assert "another configuration (trial_config differ)" in capsys.readouterr().err
+    assert main(["explore", "--env", "simple", "--trials", "4", "--chunk", "2", "--out", str(out), "--seed", "9",
+                 "--quiet"]) == 2
+    assert "run_seed" in capsys.readouterr().err
+    junk = tmp_path / "junk"
+    junk.mkdir()
+    assert main(["explore", "--trials", "4", "--out", str(junk), "--quiet"]) == 2
+    assert "not an exploration store" in capsys.readouterr().err
+    assert main(["explore", "--trials", "0", "--out", str(tmp_path / "x.zarr")]) == 2
+    assert main(["explore", "--trials", "2", "--categories", "pyramid", "--out", str(tmp_path / "y.zarr")]) == 2
+    assert "unknown categories" in capsys.readouterr().err
+    with pytest.raises(ValueError, match="not an afford exploration store"):
+        import zarr
+
+        zarr.open_group(str(tmp_path / "other.zarr"), mode="w")
+        (tmp_path / "other.zarr" / COMMIT_LOG).touch()
+        Repository.open(tmp_path / "other.zarr")
+
+
+def _explore_cmd(out: Path, trials: int = 24) -> list[str]:
+    return [sys.executable, "-m", "afford.cli", "explore", "--env", "simple", "--trials", str(trials), "--chunk", "4",
+            "--seed", "5", "--workers", "2", "--out", str(out), "--quiet"]
+
+
+def _arrays(path: Path) -> dict[str, np.ndarray]:
+    repo = Repository.open(path)
+    names = ["features", "success", "longitudinal", "lateral", "heading_change", "touched", "simulated_steps", "seeds",
+             "environments", "categories"]
+    return {n: np.asarray(repo.array(n)[:]) for n in names}
+
+
+def test_sigkill_mid_write_then_resume_equals_an_uninterrupted_run(tmp_path: Path, report: list[str]) -> None:
+    whole = tmp_path / "whole.zarr"
+    subprocess.run(_explore_cmd(whole), check=True, timeout=300)
+    # Killed (the whole process group, workers too) in the middle of writing chunk 3: after its
+    # features, before its outcomes and its commit.
+    crashed = tmp_path / "crashed.zarr"
+    env = dict(os.environ, **{CRASH_HOOK: "3:features"})
+    proc = subprocess.run(_explore_cmd(crashed), env=env, timeout=300, start_new_session=True)
+    assert proc.returncode == -signal.SIGKILL
+    repo = Repository.open(crashed)
+    committed = repo.committed_chunks()
+    assert 3 not in committed and len(committed) >= 1  # readable, with every committed chunk
+    X, _ = repo.dataset("move-forward")
+    assert np.isfinite(X).all()
+    before = len(committed)
+    subprocess.run(_explore_cmd(crashed), check=True, timeout=300)
+    a, b = _arrays(whole), _arrays(crashed)
+    for name in a:
+        np.testing.assert_array_equal(a[name], b[name], err_msg=name)
+    report.append(f"kill and resume: SIGKILL while writing chunk 3 left {before} of 6 chunks committed and readable; "
+                  "the resumed store equals the uninterrupted one array for array")
+
+
+def test_sigkill_at_any_moment_leaves_a_readable_store(tmp_path: Path) -> None:
+    out = tmp_path / "killed.zarr"
+    proc = subprocess.Popen(_explore_cmd(out, trials=48), start_new_session=True)
+    deadline = time.time() + 120
+    while time.time() < deadline:  # wait for a commit or two, then kill whatever is happening
+        log = out / COMMIT_LOG
+        if log.exists() and log.read_text().count("\n") >= 2:
+            break
+        time.sleep(0.05)
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait(timeout=30)
+    repo = Repository.open(out)
+    idx = repo.committed()
+    assert len(idx) >= 8
+    X, y = repo.dataset("move-forward")
+    assert np.isfinite(X).all() and len(y) == len(idx)
+    subprocess.run(_explore_cmd(out, trials=48), check=True, timeout=300)
+    assert len(Repository.open(out)) == 48
+
+
+def test_dask_local_cluster_gives_the_same_trials(tmp_path: Path) -> None:
+    distributed = pytest.importorskip("distributed")
+    config = TrialConfig(environment=EnvironmentConfig.simple())
+    cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None)
+    with cluster, distributed.Client(cluster) as client:
+        summary = run_trials(config, 8, seed=3, out=tmp_path / "dask.zarr", executor=client.get_executor(), chunk=4,
+                             progress=False)
+    assert summary.trials == 8
+    local = run_trials(config, 8, seed=3, out=tmp_path / "local.zarr", workers=2, chunk=4, progress=False)
+    assert local.trials == 8
+    a, b = _arrays(tmp_path / "dask.zarr"), _arrays(tmp_path / "local.zarr")
+    for name in a:
+        np.testing.assert_array_equal(a[name], b[name], err_msg=name)
+
+
+def test_explore_command_json_summary(tmp_path: Path) -> None:
+    out_json = tmp_path / "summary.json"
+    assert main(["explore", "--env", "simple", "--trials", "8", "--chunk", "4", "--out", str(tmp_path / "s.zarr"),
+                 "--workers", "2", "--quiet", "--json", str(out_json)]) == 0
+    s = json.loads(out_json.read_text())
+    assert s["trials"] == 8 and set(s["success_rate"]) == {b.name for b in afford.BEHAVIOURS}
+    assert sum(row["trials"] for row in s["by_category"].values()) == 8
