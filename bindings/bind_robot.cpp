@@ -105,7 +105,7 @@ void BindRobot(py::module_& m) {
       .def_readonly("success", &Outcome::success)
       .def_readonly("duration", &Outcome::duration, "s")
       .def_readonly("simulated_steps", &Outcome::simulated_steps, "control steps actually simulated")
-      .def_readonly("shortcut", &Outcome::shortcut, "'' (simulated to the end), 'clear' or 'stalled'")
+      .def_readonly("shortcut", &Outcome::shortcut, "'' (simulated to the end), 'clear', 'stalled' or 'unreachable'")
       .def("__repr__", [](const Outcome& o) {
         return "Outcome('" + o.behaviour + "', longitudinal=" + std::to_string(o.longitudinal) +
                ", lateral=" + std::to_string(o.lateral) + ", success=" + (o.success ? "True" : "False") + ")";
@@ -124,7 +124,10 @@ void BindRobot(py::module_& m) {
                      "end once the robot, touching an object, has stood still for stall_steps control steps")
       .def_readwrite("stall_steps", &Shortcuts::stall_steps)
       .def_readwrite("stall_distance", &Shortcuts::stall_distance, "m")
-      .def_readwrite("stall_angle", &Shortcuts::stall_angle, "rad");
+      .def_readwrite("stall_angle", &Shortcuts::stall_angle, "rad")
+      .def_readwrite("stop_when_unreachable", &Shortcuts::stop_when_unreachable,
+                     "end as a failure once the remaining steps cannot cover the displacement still required")
+      .def_readwrite("reach_margin", &Shortcuts::reach_margin, "times the free-space top speed per step");
 
   declared<Robot>(m, "Robot")
       .def_property_readonly("description", &Robot::description)

@@ -397,7 +397,7 @@ Robot::BodyState Robot::from_calibration(const BodyState& s, const Pose& start) 
 }
 
 Outcome Robot::run(const Behaviour& b, const Shortcuts& shortcuts, int first_step,
-                   std::vector<std::vector<BodyState>>* states) {
+                   std::vector<std::vector<BodyState>>* states, const SuccessCriterion* criterion) {
   if (b.steps < 0) throw std::invalid_argument("behaviour '" + b.name + "': steps must be >= 0");
   const Pose start = pose();
   const double yaw0 = start.yaw();
@@ -427,6 +427,16 @@ Outcome Robot::run(const Behaviour& b, const Shortcuts& shortcuts, int first_ste
   set_wheel_speeds(b.v_left, b.v_right);
   touched_slots_.clear();
   recording_ = true;
+  // The most the robot can travel in one control step: its free-space top speed, with a margin.
+  double reach_per_step = 0;
+  const bool judge_reach = shortcuts.stop_when_unreachable && criterion != nullptr;
+  if (judge_reach) {
+    const std::vector<Eigen::Vector3d>& free_path = calibration(b).outcome.path;
+    for (size_t k = 1; k < free_path.size(); ++k)
+      reach_per_step = std::max(
+          reach_per_step, std::hypot(free_path[k].x() - free_path[k - 1].x(), free_path[k].y() - free_path[k - 1].y()));
+    reach_per_step *= shortcuts.reach_margin;
+  }
   if (shortcuts.sleep_objects) world_.sleep_objects_at_rest();
   try {
     for (int k = first_step; k < b.steps; ++k) {
@@ -443,6 +453,20 @@ Outcome Robot::run(const Behaviour& b, const Shortcuts& shortcuts, int first_ste
         if (std::hypot(now.x() - then.x(), now.y() - then.y()) < shortcuts.stall_distance &&
             std::abs(std::remainder(now.z() - then.z(), 2 * M_PI)) < shortcuts.stall_angle) {
           o.shortcut = "stalled";
+          break;
+        }
+      }
+      // Too far behind to meet the criterion in the steps left, even at top speed.
+      if (judge_reach && k + 1 < b.steps) {
+        const double left = (b.steps - k - 1) * reach_per_step;
+        const Eigen::Vector3d& now = o.path.back();
+        const double dx = now.x() - start.position.x(), dy = now.y() - start.position.y();
+        const double lon = std::cos(yaw0) * dx + std::sin(yaw0) * dy, lat = -std::sin(yaw0) * dx + std::cos(yaw0) * dy;
+        const bool lon_out = lon + left < criterion->min_longitudinal;
+        const bool lat_out = criterion->min_lateral != 0 &&
+                             std::copysign(1.0, criterion->min_lateral) * lat + left < std::abs(criterion->min_lateral);
+        if (lon_out || lat_out) {
+          o.shortcut = "unreachable";
           break;
         }
       }
@@ -611,7 +635,7 @@ Outcome Robot::perform(const Behaviour& b, const Shortcuts& shortcuts) {
     o.success = c.met(o.longitudinal, o.lateral);
     return o;
   }
-  Outcome o = run(b, shortcuts, skip);
+  Outcome o = run(b, shortcuts, skip, nullptr, &c);
   o.success = c.met(o.longitudinal, o.lateral);
   return o;
 }

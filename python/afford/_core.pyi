@@ -424,7 +424,7 @@ class Outcome:
     @property
     def shortcut(self) -> str:
         """
-        '' (simulated to the end), 'clear' or 'stalled'
+        '' (simulated to the end), 'clear', 'stalled' or 'unreachable'
         """
     @property
     def simulated_steps(self) -> int:
@@ -455,6 +455,14 @@ class Shortcuts:
         """
     @clearance.setter
     def clearance(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def reach_margin(self) -> float:
+        """
+        times the free-space top speed per step
+        """
+    @reach_margin.setter
+    def reach_margin(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def skip_clear_steps(self) -> bool:
@@ -501,6 +509,14 @@ class Shortcuts:
         """
     @stop_when_stalled.setter
     def stop_when_stalled(self, arg0: bool) -> None:
+        ...
+    @property
+    def stop_when_unreachable(self) -> bool:
+        """
+        end as a failure once the remaining steps cannot cover the displacement still required
+        """
+    @stop_when_unreachable.setter
+    def stop_when_unreachable(self, arg0: bool) -> None:
         ...
 class Robot:
     """

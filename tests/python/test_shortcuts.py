@@ -60,6 +60,22 @@ def test_a_stalled_robot_ends_early_with_the_full_outcome() -> None:
     assert abs(fast.longitudinal - full.longitudinal) < 0.01
 
 
+def test_an_unreachable_criterion_ends_the_behaviour_as_a_failure() -> None:
+    # A box the robot cannot move, 20 cm ahead: blocked at once, far short of the 64 cm required.
+    w = world(afford.box("block", (0.4, 0.6, 0.4), 0.3 + 0.225 + 0.2 + 0.2, -0.2, 0.0))
+    full = w.robot.perform(FORWARD)
+    w.reset()
+    fast = w.robot.perform(FORWARD, only(stop_when_unreachable=True))
+    assert fast.shortcut == "unreachable" and fast.simulated_steps < FORWARD.steps
+    assert not full.success and not fast.success
+    # When it stopped, even the free-space top speed (with its margin) could not have made up the deficit.
+    free = w.robot.free_space_outcome(FORWARD)
+    path = np.asarray(free.path)
+    top = float(np.max(np.hypot(*np.diff(path[:, :2], axis=0).T))) * Shortcuts().reach_margin
+    left = FORWARD.steps - fast.simulated_steps
+    assert fast.longitudinal + left * top < w.robot.criterion(FORWARD).min_longitudinal
+
+
 def test_sleeping_objects_wake_when_the_robot_or_another_object_touches_them() -> None:
     ball = afford.sphere("ball", 0.3, 0.3 + 0.225 + 0.2, -0.2)
     second = afford.sphere("second", 0.3, 0.3 + 0.225 + 0.55, -0.2)

@@ -49,7 +49,7 @@ struct Outcome {
   bool success = false;              // judged from the displacement alone
   double duration = 0.0;             // seconds of the behaviour (its steps x the control step)
   int simulated_steps = 0;           // control steps actually simulated (fewer when a shortcut applied)
-  std::string shortcut;              // "" (simulated to the end), "clear" (nothing simulated) or "stalled"
+  std::string shortcut;  // "" (simulated to the end), "clear" (nothing simulated), "stalled" or "unreachable"
 };
 
 // Ways to reach a behaviour's outcome with less simulation. All off by default: perform() then
@@ -71,11 +71,15 @@ struct Shortcuts {
   int stall_steps = 6;
   double stall_distance = 0.002;
   double stall_angle = 0.002;
+  // End the behaviour as a failure once the displacement still required exceeds what the remaining
+  // steps can cover at reach_margin times the robot's top speed in free space (per control step).
+  bool stop_when_unreachable = false;
+  double reach_margin = 1.25;
 
   // Every shortcut on, with the defaults above.
   static Shortcuts all() {
     Shortcuts s;
-    s.skip_clear_steps = s.sleep_objects = s.stop_when_stalled = true;
+    s.skip_clear_steps = s.sleep_objects = s.stop_when_stalled = s.stop_when_unreachable = true;
     return s;
   }
 };

@@ -96,8 +96,9 @@ class Robot {
   // Drives the behaviour and measures the displacement, without judging success; with first_step
   // > 0 the robot is first put in the free-space run's state after that many steps (moved here).
   // `states`, when given, receives every body's state at the start and after each simulated step.
+  // `criterion` is needed by Shortcuts::stop_when_unreachable.
   Outcome run(const Behaviour& b, const Shortcuts& shortcuts = {}, int first_step = 0,
-              std::vector<std::vector<BodyState>>* states = nullptr);
+              std::vector<std::vector<BodyState>>* states = nullptr, const SuccessCriterion* criterion = nullptr);
   // The free-space outcome moved to start from the current pose.
   Outcome free_space_from_here(const Behaviour& b);
   // Maps a calibration-frame body state onto a start (robot frame in the world frame).
