@@ -9,6 +9,7 @@ pybind11_add_module(_core MODULE
   bind_world_xml.cpp
   bind_scanner.cpp
   bind_features.cpp
+  bind_relieff.cpp
 )
 target_link_libraries(_core PRIVATE afford_core)
 install(TARGETS _core LIBRARY DESTINATION afford)

@@ -101,7 +101,7 @@ void BindFeatures(py::module_& m) {
       [](const py::array& ranges, const std::vector<double>& alphas, const std::vector<double>& betas, double max_range,
          const FeatureLayout& layout) {
         const py::ssize_t rows = static_cast<py::ssize_t>(betas.size()), cols = static_cast<py::ssize_t>(alphas.size());
-        if (!ranges.dtype().is(py::dtype::of<float>()))
+        if (!ranges.dtype().equal(py::dtype::of<float>()))
           throw std::invalid_argument("ranges must be float32 (metres), got " + std::string(py::str(ranges.dtype())));
         if (ranges.ndim() != 3 || ranges.shape(1) != rows || ranges.shape(2) != cols)
           throw std::invalid_argument("ranges must have shape (n, " + std::to_string(rows) + ", " +

@@ -22,6 +22,7 @@ void BindRobot(py::module_& m);
 void BindWorldXml(py::module_& m);
 void BindScanner(py::module_& m);
 void BindFeatures(py::module_& m);
+void BindReliefF(py::module_& m);
 
 // The class a Declare* function registered under `name`.
 template <class T>

@@ -43,4 +43,5 @@ PYBIND11_MODULE(_core, m) {
   BindWorld(m);
   BindWorldXml(m);
   BindFeatures(m);
+  BindReliefF(m);
 }

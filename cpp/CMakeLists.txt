@@ -8,6 +8,7 @@ add_library(afford_core STATIC
   src/raycast.cpp
   src/scanner.cpp
   src/features.cpp
+  src/relieff.cpp
 )
 target_include_directories(afford_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(afford_core PUBLIC PkgConfig::ODE Eigen3::Eigen tinyxml2::tinyxml2)

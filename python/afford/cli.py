@@ -97,9 +97,12 @@ def _explore(args: argparse.Namespace) -> int:
 
 
 def _bench(args: argparse.Namespace) -> int:
-    from afford.bench import explore, features, physics, scan
+    from afford.bench import explore, features, physics, relieff, scan
 
-    if args.suite == "explore":
+    if args.suite == "relieff":
+        result = relieff.run()
+        print(relieff.format_result(result))
+    elif args.suite == "explore":
         result = explore.run(trials=args.trials, workers=args.workers, agreement=args.agreement, progress=True)
         print(explore.format_result(result))
     elif args.suite == "physics":
@@ -161,7 +164,7 @@ def build_parser() -> argparse.ArgumentParser:
     explore.set_defaults(func=_explore)
 
     bench = sub.add_parser("bench", help="benchmarks against the anchors (prints, and writes JSON with --json)")
-    bench.add_argument("suite", choices=["physics", "scan", "features", "explore"])
+    bench.add_argument("suite", choices=["physics", "scan", "features", "explore", "relieff"])
     bench.add_argument("--json", metavar="PATH")
     bench.add_argument("--repeats", type=int, default=3, help="timed repetitions per figure (best is kept)")
     bench.add_argument("--anchors", metavar="DIR", help="folder with the anchor programs (default: ../shared/anchors)")

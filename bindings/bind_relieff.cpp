@@ -1,0 +1,42 @@
+#include <pybind11/numpy.h>
+
+#include "afford/relieff.hpp"
+#include "bindings.hpp"
+
+namespace afford::bindings {
+
+void BindReliefF(py::module_& m) {
+  m.def(
+      "relieff_weights",
+      [](const py::array& X, const py::array& y, int n_neighbors, int n_samples, std::uint64_t seed, int n_threads) {
+        const bool f32 = X.dtype().equal(py::dtype::of<float>()), f64 = X.dtype().equal(py::dtype::of<double>());
+        if (!f32 && !f64)
+          throw std::invalid_argument("X must be float32 or float64, got " + std::string(py::str(X.dtype())));
+        if (X.ndim() != 2)
+          throw std::invalid_argument("X must be 2-D (n_samples, n_features), got ndim " + std::to_string(X.ndim()));
+        if (!(X.flags() & py::array::c_style))
+          throw std::invalid_argument("X must be C-contiguous (row-major); pass numpy.ascontiguousarray(X)");
+        if (!y.dtype().equal(py::dtype::of<std::uint8_t>()) || y.ndim() != 1 || y.shape(0) != X.shape(0) ||
+            !(y.flags() & py::array::c_style))
+          throw std::invalid_argument("y must be a contiguous uint8 array of 0 and 1, one per row of X");
+        ReliefFConfig c;
+        c.n_neighbors = n_neighbors;
+        c.n_samples = n_samples;
+        c.seed = seed;
+        c.n_threads = n_threads;
+        const auto n = static_cast<std::size_t>(X.shape(0)), d = static_cast<std::size_t>(X.shape(1));
+        const auto* labels = static_cast<const std::uint8_t*>(y.data());
+        std::vector<double> w;
+        {
+          py::gil_scoped_release release;
+          w = f32 ? relieff_weights(static_cast<const float*>(X.data()), n, d, labels, c)
+                  : relieff_weights(static_cast<const double*>(X.data()), n, d, labels, c);
+        }
+        return py::array_t<double>(static_cast<py::ssize_t>(w.size()), w.data());
+      },
+      py::arg("X"), py::arg("y"), py::arg("n_neighbors") = 10, py::arg("n_samples") = -1, py::arg("seed") = 0,
+      py::arg("n_threads") = 1,
+      "ReliefF weights (thesis Algorithm 2) of X's columns for labels y in {0, 1}: float64 (n_features,).");
+}
+
+}  // namespace afford::bindings

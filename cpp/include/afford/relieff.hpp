@@ -1,0 +1,35 @@
+#pragma once
+// ReliefF feature weights (thesis Algorithm 2; Kononenko's ReliefF for two classes): for m sampled
+// instances, the k nearest hits and the k nearest misses under the Manhattan distance of
+// range-normalised features, and
+//     w_f = (1 / m) sum_r [ (1/k) sum_misses |x_rf - x_mf| - (1/k) sum_hits |x_rf - x_hf| ] / range_f.
+// Distances and differences use float accumulation for float input (lanes summed in a fixed order,
+// so every CPU gives the same bits) and double for double input.
+// A feature constant over the data has range 0 and weight 0.
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+namespace afford {
+
+struct ReliefFConfig {
+  int n_neighbors = 10;    // k: nearest hits and nearest misses per sampled instance
+  int n_samples = -1;      // m: instances sampled (-1: all n, each once, in index order)
+  std::uint64_t seed = 0;  // which m instances, when m < n (drawn without replacement)
+  int n_threads = 1;       // worker threads; the weights do not depend on it
+};
+
+// Weights of the d features of n instances (row-major n x d, float or double) with labels 0 .. C-1.
+// With more than two classes, the k nearest misses of each other class C count with weight
+// P(C) / (1 - P(class of r)) (Kononenko's ReliefF). A class with fewer than k other instances
+// gives all it has, averaged over its own count (as skrebate does). Throws std::invalid_argument
+// naming the problem: non-finite values, a missing label value, one class only, or m outside [1, n].
+std::vector<double> relieff_weights(const float* X, std::size_t n, std::size_t d, const std::uint8_t* y,
+                                    const ReliefFConfig& config);
+std::vector<double> relieff_weights(const double* X, std::size_t n, std::size_t d, const std::uint8_t* y,
+                                    const ReliefFConfig& config);
+
+// The instances a config samples from n (ascending when all are used), for reports and tests.
+std::vector<std::size_t> relieff_sample(std::size_t n, const ReliefFConfig& config);
+
+}  // namespace afford

@@ -1,0 +1,369 @@
+#include "afford/relieff.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <stdexcept>
+#include <string>
+#include <thread>
+#include <type_traits>
+
+#if defined(__x86_64__)
+#include <immintrin.h>
+#endif
+
+namespace afford {
+namespace {
+
+// Runs task(i) for i in [0, n) on `threads` threads; which thread runs a task never changes what
+// it computes, only when.
+template <class Task>
+void parallel_for(std::size_t n, int threads, Task task) {
+  const int t = std::max(1, std::min<int>(threads, static_cast<int>(std::min<std::size_t>(n, 1024))));
+  if (t == 1) {
+    for (std::size_t i = 0; i < n; ++i) task(i);
+    return;
+  }
+  std::atomic<std::size_t> next{0};
+  std::vector<std::thread> pool;
+  std::exception_ptr error;
+  std::atomic<bool> failed{false};
+  for (int k = 0; k < t; ++k)
+    pool.emplace_back([&] {
+      for (std::size_t i; !failed && (i = next++) < n;) {
+        try {
+          task(i);
+        } catch (...) {
+          if (!failed.exchange(true)) error = std::current_exception();
+        }
+      }
+    });
+  for (std::thread& th : pool) th.join();
+  if (error) std::rethrow_exception(error);
+}
+
+constexpr std::size_t kTile = 32;     // instances per side of a distance tile
+constexpr std::size_t kPanel = 1024;  // features per panel (a tile's two panels stay in L2)
+constexpr std::size_t kLanes = 8;     // independent partial sums per distance
+
+// Manhattan distances from row a to rows b0..b3 over `len` features (a multiple of kLanes), each
+// summed in kLanes fixed lanes (lane l holds features f with f % kLanes == l, in order) and then
+// lane by lane: the portable loop and the AVX2 one below give the same bits.
+template <class T>
+void l1_1x4_portable(const T* a, const T* b0, const T* b1, const T* b2, const T* b3, std::size_t len, T out[4]) {
+  T s[4][kLanes] = {};
+  for (std::size_t f = 0; f < len; f += kLanes)
+    for (std::size_t l = 0; l < kLanes; ++l) {
+      const T v = a[f + l];
+      s[0][l] += std::abs(v - b0[f + l]);
+      s[1][l] += std::abs(v - b1[f + l]);
+      s[2][l] += std::abs(v - b2[f + l]);
+      s[3][l] += std::abs(v - b3[f + l]);
+    }
+  for (int q = 0; q < 4; ++q) {
+    T r = 0;
+    for (std::size_t l = 0; l < kLanes; ++l) r += s[q][l];
+    out[q] = r;
+  }
+}
+
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#define AFFORD_RELIEFF_AVX2 1
+__attribute__((target("avx2"))) void l1_1x4_avx2(const float* a, const float* b0, const float* b1, const float* b2,
+                                                 const float* b3, std::size_t len, float out[4]) {
+  const __m256 sign = _mm256_set1_ps(-0.0f);
+  __m256 s0 = _mm256_setzero_ps(), s1 = s0, s2 = s0, s3 = s0;
+  for (std::size_t f = 0; f < len; f += 8) {
+    const __m256 v = _mm256_loadu_ps(a + f);
+    s0 = _mm256_add_ps(s0, _mm256_andnot_ps(sign, _mm256_sub_ps(v, _mm256_loadu_ps(b0 + f))));
+    s1 = _mm256_add_ps(s1, _mm256_andnot_ps(sign, _mm256_sub_ps(v, _mm256_loadu_ps(b1 + f))));
+    s2 = _mm256_add_ps(s2, _mm256_andnot_ps(sign, _mm256_sub_ps(v, _mm256_loadu_ps(b2 + f))));
+    s3 = _mm256_add_ps(s3, _mm256_andnot_ps(sign, _mm256_sub_ps(v, _mm256_loadu_ps(b3 + f))));
+  }
+  alignas(32) float lanes[4][8];
+  _mm256_store_ps(lanes[0], s0), _mm256_store_ps(lanes[1], s1), _mm256_store_ps(lanes[2], s2),
+      _mm256_store_ps(lanes[3], s3);
+  for (int q = 0; q < 4; ++q) {
+    float r = 0;
+    for (int l = 0; l < 8; ++l) r += lanes[q][l];
+    out[q] = r;
+  }
+}
+
+// Two rows a0, a1 against four rows b: the same lanes and order as two calls of l1_1x4.
+__attribute__((target("avx2"))) void l1_2x4_avx2(const float* a0, const float* a1, const float* const b[4],
+                                                 std::size_t len, float out[2][4]) {
+  const __m256 sign = _mm256_set1_ps(-0.0f);
+  __m256 s[2][4];
+  for (auto& row : s)
+    for (__m256& v : row) v = _mm256_setzero_ps();
+  for (std::size_t f = 0; f < len; f += 8) {
+    const __m256 v0 = _mm256_loadu_ps(a0 + f), v1 = _mm256_loadu_ps(a1 + f);
+    for (int q = 0; q < 4; ++q) {
+      const __m256 w = _mm256_loadu_ps(b[q] + f);
+      s[0][q] = _mm256_add_ps(s[0][q], _mm256_andnot_ps(sign, _mm256_sub_ps(v0, w)));
+      s[1][q] = _mm256_add_ps(s[1][q], _mm256_andnot_ps(sign, _mm256_sub_ps(v1, w)));
+    }
+  }
+  for (int i = 0; i < 2; ++i)
+    for (int q = 0; q < 4; ++q) {
+      alignas(32) float lanes[8];
+      _mm256_store_ps(lanes, s[i][q]);
+      float r = 0;
+      for (int l = 0; l < 8; ++l) r += lanes[l];
+      out[i][q] = r;
+    }
+}
+
+// acc[f] += weight * |a[f] - b[f]| for f < len (a multiple of 8), product then sum, as the
+// portable loop does.
+__attribute__((target("avx2"))) void add_weighted_abs_diff_avx2(float* acc, const float* a, const float* b,
+                                                                float weight, std::size_t len) {
+  const __m256 sign = _mm256_set1_ps(-0.0f), w = _mm256_set1_ps(weight);
+  for (std::size_t f = 0; f < len; f += 8) {
+    const __m256 d = _mm256_andnot_ps(sign, _mm256_sub_ps(_mm256_loadu_ps(a + f), _mm256_loadu_ps(b + f)));
+    _mm256_storeu_ps(acc + f, _mm256_add_ps(_mm256_loadu_ps(acc + f), _mm256_mul_ps(w, d)));
+  }
+}
+
+__attribute__((target("avx2"))) void l1_1x4_avx2(const double* a, const double* b0, const double* b1, const double* b2,
+                                                 const double* b3, std::size_t len, double out[4]) {
+  const __m256d sign = _mm256_set1_pd(-0.0);
+  __m256d lo[4], hi[4];  // lanes 0-3 and 4-7
+  for (int q = 0; q < 4; ++q) lo[q] = hi[q] = _mm256_setzero_pd();
+  const double* b[4] = {b0, b1, b2, b3};
+  for (std::size_t f = 0; f < len; f += 8) {
+    const __m256d vl = _mm256_loadu_pd(a + f), vh = _mm256_loadu_pd(a + f + 4);
+    for (int q = 0; q < 4; ++q) {
+      lo[q] = _mm256_add_pd(lo[q], _mm256_andnot_pd(sign, _mm256_sub_pd(vl, _mm256_loadu_pd(b[q] + f))));
+      hi[q] = _mm256_add_pd(hi[q], _mm256_andnot_pd(sign, _mm256_sub_pd(vh, _mm256_loadu_pd(b[q] + f + 4))));
+    }
+  }
+  for (int q = 0; q < 4; ++q) {
+    alignas(32) double lanes[8];
+    _mm256_store_pd(lanes, lo[q]), _mm256_store_pd(lanes + 4, hi[q]);
+    double r = 0;
+    for (int l = 0; l < 8; ++l) r += lanes[l];
+    out[q] = r;
+  }
+}
+#endif
+
+void l1_2x4(const float* a0, const float* a1, const float* const b[4], std::size_t len, float out[2][4]) {
+#ifdef AFFORD_RELIEFF_AVX2
+  static const bool avx2 = __builtin_cpu_supports("avx2");
+  if (avx2) return l1_2x4_avx2(a0, a1, b, len, out);
+#endif
+  l1_1x4_portable(a0, b[0], b[1], b[2], b[3], len, out[0]);
+  l1_1x4_portable(a1, b[0], b[1], b[2], b[3], len, out[1]);
+}
+
+void add_weighted_abs_diff(float* acc, const float* a, const float* b, float weight, std::size_t len) {
+#ifdef AFFORD_RELIEFF_AVX2
+  static const bool avx2 = __builtin_cpu_supports("avx2");
+  if (avx2) return add_weighted_abs_diff_avx2(acc, a, b, weight, len);
+#endif
+  for (std::size_t f = 0; f < len; ++f) {
+    const float d = std::abs(a[f] - b[f]);
+    acc[f] = acc[f] + weight * d;
+  }
+}
+
+template <class T>
+void l1_1x4(const T* a, const T* b0, const T* b1, const T* b2, const T* b3, std::size_t len, T out[4]) {
+#ifdef AFFORD_RELIEFF_AVX2
+  static const bool avx2 = __builtin_cpu_supports("avx2");
+  if (avx2) return l1_1x4_avx2(a, b0, b1, b2, b3, len, out);
+#endif
+  l1_1x4_portable(a, b0, b1, b2, b3, len, out);
+}
+
+template <class T>
+std::vector<double> weights(const T* X, std::size_t n, std::size_t d, const std::uint8_t* y, const ReliefFConfig& c) {
+  // --- what is asked for
+  if (n < 2 || d < 1) throw std::invalid_argument("ReliefF needs at least 2 instances and 1 feature");
+  if (c.n_neighbors < 1) throw std::invalid_argument("n_neighbors must be >= 1");
+  std::vector<std::size_t> count;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (y[i] >= count.size()) count.resize(y[i] + 1, 0);
+    ++count[y[i]];
+  }
+  const std::size_t classes = count.size();
+  for (std::size_t cls = 0; cls < classes; ++cls)
+    if (count[cls] == 0)
+      throw std::invalid_argument("labels must be 0 .. C-1 with every class present; class " + std::to_string(cls) +
+                                  " has no instance");
+  if (classes < 2)
+    throw std::invalid_argument("ReliefF needs instances of at least two classes, got one class only (" +
+                                std::to_string(n) + " instances)");
+  const std::size_t k = static_cast<std::size_t>(c.n_neighbors);
+  const std::vector<std::size_t> sample = relieff_sample(n, c);
+  const std::size_t m = sample.size();
+
+  // --- range normalisation: (x - min) / range, 0 for a constant feature; rows padded with zeros
+  std::vector<T> lo(d, std::numeric_limits<T>::infinity()), hi(d, -std::numeric_limits<T>::infinity());
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t f = 0; f < d; ++f) {
+      const T v = X[i * d + f];
+      if (!std::isfinite(v))
+        throw std::invalid_argument("feature " + std::to_string(f) + " of instance " + std::to_string(i) +
+                                    " is not finite: ReliefF needs finite values");
+      lo[f] = std::min(lo[f], v);
+      hi[f] = std::max(hi[f], v);
+    }
+  std::vector<T> scale(d);
+  for (std::size_t f = 0; f < d; ++f) scale[f] = hi[f] > lo[f] ? T(1) / (hi[f] - lo[f]) : T(0);
+  const std::size_t stride = (d + kLanes - 1) / kLanes * kLanes;
+  std::vector<T> Z(n * stride, T(0));
+  parallel_for(n, c.n_threads, [&](std::size_t i) {
+    for (std::size_t f = 0; f < d; ++f) Z[i * stride + f] = (X[i * d + f] - lo[f]) * scale[f];
+  });
+
+  // --- every pairwise distance, a tile of kTile x kTile instances at a time (upper triangle)
+  const std::size_t tiles = (n + kTile - 1) / kTile;
+  std::vector<std::pair<std::size_t, std::size_t>> pairs;
+  for (std::size_t a = 0; a < tiles; ++a)
+    for (std::size_t b = a; b < tiles; ++b) pairs.emplace_back(a, b);
+  std::vector<double> D(n * n, 0.0);
+  parallel_for(pairs.size(), c.n_threads, [&](std::size_t t) {
+    const std::size_t i0 = pairs[t].first * kTile, j0 = pairs[t].second * kTile;
+    const std::size_t i1 = std::min(n, i0 + kTile), j1 = std::min(n, j0 + kTile);
+    for (std::size_t p = 0; p < stride; p += kPanel) {
+      const std::size_t len = std::min(kPanel, stride - p);
+      std::size_t i = i0;
+      if constexpr (std::is_same_v<T, float>) {
+        // Two rows at a time against four: fewer loads per distance. Pairs with j <= i (the
+        // diagonal tiles' lower halves) are computed and dropped.
+        for (; i + 2 <= i1; i += 2) {
+          std::size_t j = j0;
+          for (; j + 4 <= j1; j += 4) {
+            if (j + 3 <= i) continue;  // wholly below the diagonal
+            const float* b[4] = {&Z[j * stride + p], &Z[(j + 1) * stride + p], &Z[(j + 2) * stride + p],
+                                 &Z[(j + 3) * stride + p]};
+            float out[2][4];
+            l1_2x4(&Z[i * stride + p], &Z[(i + 1) * stride + p], b, len, out);
+            for (int r = 0; r < 2; ++r)
+              for (int q = 0; q < 4; ++q)
+                if (j + q > i + r) D[(i + r) * n + j + q] += out[r][q];
+          }
+          for (std::size_t r = i; r < i + 2; ++r)
+            for (std::size_t jj = std::max(j, r + 1); jj < j1; ++jj) {
+              const float* b = &Z[jj * stride + p];
+              float out[4];
+              l1_1x4(&Z[r * stride + p], b, b, b, b, len, out);
+              D[r * n + jj] += out[0];
+            }
+        }
+      }
+      for (; i < i1; ++i) {
+        const T* a = &Z[i * stride + p];
+        std::size_t j = std::max(j0, i + 1);
+        for (; j + 4 <= j1; j += 4) {
+          T out[4];
+          l1_1x4(a, &Z[j * stride + p], &Z[(j + 1) * stride + p], &Z[(j + 2) * stride + p], &Z[(j + 3) * stride + p],
+                 len, out);
+          for (int q = 0; q < 4; ++q) D[i * n + j + q] += out[q];
+        }
+        for (; j < j1; ++j) {
+          T out[4];
+          l1_1x4(a, &Z[j * stride + p], &Z[j * stride + p], &Z[j * stride + p], &Z[j * stride + p], len, out);
+          D[i * n + j] += out[0];
+        }
+      }
+    }
+    for (std::size_t i = i0; i < i1; ++i)
+      for (std::size_t j = std::max(j0, i + 1); j < j1; ++j) D[j * n + i] = D[i * n + j];
+  });
+
+  // --- neighbours and weight updates, in blocks of sampled instances whose partial weights are
+  // summed in block order, so the result does not depend on the thread count
+  constexpr std::size_t kBlock = 64;
+  const std::size_t blocks = (m + kBlock - 1) / kBlock;
+  std::vector<std::vector<double>> partial(blocks);
+  parallel_for(blocks, c.n_threads, [&](std::size_t blk) {
+    std::vector<double> w(d, 0.0);
+    std::vector<float> acc(std::is_same_v<T, float> ? stride : 0, 0.0f);
+    std::vector<std::vector<std::size_t>> by_class(classes);
+    for (std::size_t s = blk * kBlock; s < std::min(m, (blk + 1) * kBlock); ++s) {
+      const std::size_t r = sample[s];
+      const double* dr = &D[r * n];
+      for (auto& v : by_class) v.clear();
+      for (std::size_t j = 0; j < n; ++j)
+        if (j != r) by_class[y[j]].push_back(j);
+      auto nearer = [dr](std::size_t a, std::size_t b) { return dr[a] < dr[b] || (dr[a] == dr[b] && a < b); };
+      const T* zr = &Z[r * stride];
+      // Hits count -1, the misses of each other class C count P(C) / (1 - P(class of r)) (Kononenko's
+      // ReliefF; 1 for two classes). k of each where there are k; a class with fewer gives all it
+      // has, each averaged over its own count, and a class with none adds nothing.
+      const double p_r = double(count[y[r]]) / double(n);
+      for (std::size_t cls = 0; cls < classes; ++cls) {
+        std::vector<std::size_t>& near = by_class[cls];
+        const std::size_t kk = std::min(k, near.size());
+        if (kk == 0) continue;
+        std::partial_sort(near.begin(), near.begin() + kk, near.end(), nearer);
+        const double sign_weight =
+            cls == y[r] ? -1.0 / double(kk) : (double(count[cls]) / double(n)) / (1.0 - p_r) / double(kk);
+        for (std::size_t q = 0; q < kk; ++q) {
+          const T* zq = &Z[near[q] * stride];
+          if constexpr (std::is_same_v<T, float>) {
+            add_weighted_abs_diff(acc.data(), zr, zq, static_cast<float>(sign_weight), stride);
+          } else {
+            for (std::size_t f = 0; f < d; ++f) w[f] += sign_weight * std::abs(zr[f] - zq[f]);
+          }
+        }
+      }
+      if constexpr (std::is_same_v<T, float>) {  // one instance's sum in float, then into the double total
+        for (std::size_t f = 0; f < d; ++f) w[f] += double(acc[f]);
+        std::fill(acc.begin(), acc.end(), 0.0f);
+      }
+    }
+    partial[blk] = std::move(w);
+  });
+  std::vector<double> out(d, 0.0);
+  for (const std::vector<double>& w : partial)
+    for (std::size_t f = 0; f < d; ++f) out[f] += w[f];
+  const double norm = 1.0 / double(m);
+  for (std::size_t f = 0; f < d; ++f) out[f] = scale[f] == T(0) ? 0.0 : out[f] * norm;
+  return out;
+}
+
+}  // namespace
+
+std::vector<std::size_t> relieff_sample(std::size_t n, const ReliefFConfig& c) {
+  if (c.n_samples == -1 || static_cast<std::size_t>(c.n_samples) == n) {
+    std::vector<std::size_t> all(n);
+    std::iota(all.begin(), all.end(), std::size_t{0});
+    return all;
+  }
+  if (c.n_samples < 1 || static_cast<std::size_t>(c.n_samples) > n)
+    throw std::invalid_argument("n_samples must be in [1, " + std::to_string(n) + "] or -1 (all), got " +
+                                std::to_string(c.n_samples));
+  // A seeded partial Fisher-Yates shuffle (splitmix64), drawn in order.
+  std::vector<std::size_t> idx(n);
+  std::iota(idx.begin(), idx.end(), std::size_t{0});
+  std::uint64_t state = c.seed;
+  auto next = [&state] {
+    std::uint64_t z = (state += 0x9e3779b97f4a7c15ULL);
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+    return z ^ (z >> 31);
+  };
+  const std::size_t m = static_cast<std::size_t>(c.n_samples);
+  for (std::size_t i = 0; i < m; ++i) std::swap(idx[i], idx[i + next() % (n - i)]);
+  idx.resize(m);
+  return idx;
+}
+
+std::vector<double> relieff_weights(const float* X, std::size_t n, std::size_t d, const std::uint8_t* y,
+                                    const ReliefFConfig& config) {
+  return weights(X, n, d, y, config);
+}
+
+std::vector<double> relieff_weights(const double* X, std::size_t n, std::size_t d, const std::uint8_t* y,
+                                    const ReliefFConfig& config) {
+  return weights(X, n, d, y, config);
+}
+
+}  // namespace afford

@@ -1,0 +1,106 @@
+"""ReliefF as a scikit-learn feature selector, over the core's multithreaded kernel.
+
+The weights are those of the thesis's Algorithm 2 (Kononenko's ReliefF for two classes): for m
+sampled instances, the k nearest hits and k nearest misses under the Manhattan distance of
+range-normalised features, and each feature's weight rises with its difference to the misses and
+falls with its difference to the hits. With more classes, the misses of each other class C count
+with weight P(C) / (1 - P(class)), as in Kononenko (1994); skrebate weighs them by their share of
+the neighbour set instead, so the two agree exactly on two classes only. Parameter names follow skrebate's ``ReliefF``
+(``n_neighbors``, ``n_features_to_select``, ``n_jobs``); ``threshold`` is the thesis's tau and
+``n_samples`` its m.
+"""
+
+from __future__ import annotations
+
+import os
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+from sklearn.base import BaseEstimator
+from sklearn.feature_selection import SelectorMixin
+from sklearn.utils.multiclass import check_classification_targets
+from sklearn.utils.validation import check_is_fitted, validate_data
+
+from afford._core import relieff_weights
+
+
+class ReliefF(SelectorMixin, BaseEstimator):  # type: ignore[misc]
+    """Selects features by their ReliefF weight.
+
+    Parameters
+    ----------
+    n_neighbors : int, default 10
+        k, the nearest hits and nearest misses of each sampled instance.
+    n_features_to_select : int, default 10
+        How many of the highest-weighted features to keep, when ``threshold`` is None.
+    threshold : float or None, default None
+        The thesis's tau: keep every feature whose weight is at least tau (instead of a count).
+    n_samples : int or None, default None
+        m, the instances sampled (None: every instance once).
+    n_jobs : int, default 1
+        Threads of the kernel (-1: every core); the weights do not depend on it.
+    random_state : int, default 0
+        Which m instances are sampled when m < n.
+
+    Attributes
+    ----------
+    feature_importances_ : ndarray of shape (n_features,)
+        The ReliefF weights (0 for a feature constant over the training data).
+    top_features_ : ndarray of shape (n_features,)
+        Feature indices by decreasing weight.
+    classes_ : ndarray of shape (n_classes,)
+        The labels, sorted.
+    """
+
+    def __init__(self, n_neighbors: int = 10, n_features_to_select: int = 10, threshold: float | None = None,
+                 n_samples: int | None = None, n_jobs: int = 1, random_state: int = 0) -> None:
+        self.n_neighbors = n_neighbors
+        self.n_features_to_select = n_features_to_select
+        self.threshold = threshold
+        self.n_samples = n_samples
+        self.n_jobs = n_jobs
+        self.random_state = random_state
+
+    def fit(self, X: Any, y: Any) -> ReliefF:
+        """Computes the weights.
+
+        Raises
+        ------
+        ValueError
+            For NaN or infinite features, labels of other than two classes, or bad parameters.
+        """
+        X, y = validate_data(self, X, y, dtype=[np.float64, np.float32], ensure_min_samples=2)
+        check_classification_targets(y)
+        if not isinstance(self.n_neighbors, (int, np.integer)) or self.n_neighbors < 1:
+            raise ValueError(f"n_neighbors must be a positive int, got {self.n_neighbors!r}")
+        self.classes_, codes = np.unique(y, return_inverse=True)
+        if len(self.classes_) < 2:
+            raise ValueError("ReliefF needs at least 2 classes in y, got 1 class")
+        if len(self.classes_) > 255:
+            raise ValueError(f"ReliefF takes at most 255 classes, got {len(self.classes_)}")
+        jobs = self.n_jobs if self.n_jobs is not None else 1
+        threads = (os.cpu_count() or 1) if jobs < 0 else max(1, int(jobs))
+        m = -1 if self.n_samples is None else int(self.n_samples)
+        self.feature_importances_ = np.asarray(
+            relieff_weights(np.ascontiguousarray(X), np.ascontiguousarray(codes, dtype=np.uint8), int(self.n_neighbors),
+                            m, int(self.random_state), threads), dtype=np.float64)
+        self.top_features_ = np.argsort(-self.feature_importances_, kind="stable")
+        return self
+
+    def _get_support_mask(self) -> npt.NDArray[np.bool_]:
+        check_is_fitted(self, "feature_importances_")
+        w = self.feature_importances_
+        if self.threshold is not None:
+            return np.asarray(w >= self.threshold)
+        n = int(self.n_features_to_select)
+        if n < 1:
+            raise ValueError(f"n_features_to_select must be >= 1, got {n}")
+        mask = np.zeros(w.shape[0], dtype=bool)
+        mask[self.top_features_[:n]] = True
+        return mask
+
+    def __sklearn_tags__(self) -> Any:
+        tags = super().__sklearn_tags__()
+        tags.target_tags.required = True
+        return tags

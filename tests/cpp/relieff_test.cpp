@@ -1,0 +1,141 @@
+// ReliefF against a plain reference of Algorithm 2 (all pairs, one instance at a time), and its
+// contracts: thread-count independence, float/double agreement, constant features, errors.
+#include "afford/relieff.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <random>
+#include <set>
+#include <stdexcept>
+
+using namespace afford;
+
+namespace {
+
+// Algorithm 2 written as plainly as possible, in double.
+std::vector<double> reference(const std::vector<double>& X, std::size_t n, std::size_t d, const std::vector<uint8_t>& y,
+                              int k, const std::vector<std::size_t>& sample) {
+  std::vector<double> lo(d, 1e300), hi(d, -1e300);
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t f = 0; f < d; ++f) lo[f] = std::min(lo[f], X[i * d + f]), hi[f] = std::max(hi[f], X[i * d + f]);
+  auto diff = [&](std::size_t a, std::size_t b, std::size_t f) {
+    return hi[f] > lo[f] ? std::abs(X[a * d + f] - X[b * d + f]) / (hi[f] - lo[f]) : 0.0;
+  };
+  std::vector<double> w(d, 0.0);
+  const int classes = *std::max_element(y.begin(), y.end()) + 1;
+  std::vector<double> prior(classes, 0.0);
+  for (uint8_t c : y) prior[c] += 1.0 / n;
+  for (std::size_t r : sample) {
+    std::vector<std::vector<std::pair<double, std::size_t>>> near(classes);
+    for (std::size_t j = 0; j < n; ++j) {
+      if (j == r) continue;
+      double dist = 0;
+      for (std::size_t f = 0; f < d; ++f) dist += diff(r, j, f);
+      near[y[j]].push_back({dist, j});
+    }
+    for (int c = 0; c < classes; ++c) {
+      std::sort(near[c].begin(), near[c].end());
+      const std::size_t kk = std::min<std::size_t>(k, near[c].size());
+      const double weight = c == y[r] ? -1.0 : prior[c] / (1.0 - prior[y[r]]);  // Kononenko's ReliefF
+      for (std::size_t f = 0; f < d; ++f)
+        for (std::size_t q = 0; q < kk; ++q) w[f] += weight * diff(r, near[c][q].second, f) / kk / sample.size();
+    }
+  }
+  return w;
+}
+
+struct Data {
+  std::size_t n, d;
+  std::vector<double> X;
+  std::vector<uint8_t> y;
+};
+
+// Feature 0 decides the class, feature 1 follows it loosely, the rest are noise; feature 3 is constant.
+Data make(std::size_t n, std::size_t d, unsigned seed) {
+  std::mt19937 g(seed);
+  std::uniform_real_distribution<double> u(0, 1);
+  Data s{n, d, std::vector<double>(n * d), std::vector<uint8_t>(n)};
+  for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t f = 0; f < d; ++f) s.X[i * d + f] = u(g);
+    s.y[i] = s.X[i * d] > 0.5;
+    s.X[i * d + 1] = s.X[i * d] + 0.3 * u(g);
+    s.X[i * d + 3] = 2.5;
+  }
+  return s;
+}
+
+}  // namespace
+
+TEST(ReliefF, EqualsThePlainAlgorithm) {
+  const Data s = make(97, 45, 1);  // tiles and lanes with remainders
+  ReliefFConfig c;
+  c.n_neighbors = 5;
+  const std::vector<double> w = relieff_weights(s.X.data(), s.n, s.d, s.y.data(), c);
+  const std::vector<double> ref = reference(s.X, s.n, s.d, s.y, 5, relieff_sample(s.n, c));
+  ASSERT_EQ(w.size(), s.d);
+  for (std::size_t f = 0; f < s.d; ++f) EXPECT_NEAR(w[f], ref[f], 1e-12) << f;
+  EXPECT_EQ(std::max_element(w.begin(), w.end()) - w.begin(), 0);  // the deciding feature ranks first
+  EXPECT_GT(w[1], w[2]);
+  EXPECT_EQ(w[3], 0.0);  // constant: weight 0, not NaN
+}
+
+TEST(ReliefF, ThreeClassesWeighMissesByTheirPriors) {
+  Data s = make(90, 10, 5);
+  for (std::size_t i = 0; i < s.n; ++i) s.y[i] = s.X[i * s.d] < 0.3 ? 0 : (s.X[i * s.d] < 0.8 ? 1 : 2);
+  ReliefFConfig c;
+  c.n_neighbors = 4;
+  const std::vector<double> w = relieff_weights(s.X.data(), s.n, s.d, s.y.data(), c);
+  const std::vector<double> ref = reference(s.X, s.n, s.d, s.y, 4, relieff_sample(s.n, c));
+  for (std::size_t f = 0; f < s.d; ++f) EXPECT_NEAR(w[f], ref[f], 1e-12) << f;
+  EXPECT_EQ(std::max_element(w.begin(), w.end()) - w.begin(), 0);
+}
+
+TEST(ReliefF, SampledInstancesAndFewNeighbours) {
+  const Data s = make(60, 12, 2);
+  ReliefFConfig c;
+  c.n_neighbors = 40;  // more than a class holds: all of it, averaged over its count
+  c.n_samples = 17;
+  c.seed = 9;
+  const std::vector<std::size_t> sample = relieff_sample(s.n, c);
+  ASSERT_EQ(sample.size(), 17u);
+  EXPECT_EQ(std::set<std::size_t>(sample.begin(), sample.end()).size(), 17u);
+  const std::vector<double> w = relieff_weights(s.X.data(), s.n, s.d, s.y.data(), c);
+  const std::vector<double> ref = reference(s.X, s.n, s.d, s.y, 40, sample);
+  for (std::size_t f = 0; f < s.d; ++f) EXPECT_NEAR(w[f], ref[f], 1e-12) << f;
+  c.seed = 10;
+  EXPECT_NE(relieff_sample(s.n, c), sample);
+}
+
+TEST(ReliefF, ThreadsDoNotChangeABitAndFloatAgreesWithDouble) {
+  const Data s = make(150, 300, 3);
+  ReliefFConfig c;
+  const std::vector<double> one = relieff_weights(s.X.data(), s.n, s.d, s.y.data(), c);
+  c.n_threads = 3;
+  EXPECT_EQ(relieff_weights(s.X.data(), s.n, s.d, s.y.data(), c), one);
+  std::vector<float> Xf(s.X.begin(), s.X.end());
+  const std::vector<double> wf = relieff_weights(Xf.data(), s.n, s.d, s.y.data(), c);
+  for (std::size_t f = 0; f < s.d; ++f) EXPECT_NEAR(wf[f], one[f], 1e-5) << f;
+}
+
+TEST(ReliefF, BadInputIsNamed) {
+  Data s = make(30, 4, 4);
+  ReliefFConfig c;
+  s.X[5] = std::nan("");
+  EXPECT_THROW(relieff_weights(s.X.data(), s.n, s.d, s.y.data(), c), std::invalid_argument);
+  s = make(30, 4, 4);
+  for (uint8_t& v : s.y) v = v ? 3 : 1;  // classes 0 and 2 absent
+  EXPECT_THROW(relieff_weights(s.X.data(), s.n, s.d, s.y.data(), c), std::invalid_argument);
+  std::fill(s.y.begin(), s.y.end(), 0);
+  try {
+    relieff_weights(s.X.data(), s.n, s.d, s.y.data(), c);
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("one class only"), std::string::npos);
+  }
+  s = make(30, 4, 4);
+  c.n_samples = 31;
+  EXPECT_THROW(relieff_weights(s.X.data(), s.n, s.d, s.y.data(), c), std::invalid_argument);
+}

@@ -1,0 +1,102 @@
+"""ReliefF: equal to skrebate's on continuous data, the definitions that differ tested as such,
+scikit-learn's estimator checks, pipelines and grid search, and bad input."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from sklearn.model_selection import GridSearchCV
+from sklearn.pipeline import Pipeline
+from sklearn.preprocessing import StandardScaler
+from sklearn.svm import LinearSVC
+from sklearn.utils.estimator_checks import parametrize_with_checks
+
+from afford.learning import ReliefF
+
+skrebate = pytest.importorskip("skrebate")
+
+
+def data(n: int, d: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
+    rng = np.random.default_rng(seed)
+    X = rng.random((n, d))
+    y = (X[:, 0] + 0.5 * X[:, 1] + 0.3 * rng.random(n) > 0.9).astype(int)
+    return X, y
+
+
+@pytest.mark.parametrize(("n", "d", "k", "seed"), [(120, 30, 10, 0), (200, 64, 5, 1), (77, 13, 10, 2)])
+def test_weights_equal_skrebate_on_continuous_data(n: int, d: int, k: int, seed: int) -> None:
+    X, y = data(n, d, seed)
+    mine = ReliefF(n_neighbors=k).fit(X, y).feature_importances_
+    theirs = skrebate.ReliefF(n_neighbors=k, n_features_to_select=5).fit(X, y).feature_importances_
+    np.testing.assert_allclose(mine, theirs, atol=1e-6, rtol=0)
+    assert np.argmax(mine) == 0
+    # float32 input: float accumulation, the same weights to float precision.
+    mine32 = ReliefF(n_neighbors=k).fit(X.astype(np.float32), y).feature_importances_
+    np.testing.assert_allclose(mine32, theirs, atol=1e-5, rtol=0)
+
+
+def test_where_the_definitions_differ() -> None:
+    X, y = data(150, 8, 3)
+    X[:, 5] = np.round(X[:, 5] * 2) / 2  # three values: skrebate calls it discrete (<= 10 unique)
+    mine = ReliefF().fit(X, y).feature_importances_
+    default = skrebate.ReliefF(n_neighbors=10, n_features_to_select=2).fit(X, y).feature_importances_
+    # skrebate scores a discrete feature by equality (0/1 differences, and distances mixing Hamming
+    # and Manhattan), afford every feature by its range-normalised difference: the features are all
+    # measurements. With categorical_threshold=2 skrebate treats it as continuous, and agrees.
+    assert np.max(np.abs(mine - default)) > 1e-3
+    continuous = skrebate.ReliefF(n_neighbors=10, n_features_to_select=2, categorical_threshold=2).fit(X, y)
+    continuous = continuous.feature_importances_
+    np.testing.assert_allclose(mine, continuous, atol=1e-6, rtol=0)
+    # A constant feature: weight 0, and no effect on the others (skrebate calls it discrete).
+    with_constant = np.column_stack([X, np.full(150, 4.0)])
+    w = ReliefF().fit(with_constant, y).feature_importances_
+    assert w[-1] == 0.0
+    np.testing.assert_allclose(w[:-1], mine, atol=1e-12)
+
+
+def test_three_classes_follow_kononenko_where_skrebate_differs() -> None:
+    rng = np.random.default_rng(7)
+    X = rng.random((150, 10))
+    y = np.digitize(X[:, 0], [0.3, 0.7])
+    mine = ReliefF(n_neighbors=5).fit(X, y).feature_importances_
+    theirs = skrebate.ReliefF(n_neighbors=5, n_features_to_select=2).fit(X, y).feature_importances_
+    assert np.argmax(mine) == np.argmax(theirs) == 0
+    # Misses weighted by class priors (Kononenko) against by their share of the neighbour set.
+    assert np.max(np.abs(mine - theirs)) > 1e-3
+
+
+def test_threshold_or_count_selects_the_features() -> None:
+    X, y = data(150, 20, 4)
+    r = ReliefF(n_features_to_select=3).fit(X, y)
+    assert r.transform(X).shape == (150, 3)
+    np.testing.assert_array_equal(np.flatnonzero(r.get_support()), np.sort(r.top_features_[:3]))
+    tau = float(np.sort(r.feature_importances_)[-5])
+    r.set_params(threshold=tau)
+    assert r.get_support().sum() == 5 and r.get_support()[0]
+
+
+def test_pipeline_and_grid_search_over_tau() -> None:
+    X, y = data(160, 25, 5)
+    pipe = Pipeline([("relieff", ReliefF()), ("scale", StandardScaler()), ("svm", LinearSVC())])
+    search = GridSearchCV(pipe, {"relieff__threshold": [0.0, 0.01, 0.05]}, cv=3).fit(X, y)
+    assert search.best_score_ > 0.8
+    assert search.best_estimator_.named_steps["relieff"].get_support()[0]
+
+
+def test_bad_input_is_a_value_error() -> None:
+    X, y = data(40, 5, 6)
+    X[3, 2] = np.nan
+    with pytest.raises(ValueError, match="NaN"):
+        ReliefF().fit(X, y)
+    X, _ = data(40, 5, 6)
+    with pytest.raises(ValueError, match="at least 2 classes"):
+        ReliefF().fit(X, np.zeros(40, dtype=int))
+    with pytest.raises(ValueError, match="n_neighbors must be a positive int"):
+        ReliefF(n_neighbors=0).fit(X, y)
+    with pytest.raises(ValueError, match=r"n_samples must be in \[1, 40\]"):
+        ReliefF(n_samples=41).fit(X, y)
+
+
+@parametrize_with_checks([ReliefF(n_neighbors=3)])  # type: ignore[misc]
+def test_scikit_learn_estimator_checks(estimator, check) -> None:  # type: ignore[no-untyped-def]
+    check(estimator)
