@@ -96,6 +96,29 @@ def _explore(args: argparse.Namespace) -> int:
     return 0
 
 
+def _learn(args: argparse.Namespace) -> int:
+    from afford.exploration import Repository
+    from afford.learning.report import learn_repository, write_report
+
+    repo = Repository.open(args.store)
+    behaviours = [b.strip() for b in args.behaviours.split(",")] if args.behaviours else None
+    try:
+        model, results = learn_repository(repo, behaviours, n_train=args.train, n_test=args.test, n_jobs=args.jobs,
+                                          seed=args.seed)
+    except KeyError as e:
+        raise ValueError(str(e).strip("'\"")) from e
+    out = write_report(model, results, args.out)
+    print(f"{'behaviour':20s} {'test acc':>9s} {'majority':>9s} {'tau':>8s} {'relevant':>9s}")
+    for name, r in results["behaviours"].items():
+        acc = f"{r['test_accuracy']:.1%}" if r["test_accuracy"] is not None else "-"
+        base = f"{r['majority_baseline']:.1%}" if r["majority_baseline"] is not None else "-"
+        print(f"{name:20s} {acc:>9s} {base:>9s} {r['tau']:8.4g} {r['n_relevant']:9d}")
+    print(f"model, report and figure written to {out}")
+    if args.json:
+        _write_json(args.json, results)
+    return 0
+
+
 def _bench(args: argparse.Namespace) -> int:
     from afford.bench import explore, features, physics, relieff, scan
 
@@ -162,6 +185,17 @@ def build_parser() -> argparse.ArgumentParser:
     explore.add_argument("--quiet", action="store_true", help="no progress bar")
     explore.add_argument("--json", metavar="PATH", help="also write the summary as JSON")
     explore.set_defaults(func=_explore)
+
+    learn = sub.add_parser("learn", help="ReliefF, tau and a linear SVM per behaviour from an exploration store")
+    learn.add_argument("store", help="an exploration store (afford explore --out)")
+    learn.add_argument("--out", required=True, metavar="DIR", help="where the model, report and figures go")
+    learn.add_argument("--behaviours", metavar="LIST", help="comma-separated behaviours (default: all seven)")
+    learn.add_argument("--train", type=int, help="training trials (default: two thirds); the rest test")
+    learn.add_argument("--test", type=int, help="test trials (default: all the others)")
+    learn.add_argument("--jobs", type=int, default=1, help="threads of the ReliefF kernel (-1: every core)")
+    learn.add_argument("--seed", type=int, default=0, help="seed of the split and the folds")
+    learn.add_argument("--json", metavar="PATH", help="also write the results as JSON")
+    learn.set_defaults(func=_learn)
 
     bench = sub.add_parser("bench", help="benchmarks against the anchors (prints, and writes JSON with --json)")
     bench.add_argument("suite", choices=["physics", "scan", "features", "explore", "relieff"])

@@ -1,5 +1,6 @@
-"""Learning (Algorithm 1's second phase): ReliefF feature selection and per-behaviour classifiers."""
+"""Learning (Algorithm 1's second phase): ReliefF feature selection and per-behaviour linear SVMs."""
 
+from afford.learning.affordance import AffordanceModel, BehaviourModel, learn_behaviour
 from afford.learning.relieff import ReliefF
 
-__all__ = ["ReliefF"]
+__all__ = ["AffordanceModel", "BehaviourModel", "ReliefF", "learn_behaviour"]

@@ -1,0 +1,259 @@
+"""Per-behaviour affordance learning (Algorithm 1's learning phase, sections 5.3.1-5.3.2): ReliefF
+weights, a threshold tau chosen by cross-validated accuracy of a linear SVM on the features it
+keeps (Figures 5.11, 6.3, 6.4), and the final linear SVM, with standardisation inside.
+
+ReliefF is refitted on each cross-validation fold's training part, so the accuracy that picks tau
+never saw the fold it is measured on.
+
+An :class:`AffordanceModel` holds every behaviour's relevant features, scaler and SVM weights, and
+is saved as JSON + npz (no pickle) with a schema version and the feature layout it was learned on.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+from afford._core import FeatureKind, FeatureLayout, RangeImage, extract_features
+from afford.learning.relieff import ReliefF
+
+SCHEMA = "afford.affordance-model"
+SCHEMA_VERSION = 1
+
+
+def _layout_json(layout: FeatureLayout) -> dict[str, int]:
+    return {"grid_rows": layout.grid_rows, "grid_cols": layout.grid_cols, "bins": layout.bins,
+            "pixels_per_grid": layout.pixels_per_grid, "size": layout.size}
+
+
+@dataclass
+class BehaviourModel:
+    """One behaviour's learned perception: which features, and the linear SVM on them."""
+
+    behaviour: str
+    tau: float
+    relevant: npt.NDArray[np.int64]        # feature indices (FeatureLayout order), ascending
+    mean: npt.NDArray[np.float64]          # standardisation of the relevant features
+    scale: npt.NDArray[np.float64]
+    coef: npt.NDArray[np.float64]          # linear SVM on the standardised relevant features
+    intercept: float
+    weights: npt.NDArray[np.float64]       # ReliefF weights of every feature (training split)
+    cv_curve: list[dict[str, float]] = field(default_factory=list)  # tau, n_relevant, cv_accuracy
+
+    def decision(self, features: npt.NDArray[Any]) -> npt.NDArray[np.float64]:
+        """Signed distance to the SVM's hyperplane (> 0: afforded) for full feature vectors (n, d) or (d,)."""
+        X = np.atleast_2d(np.asarray(features, dtype=np.float64))[:, self.relevant]
+        return np.asarray(((X - self.mean) / self.scale) @ self.coef + self.intercept)
+
+    def predict(self, features: npt.NDArray[Any]) -> npt.NDArray[np.bool_]:
+        return np.asarray(self.decision(features) > 0)
+
+
+def _svm(C: float) -> Any:
+    from sklearn.pipeline import make_pipeline
+    from sklearn.preprocessing import StandardScaler
+    from sklearn.svm import LinearSVC
+
+    return make_pipeline(StandardScaler(), LinearSVC(C=C, dual="auto", max_iter=20000))
+
+
+def default_taus(weights: npt.NDArray[np.float64], count: int = 12) -> npt.NDArray[np.float64]:
+    """Thresholds from keeping the top ~5 features to the top 10% of those with positive weight."""
+    positive = np.sort(weights[weights > 0])[::-1]
+    if positive.size == 0:
+        return np.array([float(np.max(weights))])
+    keep = np.unique(np.geomspace(min(5, positive.size), max(1, positive.size // 10 or positive.size), count)
+                     .round().astype(int))
+    return np.asarray([positive[min(k, positive.size) - 1] for k in keep], dtype=np.float64)
+
+
+def learn_behaviour(X: npt.NDArray[Any], y: npt.NDArray[Any], behaviour: str, n_neighbors: int = 10,
+                    taus: npt.ArrayLike | None = None, cv: int = 5, C: float = 1.0, n_jobs: int = 1,
+                    seed: int = 0) -> BehaviourModel:
+    """Learns one behaviour from (X, y): ReliefF, tau by cross-validation, the final SVM.
+
+    Raises
+    ------
+    ValueError
+        When y holds one class only, a class has fewer instances than n_neighbors + 1 or than
+        the folds, or X holds NaN or infinite values.
+    """
+    from sklearn.model_selection import StratifiedKFold
+
+    X = np.ascontiguousarray(X)
+    y = np.asarray(y, dtype=bool)
+    if not np.isfinite(X).all():
+        raise ValueError(f"{behaviour}: the features hold NaN or infinite values")
+    counts = np.bincount(y.astype(int), minlength=2)
+    if counts.min() == 0:
+        raise ValueError(f"{behaviour}: every training trial {'succeeded' if y.all() else 'failed'}; "
+                         "learning needs both outcomes")
+    need = max(n_neighbors + 1, cv)
+    if counts.min() < need:
+        raise ValueError(f"{behaviour}: only {counts.min()} training trials "
+                         f"{'succeeded' if counts[1] < counts[0] else 'failed'}; n_neighbors = {n_neighbors} "
+                         f"and {cv} folds need at least {need} of each outcome")
+    weights = ReliefF(n_neighbors=n_neighbors, n_jobs=n_jobs).fit(X, y).feature_importances_
+    grid = np.asarray(taus, dtype=np.float64) if taus is not None else default_taus(weights)
+    folds = StratifiedKFold(n_splits=cv, shuffle=True, random_state=seed)
+    scores = np.zeros((cv, grid.size))
+    sizes = np.zeros((cv, grid.size))
+    for f, (train, test) in enumerate(folds.split(X, y)):
+        w = ReliefF(n_neighbors=n_neighbors, n_jobs=n_jobs).fit(X[train], y[train]).feature_importances_
+        for t, tau in enumerate(grid):
+            keep = np.flatnonzero(w >= tau)
+            if keep.size == 0:
+                keep = np.array([int(np.argmax(w))])
+            model = _svm(C).fit(X[np.ix_(train, keep)], y[train])
+            scores[f, t] = model.score(X[np.ix_(test, keep)], y[test])
+            sizes[f, t] = keep.size
+    mean = scores.mean(axis=0)
+    best = int(np.flatnonzero(mean == mean.max())[np.argmax(grid[mean == mean.max()])])  # ties: the larger tau
+    tau = float(grid[best])
+    relevant = np.flatnonzero(weights >= tau)
+    if relevant.size == 0:
+        relevant = np.array([int(np.argmax(weights))])
+    final = _svm(C).fit(X[:, relevant], y)
+    scaler, svm = final.steps[0][1], final.steps[1][1]
+    return BehaviourModel(
+        behaviour=behaviour, tau=tau, relevant=relevant.astype(np.int64),
+        mean=np.asarray(scaler.mean_, dtype=np.float64), scale=np.asarray(scaler.scale_, dtype=np.float64),
+        coef=np.asarray(svm.coef_[0], dtype=np.float64), intercept=float(svm.intercept_[0]),
+        weights=np.asarray(weights, dtype=np.float64),
+        cv_curve=[{"tau": float(t), "n_relevant": float(s), "cv_accuracy": float(a)}
+                  for t, s, a in zip(grid, sizes.mean(axis=0), mean, strict=True)])
+
+
+class AffordanceModel:
+    """Every behaviour's learned perception, and the feature layout it reads."""
+
+    def __init__(self, behaviours: dict[str, BehaviourModel], layout: FeatureLayout | None = None,
+                 info: dict[str, Any] | None = None) -> None:
+        self.behaviours = behaviours
+        self.layout = layout if layout is not None else FeatureLayout()
+        self.info = info or {}
+
+    def predict(self, features: npt.NDArray[Any]) -> dict[str, npt.NDArray[np.bool_]]:
+        """Afforded or not, per behaviour, for feature vectors (n, d) or (d,).
+
+        Raises
+        ------
+        ValueError
+            When the vectors are not of the model's layout size, or hold NaN.
+        """
+        F = np.atleast_2d(np.asarray(features))
+        if F.shape[1] != self.layout.size:
+            raise ValueError(f"feature vectors must have {self.layout.size} values (the model's layout), "
+                             f"got {F.shape[1]}")
+        if not np.isfinite(F).all():
+            raise ValueError("feature vectors hold NaN or infinite values")
+        return {name: m.predict(F) for name, m in self.behaviours.items()}
+
+    def predict_image(self, image: RangeImage) -> dict[str, bool]:
+        """Afforded or not, per behaviour, from a range image."""
+        out = self.predict(np.asarray(extract_features(image, self.layout)))
+        return {name: bool(v[0]) for name, v in out.items()}
+
+    def relevant_grids(self, behaviour: str) -> list[int]:
+        """Grids (grid_row * grid_cols + grid_col) holding a relevant feature of the behaviour."""
+        cols = self.layout.grid_cols
+        return sorted({(loc.grid_row * cols + loc.grid_col) for loc in
+                       (self.layout.locate(int(i)) for i in self.behaviours[behaviour].relevant)})
+
+    def relevant_kinds(self, behaviour: str) -> dict[str, int]:
+        """How many relevant features are distances, phi bins and theta bins."""
+        kinds = {"distance": 0, "phi": 0, "theta": 0}
+        for i in self.behaviours[behaviour].relevant:
+            k = self.layout.locate(int(i)).kind
+            kinds["phi" if k == FeatureKind.PHI else "theta" if k == FeatureKind.THETA else "distance"] += 1
+        return kinds
+
+    # ------------------------------------------------------------------ files
+
+    def save(self, folder: str | Path) -> Path:
+        """Writes model.json and model.npz into folder; returns it."""
+        import afford
+
+        out = Path(folder)
+        out.mkdir(parents=True, exist_ok=True)
+        arrays: dict[str, npt.NDArray[Any]] = {}
+        meta: dict[str, Any] = {"schema": SCHEMA, "schema_version": SCHEMA_VERSION,
+                                "afford_version": afford.__version__, "layout": _layout_json(self.layout),
+                                "info": self.info, "behaviours": {}}
+        for k, (name, m) in enumerate(self.behaviours.items()):
+            meta["behaviours"][name] = {"index": k, "tau": m.tau, "intercept": m.intercept,
+                                        "n_relevant": int(m.relevant.size), "cv_curve": m.cv_curve}
+            for key in ("relevant", "mean", "scale", "coef", "weights"):
+                arrays[f"b{k}_{key}"] = getattr(m, key)
+        (out / "model.json").write_text(json.dumps(meta, indent=1))
+        plain: dict[str, Any] = arrays  # numbers only: load() reads with allow_pickle=False
+        np.savez(out / "model.npz", **plain)
+        return out
+
+    @classmethod
+    def load(cls, folder: str | Path, layout: FeatureLayout | None = None) -> AffordanceModel:
+        """Reads a saved model and checks it completely.
+
+        Raises
+        ------
+        FileNotFoundError
+            When model.json or model.npz is missing.
+        ValueError
+            For another schema or version, a layout other than `layout` (default FeatureLayout()),
+            or arrays of the wrong shape, type or values.
+        """
+        folder = Path(folder)
+        for f in ("model.json", "model.npz"):
+            if not (folder / f).is_file():
+                raise FileNotFoundError(f"no {f} in {folder}: expected a folder written by AffordanceModel.save")
+        try:
+            meta = json.loads((folder / "model.json").read_text())
+        except json.JSONDecodeError as e:
+            raise ValueError(f"{folder / 'model.json'} is not JSON: {e}") from e
+        if not isinstance(meta, dict) or meta.get("schema") != SCHEMA:
+            raise ValueError(f"{folder} does not hold an afford affordance model (schema {SCHEMA!r} expected)")
+        if meta.get("schema_version") != SCHEMA_VERSION:
+            raise ValueError(f"{folder} holds model schema version {meta.get('schema_version')}, this afford "
+                             f"reads version {SCHEMA_VERSION}")
+        layout = layout if layout is not None else FeatureLayout()
+        if meta.get("layout") != _layout_json(layout):
+            raise ValueError(f"the model was learned on feature layout {meta.get('layout')}, not "
+                             f"{_layout_json(layout)}: its feature indices would mean other features")
+        d = layout.size
+        try:
+            npz = np.load(folder / "model.npz", allow_pickle=False)
+        except Exception as e:
+            raise ValueError(f"{folder / 'model.npz'} is not a numpy archive of plain arrays: {e}") from e
+        behaviours: dict[str, BehaviourModel] = {}
+        with npz:
+            for name, b in meta["behaviours"].items():
+                k = b["index"]
+                try:
+                    arr = {key: npz[f"b{k}_{key}"] for key in ("relevant", "mean", "scale", "coef", "weights")}
+                except KeyError as e:
+                    raise ValueError(f"model.npz lacks {e} for behaviour {name!r}") from e
+                except ValueError as e:  # an object array: it would need pickle
+                    raise ValueError(f"{folder / 'model.npz'} is not a numpy archive of plain arrays "
+                                     f"(behaviour {name!r}: {e})") from e
+                rel = arr["relevant"]
+                n = rel.size
+                ok = (rel.dtype.kind in "iu" and rel.ndim == 1 and n >= 1 and rel.min() >= 0 and rel.max() < d
+                      and np.all(np.diff(rel) > 0) and n == b["n_relevant"]
+                      and all(arr[key].shape == (n,) for key in ("mean", "scale", "coef"))
+                      and arr["weights"].shape == (d,)
+                      and all(np.isfinite(arr[key]).all() for key in ("mean", "scale", "coef", "weights"))
+                      and np.all(arr["scale"] > 0) and np.isfinite(b["intercept"]) and np.isfinite(b["tau"]))
+                if not ok:
+                    raise ValueError(f"behaviour {name!r} in {folder}: the arrays do not form a model of {n} relevant "
+                                     f"features of {d} (indices ascending in range, finite values, positive scales)")
+                behaviours[name] = BehaviourModel(
+                    behaviour=name, tau=float(b["tau"]), relevant=rel.astype(np.int64),
+                    mean=arr["mean"].astype(np.float64), scale=arr["scale"].astype(np.float64),
+                    coef=arr["coef"].astype(np.float64), intercept=float(b["intercept"]),
+                    weights=arr["weights"].astype(np.float64), cv_curve=list(b.get("cv_curve", [])))
+        return cls(behaviours, layout, meta.get("info", {}))

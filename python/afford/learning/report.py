@@ -1,0 +1,122 @@
+"""Learning from an exploration store, and its report beside the thesis (Figure 6.2, Table 6.2,
+Figure 6.5): test accuracy next to the majority baseline, tau and relevant features, relevant
+grids as an image."""
+
+from __future__ import annotations
+
+import json
+import time
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from afford.exploration import Repository
+from afford.learning.affordance import AffordanceModel, BehaviourModel, learn_behaviour
+
+#: Table 6.2 of the thesis, in Table 5.1's behaviour order: (tau, relevant features).
+THESIS_TABLE_6_2 = {"turn-sharp-left": (0.025, 121), "turn-left": (0.03, 106), "turn-smooth-left": (0.01, 341),
+                    "move-forward": (0.0175, 146), "turn-smooth-right": (0.0125, 250), "turn-right": (0.0125, 355),
+                    "turn-sharp-right": (0.02, 207)}
+THESIS_ACCURACY = 0.94  # Figure 6.2: "around 94%" for every behaviour
+
+
+def learn_repository(repo: Repository, behaviours: Sequence[str] | None = None, n_train: int | None = None,
+                     n_test: int | None = None, n_jobs: int = 1, seed: int = 0, cv: int = 5
+                     ) -> tuple[AffordanceModel, dict[str, Any]]:
+    """Learns every (or the named) behaviour on a train split of the store and tests it on the rest.
+
+    Raises
+    ------
+    ValueError
+        When the store's feature layout is not this afford's, a behaviour is unknown, or a split
+        or a behaviour's outcomes cannot be learned from (see learn_behaviour).
+    """
+    from afford._core import FeatureLayout
+
+    layout = FeatureLayout()
+    stored = repo.attrs.get("feature_layout")
+    want = {"grid_rows": layout.grid_rows, "grid_cols": layout.grid_cols, "bins": layout.bins,
+            "pixels_per_grid": layout.pixels_per_grid, "size": layout.size}
+    if stored != want:
+        raise ValueError(f"the store's features have layout {stored}, this afford learns on {want}")
+    names = list(behaviours) if behaviours else repo.behaviour_names
+    for b in names:
+        repo.behaviour_index(b)  # KeyError naming the known ones
+    total = len(repo)
+    n_train = n_train if n_train is not None else int(round(total * 2 / 3))
+    train, test = repo.split(n_train, n_test, seed=seed)
+    models: dict[str, BehaviourModel] = {}
+    results: dict[str, Any] = {"trials": total, "train": int(len(train)), "test": int(len(test)), "behaviours": {}}
+    for name in names:
+        t = time.perf_counter()
+        X, y = repo.dataset(name, train)
+        m = learn_behaviour(X, y, name, n_jobs=n_jobs, seed=seed, cv=cv)
+        models[name] = m
+        Xt, yt = repo.dataset(name, test)
+        pred = m.predict(Xt) if len(test) else np.zeros(0, dtype=bool)
+        majority = bool(y.mean() >= 0.5)
+        results["behaviours"][name] = {
+            "test_accuracy": float(np.mean(pred == yt)) if len(test) else None,
+            "majority_baseline": float(np.mean(yt == majority)) if len(test) else None,
+            "tau": m.tau, "n_relevant": int(m.relevant.size),
+            "share_of_features": float(m.relevant.size / X.shape[1]),
+            "train_success_rate": float(y.mean()), "seconds": time.perf_counter() - t,
+            "thesis_tau": THESIS_TABLE_6_2.get(name, (None, None))[0],
+            "thesis_n_relevant": THESIS_TABLE_6_2.get(name, (None, None))[1],
+        }
+    model = AffordanceModel(models, info={"store": str(repo.path), "train": train.tolist(), "test": test.tolist(),
+                                          "seed": seed})
+    for name in names:
+        results["behaviours"][name]["relevant_kinds"] = model.relevant_kinds(name)
+        results["behaviours"][name]["relevant_grids"] = len(model.relevant_grids(name))
+    return model, results
+
+
+def save_relevant_grids(model: AffordanceModel, path: str | Path) -> Path:
+    """Figure 6.5: each behaviour's relevant grids (dark) on the 30 x 30 grid of the range image."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    names = list(model.behaviours)
+    fig, axes = plt.subplots(1, len(names), figsize=(2.2 * len(names), 2.6), squeeze=False)
+    L = model.layout
+    for ax, name in zip(axes[0], names, strict=True):
+        img = np.zeros((L.grid_rows, L.grid_cols))
+        for g in model.relevant_grids(name):
+            img[divmod(g, L.grid_cols)] = 1.0
+        ax.imshow(img, cmap="Greys", vmin=0, vmax=1)
+        ax.set_title(name, fontsize=8)
+        ax.set_xticks([])
+        ax.set_yticks([])
+    fig.suptitle("relevant grids per behaviour (dark), range image seen from the robot", fontsize=9)
+    out = Path(path)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(out, dpi=110, bbox_inches="tight")
+    plt.close(fig)
+    return out
+
+
+def write_report(model: AffordanceModel, results: dict[str, Any], folder: str | Path) -> Path:
+    """model/, report.md, relevant_grids.png and results.json in folder."""
+    out = Path(folder)
+    model.save(out / "model")
+    save_relevant_grids(model, out / "relevant_grids.png")
+    (out / "results.json").write_text(json.dumps(results, indent=1))
+    lines = [f"# Learning report: {results['trials']} trials ({results['train']} train, {results['test']} test)", "",
+             "| behaviour | test accuracy | majority baseline | thesis (Fig. 6.2) | tau | thesis tau | relevant "
+             "features | thesis (Table 6.2) | share | distance / phi / theta |",
+             "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+    for name, r in results["behaviours"].items():
+        acc = f"{r['test_accuracy']:.1%}" if r["test_accuracy"] is not None else "-"
+        base = f"{r['majority_baseline']:.1%}" if r["majority_baseline"] is not None else "-"
+        k = r["relevant_kinds"]
+        lines.append(f"| {name} | {acc} | {base} | ~{THESIS_ACCURACY:.0%} | {r['tau']:.4g} | {r['thesis_tau']} | "
+                     f"{r['n_relevant']} | {r['thesis_n_relevant']} | {r['share_of_features']:.2%} | "
+                     f"{k['distance']} / {k['phi']} / {k['theta']} |")
+    lines += ["", "![relevant grids](relevant_grids.png)", ""]
+    (out / "report.md").write_text("\n".join(lines))
+    return out

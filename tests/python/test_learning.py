@@ -1,0 +1,112 @@
+"""Per-behaviour learning: tau chosen by cross-validation keeps the informative features, the
+model round-trips through JSON + npz and refuses foreign or damaged files, and `afford learn`
+writes its report and names what it cannot learn from."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from afford._core import FeatureLayout
+from afford.cli import main
+from afford.exploration import EnvironmentConfig, Repository, TrialConfig, run_trials
+from afford.learning import AffordanceModel, learn_behaviour
+
+D = FeatureLayout().size
+
+
+INFORMATIVE = [100, 2000, 5000, 9000, 12000, 20000, 30000, 35000]
+
+
+def synthetic(n: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
+    """Full-size feature vectors of which eight follow the outcome (half signal, half noise)."""
+    rng = np.random.default_rng(seed)
+    X = rng.random((n, D), dtype=np.float32)
+    y = rng.random(n) < 0.5
+    X[:, INFORMATIVE] = 0.5 * y[:, None] + 0.5 * X[:, INFORMATIVE]
+    return X, y
+
+
+@pytest.fixture(scope="module")
+def learned() -> tuple[AffordanceModel, np.ndarray, np.ndarray]:
+    X, y = synthetic(160, 0)
+    m = learn_behaviour(X, y, "move-forward", cv=3)
+    return AffordanceModel({"move-forward": m}), *synthetic(200, 1)
+
+
+def test_tau_keeps_the_deciding_features_and_predicts(learned) -> None:  # type: ignore[no-untyped-def]
+    model, Xt, yt = learned
+    m = model.behaviours["move-forward"]
+    assert set(np.argsort(-m.weights)[:8].tolist()) == set(INFORMATIVE)  # ReliefF ranks them first
+    # tau keeps few features, mostly the informative ones (ties in accuracy go to the larger tau).
+    assert len(set(INFORMATIVE) & set(m.relevant.tolist())) >= 4 and m.relevant.size <= 50
+    assert len(m.cv_curve) >= 3 and max(c["cv_accuracy"] for c in m.cv_curve) > 0.8
+    assert np.mean(model.predict(Xt)["move-forward"] == yt) > 0.9
+    g = model.relevant_grids("move-forward")
+    assert FeatureLayout().locate(100).grid_row * 30 + FeatureLayout().locate(100).grid_col in g
+
+
+def test_model_round_trips_and_refuses_foreign_files(learned, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
+    model, Xt, _ = learned
+    model.save(tmp_path / "m")
+    back = AffordanceModel.load(tmp_path / "m")
+    np.testing.assert_array_equal(back.behaviours["move-forward"].decision(Xt),
+                                  model.behaviours["move-forward"].decision(Xt))
+    with pytest.raises(ValueError, match="learned on feature layout"):
+        AffordanceModel.load(tmp_path / "m", FeatureLayout(grid_rows=20))
+    with pytest.raises(FileNotFoundError, match="no model.json"):
+        AffordanceModel.load(tmp_path)
+    meta = json.loads((tmp_path / "m" / "model.json").read_text())
+    meta["schema_version"] = 99
+    (tmp_path / "m" / "model.json").write_text(json.dumps(meta))
+    with pytest.raises(ValueError, match="schema version 99"):
+        AffordanceModel.load(tmp_path / "m")
+    model.save(tmp_path / "m")
+    # Damaged arrays: an index out of the layout; an object array (pickle) instead of numbers.
+    arrays = dict(np.load(tmp_path / "m" / "model.npz"))
+    arrays["b0_relevant"] = arrays["b0_relevant"] + D
+    np.savez(tmp_path / "m" / "model.npz", **arrays)
+    with pytest.raises(ValueError, match="do not form a model"):
+        AffordanceModel.load(tmp_path / "m")
+    arrays["b0_relevant"] = np.array([object()], dtype=object)
+    np.savez(tmp_path / "m" / "model.npz", **arrays)
+    with pytest.raises(ValueError, match="not a numpy archive of plain arrays|do not form a model"):
+        AffordanceModel.load(tmp_path / "m")
+    with pytest.raises(ValueError, match="35100 values"):
+        model.predict(np.zeros((1, 10)))
+
+
+def test_what_cannot_be_learned_is_named() -> None:
+    X, y = synthetic(60, 2)
+    with pytest.raises(ValueError, match="every training trial succeeded"):
+        learn_behaviour(X, np.ones(60, dtype=bool), "turn-left")
+    few = np.zeros(60, dtype=bool)
+    few[:5] = True
+    with pytest.raises(ValueError, match="only 5 training trials succeeded; n_neighbors = 10"):
+        learn_behaviour(X, few, "turn-left")
+    X[3, 7] = np.nan
+    with pytest.raises(ValueError, match="NaN"):
+        learn_behaviour(X, y, "turn-left")
+
+
+def test_learn_command_on_an_exploration_store(tmp_path: Path, capsys) -> None:  # type: ignore[no-untyped-def]
+    store = tmp_path / "simple.zarr"
+    run_trials(TrialConfig(EnvironmentConfig.simple()), 64, seed=1, out=store, workers=2, chunk=16, progress=False)
+    out_json = tmp_path / "learn.json"
+    assert main(["learn", str(store), "--out", str(tmp_path / "model"), "--behaviours", "move-forward",
+                 "--train", "44", "--json", str(out_json)]) == 0
+    r = json.loads(out_json.read_text())["behaviours"]["move-forward"]
+    assert {"test_accuracy", "majority_baseline", "tau", "n_relevant"} <= set(r)
+    assert r["test_accuracy"] >= r["majority_baseline"]
+    assert (tmp_path / "model" / "report.md").is_file() and (tmp_path / "model" / "relevant_grids.png").is_file()
+    model = AffordanceModel.load(tmp_path / "model" / "model")
+    X, y = Repository.open(store).dataset("move-forward")
+    assert model.predict(X)["move-forward"].shape == y.shape
+    # Turning sharply succeeds in almost every simple trial: too few failures for k = 10.
+    assert main(["learn", str(store), "--out", str(tmp_path / "m2"), "--behaviours", "turn-sharp-left"]) == 2
+    assert "need at least 11 of each outcome" in capsys.readouterr().err
+    assert main(["learn", str(store), "--out", str(tmp_path / "m3"), "--behaviours", "fly"]) == 2
+    assert "no behaviour 'fly'" in capsys.readouterr().err
