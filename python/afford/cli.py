@@ -104,7 +104,7 @@ def _learn(args: argparse.Namespace) -> int:
     behaviours = [b.strip() for b in args.behaviours.split(",")] if args.behaviours else None
     try:
         model, results = learn_repository(repo, behaviours, n_train=args.train, n_test=args.test, n_jobs=args.jobs,
-                                          seed=args.seed)
+                                          seed=args.seed, compare=not args.no_compare)
     except KeyError as e:
         raise ValueError(str(e).strip("'\"")) from e
     out = write_report(model, results, args.out)
@@ -194,6 +194,7 @@ def build_parser() -> argparse.ArgumentParser:
     learn.add_argument("--test", type=int, help="test trials (default: all the others)")
     learn.add_argument("--jobs", type=int, default=1, help="threads of the ReliefF kernel (-1: every core)")
     learn.add_argument("--seed", type=int, default=0, help="seed of the split and the folds")
+    learn.add_argument("--no-compare", action="store_true", help="skip the comparison of classifiers")
     learn.add_argument("--json", metavar="PATH", help="also write the results as JSON")
     learn.set_defaults(func=_learn)
 

@@ -101,6 +101,9 @@ def test_learn_command_on_an_exploration_store(tmp_path: Path, capsys) -> None: 
     r = json.loads(out_json.read_text())["behaviours"]["move-forward"]
     assert {"test_accuracy", "majority_baseline", "tau", "n_relevant"} <= set(r)
     assert r["test_accuracy"] >= r["majority_baseline"]
+    comparison = json.loads(out_json.read_text())["svm_comparison"]["move-forward"]
+    assert len(comparison) == 5 and all(0 <= c["test_accuracy"] <= 1 for c in comparison.values())
+    assert comparison["LinearSVC, all features (no selection)"]["features"] == 35100
     assert (tmp_path / "model" / "report.md").is_file() and (tmp_path / "model" / "relevant_grids.png").is_file()
     model = AffordanceModel.load(tmp_path / "model" / "model")
     X, y = Repository.open(store).dataset("move-forward")

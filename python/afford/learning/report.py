@@ -23,7 +23,7 @@ THESIS_ACCURACY = 0.94  # Figure 6.2: "around 94%" for every behaviour
 
 
 def learn_repository(repo: Repository, behaviours: Sequence[str] | None = None, n_train: int | None = None,
-                     n_test: int | None = None, n_jobs: int = 1, seed: int = 0, cv: int = 5
+                     n_test: int | None = None, n_jobs: int = 1, seed: int = 0, cv: int = 5, compare: bool = True
                      ) -> tuple[AffordanceModel, dict[str, Any]]:
     """Learns every (or the named) behaviour on a train split of the store and tests it on the rest.
 
@@ -66,12 +66,44 @@ def learn_repository(repo: Repository, behaviours: Sequence[str] | None = None, 
             "thesis_tau": THESIS_TABLE_6_2.get(name, (None, None))[0],
             "thesis_n_relevant": THESIS_TABLE_6_2.get(name, (None, None))[1],
         }
+        if compare and len(test):
+            results.setdefault("svm_comparison", {})[name] = compare_classifiers(X, y, Xt, yt, m.relevant, seed)
     model = AffordanceModel(models, info={"store": str(repo.path), "train": train.tolist(), "test": test.tolist(),
                                           "seed": seed})
     for name in names:
         results["behaviours"][name]["relevant_kinds"] = model.relevant_kinds(name)
         results["behaviours"][name]["relevant_grids"] = len(model.relevant_grids(name))
     return model, results
+
+
+def compare_classifiers(X: np.ndarray, y: np.ndarray, Xt: np.ndarray, yt: np.ndarray, relevant: np.ndarray,
+                        seed: int = 0) -> dict[str, dict[str, float]]:
+    """Test accuracy and fit / predict seconds of the classifiers a user would try, on the relevant
+    features (standardised), and of the linear SVM on every feature without selection."""
+    from sklearn.linear_model import LogisticRegression
+    from sklearn.pipeline import make_pipeline
+    from sklearn.preprocessing import StandardScaler
+    from sklearn.svm import SVC, LinearSVC
+
+    candidates = {
+        "LinearSVC (liblinear), relevant features": (LinearSVC(dual="auto", max_iter=20000), relevant),
+        "SVC linear kernel (libsvm, the thesis's), relevant features": (SVC(kernel="linear"), relevant),
+        "SVC RBF kernel, relevant features": (SVC(kernel="rbf", gamma="scale"), relevant),
+        "logistic regression, relevant features": (LogisticRegression(max_iter=5000), relevant),
+        "LinearSVC, all features (no selection)": (LinearSVC(dual="auto", max_iter=20000), None),
+    }
+    out: dict[str, dict[str, float]] = {}
+    for name, (clf, cols) in candidates.items():
+        A, At = (X, Xt) if cols is None else (X[:, cols], Xt[:, cols])
+        model = make_pipeline(StandardScaler(), clf)
+        t = time.perf_counter()
+        model.fit(A, y)
+        fit_s = time.perf_counter() - t
+        t = time.perf_counter()
+        pred = model.predict(At)
+        out[name] = {"test_accuracy": float(np.mean(pred == yt)), "fit_s": fit_s,
+                     "predict_s": time.perf_counter() - t, "features": float(A.shape[1])}
+    return out
 
 
 def save_relevant_grids(model: AffordanceModel, path: str | Path) -> Path:
@@ -118,5 +150,14 @@ def write_report(model: AffordanceModel, results: dict[str, Any], folder: str | 
                      f"{r['n_relevant']} | {r['thesis_n_relevant']} | {r['share_of_features']:.2%} | "
                      f"{k['distance']} / {k['phi']} / {k['theta']} |")
     lines += ["", "![relevant grids](relevant_grids.png)", ""]
+    if results.get("svm_comparison"):
+        lines += ["## Classifiers compared (test accuracy; fit / predict seconds)", ""]
+        for name, rows in results["svm_comparison"].items():
+            lines += [f"### {name}", "", "| classifier | features | test accuracy | fit s | predict s |",
+                      "| --- | --- | --- | --- | --- |"]
+            for clf, r in rows.items():
+                lines.append(f"| {clf} | {int(r['features'])} | {r['test_accuracy']:.1%} | {r['fit_s']:.3f} | "
+                             f"{r['predict_s']:.4f} |")
+            lines.append("")
     (out / "report.md").write_text("\n".join(lines))
     return out
