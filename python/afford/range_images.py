@@ -40,6 +40,17 @@ def to_colour(image: RangeImage) -> npt.NDArray[np.uint8]:
     return np.asarray(colour, dtype=np.uint8)
 
 
+def _write_png(picture: npt.NDArray[np.uint8], path: str | Path, what: str) -> Path:
+    """Writes a picture with OpenCV, making its folder; OSError naming `what` and the path if it cannot."""
+    import cv2
+
+    out = Path(path)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    if not cv2.imwrite(str(out), picture):
+        raise OSError(f"could not write the {what} to {out}")
+    return out
+
+
 def save_range_image(image: RangeImage, path: str | Path, colour: bool = False) -> Path:
     """Writes the range image as a PNG (grey, or colour-mapped); returns the path.
 
@@ -48,13 +59,7 @@ def save_range_image(image: RangeImage, path: str | Path, colour: bool = False) 
     OSError
         When OpenCV cannot write the file.
     """
-    import cv2
-
-    out = Path(path)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    if not cv2.imwrite(str(out), to_colour(image) if colour else to_grey(image)):
-        raise OSError(f"could not write the range image to {out}")
-    return out
+    return _write_png(to_colour(image) if colour else to_grey(image), path, "range image")
 
 
 def grid_overlay(image: RangeImage, grids: Iterable[int], layout: FeatureLayout | None = None,
@@ -107,13 +112,7 @@ def save_grid_overlay(image: RangeImage, grids: Iterable[int], path: str | Path,
     OSError
         When OpenCV cannot write the file.
     """
-    import cv2
-
-    out = Path(path)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    if not cv2.imwrite(str(out), grid_overlay(image, grids, layout)):
-        raise OSError(f"could not write the grid overlay to {out}")
-    return out
+    return _write_png(grid_overlay(image, grids, layout), path, "grid overlay")
 
 
 def footprint_grids(behaviour: Behaviour, robot: RobotDescription | None = None,
