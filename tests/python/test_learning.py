@@ -79,6 +79,26 @@ def test_model_round_trips_and_refuses_foreign_files(learned, tmp_path: Path) ->
         model.predict(np.zeros((1, 10)))
 
 
+def test_perceiving_only_the_relevant_part_gives_the_full_answer(learned) -> None:  # type: ignore[no-untyped-def]
+    import afford
+
+    model, _, _ = learned
+    world = afford.load_world("complex_arena")
+    cfg = afford.ScannerConfig()
+    cfg.seed = 4
+    full = model.predict_image(world.robot.scan(cfg))
+    fast = model.predict_scan(world.robot, cfg)
+    assert fast == full
+    band = model.scan_band()
+    m = model.behaviours["move-forward"]
+    rows = {int(i) // 39 // 30 for i in m.relevant}
+    assert band == (min(rows) * 24, (max(rows) + 1) * 24)
+    e = model.perceptual_economy("move-forward")
+    assert e["scan_saved"] == pytest.approx(1 - (band[1] - band[0]) / 720)
+    grids = len(model.relevant_grids("move-forward"))
+    assert e["features_saved"] == pytest.approx(1 - m.relevant.size / (grids * 39))
+
+
 def test_what_cannot_be_learned_is_named() -> None:
     X, y = synthetic(60, 2)
     with pytest.raises(ValueError, match="every training trial succeeded"):

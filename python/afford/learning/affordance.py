@@ -19,7 +19,15 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from afford._core import FeatureKind, FeatureLayout, RangeImage, extract_features
+from afford._core import (
+    FeatureKind,
+    FeatureLayout,
+    RangeImage,
+    Robot,
+    ScannerConfig,
+    extract_features,
+    extract_grid_features,
+)
 from afford.learning.relieff import ReliefF
 
 SCHEMA = "afford.affordance-model"
@@ -172,6 +180,58 @@ class AffordanceModel:
             k = self.layout.locate(int(i)).kind
             kinds["phi" if k == FeatureKind.PHI else "theta" if k == FeatureKind.THETA else "distance"] += 1
         return kinds
+
+    # ------------------------------------------------------------------ perceiving only what matters
+
+    def grids_needed(self, behaviours: list[str] | None = None) -> list[int]:
+        """The union of the behaviours' relevant grids (all behaviours by default)."""
+        names = behaviours if behaviours is not None else list(self.behaviours)
+        return sorted(set().union(*(self.relevant_grids(b) for b in names)))
+
+    def scan_band(self, behaviours: list[str] | None = None) -> tuple[int, int]:
+        """The beam rows [begin, end) of a full scan that the behaviours' relevant grids need (each
+        grid row spans 2 x pixels_per_grid beam rows): the scanner's vertical range (sensor level)."""
+        rows = [g // self.layout.grid_cols for g in self.grids_needed(behaviours)]
+        per = 2 * self.layout.pixels_per_grid
+        return min(rows) * per, (max(rows) + 1) * per
+
+    def perceptual_economy(self, behaviour: str) -> dict[str, float]:
+        """What the behaviour's perception saves at the thesis's three levels (section 6.2): the scan
+        rows outside its band, the grids of that band it need not compute, and the features of its
+        grids that the SVM does not read."""
+        begin, end = self.scan_band([behaviour])
+        per = 2 * self.layout.pixels_per_grid
+        total_rows = self.layout.grid_rows * per
+        band_grids = (end - begin) // per * self.layout.grid_cols
+        grids = len(self.relevant_grids(behaviour))
+        on_grids = grids * self.layout.per_grid
+        n = int(self.behaviours[behaviour].relevant.size)
+        return {"scan_rows": end - begin, "scan_saved": 1 - (end - begin) / total_rows,
+                "grids": grids, "band_grids": band_grids, "grids_saved": 1 - grids / band_grids,
+                "features": n, "features_on_grids": on_grids, "features_saved": 1 - n / on_grids}
+
+    def predict_scan(self, robot: Robot, config: ScannerConfig | None = None,
+                     behaviours: list[str] | None = None) -> dict[str, bool]:
+        """Afforded or not, perceiving only what was learned relevant: the scanner sweeps only the
+        behaviours' band, features are computed only on their grids, and only relevant features
+        reach each SVM. Gives exactly what a full scan and full features would (same noise seed).
+        """
+        names = behaviours if behaviours is not None else list(self.behaviours)
+        cfg = ScannerConfig()  # the caller's config, with the band; theirs is left as it was
+        if config is not None:
+            for field_name in ("rows", "cols", "alpha_min", "alpha_max", "beta_min", "beta_max", "max_range",
+                               "noise_sigma", "seed"):
+                setattr(cfg, field_name, getattr(config, field_name))
+        begin, end = self.scan_band(names)
+        cfg.row_begin, cfg.row_end = begin, end
+        grids = self.grids_needed(names)
+        image = robot.scan(cfg)
+        values = np.asarray(extract_grid_features(image, grids, self.layout))
+        per = self.layout.per_grid
+        full = np.zeros(self.layout.size, dtype=np.float32)  # only the computed grids are filled
+        for k, g in enumerate(grids):
+            full[g * per:(g + 1) * per] = values[k * per:(k + 1) * per]
+        return {name: bool(self.behaviours[name].predict(full)[0]) for name in names}
 
     # ------------------------------------------------------------------ files
 

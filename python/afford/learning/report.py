@@ -73,6 +73,7 @@ def learn_repository(repo: Repository, behaviours: Sequence[str] | None = None, 
     for name in names:
         results["behaviours"][name]["relevant_kinds"] = model.relevant_kinds(name)
         results["behaviours"][name]["relevant_grids"] = len(model.relevant_grids(name))
+        results["behaviours"][name]["perceptual_economy"] = model.perceptual_economy(name)
     return model, results
 
 
@@ -149,7 +150,17 @@ def write_report(model: AffordanceModel, results: dict[str, Any], folder: str | 
         lines.append(f"| {name} | {acc} | {base} | ~{THESIS_ACCURACY:.0%} | {r['tau']:.4g} | {r['thesis_tau']} | "
                      f"{r['n_relevant']} | {r['thesis_n_relevant']} | {r['share_of_features']:.2%} | "
                      f"{k['distance']} / {k['phi']} / {k['theta']} |")
-    lines += ["", "![relevant grids](relevant_grids.png)", ""]
+    lines += ["", "![relevant grids](relevant_grids.png)", "",
+              "## Perceptual economy (section 6.2; thesis for move-forward: 76.6% of scanning, 81% of grids, "
+              "91% of features saved)", "",
+              "| behaviour | scan rows | scanning saved | grids / in band | grids saved | features / on grids | "
+              "features saved |", "| --- | --- | --- | --- | --- | --- | --- |"]
+    for name, r in results["behaviours"].items():
+        e = r["perceptual_economy"]
+        lines.append(f"| {name} | {e['scan_rows']} | {e['scan_saved']:.1%} | {e['grids']} / {e['band_grids']} | "
+                     f"{e['grids_saved']:.1%} | {e['features']} / {e['features_on_grids']} | "
+                     f"{e['features_saved']:.1%} |")
+    lines.append("")
     if results.get("svm_comparison"):
         lines += ["## Classifiers compared (test accuracy; fit / predict seconds)", ""]
         for name, rows in results["svm_comparison"].items():
