@@ -10,10 +10,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from afford._core import FeatureLayout
+from afford._core import FeatureKind, FeatureLayout, FeatureLocation
 from afford.cli import main
 from afford.exploration import EnvironmentConfig, Repository, TrialConfig, run_trials
-from afford.learning import AffordanceModel, learn_behaviour
+from afford.learning import AffordanceModel, BehaviourModel, learn_behaviour
+
+
+def afford_location(row: int, col: int, kind: str, b: int) -> FeatureLocation:
+    return FeatureLocation(row, col, getattr(FeatureKind, kind), b)
 
 D = FeatureLayout().size
 
@@ -99,6 +103,16 @@ def test_perceiving_only_the_relevant_part_gives_the_full_answer(learned) -> Non
     assert e["features_saved"] == pytest.approx(1 - m.relevant.size / (grids * 39))
 
 
+def test_relevant_angles_merge_adjacent_bins() -> None:
+    layout = FeatureLayout()
+    phi = [layout.index(afford_location(0, 0, "PHI", b)) for b in (8, 9, 10, 17)]
+    theta = [layout.index(afford_location(0, 0, "THETA", b)) for b in (8, 9)]
+    m = BehaviourModel("b", 0.1, np.array(sorted(phi + theta + [0]), dtype=np.int64), np.zeros(7), np.ones(7),
+                       np.zeros(7), 0.0, np.zeros(D))
+    angles = AffordanceModel({"b": m}).relevant_angles("b")
+    assert angles == {"phi": [[80.0, 110.0], [170.0, 180.0]], "theta": [[-20.0, 20.0]]}
+
+
 def test_what_cannot_be_learned_is_named() -> None:
     X, y = synthetic(60, 2)
     with pytest.raises(ValueError, match="every training trial succeeded"):
@@ -124,7 +138,8 @@ def test_learn_command_on_an_exploration_store(tmp_path: Path, capsys) -> None: 
     comparison = json.loads(out_json.read_text())["svm_comparison"]["move-forward"]
     assert len(comparison) == 5 and all(0 <= c["test_accuracy"] <= 1 for c in comparison.values())
     assert comparison["LinearSVC, all features (no selection)"]["features"] == 35100
-    assert (tmp_path / "model" / "report.md").is_file() and (tmp_path / "model" / "relevant_grids.png").is_file()
+    for f in ("report.md", "relevant_grids.png", "tau_curves.png"):
+        assert (tmp_path / "model" / f).is_file(), f
     model = AffordanceModel.load(tmp_path / "model" / "model")
     X, y = Repository.open(store).dataset("move-forward")
     assert model.predict(X)["move-forward"].shape == y.shape

@@ -181,6 +181,24 @@ class AffordanceModel:
             kinds["phi" if k == FeatureKind.PHI else "theta" if k == FeatureKind.THETA else "distance"] += 1
         return kinds
 
+    def relevant_angles(self, behaviour: str) -> dict[str, list[list[float]]]:
+        """The angle intervals (degrees) that the behaviour's relevant histogram bins cover, per
+        channel: runs of adjacent relevant bins merged, e.g. {"phi": [[80, 180]], "theta": [[-20, 20]]}."""
+        out: dict[str, list[list[float]]] = {}
+        for channel, kind, span in (("phi", FeatureKind.PHI, 180.0), ("theta", FeatureKind.THETA, 360.0)):
+            width = span / self.layout.bins
+            bins = sorted({loc.bin for loc in (self.layout.locate(int(i)) for i in self.behaviours[behaviour].relevant)
+                           if loc.kind == kind})
+            runs: list[list[float]] = []
+            for b in bins:
+                lo = self.layout.bin_low_deg(kind, b)
+                if runs and abs(runs[-1][1] - lo) < 1e-9:
+                    runs[-1][1] = lo + width
+                else:
+                    runs.append([lo, lo + width])
+            out[channel] = runs
+        return out
+
     # ------------------------------------------------------------------ perceiving only what matters
 
     def grids_needed(self, behaviours: list[str] | None = None) -> list[int]:

@@ -74,6 +74,7 @@ def learn_repository(repo: Repository, behaviours: Sequence[str] | None = None, 
         results["behaviours"][name]["relevant_kinds"] = model.relevant_kinds(name)
         results["behaviours"][name]["relevant_grids"] = len(model.relevant_grids(name))
         results["behaviours"][name]["perceptual_economy"] = model.perceptual_economy(name)
+        results["behaviours"][name]["relevant_angles_deg"] = model.relevant_angles(name)
     return model, results
 
 
@@ -133,11 +134,40 @@ def save_relevant_grids(model: AffordanceModel, path: str | Path) -> Path:
     return out
 
 
+def save_tau_curves(model: AffordanceModel, path: str | Path) -> Path:
+    """Figures 6.3 and 6.4: cross-validated accuracy and relevant-feature count against tau."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, (acc_ax, n_ax) = plt.subplots(1, 2, figsize=(10, 3.6))
+    for name, m in model.behaviours.items():
+        curve = sorted(m.cv_curve, key=lambda c: c["tau"])
+        taus = [c["tau"] for c in curve]
+        line = acc_ax.plot(taus, [c["cv_accuracy"] for c in curve], marker=".", label=name)[0]
+        acc_ax.axvline(m.tau, color=line.get_color(), linewidth=0.6, linestyle=":")
+        n_ax.plot(taus, [c["n_relevant"] for c in curve], marker=".", color=line.get_color())
+    acc_ax.set_xlabel("tau (ReliefF weight threshold)")
+    acc_ax.set_ylabel("cross-validated accuracy")
+    acc_ax.legend(fontsize=7)
+    n_ax.set_xlabel("tau")
+    n_ax.set_ylabel("relevant features (mean over folds)")
+    n_ax.set_yscale("log")
+    fig.suptitle("choosing tau per behaviour (dotted: chosen), cf. Figures 6.3 and 6.4", fontsize=9)
+    out = Path(path)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(out, dpi=110, bbox_inches="tight")
+    plt.close(fig)
+    return out
+
+
 def write_report(model: AffordanceModel, results: dict[str, Any], folder: str | Path) -> Path:
-    """model/, report.md, relevant_grids.png and results.json in folder."""
+    """model/, report.md, relevant_grids.png, tau_curves.png and results.json in folder."""
     out = Path(folder)
     model.save(out / "model")
     save_relevant_grids(model, out / "relevant_grids.png")
+    save_tau_curves(model, out / "tau_curves.png")
     (out / "results.json").write_text(json.dumps(results, indent=1))
     lines = [f"# Learning report: {results['trials']} trials ({results['train']} train, {results['test']} test)", "",
              "| behaviour | test accuracy | majority baseline | thesis (Fig. 6.2) | tau | thesis tau | relevant "
@@ -150,7 +180,17 @@ def write_report(model: AffordanceModel, results: dict[str, Any], folder: str | 
         lines.append(f"| {name} | {acc} | {base} | ~{THESIS_ACCURACY:.0%} | {r['tau']:.4g} | {r['thesis_tau']} | "
                      f"{r['n_relevant']} | {r['thesis_n_relevant']} | {r['share_of_features']:.2%} | "
                      f"{k['distance']} / {k['phi']} / {k['theta']} |")
-    lines += ["", "![relevant grids](relevant_grids.png)", "",
+    lines += ["", "![relevant grids](relevant_grids.png)", "", "![tau curves](tau_curves.png)", "",
+              "## Relevant angle intervals (degrees; thesis, move-forward: phi [80, 180], theta [-20, 20])", "",
+              "| behaviour | phi | theta |", "| --- | --- | --- |"]
+    for name, r in results["behaviours"].items():
+        a = r["relevant_angles_deg"]
+
+        def fmt(runs: list[list[float]]) -> str:
+            return ", ".join(f"[{lo:g}, {hi:g}]" for lo, hi in runs) or "-"
+
+        lines.append(f"| {name} | {fmt(a['phi'])} | {fmt(a['theta'])} |")
+    lines += ["",
               "## Perceptual economy (section 6.2; thesis for move-forward: 76.6% of scanning, 81% of grids, "
               "91% of features saved)", "",
               "| behaviour | scan rows | scanning saved | grids / in band | grids saved | features / on grids | "
