@@ -148,3 +148,10 @@ def test_learn_command_on_an_exploration_store(tmp_path: Path, capsys) -> None: 
     assert "need at least 11 of each outcome" in capsys.readouterr().err
     assert main(["learn", str(store), "--out", str(tmp_path / "m3"), "--behaviours", "fly"]) == 2
     assert "no behaviour 'fly'" in capsys.readouterr().err
+    # A store whose features were made on another layout: its indices would mean other features.
+    import zarr
+
+    group = zarr.open_group(str(store), mode="r+")
+    group.attrs["feature_layout"] = {**group.attrs["feature_layout"], "grid_rows": 20}
+    assert main(["learn", str(store), "--out", str(tmp_path / "m4"), "--behaviours", "move-forward"]) == 2
+    assert "the store's features have layout" in capsys.readouterr().err
