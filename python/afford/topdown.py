@@ -10,6 +10,7 @@ import numpy as np
 import numpy.typing as npt
 
 from afford._core import ObjectSpec, Outcome, Pose, RobotDescription, Shape, ShapeType
+from afford.figures import pyplot, save_figure
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -99,20 +100,11 @@ def draw_paths(ax: object, objects: Sequence[ObjectSpec], outcomes: Sequence[Out
 def save_behaviour_picture(path: str | Path, free: Sequence[Outcome], in_world: Sequence[Outcome],
                            objects: Sequence[ObjectSpec], robot: RobotDescription, world_name: str) -> Path:
     """Two panels side by side, as Figure 5.1 of the thesis and its counterpart among objects."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, axes = plt.subplots(1, 2, figsize=(11, 5.2), dpi=130)
+    fig, axes = pyplot().subplots(1, 2, figsize=(11, 5.2), dpi=130)
     draw_paths(axes[0], [], free, robot, "the seven behaviours in free space (cf. Figure 5.1)")
     draw_paths(axes[1], objects, in_world, robot, f"from the same start in {world_name}")
     for ax in axes:
         ax.set_xlim(-0.5, 2.0)
         ax.set_ylim(-1.25, 1.25)
     fig.tight_layout()
-    out = Path(path)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out)
-    plt.close(fig)
-    return out
+    return save_figure(fig, path)

@@ -13,6 +13,7 @@ from typing import Any
 import numpy as np
 
 from afford.exploration import Repository
+from afford.figures import pyplot, save_figure
 from afford.learning.affordance import AffordanceModel, BehaviourModel, learn_behaviour
 
 #: Table 6.2 of the thesis, in Table 5.1's behaviour order: (tau, relevant features).
@@ -110,11 +111,7 @@ def compare_classifiers(X: np.ndarray, y: np.ndarray, Xt: np.ndarray, yt: np.nda
 
 def save_relevant_grids(model: AffordanceModel, path: str | Path) -> Path:
     """Figure 6.5: each behaviour's relevant grids (dark) on the 30 x 30 grid of the range image."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
+    plt = pyplot()
     names = list(model.behaviours)
     fig, axes = plt.subplots(1, len(names), figsize=(2.2 * len(names), 2.6), squeeze=False)
     L = model.layout
@@ -127,21 +124,12 @@ def save_relevant_grids(model: AffordanceModel, path: str | Path) -> Path:
         ax.set_xticks([])
         ax.set_yticks([])
     fig.suptitle("relevant grids per behaviour (dark), range image seen from the robot", fontsize=9)
-    out = Path(path)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out, dpi=110, bbox_inches="tight")
-    plt.close(fig)
-    return out
+    return save_figure(fig, path, dpi=110, bbox_inches="tight")
 
 
 def save_tau_curves(model: AffordanceModel, path: str | Path) -> Path:
     """Figures 6.3 and 6.4: cross-validated accuracy and relevant-feature count against tau."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, (acc_ax, n_ax) = plt.subplots(1, 2, figsize=(10, 3.6))
+    fig, (acc_ax, n_ax) = pyplot().subplots(1, 2, figsize=(10, 3.6))
     for name, m in model.behaviours.items():
         curve = sorted(m.cv_curve, key=lambda c: c["tau"])
         taus = [c["tau"] for c in curve]
@@ -155,11 +143,7 @@ def save_tau_curves(model: AffordanceModel, path: str | Path) -> Path:
     n_ax.set_ylabel("relevant features (mean over folds)")
     n_ax.set_yscale("log")
     fig.suptitle("choosing tau per behaviour (dotted: chosen), cf. Figures 6.3 and 6.4", fontsize=9)
-    out = Path(path)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out, dpi=110, bbox_inches="tight")
-    plt.close(fig)
-    return out
+    return save_figure(fig, path, dpi=110, bbox_inches="tight")
 
 
 def write_report(model: AffordanceModel, results: dict[str, Any], folder: str | Path) -> Path:
