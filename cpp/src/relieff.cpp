@@ -10,6 +10,8 @@
 #include <thread>
 #include <type_traits>
 
+#include "afford/random.hpp"
+
 #if defined(__x86_64__)
 #include <immintrin.h>
 #endif
@@ -343,13 +345,9 @@ std::vector<std::size_t> relieff_sample(std::size_t n, const ReliefFConfig& c) {
   // A seeded partial Fisher-Yates shuffle (splitmix64), drawn in order.
   std::vector<std::size_t> idx(n);
   std::iota(idx.begin(), idx.end(), std::size_t{0});
-  std::uint64_t state = c.seed;
-  auto next = [&state] {
-    std::uint64_t z = (state += 0x9e3779b97f4a7c15ULL);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-    return z ^ (z >> 31);
-  };
+  // Draw i is mix64(seed + i * golden ratio): splitmix64's stream from the seed.
+  std::uint64_t draw = 0;
+  auto next = [&] { return mix64(c.seed + 0x9e3779b97f4a7c15ULL * draw++); };
   const std::size_t m = static_cast<std::size_t>(c.n_samples);
   for (std::size_t i = 0; i < m; ++i) std::swap(idx[i], idx[i + next() % (n - i)]);
   idx.resize(m);

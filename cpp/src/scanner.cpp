@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "afford/error.hpp"
+#include "afford/random.hpp"
 #include "afford/robot.hpp"
 #include "afford/world.hpp"
 
@@ -84,31 +85,28 @@ void collect(dSpaceID space, dGeomID skip, std::vector<Primitive>& out) {
         p.type = ShapeType::Box;
         p.dims = {v[0], v[1], v[2]};
         p.half = p.dims / 2;
-        p.radius = 0.5 * p.dims.norm();
         break;
       case dSphereClass:
         p.type = ShapeType::Sphere;
         p.dims = {dGeomSphereGetRadius(g), 0, 0};
         p.half = Eigen::Vector3d::Constant(p.dims[0]);
-        p.radius = p.dims[0];
         break;
       case dCylinderClass:
         dGeomCylinderGetParams(g, &v[0], &v[1]);
         p.type = ShapeType::Cylinder;
         p.dims = {v[0], v[1], 0};
         p.half = {v[0], v[0], v[1] / 2};
-        p.radius = std::hypot(v[0], v[1] / 2);
         break;
       case dCapsuleClass:
         dGeomCapsuleGetParams(g, &v[0], &v[1]);
         p.type = ShapeType::Capsule;
         p.dims = {v[0], v[1], 0};
         p.half = {v[0], v[0], v[0] + v[1] / 2};
-        p.radius = v[0] + v[1] / 2;
         break;
       default:
         continue;  // the ground plane is cast analytically on its own
     }
+    p.radius = Shape{p.type, p.dims, {}}.bounding_radius();
     const dReal* pos = dGeomGetPosition(g);
     dQuaternion q;
     dGeomGetQuaternion(g, q);
@@ -116,14 +114,6 @@ void collect(dSpaceID space, dGeomID skip, std::vector<Primitive>& out) {
     p.to_local = Eigen::Quaterniond(q[0], q[1], q[2], q[3]).normalized().toRotationMatrix().transpose();
     out.push_back(p);
   }
-}
-
-// splitmix64's finaliser: a bijective mix of 64 bits.
-inline std::uint64_t mix64(std::uint64_t z) {
-  z += 0x9e3779b97f4a7c15ULL;
-  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-  return z ^ (z >> 31);
 }
 
 // Standard normal deviates by Marsaglia and Tsang's ziggurat (128 layers), drawing its uniform

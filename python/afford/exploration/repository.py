@@ -39,8 +39,9 @@ from typing import Any, Literal
 import numpy as np
 import numpy.typing as npt
 
-from afford._core import FeatureLayout, PhysicsConfig, RobotDescription, ScannerConfig
+from afford._core import PhysicsConfig, RobotDescription, ScannerConfig
 from afford.exploration.trial import TrialConfig, TrialResult, behaviours
+from afford.feature_layout import layout_json
 
 SCHEMA = "afford.exploration"
 SCHEMA_VERSION = 1
@@ -72,15 +73,13 @@ def provenance(config: TrialConfig, robot: RobotDescription) -> dict[str, Any]:
     """Everything a trial's data depends on, besides its seed."""
     import afford
 
-    layout = FeatureLayout()
     return {
         "afford_version": afford.__version__,
         "trial_config": config.to_json(),
         "robot": _plain(robot),
         "physics": _plain(PhysicsConfig()),
         "scanner": _plain(ScannerConfig()),
-        "feature_layout": {"grid_rows": layout.grid_rows, "grid_cols": layout.grid_cols, "bins": layout.bins,
-                           "pixels_per_grid": layout.pixels_per_grid, "size": layout.size},
+        "feature_layout": layout_json(),
         "behaviours": [{"name": b.name, "v_left": b.v_left, "v_right": b.v_right, "steps": b.steps}
                        for b in behaviours()],
     }

@@ -28,15 +28,11 @@ from afford._core import (
     extract_features,
     extract_grid_features,
 )
+from afford.feature_layout import layout_json
 from afford.learning.relieff import ReliefF
 
 SCHEMA = "afford.affordance-model"
 SCHEMA_VERSION = 1
-
-
-def _layout_json(layout: FeatureLayout) -> dict[str, int]:
-    return {"grid_rows": layout.grid_rows, "grid_cols": layout.grid_cols, "bins": layout.bins,
-            "pixels_per_grid": layout.pixels_per_grid, "size": layout.size}
 
 
 @dataclass
@@ -261,7 +257,7 @@ class AffordanceModel:
         out.mkdir(parents=True, exist_ok=True)
         arrays: dict[str, npt.NDArray[Any]] = {}
         meta: dict[str, Any] = {"schema": SCHEMA, "schema_version": SCHEMA_VERSION,
-                                "afford_version": afford.__version__, "layout": _layout_json(self.layout),
+                                "afford_version": afford.__version__, "layout": layout_json(self.layout),
                                 "info": self.info, "behaviours": {}}
         for k, (name, m) in enumerate(self.behaviours.items()):
             meta["behaviours"][name] = {"index": k, "tau": m.tau, "intercept": m.intercept,
@@ -299,9 +295,9 @@ class AffordanceModel:
             raise ValueError(f"{folder} holds model schema version {meta.get('schema_version')}, this afford "
                              f"reads version {SCHEMA_VERSION}")
         layout = layout if layout is not None else FeatureLayout()
-        if meta.get("layout") != _layout_json(layout):
+        if meta.get("layout") != layout_json(layout):
             raise ValueError(f"the model was learned on feature layout {meta.get('layout')}, not "
-                             f"{_layout_json(layout)}: its feature indices would mean other features")
+                             f"{layout_json(layout)}: its feature indices would mean other features")
         d = layout.size
         try:
             npz = np.load(folder / "model.npz", allow_pickle=False)

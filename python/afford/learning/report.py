@@ -13,6 +13,7 @@ from typing import Any
 import numpy as np
 
 from afford.exploration import Repository
+from afford.feature_layout import layout_json
 from afford.figures import pyplot, save_figure
 from afford.learning.affordance import AffordanceModel, BehaviourModel, learn_behaviour
 
@@ -34,12 +35,7 @@ def learn_repository(repo: Repository, behaviours: Sequence[str] | None = None, 
         When the store's feature layout is not this afford's, a behaviour is unknown, or a split
         or a behaviour's outcomes cannot be learned from (see learn_behaviour).
     """
-    from afford._core import FeatureLayout
-
-    layout = FeatureLayout()
-    stored = repo.attrs.get("feature_layout")
-    want = {"grid_rows": layout.grid_rows, "grid_cols": layout.grid_cols, "bins": layout.bins,
-            "pixels_per_grid": layout.pixels_per_grid, "size": layout.size}
+    stored, want = repo.attrs.get("feature_layout"), layout_json()
     if stored != want:
         raise ValueError(f"the store's features have layout {stored}, this afford learns on {want}")
     names = list(behaviours) if behaviours else repo.behaviour_names
