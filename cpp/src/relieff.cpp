@@ -46,9 +46,10 @@ void parallel_for(std::size_t n, int threads, Task task) {
   if (error) std::rethrow_exception(error);
 }
 
-constexpr std::size_t kTile = 32;     // instances per side of a distance tile
-constexpr std::size_t kPanel = 1024;  // features per panel (a tile's two panels stay in L2)
-constexpr std::size_t kLanes = 8;     // independent partial sums per distance
+constexpr std::size_t kTile = 32;      // instances per side of a distance tile
+constexpr std::size_t kPanel = 1024;   // features per panel (a tile's two panels stay in L2)
+constexpr std::size_t kLanes = 8;      // independent partial sums per distance (double)
+constexpr std::size_t kMaxLanes = 16;  // the same for float's sums of max(a, b)
 
 // Manhattan distances from row a to rows b0..b3 over `len` features (a multiple of kLanes), each
 // summed in kLanes fixed lanes (lane l holds features f with f % kLanes == l, in order) and then
@@ -73,50 +74,46 @@ void l1_1x4_portable(const T* a, const T* b0, const T* b1, const T* b2, const T*
 
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
 #define AFFORD_RELIEFF_AVX2 1
-__attribute__((target("avx2"))) void l1_1x4_avx2(const float* a, const float* b0, const float* b1, const float* b2,
-                                                 const float* b3, std::size_t len, float out[4]) {
-  const __m256 sign = _mm256_set1_ps(-0.0f);
-  __m256 s0 = _mm256_setzero_ps(), s1 = s0, s2 = s0, s3 = s0;
-  for (std::size_t f = 0; f < len; f += 8) {
-    const __m256 v = _mm256_loadu_ps(a + f);
-    s0 = _mm256_add_ps(s0, _mm256_andnot_ps(sign, _mm256_sub_ps(v, _mm256_loadu_ps(b0 + f))));
-    s1 = _mm256_add_ps(s1, _mm256_andnot_ps(sign, _mm256_sub_ps(v, _mm256_loadu_ps(b1 + f))));
-    s2 = _mm256_add_ps(s2, _mm256_andnot_ps(sign, _mm256_sub_ps(v, _mm256_loadu_ps(b2 + f))));
-    s3 = _mm256_add_ps(s3, _mm256_andnot_ps(sign, _mm256_sub_ps(v, _mm256_loadu_ps(b3 + f))));
+// Lane sums of max(a_r[f], b_q[f]) for four rows a_r and four rows b_q over `len` features (a
+// multiple of kMaxLanes): out[r][q][l] sums the features f % kMaxLanes == l in order, as the
+// portable loop does, so every path gives the same bits. With the rows' own lane sums,
+// sum_f |a - b| = sum_f (2 max(a, b) - a - b): one max and one add an element instead of a
+// subtraction, a mask and an add.
+__attribute__((target("avx512f"))) void max_lanes_4x4_avx512(const float* const a[4], const float* const b[4],
+                                                             std::size_t len, float out[4][4][kMaxLanes]) {
+  __m512 s[4][4];
+  for (auto& row : s)
+    for (__m512& v : row) v = _mm512_setzero_ps();
+  for (std::size_t f = 0; f < len; f += 16) {
+    const __m512 v0 = _mm512_loadu_ps(a[0] + f), v1 = _mm512_loadu_ps(a[1] + f), v2 = _mm512_loadu_ps(a[2] + f),
+                 v3 = _mm512_loadu_ps(a[3] + f);
+    for (int q = 0; q < 4; ++q) {
+      const __m512 w = _mm512_loadu_ps(b[q] + f);
+      s[0][q] = _mm512_add_ps(s[0][q], _mm512_max_ps(v0, w));
+      s[1][q] = _mm512_add_ps(s[1][q], _mm512_max_ps(v1, w));
+      s[2][q] = _mm512_add_ps(s[2][q], _mm512_max_ps(v2, w));
+      s[3][q] = _mm512_add_ps(s[3][q], _mm512_max_ps(v3, w));
+    }
   }
-  alignas(32) float lanes[4][8];
-  _mm256_store_ps(lanes[0], s0), _mm256_store_ps(lanes[1], s1), _mm256_store_ps(lanes[2], s2),
-      _mm256_store_ps(lanes[3], s3);
-  for (int q = 0; q < 4; ++q) {
-    float r = 0;
-    for (int l = 0; l < 8; ++l) r += lanes[q][l];
-    out[q] = r;
-  }
+  for (int r = 0; r < 4; ++r)
+    for (int q = 0; q < 4; ++q) _mm512_storeu_ps(out[r][q], s[r][q]);
 }
 
-// Two rows a0, a1 against four rows b: the same lanes and order as two calls of l1_1x4.
-__attribute__((target("avx2"))) void l1_2x4_avx2(const float* a0, const float* a1, const float* const b[4],
-                                                 std::size_t len, float out[2][4]) {
-  const __m256 sign = _mm256_set1_ps(-0.0f);
-  __m256 s[2][4];
-  for (auto& row : s)
-    for (__m256& v : row) v = _mm256_setzero_ps();
-  for (std::size_t f = 0; f < len; f += 8) {
-    const __m256 v0 = _mm256_loadu_ps(a0 + f), v1 = _mm256_loadu_ps(a1 + f);
-    for (int q = 0; q < 4; ++q) {
-      const __m256 w = _mm256_loadu_ps(b[q] + f);
-      s[0][q] = _mm256_add_ps(s[0][q], _mm256_andnot_ps(sign, _mm256_sub_ps(v0, w)));
-      s[1][q] = _mm256_add_ps(s[1][q], _mm256_andnot_ps(sign, _mm256_sub_ps(v1, w)));
+// The same lanes with AVX2: lanes 0-7 and 8-15 in two registers, one row a at a time.
+__attribute__((target("avx2"))) void max_lanes_4x4_avx2(const float* const a[4], const float* const b[4],
+                                                        std::size_t len, float out[4][4][kMaxLanes]) {
+  for (int r = 0; r < 4; ++r) {
+    __m256 lo[4], hi[4];
+    for (int q = 0; q < 4; ++q) lo[q] = hi[q] = _mm256_setzero_ps();
+    for (std::size_t f = 0; f < len; f += 16) {
+      const __m256 vl = _mm256_loadu_ps(a[r] + f), vh = _mm256_loadu_ps(a[r] + f + 8);
+      for (int q = 0; q < 4; ++q) {
+        lo[q] = _mm256_add_ps(lo[q], _mm256_max_ps(vl, _mm256_loadu_ps(b[q] + f)));
+        hi[q] = _mm256_add_ps(hi[q], _mm256_max_ps(vh, _mm256_loadu_ps(b[q] + f + 8)));
+      }
     }
+    for (int q = 0; q < 4; ++q) _mm256_storeu_ps(out[r][q], lo[q]), _mm256_storeu_ps(out[r][q] + 8, hi[q]);
   }
-  for (int i = 0; i < 2; ++i)
-    for (int q = 0; q < 4; ++q) {
-      alignas(32) float lanes[8];
-      _mm256_store_ps(lanes, s[i][q]);
-      float r = 0;
-      for (int l = 0; l < 8; ++l) r += lanes[l];
-      out[i][q] = r;
-    }
 }
 
 // acc[f] += weight * |a[f] - b[f]| for f < len (a multiple of 8), product then sum, as the
@@ -153,19 +150,53 @@ __attribute__((target("avx2"))) void l1_1x4_avx2(const double* a, const double* 
 }
 #endif
 
-void l1_2x4(const float* a0, const float* a1, const float* const b[4], std::size_t len, float out[2][4]) {
+}  // namespace
+
+int detail::relieff_simd_supported() {
 #ifdef AFFORD_RELIEFF_AVX2
-  static const bool avx2 = __builtin_cpu_supports("avx2");
-  if (avx2) return l1_2x4_avx2(a0, a1, b, len, out);
+  static const int level = __builtin_cpu_supports("avx512f") ? 2 : __builtin_cpu_supports("avx2") ? 1 : 0;
+  return level;
+#else
+  return 0;
 #endif
-  l1_1x4_portable(a0, b[0], b[1], b[2], b[3], len, out[0]);
-  l1_1x4_portable(a1, b[0], b[1], b[2], b[3], len, out[1]);
+}
+
+int& detail::relieff_simd() {
+  static int level = relieff_simd_supported();
+  return level;
+}
+
+namespace {
+
+bool simd_enabled() { return detail::relieff_simd() >= 1; }
+
+void max_lanes_4x4(const float* const a[4], const float* const b[4], std::size_t len, float out[4][4][kMaxLanes]) {
+#ifdef AFFORD_RELIEFF_AVX2
+  if (detail::relieff_simd() >= 2) return max_lanes_4x4_avx512(a, b, len, out);
+  if (detail::relieff_simd() == 1) return max_lanes_4x4_avx2(a, b, len, out);
+#endif
+  float s[4][4][kMaxLanes] = {};
+  for (std::size_t f = 0; f < len; f += kMaxLanes)
+    for (int r = 0; r < 4; ++r)
+      for (int q = 0; q < 4; ++q)
+        for (std::size_t l = 0; l < kMaxLanes; ++l) s[r][q][l] += std::max(a[r][f + l], b[q][f + l]);
+  std::copy(&s[0][0][0], &s[0][0][0] + 16 * kMaxLanes, &out[0][0][0]);
+}
+
+// One panel's distances of four rows a to four rows b from the lane sums of max(a, b) and the
+// rows' own lane sums: each pair's lanes combined in order (the same bits on every CPU), the 16
+// pairs interleaved so that their sums do not wait on one another.
+void l1_from_lanes(const float m[4][4][kMaxLanes], const float* const a[4], const float* const b[4], float out[4][4]) {
+  float r[4][4] = {};
+  for (std::size_t l = 0; l < kMaxLanes; ++l)
+    for (int i = 0; i < 4; ++i)
+      for (int q = 0; q < 4; ++q) r[i][q] += (2.0f * m[i][q][l] - a[i][l]) - b[q][l];
+  std::copy(&r[0][0], &r[0][0] + 16, &out[0][0]);
 }
 
 void add_weighted_abs_diff(float* acc, const float* a, const float* b, float weight, std::size_t len) {
 #ifdef AFFORD_RELIEFF_AVX2
-  static const bool avx2 = __builtin_cpu_supports("avx2");
-  if (avx2) return add_weighted_abs_diff_avx2(acc, a, b, weight, len);
+  if (simd_enabled()) return add_weighted_abs_diff_avx2(acc, a, b, weight, len);
 #endif
   for (std::size_t f = 0; f < len; ++f) {
     const float d = std::abs(a[f] - b[f]);
@@ -176,8 +207,7 @@ void add_weighted_abs_diff(float* acc, const float* a, const float* b, float wei
 template <class T>
 void l1_1x4(const T* a, const T* b0, const T* b1, const T* b2, const T* b3, std::size_t len, T out[4]) {
 #ifdef AFFORD_RELIEFF_AVX2
-  static const bool avx2 = __builtin_cpu_supports("avx2");
-  if (avx2) return l1_1x4_avx2(a, b0, b1, b2, b3, len, out);
+  if (simd_enabled()) return l1_1x4_avx2(a, b0, b1, b2, b3, len, out);
 #endif
   l1_1x4_portable(a, b0, b1, b2, b3, len, out);
 }
@@ -205,23 +235,47 @@ std::vector<double> weights(const T* X, std::size_t n, std::size_t d, const std:
   const std::size_t m = sample.size();
 
   // --- range normalisation: (x - min) / range, 0 for a constant feature; rows padded with zeros
+  // Column blocks in parallel; v - v is 0 for a finite v and NaN otherwise, so `probe` flags a
+  // non-finite value without a branch in the loop (the first one is then found in order).
   std::vector<T> lo(d, std::numeric_limits<T>::infinity()), hi(d, -std::numeric_limits<T>::infinity());
-  for (std::size_t i = 0; i < n; ++i)
-    for (std::size_t f = 0; f < d; ++f) {
-      const T v = X[i * d + f];
-      if (!std::isfinite(v))
-        throw std::invalid_argument("feature " + std::to_string(f) + " of instance " + std::to_string(i) +
-                                    " is not finite: ReliefF needs finite values");
-      lo[f] = std::min(lo[f], v);
-      hi[f] = std::max(hi[f], v);
-    }
+  constexpr std::size_t kColumns = 512;
+  std::atomic<bool> finite{true};
+  parallel_for((d + kColumns - 1) / kColumns, c.n_threads, [&](std::size_t blk) {
+    const std::size_t f0 = blk * kColumns, f1 = std::min(d, f0 + kColumns);
+    T probe = 0;
+    for (std::size_t i = 0; i < n; ++i)
+      for (std::size_t f = f0; f < f1; ++f) {
+        const T v = X[i * d + f];
+        probe += v - v;
+        lo[f] = std::min(lo[f], v);
+        hi[f] = std::max(hi[f], v);
+      }
+    if (!(probe == 0)) finite = false;
+  });
+  if (!finite)
+    for (std::size_t i = 0; i < n; ++i)
+      for (std::size_t f = 0; f < d; ++f)
+        if (!std::isfinite(X[i * d + f]))
+          throw std::invalid_argument("feature " + std::to_string(f) + " of instance " + std::to_string(i) +
+                                      " is not finite: ReliefF needs finite values");
   std::vector<T> scale(d);
   for (std::size_t f = 0; f < d; ++f) scale[f] = hi[f] > lo[f] ? T(1) / (hi[f] - lo[f]) : T(0);
-  const std::size_t stride = (d + kLanes - 1) / kLanes * kLanes;
+  const std::size_t stride = (d + kMaxLanes - 1) / kMaxLanes * kMaxLanes;  // a multiple of both lane counts
   std::vector<T> Z(n * stride, T(0));
   parallel_for(n, c.n_threads, [&](std::size_t i) {
     for (std::size_t f = 0; f < d; ++f) Z[i * stride + f] = (X[i * d + f] - lo[f]) * scale[f];
   });
+
+  // Each row's lane sums per panel (float: the distances come from sums of max(a, b), above)
+  const std::size_t panels = (stride + kPanel - 1) / kPanel;
+  std::vector<float> lane_sums;
+  if constexpr (std::is_same_v<T, float>) {
+    lane_sums.assign(n * panels * kMaxLanes, 0.0f);
+    parallel_for(n, c.n_threads, [&](std::size_t i) {
+      for (std::size_t f = 0; f < stride; ++f)
+        lane_sums[(i * panels + f / kPanel) * kMaxLanes + f % kMaxLanes] += Z[i * stride + f];
+    });
+  }
 
   // --- every pairwise distance, a tile of kTile x kTile instances at a time (upper triangle)
   const std::size_t tiles = (n + kTile - 1) / kTile;
@@ -236,42 +290,48 @@ std::vector<double> weights(const T* X, std::size_t n, std::size_t d, const std:
       const std::size_t len = std::min(kPanel, stride - p);
       std::size_t i = i0;
       if constexpr (std::is_same_v<T, float>) {
-        // Two rows at a time against four: fewer loads per distance. Pairs with j <= i (the
-        // diagonal tiles' lower halves) are computed and dropped.
-        for (; i + 2 <= i1; i += 2) {
-          std::size_t j = j0;
-          for (; j + 4 <= j1; j += 4) {
-            if (j + 3 <= i) continue;  // wholly below the diagonal
-            const float* b[4] = {&Z[j * stride + p], &Z[(j + 1) * stride + p], &Z[(j + 2) * stride + p],
-                                 &Z[(j + 3) * stride + p]};
-            float out[2][4];
-            l1_2x4(&Z[i * stride + p], &Z[(i + 1) * stride + p], b, len, out);
-            for (int r = 0; r < 2; ++r)
-              for (int q = 0; q < 4; ++q)
-                if (j + q > i + r) D[(i + r) * n + j + q] += out[r][q];
+        // Four rows at a time against four: fewer loads per distance. Rows past the tile's end
+        // repeat its last row and are dropped, as are pairs with j <= i (the diagonal tiles'
+        // lower halves).
+        const std::size_t panel = p / kPanel;
+        for (; i < i1; i += 4) {
+          const float *a[4], *sa[4];  // rows and their lane sums
+          for (std::size_t r = 0; r < 4; ++r) {
+            const std::size_t row = std::min(i + r, i1 - 1);
+            a[r] = &Z[row * stride + p];
+            sa[r] = &lane_sums[(row * panels + panel) * kMaxLanes];
           }
-          for (std::size_t r = i; r < i + 2; ++r)
-            for (std::size_t jj = std::max(j, r + 1); jj < j1; ++jj) {
-              const float* b = &Z[jj * stride + p];
-              float out[4];
-              l1_1x4(&Z[r * stride + p], b, b, b, b, len, out);
-              D[r * n + jj] += out[0];
+          for (std::size_t j = j0; j < j1; j += 4) {
+            if (j + 3 <= i) continue;  // wholly below the diagonal
+            const float *b[4], *sb[4];
+            for (std::size_t q = 0; q < 4; ++q) {
+              const std::size_t row = std::min(j + q, j1 - 1);
+              b[q] = &Z[row * stride + p];
+              sb[q] = &lane_sums[(row * panels + panel) * kMaxLanes];
             }
+            float m[4][4][kMaxLanes], dist[4][4];
+            max_lanes_4x4(a, b, len, m);
+            l1_from_lanes(m, sa, sb, dist);
+            for (std::size_t r = 0; r < 4 && i + r < i1; ++r)
+              for (std::size_t q = 0; q < 4 && j + q < j1; ++q)
+                if (j + q > i + r) D[(i + r) * n + j + q] += dist[r][q];
+          }
         }
-      }
-      for (; i < i1; ++i) {
-        const T* a = &Z[i * stride + p];
-        std::size_t j = std::max(j0, i + 1);
-        for (; j + 4 <= j1; j += 4) {
-          T out[4];
-          l1_1x4(a, &Z[j * stride + p], &Z[(j + 1) * stride + p], &Z[(j + 2) * stride + p], &Z[(j + 3) * stride + p],
-                 len, out);
-          for (int q = 0; q < 4; ++q) D[i * n + j + q] += out[q];
-        }
-        for (; j < j1; ++j) {
-          T out[4];
-          l1_1x4(a, &Z[j * stride + p], &Z[j * stride + p], &Z[j * stride + p], &Z[j * stride + p], len, out);
-          D[i * n + j] += out[0];
+      } else {
+        for (; i < i1; ++i) {
+          const T* a = &Z[i * stride + p];
+          std::size_t j = std::max(j0, i + 1);
+          for (; j + 4 <= j1; j += 4) {
+            T out[4];
+            l1_1x4(a, &Z[j * stride + p], &Z[(j + 1) * stride + p], &Z[(j + 2) * stride + p], &Z[(j + 3) * stride + p],
+                   len, out);
+            for (int q = 0; q < 4; ++q) D[i * n + j + q] += out[q];
+          }
+          for (; j < j1; ++j) {
+            T out[4];
+            l1_1x4(a, &Z[j * stride + p], &Z[j * stride + p], &Z[j * stride + p], &Z[j * stride + p], len, out);
+            D[i * n + j] += out[0];
+          }
         }
       }
     }

@@ -120,6 +120,27 @@ TEST(ReliefF, ThreadsDoNotChangeABitAndFloatAgreesWithDouble) {
   for (std::size_t f = 0; f < s.d; ++f) EXPECT_NEAR(wf[f], one[f], 1e-5) << f;
 }
 
+// The portable loops (CPUs without AVX2), the AVX2 and the AVX-512 kernels find the same
+// neighbours: equal weights, here with several feature panels, an odd instance count (a tile's
+// last rows alone) and d not a multiple of the lane count; and float agrees with the double
+// reference of Algorithm 2.
+TEST(ReliefF, EverySimdLevelGivesTheSameWeights) {
+  const Data s = make(75, 2501, 5);
+  const std::vector<float> Xf(s.X.begin(), s.X.end());
+  ReliefFConfig c;
+  c.n_neighbors = 7;
+  c.n_threads = 2;
+  const std::vector<double> simd = relieff_weights(Xf.data(), s.n, s.d, s.y.data(), c);
+  const int best = detail::relieff_simd_supported();
+  for (int level = 0; level < best; ++level) {
+    detail::relieff_simd() = level;
+    EXPECT_EQ(relieff_weights(Xf.data(), s.n, s.d, s.y.data(), c), simd) << "level " << level;
+  }
+  detail::relieff_simd() = best;
+  const std::vector<double> ref = reference(s.X, s.n, s.d, s.y, 7, relieff_sample(s.n, c));
+  for (std::size_t f = 0; f < s.d; ++f) EXPECT_NEAR(simd[f], ref[f], 1e-5) << f;
+}
+
 TEST(ReliefF, BadInputIsNamed) {
   Data s = make(30, 4, 4);
   ReliefFConfig c;

@@ -4,7 +4,8 @@
 // range-normalised features, and
 //     w_f = (1 / m) sum_r [ (1/k) sum_misses |x_rf - x_mf| - (1/k) sum_hits |x_rf - x_hf| ] / range_f.
 // Distances and differences use float accumulation for float input (lanes summed in a fixed order,
-// so every CPU gives the same bits) and double for double input.
+// so every CPU gives the same bits; distances as sum (2 max(a, b) - a - b), one max and one add an
+// element) and double for double input (sum |a - b|).
 // A feature constant over the data has range 0 and weight 0.
 #include <cstddef>
 #include <cstdint>
@@ -31,5 +32,13 @@ std::vector<double> relieff_weights(const double* X, std::size_t n, std::size_t 
 
 // The instances a config samples from n (ascending when all are used), for reports and tests.
 std::vector<std::size_t> relieff_sample(std::size_t n, const ReliefFConfig& config);
+
+namespace detail {
+// Which kernels run: 0 portable loops, 1 AVX2, 2 AVX-512 for the distances (AVX2 elsewhere); by
+// default the best the CPU has (relieff_simd_supported). Tests step it down to check that every
+// level finds the same neighbours.
+int relieff_simd_supported();
+int& relieff_simd();
+}  // namespace detail
 
 }  // namespace afford
