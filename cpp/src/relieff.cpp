@@ -79,6 +79,12 @@ void l1_1x4_portable(const T* a, const T* b0, const T* b1, const T* b2, const T*
 // portable loop does, so every path gives the same bits. With the rows' own lane sums,
 // sum_f |a - b| = sum_f (2 max(a, b) - a - b): one max and one add an element instead of a
 // subtraction, a mask and an add.
+// GCC 12's own _mm512_max_ps trips -Wmaybe-uninitialized on its internal _mm512_undefined_ps
+// (GCC bug 105593); nothing here is uninitialised.
+#if !defined(__clang__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
 __attribute__((target("avx512f"))) void max_lanes_4x4_avx512(const float* const a[4], const float* const b[4],
                                                              std::size_t len, float out[4][4][kMaxLanes]) {
   __m512 s[4][4];
@@ -98,6 +104,9 @@ __attribute__((target("avx512f"))) void max_lanes_4x4_avx512(const float* const 
   for (int r = 0; r < 4; ++r)
     for (int q = 0; q < 4; ++q) _mm512_storeu_ps(out[r][q], s[r][q]);
 }
+#if !defined(__clang__)
+#pragma GCC diagnostic pop
+#endif
 
 // The same lanes with AVX2: lanes 0-7 and 8-15 in two registers, one row a at a time.
 __attribute__((target("avx2"))) void max_lanes_4x4_avx2(const float* const a[4], const float* const b[4],
