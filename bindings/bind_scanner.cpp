@@ -71,7 +71,23 @@ void BindScanner(py::module_& m) {
           "rad, the mirror angle of each column")
       .def_property_readonly(
           "betas", [](const RangeImage& img) { return py::array_t<double>(img.betas.size(), img.betas.data()); },
-          "rad, the pitch angle of each row");
+          "rad, the pitch angle of each row")
+      .def(
+          "points",
+          [](const RangeImage& img) {
+            std::vector<float> p;
+            {
+              py::gil_scoped_release release;
+              p = points_in_world(img);
+            }
+            auto* owner = new std::vector<float>(std::move(p));
+            py::capsule free_when_done(owner, [](void* q) { delete static_cast<std::vector<float>*>(q); });
+            const py::ssize_t f = sizeof(float);
+            return py::array_t<float>({static_cast<py::ssize_t>(img.rows), static_cast<py::ssize_t>(img.cols),
+                                       py::ssize_t{3}},
+                                      {img.cols * 3 * f, 3 * f, f}, owner->data(), free_when_done);
+          },
+          "World-frame points of the beams, float32 (rows, cols, 3) metres; NaN where nothing returned.");
 
   m.attr("NO_RETURN") = py::float_(kNoReturn);
   m.def("scan", &scan, py::arg("world"), py::arg("scanner"), py::arg_v("config", ScannerConfig{}, "ScannerConfig()"),

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 #include "afford/error.hpp"
@@ -390,6 +391,24 @@ RangeImage scan(const World& world, const Pose& scanner, const ScannerConfig& co
       }
   }
   return img;
+}
+
+std::vector<float> points_in_world(const RangeImage& image) {
+  const std::size_t rows = static_cast<std::size_t>(image.rows), cols = static_cast<std::size_t>(image.cols);
+  if (image.ranges.size() != rows * cols || image.alphas.size() != cols || image.betas.size() != rows)
+    throw std::invalid_argument("range image: ranges, alphas and betas do not match rows x cols");
+  std::vector<float> out(rows * cols * 3, std::numeric_limits<float>::quiet_NaN());
+  const Eigen::Matrix3d R = image.scanner_pose.orientation.toRotationMatrix();
+  const Eigen::Vector3d& o = image.scanner_pose.position;
+  const ScannerConfig geometry;  // direction() depends on the angles alone
+  for (std::size_t i = 0; i < rows; ++i)
+    for (std::size_t j = 0; j < cols; ++j) {
+      const float r = image.ranges[i * cols + j];
+      if (!std::isfinite(r)) continue;
+      const Eigen::Vector3d p = o + R * (double(r) * geometry.direction(image.alphas[j], image.betas[i]));
+      for (int k = 0; k < 3; ++k) out[(i * cols + j) * 3 + k] = static_cast<float>(p[k]);
+    }
+  return out;
 }
 
 }  // namespace afford

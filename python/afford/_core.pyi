@@ -1082,6 +1082,10 @@ class RangeImage:
     """
     A scan: ranges (rows x cols, float32 metres, +inf = no return), the angle of each column (alpha) and row (beta), and the scanner pose.
     """
+    def points(self) -> numpy.typing.NDArray[numpy.float32]:
+        """
+        World-frame points of the beams, float32 (rows, cols, 3) metres; NaN where nothing returned.
+        """
     @property
     def alphas(self) -> numpy.typing.NDArray[numpy.float64]:
         """

@@ -119,6 +119,20 @@ def _learn(args: argparse.Namespace) -> int:
     return 0
 
 
+def _navigate(args: argparse.Namespace) -> int:
+    from afford.execution.report import format_results, navigate
+
+    if args.steps < 1:
+        raise ValueError(f"--steps must be at least 1, got {args.steps}")
+    heading = None if args.heading_deg.lower() == "none" else float(args.heading_deg)
+    results = navigate(args.model, args.world, args.steps, args.out, baseline=args.baseline, seed=args.seed,
+                       heading_deg=heading, video=not args.no_video, progress=not args.quiet)
+    print(format_results(results))
+    print(f"trajectory picture, video and results written to {args.out}")
+    _write_json(args.json, results)
+    return 0
+
+
 def _bench(args: argparse.Namespace) -> int:
     from afford.bench import explore, features, physics, relieff, scan
 
@@ -197,6 +211,20 @@ def build_parser() -> argparse.ArgumentParser:
     learn.add_argument("--no-compare", action="store_true", help="skip the comparison of classifiers")
     learn.add_argument("--json", metavar="PATH", help="also write the results as JSON")
     learn.set_defaults(func=_learn)
+
+    nav = sub.add_parser("navigate", help="execution mode: drive through a world choosing afforded behaviours")
+    nav.add_argument("model", help="a model folder (afford learn --out DIR/model) or a shipped model: complex")
+    nav.add_argument("--world", default="cluttered_room", help="a shipped world's name or an XML file")
+    nav.add_argument("--steps", type=int, default=60, help="decisions to take")
+    nav.add_argument("--out", required=True, metavar="DIR", help="where the picture, videos and results go")
+    nav.add_argument("--baseline", action="store_true", help="also run the obstacle-avoidance baseline")
+    nav.add_argument("--seed", type=int, default=0, help="seed of the random turns and the scanner noise")
+    nav.add_argument("--heading-deg", default="0", metavar="DEG",
+                     help="preferred world heading in degrees, or 'none' for straight on (default 0: +x)")
+    nav.add_argument("--no-video", action="store_true", help="skip the MP4 videos")
+    nav.add_argument("--quiet", action="store_true", help="no progress bar")
+    nav.add_argument("--json", metavar="PATH", help="also write the results as JSON")
+    nav.set_defaults(func=_navigate)
 
     bench = sub.add_parser("bench", help="benchmarks against the anchors (prints, and writes JSON with --json)")
     bench.add_argument("suite", choices=["physics", "scan", "features", "explore", "relieff"])

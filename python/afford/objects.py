@@ -15,6 +15,9 @@ from afford._core import ObjectSpec, Pose, Shape, ShapeType
 CONCRETE_DENSITY = 2400.0
 #: Coulomb friction of objects (a contact's coefficient is the geometric mean of both sides).
 OBJECT_FRICTION = 0.6
+#: The colour each category is drawn in (r, g, b in [0, 1]); pictures only.
+COLOURS = {"box": (0.72, 0.55, 0.35), "sphere": (0.85, 0.33, 0.31), "upright-cylinder": (0.33, 0.47, 0.75),
+           "lying-cylinder": (0.40, 0.70, 0.42), "wall": (0.75, 0.75, 0.75)}
 
 
 def _spec(name: str, label: str, shape: Shape, x: float, y: float, z: float, yaw: float, density: float) -> ObjectSpec:
@@ -25,6 +28,7 @@ def _spec(name: str, label: str, shape: Shape, x: float, y: float, z: float, yaw
     spec.pose = Pose.from_rpy([x, y, z], 0.0, 0.0, yaw)
     spec.density = density
     spec.friction = OBJECT_FRICTION
+    spec.color = list(COLOURS.get(label, (0.6, 0.6, 0.6)))
     spec.validate()
     return spec
 
@@ -56,3 +60,10 @@ def lying_cylinder(name: str, diameter: float, length: float, x: float, y: float
     axis_on_y = Pose.from_rpy([0.0, 0.0, 0.0], math.pi / 2, 0.0, 0.0)
     shape = Shape(ShapeType.CYLINDER, [diameter / 2, length, 0.0], axis_on_y)
     return _spec(name, "lying-cylinder", shape, x, y, diameter / 2, yaw, density)
+
+
+def wall(name: str, size: tuple[float, float, float], x: float, y: float, yaw: float = 0.0) -> ObjectSpec:
+    """A fixed wall segment (a box attached to the world) of side lengths ``size`` (m) standing at (x, y)."""
+    spec = _spec(name, "wall", Shape(ShapeType.BOX, list(size)), x, y, size[2] / 2, yaw, CONCRETE_DENSITY)
+    spec.fixed = True
+    return spec

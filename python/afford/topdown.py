@@ -108,3 +108,49 @@ def save_behaviour_picture(path: str | Path, free: Sequence[Outcome], in_world: 
         ax.set_ylim(-1.25, 1.25)
     fig.tight_layout()
     return save_figure(fig, path)
+
+
+def wheel_trails(path: FloatArray, robot: RobotDescription) -> tuple[FloatArray, FloatArray]:
+    """The left and right wheels' ground tracks of a body path (n, 3) x, y, yaw: the path shifted by
+    half the wheel track to either side."""
+    half = robot.wheel_track / 2
+    side = np.stack([-np.sin(path[:, 2]), np.cos(path[:, 2])], 1) * half
+    return path[:, :2] + side, path[:, :2] - side
+
+
+def draw_run(ax: object, objects: Sequence[ObjectSpec], end_poses: dict[str, Pose], path: FloatArray,
+             robot: RobotDescription, title: str, events: Sequence[tuple[float, float, str]] = ()) -> None:
+    """A navigation run from above (Figure 6.13): each object where it started (dotted outline) and
+    where it ended (filled), the wheel trails, and marked events (x, y, kind) with kind "stall" or
+    "random-turn"."""
+    from matplotlib.axes import Axes
+    from matplotlib.patches import Polygon
+
+    assert isinstance(ax, Axes)
+    for o in objects:
+        end = end_poses.get(o.name, o.pose)
+        moved = np.linalg.norm(np.asarray(end.position)[:2] - np.asarray(o.pose.position)[:2]) > 0.01
+        for shape in o.shapes:
+            if moved:
+                ax.add_patch(Polygon(footprint(shape, o.pose), closed=True, fill=False, edgecolor="0.4",
+                                     linestyle=":", linewidth=0.7))
+            ax.add_patch(Polygon(footprint(shape, end), closed=True, facecolor=tuple(o.color), edgecolor="0.2",
+                                 linewidth=0.6, alpha=0.9))
+    left, right = wheel_trails(path, robot)
+    for trail in (left, right):
+        ax.plot(trail[:, 0], trail[:, 1], "-", color="tab:blue", linewidth=0.8)
+    x0, y0, yaw0 = path[0]
+    ax.add_patch(Polygon(robot_outline(x0, y0, yaw0, robot), closed=True, facecolor="0.85", edgecolor="black"))
+    x1, y1, yaw1 = path[-1]
+    ax.add_patch(Polygon(robot_outline(x1, y1, yaw1, robot), closed=True, fill=False, edgecolor="tab:blue"))
+    marks = {"stall": ("o", "tab:red", "stalled"), "random-turn": ("x", "black", "random turn")}
+    for kind, (marker, colour, name) in marks.items():
+        pts = np.array([(x, y) for x, y, k in events if k == kind]).reshape(-1, 2)
+        if len(pts):
+            ax.plot(pts[:, 0], pts[:, 1], marker, color=colour, markersize=5, linestyle="none", label=name)
+    if events:
+        ax.legend(loc="upper right", fontsize=7)
+    ax.set_aspect("equal")
+    ax.set_title(title, fontsize=9)
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")

@@ -48,6 +48,26 @@ def test_an_object_ahead_is_nearer_than_the_floor_behind_it() -> None:
     assert img.ranges[centre_row, 45] == pytest.approx(expected, abs=1e-6)
 
 
+def test_points_lie_on_the_surfaces_the_beams_hit() -> None:
+    # A box face 0.85 m ahead and the floor: every return is a point of one of them (world frame),
+    # at its measured range from the scanner; beams that hit nothing are NaN.
+    spec = WorldSpec(robot=RobotStart(), objects=[afford.box("b", (0.3, 3.0, 2.0), 1.0, 0.0)])
+    world = World(spec)
+    img = world.robot.scan(small())
+    P = img.points()
+    assert P.shape == (91, 91, 3) and P.dtype == np.float32
+    ok = np.isfinite(img.ranges)
+    assert np.array_equal(np.isnan(P[..., 0]), ~ok)
+    origin = np.asarray(img.scanner_pose.position)
+    assert np.allclose(np.linalg.norm(P[ok] - origin, axis=1), img.ranges[ok], atol=2e-6)
+    pts = P[ok].astype(np.float64)
+    on_floor = np.abs(pts[:, 2]) < 1e-5
+    on_face = np.abs(pts[:, 0] - 0.85) < 1e-5
+    robot_parts = np.hypot(pts[:, 0], pts[:, 1]) < 0.4
+    assert on_face.sum() > 500 and on_floor.sum() > 100
+    assert np.all(on_floor | on_face | robot_parts)
+
+
 def test_both_backends_agree_from_python() -> None:
     world = afford.load_world("complex_arena")
     a = world.robot.scan(small(), ScanBackend.ANALYTIC).ranges

@@ -66,6 +66,10 @@ struct RangeImage {
 // real range equals; features treat it as "no return", never as a distance.
 constexpr float kNoReturn = std::numeric_limits<float>::infinity();
 
+// The world-frame point (m) of every beam, row-major rows x cols x 3 (x, y, z): the scanner origin
+// plus range times the beam's direction, rotated by the scanner pose; NaN where nothing returned.
+std::vector<float> points_in_world(const RangeImage& image);
+
 // How rays are cast.
 enum class ScanBackend {
   Analytic,  // exact intersections, slice-culled (the default)

@@ -269,6 +269,31 @@ class AffordanceModel:
         np.savez(out / "model.npz", **plain)
         return out
 
+    @staticmethod
+    def shipped() -> dict[str, Path]:
+        """The models installed with the package, by name: ``complex`` was learned from 2,000 trials
+        of the complex environment (Table 6.1), as `afford learn` reports it in the README."""
+        root = Path(__file__).resolve().parent.parent / "models"
+        return {p.parent.name: p.parent for p in sorted(root.glob("*/model.json"))}
+
+    @classmethod
+    def resolve(cls, name: str | Path) -> Path:
+        """A model folder: an existing folder, or the name of a shipped model.
+
+        Raises
+        ------
+        FileNotFoundError
+            Naming the shipped models, when ``name`` is neither.
+        """
+        path = Path(name)
+        if path.is_dir():
+            return path
+        shipped = cls.shipped()
+        if str(name) in shipped:
+            return shipped[str(name)]
+        raise FileNotFoundError(f"no model '{name}': expected a folder written by AffordanceModel.save or one of "
+                                f"the shipped models: {', '.join(shipped) or 'none'}")
+
     @classmethod
     def load(cls, folder: str | Path, layout: FeatureLayout | None = None) -> AffordanceModel:
         """Reads a saved model and checks it completely.
@@ -276,12 +301,14 @@ class AffordanceModel:
         Raises
         ------
         FileNotFoundError
-            When model.json or model.npz is missing.
+            When model.json or model.npz is missing. ``folder`` may also name a shipped model.
         ValueError
             For another schema or version, a layout other than `layout` (default FeatureLayout()),
             or arrays of the wrong shape, type or values.
         """
         folder = Path(folder)
+        if not folder.exists() and str(folder) in cls.shipped():
+            folder = cls.shipped()[str(folder)]
         for f in ("model.json", "model.npz"):
             if not (folder / f).is_file():
                 raise FileNotFoundError(f"no {f} in {folder}: expected a folder written by AffordanceModel.save")

@@ -1,0 +1,232 @@
+"""Execution mode (thesis 5.4, Figure 5.12; 6.5, Figure 6.13): ask the policy which behaviour the
+surroundings afford, in the motivation's order; perform the first afforded one; stop and perceive
+again; turn on the spot by a random angle when nothing is afforded.
+
+Every step is recorded: the robot's path, what was asked and answered, what the robot touched and
+which objects moved, so the metrics of a run come from what the physics did, not from labels.
+Object labels (box, sphere, ...) appear only in the reports, never in a decision.
+"""
+
+from __future__ import annotations
+
+import math
+import random
+from collections import Counter
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+from afford._core import Behaviour, Pose, World
+from afford.execution.motivation import Motivation
+from afford.execution.policies import Decision, Policy
+from afford.exploration.trial import behaviours as table_behaviours
+
+#: Labels whose objects the thesis's robot should drive around (Figure 6.13): touching them counts
+#: as a blocking contact in the reports. Physics never reads a label.
+BLOCKING_LABELS = ("box", "upright-cylinder", "wall")
+#: Labels of objects it may push out of its way.
+PUSHABLE_LABELS = ("sphere", "lying-cylinder")
+
+SPIN_SPEED = 0.15  # m/s at the wheel rims, opposite on the two sides, for the random turn on the spot
+
+
+@dataclass
+class Step:
+    """One decision and what followed (world frame; metres and radians)."""
+
+    index: int
+    decision: Decision
+    behaviour: str                   # performed: a behaviour's name, or "random-turn"
+    success: bool                    # the behaviour's success criterion (a random turn: always True)
+    path: npt.NDArray[np.float64]    # (n, 3) x, y, yaw of the robot per control step
+    touched: list[str]               # objects the robot touched
+    moved: dict[str, float]          # objects that moved more than 1 cm in this step, by how much (m)
+    object_poses: dict[str, Pose]    # every portable object's pose after the step
+
+    @property
+    def random_turn(self) -> bool:
+        return self.decision.behaviour is None
+
+    @property
+    def stalled(self) -> bool:
+        """An afforded behaviour chosen, and its success criterion not met."""
+        return not self.random_turn and not self.success
+
+
+@dataclass
+class NavigationRun:
+    """A whole run: its steps, the objects' labels and start poses, and the summary metrics."""
+
+    policy: str
+    heading: float | None = None  # the motivation's preferred world heading (rad), None = straight on
+    steps: list[Step] = field(default_factory=list)
+    labels: dict[str, str] = field(default_factory=dict)
+    start_poses: dict[str, Pose] = field(default_factory=dict)
+    start: tuple[float, float, float] = (0.0, 0.0, 0.0)
+
+    def path(self) -> npt.NDArray[np.float64]:
+        """The robot's whole path, (n, 3) x, y, yaw."""
+        if not self.steps:
+            return np.array([self.start])
+        return np.concatenate([s.path for s in self.steps])
+
+    def distance(self) -> float:
+        p = self.path()
+        return float(np.sum(np.hypot(np.diff(p[:, 0]), np.diff(p[:, 1]))))
+
+    def progress(self) -> float:
+        """How far the run got (m): along the preferred heading when there is one, else the straight
+        distance from start to end."""
+        p = self.path()
+        d = p[-1, :2] - np.asarray(self.start[:2])
+        if self.heading is None:
+            return float(np.hypot(*d))
+        return float(d[0] * math.cos(self.heading) + d[1] * math.sin(self.heading))
+
+    def pushed(self, threshold: float = 0.05) -> dict[str, float]:
+        """Objects whose end position lies more than ``threshold`` (m) from their start, and how far."""
+        if not self.steps:
+            return {}
+        end = self.steps[-1].object_poses
+        out = {}
+        for name, p in end.items():
+            d = float(np.linalg.norm(np.asarray(p.position)[:2] - np.asarray(self.start_poses[name].position)[:2]))
+            if d > threshold:
+                out[name] = d
+        return out
+
+    def stuck(self, window: int = 10, radius: float = 0.3) -> bool:
+        """Whether the robot ended the run hemmed in: its last ``window`` steps all ended within
+        ``radius`` (m) of where they began."""
+        if len(self.steps) < window:
+            return False
+        ends = np.array([s.path[-1, :2] for s in self.steps[-window:]])
+        origin = self.steps[-window].path[0, :2]
+        return bool(np.all(np.hypot(*(ends - origin).T) < radius))
+
+    def metrics(self) -> dict[str, Any]:
+        """The run's figures: distance, steps, stalls, pushes and contacts, perception spent."""
+        label = self.labels.get
+        contacts = Counter(label(n, "unlabelled") for s in self.steps for n in s.touched)
+        pushed = self.pushed()
+        d = [s.decision for s in self.steps]
+
+        def share(part: str, whole: str) -> float | None:
+            total = sum(getattr(x, whole) for x in d)
+            return None if total == 0 else 1.0 - sum(getattr(x, part) for x in d) / total
+
+        return {
+            "policy": self.policy,
+            "distance_m": self.distance(),
+            "progress_m": self.progress(),
+            "steps": len(self.steps),
+            "stalls": sum(s.stalled for s in self.steps),
+            "random_turns": sum(s.random_turn for s in self.steps),
+            "pushed": sum(label(n) in PUSHABLE_LABELS for n in pushed),
+            "pushed_objects": {n: {"label": label(n, "unlabelled"), "moved_m": m} for n, m in sorted(pushed.items())},
+            "blocking_contacts": sum(c for lab, c in contacts.items() if lab in BLOCKING_LABELS),
+            "contacts_by_label": dict(sorted(contacts.items())),
+            "behaviours": dict(Counter(s.behaviour for s in self.steps)),
+            "stuck": self.stuck(),
+            "questions": sum(len(x.answers) for x in d),
+            "scan_rows_saved": share("rows", "full_rows"),
+            "grids_saved": share("grids", "full_grids"),
+            "features_saved": share("features", "full_features"),
+        }
+
+
+class Navigator:
+    """Drives the world's robot by a policy and a motivation.
+
+    Parameters
+    ----------
+    world
+        A world with a robot; the navigator moves it (call ``world.reset()`` to start over).
+    policy
+        What decides whether a behaviour is afforded: an AffordancePolicy or the ObstacleAvoidance baseline.
+    motivation
+        The preferred direction (default: straight on, as in the thesis's Figure 6.13).
+    seed
+        Seeds the random turns and the scanner noise of every step.
+    behaviours
+        Those the navigator may choose from (default: Table 5.1's seven).
+    turn_deg
+        Range of the random turn's angle when nothing is afforded (degrees; its side is random too).
+    retry_after_stall
+        Whether a behaviour that just stalled may be chosen again at the next step. The thesis's
+        navigator would (it has no memory), and can then push against the same obstacle step after
+        step; by default the navigator asks for the others first, once.
+    """
+
+    def __init__(self, world: World, policy: Policy, motivation: Motivation | None = None, seed: int = 0,
+                 behaviours: Sequence[Behaviour] | None = None, turn_deg: tuple[float, float] = (60.0, 180.0),
+                 retry_after_stall: bool = False) -> None:
+        if not world.has_robot:
+            raise ValueError("the world has no robot: add <robot> to its XML or a RobotStart to its spec")
+        lo, hi = turn_deg
+        if not (0 < lo <= hi <= 360):
+            raise ValueError(f"turn_deg must satisfy 0 < lo <= hi <= 360 degrees, got {turn_deg}")
+        self.world = world
+        self.policy = policy
+        self.motivation = motivation if motivation is not None else Motivation.forward()
+        self.behaviours = list(behaviours) if behaviours is not None else table_behaviours()
+        self.turn_deg = turn_deg
+        self.retry_after_stall = retry_after_stall
+        self.seed = seed
+        self.rng = random.Random(seed)
+        spec = world.spec()
+        portable = [o for o in spec.objects if not o.fixed]
+        self.run = NavigationRun(
+            policy=policy.name, heading=self.motivation.heading, labels={o.name: o.label for o in spec.objects},
+            start_poses={o.name: world.pose(o.name) for o in portable})
+        p = world.robot.pose()
+        self.run.start = (float(p.position[0]), float(p.position[1]), p.yaw)
+        self._portable = [o.name for o in portable]
+        # The random turn on the spot: its rate from a free-space trial (rad per 80 ms control step).
+        probe = Behaviour("random-turn", -SPIN_SPEED, SPIN_SPEED, 20)
+        self._spin_rate = abs(world.robot.free_space_outcome(probe).heading_change) / 20
+
+    def _random_turn(self) -> Behaviour:
+        angle = math.radians(self.rng.uniform(*self.turn_deg))
+        steps = max(1, round(angle / self._spin_rate))
+        v = SPIN_SPEED if self.rng.random() < 0.5 else -SPIN_SPEED
+        return Behaviour("random-turn", -v, v, steps)
+
+    def step(self) -> Step:
+        robot = self.world.robot
+        index = len(self.run.steps)
+        before = {n: self.world.pose(n) for n in self._portable}
+        ranked = self.motivation.rank(robot, self.behaviours)
+        if not self.retry_after_stall and self.run.steps and self.run.steps[-1].stalled:
+            ranked = [b for b in ranked if b.name != self.run.steps[-1].behaviour]
+        decision = self.policy.choose(robot, ranked, seed=self.seed * 1_000_003 + index)
+        if decision.behaviour is None:
+            behaviour = self._random_turn()
+        else:
+            behaviour = next(b for b in self.behaviours if b.name == decision.behaviour)
+        outcome = robot.perform(behaviour)
+        after = {n: self.world.pose(n) for n in self._portable}
+        moved = {}
+        for n in self._portable:
+            d = float(np.linalg.norm(np.asarray(after[n].position) - np.asarray(before[n].position)))
+            if d > 0.01:
+                moved[n] = d
+        step = Step(index=index, decision=decision, behaviour=behaviour.name,
+                    success=True if decision.behaviour is None else bool(outcome.success),
+                    path=np.array(outcome.path, dtype=np.float64), touched=list(outcome.touched), moved=moved,
+                    object_poses=after)
+        self.run.steps.append(step)
+        return step
+
+    def navigate(self, steps: int, progress: bool = False) -> NavigationRun:
+        """Takes ``steps`` more steps (with a tqdm bar when ``progress``) and returns the run so far."""
+        if steps < 0:
+            raise ValueError(f"steps must be >= 0, got {steps}")
+        from tqdm import tqdm
+
+        for _ in tqdm(range(steps), desc=f"navigate ({self.policy.name})", unit="step", disable=not progress):
+            self.step()
+        return self.run

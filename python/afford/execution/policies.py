@@ -1,0 +1,150 @@
+"""How execution mode decides what the surroundings afford.
+
+* :class:`AffordancePolicy` asks a learned :class:`~afford.learning.AffordanceModel`, behaviour by
+  behaviour in the motivation's order, perceiving only what was learned relevant to each: the
+  scanner sweeps only that behaviour's band of rows, features are computed only on its grids, and
+  only its relevant features reach its SVM (thesis 5.4.1-5.4.2).
+* :class:`ObstacleAvoidance` is the classic baseline: everything the scan sees above the ground is
+  an obstacle, and a behaviour is free when no scanned point lies in the area the robot's body
+  sweeps along that behaviour's free-space path.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Protocol
+
+import numpy as np
+import numpy.typing as npt
+
+from afford._core import Behaviour, Robot, ScannerConfig
+from afford.learning import AffordanceModel
+
+
+@dataclass
+class Decision:
+    """What a policy chose, what it asked on the way, and what its perception cost.
+
+    ``behaviour`` is None when nothing was afforded. ``rows``, ``grids`` and ``features`` count the
+    beam rows scanned, grids computed and features read; ``full_*`` what full perception of the
+    same questions would have cost (one full scan, all grids, all features per question)."""
+
+    behaviour: str | None
+    answers: dict[str, bool] = field(default_factory=dict)
+    rows: int = 0
+    grids: int = 0
+    features: int = 0
+    full_rows: int = 0
+    full_grids: int = 0
+    full_features: int = 0
+
+
+class Policy(Protocol):
+    name: str
+
+    def choose(self, robot: Robot, ranked: Sequence[Behaviour], seed: int) -> Decision:
+        """The first behaviour of ``ranked`` the surroundings afford (scanner noise seeded by ``seed``)."""
+        ...
+
+
+def _scanner(base: ScannerConfig | None, seed: int) -> ScannerConfig:
+    cfg = ScannerConfig()
+    if base is not None:
+        for name in ("rows", "cols", "alpha_min", "alpha_max", "beta_min", "beta_max", "max_range", "noise_sigma"):
+            setattr(cfg, name, getattr(base, name))
+    cfg.seed = seed
+    return cfg
+
+
+class AffordancePolicy:
+    """Perceives each behaviour's affordance with its learned relevant features only."""
+
+    name = "affordances"
+
+    def __init__(self, model: AffordanceModel, scanner: ScannerConfig | None = None) -> None:
+        self.model = model
+        self.scanner = scanner
+
+    def choose(self, robot: Robot, ranked: Sequence[Behaviour], seed: int) -> Decision:
+        layout = self.model.layout
+        total_rows = layout.grid_rows * 2 * layout.pixels_per_grid
+        total_grids = layout.grid_rows * layout.grid_cols
+        d = Decision(None)
+        for b in ranked:
+            if b.name not in self.model.behaviours:
+                continue
+            begin, end = self.model.scan_band([b.name])
+            afforded = self.model.predict_scan(robot, _scanner(self.scanner, seed), [b.name])[b.name]
+            d.answers[b.name] = afforded
+            d.rows += end - begin
+            d.grids += len(self.model.relevant_grids(b.name))
+            d.features += int(self.model.behaviours[b.name].relevant.size)
+            d.full_rows += total_rows
+            d.full_grids += total_grids
+            d.full_features += layout.size
+            if afforded:
+                d.behaviour = b.name
+                break
+        return d
+
+
+class ObstacleAvoidance:
+    """Treats every scanned point above the ground as an obstacle.
+
+    A behaviour is free when no point higher than ``min_height`` (m) and lower than the robot's
+    height plus ``margin`` lies within ``margin`` (m) of the robot's rectangle at any pose of the
+    behaviour's free-space path. Points within the robot's own rectangle now (its own parts, seen
+    at the bottom of every scan) are left out."""
+
+    name = "obstacle-avoidance"
+
+    def __init__(self, margin: float = 0.03, min_height: float = 0.03, scanner: ScannerConfig | None = None) -> None:
+        if not (math.isfinite(margin) and margin >= 0 and math.isfinite(min_height) and min_height >= 0):
+            raise ValueError(f"margin and min_height must be finite metres >= 0, got {margin} and {min_height}")
+        self.margin = margin
+        self.min_height = min_height
+        self.scanner = scanner
+
+    def obstacles(self, robot: Robot, seed: int) -> npt.NDArray[np.float64]:
+        """The scan's obstacle points as (n, 2) x, y in the robot frame (m)."""
+        image = robot.scan(_scanner(self.scanner, seed))
+        P = np.asarray(image.points(), dtype=np.float64).reshape(-1, 3)
+        P = P[np.isfinite(P[:, 0])]
+        pose = robot.pose()
+        R, c = pose.rotation_matrix(), pose.position
+        local = (P - c) @ R  # world -> robot frame
+        length, width, height = robot.description.extent()
+        keep = (local[:, 2] > self.min_height) & (local[:, 2] < height + self.margin)
+        local = local[keep]
+        own = (np.abs(local[:, 0]) <= length / 2 + self.margin) & (np.abs(local[:, 1]) <= width / 2 + self.margin)
+        reach = np.hypot(local[:, 0], local[:, 1]) < 2.5  # no behaviour sweeps farther
+        return np.asarray(local[~own & reach, :2], dtype=np.float64)
+
+    def is_free(self, robot: Robot, behaviour: Behaviour, points: npt.NDArray[np.float64]) -> bool:
+        """Whether no obstacle point lies in the area the behaviour's free-space path sweeps."""
+        if points.size == 0:
+            return True
+        length, width, _ = robot.description.extent()
+        hl, hw = length / 2 + self.margin, width / 2 + self.margin
+        # (x, y, yaw) per control step from the origin, robot frame: at most 2.4 cm apart, so the
+        # rectangles (45 cm long) overlap and the swept area has no gaps.
+        path = robot.free_space_outcome(behaviour).path
+        x, y, yaw = path[:, 0:1], path[:, 1:2], path[:, 2:3]
+        dx, dy = points[None, :, 0] - x, points[None, :, 1] - y
+        u = np.cos(yaw) * dx + np.sin(yaw) * dy
+        v = -np.sin(yaw) * dx + np.cos(yaw) * dy
+        return not bool(np.any((np.abs(u) <= hl) & (np.abs(v) <= hw)))
+
+    def choose(self, robot: Robot, ranked: Sequence[Behaviour], seed: int) -> Decision:
+        layout_rows = _scanner(self.scanner, seed).rows
+        points = self.obstacles(robot, seed)
+        d = Decision(None, rows=layout_rows, full_rows=layout_rows)
+        for b in ranked:
+            free = self.is_free(robot, b, points)
+            d.answers[b.name] = free
+            if free:
+                d.behaviour = b.name
+                break
+        return d

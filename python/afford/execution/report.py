@@ -1,0 +1,163 @@
+"""Pictures and videos of navigation runs (Figure 6.13): top-down trajectories with wheel trails,
+side by side for the learned policy and the baseline, and an MP4 of a run."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+
+from afford._core import ObjectSpec, Pose, RobotDescription
+from afford.execution.navigator import NavigationRun
+from afford.figures import pyplot, save_figure
+from afford.topdown import draw_run, footprint, robot_outline, wheel_trails
+
+
+def _events(run: NavigationRun) -> list[tuple[float, float, str]]:
+    out = []
+    for s in run.steps:
+        x, y = (float(v) for v in s.path[0, :2])
+        if s.random_turn:
+            out.append((x, y, "random-turn"))
+        elif s.stalled:
+            out.append((x, y, "stall"))
+    return out
+
+
+def _end_poses(run: NavigationRun) -> dict[str, Pose]:
+    return run.steps[-1].object_poses if run.steps else {}
+
+
+def save_trajectories(path: str | Path, objects: Sequence[ObjectSpec], runs: Sequence[NavigationRun],
+                      robot: RobotDescription) -> Path:
+    """One panel per run, side by side, each titled with its distance, stalls, pushes and contacts."""
+    fig, axes = pyplot().subplots(1, len(runs), figsize=(6.2 * len(runs), 4.6), dpi=130, squeeze=False)
+    xs = [float(o.pose.position[0]) for o in objects] or [0.0]
+    ys = [float(o.pose.position[1]) for o in objects] or [0.0]
+    for ax, run in zip(axes[0], runs, strict=True):
+        m = run.metrics()
+        title = (f"{run.policy}: {m['distance_m']:.1f} m in {m['steps']} steps, {m['stalls']} stalls, "
+                 f"{m['pushed']} pushed, {m['blocking_contacts']} blocking contacts")
+        draw_run(ax, objects, _end_poses(run), run.path(), robot, title, _events(run))
+        ax.set_xlim(min(xs) - 0.3, max(xs) + 0.3)
+        ax.set_ylim(min(ys) - 0.3, max(ys) + 0.3)
+    fig.tight_layout()
+    return save_figure(fig, path)
+
+
+def save_video(path: str | Path, objects: Sequence[ObjectSpec], run: NavigationRun, robot: RobotDescription,
+               fps: int = 25, pixels_per_m: float = 80.0, every: int = 2) -> Path:
+    """An MP4 of the run from above: the robot every ``every`` control steps with its wheel trails
+    so far; objects drawn where they stood when the step began. Written with OpenCV.
+
+    Raises
+    ------
+    RuntimeError
+        When OpenCV cannot open an MP4 writer on this machine.
+    """
+    import cv2
+
+    pts = np.concatenate([footprint(sh, o.pose) for o in objects for sh in o.shapes] + [run.path()[:, :2]])
+    lo, hi = pts.min(0) - 0.3, pts.max(0) + 0.3
+    w, h = (int(v) // 2 * 2 for v in (hi - lo) * pixels_per_m)  # even sizes for the codec
+
+    def px(xy: np.ndarray) -> np.ndarray:
+        q = (np.asarray(xy) - lo) * pixels_per_m
+        return np.stack([q[..., 0], h - q[..., 1]], -1).astype(np.int32)
+
+    out = Path(path)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    writer = cv2.VideoWriter(str(out), cv2.VideoWriter.fourcc(*"mp4v"), fps, (w, h))
+    if not writer.isOpened():
+        raise RuntimeError(f"OpenCV could not open an MP4 writer for {out}")
+    poses = {o.name: o.pose for o in objects}
+    trail: list[np.ndarray] = []
+    try:
+        for step in run.steps:
+            for k in range(0, len(step.path), every):
+                frame = np.full((h, w, 3), 255, np.uint8)
+                for o in objects:
+                    colour = tuple(int(255 * c) for c in reversed(list(o.color)))  # BGR
+                    for sh in o.shapes:
+                        cv2.fillPoly(frame, [px(footprint(sh, poses.get(o.name, o.pose)))], colour)
+                trail.append(step.path[k])
+                left, right = wheel_trails(np.array(trail), robot)
+                for t in (left, right):
+                    cv2.polylines(frame, [px(t)], False, (180, 120, 30), 1, cv2.LINE_AA)
+                x, y, yaw = step.path[k]
+                cv2.polylines(frame, [px(robot_outline(x, y, yaw, robot))], True, (0, 0, 0), 2, cv2.LINE_AA)
+                cv2.putText(frame, f"step {step.index}: {step.behaviour}", (8, 18), cv2.FONT_HERSHEY_SIMPLEX, 0.5,
+                            (0, 0, 0), 1, cv2.LINE_AA)
+                writer.write(frame)
+            poses.update(step.object_poses)
+    finally:
+        writer.release()
+    return out
+
+
+def navigate(model: str | Path, world: str | Path, steps: int, out: str | Path, baseline: bool = False,
+             seed: int = 0, heading_deg: float | None = 0.0, video: bool = True, progress: bool = True
+             ) -> dict[str, object]:
+    """``afford navigate``: the learned policy (and, with ``baseline``, the obstacle-avoidance
+    baseline from the same start) for ``steps`` steps in a world; writes trajectory.png,
+    navigation.mp4 (and baseline.mp4), results.json; returns the results.
+
+    ``heading_deg`` is the motivation's preferred world heading (None: straight on)."""
+    import json
+
+    from afford._core import World
+    from afford.execution.motivation import Motivation
+    from afford.execution.navigator import Navigator
+    from afford.execution.policies import AffordancePolicy, ObstacleAvoidance, Policy
+    from afford.learning import AffordanceModel
+    from afford.worlds import load_world
+
+    learned = AffordanceModel.load(AffordanceModel.resolve(model))
+    first = load_world(world)
+    spec, robot = first.spec(), first.robot.description
+    motivation = Motivation.forward() if heading_deg is None else Motivation.towards(heading_deg)
+    policies: list[Policy] = [AffordancePolicy(learned)]
+    if baseline:
+        policies.append(ObstacleAvoidance())
+    folder = Path(out)
+    folder.mkdir(parents=True, exist_ok=True)
+    runs = []
+    for policy in policies:
+        nav = Navigator(World(spec, robot), policy, motivation, seed=seed)
+        runs.append(nav.navigate(steps, progress=progress))
+    save_trajectories(folder / "trajectory.png", spec.objects, runs, robot)
+    results: dict[str, object] = dict(runs[0].metrics())
+    results.update({"model": str(model), "world": str(world), "seed": seed, "heading_deg": heading_deg})
+    if video:
+        save_video(folder / "navigation.mp4", spec.objects, runs[0], robot)
+    if baseline:
+        results["baseline"] = runs[1].metrics()
+        if video:
+            save_video(folder / "baseline.mp4", spec.objects, runs[1], robot)
+    (folder / "results.json").write_text(json.dumps(results, indent=2) + "\n")
+    return results
+
+
+def format_results(r: dict[str, object]) -> str:
+    """The navigation figures as a small table, the baseline beside the learned policy."""
+    keys = [("progress_m", "progress along the heading (m)"), ("distance_m", "distance travelled (m)"),
+            ("steps", "steps"), ("stalls", "stalls after an afforded choice"), ("random_turns", "random turns"),
+            ("pushed", "spheres and lying cylinders pushed"),
+            ("blocking_contacts", "contacts with boxes, upright cylinders, walls"), ("stuck", "stuck at the end"),
+            ("scan_rows_saved", "scan rows saved"), ("features_saved", "features saved")]
+    cols: list[tuple[str, dict[str, object]]] = [("learned affordances", r)]
+    if isinstance(r.get("baseline"), dict):
+        cols.append(("obstacle avoidance", r["baseline"]))  # type: ignore[arg-type]
+
+    def fmt(key: str, v: object) -> str:
+        if v is None:
+            return "-"
+        if isinstance(v, float):
+            return f"{v:.1%}" if key.endswith("_saved") else f"{v:.2f}"
+        return str(v)
+
+    lines = [f"{'':46s}" + "".join(f"{name:>22s}" for name, _ in cols)]
+    for key, label in keys:
+        lines.append(f"{label:46s}" + "".join(f"{fmt(key, m.get(key)):>22s}" for _, m in cols))
+    return "\n".join(lines)

@@ -1,0 +1,159 @@
+"""Execution mode: the motivation's order, the baseline's geometry, the shipped model against the
+physics on clear cases, the navigator's bookkeeping against the world, the cluttered room file, the
+pictures and video, and `afford navigate`."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import afford
+from afford import RobotStart, World, WorldSpec
+from afford.cli import main
+from afford.execution import AffordancePolicy, Motivation, Navigator, ObstacleAvoidance
+from afford.execution.report import save_trajectories, save_video
+from afford.execution.rooms import cluttered_room, room_xml
+from afford.learning import AffordanceModel
+
+FORWARD = afford.behaviour_named("move-forward")
+
+
+@pytest.fixture(scope="module")
+def model() -> AffordanceModel:
+    return AffordanceModel.load("complex")
+
+
+def alone(obj: afford.ObjectSpec | None) -> World:
+    return World(WorldSpec(robot=RobotStart(), objects=[obj] if obj is not None else []))
+
+
+def test_motivation_orders_behaviours_by_the_heading_they_leave() -> None:
+    robot = alone(None).robot
+    names = [b.name for b in Motivation.forward().rank(robot, afford.BEHAVIOURS)]
+    assert names[0] == "move-forward" and set(names[-2:]) == {"turn-sharp-left", "turn-sharp-right"}
+    # Facing +x, wanting +y (90 deg left): the sharp left turn (+1.76 rad) misses by 0.19 rad, the
+    # left turn (+1.41) by 0.16, so turn-left comes first, then turn-sharp-left. Last is turn-right
+    # (-1.41 misses by 2.98 rad), not turn-sharp-right: its -1.74 misses by 3.32, which wraps to 2.97.
+    names = [b.name for b in Motivation.towards(90).rank(robot, afford.BEHAVIOURS)]
+    assert names[:2] == ["turn-left", "turn-sharp-left"] and names[-2:] == ["turn-sharp-right", "turn-right"]
+    with pytest.raises(ValueError, match="finite angle in degrees"):
+        Motivation.towards(math.nan)
+
+
+def test_the_baseline_sees_every_object_as_an_obstacle() -> None:
+    oa = ObstacleAvoidance()
+    free_world = alone(None)
+    assert all(oa.is_free(free_world.robot, b, oa.obstacles(free_world.robot, 0)) for b in afford.BEHAVIOURS)
+    for obj in (afford.sphere("s", 0.25, 0.65, 0.0), afford.box("b", (0.3, 0.3, 0.3), 0.75, 0.0)):
+        world = alone(obj)
+        points = oa.obstacles(world.robot, 0)
+        # The object's face, not the robot's own parts: every point lies in front of the robot.
+        assert len(points) > 50 and points[:, 0].min() > 0.25
+        assert not oa.is_free(world.robot, FORWARD, points)
+        assert oa.is_free(world.robot, afford.behaviour_named("turn-sharp-left"), points)
+    # An object just beside the swept corridor leaves move-forward free; 10 cm further in does not.
+    half = afford.RobotDescription.kurt3d().extent()[1] / 2
+    side = alone(afford.box("b", (0.2, 0.2, 0.3), 0.7, half + 0.03 + 0.1 + 0.02))
+    assert oa.is_free(side.robot, FORWARD, oa.obstacles(side.robot, 0))
+    inside = alone(afford.box("b", (0.2, 0.2, 0.3), 0.7, half + 0.03 + 0.1 - 0.08))
+    assert not oa.is_free(inside.robot, FORWARD, oa.obstacles(inside.robot, 0))
+    with pytest.raises(ValueError, match="finite metres"):
+        ObstacleAvoidance(margin=-1.0)
+
+
+@pytest.mark.parametrize("obj, afforded", [
+    (afford.sphere("s", 0.25, 0.65, 0.0), True),
+    (afford.lying_cylinder("l", 0.25, 0.35, 0.7, 0.0), True),
+    (afford.box("b", (0.3, 0.3, 0.3), 0.75, 0.0), False),
+    (afford.cylinder("c", 0.35, 0.35, 0.7, 0.0), False),
+])
+def test_the_shipped_model_perceives_what_the_physics_does(model: AffordanceModel, obj: afford.ObjectSpec,
+                                                           afforded: bool) -> None:
+    world = alone(obj)
+    assert model.predict_scan(world.robot, behaviours=["move-forward"])["move-forward"] is afforded
+    assert world.robot.perform(FORWARD).success is afforded  # and the physics agrees
+
+
+def test_with_a_sphere_ahead_the_learned_robot_pushes_it_and_the_baseline_turns(model: AffordanceModel) -> None:
+    sphere = afford.sphere("s", 0.25, 0.65, 0.0)
+    learned = Navigator(alone(sphere), AffordancePolicy(model), Motivation.forward(), seed=1)
+    step = learned.step()
+    assert step.behaviour == "move-forward" and step.success and step.decision.answers == {"move-forward": True}
+    assert step.moved["s"] > 0.3 and learned.run.pushed() and "s" in step.touched
+    m = learned.run.metrics()
+    assert m["pushed"] == 1 and m["stalls"] == 0 and m["blocking_contacts"] == 0
+    # Perception of one question: move-forward's band, grids and features only.
+    band = model.scan_band(["move-forward"])
+    assert step.decision.rows == band[1] - band[0] < 720
+    assert step.decision.features == model.behaviours["move-forward"].relevant.size
+    assert m["scan_rows_saved"] == pytest.approx(1 - (band[1] - band[0]) / 720)
+
+    baseline = Navigator(alone(sphere), ObstacleAvoidance(), Motivation.forward(), seed=1)
+    step = baseline.step()
+    assert step.behaviour != "move-forward" and step.decision.answers["move-forward"] is False
+    assert "s" not in step.moved
+
+
+def test_the_navigators_books_match_the_world(model: AffordanceModel) -> None:
+    world = World(cluttered_room(0))
+    nav = Navigator(world, AffordancePolicy(model), Motivation.towards(0), seed=0)
+    run = nav.navigate(12)
+    m = run.metrics()
+    path = run.path()
+    assert m["steps"] == 12 and path[0] == pytest.approx(np.array(run.start), abs=1e-9)
+    assert m["distance_m"] == pytest.approx(float(np.sum(np.hypot(*np.diff(path[:, :2], axis=0).T))))
+    end = world.robot.pose()
+    assert path[-1, :2] == pytest.approx(np.asarray(end.position)[:2], abs=1e-9)
+    assert m["progress_m"] == pytest.approx(float(end.position[0] - run.start[0]), abs=1e-9)
+    assert m["stalls"] == sum(1 for s in run.steps if s.decision.behaviour is not None and not s.success)
+    assert m["random_turns"] == sum(1 for s in run.steps if s.behaviour == "random-turn")
+    for name, p in run.steps[-1].object_poses.items():
+        assert np.asarray(p.position) == pytest.approx(np.asarray(world.pose(name).position))
+    # A stalled behaviour is not asked for first at the next step.
+    for a, b in zip(run.steps, run.steps[1:], strict=False):
+        if a.stalled:
+            assert a.behaviour not in b.decision.answers
+    with pytest.raises(ValueError, match="no robot"):
+        Navigator(World(), ObstacleAvoidance())
+
+
+def test_the_shipped_room_is_the_generators_room() -> None:
+    shipped = afford.world_path("cluttered_room").read_text()
+    assert shipped == room_xml(0)
+    spec = afford.parse_world_xml(shipped, "cluttered_room.xml")
+    labels = [o.label for o in spec.objects]
+    assert labels.count("wall") == 4 and len(labels) == 44
+    assert {"box", "sphere", "upright-cylinder", "lying-cylinder"} <= set(labels)
+
+
+def test_pictures_and_video(model: AffordanceModel, tmp_path: Path) -> None:
+    import cv2
+
+    spec = cluttered_room(0)
+    run = Navigator(World(spec), AffordancePolicy(model), seed=0).navigate(3)
+    robot = afford.RobotDescription.kurt3d()
+    png = save_trajectories(tmp_path / "t.png", spec.objects, [run, run], robot)
+    image = cv2.imread(str(png))
+    assert image is not None and image.shape[1] > 1.8 * image.shape[0]  # two panels side by side
+    mp4 = save_video(tmp_path / "v.mp4", spec.objects, run, robot, every=2)
+    cap = cv2.VideoCapture(str(mp4))
+    frames = int(cap.get(cv2.CAP_PROP_FRAME_COUNT))
+    cap.release()
+    assert frames == sum((len(s.path) + 1) // 2 for s in run.steps)
+
+
+def test_navigate_command(tmp_path: Path, capsys) -> None:  # type: ignore[no-untyped-def]
+    out = tmp_path / "room"
+    assert main(["navigate", "complex", "--steps", "4", "--baseline", "--no-video", "--quiet", "--out", str(out),
+                 "--json", str(tmp_path / "r.json")]) == 0
+    r = json.loads((tmp_path / "r.json").read_text())
+    for key in ("distance_m", "steps", "stalls", "pushed", "blocking_contacts"):
+        assert key in r and key in r["baseline"]
+    assert r["steps"] == 4 and (out / "trajectory.png").is_file() and (out / "results.json").is_file()
+    assert "obstacle avoidance" in capsys.readouterr().out
+    assert main(["navigate", str(tmp_path / "nothing"), "--steps", "2", "--out", str(out)]) == 2
+    assert "shipped models: complex" in capsys.readouterr().err
