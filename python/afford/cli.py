@@ -133,6 +133,22 @@ def _navigate(args: argparse.Namespace) -> int:
     return 0
 
 
+def _experiment(args: argparse.Namespace) -> int:
+    from afford.experiments import report
+
+    if args.name == "systematic":
+        if args.size < 2:
+            raise ValueError(f"--size must be at least 2, got {args.size}")
+        result = report.systematic(args.model, args.out, size=args.size, progress=not args.quiet)
+        print(report.format_systematic(result))
+    else:
+        result = report.apertures(args.model, args.out, progress=not args.quiet)
+        print(report.format_apertures(result))
+    print(f"pictures and results written to {args.out}")
+    _write_json(args.json, result)
+    return 0
+
+
 def _bench(args: argparse.Namespace) -> int:
     from afford.bench import explore, features, physics, relieff, scan
 
@@ -225,6 +241,16 @@ def build_parser() -> argparse.ArgumentParser:
     nav.add_argument("--quiet", action="store_true", help="no progress bar")
     nav.add_argument("--json", metavar="PATH", help="also write the results as JSON")
     nav.set_defaults(func=_navigate)
+
+    exp = sub.add_parser("experiment", help="chapter 6's experiments: predicted beside simulated outcomes")
+    exp.add_argument("name", choices=["systematic", "apertures"],
+                     help="systematic: the sweeps of 6.4 (Figures 6.7-6.12); apertures: gap widths (Figure 6.17)")
+    exp.add_argument("model", help="a model folder or a shipped model: complex")
+    exp.add_argument("--out", required=True, metavar="DIR", help="where the pictures and results go")
+    exp.add_argument("--size", type=int, default=9, help="systematic: configurations per side of each grid")
+    exp.add_argument("--quiet", action="store_true", help="no progress bar")
+    exp.add_argument("--json", metavar="PATH", help="also write the results as JSON")
+    exp.set_defaults(func=_experiment)
 
     bench = sub.add_parser("bench", help="benchmarks against the anchors (prints, and writes JSON with --json)")
     bench.add_argument("suite", choices=["physics", "scan", "features", "explore", "relieff"])
