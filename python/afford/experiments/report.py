@@ -97,5 +97,6 @@ def format_apertures(r: dict[str, Any]) -> str:
     def cm(v: float | None) -> str:
         return "none" if v is None else f"{v * 100:.1f} cm"
 
-    return (f"critical gap width: predicted {cm(r['critical_width_predicted_m'])}, true {cm(r['critical_width_true_m'])}"
-            f", robot width {cm(r['robot_width_m'])}; agreement {r['agreement']:.0%} over {len(r['x_values'])} widths")
+    return (f"critical gap width: predicted {cm(r['critical_width_predicted_m'])}, "
+            f"true {cm(r['critical_width_true_m'])}, robot width {cm(r['robot_width_m'])}; "
+            f"agreement {r['agreement']:.0%} over {len(r['x_values'])} widths")

@@ -104,11 +104,13 @@ def systematic_sweeps(n: int = 9) -> list[Sweep]:
               _grid(-90.0, 90.0, n),
               lambda x, y, r: [plate("plate", (0.02, 0.4, 0.4), front(r) + 0.4, x, 0.2, math.radians(y))]),
     ]
+    def shifted_lifted(category: str) -> Builder:
+        return lambda x, y, r: [_lifted(_category(category, x, 0.0, r), y)]
+
     for category in ("box", "sphere", "upright-cylinder", "lying-cylinder"):
         sweeps.append(Sweep(
             f"{category}-shifted-lifted", "6.9", "distance beyond the robot (m)", _grid(0.3, 1.5, n), "lift (m)",
-            _grid(0.0, 1.5, n),
-            lambda x, y, r, c=category: [_lifted(_category(c, x, 0.0, r), y)]))
+            _grid(0.0, 1.5, n), shifted_lifted(category)))
     sweeps.append(Sweep(
         "lying-cylinder-rotated", "6.11", "lateral shift (m)", _grid(-0.4, 0.4, n), "rotation (deg)",
         _grid(0.0, 180.0, n),
