@@ -139,11 +139,16 @@ def _experiment(args: argparse.Namespace) -> int:
     if args.name == "systematic":
         if args.size < 2:
             raise ValueError(f"--size must be at least 2, got {args.size}")
-        result = report.systematic(args.model, args.out, size=args.size, progress=not args.quiet)
+        result = report.systematic(args.source, args.out, size=args.size, progress=not args.quiet)
         print(report.format_systematic(result))
-    else:
-        result = report.apertures(args.model, args.out, progress=not args.quiet)
+    elif args.name == "apertures":
+        result = report.apertures(args.source, args.out, progress=not args.quiet)
         print(report.format_apertures(result))
+    else:
+        from afford.experiments.generalisation import format_table
+
+        result = report.generalisation(args.source, args.out, jobs=args.jobs, seed=args.seed, progress=not args.quiet)
+        print(format_table(result))
     print(f"pictures and results written to {args.out}")
     _write_json(args.json, result)
     return 0
@@ -243,11 +248,15 @@ def build_parser() -> argparse.ArgumentParser:
     nav.set_defaults(func=_navigate)
 
     exp = sub.add_parser("experiment", help="chapter 6's experiments: predicted beside simulated outcomes")
-    exp.add_argument("name", choices=["systematic", "apertures"],
-                     help="systematic: the sweeps of 6.4 (Figures 6.7-6.12); apertures: gap widths (Figure 6.17)")
-    exp.add_argument("model", help="a model folder or a shipped model: complex")
+    exp.add_argument("name", choices=["systematic", "apertures", "generalisation"],
+                     help="systematic: the sweeps of 6.4 (Figures 6.7-6.12); apertures: gap widths (Figure 6.17); "
+                          "generalisation: Table 6.4's 16 training cases")
+    exp.add_argument("source", help="systematic, apertures: a model folder or a shipped model (complex); "
+                                    "generalisation: a simple-environment store (afford explore --env simple)")
     exp.add_argument("--out", required=True, metavar="DIR", help="where the pictures and results go")
     exp.add_argument("--size", type=int, default=9, help="systematic: configurations per side of each grid")
+    exp.add_argument("--jobs", type=int, default=1, help="generalisation: threads of the ReliefF kernel")
+    exp.add_argument("--seed", type=int, default=0, help="generalisation: seed of the halves and the folds")
     exp.add_argument("--quiet", action="store_true", help="no progress bar")
     exp.add_argument("--json", metavar="PATH", help="also write the results as JSON")
     exp.set_defaults(func=_experiment)

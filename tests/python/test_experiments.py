@@ -69,3 +69,47 @@ def test_experiment_commands(tmp_path: Path, capsys) -> None:  # type: ignore[no
     assert box[1].all() and not box[0, 0]
     assert "agreement" in capsys.readouterr().out
     assert main(["experiment", "systematic", "complex", "--size", "1", "--out", str(tmp_path / "x")]) == 2
+
+
+@pytest.fixture(scope="module")
+def simple_store(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    from afford.exploration import EnvironmentConfig, TrialConfig, run_trials
+
+    store = tmp_path_factory.mktemp("gen") / "simple.zarr"
+    run_trials(TrialConfig(EnvironmentConfig.simple()), 96, seed=3, out=store, workers=2, chunk=16, progress=False)
+    return store
+
+
+def test_generalisation_cases_halves_and_one_class_models(simple_store: Path, tmp_path: Path) -> None:
+    from afford.experiments import generalisation as g
+    from afford.exploration import CATEGORIES, Repository
+
+    cases = g.training_cases()
+    assert len(cases) == 16 and cases[0] == () and cases[4] == ("lying-cylinder",)
+    assert cases[5] == ("box", "sphere") and cases[-1] == CATEGORIES  # Table 6.4's cases 6 and 16
+    repo = Repository.open(simple_store)
+    halves = g.category_halves(repo)
+    every = np.concatenate([np.concatenate(h) for h in halves.values()])
+    assert sorted(every.tolist()) == list(range(96))  # every trial once, train or test
+    r = g.run(repo, cv=3)
+    by = {tuple(c["train"]): c for c in r["cases"]}
+    # Boxes never afford move-forward, spheres always (the physics, Table 6.3): trained on boxes
+    # alone the model is the constant "not afforded": right on every box, wrong on every sphere.
+    assert r["success_rate"]["box"] == 0.0 and r["success_rate"]["sphere"] == 1.0
+    assert by[("box",)]["model"] == "constant: not afforded"
+    assert by[("box",)]["accuracy"]["box"] == 1.0 and by[("box",)]["accuracy"]["sphere"] == 0.0
+    assert by[("sphere",)]["accuracy"]["sphere"] == 1.0 and by[("sphere",)]["accuracy"]["box"] == 0.0
+    assert by[()]["n_train"] == 0 and by[()]["model"] == "constant: not afforded"
+    assert "linear SVM" in by[CATEGORIES]["model"]
+    assert "1.0 / 100" not in g.format_table(r) and "100.0 / 100" in g.format_table(r)
+    assert main(["experiment", "generalisation", str(simple_store), "--quiet", "--out", str(tmp_path / "g")]) == 0
+    assert (tmp_path / "g" / "generalisation.png").is_file()
+
+
+def test_generalisation_refuses_a_complex_store(tmp_path: Path, capsys) -> None:  # type: ignore[no-untyped-def]
+    from afford.exploration import EnvironmentConfig, TrialConfig, run_trials
+
+    store = tmp_path / "complex.zarr"
+    run_trials(TrialConfig(EnvironmentConfig.complex()), 16, seed=0, out=store, workers=1, chunk=16, progress=False)
+    assert main(["experiment", "generalisation", str(store), "--quiet", "--out", str(tmp_path / "g")]) == 2
+    assert "not a simple-environment store" in capsys.readouterr().err

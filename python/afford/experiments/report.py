@@ -100,3 +100,17 @@ def format_apertures(r: dict[str, Any]) -> str:
     return (f"critical gap width: predicted {cm(r['critical_width_predicted_m'])}, "
             f"true {cm(r['critical_width_true_m'])}, robot width {cm(r['robot_width_m'])}; "
             f"agreement {r['agreement']:.0%} over {len(r['x_values'])} widths")
+
+
+def generalisation(store: str | Path, out: str | Path, jobs: int = 1, seed: int = 0, progress: bool = True
+                   ) -> dict[str, Any]:
+    """Table 6.4 from a simple-environment store: results.json and the accuracy grid beside the thesis's."""
+    from afford.experiments import generalisation as g
+    from afford.exploration import Repository
+
+    folder = Path(out)
+    folder.mkdir(parents=True, exist_ok=True)
+    result = g.run(Repository.open(store), seed=seed, n_jobs=jobs, progress=progress)
+    g.save_picture(folder / "generalisation.png", result)
+    (folder / "results.json").write_text(json.dumps(result, indent=1) + "\n")
+    return result
