@@ -72,6 +72,7 @@ def run(repo: Repository, behaviour: str = "move-forward", seed: int = 0, cv: in
         rows = [row[int(t)] for c in case for t in halves[c][0]]
         ys = y[rows]
         entry: dict[str, Any] = {"train": list(case), "n_train": len(rows)}
+        acc: dict[str, float | None]
         if len(rows) == 0 or ys.all() or not ys.any():
             constant = bool(len(rows) and ys.all())
             entry["model"] = f"constant: {'afforded' if constant else 'not afforded'}"
