@@ -35,6 +35,8 @@ void BindScanner(py::module_& m) {
       .def_readwrite("noise_sigma", &ScannerConfig::noise_sigma, "m; 0 switches the noise off")
       .def_readwrite("seed", &ScannerConfig::seed)
       .def("validate", &ScannerConfig::validate)
+      .def("alpha", &ScannerConfig::alpha, py::arg("col"), "Mirror angle of a column (rad).")
+      .def("beta", &ScannerConfig::beta, py::arg("row"), "Pitch angle of a row (rad).")
       .def("direction", &ScannerConfig::direction, py::arg("alpha"), py::arg("beta"),
            "Unit beam direction in the scanner frame.")
       .def(
@@ -83,9 +85,9 @@ void BindScanner(py::module_& m) {
             auto* owner = new std::vector<float>(std::move(p));
             py::capsule free_when_done(owner, [](void* q) { delete static_cast<std::vector<float>*>(q); });
             const py::ssize_t f = sizeof(float);
-            return py::array_t<float>({static_cast<py::ssize_t>(img.rows), static_cast<py::ssize_t>(img.cols),
-                                       py::ssize_t{3}},
-                                      {img.cols * 3 * f, 3 * f, f}, owner->data(), free_when_done);
+            return py::array_t<float>(
+                {static_cast<py::ssize_t>(img.rows), static_cast<py::ssize_t>(img.cols), py::ssize_t{3}},
+                {img.cols * 3 * f, 3 * f, f}, owner->data(), free_when_done);
           },
           "World-frame points of the beams, float32 (rows, cols, 3) metres; NaN where nothing returned.");
 

@@ -986,9 +986,17 @@ class ScannerConfig:
     """
     def __init__(self) -> None:
         ...
+    def alpha(self, col: typing.SupportsInt | typing.SupportsIndex) -> float:
+        """
+        Mirror angle of a column (rad).
+        """
     def beam_towards(self, point: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> tuple[float, float] | None:
         """
         The fractional (row, col) of the beam pointing at a point of the scanner frame (m), or None when no beam of the sweep does.
+        """
+    def beta(self, row: typing.SupportsInt | typing.SupportsIndex) -> float:
+        """
+        Pitch angle of a row (rad).
         """
     def direction(self, alpha: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
         """

@@ -154,6 +154,19 @@ def _experiment(args: argparse.Namespace) -> int:
     return 0
 
 
+def _perceive(args: argparse.Namespace) -> int:
+    from afford.learning import AffordanceModel
+    from afford.scan_files import read_scan
+
+    model = AffordanceModel.load(AffordanceModel.resolve(args.model))
+    scan = read_scan(args.scan)
+    afforded = {name: bool(v[0]) for name, v in model.predict(scan.features(model.layout)).items()}
+    for name, ok in afforded.items():
+        print(f"{name:20s} {'afforded' if ok else 'not afforded'}")
+    _write_json(args.json, {"scan": args.scan, "model": args.model, "afforded": afforded})
+    return 0
+
+
 def _bench(args: argparse.Namespace) -> int:
     from afford.bench import explore, features, physics, relieff, scan
 
@@ -260,6 +273,13 @@ def build_parser() -> argparse.ArgumentParser:
     exp.add_argument("--quiet", action="store_true", help="no progress bar")
     exp.add_argument("--json", metavar="PATH", help="also write the results as JSON")
     exp.set_defaults(func=_experiment)
+
+    per = sub.add_parser("perceive", help="which behaviours a range image from a file affords (real scans)")
+    per.add_argument("model", help="a model folder or a shipped model: complex")
+    per.add_argument("scan", help="a .npy of metres, a 16-bit .png of millimetres or an organised .pcd (720 x 720, "
+                                  "Kurt3D's geometry: see afford.scan_files)")
+    per.add_argument("--json", metavar="PATH", help="also write the answers as JSON")
+    per.set_defaults(func=_perceive)
 
     bench = sub.add_parser("bench", help="benchmarks against the anchors (prints, and writes JSON with --json)")
     bench.add_argument("suite", choices=["physics", "scan", "features", "explore", "relieff"])

@@ -1,0 +1,274 @@
+"""Range images from files and arrays, so that a learned model can judge a scan afford did not
+simulate (a real Kurt3D, another pitching scanner, a depth camera remapped to its angles).
+
+A range image here is what ``Robot.scan()`` returns: rows step the pitch angle beta from
+``beta_min`` (row 0, up) to ``beta_max`` (down), columns step the mirror angle alpha from
+``alpha_min`` (column 0, left) to ``alpha_max`` (right); a beam (alpha, beta) points along
+``(sin a cos b, cos a, -sin a sin b)`` in the scanner frame (x forward, y left, z up; see
+afford/scanner.hpp). The defaults are Kurt3D's SICK scanner: 720 x 720 beams, alpha 0-180 deg,
+beta -82.8 to +82.8 deg, 8 m. No return is +inf.
+
+Readers:
+
+* :func:`from_array`: a (rows, cols) array of metres; NaN, +-inf, 0 and negative values are no
+  return (a range a little beyond ``max_range``, as range noise can give, is still a return).
+* :func:`read_png_mm`: a 16-bit greyscale PNG of millimetres, 0 = no return.
+* :func:`read_pcd`: an organised PCD file (``WIDTH`` = cols, ``HEIGHT`` = rows, fields x y z in
+  metres in the scanner frame, ``DATA ascii`` or ``binary``): ranges are the points' distances,
+  and each point must lie along its own beam (within ``tolerance_deg``), or the file does not
+  follow this scanner's geometry and is refused.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+from afford._core import FeatureLayout, ScannerConfig, extract_features_batch
+
+
+@dataclass
+class ScanArray:
+    """A range image read from elsewhere: ranges (rows, cols) float32 metres, +inf = no return, and
+    the geometry of its beams."""
+
+    ranges: npt.NDArray[np.float32]
+    config: ScannerConfig
+
+    @property
+    def alphas(self) -> list[float]:
+        return [self.config.alpha(j) for j in range(self.config.cols)]
+
+    @property
+    def betas(self) -> list[float]:
+        return [self.config.beta(i) for i in range(self.config.rows)]
+
+    def features(self, layout: FeatureLayout | None = None) -> npt.NDArray[np.float32]:
+        """The feature vector (float32), as ``extract_features`` gives for a simulated scan."""
+        layout = layout if layout is not None else FeatureLayout()
+        rows, cols = 2 * layout.grid_rows * layout.pixels_per_grid, 2 * layout.grid_cols * layout.pixels_per_grid
+        if self.ranges.shape != (rows, cols):
+            raise ValueError(f"the feature layout needs a {rows} x {cols} range image, got "
+                             f"{self.ranges.shape[0]} x {self.ranges.shape[1]}")
+        out = extract_features_batch(np.ascontiguousarray(self.ranges[None]), self.alphas, self.betas,
+                                     self.config.max_range, layout)
+        return np.asarray(out[0])
+
+
+def _config(rows: int, cols: int, config: ScannerConfig | None) -> ScannerConfig:
+    c = ScannerConfig()
+    if config is not None:
+        for name in ("alpha_min", "alpha_max", "beta_min", "beta_max", "max_range"):
+            setattr(c, name, getattr(config, name))
+    c.rows, c.cols = rows, cols
+    c.validate()
+    return c
+
+
+def from_array(ranges: Any, config: ScannerConfig | None = None) -> ScanArray:
+    """A range image from a (rows, cols) array of metres (any real dtype).
+
+    Raises
+    ------
+    ValueError
+        For an array that is not two-dimensional and real.
+    """
+    a = np.asarray(ranges)
+    if a.ndim != 2 or a.dtype.kind not in "fiu" or min(a.shape) < 2:
+        raise ValueError(f"a range image must be a 2-D array of real metres (rows, cols), got shape {a.shape} "
+                         f"and dtype {a.dtype}")
+    c = _config(a.shape[0], a.shape[1], config)
+    r = a.astype(np.float64)
+    with np.errstate(invalid="ignore"):
+        none = ~np.isfinite(r) | (r <= 0)
+    out = np.where(none, np.inf, r).astype(np.float32)
+    return ScanArray(out, c)
+
+
+def read_png_mm(path: str | Path, config: ScannerConfig | None = None) -> ScanArray:
+    """A range image from a 16-bit greyscale PNG of millimetres (0 = no return).
+
+    Raises
+    ------
+    ValueError
+        When the file is not a single-channel 16-bit PNG.
+    FileNotFoundError
+        When it does not exist.
+    """
+    import cv2
+
+    path = Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(f"no range image file {path}")
+    image = cv2.imread(str(path), cv2.IMREAD_UNCHANGED)
+    if image is None or image.ndim != 2 or image.dtype != np.uint16:
+        what = "unreadable" if image is None else f"{image.dtype} with shape {image.shape}"
+        raise ValueError(f"{path}: expected a single-channel 16-bit PNG of millimetres, got {what}")
+    return from_array(np.where(image == 0, np.inf, image.astype(np.float64) / 1000.0), config)
+
+
+def write_png_mm(path: str | Path, ranges: npt.NDArray[Any]) -> Path:
+    """Writes ranges (metres; no return as +inf) as a 16-bit PNG of millimetres (0 = no return);
+    ranges beyond 65.534 m are refused."""
+    import cv2
+
+    r = np.asarray(ranges, dtype=np.float64)
+    finite = np.isfinite(r)
+    if np.any(r[finite] > 65.534) or np.any(r[finite] < 0):
+        raise ValueError("a 16-bit PNG of millimetres holds ranges in [0, 65.534] m")
+    mm = np.where(finite, np.round(r * 1000.0), 0).astype(np.uint16)
+    out = Path(path)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    if not cv2.imwrite(str(out), mm):
+        raise OSError(f"could not write {out}")
+    return out
+
+
+def read_pcd(path: str | Path, config: ScannerConfig | None = None, tolerance_deg: float = 1.0) -> ScanArray:
+    """A range image from an organised PCD file of scanner-frame points (see the module's notes).
+
+    Raises
+    ------
+    ValueError
+        Naming what was expected: an unorganised cloud (HEIGHT 1), missing x/y/z fields, a DATA
+        format other than ascii or binary, a truncated body, or points off their beams.
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(f"no PCD file {path}")
+    raw = path.read_bytes()
+    header: dict[str, list[str]] = {}
+    offset = 0
+    while True:
+        end = raw.find(b"\n", offset)
+        if end < 0:
+            raise ValueError(f"{path}: the PCD header has no DATA line")
+        line = raw[offset:end].decode("ascii", errors="replace").strip()
+        offset = end + 1
+        if not line or line.startswith("#"):
+            continue
+        key, *values = line.split()
+        header[key.upper()] = values
+        if key.upper() == "DATA":
+            break
+    try:
+        fields = header["FIELDS"]
+        sizes = [int(v) for v in header["SIZE"]]
+        types = header["TYPE"]
+        counts = [int(v) for v in header.get("COUNT", ["1"] * len(fields))]
+        width, height = int(header["WIDTH"][0]), int(header["HEIGHT"][0])
+    except (KeyError, ValueError, IndexError) as e:
+        raise ValueError(f"{path}: the PCD header lacks or garbles {e}: expected FIELDS, SIZE, TYPE, WIDTH, "
+                         f"HEIGHT") from e
+    if height < 2:
+        raise ValueError(f"{path}: an unorganised point cloud (HEIGHT {height}); expected an organised one with "
+                         f"HEIGHT = rows and WIDTH = columns of the scan")
+    if not {"x", "y", "z"} <= set(fields):
+        raise ValueError(f"{path}: fields {fields}; expected x, y and z")
+    kinds = {("F", 4): "<f4", ("F", 8): "<f8", ("U", 1): "u1", ("U", 2): "<u2", ("U", 4): "<u4", ("I", 1): "i1",
+             ("I", 2): "<i2", ("I", 4): "<i4"}
+    dtype = np.dtype([(f, kinds[(t.upper(), s)], (c,)) if c > 1 else (f, kinds[(t.upper(), s)])
+                      for f, s, t, c in zip(fields, sizes, types, counts, strict=True)])
+    n = width * height
+    fmt = header["DATA"][0].lower()
+    if fmt == "binary":
+        body = raw[offset:offset + n * dtype.itemsize]
+        if len(body) < n * dtype.itemsize:
+            raise ValueError(f"{path}: the binary body holds {len(body)} bytes, {n * dtype.itemsize} expected "
+                             f"({n} points)")
+        points = np.frombuffer(body, dtype=dtype)
+        xyz = np.stack([points[f].astype(np.float64) for f in ("x", "y", "z")], -1)
+    elif fmt == "ascii":
+        rows = raw[offset:].decode("ascii", errors="replace").split("\n")
+        values = [r.split() for r in rows if r.strip()]
+        if len(values) < n:
+            raise ValueError(f"{path}: {len(values)} ascii points, {n} expected")
+        table = np.array([[float(v) for v in r] for r in values[:n]])
+        cols = {f: k for k, f in enumerate(fields)}
+        xyz = table[:, [cols["x"], cols["y"], cols["z"]]]
+    else:
+        raise ValueError(f"{path}: DATA {fmt}; expected ascii or binary (binary_compressed is not read)")
+    xyz = xyz.reshape(height, width, 3)
+    r = np.linalg.norm(xyz, axis=-1)
+    scan = from_array(np.where(np.isfinite(r), r, np.inf), config)
+    # Every return must lie along its own beam: the file follows this scanner's geometry.
+    c = scan.config
+    ok = np.isfinite(scan.ranges)
+    if ok.any():
+        A, B = np.meshgrid(scan.alphas, scan.betas)
+        d = np.stack([np.sin(A) * np.cos(B), np.cos(A), -np.sin(A) * np.sin(B)], -1)
+        cosang = np.sum(d[ok] * xyz[ok], -1) / r[ok]
+        worst = math.degrees(float(np.arccos(np.clip(cosang.min(), -1.0, 1.0))))
+        if worst > tolerance_deg:
+            raise ValueError(f"{path}: a point lies {worst:.1f} deg off its beam; expected row 0 at beta "
+                             f"{math.degrees(c.beta_min):.1f} deg (up), column 0 at alpha "
+                             f"{math.degrees(c.alpha_min):.1f} deg (left), points in the scanner frame "
+                             f"(x forward, y left, z up)")
+    return scan
+
+
+def write_pcd(path: str | Path, scan: ScanArray) -> Path:
+    """Writes a scan as an organised binary PCD of scanner-frame points (NaN where no return)."""
+    A, B = np.meshgrid(scan.alphas, scan.betas)
+    d = np.stack([np.sin(A) * np.cos(B), np.cos(A), -np.sin(A) * np.sin(B)], -1)
+    r = np.where(np.isfinite(scan.ranges), scan.ranges, np.nan).astype(np.float64)
+    xyz = (d * r[..., None]).astype(np.float32)
+    h, w = scan.ranges.shape
+    head = (f"# .PCD v0.7 - afford range image\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n"
+            f"WIDTH {w}\nHEIGHT {h}\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS {w * h}\nDATA binary\n")
+    out = Path(path)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_bytes(head.encode("ascii") + xyz.tobytes())
+    return out
+
+
+def read_scan(path: str | Path, config: ScannerConfig | None = None) -> ScanArray:
+    """A range image from a .npy (metres), .png (16-bit millimetres) or .pcd (organised) file.
+
+    Raises
+    ------
+    ValueError
+        For any other suffix, naming the three.
+    """
+    path = Path(path)
+    suffix = path.suffix.lower()
+    if suffix == ".npy":
+        if not path.is_file():
+            raise FileNotFoundError(f"no range image file {path}")
+        return from_array(np.load(path, allow_pickle=False), config)
+    if suffix == ".png":
+        return read_png_mm(path, config)
+    if suffix == ".pcd":
+        return read_pcd(path, config)
+    raise ValueError(f"{path}: expected a .npy array of metres, a 16-bit .png of millimetres or an organised .pcd")
+
+
+def write_scan(path: str | Path, scan: ScanArray) -> Path:
+    """Writes a range image as .npy (float32 metres, +inf = no return), .png (16-bit millimetres)
+    or .pcd (organised binary), by the path's suffix."""
+    path = Path(path)
+    suffix = path.suffix.lower()
+    if suffix == ".npy":
+        path.parent.mkdir(parents=True, exist_ok=True)
+        np.save(path, scan.ranges)
+        return path
+    if suffix == ".png":
+        return write_png_mm(path, scan.ranges)
+    if suffix == ".pcd":
+        return write_pcd(path, scan)
+    raise ValueError(f"{path}: expected a .npy, .png or .pcd path")
+
+
+def from_range_image(image: Any) -> ScanArray:
+    """A simulated scan (``RangeImage``) as a ScanArray with the same geometry."""
+    c = ScannerConfig()
+    c.rows, c.cols, c.max_range = image.rows, image.cols, image.max_range
+    # The end angles, clamped against a last-bit excess of pi (alpha) or pi/2 (beta).
+    c.alpha_min, c.alpha_max = (min(max(float(v), 0.0), math.pi) for v in (image.alphas[0], image.alphas[-1]))
+    c.beta_min, c.beta_max = (min(max(float(v), -math.pi / 2), math.pi / 2) for v in (image.betas[0], image.betas[-1]))
+    return ScanArray(np.array(image.ranges, dtype=np.float32), c)
