@@ -184,8 +184,8 @@ def read_pcd(path: str | Path, config: ScannerConfig | None = None, tolerance_de
         points = np.frombuffer(body, dtype=dtype)
         xyz = np.stack([points[f].astype(np.float64) for f in ("x", "y", "z")], -1)
     elif fmt == "ascii":
-        rows = raw[offset:].decode("ascii", errors="replace").split("\n")
-        values = [r.split() for r in rows if r.strip()]
+        lines = raw[offset:].decode("ascii", errors="replace").split("\n")
+        values = [line.split() for line in lines if line.strip()]
         if len(values) < n:
             raise ValueError(f"{path}: {len(values)} ascii points, {n} expected")
         table = np.array([[float(v) for v in r] for r in values[:n]])
