@@ -185,10 +185,10 @@ def read_pcd(path: str | Path, config: ScannerConfig | None = None, tolerance_de
         xyz = np.stack([points[f].astype(np.float64) for f in ("x", "y", "z")], -1)
     elif fmt == "ascii":
         lines = raw[offset:].decode("ascii", errors="replace").split("\n")
-        values = [line.split() for line in lines if line.strip()]
-        if len(values) < n:
-            raise ValueError(f"{path}: {len(values)} ascii points, {n} expected")
-        table = np.array([[float(v) for v in r] for r in values[:n]])
+        tokens = [line.split() for line in lines if line.strip()]
+        if len(tokens) < n:
+            raise ValueError(f"{path}: {len(tokens)} ascii points, {n} expected")
+        table = np.array([[float(v) for v in r] for r in tokens[:n]])
         cols = {f: k for k, f in enumerate(fields)}
         xyz = table[:, [cols["x"], cols["y"], cols["z"]]]
     else:
