@@ -4,6 +4,32 @@
 #include "bindings.hpp"
 
 namespace afford::bindings {
+namespace {
+// Every field of RobotDescription, as bound below (pickling reads and writes them by name).
+constexpr const char* kRobotFields[] = {"name",
+                                        "base",
+                                        "bulk",
+                                        "wheel_radius",
+                                        "wheel_width",
+                                        "wheel_mass",
+                                        "wheel_x",
+                                        "wheel_track",
+                                        "motor_power",
+                                        "max_wheel_speed",
+                                        "max_side_torque",
+                                        "wheel_friction",
+                                        "wheel_lateral_friction",
+                                        "body_friction",
+                                        "scanner_mount_size",
+                                        "scanner_mount_mass",
+                                        "scanner_size",
+                                        "scanner_mass",
+                                        "scanner_x",
+                                        "scanner_z",
+                                        "scanner_min_pitch",
+                                        "scanner_max_pitch",
+                                        "scanner_motor_torque"};
+}  // namespace
 
 void DeclareRobot(py::module_& m) {
   py::class_<RoundedPrism>(m, "RoundedPrism", "A box with rounded vertical edges (two crossed boxes, four cylinders).");
@@ -28,7 +54,16 @@ void BindRobot(py::module_& m) {
       .def_readwrite("height", &RoundedPrism::height)
       .def_readwrite("corner_radius", &RoundedPrism::corner_radius)
       .def_readwrite("bottom", &RoundedPrism::bottom)
-      .def_readwrite("mass", &RoundedPrism::mass);
+      .def_readwrite("mass", &RoundedPrism::mass)
+      .def(py::pickle(
+          [](const RoundedPrism& p) {
+            return py::make_tuple(p.length, p.width, p.height, p.corner_radius, p.bottom, p.mass);
+          },
+          [](const py::tuple& t) {
+            if (t.size() != 6) throw std::invalid_argument("RoundedPrism state must hold 6 numbers");
+            return RoundedPrism{t[0].cast<double>(), t[1].cast<double>(), t[2].cast<double>(),
+                                t[3].cast<double>(), t[4].cast<double>(), t[5].cast<double>()};
+          }));
 
   declared<RobotDescription>(m, "RobotDescription")
       .def(py::init<>())
@@ -60,7 +95,24 @@ void BindRobot(py::module_& m) {
       .def_readwrite("scanner_z", &RobotDescription::scanner_z)
       .def_readwrite("scanner_min_pitch", &RobotDescription::scanner_min_pitch)
       .def_readwrite("scanner_max_pitch", &RobotDescription::scanner_max_pitch)
-      .def_readwrite("scanner_motor_torque", &RobotDescription::scanner_motor_torque);
+      .def_readwrite("scanner_motor_torque", &RobotDescription::scanner_motor_torque)
+      // Pickled field by field (as a dict), so that process pools and Dask workers get the very
+      // robot the caller built.
+      .def(py::pickle(
+          [](py::object self) {
+            py::dict state;
+            for (const char* field : kRobotFields) state[field] = self.attr(field);
+            return state;
+          },
+          [](const py::dict& state) {
+            py::object d = py::cast(RobotDescription{});
+            for (const char* field : kRobotFields) {
+              if (!state.contains(field))
+                throw std::invalid_argument(std::string("RobotDescription state lacks ") + field);
+              d.attr(field) = state[field];
+            }
+            return d.cast<RobotDescription>();
+          }));
 
   declared<Behaviour>(m, "Behaviour")
       .def(py::init([](std::string name, double v_left, double v_right, int steps) {

@@ -150,7 +150,11 @@ class RoundedPrism:
     """
     A box with rounded vertical edges (two crossed boxes, four cylinders).
     """
+    def __getstate__(self) -> tuple[float, float, float, float, float, float]:
+        ...
     def __init__(self) -> None:
+        ...
+    def __setstate__(self, arg0: tuple) -> None:
         ...
     @property
     def bottom(self) -> float:
@@ -200,7 +204,11 @@ class RobotDescription:
         """
         Kurt3D: 45 x 33 x 47 cm, 22.6 kg, 90 W motors.
         """
+    def __getstate__(self) -> dict:
+        ...
     def __init__(self) -> None:
+        ...
+    def __setstate__(self, arg0: dict) -> None:
         ...
     def extent(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
         """

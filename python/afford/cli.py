@@ -136,7 +136,17 @@ def _navigate(args: argparse.Namespace) -> int:
 def _experiment(args: argparse.Namespace) -> int:
     from afford.experiments import report
 
-    if args.name == "systematic":
+    if args.name != "body-scaling" and args.source is None:
+        raise ValueError(f"experiment {args.name} needs a source: "
+                         f"{'a simple-environment store' if args.name == 'generalisation' else 'a model'}")
+    if args.name == "body-scaling":
+        from afford.experiments.body_scaling import format_table as body_table
+
+        scales = [float(v) for v in args.scales.split(",")]
+        result = report.body_scaling(args.out, scales, trials=args.trials, workers=args.workers, jobs=args.jobs,
+                                     seed=args.seed, progress=not args.quiet)
+        print(body_table(result))
+    elif args.name == "systematic":
         if args.size < 2:
             raise ValueError(f"--size must be at least 2, got {args.size}")
         result = report.systematic(args.source, args.out, size=args.size, progress=not args.quiet)
@@ -261,15 +271,20 @@ def build_parser() -> argparse.ArgumentParser:
     nav.set_defaults(func=_navigate)
 
     exp = sub.add_parser("experiment", help="chapter 6's experiments: predicted beside simulated outcomes")
-    exp.add_argument("name", choices=["systematic", "apertures", "generalisation"],
+    exp.add_argument("name", choices=["systematic", "apertures", "generalisation", "body-scaling"],
                      help="systematic: the sweeps of 6.4 (Figures 6.7-6.12); apertures: gap widths (Figure 6.17); "
-                          "generalisation: Table 6.4's 16 training cases")
-    exp.add_argument("source", help="systematic, apertures: a model folder or a shipped model (complex); "
-                                    "generalisation: a simple-environment store (afford explore --env simple)")
+                          "generalisation: Table 6.4's 16 training cases; body-scaling: robots of other widths "
+                          "learn from scratch and face the gaps")
+    exp.add_argument("source", nargs="?", help="systematic, apertures: a model folder or a shipped model (complex); "
+                                               "generalisation: a simple-environment store (afford explore --env "
+                                               "simple); body-scaling: none")
     exp.add_argument("--out", required=True, metavar="DIR", help="where the pictures and results go")
     exp.add_argument("--size", type=int, default=9, help="systematic: configurations per side of each grid")
     exp.add_argument("--jobs", type=int, default=1, help="generalisation: threads of the ReliefF kernel")
-    exp.add_argument("--seed", type=int, default=0, help="generalisation: seed of the halves and the folds")
+    exp.add_argument("--seed", type=int, default=0, help="generalisation, body-scaling: seed of the splits and folds")
+    exp.add_argument("--scales", default="0.7,1,1.4", help="body-scaling: width scales of Kurt3D, comma-separated")
+    exp.add_argument("--trials", type=int, default=1000, help="body-scaling: complex trials each robot explores")
+    exp.add_argument("--workers", type=int, help="body-scaling: exploration worker processes (default: every core)")
     exp.add_argument("--quiet", action="store_true", help="no progress bar")
     exp.add_argument("--json", metavar="PATH", help="also write the results as JSON")
     exp.set_defaults(func=_experiment)

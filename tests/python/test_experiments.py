@@ -113,3 +113,31 @@ def test_generalisation_refuses_a_complex_store(tmp_path: Path, capsys) -> None:
     run_trials(TrialConfig(EnvironmentConfig.complex()), 16, seed=0, out=store, workers=1, chunk=16, progress=False)
     assert main(["experiment", "generalisation", str(store), "--quiet", "--out", str(tmp_path / "g")]) == 2
     assert "not a simple-environment store" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("scale", [0.7, 1.4])
+def test_the_true_aperture_scales_with_the_body(scale: float) -> None:
+    from afford.experiments.body_scaling import WIDTHS, robot_of_width
+
+    robot = robot_of_width(scale)
+    width = robot.extent()[1]
+    assert width == pytest.approx(scale * ROBOT.extent()[1])
+    assert robot.wheel_track == pytest.approx(scale * ROBOT.wheel_track)
+    near = [w for w in WIDTHS if abs(w - width) < 0.06]  # the gaps around the body's width
+    r = run_sweep(AffordanceModel.load("complex"), aperture_sweep(near), robot=robot)
+    # The physics: a gap narrower than the body blocks it, one 2.5 cm wider lets it through.
+    assert critical_width(near, r.true[0]) == pytest.approx(min(w for w in near if w >= width + 0.005), abs=0.026)
+
+
+def test_body_scaling_command_learns_from_scratch(tmp_path: Path) -> None:
+    from afford.experiments import body_scaling
+
+    r = body_scaling.run(tmp_path, scales=[0.7], trials=48, workers=2, cv=3, progress=False)
+    (row,) = r["robots"]
+    assert (tmp_path / "width_0.7.zarr").is_dir() and (tmp_path / "body_scaling.png").is_file()
+    model = AffordanceModel.load(tmp_path / "width_0.7")
+    assert model.info["robot_width_scale"] == 0.7
+    assert row["n_relevant"] == model.behaviours["move-forward"].relevant.size
+    assert row["body_width_m"] == pytest.approx(0.7 * ROBOT.extent()[1])
+    assert row["ratio_true"] == pytest.approx(row["critical_width_true_m"] / row["body_width_m"])
+    assert 1.0 <= row["ratio_true"] <= 1.0 + 0.026 / row["body_width_m"] + 1e-9

@@ -239,3 +239,22 @@ def test_explore_command_json_summary(tmp_path: Path) -> None:
     s = json.loads(out_json.read_text())
     assert s["trials"] == 8 and set(s["success_rate"]) == {b.name for b in afford.BEHAVIOURS}
     assert sum(row["trials"] for row in s["by_category"].values()) == 8
+
+
+def test_a_custom_robot_reaches_the_worker_processes_whole(tmp_path: Path) -> None:
+    import pickle
+
+    from afford.exploration.repository import _plain
+
+    # Every field changed, so a field the pickle forgot would come back as Kurt3D's.
+    robot = afford.RobotDescription.kurt3d().scaled(1.1, 0.8, 0.9)
+    robot.name, robot.wheel_friction, robot.scanner_max_pitch = "narrow", 0.93, 1.2
+    back = pickle.loads(pickle.dumps(robot))
+    assert _plain(back) == _plain(robot) and _plain(back) != _plain(afford.RobotDescription.kurt3d())
+    store = tmp_path / "narrow.zarr"
+    run_trials(TrialConfig(EnvironmentConfig.simple()), 4, seed=2, out=store, workers=2, chunk=4, robot=robot,
+               progress=False)
+    here = run_trial(3, 2, TrialConfig(EnvironmentConfig.simple()), robot)  # in this process
+    repo = Repository.open(store)
+    assert repo.attrs["robot"]["name"] == "narrow"
+    assert np.array_equal(repo.features()[3], here.features)

@@ -114,3 +114,13 @@ def generalisation(store: str | Path, out: str | Path, jobs: int = 1, seed: int 
     g.save_picture(folder / "generalisation.png", result)
     (folder / "results.json").write_text(json.dumps(result, indent=1) + "\n")
     return result
+
+
+def body_scaling(out: str | Path, scales: list[float], trials: int, workers: int | None, jobs: int, seed: int = 0,
+                 progress: bool = True) -> dict[str, Any]:
+    """Each width scale explores, learns move-forward and faces the gaps; results.json and body_scaling.png."""
+    from afford.experiments import body_scaling as b
+
+    result = b.run(out, scales, trials=trials, seed=seed, workers=workers, jobs=jobs, progress=progress)
+    (Path(out) / "results.json").write_text(json.dumps(result, indent=1) + "\n")
+    return result

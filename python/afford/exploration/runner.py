@@ -9,6 +9,7 @@ gives the same data as an uninterrupted run: every trial is a pure function of i
 from __future__ import annotations
 
 import os
+import pickle
 import sys
 import time
 from collections.abc import Callable
@@ -111,6 +112,12 @@ def run_trials(config: TrialConfig, n_trials: int, seed: int = 0, out: str | Pat
     crash = os.environ.get(CRASH_HOOK)
     crash_chunk, crash_array = (int(crash.split(":")[0]), crash.split(":")[1]) if crash else (-1, None)
 
+    # What every task carries must cross to the workers: fail here, naming it, rather than in a
+    # pool's feeder thread (which leaves the pool waiting).
+    try:
+        pickle.dumps((config, robot))
+    except Exception as e:
+        raise ValueError(f"the trial config and robot must be picklable to reach worker processes: {e}") from e
     own = executor is None
     n_workers = workers if workers is not None else (default_workers() if own else None)
     pool: Executor = ProcessPoolExecutor(max_workers=n_workers) if own else executor  # type: ignore[assignment]

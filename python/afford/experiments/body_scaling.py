@@ -1,0 +1,93 @@
+"""Body scaling: does the perceived critical aperture scale with the body? (What no peer shows;
+the body-scaled pi-numbers of the thesis's chapter 2: Warren's stair climbers, the aperture ratio.)
+
+For robots of other widths (Kurt3D scaled across, every other length kept), each learns move-forward
+from scratch in the complex environment (its own exploration, its own ReliefF and SVM), then faces
+the gap sweep of Figure 6.17. The widths at which the gap is predicted and truly passable are set
+against the body's width; if affordances are body-scaled, their ratio stays the same.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from afford._core import RobotDescription
+from afford.experiments.sweeps import aperture_sweep, critical_width, run_sweep
+from afford.exploration import EnvironmentConfig, Repository, TrialConfig, run_trials
+from afford.learning import AffordanceModel, learn_behaviour
+
+#: Gap widths tried (m): 15-90 cm in 2.5 cm steps, wide enough for a 1.4x Kurt3D.
+WIDTHS = [round(0.15 + 0.025 * k, 4) for k in range(31)]
+
+
+def robot_of_width(scale: float) -> RobotDescription:
+    """Kurt3D with every lateral length (body, wheels, track, scanner) multiplied by ``scale``."""
+    return RobotDescription.kurt3d().scaled(1.0, scale, 1.0)
+
+
+def run(out: str | Path, scales: Sequence[float] = (0.7, 1.0, 1.4), trials: int = 1000, seed: int = 0,
+        workers: int | None = None, jobs: int = 1, cv: int = 5, progress: bool = True) -> dict[str, Any]:
+    """Explores, learns and sweeps the gap for each width scale; stores go to out/width_<s>.zarr
+    (resumed when present), the models to out/width_<s>/."""
+    folder = Path(out)
+    folder.mkdir(parents=True, exist_ok=True)
+    rows = []
+    for s in scales:
+        robot = robot_of_width(s)
+        store = folder / f"width_{s:g}.zarr"
+        run_trials(TrialConfig(EnvironmentConfig.complex()), trials, seed=seed, out=store, robot=robot,
+                   workers=workers, progress=progress)
+        X, y = Repository.open(store).dataset("move-forward")
+        m = learn_behaviour(X, y, "move-forward", cv=cv, n_jobs=jobs, seed=seed)
+        model = AffordanceModel({"move-forward": m}, info={"robot_width_scale": s, "trials": trials})
+        model.save(folder / f"width_{s:g}")
+        r = run_sweep(model, aperture_sweep(WIDTHS), robot=robot, progress=progress)
+        width = float(robot.extent()[1])
+        pred, true = critical_width(WIDTHS, r.predicted[0]), critical_width(WIDTHS, r.true[0])
+        rows.append({"scale": s, "body_width_m": width, "critical_width_predicted_m": pred,
+                     "critical_width_true_m": true, "agreement": r.agreement,
+                     "ratio_predicted": None if pred is None else pred / width,
+                     "ratio_true": None if true is None else true / width,
+                     "n_relevant": int(m.relevant.size), "train_success_rate": float(np.mean(y)),
+                     "predicted": r.predicted[0].astype(int).tolist(), "true": r.true[0].astype(int).tolist()})
+    result = {"widths_m": WIDTHS, "trials": trials, "robots": rows}
+    save_picture(folder / "body_scaling.png", result)
+    return result
+
+
+def format_table(result: dict[str, Any]) -> str:
+    def cm(v: float | None) -> str:
+        return "none" if v is None else f"{v * 100:.1f}"
+
+    lines = [f"{'width scale':>11s} {'body (cm)':>10s} {'critical: predicted':>20s} {'true (cm)':>10s} "
+             f"{'ratio pred / true':>18s} {'agreement':>10s}"]
+    for r in result["robots"]:
+        ratio = "/".join("-" if v is None else f"{v:.2f}" for v in (r["ratio_predicted"], r["ratio_true"]))
+        lines.append(f"{r['scale']:>11g} {r['body_width_m'] * 100:>10.1f} {cm(r['critical_width_predicted_m']):>20s} "
+                     f"{cm(r['critical_width_true_m']):>10s} {ratio:>18s} {r['agreement']:>10.0%}")
+    return "\n".join(lines)
+
+
+def save_picture(path: str | Path, result: dict[str, Any]) -> Path:
+    """Critical gap width against body width, predicted and true, beside the line width = body."""
+    from afford.figures import pyplot, save_figure
+
+    rows = result["robots"]
+    body = np.array([r["body_width_m"] for r in rows]) * 100
+    fig, ax = pyplot().subplots(figsize=(5.5, 4.2), dpi=120)
+    for key, marker, label in (("critical_width_true_m", "o", "true (simulated)"),
+                               ("critical_width_predicted_m", "s", "predicted (learned from scratch)")):
+        vals = np.array([np.nan if r[key] is None else r[key] * 100 for r in rows])
+        ax.plot(body, vals, marker, markersize=8, label=label, markerfacecolor="none" if marker == "o" else None)
+    lo, hi = min(body) * 0.8, max(body) * 1.3
+    ax.plot([lo, hi], [lo, hi], "--", color="0.5", label="gap = body width")
+    ax.set_xlabel("robot width (cm)")
+    ax.set_ylabel("critical gap width (cm)")
+    ax.set_title("Is the perceived aperture body-scaled?", fontsize=10)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    return save_figure(fig, path)
