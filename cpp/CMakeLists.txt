@@ -13,3 +13,8 @@ add_library(afford_core STATIC
 target_include_directories(afford_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(afford_core PUBLIC PkgConfig::ODE Eigen3::Eigen tinyxml2::tinyxml2)
 target_compile_options(afford_core PRIVATE -Wall -Wextra -Wpedantic)
+# The per-pixel feature kernels vectorise only when sqrt and divisions may be evaluated without
+# errno or traps; neither changes a result. No contraction into fused multiply-adds, so the
+# baseline and AVX2 copies of each kernel give the same bits.
+set_source_files_properties(src/features.cpp PROPERTIES COMPILE_OPTIONS
+                            "-fno-math-errno;-fno-trapping-math;-ffp-contract=off")

@@ -69,6 +69,20 @@ std::string FeatureLayout::name(int index) const {
   return grid;
 }
 
+int detail::features_simd_supported() {
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+  static const int level = __builtin_cpu_supports("avx512f") ? 2 : __builtin_cpu_supports("avx2") ? 1 : 0;
+  return level;
+#else
+  return 0;
+#endif
+}
+
+int& detail::features_simd() {
+  static int level = features_simd_supported();
+  return level;
+}
+
 double FeatureLayout::bin_low_deg(FeatureKind kind, int bin) const {
   if (kind == FeatureKind::Theta) return -180.0 + 360.0 * bin / bins_;
   if (kind == FeatureKind::Phi) return 180.0 * bin / bins_;
@@ -79,7 +93,7 @@ namespace {
 
 // The mean of a 2 x 2 block's returns (beams with no return left out), always summed in the same
 // order; kNoReturn when none returned.
-inline float mean_of_returns(float v0, float v1, float v2, float v3) {
+__attribute__((always_inline)) inline float mean_of_returns(float v0, float v1, float v2, float v3) {
   const float h0 = v0 != kNoReturn, h1 = v1 != kNoReturn, h2 = v2 != kNoReturn, h3 = v3 != kNoReturn;
   const float count = ((h0 + h1) + h2) + h3;
   const float sum = (((h0 > 0 ? v0 : 0.0f) + (h1 > 0 ? v1 : 0.0f)) + (h2 > 0 ? v2 : 0.0f)) + (h3 > 0 ? v3 : 0.0f);
@@ -91,13 +105,12 @@ inline float mean_of_returns(float v0, float v1, float v2, float v3) {
 // division. theta >= theta_k iff P(hx, hy) >= P(cos theta_k, sin theta_k), so binning needs no
 // arctangent. On the x axis it follows atan2's zeros: P = 0 for theta = 0 (and for (0, 0), whose
 // theta is 0 by the definition), 2 for +180, -2 for -180 (hy = -0).
-inline double pseudo_angle(double hx, double hy) {
+__attribute__((always_inline)) inline double pseudo_angle(double hx, double hy) {
   const double ax = std::abs(hx), ay = std::abs(hy);
   const double sum = ax + ay;
-  const double q = sum > 0 ? ay / sum : 0.0;           // in [0, 1] within the quadrant
-  const double upper = hx >= 0 ? q : 2.0 - q;          // theta in [0, 180] for hy >= 0
-  const double p = std::signbit(hy) ? -upper : upper;  // mirrored below the axis
-  return p;
+  const double q = sum > 0 ? ay / (sum > 0 ? sum : 1.0) : 0.0;  // in [0, 1] within the quadrant
+  const double upper = hx >= 0 ? q : 2.0 - q;                   // theta in [0, 180] for hy >= 0; upper >= 0
+  return std::copysign(upper, hy);                              // mirrored below the axis (hy = -0 included)
 }
 
 // The bins of a layout. A pixel's bin counts the interior edges at or below its angle:
@@ -167,6 +180,119 @@ class Binner {
   double phi_scale_ = 0, theta_scale_ = 0;  // cells per unit of n_z and of P
 };
 
+// The per-pixel kernels below are written without branches so that the compiler vectorises them,
+// and are compiled three times: for the baseline CPU, AVX2 and AVX-512 (the best the CPU has runs).
+// Every copy performs the same IEEE operations in the same order (no fused multiply-adds:
+// -ffp-contract=off), so every CPU gives the same bits, and a grid computed alone equals the whole
+// image's.
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#define AFFORD_FEATURES_AVX2 1
+#endif
+
+// Pixels j0 .. j1 - 1 of a downscaled row: the 2 x 2 means of the beams' returns (top and bottom
+// rows, from column 2 j + 2 c0) and the points they give in the scanner frame.
+struct FillArgs {
+  const float *top, *bottom;
+  int c0;
+  const double *sin_a, *cos_a;
+  double sin_b, cos_b;
+  float* range;
+  double *x, *y, *z, *valid;
+};
+
+__attribute__((always_inline)) inline void fill_kernel(const FillArgs& a, int j0, int j1) {
+  // Local restrict pointers: the outputs alias neither the inputs nor one another.
+  const float* __restrict top = a.top + 2 * a.c0;
+  const float* __restrict bottom = a.bottom + 2 * a.c0;
+  const double* __restrict sin_a = a.sin_a;
+  const double* __restrict cos_a = a.cos_a;
+  float* __restrict range = a.range;
+  double* __restrict x = a.x, * __restrict y = a.y, * __restrict z = a.z, * __restrict valid = a.valid;
+  const double sin_b = a.sin_b, cos_b = a.cos_b;
+#pragma GCC ivdep
+  for (int j = j0; j < j1; ++j) {
+    const float mean = mean_of_returns(top[2 * j], top[2 * j + 1], bottom[2 * j], bottom[2 * j + 1]);
+    const bool hit = mean != kNoReturn;
+    const double m = hit ? static_cast<double>(mean) : 0.0;
+    range[j] = mean;
+    valid[j] = hit ? 1.0 : 0.0;
+    x[j] = m * (sin_a[j] * cos_b), y[j] = m * cos_a[j], z[j] = m * (-sin_a[j] * sin_b);
+  }
+}
+
+// The normals of pixels 1 .. w - 2 of the middle row (see Strip::normals for the definition).
+struct NormalArgs {
+  const double *X, *Y, *Z, *V;      // middle row
+  const double *ux, *uy, *uz, *uv;  // row above
+  const double *dx, *dy, *dz, *dv;  // row below
+  double *nz, *p, *has;
+};
+
+__attribute__((always_inline)) inline void normals_kernel(const NormalArgs& args, int w) {
+  // Local restrict pointers: the outputs alias neither the inputs nor one another.
+  const double* __restrict X = args.X, * __restrict Y = args.Y, * __restrict Z = args.Z, * __restrict V = args.V;
+  const double* __restrict ux = args.ux, * __restrict uy = args.uy, * __restrict uz = args.uz, * __restrict uv = args.uv;
+  const double* __restrict dx = args.dx, * __restrict dy = args.dy, * __restrict dz = args.dz, * __restrict dv = args.dv;
+  double* __restrict out_nz = args.nz, * __restrict out_p = args.p, * __restrict out_has = args.has;
+#pragma GCC ivdep
+  for (int j = 1; j < w - 1; ++j) {
+    const double x = X[j], y = Y[j], z = Z[j];
+    // Neighbours relative to p: right, up, left, down.
+    const double ax = X[j + 1] - x, ay = Y[j + 1] - y, az = Z[j + 1] - z;
+    const double bx = ux[j] - x, by = uy[j] - y, bz = uz[j] - z;
+    const double cx = X[j - 1] - x, cy = Y[j - 1] - y, cz = Z[j - 1] - z;
+    const double ex = dx[j] - x, ey = dy[j] - y, ez = dz[j] - z;
+    const double va = V[j + 1], vb = uv[j], vc = V[j - 1], ve = dv[j];
+    // All four pairs: a x b + b x c + c x d + d x a = (a - c) x (b - d), right - left across up - down.
+    const double rx = X[j + 1] - X[j - 1], ry = Y[j + 1] - Y[j - 1], rz = Z[j + 1] - Z[j - 1];
+    const double sx = ux[j] - dx[j], sy = uy[j] - dy[j], sz = uz[j] - dz[j];
+    // Fewer: each counter-clockwise pair weighted 1 when both its neighbours returned, else 0.
+    const double w0 = va * vb, w1 = vb * vc, w2 = vc * ve, w3 = ve * va;
+    const double nxw =
+        ((w0 * (ay * bz - az * by) + w1 * (by * cz - bz * cy)) + w2 * (cy * ez - cz * ey)) + w3 * (ey * az - ez * ay);
+    const double nyw =
+        ((w0 * (az * bx - ax * bz) + w1 * (bz * cx - bx * cz)) + w2 * (cz * ex - cx * ez)) + w3 * (ez * ax - ex * az);
+    const double nzw =
+        ((w0 * (ax * by - ay * bx) + w1 * (bx * cy - by * cx)) + w2 * (cx * ey - cy * ex)) + w3 * (ex * ay - ey * ax);
+    const bool all = va * vb * vc * ve > 0;
+    const double nx = all ? ry * sz - rz * sy : nxw;
+    const double ny = all ? rz * sx - rx * sz : nyw;
+    const double nz = all ? rx * sy - ry * sx : nzw;
+    const double len2 = (nx * nx + ny * ny) + nz * nz;
+    const bool ok = len2 > 0;
+    const double len = std::sqrt(ok ? len2 : 1.0);
+    const double scale = ((nx * x + ny * y) + nz * z > 0 ? -1.0 : 1.0) / len;  // unit, facing the scanner
+    out_nz[j] = nz * scale;
+    out_p[j] = pseudo_angle(-(nx * scale) + 0.0, ny * scale);
+    out_has[j] = (V[j] != 0) & ok ? 1.0 : 0.0;
+  }
+}
+
+void fill_portable(const FillArgs& a, int j0, int j1) { fill_kernel(a, j0, j1); }
+void normals_portable(const NormalArgs& a, int w) { normals_kernel(a, w); }
+#ifdef AFFORD_FEATURES_AVX2
+__attribute__((target("avx2"))) void fill_avx2(const FillArgs& a, int j0, int j1) { fill_kernel(a, j0, j1); }
+__attribute__((target("avx2"))) void normals_avx2(const NormalArgs& a, int w) { normals_kernel(a, w); }
+__attribute__((target("avx512f"))) void fill_avx512(const FillArgs& a, int j0, int j1) { fill_kernel(a, j0, j1); }
+__attribute__((target("avx512f"))) void normals_avx512(const NormalArgs& a, int w) { normals_kernel(a, w); }
+#endif
+
+void fill_row(const FillArgs& a, int j0, int j1) {
+#ifdef AFFORD_FEATURES_AVX2
+  if (detail::features_simd() >= 2) return fill_avx512(a, j0, j1);
+  if (detail::features_simd() == 1) return fill_avx2(a, j0, j1);
+#endif
+  fill_portable(a, j0, j1);
+}
+
+void normals_row(const NormalArgs& a, int w) {
+#ifdef AFFORD_FEATURES_AVX2
+  if (detail::features_simd() >= 2) return normals_avx512(a, w);
+  if (detail::features_simd() == 1) return normals_avx2(a, w);
+#endif
+  normals_portable(a, w);
+}
+
 // One row of the downscaled image over a window of columns (a margin column on each side): each
 // pixel's mean range and point, then its normal's bins. Columns outside the image are invalid.
 // Structure of arrays, so that each pass over a row vectorises.
@@ -184,7 +310,18 @@ struct PixelRow {
 class Strip {
  public:
   Strip(const RangeImage& img, const FeatureLayout& L, const Binner& binner)
-      : img_(img), L_(L), binner_(binner), rows_(img.rows / 2), cols_(img.cols / 2) {}
+      : img_(img), L_(L), binner_(binner), rows_(img.rows / 2), cols_(img.cols / 2) {
+    // Each downscaled pixel's angles: the means of its 2 x 2 beams' (rad).
+    sin_col_.resize(cols_), cos_col_.resize(cols_), sin_b_.resize(rows_), cos_b_.resize(rows_);
+    for (int c = 0; c < cols_; ++c) {
+      const double a = 0.5 * (img.alphas[2 * c] + img.alphas[2 * c + 1]);
+      sin_col_[c] = std::sin(a), cos_col_[c] = std::cos(a);
+    }
+    for (int r = 0; r < rows_; ++r) {
+      const double b = 0.5 * (img.betas[2 * r] + img.betas[2 * r + 1]);
+      sin_b_[r] = std::sin(b), cos_b_[r] = std::cos(b);
+    }
+  }
 
   // Writes the strip's grids' 39 features each, back to back, to out.
   void compute(int grid_row, int gc0, int gc1, float* out) {
@@ -220,13 +357,13 @@ class Strip {
   }
 
  private:
+  // The window's columns' mirror angles, from the whole image's (computed once per image).
   void column_angles() {
     sin_a_.resize(w_), cos_a_.resize(w_);
     for (int j = 0; j < w_; ++j) {
       const int c = std::clamp(c0_ + j, 0, cols_ - 1);
-      const double a = 0.5 * (img_.alphas[2 * c] + img_.alphas[2 * c + 1]);
-      sin_a_[j] = std::sin(a);
-      cos_a_[j] = std::cos(a);
+      sin_a_[j] = sin_col_[c];
+      cos_a_[j] = cos_col_[c];
     }
   }
 
@@ -239,19 +376,10 @@ class Strip {
       row.range[j] = kNoReturn, row.valid[j] = 0.0, row.x[j] = row.y[j] = row.z[j] = 0.0;
     }
     if (j0 >= j1) return;
-    const double b = 0.5 * (img_.betas[2 * r] + img_.betas[2 * r + 1]);
-    const double sin_b = std::sin(b), cos_b = std::cos(b);
     const float* top = img_.ranges.data() + static_cast<size_t>(2 * r) * img_.cols;
-    const float* bottom = top + img_.cols;
-    for (int j = j0; j < j1; ++j) {
-      const int c = 2 * (c0_ + j);  // the 2 x 2 beams' first column
-      const float mean = mean_of_returns(top[c], top[c + 1], bottom[c], bottom[c + 1]);
-      const bool hit = mean != kNoReturn;
-      const double m = hit ? static_cast<double>(mean) : 0.0;
-      row.range[j] = mean;
-      row.valid[j] = hit ? 1.0 : 0.0;
-      row.x[j] = m * (sin_a_[j] * cos_b), row.y[j] = m * cos_a_[j], row.z[j] = m * (-sin_a_[j] * sin_b);
-    }
+    fill_row(FillArgs{top, top + img_.cols, c0_, sin_a_.data(), cos_a_.data(), sin_b_[r], cos_b_[r], row.range.data(),
+                      row.x.data(), row.y.data(), row.z.data(), row.valid.data()},
+             j0, j1);
   }
 
   // Each inner pixel's unit normal facing the scanner: the sum of the cross products
@@ -259,46 +387,10 @@ class Strip {
   // that both returned (each pair weighted 1 or 0, so the pass has no branch). Stores n_z and the
   // pseudo-angle of (-n_x, n_y); has_ is 0 where the pixel has no return or no normal.
   void normals(const PixelRow& up, const PixelRow& mid, const PixelRow& down) {
-    const double *X = mid.x.data(), *Y = mid.y.data(), *Z = mid.z.data(), *V = mid.valid.data();
-    const double *ux = up.x.data(), *uy = up.y.data(), *uz = up.z.data(), *uv = up.valid.data();
-    const double *dx = down.x.data(), *dy = down.y.data(), *dz = down.z.data(), *dv = down.valid.data();
-    for (int j = 1; j < w_ - 1; ++j) {
-      if (V[j] == 0) {
-        has_[j] = 0;
-        continue;
-      }
-      const double x = X[j], y = Y[j], z = Z[j];
-      // Neighbours relative to p: right, up, left, down.
-      const double ax = X[j + 1] - x, ay = Y[j + 1] - y, az = Z[j + 1] - z;
-      const double bx = ux[j] - x, by = uy[j] - y, bz = uz[j] - z;
-      const double cx = X[j - 1] - x, cy = Y[j - 1] - y, cz = Z[j - 1] - z;
-      const double ex = dx[j] - x, ey = dy[j] - y, ez = dz[j] - z;
-      const double va = V[j + 1], vb = uv[j], vc = V[j - 1], ve = dv[j];
-      double nx, ny, nz;
-      if (va * vb * vc * ve > 0) {
-        // All four pairs: a x b + b x c + c x d + d x a = (a - c) x (b - d), right - left across up - down.
-        const double rx = X[j + 1] - X[j - 1], ry = Y[j + 1] - Y[j - 1], rz = Z[j + 1] - Z[j - 1];
-        const double sx = ux[j] - dx[j], sy = uy[j] - dy[j], sz = uz[j] - dz[j];
-        nx = ry * sz - rz * sy;
-        ny = rz * sx - rx * sz;
-        nz = rx * sy - ry * sx;
-      } else {
-        const double w0 = va * vb, w1 = vb * vc, w2 = vc * ve, w3 = ve * va;
-        nx = ((w0 * (ay * bz - az * by) + w1 * (by * cz - bz * cy)) + w2 * (cy * ez - cz * ey)) +
-             w3 * (ey * az - ez * ay);
-        ny = ((w0 * (az * bx - ax * bz) + w1 * (bz * cx - bx * cz)) + w2 * (cz * ex - cx * ez)) +
-             w3 * (ez * ax - ex * az);
-        nz = ((w0 * (ax * by - ay * bx) + w1 * (bx * cy - by * cx)) + w2 * (cx * ey - cy * ex)) +
-             w3 * (ex * ay - ey * ax);
-      }
-      const double len2 = (nx * nx + ny * ny) + nz * nz;
-      const bool ok = len2 > 0;
-      const double len = std::sqrt(ok ? len2 : 1.0);
-      const double scale = ((nx * x + ny * y) + nz * z > 0 ? -1.0 : 1.0) / len;  // unit, facing the scanner
-      nz_[j] = nz * scale;
-      p_[j] = pseudo_angle(-(nx * scale) + 0.0, ny * scale);
-      has_[j] = ok ? 1 : 0;
-    }
+    normals_row(NormalArgs{mid.x.data(), mid.y.data(), mid.z.data(), mid.valid.data(), up.x.data(), up.y.data(),
+                           up.z.data(), up.valid.data(), down.x.data(), down.y.data(), down.z.data(), down.valid.data(),
+                           nz_.data(), p_.data(), has_.data()},
+                w_);
   }
 
   // Adds the pixels of the middle row to the strip's grids.
@@ -317,7 +409,7 @@ class Strip {
         hi = std::max(hi, r);
         sum += r;
         ++returns;
-        if (!has_[j]) continue;
+        if (has_[j] == 0) continue;
         ++phi[binner_.phi(nz_[j])];
         ++theta[binner_.theta(p_[j])];
         ++normals;
@@ -330,12 +422,13 @@ class Strip {
   const RangeImage& img_;
   const FeatureLayout& L_;
   const Binner& binner_;
-  int rows_, cols_;     // the whole downscaled image
-  int c0_ = 0, w_ = 0;  // the window's first column (margin included) and width
-  std::vector<double> sin_a_, cos_a_;
+  int rows_, cols_;                                        // the whole downscaled image
+  int c0_ = 0, w_ = 0;                                     // the window's first column (margin included) and width
+  std::vector<double> sin_col_, cos_col_, sin_b_, cos_b_;  // per image column and row
+  std::vector<double> sin_a_, cos_a_;                      // per window column
   PixelRow buf_[3];
   std::vector<double> nz_, p_;  // per column of the middle row
-  std::vector<int> has_;
+  std::vector<double> has_;     // 1 where the pixel has a normal, else 0
   std::vector<float> lo_, hi_;
   std::vector<double> sum_;
   std::vector<int> returns_, normals_, hist_;

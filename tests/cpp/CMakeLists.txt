@@ -1,5 +1,6 @@
 include(GoogleTest)
-foreach(name world_test world_xml_test robot_test behaviours_test raycast_test scanner_test relieff_test)
+foreach(name world_test world_xml_test robot_test behaviours_test raycast_test scanner_test features_test
+             relieff_test)
   add_executable(${name} ${name}.cpp)
   target_link_libraries(${name} PRIVATE afford_core GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE AFFORD_WORLDS_DIR="${PROJECT_SOURCE_DIR}/worlds"

@@ -80,4 +80,11 @@ void extract_features_batch(const float* ranges, std::size_t n, const std::vecto
                             const std::vector<double>& betas, double max_range, const FeatureLayout& layout,
                             float* out);
 
+namespace detail {
+// Which copy of the per-pixel kernels runs: 0 the baseline CPU's, 1 AVX2's; by default the best the
+// CPU has. Tests step it down to check that both give the same bits.
+int features_simd_supported();
+int& features_simd();
+}  // namespace detail
+
 }  // namespace afford

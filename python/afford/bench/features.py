@@ -19,10 +19,12 @@ RELEVANT_GRIDS = [r * 30 + c for r in range(13, 16) for c in range(8, 23)]
 
 
 def run(repeats: int = 3) -> dict[str, Any]:
+    """Best of 10 x ``repeats`` calls for afford (milliseconds each: the least disturbed of many),
+    one call of numpy."""
     image = load_world("complex_arena").robot.scan(ScannerConfig())
     ranges, alphas, betas = np.asarray(image.ranges), np.asarray(image.alphas), np.asarray(image.betas)
-    full = best_of(repeats, lambda: extract_features(image))
-    relevant = best_of(repeats, lambda: extract_grid_features(image, RELEVANT_GRIDS))
+    full = best_of(10 * repeats, lambda: extract_features(image))
+    relevant = best_of(10 * repeats, lambda: extract_grid_features(image, RELEVANT_GRIDS))
     numpy_s = best_of(1, lambda: numpy_features(ranges, alphas, betas, image.max_range))
     return {"suite": "features", "features": 35100, "relevant_grids": len(RELEVANT_GRIDS),
             "afford_full_ms": 1e3 * full, "afford_relevant_ms": 1e3 * relevant, "numpy_ms": 1e3 * numpy_s,

@@ -1,0 +1,45 @@
+// The feature kernels' SIMD copies (baseline, AVX2, AVX-512) against each other: the same bits for
+// every level the CPU has, on a scan with objects, the robot's own parts, sky and noise, for the
+// whole image and for grids computed alone.
+#include "afford/features.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "afford/robot.hpp"
+#include "afford/world.hpp"
+#include "afford/world_xml.hpp"
+
+using namespace afford;
+
+TEST(Features, EverySimdLevelGivesTheSameBits) {
+  World world(load_world_xml(std::string(AFFORD_WORLDS_DIR) + "/complex_arena.xml"));
+  ScannerConfig c;
+  c.seed = 3;
+  RangeImage img = world.robot().scan(c);
+  for (int k = 0; k < 2000; ++k) img.ranges[(k * 7919) % img.ranges.size()] = kNoReturn;  // scattered holes
+  const std::vector<int> grids = {0, 31, 455, 466, 899, 870, 600};
+  const int best = detail::features_simd_supported();
+  detail::features_simd() = best;
+  const std::vector<float> full = extract_features(img);
+  const std::vector<float> some = extract_grid_features(img, grids);
+  const FeatureLayout layout;
+  for (std::size_t k = 0; k < grids.size(); ++k)  // a grid alone equals the whole image's
+    for (int f = 0; f < layout.per_grid(); ++f)
+      ASSERT_EQ(some[k * layout.per_grid() + f], full[grids[k] * layout.per_grid() + f]) << grids[k] << " " << f;
+  for (int level = 0; level < best; ++level) {
+    detail::features_simd() = level;
+    EXPECT_EQ(extract_features(img), full) << "level " << level;
+    EXPECT_EQ(extract_grid_features(img, grids), some) << "level " << level;
+  }
+  detail::features_simd() = best;
+  // What was compared holds normals: grids whose phi histogram sums to 1 (its shares of pixels).
+  int with_normals = 0;
+  for (int g = 0; g < 900; ++g) {
+    double phi = 0;
+    for (int b = 0; b < layout.bins(); ++b) phi += full[g * layout.per_grid() + 3 + layout.bins() + b];
+    with_normals += std::abs(phi - 1) < 1e-5;
+  }
+  EXPECT_GT(with_normals, 300);
+}
