@@ -188,6 +188,12 @@ class Binner {
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
 #define AFFORD_FEATURES_AVX2 1
 #endif
+// The loops' outputs alias none of their inputs: no run-time alias checks needed to vectorise.
+#if defined(__clang__)
+#define AFFORD_NO_ALIAS_LOOP _Pragma("clang loop vectorize(assume_safety)")
+#else
+#define AFFORD_NO_ALIAS_LOOP _Pragma("GCC ivdep")
+#endif
 
 // Pixels j0 .. j1 - 1 of a downscaled row: the 2 x 2 means of the beams' returns (top and bottom
 // rows, from column 2 j + 2 c0) and the points they give in the scanner frame.
@@ -209,7 +215,7 @@ __attribute__((always_inline)) inline void fill_kernel(const FillArgs& a, int j0
   float* __restrict range = a.range;
   double* __restrict x = a.x, * __restrict y = a.y, * __restrict z = a.z, * __restrict valid = a.valid;
   const double sin_b = a.sin_b, cos_b = a.cos_b;
-#pragma GCC ivdep
+  AFFORD_NO_ALIAS_LOOP
   for (int j = j0; j < j1; ++j) {
     const float mean = mean_of_returns(top[2 * j], top[2 * j + 1], bottom[2 * j], bottom[2 * j + 1]);
     const bool hit = mean != kNoReturn;
@@ -234,7 +240,7 @@ __attribute__((always_inline)) inline void normals_kernel(const NormalArgs& args
   const double* __restrict ux = args.ux, * __restrict uy = args.uy, * __restrict uz = args.uz, * __restrict uv = args.uv;
   const double* __restrict dx = args.dx, * __restrict dy = args.dy, * __restrict dz = args.dz, * __restrict dv = args.dv;
   double* __restrict out_nz = args.nz, * __restrict out_p = args.p, * __restrict out_has = args.has;
-#pragma GCC ivdep
+  AFFORD_NO_ALIAS_LOOP
   for (int j = 1; j < w - 1; ++j) {
     const double x = X[j], y = Y[j], z = Z[j];
     // Neighbours relative to p: right, up, left, down.
@@ -264,7 +270,7 @@ __attribute__((always_inline)) inline void normals_kernel(const NormalArgs& args
     const double scale = ((nx * x + ny * y) + nz * z > 0 ? -1.0 : 1.0) / len;  // unit, facing the scanner
     out_nz[j] = nz * scale;
     out_p[j] = pseudo_angle(-(nx * scale) + 0.0, ny * scale);
-    out_has[j] = (V[j] != 0) & ok ? 1.0 : 0.0;
+    out_has[j] = ((V[j] != 0) & ok) ? 1.0 : 0.0;
   }
 }
 
