@@ -119,7 +119,7 @@ __attribute__((always_inline)) inline double pseudo_angle(double hx, double hy) 
 // with each of the guessed bin's two edges corrects; so the table affects speed, never a bin.
 class Binner {
  public:
-  explicit Binner(int bins) : bins_(bins) {
+  explicit Binner(int bins) {
     phi_edge_.push_back(kHuge);  // edges k = 0 .. bins, outer ones unreachable
     theta_edge_.push_back(-kHuge);
     for (int k = 1; k < bins; ++k) {
@@ -174,7 +174,6 @@ class Binner {
     return t;
   }
 
-  int bins_;
   std::vector<double> phi_edge_, theta_edge_;
   std::vector<int> phi_table_, theta_table_;
   double phi_scale_ = 0, theta_scale_ = 0;  // cells per unit of n_z and of P
