@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
 #include <stdexcept>
 
 namespace afford {
@@ -273,14 +274,40 @@ __attribute__((always_inline)) inline void normals_kernel(const NormalArgs& args
   }
 }
 
+// How many of n ranges are metres >= 0 or +inf (NaN and -inf fail r >= 0); counted in 32-bit lanes
+// over blocks, so that it vectorises.
+__attribute__((always_inline)) inline std::size_t count_kernel(const float* r, std::size_t n) {
+  std::size_t ok = 0;
+  for (std::size_t b = 0; b < n; b += 1u << 20) {
+    const std::size_t e = std::min(n, b + (1u << 20));
+    std::uint32_t block = 0;
+    for (std::size_t i = b; i < e; ++i) block += r[i] >= 0.0f;
+    ok += block;
+  }
+  return ok;
+}
+
+std::size_t count_portable(const float* r, std::size_t n) { return count_kernel(r, n); }
 void fill_portable(const FillArgs& a, int j0, int j1) { fill_kernel(a, j0, j1); }
 void normals_portable(const NormalArgs& a, int w) { normals_kernel(a, w); }
 #ifdef AFFORD_FEATURES_AVX2
 __attribute__((target("avx2"))) void fill_avx2(const FillArgs& a, int j0, int j1) { fill_kernel(a, j0, j1); }
 __attribute__((target("avx2"))) void normals_avx2(const NormalArgs& a, int w) { normals_kernel(a, w); }
+__attribute__((target("avx2"))) std::size_t count_avx2(const float* r, std::size_t n) { return count_kernel(r, n); }
+__attribute__((target("avx512f"))) std::size_t count_avx512(const float* r, std::size_t n) {
+  return count_kernel(r, n);
+}
 __attribute__((target("avx512f"))) void fill_avx512(const FillArgs& a, int j0, int j1) { fill_kernel(a, j0, j1); }
 __attribute__((target("avx512f"))) void normals_avx512(const NormalArgs& a, int w) { normals_kernel(a, w); }
 #endif
+
+std::size_t count_ranges(const float* r, std::size_t n) {
+#ifdef AFFORD_FEATURES_AVX2
+  if (detail::features_simd() >= 2) return count_avx512(r, n);
+  if (detail::features_simd() == 1) return count_avx2(r, n);
+#endif
+  return count_portable(r, n);
+}
 
 void fill_row(const FillArgs& a, int j0, int j1) {
 #ifdef AFFORD_FEATURES_AVX2
@@ -446,9 +473,7 @@ void check_size(const RangeImage& image, const FeatureLayout& L) {
     throw std::invalid_argument("features need a " + std::to_string(2 * L.image_rows()) + " x " +
                                 std::to_string(2 * L.image_cols()) + " range image with its angles, got " +
                                 std::to_string(image.rows) + " x " + std::to_string(image.cols));
-  size_t ok = 0;  // a range is metres >= 0 or +inf; NaN and -inf fail r >= 0 (counted, so it vectorises)
-  for (float r : image.ranges) ok += r >= 0.0f;
-  if (ok != image.ranges.size())
+  if (count_ranges(image.ranges.data(), image.ranges.size()) != image.ranges.size())
     throw std::invalid_argument(
         "range image holds a NaN, negative or -inf range: expected metres >= 0 or +inf "
         "(no return)");
