@@ -177,6 +177,17 @@ def _perceive(args: argparse.Namespace) -> int:
     return 0
 
 
+def _reproduce(args: argparse.Namespace) -> int:
+    from afford.reproduce import Sizes, run
+
+    results = run(args.out, Sizes.quick() if args.quick else Sizes.full(), workers=args.workers, jobs=args.jobs,
+                  seed=args.seed, progress=not args.quiet)
+    print(f"chapter 6 reproduced in {results['seconds']['total'] / 60:.1f} min: {args.out}/report.md and "
+          f"{args.out}/report.html")
+    _write_json(args.json, {"seconds": results["seconds"], "sizes": results["sizes"]})
+    return 0
+
+
 def _bench(args: argparse.Namespace) -> int:
     from afford.bench import explore, features, physics, relieff, scan
 
@@ -295,6 +306,16 @@ def build_parser() -> argparse.ArgumentParser:
                                   "Kurt3D's geometry: see afford.scan_files)")
     per.add_argument("--json", metavar="PATH", help="also write the answers as JSON")
     per.set_defaults(func=_perceive)
+
+    rep = sub.add_parser("reproduce", help="chapter 6 end to end: every table and figure beside the thesis's")
+    rep.add_argument("--out", default="reproduction", metavar="DIR", help="where every stage and the report go")
+    rep.add_argument("--quick", action="store_true", help="the same pipeline at small sizes (a few minutes)")
+    rep.add_argument("--workers", type=int, help="exploration worker processes (default: every core)")
+    rep.add_argument("--jobs", type=int, default=-1, help="ReliefF threads (-1: every core)")
+    rep.add_argument("--seed", type=int, default=0)
+    rep.add_argument("--quiet", action="store_true", help="no progress bars")
+    rep.add_argument("--json", metavar="PATH", help="also write the stage times as JSON")
+    rep.set_defaults(func=_reproduce)
 
     bench = sub.add_parser("bench", help="benchmarks against the anchors (prints, and writes JSON with --json)")
     bench.add_argument("suite", choices=["physics", "scan", "features", "explore", "relieff"])

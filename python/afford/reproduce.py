@@ -1,0 +1,293 @@
+"""``afford reproduce``: chapter 6 of the thesis end to end, and one report beside the thesis's numbers.
+
+Stages, each timed and each writing its own folder under ``out``:
+
+1. ``explore/complex.zarr`` and ``explore/simple.zarr``: the exploration of Table 6.1 (Table 6.3);
+2. ``learning/``: ReliefF, tau and a linear SVM per behaviour (Figure 6.2, Table 6.2, Figures
+   6.3-6.5, perceptual economy);
+3. ``generalisation/``: Table 6.4 on the simple store;
+4. ``systematic/``: the sweeps of 6.4 (Figures 6.7-6.12), predicted beside simulated;
+5. ``navigation/``: the cluttered room with the baseline (Figure 6.13);
+6. ``apertures/``: gap widths (Figure 6.17);
+7. ``body_scaling/``: other widths learning from scratch (beyond the thesis).
+
+Then ``report.md`` and ``report.html`` (figures embedded) with every table next to the thesis's
+numbers and how far afford's differ. Stores are resumed, so an interrupted run continues.
+"""
+
+from __future__ import annotations
+
+import base64
+import html
+import json
+import re
+import time
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class Sizes:
+    """How big each stage is. ``full()`` is the thesis's; ``quick()`` runs in a few minutes."""
+
+    complex_trials: int = 3000
+    complex_train: int = 2000
+    simple_trials: int = 1000
+    cv: int = 5
+    compare: bool = True            # the classifier comparison of the learning report
+    systematic_size: int = 9
+    navigation_steps: int = 60
+    video: bool = True
+    body_scales: tuple[float, ...] = (0.7, 1.0, 1.4)
+    body_trials: int = 1000
+
+    @classmethod
+    def full(cls) -> Sizes:
+        return cls()
+
+    @classmethod
+    def quick(cls) -> Sizes:
+        return cls(complex_trials=240, complex_train=160, simple_trials=160, cv=3, compare=False, systematic_size=3,
+                   navigation_steps=8, video=False, body_scales=(0.7, 1.4), body_trials=96)
+
+
+def run(out: str | Path, sizes: Sizes | None = None, workers: int | None = None, jobs: int = -1, seed: int = 0,
+        progress: bool = True) -> dict[str, Any]:
+    """Every stage into ``out``; returns the collected results (also written to results.json)."""
+    import os
+
+    from afford.execution.report import navigate
+    from afford.experiments import report as experiments
+    from afford.exploration import EnvironmentConfig, Repository, TrialConfig, run_trials
+    from afford.learning.report import learn_repository, write_report
+
+    sizes = sizes if sizes is not None else Sizes.full()
+    threads = (os.cpu_count() or 1) if jobs == -1 else jobs
+    folder = Path(out)
+    folder.mkdir(parents=True, exist_ok=True)
+    results: dict[str, Any] = {"sizes": asdict(sizes), "seconds": {}}
+    clock = time.perf_counter
+
+    def stage(name: str, t0: float) -> None:
+        results["seconds"][name] = clock() - t0
+        if progress:
+            print(f"[reproduce] {name}: {results['seconds'][name]:.0f} s", flush=True)
+
+    t = clock()
+    complex_store, simple_store = folder / "explore" / "complex.zarr", folder / "explore" / "simple.zarr"
+    results["complex_exploration"] = run_trials(TrialConfig(EnvironmentConfig.complex()), sizes.complex_trials,
+                                                seed=seed, out=complex_store, workers=workers,
+                                                progress=progress).to_json()
+    stage("complex exploration", t)
+    t = clock()
+    results["simple_exploration"] = run_trials(TrialConfig(EnvironmentConfig.simple()), sizes.simple_trials,
+                                               seed=seed, out=simple_store, workers=workers,
+                                               progress=progress).to_json()
+    stage("simple exploration", t)
+
+    t = clock()
+    model, learning = learn_repository(Repository.open(complex_store), n_train=sizes.complex_train, n_jobs=threads,
+                                       seed=seed, cv=sizes.cv, compare=sizes.compare)
+    write_report(model, learning, folder / "learning")
+    results["learning"] = learning
+    stage("learning", t)
+    model_dir = folder / "learning" / "model"
+
+    t = clock()
+    results["generalisation"] = experiments.generalisation(simple_store, folder / "generalisation", jobs=threads,
+                                                           seed=seed, progress=progress)
+    stage("generalisation", t)
+    t = clock()
+    results["systematic"] = experiments.systematic(model_dir, folder / "systematic", size=sizes.systematic_size,
+                                                   progress=progress)
+    stage("systematic analyses", t)
+    t = clock()
+    results["navigation"] = navigate(model_dir, "cluttered_room", sizes.navigation_steps, folder / "navigation",
+                                     baseline=True, seed=seed, video=sizes.video, progress=progress)
+    stage("navigation", t)
+    t = clock()
+    results["apertures"] = experiments.apertures(model_dir, folder / "apertures", progress=progress)
+    stage("apertures", t)
+    t = clock()
+    results["body_scaling"] = experiments.body_scaling(folder / "body_scaling", list(sizes.body_scales),
+                                                       trials=sizes.body_trials, workers=workers, jobs=threads,
+                                                       seed=seed, progress=progress)
+    stage("body scaling", t)
+    results["seconds"]["total"] = sum(results["seconds"].values())
+    (folder / "results.json").write_text(json.dumps(results, indent=1, default=str) + "\n")
+    write_reproduction_report(folder, results)
+    return results
+
+
+def _pct(v: float | None) -> str:
+    return "-" if v is None else f"{100 * v:.1f}%"
+
+
+def _number(v: object) -> str:
+    return f"{v:.2f}" if isinstance(v, float) else str(v)
+
+
+def _points(ours: float | None, theirs: float | None) -> str:
+    """The difference in percentage points, signed."""
+    if ours is None or theirs is None:
+        return "-"
+    return f"{100 * (ours - theirs):+.1f} pt"
+
+
+def report_markdown(folder: str | Path, r: dict[str, Any]) -> str:
+    """The report of a reproduction's results (figures referred to by paths relative to folder)."""
+    from afford.experiments.generalisation import THESIS_TABLE_6_4, accuracy_grid
+    from afford.exploration.runner import THESIS_TABLE_6_3
+    from afford.learning.report import THESIS_ACCURACY
+
+    sizes = r["sizes"]
+    sec = r["seconds"]
+    L: list[str] = ["# afford: chapter 6 of Uğur (2006), reproduced", ""]
+    if sizes["complex_trials"] < 3000:
+        L += ["*A quick run: smaller than the thesis's experiments, so its figures are not the thesis's.*", ""]
+    L += [f"Complex exploration {sizes['complex_trials']} trials ({sizes['complex_train']} to train), simple "
+          f"{sizes['simple_trials']}; whole run {sec['total'] / 60:.1f} min.", "",
+          "| stage | seconds |", "| --- | --- |"]
+    L += [f"| {k} | {v:.0f} |" for k, v in sec.items() if k != "total"]
+    L += ["", "## Exploration (Tables 6.1 and 6.3)", "",
+          "Move-forward success per category in the simple environment:", "",
+          "| category | afford | thesis (Table 6.3) | difference |", "| --- | --- | --- | --- |"]
+    by = r["simple_exploration"].get("by_category", {})
+    for cat, thesis in THESIS_TABLE_6_3.items():
+        ours = by.get(cat, {}).get("move_forward_success")
+        L.append(f"| {cat} | {_pct(ours)} | {_pct(thesis)} | {_points(ours, thesis)} |")
+    L += ["", "Success rate per behaviour in the complex environment: " + ", ".join(
+        f"{k} {_pct(v)}" for k, v in r["complex_exploration"]["success_rate"].items()), ""]
+
+    learning = r["learning"]
+    L += [f"## Learning (Figure 6.2, Table 6.2): {learning['train']} train, {learning['test']} test trials", "",
+          "| behaviour | test accuracy | thesis (~94%) | difference | majority baseline | tau (thesis) | "
+          "relevant features (thesis) | share (thesis: <= 1.1%) |", "| --- | --- | --- | --- | --- | --- | --- | --- |"]
+    for name, b in learning["behaviours"].items():
+        L.append(f"| {name} | {_pct(b['test_accuracy'])} | {_pct(THESIS_ACCURACY)} | "
+                 f"{_points(b['test_accuracy'], THESIS_ACCURACY)} | {_pct(b['majority_baseline'])} | "
+                 f"{b['tau']:.3g} ({b['thesis_tau']}) | {b['n_relevant']} ({b['thesis_n_relevant']}) | "
+                 f"{b['share_of_features']:.2%} |")
+    e = learning["behaviours"].get("move-forward", {}).get("perceptual_economy")
+    if e:
+        L += ["", "Perceptual economy of move-forward (section 6.2):", "",
+              "| level | afford | thesis | difference |", "| --- | --- | --- | --- |",
+              f"| scanning saved | {_pct(e['scan_saved'])} | 76.6% | {_points(e['scan_saved'], 0.766)} |",
+              f"| grids saved | {_pct(e['grids_saved'])} | 81% | {_points(e['grids_saved'], 0.81)} |",
+              f"| features saved | {_pct(e['features_saved'])} | 91% | {_points(e['features_saved'], 0.91)} |"]
+    L += ["", "![Relevant grids per behaviour (Figure 6.5)](learning/relevant_grids.png)", "",
+          "![Cross-validated accuracy against tau (Figures 6.3, 6.4)](learning/tau_curves.png)", ""]
+
+    g = r["generalisation"]
+    grid = accuracy_grid(g)
+    thesis_grid = np.asarray(THESIS_TABLE_6_4, dtype=float)
+    ok = np.isfinite(grid)
+    L += ["## Generalisation (Table 6.4)", "",
+          f"Mean absolute difference from the thesis over {int(ok.sum())} cells: "
+          f"{np.mean(np.abs(grid[ok] - thesis_grid[ok])):.1f} points (cells: afford / thesis, %; '-': too few "
+          f"trials of one outcome in that training set to learn from).", "",
+          "| case | trained on | box | sphere | upright cylinder | lying cylinder |",
+          "| --- | --- | --- | --- | --- | --- |"]
+    for k, case in enumerate(g["cases"]):
+        cells = " | ".join(("-" if not np.isfinite(grid[k, j]) else f"{grid[k, j]:.1f}") + f" / {thesis_grid[k, j]:g}"
+                           for j in range(4))
+        L.append(f"| {k + 1} | {', '.join(case['train']) or '(nothing)'} | {cells} |")
+    L += ["", "![Generalisation](generalisation/generalisation.png)", ""]
+
+    sy = r["systematic"]
+    L += ["## Systematic analyses (Figures 6.7-6.12), move-forward predicted beside simulated", "",
+          f"Agreement over every configuration: {_pct(sy['agreement'])} (the thesis shows predictions only).", "",
+          "| sweep | figure | agreement | afforded: predicted / true |", "| --- | --- | --- | --- |"]
+    for name, sw in sy["sweeps"].items():
+        p, t = np.asarray(sw["predicted"]), np.asarray(sw["true"])
+        L.append(f"| {name} | {sw['figure']} | {_pct(sw['agreement'])} | {_pct(p.mean())} / {_pct(t.mean())} |")
+    L += [""] + [f"![{name}](systematic/{name}.png)" for name in sy["sweeps"]] + [""]
+
+    nav = r["navigation"]
+    base = nav.get("baseline", {})
+    L += ["## Navigation in the cluttered room (Figure 6.13)", "",
+          "| | learned affordances | obstacle-avoidance baseline |", "| --- | --- | --- |"]
+    for key, label in (("progress_m", "progress along +x (m)"), ("distance_m", "distance travelled (m)"),
+                       ("steps", "steps"), ("stalls", "stalls"), ("random_turns", "random turns"),
+                       ("pushed", "spheres and lying cylinders pushed"),
+                       ("blocking_contacts", "contacts with boxes, upright cylinders, walls"), ("stuck", "stuck")):
+        L.append(f"| {label} | {_number(nav.get(key))} | {_number(base.get(key))} |")
+    L += ["", "![Navigation](navigation/trajectory.png)", ""]
+
+    ap = r["apertures"]
+
+    def cm(v: float | None) -> str:
+        return "none" if v is None else f"{100 * v:.1f} cm"
+
+    L += ["## Apertures (Figure 6.17)", "",
+          f"Critical gap: predicted {cm(ap['critical_width_predicted_m'])}, simulated "
+          f"{cm(ap['critical_width_true_m'])}, robot width {cm(ap['robot_width_m'])} (the thesis: the real robot "
+          f"perceived traversable apertures correctly). Agreement {_pct(ap['agreement'])}.", "",
+          "![Apertures](apertures/apertures.png)", ""]
+    bs = r["body_scaling"]
+    L += ["## Body scaling (beyond the thesis)", "",
+          "| width scale | body | critical gap predicted | simulated | predicted / body | simulated / body |",
+          "| --- | --- | --- | --- | --- | --- |"]
+    for row in bs["robots"]:
+        def ratio(v: float | None) -> str:
+            return "-" if v is None else f"{v:.2f}"
+        L.append(f"| {row['scale']:g} | {cm(row['body_width_m'])} | {cm(row['critical_width_predicted_m'])} | "
+                 f"{cm(row['critical_width_true_m'])} | {ratio(row['ratio_predicted'])} | "
+                 f"{ratio(row['ratio_true'])} |")
+    L += ["", "![Body scaling](body_scaling/body_scaling.png)", ""]
+    return "\n".join(L)
+
+
+def markdown_to_html(text: str, folder: Path) -> str:
+    """The report's own small markdown (headings, tables, images, paragraphs) as one HTML page with
+    the figures embedded."""
+    out = ["<!doctype html><html><head><meta charset='utf-8'><title>afford: chapter 6 reproduced</title>",
+           "<style>body{font-family:sans-serif;max-width:1100px;margin:2em auto;line-height:1.4}"
+           "table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #bbb;padding:3px 8px}"
+           "img{max-width:100%}</style></head><body>"]
+    rows: list[list[str]] = []
+
+    def flush() -> None:
+        if rows:
+            head, *body = rows
+            out.append("<table><tr>" + "".join(f"<th>{c}</th>" for c in head) + "</tr>")
+            out.extend("<tr>" + "".join(f"<td>{c}</td>" for c in r) + "</tr>" for r in body)
+            out.append("</table>")
+            rows.clear()
+
+    for line in text.split("\n"):
+        if line.startswith("|"):
+            cells = [html.escape(c.strip()) for c in line.strip("|").split("|")]
+            if not all(re.fullmatch(r"-+", c) for c in cells):
+                rows.append(cells)
+            continue
+        flush()
+        m = re.fullmatch(r"!\[(.*)\]\((.*)\)", line)
+        if m:
+            path = folder / m.group(2)
+            if path.is_file():
+                data = base64.b64encode(path.read_bytes()).decode("ascii")
+                out.append(f"<p><img alt='{html.escape(m.group(1))}' src='data:image/png;base64,{data}'></p>")
+            else:
+                out.append(f"<p>(missing figure: {html.escape(m.group(2))})</p>")
+        elif line.startswith("#"):
+            level = len(line) - len(line.lstrip("#"))
+            out.append(f"<h{level}>{html.escape(line[level:].strip())}</h{level}>")
+        elif line.strip():
+            out.append(f"<p>{html.escape(line)}</p>")
+    flush()
+    out.append("</body></html>")
+    return "\n".join(out)
+
+
+def write_reproduction_report(folder: str | Path, results: dict[str, Any]) -> tuple[Path, Path]:
+    """report.md and report.html in folder."""
+    folder = Path(folder)
+    text = report_markdown(folder, results)
+    md, page = folder / "report.md", folder / "report.html"
+    md.write_text(text + "\n")
+    page.write_text(markdown_to_html(text, folder))
+    return md, page

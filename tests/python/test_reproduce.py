@@ -1,0 +1,55 @@
+"""`afford reproduce --quick`: every stage runs, and the report stands each result beside the
+thesis's number with the difference, in markdown and in HTML with the figures embedded."""
+
+from __future__ import annotations
+
+import json
+import re
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from afford.cli import main
+from afford.exploration import Repository
+
+
+@pytest.fixture(scope="module")
+def reproduction(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    out = tmp_path_factory.mktemp("reproduction")
+    assert main(["reproduce", "--quick", "--quiet", "--workers", "2", "--out", str(out),
+                 "--json", str(out / "times.json")]) == 0
+    return out
+
+
+def test_every_stage_ran_and_was_timed(reproduction: Path) -> None:
+    r = json.loads((reproduction / "results.json").read_text())
+    stages = ["complex exploration", "simple exploration", "learning", "generalisation", "systematic analyses",
+              "navigation", "apertures", "body scaling"]
+    assert list(r["seconds"]) == stages + ["total"]
+    assert r["seconds"]["total"] == pytest.approx(sum(r["seconds"][s] for s in stages))
+    assert json.loads((reproduction / "times.json").read_text())["seconds"] == r["seconds"]
+    for folder in ("learning/model", "generalisation", "systematic", "navigation", "apertures", "body_scaling"):
+        assert (reproduction / folder).is_dir(), folder
+    assert len(Repository.open(reproduction / "explore" / "complex.zarr")) == r["sizes"]["complex_trials"]
+
+
+def test_the_report_stands_results_beside_the_thesis(reproduction: Path) -> None:
+    md = (reproduction / "report.md").read_text()
+    for heading in ("Exploration (Tables 6.1 and 6.3)", "Learning (Figure 6.2, Table 6.2)",
+                    "Generalisation (Table 6.4)", "Systematic analyses", "Navigation in the cluttered room (Figure 6.13)", "Apertures (Figure 6.17)",
+                    "Body scaling"):
+        assert f"## {heading}" in md, heading
+    # Table 6.3's rows hold the store's own rates beside the thesis's, with the difference.
+    repo = Repository.open(reproduction / "explore" / "simple.zarr")
+    cats = np.asarray(repo.array("categories")[:])
+    forward = np.asarray(repo.array("success")[:, repo.behaviour_index("move-forward")])
+    rate = forward[cats == "lying-cylinder"].mean()
+    assert f"| lying-cylinder | {100 * rate:.1f}% | 53.0% | {100 * (rate - 0.53):+.1f} pt |" in md
+    assert "| move-forward |" in md and "94.0%" in md and "76.6%" in md
+    # Every figure the markdown names exists, and the HTML embeds each one.
+    figures = re.findall(r"!\[[^\]]*\]\(([^)]+)\)", md)
+    assert len(figures) >= 12 and all((reproduction / f).is_file() for f in figures)
+    page = (reproduction / "report.html").read_text()
+    assert page.count("data:image/png;base64,") == len(figures) and "missing figure" not in page
+    assert "<table>" in page and "<h2>Body scaling (beyond the thesis)</h2>" in page
