@@ -37,8 +37,8 @@ def test_every_stage_ran_and_was_timed(reproduction: Path) -> None:
 def test_the_report_stands_results_beside_the_thesis(reproduction: Path) -> None:
     md = (reproduction / "report.md").read_text()
     for heading in ("Exploration (Tables 6.1 and 6.3)", "Learning (Figure 6.2, Table 6.2)",
-                    "Generalisation (Table 6.4)", "Systematic analyses", "Navigation in the cluttered room (Figure 6.13)", "Apertures (Figure 6.17)",
-                    "Body scaling"):
+                    "Generalisation (Table 6.4)", "Systematic analyses",
+                    "Navigation in the cluttered room (Figure 6.13)", "Apertures (Figure 6.17)", "Body scaling"):
         assert f"## {heading}" in md, heading
     # Table 6.3's rows hold the store's own rates beside the thesis's, with the difference.
     repo = Repository.open(reproduction / "explore" / "simple.zarr")
