@@ -189,24 +189,34 @@ def _reproduce(args: argparse.Namespace) -> int:
 
 
 def _bench(args: argparse.Namespace) -> int:
-    from afford.bench import explore, features, physics, relieff, scan
+    from afford.bench import explore, features, physics, relieff, scan, table
 
-    if args.suite == "relieff":
-        result = relieff.run()
-        print(relieff.format_result(result))
-    elif args.suite == "explore":
-        result = explore.run(trials=args.trials, workers=args.workers, agreement=args.agreement, progress=True)
-        print(explore.format_result(result))
-    elif args.suite == "physics":
-        result = physics.run(repeats=args.repeats, anchors=args.anchors)
-        print(physics.format_result(result))
-    elif args.suite == "scan":
-        result = scan.run(repeats=args.repeats, anchors=args.anchors)
-        print(scan.format_result(result))
+    def one(suite: str) -> dict[str, Any]:
+        if suite == "relieff":
+            result = relieff.run()
+            print(relieff.format_result(result))
+        elif suite == "explore":
+            result = explore.run(trials=args.trials, workers=args.workers, agreement=args.agreement, progress=True)
+            print(explore.format_result(result))
+        elif suite == "physics":
+            result = physics.run(repeats=args.repeats, anchors=args.anchors)
+            print(physics.format_result(result))
+        elif suite == "scan":
+            result = scan.run(repeats=args.repeats, anchors=args.anchors)
+            print(scan.format_result(result))
+        else:
+            result = features.run(repeats=args.repeats)
+            print(features.format_result(result))
+        return result
+
+    if args.suite == "all":
+        payload: dict[str, Any] = {s: one(s) for s in ("physics", "scan", "features", "explore", "relieff")}
     else:
-        result = features.run(repeats=args.repeats)
-        print(features.format_result(result))
-    _write_json(args.json, result)
+        payload = one(args.suite)
+    _write_json(args.json, payload)
+    if args.readme:
+        table.update_readme(args.readme, payload if args.suite == "all" else {args.suite: payload})
+        print(f"benchmark table in {args.readme} regenerated")
     return 0
 
 
@@ -318,7 +328,10 @@ def build_parser() -> argparse.ArgumentParser:
     rep.set_defaults(func=_reproduce)
 
     bench = sub.add_parser("bench", help="benchmarks against the anchors (prints, and writes JSON with --json)")
-    bench.add_argument("suite", choices=["physics", "scan", "features", "explore", "relieff"])
+    bench.add_argument("suite", choices=["all", "physics", "scan", "features", "explore", "relieff"],
+                       help="one suite, or all of them into one JSON")
+    bench.add_argument("--readme", metavar="PATH",
+                       help="regenerate the benchmark table between <!-- bench:begin --> and <!-- bench:end -->")
     bench.add_argument("--json", metavar="PATH")
     bench.add_argument("--repeats", type=int, default=3, help="timed repetitions per figure (best is kept)")
     bench.add_argument("--anchors", metavar="DIR", help="folder with the anchor programs (default: ../shared/anchors)")

@@ -69,3 +69,24 @@ def test_python_sources_pass_ruff() -> None:
     done = subprocess.run([sys.executable, "-m", "ruff", "check", "--config", str(ROOT / "pyproject.toml"),
                            str(ROOT / "python"), str(ROOT / "tests" / "python")], capture_output=True, text=True)
     assert done.returncode == 0, done.stdout + done.stderr
+
+
+def test_the_readme_benchmark_table_is_regenerated_between_its_markers(tmp_path: Path) -> None:
+    from afford.bench.table import BEGIN, END, markdown, update_readme
+
+    results = {"features": {"afford_full_ms": 2.0, "afford_relevant_ms": 0.25, "numpy_ms": 140.0,
+                            "afford_vs_numpy": 70.0, "relevant_grids": 45},
+               "relieff": {"n": 2000, "d": 35100, "k": 10, "jobs": 2, "afford_s": 4.0, "skrebate_s": 36.0,
+                           "skrebate_s_at_full_size": 23400.0, "skrebate_n": 250, "skrebate_d": 3510,
+                           "speedup_at_full_size": 5850.0}}
+    table = markdown(results)
+    assert "| 35,100 features from a scan, one thread | 2.00 ms | numpy 140 ms | 70x faster |" in table
+    assert "skrebate 6.5 h (n^2 d from 250 x 3510) | 5850x faster |" in table
+    readme = tmp_path / "README.md"
+    readme.write_text(f"# x\n\nbefore\n{BEGIN}\nold table\n{END}\nafter\n")
+    update_readme(readme, results)
+    text = readme.read_text()
+    assert text == f"# x\n\nbefore\n{BEGIN}\n{table}\n{END}\nafter\n"
+    readme.write_text("no markers\n")
+    with pytest.raises(ValueError, match="bench:begin"):
+        update_readme(readme, results)

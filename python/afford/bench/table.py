@@ -1,0 +1,70 @@
+"""The README's benchmark table, regenerated from results rather than typed:
+``afford bench all --json bench/results/all.json --readme README.md`` rewrites the lines between
+``<!-- bench:begin -->`` and ``<!-- bench:end -->``."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+BEGIN, END = "<!-- bench:begin -->", "<!-- bench:end -->"
+
+
+def rows(results: dict[str, Any]) -> list[tuple[str, str, str, str]]:
+    """(what, afford, anchor or reference, ratio) per figure of each suite present."""
+    out: list[tuple[str, str, str, str]] = []
+    if "scan" in results:
+        for n, s in results["scan"].get("scenes", {}).items():
+            anchor = s.get("anchor_embree16_ms")
+            out.append((f"720 x 720 scan, {n} objects, one thread", f"{s['afford_ms']:.2f} ms",
+                        f"Embree coherent (anchor) {anchor} ms" if anchor else "Embree anchor not built",
+                        f"{s['afford_vs_anchor_embree16']:.2f}x faster" if anchor else "-"))
+            out.append(("the same, ODE's ray collider", f"{s['afford_ms']:.2f} ms", f"{s['ode_ms']:.0f} ms",
+                        f"{s['afford_vs_ode']:.0f}x faster"))
+    if "features" in results:
+        f = results["features"]
+        out.append(("35,100 features from a scan, one thread", f"{f['afford_full_ms']:.2f} ms",
+                    f"numpy {f['numpy_ms']:.0f} ms", f"{f['afford_vs_numpy']:.0f}x faster"))
+        out.append((f"{f['relevant_grids']} relevant grids only", f"{f['afford_relevant_ms']:.2f} ms", "-", "-"))
+    if "physics" in results:
+        p = results["physics"]
+        for n, r in p.get("ratio_us_per_substep_vs_anchor", {}).items():
+            anchor = p["anchor"]["dt_0.01"][n]["us_per_step"]
+            out.append((f"physics substep, Kurt3D and {n} objects", f"{p['us_per_substep'][n]:.0f} us",
+                        f"physbench (anchor) {anchor} us", f"{r:.2f}x the anchor's time"))
+    if "explore" in results:
+        e = results["explore"]
+        goal = e["goal_trials_per_s"]
+        out.append((f"complex exploration trials, {e['workers']} workers", f"{e['trials_per_s']:.1f} trials/s",
+                    f"goal {goal:.0f} trials/s", f"{e['trials_per_s'] / goal:.2f}x goal"))
+    if "relieff" in results:
+        r = results["relieff"]
+        out.append((f"ReliefF {r['n']} x {r['d']}, k = {r['k']}, {r['jobs']} threads", f"{r['afford_s']:.2f} s",
+                    f"skrebate {r['skrebate_s_at_full_size'] / 3600:.1f} h (n^2 d from {r['skrebate_n']} x "
+                    f"{r['skrebate_d']})" if "skrebate_s" in r else "skrebate not installed",
+                    f"{r['speedup_at_full_size']:.0f}x faster" if "skrebate_s" in r else "-"))
+    return out
+
+
+def markdown(results: dict[str, Any]) -> str:
+    lines = ["| figure | afford | anchor / reference (same run) | ratio |", "| --- | --- | --- | --- |"]
+    lines += [f"| {a} | {b} | {c} | {d} |" for a, b, c, d in rows(results)]
+    return "\n".join(lines)
+
+
+def update_readme(path: str | Path, results: dict[str, Any]) -> Path:
+    """Replaces the table between the markers.
+
+    Raises
+    ------
+    ValueError
+        When the file lacks the markers.
+    """
+    path = Path(path)
+    text = path.read_text()
+    if BEGIN not in text or END not in text or text.index(BEGIN) > text.index(END):
+        raise ValueError(f"{path} has no {BEGIN} ... {END} section to regenerate")
+    head, rest = text.split(BEGIN, 1)
+    _, tail = rest.split(END, 1)
+    path.write_text(head + BEGIN + "\n" + markdown(results) + "\n" + END + tail)
+    return path
