@@ -10,7 +10,7 @@ import numpy as np
 import numpy.typing as npt
 
 from afford._core import ObjectSpec, Outcome, Pose, RobotDescription, Shape, ShapeType
-from afford.figures import pyplot, save_figure
+from afford.figures import save_figure, subplots
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -100,7 +100,7 @@ def draw_paths(ax: object, objects: Sequence[ObjectSpec], outcomes: Sequence[Out
 def save_behaviour_picture(path: str | Path, free: Sequence[Outcome], in_world: Sequence[Outcome],
                            objects: Sequence[ObjectSpec], robot: RobotDescription, world_name: str) -> Path:
     """Two panels side by side, as Figure 5.1 of the thesis and its counterpart among objects."""
-    fig, axes = pyplot().subplots(1, 2, figsize=(11, 5.2), dpi=130)
+    fig, axes = subplots(1, 2, figsize=(11, 5.2), dpi=130)
     draw_paths(axes[0], [], free, robot, "the seven behaviours in free space (cf. Figure 5.1)")
     draw_paths(axes[1], objects, in_world, robot, f"from the same start in {world_name}")
     for ax in axes:

@@ -10,7 +10,7 @@ import numpy as np
 
 from afford._core import ObjectSpec, Pose, RobotDescription
 from afford.execution.navigator import NavigationRun
-from afford.figures import pyplot, save_figure
+from afford.figures import save_figure, subplots
 from afford.topdown import draw_run, footprint, robot_outline, wheel_trails
 
 
@@ -32,7 +32,7 @@ def _end_poses(run: NavigationRun) -> dict[str, Pose]:
 def save_trajectories(path: str | Path, objects: Sequence[ObjectSpec], runs: Sequence[NavigationRun],
                       robot: RobotDescription) -> Path:
     """One panel per run, side by side, each titled with its distance, stalls, pushes and contacts."""
-    fig, axes = pyplot().subplots(1, len(runs), figsize=(6.2 * len(runs), 4.6), dpi=130, squeeze=False)
+    fig, axes = subplots(1, len(runs), figsize=(6.2 * len(runs), 4.6), dpi=130, squeeze=False)
     xs = [float(o.pose.position[0]) for o in objects] or [0.0]
     ys = [float(o.pose.position[1]) for o in objects] or [0.0]
     for ax, run in zip(axes[0], runs, strict=True):

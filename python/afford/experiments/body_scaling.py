@@ -74,11 +74,11 @@ def format_table(result: dict[str, Any]) -> str:
 
 def save_picture(path: str | Path, result: dict[str, Any]) -> Path:
     """Critical gap width against body width, predicted and true, beside the line width = body."""
-    from afford.figures import pyplot, save_figure
+    from afford.figures import save_figure, subplots
 
     rows = result["robots"]
     body = np.array([r["body_width_m"] for r in rows]) * 100
-    fig, ax = pyplot().subplots(figsize=(5.5, 4.2), dpi=120)
+    fig, ax = subplots(figsize=(5.5, 4.2), dpi=120)
     for key, marker, label in (("critical_width_true_m", "o", "true (simulated)"),
                                ("critical_width_predicted_m", "s", "predicted (learned from scratch)")):
         vals = np.array([np.nan if r[key] is None else r[key] * 100 for r in rows])

@@ -117,10 +117,10 @@ def format_table(result: dict[str, Any]) -> str:
 
 def save_picture(path: Any, result: dict[str, Any]) -> Any:
     """The accuracy grid as a heat map beside the thesis's Table 6.4."""
-    from afford.figures import pyplot, save_figure
+    from afford.figures import save_figure, subplots
 
     short = ["box", "sphere", "upright", "lying"]
-    fig, axes = pyplot().subplots(1, 2, figsize=(9, 6.2), dpi=120, sharey=True)
+    fig, axes = subplots(1, 2, figsize=(9, 6.2), dpi=120, sharey=True)
     labels = [", ".join(s[:3] for s in c["train"]) or "-" for c in result["cases"]]
     for ax, grid, title in ((axes[0], accuracy_grid(result), "afford"),
                             (axes[1], np.asarray(result["thesis"], dtype=float), "thesis, Table 6.4")):

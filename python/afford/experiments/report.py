@@ -11,7 +11,7 @@ import numpy as np
 
 from afford._core import RobotDescription
 from afford.experiments.sweeps import SweepResult, aperture_sweep, critical_width, run_sweep, systematic_sweeps
-from afford.figures import pyplot, save_figure
+from afford.figures import save_figure, subplots
 from afford.learning import AffordanceModel
 
 
@@ -20,7 +20,7 @@ def save_sweep_picture(path: str | Path, result: SweepResult) -> Path:
     squares where it is not; cells where the two differ are ringed in red on both panels."""
     s = result.sweep
     X, Y = np.meshgrid(s.x_values, s.y_values)
-    fig, axes = pyplot().subplots(1, 2, figsize=(9, 4), dpi=120, sharey=True)
+    fig, axes = subplots(1, 2, figsize=(9, 4), dpi=120, sharey=True)
     wrong = result.predicted != result.true
     for ax, grid, title in ((axes[0], result.predicted, "predicted"), (axes[1], result.true, "true (simulated)")):
         ax.plot(X[grid], Y[grid], "o", markerfacecolor="none", markeredgecolor="tab:green", markersize=7)
@@ -38,7 +38,7 @@ def save_sweep_picture(path: str | Path, result: SweepResult) -> Path:
 def save_aperture_picture(path: str | Path, result: SweepResult, robot_width: float) -> Path:
     """Predicted and true traversability against gap width, with the robot's width (Figure 6.17)."""
     w = np.asarray(result.sweep.x_values)
-    fig, ax = pyplot().subplots(figsize=(7, 3), dpi=120)
+    fig, ax = subplots(figsize=(7, 3), dpi=120)
     ax.step(w * 100, result.true[0].astype(int) + 0.02, where="mid", label="true (simulated)", color="tab:blue")
     ax.step(w * 100, result.predicted[0].astype(int) - 0.02, where="mid", label="predicted", color="tab:orange")
     ax.axvline(robot_width * 100, color="0.3", linestyle="--", label=f"robot width {robot_width * 100:.0f} cm")

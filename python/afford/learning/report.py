@@ -14,7 +14,7 @@ import numpy as np
 
 from afford.exploration import Repository
 from afford.feature_layout import layout_json
-from afford.figures import pyplot, save_figure
+from afford.figures import save_figure, subplots
 from afford.learning.affordance import AffordanceModel, BehaviourModel, learn_behaviour
 
 #: Table 6.2 of the thesis, in Table 5.1's behaviour order: (tau, relevant features).
@@ -107,9 +107,8 @@ def compare_classifiers(X: np.ndarray, y: np.ndarray, Xt: np.ndarray, yt: np.nda
 
 def save_relevant_grids(model: AffordanceModel, path: str | Path) -> Path:
     """Figure 6.5: each behaviour's relevant grids (dark) on the 30 x 30 grid of the range image."""
-    plt = pyplot()
     names = list(model.behaviours)
-    fig, axes = plt.subplots(1, len(names), figsize=(2.2 * len(names), 2.6), squeeze=False)
+    fig, axes = subplots(1, len(names), figsize=(2.2 * len(names), 2.6), squeeze=False)
     L = model.layout
     for ax, name in zip(axes[0], names, strict=True):
         img = np.zeros((L.grid_rows, L.grid_cols))
@@ -125,7 +124,7 @@ def save_relevant_grids(model: AffordanceModel, path: str | Path) -> Path:
 
 def save_tau_curves(model: AffordanceModel, path: str | Path) -> Path:
     """Figures 6.3 and 6.4: cross-validated accuracy and relevant-feature count against tau."""
-    fig, (acc_ax, n_ax) = pyplot().subplots(1, 2, figsize=(10, 3.6))
+    fig, (acc_ax, n_ax) = subplots(1, 2, figsize=(10, 3.6))
     for name, m in model.behaviours.items():
         curve = sorted(m.cv_curve, key=lambda c: c["tau"])
         taus = [c["tau"] for c in curve]
