@@ -46,3 +46,20 @@ def test_demo_picture(tmp_path: Path) -> None:
     assert data[:8] == b"\x89PNG\r\n\x1a\n"
     width, height = int.from_bytes(data[16:20], "big"), int.from_bytes(data[20:24], "big")
     assert (width, height) == (1430, 676)
+
+
+def test_drawing_a_picture_leaves_the_callers_matplotlib_backend(tmp_path: Path) -> None:
+    import matplotlib
+
+    from afford.execution import NavigationRun
+    from afford.execution.report import save_trajectories
+
+    before = matplotlib.get_backend()
+    matplotlib.use("svg")  # as a notebook's inline backend would be set
+    try:
+        save_trajectories(tmp_path / "t.png", [afford.box("b", (0.3, 0.3, 0.3), 1.0, 0.0)],
+                          [NavigationRun("standing still")], afford.RobotDescription.kurt3d())
+        assert matplotlib.get_backend() == "svg"
+        assert (tmp_path / "t.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    finally:
+        matplotlib.use(before)
