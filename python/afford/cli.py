@@ -21,7 +21,16 @@ def _demo(args: argparse.Namespace) -> int:
 
     text, rows = run_demo(args.world, args.picture)
     print(text)
-    _write_json(args.json, {"world": args.world, "behaviours": rows_as_json(rows)})
+    payload: dict[str, Any] = {"world": args.world, "behaviours": rows_as_json(rows)}
+    if not args.only_behaviours:
+        from afford.reproduce import Sizes, run, summary
+
+        print("\nNow the whole of chapter 6 at a small size: explore, learn, generalise, navigate, apertures ...",
+              flush=True)
+        results = run(args.out, Sizes.quick(), progress=False)
+        print("\n" + summary(results, args.out))
+        payload["reproduction"] = {"out": args.out, "seconds": results["seconds"]}
+    _write_json(args.json, payload)
     return 0
 
 
@@ -228,10 +237,13 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"afford {__version__}")
     sub = parser.add_subparsers(dest="command", required=True)
 
-    demo = sub.add_parser("demo", help="drive the seven behaviours in the default world and print what happened")
+    demo = sub.add_parser("demo", help="the seven behaviours in a world, then chapter 6 at a small size, summarised")
     demo.add_argument("--world", default="complex_arena", help="a shipped world's name or an XML file")
     demo.add_argument("--json", metavar="PATH", help="also write the table as JSON")
     demo.add_argument("--picture", metavar="PNG", help="also draw the paths top-down (free space beside the world)")
+    demo.add_argument("--out", default="afford-demo", metavar="DIR", help="where the small reproduction goes")
+    demo.add_argument("--only-behaviours", action="store_true",
+                      help="only the seven behaviours (seconds), not the small reproduction (about two minutes)")
     demo.set_defaults(func=_demo)
 
     beh = sub.add_parser("behaviours", help="free-space displacement of each behaviour next to Table 5.1")

@@ -122,6 +122,42 @@ def run(out: str | Path, sizes: Sizes | None = None, workers: int | None = None,
     return results
 
 
+def summary(results: dict[str, Any], out: str | Path) -> str:
+    """A few lines a newcomer can read: what was done, and what the robot learned."""
+    r = results
+    learning = r["learning"]["behaviours"]
+    mf = learning.get("move-forward", {})
+    lying = next((c for c in r["generalisation"]["cases"] if c["train"] == ["lying-cylinder"]), None)
+    nav, base = r["navigation"], r["navigation"].get("baseline", {})
+    ap = r["apertures"]
+
+    def cm(v: float | None) -> str:
+        return "none" if v is None else f"{100 * v:.1f} cm"
+
+    lines = [
+        "afford taught a simulated Kurt3D robot what its surroundings afford, from physics alone:",
+        f"  * it explored {r['complex_exploration']['trials']} cluttered scenes and "
+        f"{r['simple_exploration']['trials']} one-object scenes, trying its 7 behaviours in each;",
+        f"  * from 35,100 range-image features per scan it kept {mf.get('n_relevant', '-')} for move-forward "
+        f"and predicts it {_pct(mf.get('test_accuracy'))} right on unseen scenes "
+        f"(always guessing the commoner outcome: {_pct(mf.get('majority_baseline'))});",
+    ]
+    if lying and lying["accuracy"].get("box") is not None:
+        acc = lying["accuracy"]
+        lines.append(f"  * trained on lying cylinders alone, it judges boxes {_pct(acc['box'])}, spheres "
+                     f"{_pct(acc['sphere'])} and upright cylinders {_pct(acc['upright-cylinder'])} right;")
+    lines += [
+        f"  * in the cluttered room it got {nav['progress_m']:.1f} m along, pushing {nav['pushed']} objects out of its "
+        f"way; obstacle avoidance got {base.get('progress_m', 0.0):.1f} m;",
+        "  * it never measured a width, yet the narrowest gap it calls passable is "
+        f"{cm(ap['critical_width_predicted_m'])} (the physics: {cm(ap['critical_width_true_m'])}; its body: "
+        f"{cm(ap['robot_width_m'])}).",
+        f"Every table and figure beside the thesis's: {Path(out) / 'report.html'} "
+        f"({r['seconds']['total'] / 60:.1f} min).",
+    ]
+    return "\n".join(lines)
+
+
 def _pct(v: float | None) -> str:
     return "-" if v is None else f"{100 * v:.1f}%"
 

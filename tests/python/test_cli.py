@@ -13,7 +13,7 @@ from afford.cli import main
 
 def test_demo_prints_the_seven_behaviours(tmp_path: Path, capsys) -> None:  # type: ignore[no-untyped-def]
     out_json = tmp_path / "demo.json"
-    assert main(["demo", "--json", str(out_json)]) == 0
+    assert main(["demo", "--only-behaviours", "--json", str(out_json)]) == 0
     text = capsys.readouterr().out
     for b in afford.BEHAVIOURS:
         assert b.name in text
@@ -28,14 +28,15 @@ def test_demo_prints_the_seven_behaviours(tmp_path: Path, capsys) -> None:  # ty
 
 
 def test_demo_as_a_command() -> None:
-    done = subprocess.run([sys.executable, "-m", "afford.cli", "demo"], capture_output=True, text=True, check=True)
+    done = subprocess.run([sys.executable, "-m", "afford.cli", "demo", "--only-behaviours"], capture_output=True,
+                          text=True, check=True)
     assert "turn-sharp-right" in done.stdout
 
 
 def test_bad_world_is_a_clear_error(tmp_path: Path, capsys) -> None:  # type: ignore[no-untyped-def]
     bad = tmp_path / "bad.xml"
     bad.write_text('<world version="1"><object name="x"/></world>')
-    assert main(["demo", "--world", str(bad)]) == 2
+    assert main(["demo", "--only-behaviours", "--world", str(bad)]) == 2
     assert "bad.xml:1:" in capsys.readouterr().err
 
 

@@ -53,3 +53,16 @@ def test_the_report_stands_results_beside_the_thesis(reproduction: Path) -> None
     page = (reproduction / "report.html").read_text()
     assert page.count("data:image/png;base64,") == len(figures) and "missing figure" not in page
     assert "<table>" in page and "<h2>Body scaling (beyond the thesis)</h2>" in page
+
+
+def test_the_demo_runs_the_quick_pipeline_and_summarises_it(reproduction: Path, capsys) -> None:  # type: ignore[no-untyped-def]
+    # Into the reproduction's folder: its stores are resumed, every later stage runs again.
+    assert main(["demo", "--out", str(reproduction), "--json", str(reproduction / "demo.json")]) == 0
+    text = capsys.readouterr().out
+    r = json.loads((reproduction / "results.json").read_text())
+    mf = r["learning"]["behaviours"]["move-forward"]
+    assert "turn-sharp-right" in text  # the seven behaviours come first
+    assert f"kept {mf['n_relevant']} for move-forward and predicts it {100 * mf['test_accuracy']:.1f}% right" in text
+    assert f"in the cluttered room it got {r['navigation']['progress_m']:.1f} m along" in text
+    assert str(reproduction / "report.html") in text
+    assert json.loads((reproduction / "demo.json").read_text())["reproduction"]["out"] == str(reproduction)
