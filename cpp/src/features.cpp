@@ -6,6 +6,8 @@
 #include <cstdint>
 #include <stdexcept>
 
+#include "afford/simd.hpp"
+
 namespace afford {
 
 FeatureLayout::FeatureLayout(int grid_rows, int grid_cols, int bins, int pixels_per_grid)
@@ -70,14 +72,7 @@ std::string FeatureLayout::name(int index) const {
   return grid;
 }
 
-int detail::features_simd_supported() {
-#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
-  static const int level = __builtin_cpu_supports("avx512f") ? 2 : __builtin_cpu_supports("avx2") ? 1 : 0;
-  return level;
-#else
-  return 0;
-#endif
-}
+int detail::features_simd_supported() { return cpu_simd_level(); }
 
 int& detail::features_simd() {
   static int level = features_simd_supported();
@@ -188,9 +183,11 @@ class Binner {
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
 #define AFFORD_FEATURES_AVX2 1
 #endif
-// The loops' outputs alias none of their inputs: no run-time alias checks needed to vectorise.
+// The loops' outputs alias none of their inputs: GCC needs telling so to vectorise them without
+// run-time alias checks (it gives up above ten); clang checks at run time on its own, and a request
+// it cannot honour (under the sanitizers) would only warn.
 #if defined(__clang__)
-#define AFFORD_NO_ALIAS_LOOP _Pragma("clang loop vectorize(assume_safety)")
+#define AFFORD_NO_ALIAS_LOOP
 #else
 #define AFFORD_NO_ALIAS_LOOP _Pragma("GCC ivdep")
 #endif

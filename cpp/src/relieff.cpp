@@ -11,6 +11,7 @@
 #include <type_traits>
 
 #include "afford/random.hpp"
+#include "afford/simd.hpp"
 
 #if defined(__x86_64__)
 #include <immintrin.h>
@@ -161,14 +162,7 @@ __attribute__((target("avx2"))) void l1_1x4_avx2(const double* a, const double* 
 
 }  // namespace
 
-int detail::relieff_simd_supported() {
-#ifdef AFFORD_RELIEFF_AVX2
-  static const int level = __builtin_cpu_supports("avx512f") ? 2 : __builtin_cpu_supports("avx2") ? 1 : 0;
-  return level;
-#else
-  return 0;
-#endif
-}
+int detail::relieff_simd_supported() { return cpu_simd_level(); }
 
 int& detail::relieff_simd() {
   static int level = relieff_simd_supported();
