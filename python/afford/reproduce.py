@@ -187,7 +187,14 @@ def report_markdown(folder: str | Path, r: dict[str, Any]) -> str:
     L += [f"Complex exploration {sizes['complex_trials']} trials ({sizes['complex_train']} to train), simple "
           f"{sizes['simple_trials']}; whole run {sec['total'] / 60:.1f} min.", "",
           "| stage | seconds |", "| --- | --- |"]
-    L += [f"| {k} | {v:.0f} |" for k, v in sec.items() if k != "total"]
+    resumed = {"complex exploration": r["complex_exploration"], "simple exploration": r["simple_exploration"]}
+    for k, v in sec.items():
+        if k == "total":
+            continue
+        note = ""
+        if k in resumed and resumed[k].get("skipped"):
+            note = f" ({resumed[k]['skipped']} trials were already in the store and resumed)"
+        L.append(f"| {k} | {v:.0f}{note} |")
     L += ["", "## Exploration (Tables 6.1 and 6.3)", "",
           "Move-forward success per category in the simple environment:", "",
           "| category | afford | thesis (Table 6.3) | difference |", "| --- | --- | --- | --- |"]
