@@ -23,6 +23,9 @@ void DeclareScanner(py::module_& m) {
 void BindScanner(py::module_& m) {
   declared<ScannerConfig>(m, "ScannerConfig")
       .def(py::init<>())
+      .def("__copy__", [](const ScannerConfig& c) { return c; })
+      .def(
+          "__deepcopy__", [](const ScannerConfig& c, py::dict) { return c; }, py::arg("memo"))
       .def_readwrite("rows", &ScannerConfig::rows)
       .def_readwrite("cols", &ScannerConfig::cols)
       .def_readwrite("alpha_min", &ScannerConfig::alpha_min, "rad, column 0 (left)")

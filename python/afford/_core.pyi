@@ -992,6 +992,10 @@ class ScannerConfig:
     """
     Where a scan's rays go (angles in rad, ranges in m); see afford/scanner.hpp for the frame: alpha 0 = left .. pi = right, beta > 0 looks down, row 0 is up.
     """
+    def __copy__(self) -> ScannerConfig:
+        ...
+    def __deepcopy__(self, memo: dict) -> ScannerConfig:
+        ...
     def __init__(self) -> None:
         ...
     def alpha(self, col: typing.SupportsInt | typing.SupportsIndex) -> float:

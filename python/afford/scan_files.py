@@ -21,6 +21,7 @@ Readers:
 
 from __future__ import annotations
 
+import copy
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -61,11 +62,10 @@ class ScanArray:
 
 
 def _config(rows: int, cols: int, config: ScannerConfig | None) -> ScannerConfig:
-    c = ScannerConfig()
-    if config is not None:
-        for name in ("alpha_min", "alpha_max", "beta_min", "beta_max", "max_range"):
-            setattr(c, name, getattr(config, name))
-    c.rows, c.cols = rows, cols
+    """The geometry of an image of rows x cols beams: the given config's angles and range (Kurt3D's
+    by default), the whole image as its band."""
+    c = copy.copy(config) if config is not None else ScannerConfig()
+    c.rows, c.cols, c.row_begin, c.row_end = rows, cols, 0, -1
     c.validate()
     return c
 

@@ -110,3 +110,14 @@ def test_scan_command_writes_a_png(tmp_path) -> None:  # type: ignore[no-untyped
     out = tmp_path / "s.png"
     assert main(["scan", "--world", "simple_arena", "--png", str(out)]) == 0
     assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_a_copied_config_is_its_own() -> None:
+    import copy
+
+    c = small(noise=0.01)
+    c.seed, c.row_begin, c.row_end = 9, 10, 20
+    for d in (copy.copy(c), copy.deepcopy(c)):
+        assert (d.rows, d.cols, d.noise_sigma, d.seed, d.row_begin, d.row_end) == (91, 91, 0.01, 9, 10, 20)
+        d.rows, d.seed = 11, 1
+        assert (c.rows, c.seed) == (91, 9)  # the original is untouched

@@ -11,6 +11,7 @@
 
 from __future__ import annotations
 
+import copy
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -50,10 +51,8 @@ class Policy(Protocol):
 
 
 def _scanner(base: ScannerConfig | None, seed: int) -> ScannerConfig:
-    cfg = ScannerConfig()
-    if base is not None:
-        for name in ("rows", "cols", "alpha_min", "alpha_max", "beta_min", "beta_max", "max_range", "noise_sigma"):
-            setattr(cfg, name, getattr(base, name))
+    """The policy's scanner config (default: Kurt3D's) with the step's noise seed."""
+    cfg = copy.copy(base) if base is not None else ScannerConfig()
     cfg.seed = seed
     return cfg
 
@@ -66,6 +65,11 @@ class AffordancePolicy:
     def __init__(self, model: AffordanceModel, scanner: ScannerConfig | None = None) -> None:
         self.model = model
         self.scanner = scanner
+        # What one question about each behaviour perceives: beam rows, grids, features.
+        self._cost: dict[str, tuple[int, int, int]] = {}
+        for name, m in model.behaviours.items():
+            begin, end = model.scan_band([name])
+            self._cost[name] = (end - begin, len(model.relevant_grids(name)), int(m.relevant.size))
 
     def choose(self, robot: Robot, ranked: Sequence[Behaviour], seed: int) -> Decision:
         layout = self.model.layout
@@ -75,12 +79,12 @@ class AffordancePolicy:
         for b in ranked:
             if b.name not in self.model.behaviours:
                 continue
-            begin, end = self.model.scan_band([b.name])
             afforded = self.model.predict_scan(robot, _scanner(self.scanner, seed), [b.name])[b.name]
             d.answers[b.name] = afforded
-            d.rows += end - begin
-            d.grids += len(self.model.relevant_grids(b.name))
-            d.features += int(self.model.behaviours[b.name].relevant.size)
+            rows, grids, features = self._cost[b.name]
+            d.rows += rows
+            d.grids += grids
+            d.features += features
             d.full_rows += total_rows
             d.full_grids += total_grids
             d.full_features += layout.size

@@ -11,6 +11,7 @@ is saved as JSON + npz (no pickle) with a schema version and the feature layout 
 
 from __future__ import annotations
 
+import copy
 import json
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -231,11 +232,7 @@ class AffordanceModel:
         reach each SVM. Gives exactly what a full scan and full features would (same noise seed).
         """
         names = behaviours if behaviours is not None else list(self.behaviours)
-        cfg = ScannerConfig()  # the caller's config, with the band; theirs is left as it was
-        if config is not None:
-            for field_name in ("rows", "cols", "alpha_min", "alpha_max", "beta_min", "beta_max", "max_range",
-                               "noise_sigma", "seed"):
-                setattr(cfg, field_name, getattr(config, field_name))
+        cfg = copy.copy(config) if config is not None else ScannerConfig()  # theirs is left as it was
         begin, end = self.scan_band(names)
         cfg.row_begin, cfg.row_end = begin, end
         grids = self.grids_needed(names)
