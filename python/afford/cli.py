@@ -177,7 +177,7 @@ def _perceive(args: argparse.Namespace) -> int:
     from afford.learning import AffordanceModel
     from afford.scan_files import read_scan
 
-    model = AffordanceModel.load(AffordanceModel.resolve(args.model))
+    model = AffordanceModel.load(args.model)
     scan = read_scan(args.scan)
     afforded = {name: bool(v[0]) for name, v in model.predict(scan.features(model.layout)).items()}
     for name, ok in afforded.items():

@@ -113,7 +113,7 @@ def navigate(model: str | Path, world: str | Path, steps: int, out: str | Path, 
     from afford.learning import AffordanceModel
     from afford.worlds import load_world
 
-    learned = AffordanceModel.load(AffordanceModel.resolve(model))
+    learned = AffordanceModel.load(model)
     first = load_world(world)
     spec, robot = first.spec(), first.robot.description
     motivation = Motivation.forward() if heading_deg is None else Motivation.towards(heading_deg)

@@ -52,7 +52,7 @@ def save_aperture_picture(path: str | Path, result: SweepResult, robot_width: fl
 
 def systematic(model: str | Path, out: str | Path, size: int = 9, progress: bool = True) -> dict[str, Any]:
     """Every sweep of section 6.4 for move-forward: a picture each and results.json."""
-    learned = AffordanceModel.load(AffordanceModel.resolve(model))
+    learned = AffordanceModel.load(model)
     folder = Path(out)
     folder.mkdir(parents=True, exist_ok=True)
     results: dict[str, Any] = {"model": str(model), "sweeps": {}}
@@ -69,7 +69,7 @@ def systematic(model: str | Path, out: str | Path, size: int = 9, progress: bool
 def apertures(model: str | Path, out: str | Path, robot: RobotDescription | None = None, progress: bool = True
               ) -> dict[str, Any]:
     """The gap sweep: predicted and true critical widths against the robot's width."""
-    learned = AffordanceModel.load(AffordanceModel.resolve(model))
+    learned = AffordanceModel.load(model)
     robot = robot if robot is not None else RobotDescription.kurt3d()
     folder = Path(out)
     folder.mkdir(parents=True, exist_ok=True)

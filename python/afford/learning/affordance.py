@@ -298,14 +298,13 @@ class AffordanceModel:
         Raises
         ------
         FileNotFoundError
-            When model.json or model.npz is missing. ``folder`` may also name a shipped model.
+            When ``folder`` is neither a folder nor a shipped model's name (see resolve), or lacks
+            model.json or model.npz.
         ValueError
             For another schema or version, a layout other than `layout` (default FeatureLayout()),
             or arrays of the wrong shape, type or values.
         """
-        folder = Path(folder)
-        if not folder.exists() and str(folder) in cls.shipped():
-            folder = cls.shipped()[str(folder)]
+        folder = cls.resolve(folder)
         for f in ("model.json", "model.npz"):
             if not (folder / f).is_file():
                 raise FileNotFoundError(f"no {f} in {folder}: expected a folder written by AffordanceModel.save")
