@@ -43,6 +43,21 @@ void BindScanner(py::module_& m) {
       .def("direction", &ScannerConfig::direction, py::arg("alpha"), py::arg("beta"),
            "Unit beam direction in the scanner frame.")
       .def(
+          "directions",
+          [](const ScannerConfig& c) {
+            c.validate();
+            py::array_t<double> out(
+                {static_cast<py::ssize_t>(c.rows), static_cast<py::ssize_t>(c.cols), py::ssize_t{3}});
+            double* o = out.mutable_data();
+            for (int i = 0; i < c.rows; ++i)
+              for (int j = 0; j < c.cols; ++j) {
+                const Eigen::Vector3d d = c.direction(c.alpha(j), c.beta(i));
+                for (int k = 0; k < 3; ++k) *o++ = d[k];
+              }
+            return out;
+          },
+          "Unit direction of every beam in the scanner frame, float64 (rows, cols, 3).")
+      .def(
           "beam_towards",
           [](const ScannerConfig& c, const Eigen::Vector3d& point) -> std::optional<std::pair<double, double>> {
             double row, col;

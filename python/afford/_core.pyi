@@ -1014,6 +1014,10 @@ class ScannerConfig:
         """
         Unit beam direction in the scanner frame.
         """
+    def directions(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        Unit direction of every beam in the scanner frame, float64 (rows, cols, 3).
+        """
     def validate(self) -> None:
         ...
     @property

@@ -200,8 +200,7 @@ def read_pcd(path: str | Path, config: ScannerConfig | None = None, tolerance_de
     c = scan.config
     ok = np.isfinite(scan.ranges)
     if ok.any():
-        A, B = np.meshgrid(scan.alphas, scan.betas)
-        d = np.stack([np.sin(A) * np.cos(B), np.cos(A), -np.sin(A) * np.sin(B)], -1)
+        d = np.asarray(c.directions())
         cosang = np.sum(d[ok] * xyz[ok], -1) / r[ok]
         worst = math.degrees(float(np.arccos(np.clip(cosang.min(), -1.0, 1.0))))
         if worst > tolerance_deg:
@@ -214,8 +213,7 @@ def read_pcd(path: str | Path, config: ScannerConfig | None = None, tolerance_de
 
 def write_pcd(path: str | Path, scan: ScanArray) -> Path:
     """Writes a scan as an organised binary PCD of scanner-frame points (NaN where no return)."""
-    A, B = np.meshgrid(scan.alphas, scan.betas)
-    d = np.stack([np.sin(A) * np.cos(B), np.cos(A), -np.sin(A) * np.sin(B)], -1)
+    d = np.asarray(scan.config.directions())
     r = np.where(np.isfinite(scan.ranges), scan.ranges, np.nan).astype(np.float64)
     xyz = (d * r[..., None]).astype(np.float32)
     h, w = scan.ranges.shape

@@ -121,3 +121,15 @@ def test_a_copied_config_is_its_own() -> None:
         assert (d.rows, d.cols, d.noise_sigma, d.seed, d.row_begin, d.row_end) == (91, 91, 0.01, 9, 10, 20)
         d.rows, d.seed = 11, 1
         assert (c.rows, c.seed) == (91, 9)  # the original is untouched
+
+
+def test_directions_are_every_beams_direction_row_by_row() -> None:
+    c = small()
+    c.rows, c.cols = 5, 7  # not square: rows step beta, columns alpha
+    D = c.directions()
+    assert D.shape == (5, 7, 3)
+    for i in range(5):
+        for j in range(7):
+            assert D[i, j] == pytest.approx(np.asarray(c.direction(c.alpha(j), c.beta(i))), abs=0)
+    assert np.allclose(np.linalg.norm(D, axis=-1), 1.0)
+    assert D[0, 3, 2] > 0 > D[4, 3, 2]  # row 0 looks up, the last row down
