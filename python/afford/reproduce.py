@@ -28,6 +28,8 @@ from typing import Any
 
 import numpy as np
 
+from afford.experiments.sweeps import centimetres
+
 
 @dataclass(frozen=True)
 class Sizes:
@@ -130,10 +132,7 @@ def summary(results: dict[str, Any], out: str | Path) -> str:
     lying = next((c for c in r["generalisation"]["cases"] if c["train"] == ["lying-cylinder"]), None)
     nav, base = r["navigation"], r["navigation"].get("baseline", {})
     ap = r["apertures"]
-
-    def cm(v: float | None) -> str:
-        return "none" if v is None else f"{100 * v:.1f} cm"
-
+    cm = centimetres
     lines = [
         "afford taught a simulated Kurt3D robot what its surroundings afford, from physics alone:",
         f"  * it explored {r['complex_exploration']['trials']} cluttered scenes and "
@@ -261,10 +260,7 @@ def report_markdown(folder: str | Path, r: dict[str, Any]) -> str:
     L += ["", "![Navigation](navigation/trajectory.png)", ""]
 
     ap = r["apertures"]
-
-    def cm(v: float | None) -> str:
-        return "none" if v is None else f"{100 * v:.1f} cm"
-
+    cm = centimetres
     L += ["## Apertures (Figure 6.17)", "",
           f"Critical gap: predicted {cm(ap['critical_width_predicted_m'])}, simulated "
           f"{cm(ap['critical_width_true_m'])}, robot width {cm(ap['robot_width_m'])} (the thesis: the real robot "

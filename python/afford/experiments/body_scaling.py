@@ -16,7 +16,7 @@ from typing import Any
 import numpy as np
 
 from afford._core import RobotDescription
-from afford.experiments.sweeps import aperture_sweep, critical_width, run_sweep
+from afford.experiments.sweeps import aperture_sweep, centimetres, critical_widths, run_sweep
 from afford.exploration import EnvironmentConfig, Repository, TrialConfig, run_trials
 from afford.learning import AffordanceModel, learn_behaviour
 
@@ -46,8 +46,9 @@ def run(out: str | Path, scales: Sequence[float] = (0.7, 1.0, 1.4), trials: int 
         model = AffordanceModel({"move-forward": m}, info={"robot_width_scale": s, "trials": trials})
         model.save(folder / f"width_{s:g}")
         r = run_sweep(model, aperture_sweep(WIDTHS), robot=robot, progress=progress)
+        widths = critical_widths(r, robot)
         width = float(robot.extent()[1])
-        pred, true = critical_width(WIDTHS, r.predicted[0]), critical_width(WIDTHS, r.true[0])
+        pred, true = widths["critical_width_predicted_m"], widths["critical_width_true_m"]
         rows.append({"scale": s, "body_width_m": width, "critical_width_predicted_m": pred,
                      "critical_width_true_m": true, "agreement": r.agreement,
                      "ratio_predicted": None if pred is None else pred / width,
@@ -61,7 +62,7 @@ def run(out: str | Path, scales: Sequence[float] = (0.7, 1.0, 1.4), trials: int 
 
 def format_table(result: dict[str, Any]) -> str:
     def cm(v: float | None) -> str:
-        return "none" if v is None else f"{v * 100:.1f}"
+        return centimetres(v, unit="")
 
     lines = [f"{'width scale':>11s} {'body (cm)':>10s} {'critical: predicted':>20s} {'true (cm)':>10s} "
              f"{'ratio pred / true':>18s} {'agreement':>10s}"]

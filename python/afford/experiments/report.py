@@ -10,7 +10,14 @@ from typing import Any
 import numpy as np
 
 from afford._core import RobotDescription
-from afford.experiments.sweeps import SweepResult, aperture_sweep, critical_width, run_sweep, systematic_sweeps
+from afford.experiments.sweeps import (
+    SweepResult,
+    aperture_sweep,
+    centimetres,
+    critical_widths,
+    run_sweep,
+    systematic_sweeps,
+)
 from afford.figures import save_figure, subplots
 from afford.learning import AffordanceModel
 
@@ -74,12 +81,9 @@ def apertures(model: str | Path, out: str | Path, robot: RobotDescription | None
     folder = Path(out)
     folder.mkdir(parents=True, exist_ok=True)
     r = run_sweep(learned, aperture_sweep(), robot=robot, progress=progress)
-    width = float(robot.extent()[1])
-    save_aperture_picture(folder / "apertures.png", r, width)
-    widths = r.sweep.x_values
-    results = {"model": str(model), "robot_width_m": width, **r.to_json(),
-               "critical_width_predicted_m": critical_width(widths, r.predicted[0]),
-               "critical_width_true_m": critical_width(widths, r.true[0])}
+    widths = critical_widths(r, robot)
+    save_aperture_picture(folder / "apertures.png", r, float(robot.extent()[1]))
+    results = {"model": str(model), **widths, **r.to_json()}
     (folder / "results.json").write_text(json.dumps(results, indent=1) + "\n")
     return results
 
@@ -94,9 +98,7 @@ def format_systematic(r: dict[str, Any]) -> str:
 
 
 def format_apertures(r: dict[str, Any]) -> str:
-    def cm(v: float | None) -> str:
-        return "none" if v is None else f"{v * 100:.1f} cm"
-
+    cm = centimetres
     return (f"critical gap width: predicted {cm(r['critical_width_predicted_m'])}, "
             f"true {cm(r['critical_width_true_m'])}, robot width {cm(r['robot_width_m'])}; "
             f"agreement {r['agreement']:.0%} over {len(r['x_values'])} widths")

@@ -169,3 +169,15 @@ def critical_width(widths: Sequence[float], afforded: npt.NDArray[np.bool_]) -> 
         k -= 1
     return float(widths[k])
 
+
+def critical_widths(result: SweepResult, robot: RobotDescription) -> dict[str, float | None]:
+    """A gap sweep's critical widths, predicted and simulated, beside the robot's width (m)."""
+    widths = result.sweep.x_values
+    return {"robot_width_m": float(robot.extent()[1]),
+            "critical_width_predicted_m": critical_width(widths, result.predicted[0]),
+            "critical_width_true_m": critical_width(widths, result.true[0])}
+
+
+def centimetres(v: float | None, unit: str = " cm") -> str:
+    """A length in metres as centimetres for reports ("none" for None)."""
+    return "none" if v is None else f"{v * 100:.1f}{unit}"
