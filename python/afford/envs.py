@@ -26,7 +26,7 @@ try:
 except ImportError as e:  # pragma: no cover - exercised only without the extra
     raise ImportError("afford.envs needs gymnasium: pip install 'afford[gym]'") from e
 
-from afford._core import FeatureLayout, ScannerConfig, World, downscale_ranges, extract_features
+from afford._core import Behaviour, FeatureLayout, ScannerConfig, World, downscale_ranges, extract_features
 from afford.exploration.environments import EnvironmentConfig, generate
 from afford.exploration.trial import behaviours
 from afford.worlds import load_world
@@ -53,13 +53,13 @@ def _space(kind: str) -> spaces.Box:
     raise ValueError(f"observation must be 'features' or 'range_image', got {kind!r}")
 
 
-class AffordanceDecisionEnv(gym.Env[Observation, np.int64]):
-    """Scan, choose one behaviour, be rewarded by the physics (see the module's notes)."""
+class _BehaviourEnv(gym.Env[Observation, np.int64]):
+    """What both environments share: the observation, one action per behaviour of Table 5.1, the
+    episode's seed drawn from reset(seed=...), and the action's check."""
 
     metadata: dict[str, Any] = {"render_modes": []}
 
-    def __init__(self, environment: EnvironmentConfig | None = None, observation: str = "features") -> None:
-        self.environment = environment if environment is not None else EnvironmentConfig.complex()
+    def __init__(self, observation: str) -> None:
         self.kind = observation
         self.observation_space = _space(observation)
         self.behaviours = behaviours()
@@ -67,46 +67,53 @@ class AffordanceDecisionEnv(gym.Env[Observation, np.int64]):
         self._world: World | None = None
         self._seed = 0
 
-    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None
-              ) -> tuple[Observation, dict[str, Any]]:
+    def _new_episode(self, seed: int | None) -> None:
         super().reset(seed=seed)
         self._seed = int(self.np_random.integers(0, 2**62))
+
+    def _world_and_behaviour(self, action: np.int64 | int) -> tuple[World, Behaviour]:
+        if self._world is None:
+            raise RuntimeError("call reset() before step()")
+        if not self.action_space.contains(np.int64(action)):
+            raise ValueError(f"action must be a behaviour index in [0, {len(self.behaviours)}), got {action}")
+        return self._world, self.behaviours[int(action)]
+
+
+class AffordanceDecisionEnv(_BehaviourEnv):
+    """Scan, choose one behaviour, be rewarded by the physics (see the module's notes)."""
+
+    def __init__(self, environment: EnvironmentConfig | None = None, observation: str = "features") -> None:
+        super().__init__(observation)
+        self.environment = environment if environment is not None else EnvironmentConfig.complex()
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None
+              ) -> tuple[Observation, dict[str, Any]]:
+        self._new_episode(seed)
         env = generate(self.environment, self._seed)
         self._world = World(env.world_spec())
         return _observe(self._world, self.kind, self._seed), {"environment_seed": self._seed,
                                                                "categories": env.categories()}
 
     def step(self, action: np.int64 | int) -> tuple[Observation, float, bool, bool, dict[str, Any]]:
-        if self._world is None:
-            raise RuntimeError("call reset() before step()")
-        if not self.action_space.contains(np.int64(action)):
-            raise ValueError(f"action must be a behaviour index in [0, {len(self.behaviours)}), got {action}")
-        b = self.behaviours[int(action)]
-        outcome = self._world.robot.perform(b)
-        obs = _observe(self._world, self.kind, self._seed + 1)
+        world, b = self._world_and_behaviour(action)
+        outcome = world.robot.perform(b)
+        obs = _observe(world, self.kind, self._seed + 1)
         info = {"behaviour": b.name, "longitudinal": outcome.longitudinal, "lateral": outcome.lateral,
                 "touched": list(outcome.touched)}
         return obs, float(outcome.success), True, False, info
 
 
-class NavigationEnv(gym.Env[Observation, np.int64]):
+class NavigationEnv(_BehaviourEnv):
     """Drive through a world towards a heading, one behaviour a step (see the module's notes)."""
-
-    metadata: dict[str, Any] = {"render_modes": []}
 
     def __init__(self, world: str = "cluttered_room", heading_deg: float = 0.0, max_steps: int = 60,
                  goal_m: float = 6.0, observation: str = "features") -> None:
         if max_steps < 1 or not math.isfinite(heading_deg) or not goal_m > 0:
             raise ValueError("max_steps must be >= 1, heading_deg finite and goal_m > 0")
+        super().__init__(observation)
         self.world_name, self.heading = world, math.radians(heading_deg)
         self.max_steps, self.goal = max_steps, goal_m
-        self.kind = observation
-        self.observation_space = _space(observation)
-        self.behaviours = behaviours()
-        self.action_space = spaces.Discrete(len(self.behaviours))
-        self._world: World | None = None
         self._steps = 0
-        self._seed = 0
         self._start = np.zeros(2)
 
     def _along(self) -> float:
@@ -116,8 +123,7 @@ class NavigationEnv(gym.Env[Observation, np.int64]):
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None
               ) -> tuple[Observation, dict[str, Any]]:
-        super().reset(seed=seed)
-        self._seed = int(self.np_random.integers(0, 2**62))
+        self._new_episode(seed)
         world = load_world(self.world_name)
         spec = world.spec()
         spec.physics.seed = self._seed % 2**31
@@ -127,15 +133,12 @@ class NavigationEnv(gym.Env[Observation, np.int64]):
         return _observe(self._world, self.kind, self._seed), {}
 
     def step(self, action: np.int64 | int) -> tuple[Observation, float, bool, bool, dict[str, Any]]:
-        if self._world is None:
-            raise RuntimeError("call reset() before step()")
-        if not self.action_space.contains(np.int64(action)):
-            raise ValueError(f"action must be a behaviour index in [0, {len(self.behaviours)}), got {action}")
+        world, b = self._world_and_behaviour(action)
         before = self._along()
-        outcome = self._world.robot.perform(self.behaviours[int(action)])
+        outcome = world.robot.perform(b)
         self._steps += 1
         progress = self._along()
-        obs = _observe(self._world, self.kind, self._seed + self._steps)
-        info = {"behaviour": self.behaviours[int(action)].name, "success": outcome.success, "progress_m": progress,
+        obs = _observe(world, self.kind, self._seed + self._steps)
+        info = {"behaviour": b.name, "success": outcome.success, "progress_m": progress,
                 "touched": list(outcome.touched)}
         return obs, progress - before, progress >= self.goal, self._steps >= self.max_steps, info
