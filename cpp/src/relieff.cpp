@@ -215,24 +215,36 @@ void l1_1x4(const T* a, const T* b0, const T* b1, const T* b2, const T* b3, std:
   l1_1x4_portable(a, b0, b1, b2, b3, len, out);
 }
 
-template <class T>
-std::vector<double> weights(const T* X, std::size_t n, std::size_t d, const std::uint8_t* y, const ReliefFConfig& c) {
-  // --- what is asked for
-  if (n < 2 || d < 1) throw std::invalid_argument("ReliefF needs at least 2 instances and 1 feature");
-  if (c.n_neighbors < 1) throw std::invalid_argument("n_neighbors must be >= 1");
+// Class counts of one labeling of n instances, checked: labels 0 .. C-1, every class present, C >= 2.
+// `which` names the labeling in messages ("" when there is one).
+std::vector<std::size_t> class_counts(const std::uint8_t* y, std::size_t n, const std::string& which) {
   std::vector<std::size_t> count;
   for (std::size_t i = 0; i < n; ++i) {
     if (y[i] >= count.size()) count.resize(y[i] + 1, 0);
     ++count[y[i]];
   }
-  const std::size_t classes = count.size();
-  for (std::size_t cls = 0; cls < classes; ++cls)
+  for (std::size_t cls = 0; cls < count.size(); ++cls)
     if (count[cls] == 0)
-      throw std::invalid_argument("labels must be 0 .. C-1 with every class present; class " + std::to_string(cls) +
-                                  " has no instance");
-  if (classes < 2)
-    throw std::invalid_argument("ReliefF needs instances of at least two classes, got one class only (" +
+      throw std::invalid_argument(which + "labels must be 0 .. C-1 with every class present; class " +
+                                  std::to_string(cls) + " has no instance");
+  if (count.size() < 2)
+    throw std::invalid_argument(which + "ReliefF needs instances of at least two classes, got one class only (" +
                                 std::to_string(n) + " instances)");
+  return count;
+}
+
+// Weights of every labeling (Y: labelings x n, row-major), labelings x d: the distances, which do
+// not depend on the labels, are computed once for all of them.
+template <class T>
+std::vector<double> weights(const T* X, std::size_t n, std::size_t d, const std::uint8_t* Y, std::size_t labelings,
+                            const ReliefFConfig& c) {
+  // --- what is asked for
+  if (n < 2 || d < 1) throw std::invalid_argument("ReliefF needs at least 2 instances and 1 feature");
+  if (labelings < 1) throw std::invalid_argument("ReliefF needs at least one labeling of the instances");
+  if (c.n_neighbors < 1) throw std::invalid_argument("n_neighbors must be >= 1");
+  std::vector<std::vector<std::size_t>> counts(labelings);
+  for (std::size_t l = 0; l < labelings; ++l)
+    counts[l] = class_counts(Y + l * n, n, labelings > 1 ? "labeling " + std::to_string(l) + ": " : "");
   const std::size_t k = static_cast<std::size_t>(c.n_neighbors);
   const std::vector<std::size_t> sample = relieff_sample(n, c);
   const std::size_t m = sample.size();
@@ -343,54 +355,66 @@ std::vector<double> weights(const T* X, std::size_t n, std::size_t d, const std:
   });
 
   // --- neighbours and weight updates, in blocks of sampled instances whose partial weights are
-  // summed in block order, so the result does not depend on the thread count
+  // summed in block order, so the result does not depend on the thread count. Each instance's
+  // labelings are taken one after another: their neighbours are mostly the same instances, whose
+  // rows are then still in cache.
   constexpr std::size_t kBlock = 64;
   const std::size_t blocks = (m + kBlock - 1) / kBlock;
-  std::vector<std::vector<double>> partial(blocks);
+  std::vector<std::vector<double>> partial(blocks);  // labelings x d each
   parallel_for(blocks, c.n_threads, [&](std::size_t blk) {
-    std::vector<double> w(d, 0.0);
+    std::vector<double> w(labelings * d, 0.0);
     std::vector<float> acc(std::is_same_v<T, float> ? stride : 0, 0.0f);
-    std::vector<std::vector<std::size_t>> by_class(classes);
+    std::vector<std::vector<std::size_t>> by_class;
     for (std::size_t s = blk * kBlock; s < std::min(m, (blk + 1) * kBlock); ++s) {
       const std::size_t r = sample[s];
       const double* dr = &D[r * n];
-      for (auto& v : by_class) v.clear();
-      for (std::size_t j = 0; j < n; ++j)
-        if (j != r) by_class[y[j]].push_back(j);
       auto nearer = [dr](std::size_t a, std::size_t b) { return dr[a] < dr[b] || (dr[a] == dr[b] && a < b); };
       const T* zr = &Z[r * stride];
-      // Hits count -1, the misses of each other class C count P(C) / (1 - P(class of r)) (Kononenko's
-      // ReliefF; 1 for two classes). k of each where there are k; a class with fewer gives all it
-      // has, each averaged over its own count, and a class with none adds nothing.
-      const double p_r = double(count[y[r]]) / double(n);
-      for (std::size_t cls = 0; cls < classes; ++cls) {
-        std::vector<std::size_t>& near = by_class[cls];
-        const std::size_t kk = std::min(k, near.size());
-        if (kk == 0) continue;
-        std::partial_sort(near.begin(), near.begin() + kk, near.end(), nearer);
-        const double sign_weight =
-            cls == y[r] ? -1.0 / double(kk) : (double(count[cls]) / double(n)) / (1.0 - p_r) / double(kk);
-        for (std::size_t q = 0; q < kk; ++q) {
-          const T* zq = &Z[near[q] * stride];
-          if constexpr (std::is_same_v<T, float>) {
-            add_weighted_abs_diff(acc.data(), zr, zq, static_cast<float>(sign_weight), stride);
-          } else {
-            for (std::size_t f = 0; f < d; ++f) w[f] += sign_weight * std::abs(zr[f] - zq[f]);
+      for (std::size_t l = 0; l < labelings; ++l) {
+        const std::uint8_t* y = Y + l * n;
+        const std::vector<std::size_t>& count = counts[l];
+        const std::size_t classes = count.size();
+        by_class.resize(classes);
+        for (auto& v : by_class) v.clear();
+        for (std::size_t j = 0; j < n; ++j)
+          if (j != r) by_class[y[j]].push_back(j);
+        double* wl = &w[l * d];
+        // Hits count -1, the misses of each other class C count P(C) / (1 - P(class of r)) (Kononenko's
+        // ReliefF; 1 for two classes). k of each where there are k; a class with fewer gives all it
+        // has, each averaged over its own count, and a class with none adds nothing.
+        const double p_r = double(count[y[r]]) / double(n);
+        for (std::size_t cls = 0; cls < classes; ++cls) {
+          std::vector<std::size_t>& near = by_class[cls];
+          const std::size_t kk = std::min(k, near.size());
+          if (kk == 0) continue;
+          std::partial_sort(near.begin(), near.begin() + kk, near.end(), nearer);
+          const double sign_weight =
+              cls == y[r] ? -1.0 / double(kk) : (double(count[cls]) / double(n)) / (1.0 - p_r) / double(kk);
+          for (std::size_t q = 0; q < kk; ++q) {
+            const T* zq = &Z[near[q] * stride];
+            if constexpr (std::is_same_v<T, float>) {
+              add_weighted_abs_diff(acc.data(), zr, zq, static_cast<float>(sign_weight), stride);
+            } else {
+              for (std::size_t f = 0; f < d; ++f) wl[f] += sign_weight * std::abs(zr[f] - zq[f]);
+            }
           }
         }
-      }
-      if constexpr (std::is_same_v<T, float>) {  // one instance's sum in float, then into the double total
-        for (std::size_t f = 0; f < d; ++f) w[f] += double(acc[f]);
-        std::fill(acc.begin(), acc.end(), 0.0f);
+        if constexpr (std::is_same_v<T, float>) {  // one instance's sum in float, then into the double total
+          for (std::size_t f = 0; f < d; ++f) wl[f] += double(acc[f]);
+          std::fill(acc.begin(), acc.end(), 0.0f);
+        }
       }
     }
     partial[blk] = std::move(w);
   });
-  std::vector<double> out(d, 0.0);
-  for (const std::vector<double>& w : partial)
-    for (std::size_t f = 0; f < d; ++f) out[f] += w[f];
+  std::vector<double> out(labelings * d, 0.0);
   const double norm = 1.0 / double(m);
-  for (std::size_t f = 0; f < d; ++f) out[f] = scale[f] == T(0) ? 0.0 : out[f] * norm;
+  for (std::size_t l = 0; l < labelings; ++l) {
+    double* o = &out[l * d];
+    for (std::size_t blk = 0; blk < blocks; ++blk)
+      for (std::size_t f = 0; f < d; ++f) o[f] += partial[blk][l * d + f];
+    for (std::size_t f = 0; f < d; ++f) o[f] = scale[f] == T(0) ? 0.0 : o[f] * norm;
+  }
   return out;
 }
 
@@ -419,12 +443,22 @@ std::vector<std::size_t> relieff_sample(std::size_t n, const ReliefFConfig& c) {
 
 std::vector<double> relieff_weights(const float* X, std::size_t n, std::size_t d, const std::uint8_t* y,
                                     const ReliefFConfig& config) {
-  return weights(X, n, d, y, config);
+  return weights(X, n, d, y, 1, config);
 }
 
 std::vector<double> relieff_weights(const double* X, std::size_t n, std::size_t d, const std::uint8_t* y,
                                     const ReliefFConfig& config) {
-  return weights(X, n, d, y, config);
+  return weights(X, n, d, y, 1, config);
+}
+
+std::vector<double> relieff_weights_many(const float* X, std::size_t n, std::size_t d, const std::uint8_t* Y,
+                                         std::size_t labelings, const ReliefFConfig& config) {
+  return weights(X, n, d, Y, labelings, config);
+}
+
+std::vector<double> relieff_weights_many(const double* X, std::size_t n, std::size_t d, const std::uint8_t* Y,
+                                         std::size_t labelings, const ReliefFConfig& config) {
+  return weights(X, n, d, Y, labelings, config);
 }
 
 }  // namespace afford

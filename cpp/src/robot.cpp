@@ -588,18 +588,40 @@ int Robot::clear_steps(const Behaviour& b, double clearance) {
   }
   const double margin = clearance + step;
   int first_in_reach = static_cast<int>(free.path.size());  // the first path pose within reach of an object
+  const double hx = size.x() / 2, hy = size.y() / 2;
   for (const ObjectInfo& obj : world_.objects()) {
     if (obj.velocity.linear.norm() > 1e-9 || obj.velocity.angular.norm() > 1e-9) return 0;  // it moves anyway
     for (const Shape& shape : obj.spec.shapes) {
-      const Eigen::Vector3d c = obj.spec.pose.compose(shape.offset).position;
-      const double reach = shape.bounding_radius() + margin;
-      // Distance from the shape's centre to the footprint rectangle at each pose of the path.
+      const Pose at = obj.spec.pose.compose(shape.offset);
+      const Eigen::Vector2d c = at.position.head<2>();
+      // The shape's horizontal projection: a disc for a sphere, else the projection of its
+      // bounding box, centre c plus or minus the three projected half-axes.
+      const Eigen::Matrix3d R = at.orientation.toRotationMatrix();
+      const Eigen::Vector3d h = shape.half_extents();
+      Eigen::Vector2d axis[3];
+      for (int i = 0; i < 3; ++i) axis[i] = R.col(i).head<2>() * h[i];
+      const bool disc = shape.type == ShapeType::Sphere;
       for (int k = 0; k < first_in_reach; ++k) {
         const Eigen::Vector3d& q = free.path[k];
-        const double dx = c.x() - q.x(), dy = c.y() - q.y(), cy = std::cos(q.z()), sy = std::sin(q.z());
-        const double lx = std::max(0.0, std::abs(cy * dx + sy * dy) - size.x() / 2);
-        const double ly = std::max(0.0, std::abs(-sy * dx + cy * dy) - size.y() / 2);
-        if (std::hypot(lx, ly) < reach) {
+        const Eigen::Vector2d ux(std::cos(q.z()), std::sin(q.z())), uy(-ux.y(), ux.x()), d = c - q.head<2>();
+        bool reach;
+        if (disc) {  // distance from the centre to the footprint rectangle
+          const double lx = std::max(0.0, std::abs(ux.dot(d)) - hx), ly = std::max(0.0, std::abs(uy.dot(d)) - hy);
+          reach = std::hypot(lx, ly) < h.x() + margin;
+        } else {
+          // Separating axes of the footprint grown by `margin` on every side (it holds every point
+          // within margin of the footprint) and the projected box: the rectangle's two axes and the
+          // normals of the box's projected edges. Out of reach when one separates them.
+          auto apart = [&](const Eigen::Vector2d& n) {
+            const double box = std::abs(axis[0].dot(n)) + std::abs(axis[1].dot(n)) + std::abs(axis[2].dot(n));
+            const double rect = (hx + margin) * std::abs(ux.dot(n)) + (hy + margin) * std::abs(uy.dot(n));
+            return std::abs(d.dot(n)) > box + rect;
+          };
+          reach = !(apart(ux) || apart(uy));
+          for (int i = 0; i < 3 && reach; ++i)
+            if (axis[i].squaredNorm() > 1e-18) reach = !apart(Eigen::Vector2d(-axis[i].y(), axis[i].x()));
+        }
+        if (reach) {
           first_in_reach = k;
           break;
         }

@@ -85,29 +85,27 @@ void collect(dSpaceID space, dGeomID skip, std::vector<Primitive>& out) {
         dGeomBoxGetLengths(g, v);
         p.type = ShapeType::Box;
         p.dims = {v[0], v[1], v[2]};
-        p.half = p.dims / 2;
         break;
       case dSphereClass:
         p.type = ShapeType::Sphere;
         p.dims = {dGeomSphereGetRadius(g), 0, 0};
-        p.half = Eigen::Vector3d::Constant(p.dims[0]);
         break;
       case dCylinderClass:
         dGeomCylinderGetParams(g, &v[0], &v[1]);
         p.type = ShapeType::Cylinder;
         p.dims = {v[0], v[1], 0};
-        p.half = {v[0], v[0], v[1] / 2};
         break;
       case dCapsuleClass:
         dGeomCapsuleGetParams(g, &v[0], &v[1]);
         p.type = ShapeType::Capsule;
         p.dims = {v[0], v[1], 0};
-        p.half = {v[0], v[0], v[0] + v[1] / 2};
         break;
       default:
         continue;  // the ground plane is cast analytically on its own
     }
-    p.radius = Shape{p.type, p.dims, {}}.bounding_radius();
+    const Shape shape{p.type, p.dims, {}};
+    p.half = shape.half_extents();
+    p.radius = shape.bounding_radius();
     const dReal* pos = dGeomGetPosition(g);
     dQuaternion q;
     dGeomGetQuaternion(g, q);

@@ -126,4 +126,18 @@ double Shape::bounding_radius() const {
   return 0.0;
 }
 
+Eigen::Vector3d Shape::half_extents() const {
+  switch (type) {
+    case ShapeType::Box:
+      return dims / 2;
+    case ShapeType::Sphere:
+      return Eigen::Vector3d::Constant(dims[0]);
+    case ShapeType::Cylinder:
+      return {dims[0], dims[0], dims[1] / 2};
+    case ShapeType::Capsule:
+      return {dims[0], dims[0], dims[0] + dims[1] / 2};
+  }
+  return Eigen::Vector3d::Zero();
+}
+
 }  // namespace afford

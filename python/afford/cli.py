@@ -75,6 +75,7 @@ def _scan(args: argparse.Namespace) -> int:
 def _explore(args: argparse.Namespace) -> int:
     from afford.exploration import EnvironmentConfig, TrialConfig, format_summary, run_trials
     from afford.exploration.runner import dask_client
+    from afford.exploration.trial import behaviours
 
     if args.trials < 1:
         raise ValueError(f"--trials must be at least 1, got {args.trials}")
@@ -84,7 +85,11 @@ def _explore(args: argparse.Namespace) -> int:
         raise ValueError("--workers is for local processes; a Dask cluster (--scheduler) has its own workers")
     categories = tuple(c.strip() for c in args.categories.split(",")) if args.categories else None
     env = EnvironmentConfig.named(args.env, *(() if categories is None else (categories,)))
-    config = TrialConfig(environment=env, shortcuts=not args.no_shortcuts, save_range_images=args.save_range_images)
+    # The thesis's simple environment tries move-forward alone, the complex one all seven (section 6.1).
+    tried = ([b.strip() for b in args.behaviours.split(",")] if args.behaviours
+             else ["move-forward"] if args.env == "simple" else [b.name for b in behaviours()])
+    config = TrialConfig(environment=env, shortcuts=not args.no_shortcuts, save_range_images=args.save_range_images,
+                         behaviours=tuple(tried))
     out = Path(args.out)
     if out.exists() and not (out / "commits.log").exists():
         raise ValueError(f"{out} exists and is not an exploration store: refusing to write into it")
@@ -113,7 +118,7 @@ def _learn(args: argparse.Namespace) -> int:
     behaviours = [b.strip() for b in args.behaviours.split(",")] if args.behaviours else None
     try:
         model, results = learn_repository(repo, behaviours, n_train=args.train, n_test=args.test, n_jobs=args.jobs,
-                                          seed=args.seed, compare=not args.no_compare)
+                                          seed=args.seed, compare=not args.no_compare, progress=True)
     except KeyError as e:
         raise ValueError(str(e).strip("'\"")) from e
     out = write_report(model, results, args.out)
@@ -270,6 +275,9 @@ def build_parser() -> argparse.ArgumentParser:
     explore.add_argument("--scheduler", metavar="ADDRESS", help="a Dask scheduler to run the trials on")
     explore.add_argument("--categories", metavar="LIST",
                          help="comma-separated object categories to draw from (default: all four)")
+    explore.add_argument("--behaviours", metavar="LIST",
+                         help="comma-separated behaviours each trial tries (default: move-forward alone in the simple "
+                              "environment, all seven in the complex one, as in the thesis)")
     explore.add_argument("--save-range-images", action="store_true", help="also keep the 360 x 360 range images")
     explore.add_argument("--no-shortcuts", action="store_true", help="simulate every step of every behaviour")
     explore.add_argument("--chunk", type=int, default=16, help="trials written and committed together")

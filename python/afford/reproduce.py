@@ -39,7 +39,7 @@ class Sizes:
     complex_train: int = 2000
     simple_trials: int = 1000
     cv: int = 5
-    compare: bool = True            # the classifier comparison of the learning report
+    compare: tuple[str, ...] = ("move-forward",)  # behaviours of the learning report's classifier comparison
     systematic_size: int = 9
     navigation_steps: int = 60
     video: bool = True
@@ -52,7 +52,7 @@ class Sizes:
 
     @classmethod
     def quick(cls) -> Sizes:
-        return cls(complex_trials=240, complex_train=160, simple_trials=160, cv=3, compare=False, systematic_size=3,
+        return cls(complex_trials=240, complex_train=160, simple_trials=160, cv=3, compare=(), systematic_size=3,
                    navigation_steps=8, video=False, body_scales=(0.7, 1.4), body_trials=96)
 
 
@@ -85,14 +85,15 @@ def run(out: str | Path, sizes: Sizes | None = None, workers: int | None = None,
                                                 progress=progress).to_json()
     stage("complex exploration", t)
     t = clock()
-    results["simple_exploration"] = run_trials(TrialConfig(EnvironmentConfig.simple()), sizes.simple_trials,
+    results["simple_exploration"] = run_trials(TrialConfig(EnvironmentConfig.simple(), behaviours=("move-forward",)),
+                                               sizes.simple_trials,
                                                seed=seed, out=simple_store, workers=workers,
                                                progress=progress).to_json()
     stage("simple exploration", t)
 
     t = clock()
     model, learning = learn_repository(Repository.open(complex_store), n_train=sizes.complex_train, n_jobs=threads,
-                                       seed=seed, cv=sizes.cv, compare=sizes.compare)
+                                       seed=seed, cv=sizes.cv, compare=sizes.compare, progress=progress)
     write_report(model, learning, folder / "learning")
     results["learning"] = learning
     stage("learning", t)

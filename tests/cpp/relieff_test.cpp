@@ -141,6 +141,45 @@ TEST(ReliefF, EverySimdLevelGivesTheSameWeights) {
   for (std::size_t f = 0; f < s.d; ++f) EXPECT_NEAR(simd[f], ref[f], 1e-5) << f;
 }
 
+// Several labelings at once (one distance pass) give each labeling's own weights, bit for bit,
+// whatever the thread count: here three, one of them of three classes, in float and double.
+TEST(ReliefF, ManyLabelingsEqualEachAlone) {
+  const Data s = make(83, 70, 6);
+  std::vector<uint8_t> Y(3 * s.n);
+  for (std::size_t i = 0; i < s.n; ++i) {
+    Y[i] = s.y[i];
+    Y[s.n + i] = s.X[i * s.d + 2] > 0.4;                                             // another feature decides
+    Y[2 * s.n + i] = s.X[i * s.d + 5] < 0.3 ? 0 : (s.X[i * s.d + 5] < 0.7 ? 1 : 2);  // three classes
+  }
+  const std::vector<float> Xf(s.X.begin(), s.X.end());
+  ReliefFConfig c;
+  c.n_neighbors = 6;
+  c.n_threads = 2;
+  const std::vector<double> many = relieff_weights_many(s.X.data(), s.n, s.d, Y.data(), 3, c);
+  const std::vector<double> many_f = relieff_weights_many(Xf.data(), s.n, s.d, Y.data(), 3, c);
+  ASSERT_EQ(many.size(), 3 * s.d);
+  for (std::size_t l = 0; l < 3; ++l) {
+    c.n_threads = 1;
+    const std::vector<double> alone = relieff_weights(s.X.data(), s.n, s.d, Y.data() + l * s.n, c);
+    const std::vector<double> alone_f = relieff_weights(Xf.data(), s.n, s.d, Y.data() + l * s.n, c);
+    c.n_threads = 2;
+    EXPECT_EQ(std::vector<double>(many.begin() + l * s.d, many.begin() + (l + 1) * s.d), alone) << "labeling " << l;
+    EXPECT_EQ(std::vector<double>(many_f.begin() + l * s.d, many_f.begin() + (l + 1) * s.d), alone_f) << l;
+  }
+  // Each labeling's deciding feature ranks first in its own row.
+  EXPECT_EQ(std::max_element(many.begin(), many.begin() + s.d) - many.begin(), 0);
+  EXPECT_EQ(std::max_element(many.begin() + s.d, many.begin() + 2 * s.d) - (many.begin() + s.d), 2);
+  EXPECT_EQ(std::max_element(many.begin() + 2 * s.d, many.end()) - (many.begin() + 2 * s.d), 5);
+  // A bad labeling is named by its index.
+  std::fill(Y.begin() + s.n, Y.begin() + 2 * s.n, 1);
+  try {
+    relieff_weights_many(s.X.data(), s.n, s.d, Y.data(), 3, c);
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("labeling 1"), std::string::npos) << e.what();
+  }
+}
+
 TEST(ReliefF, BadInputIsNamed) {
   Data s = make(30, 4, 4);
   ReliefFConfig c;

@@ -143,7 +143,8 @@ def test_a_store_of_another_run_is_refused(tmp_path: Path, capsys) -> None:  # t
     assert main(["explore", "--env", "simple", "--trials", "4", "--chunk", "2", "--out", str(out), "--workers", "1",
                  "--quiet"]) == 0
     assert main(["explore", "--env", "complex", "--trials", "4", "--chunk", "2", "--out", str(out), "--quiet"]) == 2
-    assert "another configuration (trial_config differ)" in capsys.readouterr().err
+    # Another environment, and the simple one tries move-forward alone: both are named.
+    assert "another configuration (trial_config, behaviours differ)" in capsys.readouterr().err
     assert main(["explore", "--env", "simple", "--trials", "4", "--chunk", "2", "--out", str(out), "--seed", "9",
                  "--quiet"]) == 2
     assert "run_seed" in capsys.readouterr().err
@@ -237,8 +238,33 @@ def test_explore_command_json_summary(tmp_path: Path) -> None:
     assert main(["explore", "--env", "simple", "--trials", "8", "--chunk", "4", "--out", str(tmp_path / "s.zarr"),
                  "--workers", "2", "--quiet", "--json", str(out_json)]) == 0
     s = json.loads(out_json.read_text())
-    assert s["trials"] == 8 and set(s["success_rate"]) == {b.name for b in afford.BEHAVIOURS}
+    # The thesis's simple environment tries move-forward alone (section 6.1).
+    assert s["trials"] == 8 and set(s["success_rate"]) == {"move-forward"}
     assert sum(row["trials"] for row in s["by_category"].values()) == 8
+
+
+def test_trials_of_a_few_behaviours_record_what_the_full_trial_does(tmp_path: Path) -> None:
+    store = tmp_path / "two.zarr"
+    assert main(["explore", "--env", "complex", "--trials", "4", "--chunk", "4", "--out", str(store), "--workers", "1",
+                 "--quiet", "--behaviours", "turn-right,move-forward"]) == 0
+    repo = Repository.open(store)
+    assert repo.behaviour_names == ["turn-right", "move-forward"]
+    X, ys = repo.datasets()
+    assert list(ys) == ["turn-right", "move-forward"]
+    # Each behaviour starts from the same reset world, so its outcome is the full trial's.
+    full = [run_trial(i, 0, TrialConfig(EnvironmentConfig.complex())) for i in range(4)]
+    names = [b.name for b in afford.BEHAVIOURS]
+    for k, name in enumerate(["turn-right", "move-forward"]):
+        np.testing.assert_array_equal(ys[name], [r.success[names.index(name)] for r in full])
+        np.testing.assert_array_equal(repo.array("longitudinal")[:, k],
+                                      [r.longitudinal[names.index(name)] for r in full])
+    np.testing.assert_array_equal(X, np.stack([r.features for r in full]))
+    with pytest.raises(ValueError, match="distinct names of Table 5.1"):
+        TrialConfig(behaviours=("move-forward", "fly"))
+    with pytest.raises(ValueError, match="distinct names of Table 5.1"):
+        TrialConfig(behaviours=("move-forward", "move-forward"))
+    with pytest.raises(KeyError, match="the store holds turn-right, move-forward"):
+        repo.dataset("turn-left")
 
 
 def test_a_custom_robot_reaches_the_worker_processes_whole(tmp_path: Path) -> None:

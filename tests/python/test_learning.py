@@ -13,7 +13,7 @@ import pytest
 from afford._core import FeatureKind, FeatureLayout, FeatureLocation
 from afford.cli import main
 from afford.exploration import EnvironmentConfig, Repository, TrialConfig, run_trials
-from afford.learning import AffordanceModel, BehaviourModel, learn_behaviour
+from afford.learning import AffordanceModel, BehaviourModel, ReliefF, learn_behaviour, learn_behaviours, relieff_many
 
 
 def afford_location(row: int, col: int, kind: str, b: int) -> FeatureLocation:
@@ -51,6 +51,49 @@ def test_tau_keeps_the_deciding_features_and_predicts(learned) -> None:  # type:
     assert np.mean(model.predict(Xt)["move-forward"] == yt) > 0.9
     g = model.relevant_grids("move-forward")
     assert FeatureLayout().locate(100).grid_row * 30 + FeatureLayout().locate(100).grid_col in g
+
+
+def same_model(a: BehaviourModel, b: BehaviourModel) -> bool:
+    return (a.tau == b.tau and np.array_equal(a.relevant, b.relevant) and np.array_equal(a.coef, b.coef)
+            and a.intercept == b.intercept and np.array_equal(a.weights, b.weights))
+
+
+def test_behaviours_learned_together_share_folds_and_distances() -> None:
+    from sklearn.model_selection import StratifiedKFold
+
+    X, y = synthetic(100, 3)
+    rng = np.random.default_rng(4)
+    rare = np.zeros(100, dtype=bool)
+    rare[rng.choice(100, 12, replace=False)] = True  # the rarest outcome: the shared folds follow it
+    X[:, 7] = rare + 0.3 * X[:, 7]
+    # A behaviour whose 20 successes are exactly the first shared fold's test part: that fold's
+    # training part has none, so it must be learned on folds of its own.
+    folds = list(StratifiedKFold(n_splits=3, shuffle=True, random_state=0).split(X, rare))
+    lopsided = np.zeros(100, dtype=bool)
+    lopsided[folds[0][1][:20]] = True
+    outcomes = {"move-forward": y, "turn-left": rare, "turn-right": lopsided}
+    together = learn_behaviours(X, outcomes, cv=3, n_jobs=2)
+    assert list(together) == list(outcomes)
+    # ReliefF's weights on all trials do not depend on the folds: each behaviour's own, bit for bit.
+    W = relieff_many(X, np.stack(list(outcomes.values())), n_jobs=2)
+    for k, (name, labels) in enumerate(outcomes.items()):
+        alone = ReliefF(n_jobs=1).fit(X, labels).feature_importances_
+        np.testing.assert_array_equal(W[k], alone)
+        np.testing.assert_array_equal(together[name].weights, alone)
+    # The rarest behaviour's folds are its own stratified ones, and the lopsided one is learned
+    # alone: both equal learn_behaviour's models exactly.
+    for name in ("turn-left", "turn-right"):
+        assert same_model(together[name], learn_behaviour(X, outcomes[name], name, cv=3)), name
+    assert 7 in together["turn-left"].relevant
+    # The other shares the rarest's folds: its curve is measured on them, with the same taus.
+    mf = learn_behaviour(X, y, "move-forward", cv=3)
+    assert [c["tau"] for c in together["move-forward"].cv_curve] == [c["tau"] for c in mf.cv_curve]
+    with pytest.raises(ValueError, match="turn-left: outcomes must be one per trial"):
+        learn_behaviours(X, {"turn-left": rare[:50]})
+    with pytest.raises(ValueError, match="turn-right: every training trial failed"):
+        learn_behaviours(X, {"turn-left": rare, "turn-right": np.zeros(100, dtype=bool)})
+    with pytest.raises(ValueError, match="Y must be"):
+        relieff_many(X, rare)
 
 
 def test_model_round_trips_and_refuses_foreign_files(learned, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]

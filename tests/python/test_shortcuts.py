@@ -91,6 +91,28 @@ def test_sleeping_objects_wake_when_the_robot_or_another_object_touches_them() -
     assert moved["ball"] > 0.3 and moved["second"] > 0.1  # the ball woke the second sphere it hit
 
 
+def test_reach_is_judged_on_the_shapes_footprint_not_its_bounding_sphere() -> None:
+    import math
+
+    # A lying cylinder along the path, 9 cm beside the robot's flank: its bounding sphere (31.6 cm)
+    # reaches the sweep, its footprint (10 cm from the axis) does not, within the 5 cm margin.
+    w = world(afford.lying_cylinder("log", 0.2, 0.6, 0.8, -0.2 + 0.165 + 0.09 + 0.1, math.pi / 2))
+    assert w.robot.clear_steps(FORWARD, 0.03) == FORWARD.steps
+    fast = w.robot.perform(FORWARD, only(skip_clear_steps=True))
+    w.reset()
+    full = w.robot.perform(FORWARD)
+    assert fast.shortcut == "clear" and full.touched == [] and fast.success == full.success
+    # A box turned 45 degrees whose corner pokes 4 cm into the path: in reach before the corner,
+    # and the fast-forwarded run meets it as the full one does.
+    w = world(afford.box("corner", (0.2, 0.2, 0.2), 0.8, -0.2 + 0.165 + 0.1, math.pi / 4))
+    skip = w.robot.clear_steps(FORWARD, 0.03)
+    assert 0 < skip < FORWARD.steps
+    fast = w.robot.perform(FORWARD, only(skip_clear_steps=True))
+    w.reset()
+    full = w.robot.perform(FORWARD)
+    assert full.touched == ["corner"] and fast.touched == full.touched and fast.success == full.success
+
+
 def test_shortcuts_agree_with_the_full_simulation(report: list[str]) -> None:
     n, disagree, steps_full, steps_fast = 12, 0, 0, 0
     for seed in range(n):

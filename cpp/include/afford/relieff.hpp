@@ -30,6 +30,14 @@ std::vector<double> relieff_weights(const float* X, std::size_t n, std::size_t d
 std::vector<double> relieff_weights(const double* X, std::size_t n, std::size_t d, const std::uint8_t* y,
                                     const ReliefFConfig& config);
 
+// The weights of several labelings of the same instances (Y: labelings x n, row-major; e.g. the
+// outcomes of every behaviour on one set of trials), labelings x d, each equal to its own
+// relieff_weights: the pairwise distances, which do not depend on the labels, are computed once.
+std::vector<double> relieff_weights_many(const float* X, std::size_t n, std::size_t d, const std::uint8_t* Y,
+                                         std::size_t labelings, const ReliefFConfig& config);
+std::vector<double> relieff_weights_many(const double* X, std::size_t n, std::size_t d, const std::uint8_t* Y,
+                                         std::size_t labelings, const ReliefFConfig& config);
+
 // The instances a config samples from n (ascending when all are used), for reports and tests.
 std::vector<std::size_t> relieff_sample(std::size_t n, const ReliefFConfig& config);
 

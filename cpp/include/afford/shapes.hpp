@@ -53,6 +53,8 @@ struct Shape {
   double lowest_z(const Pose& owner) const;
   // Radius (m) of a sphere about the shape's centre that holds all of it.
   double bounding_radius() const;
+  // Half-sides (m) of the smallest box in the shape's own frame that holds all of it.
+  Eigen::Vector3d half_extents() const;
   // How many entries of dims the type uses (box 3, sphere 1, cylinder/capsule 2).
   static int dims_used(ShapeType type);
 };

@@ -135,8 +135,14 @@ class ObstacleAvoidance:
         # (x, y, yaw) per control step from the origin, robot frame: at most 2.4 cm apart, so the
         # rectangles (45 cm long) overlap and the swept area has no gaps.
         path = robot.free_space_outcome(behaviour).path
+        # Only points within a rectangle's half-diagonal of the path's bounding box can lie in one.
+        r = math.hypot(hl, hw)
+        lo, hi = path[:, :2].min(axis=0) - r, path[:, :2].max(axis=0) + r
+        near = points[np.all((points >= lo) & (points <= hi), axis=1)]
+        if near.size == 0:
+            return True
         x, y, yaw = path[:, 0:1], path[:, 1:2], path[:, 2:3]
-        dx, dy = points[None, :, 0] - x, points[None, :, 1] - y
+        dx, dy = near[None, :, 0] - x, near[None, :, 1] - y
         u = np.cos(yaw) * dx + np.sin(yaw) * dy
         v = -np.sin(yaw) * dx + np.cos(yaw) * dy
         return not bool(np.any((np.abs(u) <= hl) & (np.abs(v) <= hw)))

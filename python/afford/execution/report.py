@@ -72,19 +72,24 @@ def save_video(path: str | Path, objects: Sequence[ObjectSpec], run: NavigationR
     if not writer.isOpened():
         raise RuntimeError(f"OpenCV could not open an MP4 writer for {out}")
     poses = {o.name: o.pose for o in objects}
-    trail: list[np.ndarray] = []
+    colours = {o.name: tuple(int(255 * c) for c in reversed(list(o.color))) for o in objects}  # BGR
+    # The robot's pose in every frame, and the wheel trails through them, in pixels.
+    frames = [(step, k) for step in run.steps for k in range(0, len(step.path), every)]
+    if frames:
+        left, right = (px(t) for t in wheel_trails(np.array([step.path[k] for step, k in frames]), robot))
     try:
+        n = 0
         for step in run.steps:
+            # The objects where they stood when the step began, drawn once for its frames.
+            background = np.full((h, w, 3), 255, np.uint8)
+            for o in objects:
+                for sh in o.shapes:
+                    cv2.fillPoly(background, [px(footprint(sh, poses.get(o.name, o.pose)))], colours[o.name])
             for k in range(0, len(step.path), every):
-                frame = np.full((h, w, 3), 255, np.uint8)
-                for o in objects:
-                    colour = tuple(int(255 * c) for c in reversed(list(o.color)))  # BGR
-                    for sh in o.shapes:
-                        cv2.fillPoly(frame, [px(footprint(sh, poses.get(o.name, o.pose)))], colour)
-                trail.append(step.path[k])
-                left, right = wheel_trails(np.array(trail), robot)
+                frame = background.copy()
+                n += 1
                 for t in (left, right):
-                    cv2.polylines(frame, [px(t)], False, (180, 120, 30), 1, cv2.LINE_AA)
+                    cv2.polylines(frame, [t[:n]], False, (180, 120, 30), 1, cv2.LINE_AA)
                 x, y, yaw = step.path[k]
                 cv2.polylines(frame, [px(robot_outline(x, y, yaw, robot))], True, (0, 0, 0), 2, cv2.LINE_AA)
                 cv2.putText(frame, f"step {step.index}: {step.behaviour}", (8, 18), cv2.FONT_HERSHEY_SIMPLEX, 0.5,

@@ -32,15 +32,16 @@ def robot_of_width(scale: float) -> RobotDescription:
 def run(out: str | Path, scales: Sequence[float] = (0.7, 1.0, 1.4), trials: int = 1000, seed: int = 0,
         workers: int | None = None, jobs: int = 1, cv: int = 5, progress: bool = True) -> dict[str, Any]:
     """Explores, learns and sweeps the gap for each width scale; stores go to out/width_<s>.zarr
-    (resumed when present), the models to out/width_<s>/."""
+    (resumed when present), the models to out/width_<s>/. Trials try move-forward alone: it is
+    the only behaviour learned."""
     folder = Path(out)
     folder.mkdir(parents=True, exist_ok=True)
     rows = []
     for s in scales:
         robot = robot_of_width(s)
         store = folder / f"width_{s:g}.zarr"
-        run_trials(TrialConfig(EnvironmentConfig.complex()), trials, seed=seed, out=store, robot=robot,
-                   workers=workers, progress=progress)
+        run_trials(TrialConfig(EnvironmentConfig.complex(), behaviours=("move-forward",)), trials, seed=seed, out=store,
+                   robot=robot, workers=workers, progress=progress)
         X, y = Repository.open(store).dataset("move-forward")
         m = learn_behaviour(X, y, "move-forward", cv=cv, n_jobs=jobs, seed=seed)
         model = AffordanceModel({"move-forward": m}, info={"robot_width_scale": s, "trials": trials})

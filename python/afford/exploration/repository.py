@@ -6,12 +6,12 @@ Layout (a Zarr v3 group; trial i is row i of every array, chunked ``chunk`` rows
 array                   shape, dtype        what
 ======================  ==================  ==============================================
 ``features``            (n, 35100) f4       the range-image features (FeatureLayout order)
-``success``             (n, 7) bool         per behaviour (``behaviours`` attribute order)
-``longitudinal``        (n, 7) f4           m, start frame
-``lateral``             (n, 7) f4           m, left positive
-``heading_change``      (n, 7) f4           rad
-``touched``             (n, 7) i2           objects the robot touched
-``simulated_steps``     (n, 7) i2           control steps simulated (shortcuts simulate fewer)
+``success``             (n, b) bool         per behaviour (``behaviours`` attribute order)
+``longitudinal``        (n, b) f4           m, start frame
+``lateral``             (n, b) f4           m, left positive
+``heading_change``      (n, b) f4           rad
+``touched``             (n, b) i2           objects the robot touched
+``simulated_steps``     (n, b) i2           control steps simulated (shortcuts simulate fewer)
 ``seeds``               (n,) i8             the trial's seed (environment and scanner noise)
 ``environments``        (n,) str            the trial's world, afford XML, every number exact
 ``categories``          (n,) str            the objects' categories, comma-separated
@@ -40,7 +40,7 @@ import numpy as np
 import numpy.typing as npt
 
 from afford._core import PhysicsConfig, RobotDescription, ScannerConfig
-from afford.exploration.trial import TrialConfig, TrialResult, behaviours
+from afford.exploration.trial import TrialConfig, TrialResult
 from afford.feature_layout import layout_json
 
 SCHEMA = "afford.exploration"
@@ -81,7 +81,7 @@ def provenance(config: TrialConfig, robot: RobotDescription) -> dict[str, Any]:
         "scanner": _plain(ScannerConfig()),
         "feature_layout": layout_json(),
         "behaviours": [{"name": b.name, "v_left": b.v_left, "v_right": b.v_right, "steps": b.steps}
-                       for b in behaviours()],
+                       for b in config.tried()],
     }
 
 
@@ -307,24 +307,42 @@ class Repository:
 
         Raises
         ------
+        KeyError
+            When the store holds no such behaviour.
         ValueError
             When a trial asked for is not committed.
         """
+        X, ys = self.datasets([behaviour], trials)
+        return X, ys[behaviour]
+
+    def datasets(self, behaviours: Iterable[str] | None = None, trials: Iterable[int] | None = None
+                 ) -> tuple[npt.NDArray[np.float32], dict[str, npt.NDArray[np.bool_]]]:
+        """The features of the given committed trials, read once, and each behaviour's successes on
+        them (every behaviour of the store by default), in the order asked for.
+
+        Raises
+        ------
+        KeyError
+            When the store holds no such behaviour.
+        ValueError
+            When a trial asked for is not committed.
+        """
+        names = list(behaviours) if behaviours is not None else self.behaviour_names
+        columns = [self.behaviour_index(b) for b in names]
         idx = self.committed() if trials is None else np.asarray(list(trials), dtype=np.int64)
         missing = np.setdiff1d(idx, self.committed())
         if missing.size:
             raise ValueError(f"trials {missing[:5].tolist()} are not committed in {self.path}")
-        b = self.behaviour_index(behaviour)
         features, success = self._group["features"], self._group["success"]
         order = np.argsort(idx, kind="stable")
         X = np.empty((len(idx), features.shape[1]), dtype=np.float32)
-        y = np.empty(len(idx), dtype=bool)
+        Y = np.empty((len(idx), success.shape[1]), dtype=bool)
         sorted_idx = idx[order]
         for start in range(0, len(sorted_idx), 256):
             block = sorted_idx[start:start + 256]
             X[order[start:start + 256]] = features.get_orthogonal_selection((block, slice(None)))
-            y[order[start:start + 256]] = success.get_orthogonal_selection((block, b))
-        return X, y
+            Y[order[start:start + 256]] = success.get_orthogonal_selection((block, slice(None)))
+        return X, {name: np.ascontiguousarray(Y[:, c]) for name, c in zip(names, columns, strict=True)}
 
     def split(self, n_train: int, n_test: int | None = None, seed: int = 0
               ) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.int64]]:

@@ -165,7 +165,7 @@ def summarise(repo: Repository, summary: RunSummary) -> None:
     success = repo.array("success").get_orthogonal_selection((idx, slice(None)))
     for k, name in enumerate(repo.behaviour_names):
         summary.success_rate[name] = float(np.mean(success[:, k]))
-    if repo.attrs["trial_config"]["environment"]["n_objects"] == 1:
+    if repo.attrs["trial_config"]["environment"]["n_objects"] == 1 and "move-forward" in repo.behaviour_names:
         cats = repo.array("categories").get_orthogonal_selection((idx,))
         forward = repo.behaviour_index("move-forward")
         for cat in sorted(set(cats.tolist())):

@@ -37,21 +37,40 @@ class TrialConfig:
     noise_sigma: float = 0.0025        # m, range noise of the scanner (seeded per trial)
     save_range_images: bool = False    # keep the 360 x 360 downscaled ranges the features see
     physics_seed: int = 0              # seed of ODE's solver (PhysicsConfig.seed)
+    # Which of Table 5.1's behaviours each trial tries, in this order: all seven by default; the
+    # thesis's simple environment tries move-forward alone (section 6.1).
+    behaviours: tuple[str, ...] = tuple(b.name for b in table_5_1())
+
+    def __post_init__(self) -> None:
+        known = [b.name for b in table_5_1()]
+        names = tuple(self.behaviours)
+        object.__setattr__(self, "behaviours", names)
+        unknown = [n for n in names if n not in known]
+        if not names or unknown or len(set(names)) != len(names):
+            raise ValueError(f"behaviours must be distinct names of Table 5.1 ({', '.join(known)}), got {list(names)}")
+
+    def tried(self) -> list[Behaviour]:
+        """The behaviours each trial performs, in the stored order."""
+        by_name = {b.name: b for b in table_5_1()}
+        return [by_name[n] for n in self.behaviours]
 
     def to_json(self) -> dict[str, Any]:
         d = asdict(self)
         d["environment"] = self.environment.to_json()
+        d["behaviours"] = list(self.behaviours)
         return d
 
     @classmethod
     def from_json(cls, d: dict[str, Any]) -> TrialConfig:
         d = dict(d)
         d["environment"] = EnvironmentConfig.from_json(d["environment"])
+        if "behaviours" in d:
+            d["behaviours"] = tuple(d["behaviours"])
         return cls(**d)
 
 
 def behaviours() -> list[Behaviour]:
-    """The behaviours every trial tries: Table 5.1's seven, in its order."""
+    """Table 5.1's seven behaviours, in its order: what a trial tries by default."""
     return list(table_5_1())
 
 
@@ -66,19 +85,19 @@ def trial_seed(run_seed: int, index: int) -> int:
 
 @dataclass
 class TrialResult:
-    """What one trial produced. Outcome arrays are per behaviour, in behaviours() order."""
+    """What one trial produced. Outcome arrays are per behaviour, in TrialConfig.behaviours order."""
 
     index: int
     seed: int
     environment_xml: str
     categories: list[str]
     features: npt.NDArray[np.float32]                 # (35100,)
-    success: npt.NDArray[np.bool_]                    # (7,)
-    longitudinal: npt.NDArray[np.float32]             # (7,) m
-    lateral: npt.NDArray[np.float32]                  # (7,) m, left positive
-    heading_change: npt.NDArray[np.float32]           # (7,) rad
-    touched: npt.NDArray[np.int16]                    # (7,) objects touched
-    simulated_steps: npt.NDArray[np.int16]            # (7,) control steps simulated
+    success: npt.NDArray[np.bool_]                    # (behaviours,), 7 by default
+    longitudinal: npt.NDArray[np.float32]             # (behaviours,) m
+    lateral: npt.NDArray[np.float32]                  # (behaviours,) m, left positive
+    heading_change: npt.NDArray[np.float32]           # (behaviours,) rad
+    touched: npt.NDArray[np.int16]                    # (behaviours,) objects touched
+    simulated_steps: npt.NDArray[np.int16]            # (behaviours,) control steps simulated
     range_image: npt.NDArray[np.float32] | None       # (360, 360) m, +inf no return; when asked for
     seconds: dict[str, float]                         # wall time of each stage
 
@@ -108,7 +127,7 @@ def run_trial(index: int, run_seed: int, config: TrialConfig, robot: RobotDescri
 
     shortcuts = Shortcuts.all() if config.shortcuts else Shortcuts()
     rows: list[Any] = []
-    for b in behaviours():
+    for b in config.tried():
         t = time.perf_counter()
         o = world.robot.perform(b, shortcuts)
         world.reset()

@@ -3,7 +3,8 @@ weights, a threshold tau chosen by cross-validated accuracy of a linear SVM on t
 keeps (Figures 5.11, 6.3, 6.4), and the final linear SVM, with standardisation inside.
 
 ReliefF is refitted on each cross-validation fold's training part, so the accuracy that picks tau
-never saw the fold it is measured on.
+never saw the fold it is measured on. Behaviours learned together (learn_behaviours) share their
+folds, and with them ReliefF's pairwise distances: one distance pass per fold for all seven.
 
 An :class:`AffordanceModel` holds every behaviour's relevant features, scaler and SVM weights, and
 is saved as JSON + npz (no pickle) with a schema version and the feature layout it was learned on.
@@ -13,6 +14,7 @@ from __future__ import annotations
 
 import copy
 import json
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -30,7 +32,6 @@ from afford._core import (
     extract_grid_features,
 )
 from afford.feature_layout import layout_json
-from afford.learning.relieff import ReliefF
 
 SCHEMA = "afford.affordance-model"
 SCHEMA_VERSION = 1
@@ -59,12 +60,12 @@ class BehaviourModel:
         return np.asarray(self.decision(features) > 0)
 
 
-def _svm(C: float) -> Any:
+def _svm(C: float, seed: int = 0) -> Any:
     from sklearn.pipeline import make_pipeline
     from sklearn.preprocessing import StandardScaler
     from sklearn.svm import LinearSVC
 
-    return make_pipeline(StandardScaler(), LinearSVC(C=C, dual="auto", max_iter=20000))
+    return make_pipeline(StandardScaler(), LinearSVC(C=C, dual="auto", max_iter=20000, random_state=seed))
 
 
 def default_taus(weights: npt.NDArray[np.float64], count: int = 12) -> npt.NDArray[np.float64]:
@@ -75,6 +76,46 @@ def default_taus(weights: npt.NDArray[np.float64], count: int = 12) -> npt.NDArr
     keep = np.unique(np.geomspace(min(5, positive.size), max(1, positive.size // 10 or positive.size), count)
                      .round().astype(int))
     return np.asarray([positive[min(k, positive.size) - 1] for k in keep], dtype=np.float64)
+
+
+def _kept(weights: npt.NDArray[np.float64], tau: float) -> npt.NDArray[np.intp]:
+    """The features of weight >= tau; the best one alone when none is."""
+    keep = np.flatnonzero(weights >= tau)
+    return keep if keep.size else np.array([int(np.argmax(weights))])
+
+
+def _fold_scores(A: npt.NDArray[Any], y: npt.NDArray[np.bool_], train: npt.NDArray[np.intp],
+                 test: npt.NDArray[np.intp], keeps: list[npt.NDArray[np.intp]], C: float, seed: int) -> list[float]:
+    """Test accuracies on one fold of the SVMs trained on its training part, one per column subset
+    of A (the features some tau keeps)."""
+    out = []
+    for keep in keeps:
+        model = _svm(C, seed).fit(A[np.ix_(train, keep)], y[train])
+        out.append(float(model.score(A[np.ix_(test, keep)], y[test])))
+    return out
+
+
+def _final_fit(A: npt.NDArray[Any], y: npt.NDArray[np.bool_], C: float, seed: int) -> Any:
+    return _svm(C, seed).fit(A, y)
+
+
+def _check_outcomes(y: npt.NDArray[np.bool_], behaviour: str, n_neighbors: int, cv: int) -> None:
+    counts = np.bincount(y.astype(int), minlength=2)
+    if counts.min() == 0:
+        raise ValueError(f"{behaviour}: every training trial {'succeeded' if y.all() else 'failed'}; "
+                         "learning needs both outcomes")
+    need = max(n_neighbors + 1, cv)
+    if counts.min() < need:
+        raise ValueError(f"{behaviour}: only {counts.min()} training trials "
+                         f"{'succeeded' if counts[1] < counts[0] else 'failed'}; n_neighbors = {n_neighbors} "
+                         f"and {cv} folds need at least {need} of each outcome")
+
+
+def parallel_fits(n_jobs: int) -> Any:
+    """Runs the SVM fits on processes (liblinear holds the GIL): n_jobs of them, -1 every core."""
+    from joblib import Parallel
+
+    return Parallel(n_jobs=n_jobs, prefer="processes")
 
 
 def learn_behaviour(X: npt.NDArray[Any], y: npt.NDArray[Any], behaviour: str, n_neighbors: int = 10,
@@ -88,50 +129,105 @@ def learn_behaviour(X: npt.NDArray[Any], y: npt.NDArray[Any], behaviour: str, n_
         When y holds one class only, a class has fewer instances than n_neighbors + 1 or than
         the folds, or X holds NaN or infinite values.
     """
+    return learn_behaviours(X, {behaviour: y}, n_neighbors=n_neighbors, taus=taus, cv=cv, C=C, n_jobs=n_jobs,
+                            seed=seed)[behaviour]
+
+
+def learn_behaviours(X: npt.NDArray[Any], outcomes: Mapping[str, npt.ArrayLike], n_neighbors: int = 10,
+                     taus: npt.ArrayLike | None = None, cv: int = 5, C: float = 1.0, n_jobs: int = 1,
+                     seed: int = 0, progress: bool = False) -> dict[str, BehaviourModel]:
+    """Learns every behaviour whose outcomes on the trials X are given: for each, what
+    learn_behaviour would learn, with the cross-validation folds shared by all behaviours.
+
+    The folds are stratified on the behaviour with the fewest trials of its rarer outcome, so each
+    has both outcomes in every training part; ReliefF then computes the trials' distances once per
+    fold (and once on all of X) for every behaviour together, and the SVM fits run on n_jobs
+    processes. One behaviour alone gets exactly learn_behaviour's folds and model.
+
+    Raises
+    ------
+    ValueError
+        As learn_behaviour, naming the behaviour; or when an outcome array is not one per row of X.
+    """
     from sklearn.model_selection import StratifiedKFold
 
+    from afford.learning.relieff import relieff_many
+
     X = np.ascontiguousarray(X)
-    y = np.asarray(y, dtype=bool)
+    if X.ndim != 2:
+        raise ValueError(f"X must be 2-D (trials, features), got shape {X.shape}")
+    if not outcomes:
+        raise ValueError("no behaviour to learn: outcomes is empty")
+    names = list(outcomes)
+    ys = {name: np.asarray(outcomes[name], dtype=bool) for name in names}
+    for name, y in ys.items():
+        if y.shape != (X.shape[0],):
+            raise ValueError(f"{name}: outcomes must be one per trial, shape ({X.shape[0]},), got {y.shape}")
     if not np.isfinite(X).all():
-        raise ValueError(f"{behaviour}: the features hold NaN or infinite values")
-    counts = np.bincount(y.astype(int), minlength=2)
-    if counts.min() == 0:
-        raise ValueError(f"{behaviour}: every training trial {'succeeded' if y.all() else 'failed'}; "
-                         "learning needs both outcomes")
-    need = max(n_neighbors + 1, cv)
-    if counts.min() < need:
-        raise ValueError(f"{behaviour}: only {counts.min()} training trials "
-                         f"{'succeeded' if counts[1] < counts[0] else 'failed'}; n_neighbors = {n_neighbors} "
-                         f"and {cv} folds need at least {need} of each outcome")
-    weights = ReliefF(n_neighbors=n_neighbors, n_jobs=n_jobs).fit(X, y).feature_importances_
-    grid = np.asarray(taus, dtype=np.float64) if taus is not None else default_taus(weights)
-    folds = StratifiedKFold(n_splits=cv, shuffle=True, random_state=seed)
-    scores = np.zeros((cv, grid.size))
-    sizes = np.zeros((cv, grid.size))
-    for f, (train, test) in enumerate(folds.split(X, y)):
-        w = ReliefF(n_neighbors=n_neighbors, n_jobs=n_jobs).fit(X[train], y[train]).feature_importances_
-        for t, tau in enumerate(grid):
-            keep = np.flatnonzero(w >= tau)
-            if keep.size == 0:
-                keep = np.array([int(np.argmax(w))])
-            model = _svm(C).fit(X[np.ix_(train, keep)], y[train])
-            scores[f, t] = model.score(X[np.ix_(test, keep)], y[test])
-            sizes[f, t] = keep.size
-    mean = scores.mean(axis=0)
-    best = int(np.flatnonzero(mean == mean.max())[np.argmax(grid[mean == mean.max()])])  # ties: the larger tau
-    tau = float(grid[best])
-    relevant = np.flatnonzero(weights >= tau)
-    if relevant.size == 0:
-        relevant = np.array([int(np.argmax(weights))])
-    final = _svm(C).fit(X[:, relevant], y)
-    scaler, svm = final.steps[0][1], final.steps[1][1]
-    return BehaviourModel(
-        behaviour=behaviour, tau=tau, relevant=relevant.astype(np.int64),
-        mean=np.asarray(scaler.mean_, dtype=np.float64), scale=np.asarray(scaler.scale_, dtype=np.float64),
-        coef=np.asarray(svm.coef_[0], dtype=np.float64), intercept=float(svm.intercept_[0]),
-        weights=np.asarray(weights, dtype=np.float64),
-        cv_curve=[{"tau": float(t), "n_relevant": float(s), "cv_accuracy": float(a)}
-                  for t, s, a in zip(grid, sizes.mean(axis=0), mean, strict=True)])
+        raise ValueError(f"{', '.join(names)}: the features hold NaN or infinite values")
+    for name, y in ys.items():
+        _check_outcomes(y, name, n_neighbors, cv)
+    Y = np.stack([ys[name] for name in names])
+    rarest = names[int(np.argmin([min(y.sum(), (~y).sum()) for y in Y]))]
+    folds = list(StratifiedKFold(n_splits=cv, shuffle=True, random_state=seed).split(X, ys[rarest]))
+    # A behaviour left without one outcome in some fold's training part is learned on folds of its own.
+    alone = [n for n in names if any(len(np.unique(ys[n][train])) < 2 for train, _ in folds)]
+    shared = [n for n in names if n not in alone]
+    models: dict[str, BehaviourModel] = {}
+    for name in alone:
+        models.update(learn_behaviours(X, {name: ys[name]}, n_neighbors, taus, cv, C, n_jobs, seed))
+    if not shared:
+        return {name: models[name] for name in names}
+    Y = np.stack([ys[name] for name in shared])
+
+    from tqdm.auto import tqdm
+
+    steps = tqdm(total=cv + 3, desc="learning", unit="step", disable=not progress, leave=False)
+    weights = relieff_many(X, Y, n_neighbors=n_neighbors, n_jobs=n_jobs)  # (behaviours, features)
+    steps.update(1)
+    grids = [np.asarray(taus, dtype=np.float64) if taus is not None else default_taus(w) for w in weights]
+    fold_weights = []
+    for train, _ in folds:
+        fold_weights.append(relieff_many(X[train], Y[:, train], n_neighbors=n_neighbors, n_jobs=n_jobs))
+        steps.update(1)
+
+    from joblib import delayed
+
+    # Every (behaviour, fold) with its taus' fits, on n_jobs processes; each task carries only the
+    # columns its largest feature set needs.
+    keeps = [[_kept(fold_weights[f][b], tau) for tau in grids[b]] for b in range(len(shared)) for f in range(cv)]
+    columns = [np.unique(np.concatenate(k)) for k in keeps]
+    tasks = [(b, f) for b in range(len(shared)) for f in range(cv)]
+    results = parallel_fits(n_jobs)(
+        delayed(_fold_scores)(X[:, columns[i]], Y[b], folds[f][0], folds[f][1],
+                              [np.searchsorted(columns[i], k) for k in keeps[i]], C, seed)
+        for i, (b, f) in enumerate(tasks))
+    steps.update(1)
+    scores = [np.zeros((cv, g.size)) for g in grids]
+    sizes = [np.zeros((cv, g.size)) for g in grids]
+    for i, (b, f) in enumerate(tasks):
+        scores[b][f] = results[i]
+        sizes[b][f] = [k.size for k in keeps[i]]
+    chosen = []
+    for b in range(len(shared)):
+        mean = scores[b].mean(axis=0)
+        best = int(np.flatnonzero(mean == mean.max())[np.argmax(grids[b][mean == mean.max()])])  # ties: larger tau
+        chosen.append((float(grids[b][best]), _kept(weights[b], float(grids[b][best]))))
+    finals = parallel_fits(n_jobs)(delayed(_final_fit)(X[:, relevant], Y[b], C, seed)
+                               for b, (_, relevant) in enumerate(chosen))
+    steps.update(1)
+    steps.close()
+    for b, name in enumerate(shared):
+        tau, relevant = chosen[b]
+        scaler, svm = finals[b].steps[0][1], finals[b].steps[1][1]
+        models[name] = BehaviourModel(
+            behaviour=name, tau=tau, relevant=relevant.astype(np.int64),
+            mean=np.asarray(scaler.mean_, dtype=np.float64), scale=np.asarray(scaler.scale_, dtype=np.float64),
+            coef=np.asarray(svm.coef_[0], dtype=np.float64), intercept=float(svm.intercept_[0]),
+            weights=np.asarray(weights[b], dtype=np.float64),
+            cv_curve=[{"tau": float(t), "n_relevant": float(s), "cv_accuracy": float(a)}
+                      for t, s, a in zip(grids[b], sizes[b].mean(axis=0), scores[b].mean(axis=0), strict=True)])
+    return {name: models[name] for name in names}
 
 
 class AffordanceModel:

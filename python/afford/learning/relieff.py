@@ -25,6 +25,39 @@ from sklearn.utils.validation import check_is_fitted, validate_data
 from afford._core import relieff_weights
 
 
+def _threads(n_jobs: int | None) -> int:
+    jobs = n_jobs if n_jobs is not None else 1
+    return (os.cpu_count() or 1) if jobs < 0 else max(1, int(jobs))
+
+
+def relieff_many(X: Any, Y: Any, n_neighbors: int = 10, n_jobs: int = 1) -> npt.NDArray[np.float64]:
+    """ReliefF weights of X's features for each of several labelings of its rows at once (e.g.
+    every behaviour's outcomes on the same trials): Y of shape (L, n_samples), weights (L,
+    n_features). Row l equals ``ReliefF(n_neighbors).fit(X, Y[l]).feature_importances_`` bit for
+    bit; the pairwise distances, which do not depend on the labels, are computed once.
+
+    Raises
+    ------
+    ValueError
+        For X not 2-D, Y not (L, n_samples), NaN or infinite features, or a labeling with one class.
+    """
+    X = np.asarray(X)
+    Y = np.asarray(Y)
+    if X.ndim != 2:
+        raise ValueError(f"X must be 2-D (n_samples, n_features), got shape {X.shape}")
+    if Y.ndim != 2 or Y.shape[1] != X.shape[0]:
+        raise ValueError(f"Y must be (n_labelings, n_samples) = (L, {X.shape[0]}), got shape {Y.shape}")
+    if X.dtype not in (np.float32, np.float64):
+        X = X.astype(np.float64)
+    codes = np.empty(Y.shape, dtype=np.uint8)
+    for row, labels in enumerate(Y):
+        classes, codes[row] = np.unique(labels, return_inverse=True)
+        if not 2 <= len(classes) <= 255:
+            raise ValueError(f"labeling {row} holds {len(classes)} classes: ReliefF takes 2 to 255")
+    return np.asarray(relieff_weights(np.ascontiguousarray(X), codes, int(n_neighbors), -1, 0, _threads(n_jobs)),
+                      dtype=np.float64)
+
+
 class ReliefF(SelectorMixin, BaseEstimator):  # type: ignore[misc]
     """Selects features by their ReliefF weight.
 
@@ -79,8 +112,7 @@ class ReliefF(SelectorMixin, BaseEstimator):  # type: ignore[misc]
             raise ValueError("ReliefF needs at least 2 classes in y, got 1 class")
         if len(self.classes_) > 255:
             raise ValueError(f"ReliefF takes at most 255 classes, got {len(self.classes_)}")
-        jobs = self.n_jobs if self.n_jobs is not None else 1
-        threads = (os.cpu_count() or 1) if jobs < 0 else max(1, int(jobs))
+        threads = _threads(self.n_jobs)
         m = -1 if self.n_samples is None else int(self.n_samples)
         self.feature_importances_ = np.asarray(
             relieff_weights(np.ascontiguousarray(X), np.ascontiguousarray(codes, dtype=np.uint8), int(self.n_neighbors),

@@ -11,11 +11,12 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from joblib import delayed
 
 from afford.exploration import Repository
 from afford.feature_layout import layout_json
 from afford.figures import save_figure, subplots
-from afford.learning.affordance import AffordanceModel, BehaviourModel, learn_behaviour
+from afford.learning.affordance import AffordanceModel, learn_behaviours, parallel_fits
 
 #: Table 6.2 of the thesis, in Table 5.1's behaviour order: (tau, relevant features).
 THESIS_TABLE_6_2 = {"turn-sharp-left": (0.025, 121), "turn-left": (0.03, 106), "turn-smooth-left": (0.01, 341),
@@ -25,15 +26,18 @@ THESIS_ACCURACY = 0.94  # Figure 6.2: "around 94%" for every behaviour
 
 
 def learn_repository(repo: Repository, behaviours: Sequence[str] | None = None, n_train: int | None = None,
-                     n_test: int | None = None, n_jobs: int = 1, seed: int = 0, cv: int = 5, compare: bool = True
+                     n_test: int | None = None, n_jobs: int = 1, seed: int = 0, cv: int = 5,
+                     compare: bool | Sequence[str] = True, progress: bool = False
                      ) -> tuple[AffordanceModel, dict[str, Any]]:
-    """Learns every (or the named) behaviour on a train split of the store and tests it on the rest.
+    """Learns every (or the named) behaviour on a train split of the store and tests it on the rest;
+    ``compare`` adds the classifier comparison (compare_classifiers) for every behaviour (True), none
+    (False) or the named ones.
 
     Raises
     ------
     ValueError
         When the store's feature layout is not this afford's, a behaviour is unknown, or a split
-        or a behaviour's outcomes cannot be learned from (see learn_behaviour).
+        or a behaviour's outcomes cannot be learned from (see learn_behaviours).
     """
     stored, want = repo.attrs.get("feature_layout"), layout_json()
     if stored != want:
@@ -44,14 +48,15 @@ def learn_repository(repo: Repository, behaviours: Sequence[str] | None = None, 
     total = len(repo)
     n_train = n_train if n_train is not None else int(round(total * 2 / 3))
     train, test = repo.split(n_train, n_test, seed=seed)
-    models: dict[str, BehaviourModel] = {}
-    results: dict[str, Any] = {"trials": total, "train": int(len(train)), "test": int(len(test)), "behaviours": {}}
+    X, ys = repo.datasets(names, train)
+    Xt, yts = repo.datasets(names, test)
+    t = time.perf_counter()
+    models = learn_behaviours(X, ys, n_jobs=n_jobs, seed=seed, cv=cv, progress=progress)
+    seconds = (time.perf_counter() - t) / len(names)  # learned together: the share of each
+    results: dict[str, Any] = {"trials": total, "train": int(len(train)), "test": int(len(test)),
+                               "learning_s": time.perf_counter() - t, "behaviours": {}}
     for name in names:
-        t = time.perf_counter()
-        X, y = repo.dataset(name, train)
-        m = learn_behaviour(X, y, name, n_jobs=n_jobs, seed=seed, cv=cv)
-        models[name] = m
-        Xt, yt = repo.dataset(name, test)
+        m, y, yt = models[name], ys[name], yts[name]
         pred = m.predict(Xt) if len(test) else np.zeros(0, dtype=bool)
         majority = bool(y.mean() >= 0.5)
         results["behaviours"][name] = {
@@ -59,12 +64,17 @@ def learn_repository(repo: Repository, behaviours: Sequence[str] | None = None, 
             "majority_baseline": float(np.mean(yt == majority)) if len(test) else None,
             "tau": m.tau, "n_relevant": int(m.relevant.size),
             "share_of_features": float(m.relevant.size / X.shape[1]),
-            "train_success_rate": float(y.mean()), "seconds": time.perf_counter() - t,
+            "train_success_rate": float(y.mean()), "seconds": seconds,
             "thesis_tau": THESIS_TABLE_6_2.get(name, (None, None))[0],
             "thesis_n_relevant": THESIS_TABLE_6_2.get(name, (None, None))[1],
         }
-        if compare and len(test):
-            results.setdefault("svm_comparison", {})[name] = compare_classifiers(X, y, Xt, yt, m.relevant, seed)
+    compared = [n for n in names if n in compare] if not isinstance(compare, bool) else names if compare else []
+    if compared and len(test):
+        t = time.perf_counter()
+        results["svm_comparison"] = dict(zip(compared, parallel_fits(n_jobs)(
+            delayed(compare_classifiers)(X, ys[name], Xt, yts[name], models[name].relevant, seed)
+            for name in compared), strict=True))
+        results["comparison_s"] = time.perf_counter() - t
     model = AffordanceModel(models, info={"store": str(repo.path), "train": train.tolist(), "test": test.tolist(),
                                           "seed": seed})
     for name in names:
