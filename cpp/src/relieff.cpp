@@ -355,21 +355,23 @@ std::vector<double> weights(const T* X, std::size_t n, std::size_t d, const std:
   });
 
   // --- neighbours and weight updates, in blocks of sampled instances whose partial weights are
-  // summed in block order, so the result does not depend on the thread count. Each instance's
-  // labelings are taken one after another: their neighbours are mostly the same instances, whose
-  // rows are then still in cache.
+  // summed in block order, so the result does not depend on the thread count. An instance's
+  // neighbours in every labeling are found first; its differences to them are then summed a panel
+  // of features at a time, so that the neighbours' rows (mostly the same instances in every
+  // labeling) are read from cache. Each feature's sum still runs over the neighbours in order.
   constexpr std::size_t kBlock = 64;
+  constexpr std::size_t kUpdatePanel = 2048;  // features per panel of the updates (8 KB of floats)
   const std::size_t blocks = (m + kBlock - 1) / kBlock;
   std::vector<std::vector<double>> partial(blocks);  // labelings x d each
   parallel_for(blocks, c.n_threads, [&](std::size_t blk) {
     std::vector<double> w(labelings * d, 0.0);
-    std::vector<float> acc(std::is_same_v<T, float> ? stride : 0, 0.0f);
+    std::vector<float> acc(std::is_same_v<T, float> ? labelings * stride : 0, 0.0f);
     std::vector<std::vector<std::size_t>> by_class;
+    std::vector<std::vector<std::pair<std::size_t, double>>> near_of(labelings);  // (instance, signed weight)
     for (std::size_t s = blk * kBlock; s < std::min(m, (blk + 1) * kBlock); ++s) {
       const std::size_t r = sample[s];
       const double* dr = &D[r * n];
       auto nearer = [dr](std::size_t a, std::size_t b) { return dr[a] < dr[b] || (dr[a] == dr[b] && a < b); };
-      const T* zr = &Z[r * stride];
       for (std::size_t l = 0; l < labelings; ++l) {
         const std::uint8_t* y = Y + l * n;
         const std::vector<std::size_t>& count = counts[l];
@@ -378,11 +380,11 @@ std::vector<double> weights(const T* X, std::size_t n, std::size_t d, const std:
         for (auto& v : by_class) v.clear();
         for (std::size_t j = 0; j < n; ++j)
           if (j != r) by_class[y[j]].push_back(j);
-        double* wl = &w[l * d];
         // Hits count -1, the misses of each other class C count P(C) / (1 - P(class of r)) (Kononenko's
         // ReliefF; 1 for two classes). k of each where there are k; a class with fewer gives all it
         // has, each averaged over its own count, and a class with none adds nothing.
         const double p_r = double(count[y[r]]) / double(n);
+        near_of[l].clear();
         for (std::size_t cls = 0; cls < classes; ++cls) {
           std::vector<std::size_t>& near = by_class[cls];
           const std::size_t kk = std::min(k, near.size());
@@ -390,18 +392,30 @@ std::vector<double> weights(const T* X, std::size_t n, std::size_t d, const std:
           std::partial_sort(near.begin(), near.begin() + kk, near.end(), nearer);
           const double sign_weight =
               cls == y[r] ? -1.0 / double(kk) : (double(count[cls]) / double(n)) / (1.0 - p_r) / double(kk);
-          for (std::size_t q = 0; q < kk; ++q) {
-            const T* zq = &Z[near[q] * stride];
-            if constexpr (std::is_same_v<T, float>) {
-              add_weighted_abs_diff(acc.data(), zr, zq, static_cast<float>(sign_weight), stride);
-            } else {
-              for (std::size_t f = 0; f < d; ++f) wl[f] += sign_weight * std::abs(zr[f] - zq[f]);
-            }
-          }
+          for (std::size_t q = 0; q < kk; ++q) near_of[l].emplace_back(near[q], sign_weight);
         }
-        if constexpr (std::is_same_v<T, float>) {  // one instance's sum in float, then into the double total
-          for (std::size_t f = 0; f < d; ++f) wl[f] += double(acc[f]);
-          std::fill(acc.begin(), acc.end(), 0.0f);
+      }
+      const T* zr = &Z[r * stride];
+      if constexpr (std::is_same_v<T, float>) {
+        for (std::size_t p = 0; p < stride; p += kUpdatePanel) {
+          const std::size_t len = std::min(kUpdatePanel, stride - p);
+          for (std::size_t l = 0; l < labelings; ++l)
+            for (const auto& [q, weight] : near_of[l])
+              add_weighted_abs_diff(&acc[l * stride + p], zr + p, &Z[q * stride + p], static_cast<float>(weight), len);
+        }
+        for (std::size_t l = 0; l < labelings; ++l) {  // one instance's sum in float, then into the double total
+          float* a = &acc[l * stride];
+          double* wl = &w[l * d];
+          for (std::size_t f = 0; f < d; ++f) wl[f] += double(a[f]);
+          std::fill(a, a + stride, 0.0f);
+        }
+      } else {
+        for (std::size_t l = 0; l < labelings; ++l) {
+          double* wl = &w[l * d];
+          for (const auto& [q, weight] : near_of[l]) {
+            const T* zq = &Z[q * stride];
+            for (std::size_t f = 0; f < d; ++f) wl[f] += weight * std::abs(zr[f] - zq[f]);
+          }
         }
       }
     }
