@@ -55,6 +55,12 @@ void BindShapes(py::module_& m) {
       .def("compose", &Pose::compose, py::arg("child"), "This pose followed by a pose in its frame.")
       .def("inverse", &Pose::inverse, "The inverse transform: parent-frame points into this pose's frame.")
       .def("rotation_matrix", [](const Pose& p) { return Eigen::Matrix3d(p.orientation.toRotationMatrix()); })
+      // Pickled as (position, (w, x, y, z)), so results holding poses cross to and from worker processes.
+      .def(py::pickle([](const Pose& p) { return py::make_tuple(p.position, wxyz_of(p.orientation)); },
+                      [](const py::tuple& t) {
+                        if (t.size() != 2) throw std::invalid_argument("Pose state must be (position, orientation)");
+                        return Pose{t[0].cast<Eigen::Vector3d>(), quaternion_from(t[1].cast<Eigen::Vector4d>())};
+                      }))
       .def("__repr__", [](const Pose& p) {
         std::ostringstream s;
         s << "Pose(position=(" << p.position.x() << ", " << p.position.y() << ", " << p.position.z()

@@ -25,9 +25,13 @@ class Pose:
         """
     def __eq__(self, other: typing.Any) -> typing.Any:
         ...
+    def __getstate__(self) -> tuple[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[4, 1]"]]:
+        ...
     def __init__(self, position: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"] = (0.0, 0.0, 0.0), orientation: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[4, 1]"] = (1.0, 0.0, 0.0, 0.0)) -> None:
         ...
     def __repr__(self) -> str:
+        ...
+    def __setstate__(self, arg0: tuple) -> None:
         ...
     def apply(self, point: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
         """
@@ -1329,7 +1333,9 @@ def parse_world_xml(text: str, path: str, limits: XmlLimits = ...) -> WorldSpec:
     """
 def relieff_weights(X: numpy.ndarray[typing.Any, numpy.dtype[typing.Any]], y: numpy.ndarray[typing.Any, numpy.dtype[typing.Any]], n_neighbors: typing.SupportsInt | typing.SupportsIndex = 10, n_samples: typing.SupportsInt | typing.SupportsIndex = -1, seed: typing.SupportsInt | typing.SupportsIndex = 0, n_threads: typing.SupportsInt | typing.SupportsIndex = 1) -> numpy.typing.NDArray[numpy.float64]:
     """
-    ReliefF weights (thesis Algorithm 2) of X's columns for labels y in {0, 1}: float64 (n_features,).
+    ReliefF weights (thesis Algorithm 2) of X's columns for class labels y: float64 (n_features,) for y of
+    shape (n_samples,), or (L, n_features) for L labelings y of shape (L, n_samples), whose distances are
+    computed once (each row equals the weights of its labeling alone).
     """
 def save_world_xml(spec: WorldSpec, path: str) -> None:
     ...

@@ -117,7 +117,8 @@ def run(out: str | Path, sizes: Sizes | None = None, workers: int | None = None,
     t = clock()
     results["body_scaling"] = experiments.body_scaling(folder / "body_scaling", list(sizes.body_scales),
                                                        trials=sizes.body_trials, workers=workers, jobs=threads,
-                                                       seed=seed, progress=progress)
+                                                       seed=seed, progress=progress,
+                                                       stores={1.0: complex_store})  # Kurt3D's own trials
     stage("body scaling", t)
     results["seconds"]["total"] = sum(results["seconds"].values())
     (folder / "results.json").write_text(json.dumps(results, indent=1, default=str) + "\n")

@@ -117,6 +117,14 @@ def test_the_navigators_books_match_the_world(model: AffordanceModel) -> None:
     for a, b in zip(run.steps, run.steps[1:], strict=False):
         if a.stalled:
             assert a.behaviour not in b.decision.answers
+    # A run crosses processes whole: its poses come back bit for bit.
+    import pickle
+
+    back = pickle.loads(pickle.dumps(run))
+    assert back.metrics() == m
+    for name, p in run.steps[-1].object_poses.items():
+        q = back.steps[-1].object_poses[name]
+        assert np.array_equal(q.position, p.position) and np.array_equal(q.orientation, p.orientation)
     with pytest.raises(ValueError, match="no robot"):
         Navigator(World(), ObstacleAvoidance())
 
@@ -155,5 +163,13 @@ def test_navigate_command(tmp_path: Path, capsys) -> None:  # type: ignore[no-un
         assert key in r and key in r["baseline"]
     assert r["steps"] == 4 and (out / "trajectory.png").is_file() and (out / "results.json").is_file()
     assert "obstacle avoidance" in capsys.readouterr().out
+    # The two runs went to processes of their own: they are the runs this process makes.
+    from afford.execution.report import _navigation_run
+
+    assert {k: r[k] for k in ("distance_m", "progress_m", "stalls", "random_turns", "questions")} == {
+        k: v for k, v in _navigation_run("learned", "complex", "cluttered_room", 4, 0, 0.0, False).metrics().items()
+        if k in ("distance_m", "progress_m", "stalls", "random_turns", "questions")}
+    base = _navigation_run("baseline", "complex", "cluttered_room", 4, 0, 0.0, False).metrics()
+    assert r["baseline"]["distance_m"] == base["distance_m"] and r["baseline"]["random_turns"] == base["random_turns"]
     assert main(["navigate", str(tmp_path / "nothing"), "--steps", "2", "--out", str(out)]) == 2
     assert "shipped models: complex" in capsys.readouterr().err

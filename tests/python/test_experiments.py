@@ -113,6 +113,14 @@ def test_generalisation_refuses_a_complex_store(tmp_path: Path, capsys) -> None:
     run_trials(TrialConfig(EnvironmentConfig.complex()), 16, seed=0, out=store, workers=1, chunk=16, progress=False)
     assert main(["experiment", "generalisation", str(store), "--quiet", "--out", str(tmp_path / "g")]) == 2
     assert "not a simple-environment store" in capsys.readouterr().err
+    # The same store serves body scaling's Kurt3D (scale 1) when it holds the trials asked for:
+    # the same robot, environment and run seed.
+    from afford.experiments.body_scaling import reusable, robot_of_width
+
+    assert reusable(store, robot_of_width(1.0), 16, seed=0)
+    assert not reusable(store, robot_of_width(0.7), 16, seed=0)  # another body
+    assert not reusable(store, robot_of_width(1.0), 16, seed=1)  # other trials
+    assert not reusable(store, robot_of_width(1.0), 17, seed=0)  # more than it holds
 
 
 @pytest.mark.parametrize("scale", [0.7, 1.4])

@@ -221,12 +221,14 @@ class Navigator:
         self.run.steps.append(step)
         return step
 
-    def navigate(self, steps: int, progress: bool = False) -> NavigationRun:
-        """Takes ``steps`` more steps (with a tqdm bar when ``progress``) and returns the run so far."""
+    def navigate(self, steps: int, progress: bool = False, bar_position: int | None = None) -> NavigationRun:
+        """Takes ``steps`` more steps (with a tqdm bar when ``progress``, on line ``bar_position``
+        when runs go side by side) and returns the run so far."""
         if steps < 0:
             raise ValueError(f"steps must be >= 0, got {steps}")
         from tqdm import tqdm
 
-        for _ in tqdm(range(steps), desc=f"navigate ({self.policy.name})", unit="step", disable=not progress):
+        for _ in tqdm(range(steps), desc=f"navigate ({self.policy.name})", unit="step", disable=not progress,
+                      position=bar_position):
             self.step()
         return self.run

@@ -101,6 +101,23 @@ def save_video(path: str | Path, objects: Sequence[ObjectSpec], run: NavigationR
     return out
 
 
+def _navigation_run(policy: str, model: str, world: str, steps: int, seed: int, heading_deg: float | None,
+                    progress: bool, bar_position: int | None = None) -> NavigationRun:
+    """One run of navigate: the learned policy ("learned") or the baseline ("baseline")."""
+    from afford._core import World
+    from afford.execution.motivation import Motivation
+    from afford.execution.navigator import Navigator
+    from afford.execution.policies import AffordancePolicy, ObstacleAvoidance, Policy
+    from afford.learning import AffordanceModel
+    from afford.worlds import load_world
+
+    first = load_world(world)
+    chosen: Policy = AffordancePolicy(AffordanceModel.load(model)) if policy == "learned" else ObstacleAvoidance()
+    motivation = Motivation.forward() if heading_deg is None else Motivation.towards(heading_deg)
+    nav = Navigator(World(first.spec(), first.robot.description), chosen, motivation, seed=seed)
+    return nav.navigate(steps, progress=progress, bar_position=bar_position)
+
+
 def navigate(model: str | Path, world: str | Path, steps: int, out: str | Path, baseline: bool = False,
              seed: int = 0, heading_deg: float | None = 0.0, video: bool = True, progress: bool = True
              ) -> dict[str, object]:
@@ -110,27 +127,24 @@ def navigate(model: str | Path, world: str | Path, steps: int, out: str | Path, 
 
     ``heading_deg`` is the motivation's preferred world heading (None: straight on)."""
     import json
+    import os
+    from concurrent.futures import ProcessPoolExecutor
 
-    from afford._core import World
-    from afford.execution.motivation import Motivation
-    from afford.execution.navigator import Navigator
-    from afford.execution.policies import AffordancePolicy, ObstacleAvoidance, Policy
-    from afford.learning import AffordanceModel
     from afford.worlds import load_world
 
-    learned = AffordanceModel.load(model)
     first = load_world(world)
     spec, robot = first.spec(), first.robot.description
-    motivation = Motivation.forward() if heading_deg is None else Motivation.towards(heading_deg)
-    policies: list[Policy] = [AffordancePolicy(learned)]
-    if baseline:
-        policies.append(ObstacleAvoidance())
     folder = Path(out)
     folder.mkdir(parents=True, exist_ok=True)
-    runs = []
-    for policy in policies:
-        nav = Navigator(World(spec, robot), policy, motivation, seed=seed)
-        runs.append(nav.navigate(steps, progress=progress))
+    policies = ["learned", "baseline"] if baseline else ["learned"]
+    jobs = [(p, str(model), str(world), steps, seed, heading_deg, progress, k if baseline else None)
+            for k, p in enumerate(policies)]
+    if len(jobs) > 1 and (os.cpu_count() or 1) > 1:
+        # The two runs share nothing: each on a process of its own.
+        with ProcessPoolExecutor(max_workers=len(jobs)) as pool:
+            runs = list(pool.map(_navigation_run, *zip(*jobs, strict=True)))
+    else:
+        runs = [_navigation_run(*job) for job in jobs]
     save_trajectories(folder / "trajectory.png", spec.objects, runs, robot)
     results: dict[str, object] = dict(runs[0].metrics())
     results.update({"model": str(model), "world": str(world), "seed": seed, "heading_deg": heading_deg})

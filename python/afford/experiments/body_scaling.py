@@ -9,7 +9,7 @@ against the body's width; if affordances are body-scaled, their ratio stays the 
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -25,26 +25,58 @@ WIDTHS = [round(0.15 + 0.025 * k, 4) for k in range(31)]
 
 
 def robot_of_width(scale: float) -> RobotDescription:
-    """Kurt3D with every lateral length (body, wheels, track, scanner) multiplied by ``scale``."""
-    return RobotDescription.kurt3d().scaled(1.0, scale, 1.0)
+    """Kurt3D with every lateral length (body, wheels, track, scanner) multiplied by ``scale``
+    (Kurt3D itself at 1)."""
+    kurt3d = RobotDescription.kurt3d()
+    return kurt3d if scale == 1.0 else kurt3d.scaled(1.0, scale, 1.0)
+
+
+def reusable(store: str | Path, robot: RobotDescription, trials: int, seed: int) -> bool:
+    """Whether an exploration store holds this experiment's trials 0 .. trials - 1 for ``robot``:
+    the same robot, complex environment and run seed, move-forward among its behaviours, and those
+    trials committed. Each behaviour starts from the same reset world, so their move-forward
+    outcomes are the ones a run of move-forward alone would record."""
+    import json
+
+    from afford.exploration.repository import _plain
+
+    def stored(v: Any) -> Any:  # as the store's JSON attributes hold it
+        return json.loads(json.dumps(v))
+
+    repo = Repository.open(store)
+    a = repo.attrs
+    return (a.get("robot") == stored(_plain(robot)) and a.get("run_seed") == seed
+            and a.get("trial_config", {}).get("environment") == stored(EnvironmentConfig.complex().to_json())
+            and "move-forward" in repo.behaviour_names and set(range(trials)) <= set(repo.committed().tolist()))
 
 
 def run(out: str | Path, scales: Sequence[float] = (0.7, 1.0, 1.4), trials: int = 1000, seed: int = 0,
-        workers: int | None = None, jobs: int = 1, cv: int = 5, progress: bool = True) -> dict[str, Any]:
+        workers: int | None = None, jobs: int = 1, cv: int = 5, progress: bool = True,
+        stores: Mapping[float, str | Path] | None = None) -> dict[str, Any]:
     """Explores, learns and sweeps the gap for each width scale; stores go to out/width_<s>.zarr
     (resumed when present), the models to out/width_<s>/. Trials try move-forward alone: it is
-    the only behaviour learned."""
+    the only behaviour learned.
+
+    ``stores`` offers existing exploration stores by scale (the complex run of ``afford reproduce``
+    for 1.0, say): one that holds this experiment's trials (see reusable) is learned from instead
+    of exploring them again.
+    """
     folder = Path(out)
     folder.mkdir(parents=True, exist_ok=True)
     rows = []
     for s in scales:
         robot = robot_of_width(s)
-        store = folder / f"width_{s:g}.zarr"
-        run_trials(TrialConfig(EnvironmentConfig.complex(), behaviours=("move-forward",)), trials, seed=seed, out=store,
-                   robot=robot, workers=workers, progress=progress)
-        X, y = Repository.open(store).dataset("move-forward")
+        offered = (stores or {}).get(s)
+        if offered is not None and reusable(offered, robot, trials, seed):
+            store, source = Path(offered), "reused"
+        else:
+            store, source = folder / f"width_{s:g}.zarr", "explored"
+            run_trials(TrialConfig(EnvironmentConfig.complex(), behaviours=("move-forward",)), trials, seed=seed,
+                       out=store, robot=robot, workers=workers, progress=progress)
+        X, y = Repository.open(store).dataset("move-forward", range(trials))
         m = learn_behaviour(X, y, "move-forward", cv=cv, n_jobs=jobs, seed=seed)
-        model = AffordanceModel({"move-forward": m}, info={"robot_width_scale": s, "trials": trials})
+        model = AffordanceModel({"move-forward": m}, info={"robot_width_scale": s, "trials": trials,
+                                                           "store": str(store)})
         model.save(folder / f"width_{s:g}")
         r = run_sweep(model, aperture_sweep(WIDTHS), robot=robot, progress=progress)
         widths = critical_widths(r, robot)
@@ -55,6 +87,7 @@ def run(out: str | Path, scales: Sequence[float] = (0.7, 1.0, 1.4), trials: int 
                      "ratio_predicted": None if pred is None else pred / width,
                      "ratio_true": None if true is None else true / width,
                      "n_relevant": int(m.relevant.size), "train_success_rate": float(np.mean(y)),
+                     "trials_from": source,
                      "predicted": r.predicted[0].astype(int).tolist(), "true": r.true[0].astype(int).tolist()})
     result = {"widths_m": WIDTHS, "trials": trials, "robots": rows}
     save_picture(folder / "body_scaling.png", result)

@@ -119,10 +119,12 @@ def generalisation(store: str | Path, out: str | Path, jobs: int = 1, seed: int 
 
 
 def body_scaling(out: str | Path, scales: list[float], trials: int, workers: int | None, jobs: int, seed: int = 0,
-                 progress: bool = True) -> dict[str, Any]:
-    """Each width scale explores, learns move-forward and faces the gaps; results.json and body_scaling.png."""
+                 progress: bool = True, stores: dict[float, str | Path] | None = None) -> dict[str, Any]:
+    """Each width scale explores (or reuses an offered store, see body_scaling.run), learns
+    move-forward and faces the gaps; results.json and body_scaling.png."""
     from afford.experiments import body_scaling as b
 
-    result = b.run(out, scales, trials=trials, seed=seed, workers=workers, jobs=jobs, progress=progress)
+    result = b.run(out, scales, trials=trials, seed=seed, workers=workers, jobs=jobs, progress=progress,
+                   stores=stores)
     (Path(out) / "results.json").write_text(json.dumps(result, indent=1) + "\n")
     return result
