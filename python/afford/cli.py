@@ -198,7 +198,7 @@ def _reproduce(args: argparse.Namespace) -> int:
                   seed=args.seed, progress=not args.quiet)
     print(f"chapter 6 reproduced in {results['seconds']['total'] / 60:.1f} min: {args.out}/report.md and "
           f"{args.out}/report.html")
-    _write_json(args.json, {"seconds": results["seconds"], "sizes": results["sizes"]})
+    _write_json(args.json, {key: results[key] for key in ("seconds", "cpu_stolen", "sizes")})
     return 0
 
 

@@ -61,6 +61,7 @@ def run(out: str | Path, sizes: Sizes | None = None, workers: int | None = None,
     """Every stage into ``out``; returns the collected results (also written to results.json)."""
     import os
 
+    from afford.bench.timing import cpu_counters, stolen_share
     from afford.execution.report import navigate
     from afford.experiments import report as experiments
     from afford.exploration import EnvironmentConfig, Repository, TrialConfig, run_trials
@@ -70,11 +71,16 @@ def run(out: str | Path, sizes: Sizes | None = None, workers: int | None = None,
     threads = (os.cpu_count() or 1) if jobs == -1 else jobs
     folder = Path(out)
     folder.mkdir(parents=True, exist_ok=True)
-    results: dict[str, Any] = {"sizes": asdict(sizes), "seconds": {}}
+    results: dict[str, Any] = {"sizes": asdict(sizes), "seconds": {}, "cpu_stolen": {}}
     clock = time.perf_counter
+    # On a virtual machine the hypervisor may run others on its cores: the share of CPU time it
+    # took during each stage says how far the stage's seconds are this machine's own.
+    counters = [cpu_counters()]
 
     def stage(name: str, t0: float) -> None:
         results["seconds"][name] = clock() - t0
+        counters.append(cpu_counters())
+        results["cpu_stolen"][name] = stolen_share(counters[-2], counters[-1])
         if progress:
             print(f"[reproduce] {name}: {results['seconds'][name]:.0f} s", flush=True)
 
@@ -121,6 +127,7 @@ def run(out: str | Path, sizes: Sizes | None = None, workers: int | None = None,
                                                        stores={1.0: complex_store})  # Kurt3D's own trials
     stage("body scaling", t)
     results["seconds"]["total"] = sum(results["seconds"].values())
+    results["cpu_stolen"]["total"] = stolen_share(counters[0], counters[-1])
     (folder / "results.json").write_text(json.dumps(results, indent=1, default=str) + "\n")
     write_reproduction_report(folder, results)
     return results
@@ -185,9 +192,15 @@ def report_markdown(folder: str | Path, r: dict[str, Any]) -> str:
     L: list[str] = ["# afford: chapter 6 of Uğur (2006), reproduced", ""]
     if sizes["complex_trials"] < 3000:
         L += ["*A quick run: smaller than the thesis's experiments, so its figures are not the thesis's.*", ""]
+    stolen = r.get("cpu_stolen", {})
+
+    def steal(k: str) -> str:
+        return "-" if stolen.get(k) is None else f"{stolen[k]:.0%}"
+
     L += [f"Complex exploration {sizes['complex_trials']} trials ({sizes['complex_train']} to train), simple "
-          f"{sizes['simple_trials']}; whole run {sec['total'] / 60:.1f} min.", "",
-          "| stage | seconds |", "| --- | --- |"]
+          f"{sizes['simple_trials']}; whole run {sec['total'] / 60:.1f} min, while the hypervisor took "
+          f"{steal('total')} of this machine's CPU time for others.", "",
+          "| stage | seconds | CPU time taken by the hypervisor |", "| --- | --- | --- |"]
     resumed = {"complex exploration": r["complex_exploration"], "simple exploration": r["simple_exploration"]}
     for k, v in sec.items():
         if k == "total":
@@ -195,7 +208,7 @@ def report_markdown(folder: str | Path, r: dict[str, Any]) -> str:
         note = ""
         if k in resumed and resumed[k].get("skipped"):
             note = f" ({resumed[k]['skipped']} trials were already in the store and resumed)"
-        L.append(f"| {k} | {v:.0f}{note} |")
+        L.append(f"| {k} | {v:.0f}{note} | {steal(k)} |")
     L += ["", "## Exploration (Tables 6.1 and 6.3)", "",
           "Move-forward success per category in the simple environment:", "",
           "| category | afford | thesis (Table 6.3) | difference |", "| --- | --- | --- | --- |"]

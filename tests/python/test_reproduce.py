@@ -29,6 +29,9 @@ def test_every_stage_ran_and_was_timed(reproduction: Path) -> None:
     assert list(r["seconds"]) == stages + ["total"]
     assert r["seconds"]["total"] == pytest.approx(sum(r["seconds"][s] for s in stages))
     assert json.loads((reproduction / "times.json").read_text())["seconds"] == r["seconds"]
+    # The hypervisor's share of the CPU time beside each stage's seconds (Linux's /proc/stat).
+    assert list(r["cpu_stolen"]) == stages + ["total"]
+    assert all(v is None or 0.0 <= v <= 1.0 for v in r["cpu_stolen"].values())
     for folder in ("learning/model", "generalisation", "systematic", "navigation", "apertures", "body_scaling"):
         assert (reproduction / folder).is_dir(), folder
     assert len(Repository.open(reproduction / "explore" / "complex.zarr")) == r["sizes"]["complex_trials"]
@@ -66,3 +69,15 @@ def test_the_demo_runs_the_quick_pipeline_and_summarises_it(reproduction: Path, 
     assert f"in the cluttered room it got {r['navigation']['progress_m']:.1f} m along" in text
     assert str(reproduction / "report.html") in text
     assert json.loads((reproduction / "demo.json").read_text())["reproduction"]["out"] == str(reproduction)
+
+
+def test_cpu_time_taken_by_the_hypervisor_from_proc_stat() -> None:
+    from afford.bench.timing import cpu_counters, stolen_share
+
+    # user nice system idle iowait irq softirq steal guest guest_nice (clock ticks)
+    before = cpu_counters("cpu  1000 10 200 5000 30 0 20 740 0 0")
+    after = cpu_counters("cpu  1600 10 260 5100 30 0 20 1040 0 0")
+    assert before == (740, 7000) and after == (1040, 8060)
+    assert stolen_share(before, after) == pytest.approx(300 / 1060)
+    assert cpu_counters("intr 1 2 3") is None and stolen_share(None, after) is None
+
