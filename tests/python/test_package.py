@@ -78,8 +78,18 @@ def test_the_readme_benchmark_table_is_regenerated_between_its_markers(tmp_path:
                             "afford_vs_numpy": 70.0, "relevant_grids": 45},
                "relieff": {"n": 2000, "d": 35100, "k": 10, "jobs": 2, "afford_s": 4.0, "skrebate_s": 36.0,
                            "skrebate_s_at_full_size": 23400.0, "skrebate_n": 250, "skrebate_d": 3510,
-                           "speedup_at_full_size": 5850.0}}
+                           "speedup_at_full_size": 5850.0},
+               "scan": {"scenes": {"40": {"afford_ms": 7.49, "anchor_embree16_ms": 10.200000000000001,
+                                          "afford_vs_anchor_embree16": 1.3618, "ode_ms": 304.8,
+                                          "afford_vs_ode": 40.7}}},
+               "physics": {"ratio_us_per_substep_vs_anchor": {"10": 1.4876}, "us_per_substep": {"10": 120.8},
+                           "anchor": {"dt_0.01": {"10": {"us_per_step": 81.30000000000001}}}}}
     table = markdown(results)
+    # Anchor figures as measured, printed to a tenth (not the float's every digit).
+    assert ("| 720 x 720 scan, 40 objects, one thread | 7.49 ms | Embree coherent (anchor) 10.2 ms | "
+            "1.36x faster |") in table
+    assert ("| physics substep, Kurt3D and 10 objects | 121 us | physbench (anchor) 81.3 us | "
+            "1.49x the anchor's time |") in table
     assert "| 35,100 features from a scan, one thread | 2.00 ms | numpy 140 ms | 70x faster |" in table
     assert "skrebate 6.5 h (n^2 d from 250 x 3510) | 5850x faster |" in table
     readme = tmp_path / "README.md"

@@ -17,7 +17,7 @@ def rows(results: dict[str, Any]) -> list[tuple[str, str, str, str]]:
         for n, s in results["scan"].get("scenes", {}).items():
             anchor = s.get("anchor_embree16_ms")
             out.append((f"720 x 720 scan, {n} objects, one thread", f"{s['afford_ms']:.2f} ms",
-                        f"Embree coherent (anchor) {anchor} ms" if anchor else "Embree anchor not built",
+                        f"Embree coherent (anchor) {anchor:.1f} ms" if anchor else "Embree anchor not built",
                         f"{s['afford_vs_anchor_embree16']:.2f}x faster" if anchor else "-"))
             out.append(("the same, ODE's ray collider", f"{s['afford_ms']:.2f} ms", f"{s['ode_ms']:.0f} ms",
                         f"{s['afford_vs_ode']:.0f}x faster"))
@@ -31,7 +31,7 @@ def rows(results: dict[str, Any]) -> list[tuple[str, str, str, str]]:
         for n, r in p.get("ratio_us_per_substep_vs_anchor", {}).items():
             anchor = p["anchor"]["dt_0.01"][n]["us_per_step"]
             out.append((f"physics substep, Kurt3D and {n} objects", f"{p['us_per_substep'][n]:.0f} us",
-                        f"physbench (anchor) {anchor} us", f"{r:.2f}x the anchor's time"))
+                        f"physbench (anchor) {anchor:.1f} us", f"{r:.2f}x the anchor's time"))
     if "explore" in results:
         e = results["explore"]
         goal = e["goal_trials_per_s"]
