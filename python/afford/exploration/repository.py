@@ -303,15 +303,7 @@ class Repository:
     def dataset(self, behaviour: str, trials: Iterable[int] | None = None
                 ) -> tuple[npt.NDArray[np.float32], npt.NDArray[np.bool_]]:
         """(X, y) for one behaviour: the features and successes of the given committed trials (all
-        committed ones by default), read in chunk-sized blocks.
-
-        Raises
-        ------
-        KeyError
-            When the store holds no such behaviour.
-        ValueError
-            When a trial asked for is not committed.
-        """
+        committed ones by default), read in chunk-sized blocks. Raises as :meth:`datasets` does."""
         X, ys = self.datasets([behaviour], trials)
         return X, ys[behaviour]
 
