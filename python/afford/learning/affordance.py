@@ -143,13 +143,15 @@ def learn_behaviour(X: npt.NDArray[Any], y: npt.NDArray[Any], behaviour: str, n_
 def learn_behaviours(X: npt.NDArray[Any], outcomes: Mapping[str, npt.ArrayLike], n_neighbors: int = 10,
                      taus: npt.ArrayLike | None = None, cv: int = 5, C: float = 1.0, n_jobs: int = 1,
                      seed: int = 0, progress: bool = False) -> dict[str, BehaviourModel]:
-    """Learns every behaviour whose outcomes on the trials X are given: for each, what
-    learn_behaviour would learn, with the cross-validation folds shared by all behaviours.
+    """Learns every behaviour whose outcomes on the trials X are given (ReliefF, tau by
+    cross-validation, the final SVM, as learn_behaviour), with the cross-validation folds shared by
+    all behaviours.
 
-    The folds are stratified on the behaviour with the fewest trials of its rarer outcome, so each
-    has both outcomes in every training part; ReliefF then computes the trials' distances once per
-    fold (and once on all of X) for every behaviour together, and the SVM fits run on n_jobs
-    processes. One behaviour alone gets exactly learn_behaviour's folds and model.
+    The folds are stratified on the behaviour with the fewest trials of its rarer outcome (one
+    behaviour alone: on its own outcomes). A behaviour left without one outcome in some fold's
+    training part is learned on folds of its own. ReliefF computes the trials' distances once per
+    fold (and once on all of X) for all the others together, and the SVM fits run on n_jobs
+    processes.
 
     Raises
     ------
