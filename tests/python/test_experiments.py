@@ -107,7 +107,7 @@ def test_generalisation_cases_halves_and_one_class_models(simple_store: Path, tm
 
 
 def test_generalisation_refuses_a_complex_store(tmp_path: Path, capsys) -> None:  # type: ignore[no-untyped-def]
-    from afford.exploration import EnvironmentConfig, TrialConfig, run_trials
+    from afford.exploration import EnvironmentConfig, Repository, TrialConfig, run_trials
 
     store = tmp_path / "complex.zarr"
     run_trials(TrialConfig(EnvironmentConfig.complex()), 16, seed=0, out=store, workers=1, chunk=16, progress=False)
@@ -121,6 +121,16 @@ def test_generalisation_refuses_a_complex_store(tmp_path: Path, capsys) -> None:
     assert not reusable(store, robot_of_width(0.7), 16, seed=0)  # another body
     assert not reusable(store, robot_of_width(1.0), 16, seed=1)  # other trials
     assert not reusable(store, robot_of_width(1.0), 17, seed=0)  # more than it holds
+    repo = Repository.open(store)
+    mf = TrialConfig(EnvironmentConfig.complex(), behaviours=("move-forward",))
+    assert repo.differences(mf, 0) == ["trial_config", "behaviours"]
+    assert repo.differences(mf, 0, behaviours=False) == []
+    # Trials of another scanner noise have other features: not the same trials.
+    noiseless = tmp_path / "noiseless.zarr"
+    run_trials(TrialConfig(EnvironmentConfig.complex(), noise_sigma=0.0), 16, seed=0, out=noiseless, workers=1,
+               chunk=16, progress=False)
+    assert Repository.open(noiseless).differences(mf, 0, behaviours=False) == ["trial_config"]
+    assert not reusable(noiseless, robot_of_width(1.0), 16, seed=0)
 
 
 @pytest.mark.parametrize("scale", [0.7, 1.4])

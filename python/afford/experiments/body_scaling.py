@@ -33,21 +33,18 @@ def robot_of_width(scale: float) -> RobotDescription:
 
 def reusable(store: str | Path, robot: RobotDescription, trials: int, seed: int) -> bool:
     """Whether an exploration store holds this experiment's trials 0 .. trials - 1 for ``robot``:
-    the same robot, complex environment and run seed, move-forward among its behaviours, and those
-    trials committed. Each behaviour starts from the same reset world, so their move-forward
-    outcomes are the ones a run of move-forward alone would record."""
-    import json
-
-    from afford.exploration.repository import _plain
-
-    def stored(v: Any) -> Any:  # as the store's JSON attributes hold it
-        return json.loads(json.dumps(v))
-
+    trials of the same provenance (robot, complex environment, run seed, physics, scanner,
+    shortcuts, afford version) whatever behaviours they try besides move-forward, and those trials
+    committed. Each behaviour starts from the same reset world, so their move-forward outcomes
+    are the ones a run of move-forward alone records."""
     repo = Repository.open(store)
-    a = repo.attrs
-    return (a.get("robot") == stored(_plain(robot)) and a.get("run_seed") == seed
-            and a.get("trial_config", {}).get("environment") == stored(EnvironmentConfig.complex().to_json())
+    return (not repo.differences(_trial_config(), seed, robot, behaviours=False)
             and "move-forward" in repo.behaviour_names and set(range(trials)) <= set(repo.committed().tolist()))
+
+
+def _trial_config() -> TrialConfig:
+    """The trials of this experiment: the complex environment, move-forward alone."""
+    return TrialConfig(EnvironmentConfig.complex(), behaviours=("move-forward",))
 
 
 def run(out: str | Path, scales: Sequence[float] = (0.7, 1.0, 1.4), trials: int = 1000, seed: int = 0,
@@ -71,8 +68,7 @@ def run(out: str | Path, scales: Sequence[float] = (0.7, 1.0, 1.4), trials: int 
             store, source = Path(offered), "reused"
         else:
             store, source = folder / f"width_{s:g}.zarr", "explored"
-            run_trials(TrialConfig(EnvironmentConfig.complex(), behaviours=("move-forward",)), trials, seed=seed,
-                       out=store, robot=robot, workers=workers, progress=progress)
+            run_trials(_trial_config(), trials, seed=seed, out=store, robot=robot, workers=workers, progress=progress)
         X, y = Repository.open(store).dataset("move-forward", range(trials))
         m = learn_behaviour(X, y, "move-forward", cv=cv, n_jobs=jobs, seed=seed)
         model = AffordanceModel({"move-forward": m}, info={"robot_width_scale": s, "trials": trials,

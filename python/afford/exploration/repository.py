@@ -183,15 +183,28 @@ class Repository:
         if not path.exists():
             return cls.create(path, config, n_trials, run_seed, robot, chunk)
         repo = cls.open(path, mode="r+")
-        robot = robot if robot is not None else RobotDescription.kurt3d()
-        want = {"n_trials": n_trials, "run_seed": run_seed, "chunk": chunk, **provenance(config, robot)}
         have = dict(repo._group.attrs)
-        differ = [k for k, v in want.items()
-                  if json.dumps(have.get(k), sort_keys=True) != json.dumps(v, sort_keys=True)]
+        differ = [k for k, v in {"n_trials": n_trials, "chunk": chunk}.items() if have.get(k) != v]
+        differ += repo.differences(config, run_seed, robot)
         if differ:
             raise ValueError(f"{path} holds a run of another configuration ({', '.join(differ)} differ): resume it "
                              f"with the same arguments, or write to another path")
         return repo
+
+    def differences(self, config: TrialConfig, run_seed: int, robot: RobotDescription | None = None,
+                    behaviours: bool = True) -> list[str]:
+        """The provenance entries in which this store's trials differ from those a run of
+        ``config``, ``run_seed`` and ``robot`` would make: [] when every trial is that run's trial.
+        With ``behaviours=False``, which behaviours the trials try does not count (each behaviour
+        starts from the same reset world, so a behaviour tried in both gives the same outcome)."""
+        robot = robot if robot is not None else RobotDescription.kurt3d()
+        want = {"run_seed": run_seed, **provenance(config, robot)}
+        have = dict(self._group.attrs)
+        if not behaviours:
+            want.pop("behaviours")
+            want["trial_config"] = {k: v for k, v in want["trial_config"].items() if k != "behaviours"}
+            have["trial_config"] = {k: v for k, v in (have.get("trial_config") or {}).items() if k != "behaviours"}
+        return [k for k, v in want.items() if json.dumps(have.get(k), sort_keys=True) != json.dumps(v, sort_keys=True)]
 
     # ------------------------------------------------------------------ writing
 
