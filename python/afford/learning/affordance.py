@@ -118,11 +118,15 @@ def _check_outcomes(y: npt.NDArray[np.bool_], behaviour: str, n_neighbors: int, 
                          f"and {cv} folds need at least {need} of each outcome")
 
 
-def parallel_fits(n_jobs: int) -> Any:
-    """Runs the SVM fits on processes (liblinear holds the GIL): n_jobs of them, -1 every core."""
+def parallel_fits(n_jobs: int, tasks: int) -> Any:
+    """Runs ``tasks`` SVM fits on processes (liblinear holds the GIL): n_jobs of them (-1 every
+    core), never more than there are tasks; a single task runs here, its data not copied out."""
+    import os
+
     from joblib import Parallel
 
-    return Parallel(n_jobs=n_jobs, prefer="processes")
+    workers = (os.cpu_count() or 1) if n_jobs < 0 else max(1, n_jobs)
+    return Parallel(n_jobs=min(workers, max(1, tasks)), prefer="processes")
 
 
 def learn_behaviour(X: npt.NDArray[Any], y: npt.NDArray[Any], behaviour: str, n_neighbors: int = 10,
@@ -207,7 +211,7 @@ def learn_behaviours(X: npt.NDArray[Any], outcomes: Mapping[str, npt.ArrayLike],
     keeps = [[_kept(fold_weights[f][b], tau) for tau in grids[b]] for b in range(len(shared)) for f in range(cv)]
     columns = [np.unique(np.concatenate(k)) for k in keeps]
     tasks = [(b, f) for b in range(len(shared)) for f in range(cv)]
-    results = parallel_fits(n_jobs)(
+    results = parallel_fits(n_jobs, len(tasks))(
         delayed(_fold_scores)(X[:, columns[i]], Y[b], folds[f][0], folds[f][1],
                               [np.searchsorted(columns[i], k) for k in keeps[i]], C, seed)
         for i, (b, f) in enumerate(tasks))
@@ -222,8 +226,8 @@ def learn_behaviours(X: npt.NDArray[Any], outcomes: Mapping[str, npt.ArrayLike],
         mean = scores[b].mean(axis=0)
         best = int(np.flatnonzero(mean == mean.max())[np.argmax(grids[b][mean == mean.max()])])  # ties: larger tau
         chosen.append((float(grids[b][best]), _kept(weights[b], float(grids[b][best]))))
-    finals = parallel_fits(n_jobs)(delayed(_final_fit)(X[:, relevant], Y[b], C, seed)
-                               for b, (_, relevant) in enumerate(chosen))
+    finals = parallel_fits(n_jobs, len(chosen))(delayed(_final_fit)(X[:, relevant], Y[b], C, seed)
+                                                for b, (_, relevant) in enumerate(chosen))
     steps.update(1)
     steps.close()
     for b, name in enumerate(shared):

@@ -71,7 +71,7 @@ def learn_repository(repo: Repository, behaviours: Sequence[str] | None = None, 
     compared = [n for n in names if n in compare] if not isinstance(compare, bool) else names if compare else []
     if compared and len(test):
         t = time.perf_counter()
-        results["svm_comparison"] = dict(zip(compared, parallel_fits(n_jobs)(
+        results["svm_comparison"] = dict(zip(compared, parallel_fits(n_jobs, len(compared))(
             delayed(compare_classifiers)(X, ys[name], Xt, yts[name], models[name].relevant, seed)
             for name in compared), strict=True))
         results["comparison_s"] = time.perf_counter() - t
