@@ -73,9 +73,10 @@ def _scan(args: argparse.Namespace) -> int:
 
 
 def _explore(args: argparse.Namespace) -> int:
+    from dataclasses import replace
+
     from afford.exploration import EnvironmentConfig, TrialConfig, format_summary, run_trials
     from afford.exploration.runner import dask_client
-    from afford.exploration.trial import behaviours
 
     if args.trials < 1:
         raise ValueError(f"--trials must be at least 1, got {args.trials}")
@@ -85,11 +86,12 @@ def _explore(args: argparse.Namespace) -> int:
         raise ValueError("--workers is for local processes; a Dask cluster (--scheduler) has its own workers")
     categories = tuple(c.strip() for c in args.categories.split(",")) if args.categories else None
     env = EnvironmentConfig.named(args.env, *(() if categories is None else (categories,)))
+    config = TrialConfig(environment=env, shortcuts=not args.no_shortcuts, save_range_images=args.save_range_images)
     # The thesis's simple environment tries move-forward alone, the complex one all seven (section 6.1).
-    tried = ([b.strip() for b in args.behaviours.split(",")] if args.behaviours
-             else ["move-forward"] if args.env == "simple" else [b.name for b in behaviours()])
-    config = TrialConfig(environment=env, shortcuts=not args.no_shortcuts, save_range_images=args.save_range_images,
-                         behaviours=tuple(tried))
+    if args.behaviours:
+        config = replace(config, behaviours=tuple(b.strip() for b in args.behaviours.split(",")))
+    elif args.env == "simple":
+        config = replace(config, behaviours=("move-forward",))
     out = Path(args.out)
     if out.exists() and not (out / "commits.log").exists():
         raise ValueError(f"{out} exists and is not an exploration store: refusing to write into it")

@@ -130,8 +130,10 @@ def navigate(model: str | Path, world: str | Path, steps: int, out: str | Path, 
     import os
     from concurrent.futures import ProcessPoolExecutor
 
+    from afford.learning import AffordanceModel
     from afford.worlds import load_world
 
+    AffordanceModel.load(model)  # a bad model is named now, not after the baseline's run
     first = load_world(world)
     spec, robot = first.spec(), first.robot.description
     folder = Path(out)
