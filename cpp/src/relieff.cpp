@@ -189,12 +189,19 @@ void max_lanes_4x4(const float* const a[4], const float* const b[4], std::size_t
 // One panel's distances of four rows a to four rows b from the lane sums of max(a, b) and the
 // rows' own lane sums: each pair's lanes combined in order (the same bits on every CPU), the 16
 // pairs interleaved so that their sums do not wait on one another.
-void l1_from_lanes(const float m[4][4][kMaxLanes], const float* const a[4], const float* const b[4], float out[4][4]) {
-  float r[4][4] = {};
+// `ab` subtracts a's sums first, `ba` b's: a pair's distance is the one with its lower-indexed row
+// first, whichever side it came in on.
+void l1_from_lanes(const float m[4][4][kMaxLanes], const float* const a[4], const float* const b[4], float ab[4][4],
+                   float ba[4][4]) {
+  float r[4][4] = {}, s[4][4] = {};
   for (std::size_t l = 0; l < kMaxLanes; ++l)
     for (int i = 0; i < 4; ++i)
-      for (int q = 0; q < 4; ++q) r[i][q] += (2.0f * m[i][q][l] - a[i][l]) - b[q][l];
-  std::copy(&r[0][0], &r[0][0] + 16, &out[0][0]);
+      for (int q = 0; q < 4; ++q) {
+        r[i][q] += (2.0f * m[i][q][l] - a[i][l]) - b[q][l];
+        s[i][q] += (2.0f * m[i][q][l] - b[q][l]) - a[i][l];
+      }
+  std::copy(&r[0][0], &r[0][0] + 16, &ab[0][0]);
+  std::copy(&s[0][0], &s[0][0] + 16, &ba[0][0]);
 }
 
 void add_weighted_abs_diff(float* acc, const float* a, const float* b, float weight, std::size_t len) {
@@ -215,224 +222,448 @@ void l1_1x4(const T* a, const T* b0, const T* b1, const T* b2, const T* b3, std:
   l1_1x4_portable(a, b0, b1, b2, b3, len, out);
 }
 
-// Class counts of one labeling of n instances, checked: labels 0 .. C-1, every class present, C >= 2.
-// `which` names the labeling in messages ("" when there is one).
-std::vector<std::size_t> class_counts(const std::uint8_t* y, std::size_t n, const std::string& which) {
+// Class counts of one labeling of n instances, checked: labels 0 .. C-1, at least two classes
+// present, and (unless `gaps` allows classes without instances, as a subset of the instances may
+// lack some) every class present. `which` names the labeling in messages ("" when there is one).
+std::vector<std::size_t> class_counts(const std::uint8_t* y, std::size_t n, const std::string& which,
+                                      bool gaps = false) {
   std::vector<std::size_t> count;
   for (std::size_t i = 0; i < n; ++i) {
     if (y[i] >= count.size()) count.resize(y[i] + 1, 0);
     ++count[y[i]];
   }
-  for (std::size_t cls = 0; cls < count.size(); ++cls)
+  for (std::size_t cls = 0; cls < count.size() && !gaps; ++cls)
     if (count[cls] == 0)
       throw std::invalid_argument(which + "labels must be 0 .. C-1 with every class present; class " +
                                   std::to_string(cls) + " has no instance");
-  if (count.size() < 2)
+  if (std::count_if(count.begin(), count.end(), [](std::size_t v) { return v > 0; }) < 2)
     throw std::invalid_argument(which + "ReliefF needs instances of at least two classes, got one class only (" +
                                 std::to_string(n) + " instances)");
   return count;
 }
 
-// Weights of every labeling (Y: labelings x n, row-major), labelings x d: the distances, which do
-// not depend on the labels, are computed once for all of them.
+// Range-normalised, zero-padded rows of some of X's rows and columns: Z[i][k] = (X[rows[i]][cols[k]]
+// - lo[k]) * scale[k], and for float each row's lane sums per feature panel (the distances come
+// from sums of max(a, b), above).
 template <class T>
-std::vector<double> weights(const T* X, std::size_t n, std::size_t d, const std::uint8_t* Y, std::size_t labelings,
-                            const ReliefFConfig& c) {
-  // --- what is asked for
-  if (n < 2 || d < 1) throw std::invalid_argument("ReliefF needs at least 2 instances and 1 feature");
-  if (labelings < 1) throw std::invalid_argument("ReliefF needs at least one labeling of the instances");
-  if (c.n_neighbors < 1) throw std::invalid_argument("n_neighbors must be >= 1");
-  std::vector<std::vector<std::size_t>> counts(labelings);
-  for (std::size_t l = 0; l < labelings; ++l)
-    counts[l] = class_counts(Y + l * n, n, labelings > 1 ? "labeling " + std::to_string(l) + ": " : "");
-  const std::size_t k = static_cast<std::size_t>(c.n_neighbors);
-  const std::vector<std::size_t> sample = relieff_sample(n, c);
-  const std::size_t m = sample.size();
-
-  // --- range normalisation: (x - min) / range, 0 for a constant feature; rows padded with zeros
-  // Column blocks in parallel; v - v is 0 for a finite v and NaN otherwise, so `probe` flags a
-  // non-finite value without a branch in the loop (the first one is then found in order).
-  std::vector<T> lo(d, std::numeric_limits<T>::infinity()), hi(d, -std::numeric_limits<T>::infinity());
-  constexpr std::size_t kColumns = 512;
-  std::atomic<bool> finite{true};
-  parallel_for((d + kColumns - 1) / kColumns, c.n_threads, [&](std::size_t blk) {
-    const std::size_t f0 = blk * kColumns, f1 = std::min(d, f0 + kColumns);
-    T probe = 0;
-    for (std::size_t i = 0; i < n; ++i)
-      for (std::size_t f = f0; f < f1; ++f) {
-        const T v = X[i * d + f];
-        probe += v - v;
-        lo[f] = std::min(lo[f], v);
-        hi[f] = std::max(hi[f], v);
-      }
-    if (!(probe == 0)) finite = false;
-  });
-  if (!finite)
-    for (std::size_t i = 0; i < n; ++i)
-      for (std::size_t f = 0; f < d; ++f)
-        if (!std::isfinite(X[i * d + f]))
-          throw std::invalid_argument("feature " + std::to_string(f) + " of instance " + std::to_string(i) +
-                                      " is not finite: ReliefF needs finite values");
-  std::vector<T> scale(d);
-  for (std::size_t f = 0; f < d; ++f) scale[f] = hi[f] > lo[f] ? T(1) / (hi[f] - lo[f]) : T(0);
-  const std::size_t stride = (d + kMaxLanes - 1) / kMaxLanes * kMaxLanes;  // a multiple of both lane counts
-  std::vector<T> Z(n * stride, T(0));
-  parallel_for(n, c.n_threads, [&](std::size_t i) {
-    for (std::size_t f = 0; f < d; ++f) Z[i * stride + f] = (X[i * d + f] - lo[f]) * scale[f];
-  });
-
-  // Each row's lane sums per panel (float: the distances come from sums of max(a, b), above)
-  const std::size_t panels = (stride + kPanel - 1) / kPanel;
+struct Normalised {
+  std::size_t n = 0, stride = 0, panels = 0;
+  std::vector<T> Z;
   std::vector<float> lane_sums;
+};
+
+template <class T>
+Normalised<T> normalise(const T* X, std::size_t d, const std::vector<std::size_t>& rows,
+                        const std::vector<std::size_t>& cols, const std::vector<T>& lo, const std::vector<T>& scale,
+                        int threads) {
+  Normalised<T> N;
+  N.n = rows.size();
+  N.stride = std::max(kMaxLanes, (cols.size() + kMaxLanes - 1) / kMaxLanes * kMaxLanes);  // both lane counts divide it
+  N.panels = (N.stride + kPanel - 1) / kPanel;
+  N.Z.assign(N.n * N.stride, T(0));
+  parallel_for(N.n, threads, [&](std::size_t i) {
+    const T* x = X + rows[i] * d;
+    T* z = &N.Z[i * N.stride];
+    for (std::size_t k = 0; k < cols.size(); ++k) z[k] = (x[cols[k]] - lo[k]) * scale[k];
+  });
   if constexpr (std::is_same_v<T, float>) {
-    lane_sums.assign(n * panels * kMaxLanes, 0.0f);
-    parallel_for(n, c.n_threads, [&](std::size_t i) {
-      for (std::size_t f = 0; f < stride; ++f)
-        lane_sums[(i * panels + f / kPanel) * kMaxLanes + f % kMaxLanes] += Z[i * stride + f];
+    N.lane_sums.assign(N.n * N.panels * kMaxLanes, 0.0f);
+    parallel_for(N.n, threads, [&](std::size_t i) {
+      for (std::size_t f = 0; f < N.stride; ++f)
+        N.lane_sums[(i * N.panels + f / kPanel) * kMaxLanes + f % kMaxLanes] += N.Z[i * N.stride + f];
     });
   }
+  return N;
+}
 
-  // --- every pairwise distance, a tile of kTile x kTile instances at a time (upper triangle)
-  const std::size_t tiles = (n + kTile - 1) / kTile;
+// Manhattan distances between the rows of N, a tile of kTile x kTile rows and a panel of features
+// at a time. With `query` empty: every pair (n x n, symmetric, 0 on the diagonal), each computed
+// once; else from each query row (indices into N's rows, in their order) to every row (m x n). A
+// pair has the same bits either way: its lower-indexed row plays the part of a, and its panels
+// are summed in order.
+template <class T>
+std::vector<double> distances(const Normalised<T>& N, const std::vector<std::size_t>& query, int threads,
+                              ReliefFProgress* progress) {
+  const std::size_t n = N.n, stride = N.stride, panels = N.panels;
+  const bool all = query.empty();
+  const std::size_t m = all ? n : query.size();
+  auto row_of = [&](std::size_t i) { return all ? i : query[i]; };
+  const std::size_t row_tiles = (m + kTile - 1) / kTile, col_tiles = (n + kTile - 1) / kTile;
   std::vector<std::pair<std::size_t, std::size_t>> pairs;
-  for (std::size_t a = 0; a < tiles; ++a)
-    for (std::size_t b = a; b < tiles; ++b) pairs.emplace_back(a, b);
-  std::vector<double> D(n * n, 0.0);
-  parallel_for(pairs.size(), c.n_threads, [&](std::size_t t) {
+  for (std::size_t a = 0; a < row_tiles; ++a)
+    for (std::size_t b = all ? a : 0; b < col_tiles; ++b) pairs.emplace_back(a, b);
+  std::vector<double> D(m * n, 0.0);
+  const T* Z = N.Z.data();
+  if (progress) progress->total += std::uint64_t(all ? n * (n - 1) / 2 : m * n) * stride;
+  parallel_for(pairs.size(), threads, [&](std::size_t t) {
     const std::size_t i0 = pairs[t].first * kTile, j0 = pairs[t].second * kTile;
-    const std::size_t i1 = std::min(n, i0 + kTile), j1 = std::min(n, j0 + kTile);
+    const std::size_t i1 = std::min(m, i0 + kTile), j1 = std::min(n, j0 + kTile);
+    if (progress) {
+      const std::size_t tile = (i1 - i0) * (j1 - j0);
+      progress->done += std::uint64_t(all && i0 == j0 ? (i1 - i0) * (i1 - i0 - 1) / 2 : tile) * stride;
+    }
     for (std::size_t p = 0; p < stride; p += kPanel) {
       const std::size_t len = std::min(kPanel, stride - p);
-      std::size_t i = i0;
       if constexpr (std::is_same_v<T, float>) {
         // Four rows at a time against four: fewer loads per distance. Rows past the tile's end
-        // repeat its last row and are dropped, as are pairs with j <= i (the diagonal tiles'
-        // lower halves).
+        // repeat its last row and are dropped, as are the pairs of a row with itself and, for
+        // every pair, those with j <= i (the diagonal tiles' lower halves).
         const std::size_t panel = p / kPanel;
-        for (; i < i1; i += 4) {
+        for (std::size_t i = i0; i < i1; i += 4) {
           const float *a[4], *sa[4];  // rows and their lane sums
+          std::size_t ri[4];
           for (std::size_t r = 0; r < 4; ++r) {
-            const std::size_t row = std::min(i + r, i1 - 1);
-            a[r] = &Z[row * stride + p];
-            sa[r] = &lane_sums[(row * panels + panel) * kMaxLanes];
+            ri[r] = row_of(std::min(i + r, i1 - 1));
+            a[r] = &Z[ri[r] * stride + p];
+            sa[r] = &N.lane_sums[(ri[r] * panels + panel) * kMaxLanes];
           }
           for (std::size_t j = j0; j < j1; j += 4) {
-            if (j + 3 <= i) continue;  // wholly below the diagonal
+            if (all && j + 3 <= i) continue;  // wholly below the diagonal
             const float *b[4], *sb[4];
             for (std::size_t q = 0; q < 4; ++q) {
               const std::size_t row = std::min(j + q, j1 - 1);
               b[q] = &Z[row * stride + p];
-              sb[q] = &lane_sums[(row * panels + panel) * kMaxLanes];
+              sb[q] = &N.lane_sums[(row * panels + panel) * kMaxLanes];
             }
-            float m[4][4][kMaxLanes], dist[4][4];
-            max_lanes_4x4(a, b, len, m);
-            l1_from_lanes(m, sa, sb, dist);
+            float mx[4][4][kMaxLanes], ab[4][4], ba[4][4];
+            max_lanes_4x4(a, b, len, mx);
+            l1_from_lanes(mx, sa, sb, ab, ba);
             for (std::size_t r = 0; r < 4 && i + r < i1; ++r)
-              for (std::size_t q = 0; q < 4 && j + q < j1; ++q)
-                if (j + q > i + r) D[(i + r) * n + j + q] += dist[r][q];
+              for (std::size_t q = 0; q < 4 && j + q < j1; ++q) {
+                const std::size_t col = j + q;
+                if (all ? col > i + r : col != ri[r]) D[(i + r) * n + col] += ri[r] < col ? ab[r][q] : ba[r][q];
+              }
           }
         }
       } else {
-        for (; i < i1; ++i) {
-          const T* a = &Z[i * stride + p];
-          std::size_t j = std::max(j0, i + 1);
+        for (std::size_t i = i0; i < i1; ++i) {  // |a - b| = |b - a|: the order of a pair does not matter
+          const T* a = &Z[row_of(i) * stride + p];
+          double* out_row = &D[i * n];
+          std::size_t j = all ? std::max(j0, i + 1) : j0;
           for (; j + 4 <= j1; j += 4) {
             T out[4];
             l1_1x4(a, &Z[j * stride + p], &Z[(j + 1) * stride + p], &Z[(j + 2) * stride + p], &Z[(j + 3) * stride + p],
                    len, out);
-            for (int q = 0; q < 4; ++q) D[i * n + j + q] += out[q];
+            for (int q = 0; q < 4; ++q) out_row[j + q] += out[q];
           }
           for (; j < j1; ++j) {
             T out[4];
             l1_1x4(a, &Z[j * stride + p], &Z[j * stride + p], &Z[j * stride + p], &Z[j * stride + p], len, out);
-            D[i * n + j] += out[0];
+            out_row[j] += out[0];
           }
+          if (!all) out_row[row_of(i)] = 0.0;  // a row and itself
         }
       }
     }
-    for (std::size_t i = i0; i < i1; ++i)
-      for (std::size_t j = std::max(j0, i + 1); j < j1; ++j) D[j * n + i] = D[i * n + j];
+    if (all)
+      for (std::size_t i = i0; i < i1; ++i)
+        for (std::size_t j = std::max(j0, i + 1); j < j1; ++j) D[j * n + i] = D[i * n + j];
   });
+  return D;
+}
 
-  // --- neighbours and weight updates, in blocks of sampled instances whose partial weights are
-  // summed in block order, so the result does not depend on the thread count. An instance's
-  // neighbours in every labeling are found first; its differences to them are then summed a panel
-  // of features at a time, so that the neighbours' rows (mostly the same instances in every
-  // labeling) are read from cache. Each feature's sum still runs over the neighbours in order.
+// One pass of ReliefF's neighbours and weight updates over some of the instances: the candidates
+// (rows of the full set's normalised matrix, ascending), their labels (labelings x candidates),
+// and the sampled instances as positions among the candidates. `distance_row(s, row)` fills the
+// distances of sample s to every candidate.
+struct Pass {
+  std::vector<std::size_t> candidates;
+  std::vector<std::uint8_t> labels;
+  std::vector<std::vector<std::size_t>> counts;  // per labeling, per class
+  std::vector<std::size_t> samples;
+};
+
+// Each labeling's sums over the pass's sampled instances of their weighted differences to their
+// nearest hits and misses (labelings x stride, the normalised features), in blocks of sampled
+// instances whose partial sums are added in block order, so that the result does not depend on
+// the thread count. An instance's neighbours in every labeling are found first; its differences
+// to them are then summed a panel of features at a time, so that the neighbours' rows (mostly the
+// same instances in every labeling) are read from cache. Each feature's sum runs over the
+// neighbours in order.
+template <class T, class DistanceRow>
+std::vector<double> neighbour_sums(const Normalised<T>& N, const Pass& pass, std::size_t labelings, std::size_t k,
+                                   int threads, ReliefFProgress* progress, DistanceRow distance_row) {
+  const std::size_t stride = N.stride, n = pass.candidates.size(), m = pass.samples.size();
   constexpr std::size_t kBlock = 64;
   constexpr std::size_t kUpdatePanel = 2048;  // features per panel of the updates (8 KB of floats)
   const std::size_t blocks = (m + kBlock - 1) / kBlock;
-  std::vector<std::vector<double>> partial(blocks);  // labelings x d each
-  parallel_for(blocks, c.n_threads, [&](std::size_t blk) {
-    std::vector<double> w(labelings * d, 0.0);
+  std::vector<std::vector<double>> partial(blocks);  // labelings x stride each
+  // A sample's work: its neighbours' differences, and (as much again per candidate) their search.
+  const std::uint64_t per_sample = std::uint64_t(labelings) * (2 * k * stride + n);
+  parallel_for(blocks, threads, [&](std::size_t blk) {
+    std::vector<double> w(labelings * stride, 0.0);
     std::vector<float> acc(std::is_same_v<T, float> ? labelings * stride : 0, 0.0f);
+    std::vector<double> dr(n);
+    std::vector<std::size_t> order(n);
     std::vector<std::vector<std::size_t>> by_class;
-    std::vector<std::vector<std::pair<std::size_t, double>>> near_of(labelings);  // (instance, signed weight)
+    std::vector<std::vector<std::pair<std::size_t, double>>> near_of(labelings);  // (candidate, signed weight)
     for (std::size_t s = blk * kBlock; s < std::min(m, (blk + 1) * kBlock); ++s) {
-      const std::size_t r = sample[s];
-      const double* dr = &D[r * n];
-      auto nearer = [dr](std::size_t a, std::size_t b) { return dr[a] < dr[b] || (dr[a] == dr[b] && a < b); };
+      const std::size_t r = pass.samples[s];
+      distance_row(s, dr.data());
+      // Nearer: by distance, then by index, a strict order, so the k nearest of a class are the
+      // first k of that class in the order of all candidates. The nearest few (every labeling's
+      // neighbours, as a rule) are found once, in order; a labeling whose classes they do not
+      // fill looks through all candidates.
+      auto nearer = [&dr](std::size_t a, std::size_t b) { return dr[a] < dr[b] || (dr[a] == dr[b] && a < b); };
+      order.resize(n);
+      std::iota(order.begin(), order.end(), std::size_t{0});
+      order.erase(order.begin() + static_cast<std::ptrdiff_t>(r));
+      const std::size_t head = std::min(order.size(), 4 * k + 8);
+      std::partial_sort(order.begin(), order.begin() + static_cast<std::ptrdiff_t>(head), order.end(), nearer);
       for (std::size_t l = 0; l < labelings; ++l) {
-        const std::uint8_t* y = Y + l * n;
-        const std::vector<std::size_t>& count = counts[l];
+        const std::uint8_t* y = &pass.labels[l * n];
+        const std::vector<std::size_t>& count = pass.counts[l];
         const std::size_t classes = count.size();
         by_class.resize(classes);
         for (auto& v : by_class) v.clear();
-        for (std::size_t j = 0; j < n; ++j)
-          if (j != r) by_class[y[j]].push_back(j);
+        // Every class gets min(k, its other instances) neighbours: from the head when it holds them.
+        bool filled = true;
+        for (std::size_t q = 0; q < head; ++q) {
+          const std::size_t j = order[q];
+          if (by_class[y[j]].size() < k) by_class[y[j]].push_back(j);
+        }
+        for (std::size_t cls = 0; cls < classes; ++cls) {
+          const std::size_t others = count[cls] - (cls == y[r] ? 1 : 0);
+          if (by_class[cls].size() < std::min(k, others)) filled = false;
+        }
+        if (!filled) {
+          for (auto& v : by_class) v.clear();
+          for (std::size_t j = 0; j < n; ++j)
+            if (j != r) by_class[y[j]].push_back(j);
+          for (std::vector<std::size_t>& near : by_class) {
+            const std::size_t kk = std::min(k, near.size());
+            std::partial_sort(near.begin(), near.begin() + static_cast<std::ptrdiff_t>(kk), near.end(), nearer);
+            near.resize(kk);
+          }
+        }
         // Hits count -1, the misses of each other class C count P(C) / (1 - P(class of r)) (Kononenko's
         // ReliefF; 1 for two classes). k of each where there are k; a class with fewer gives all it
         // has, each averaged over its own count, and a class with none adds nothing.
         const double p_r = double(count[y[r]]) / double(n);
         near_of[l].clear();
         for (std::size_t cls = 0; cls < classes; ++cls) {
-          std::vector<std::size_t>& near = by_class[cls];
-          const std::size_t kk = std::min(k, near.size());
+          const std::vector<std::size_t>& near = by_class[cls];
+          const std::size_t kk = near.size();
           if (kk == 0) continue;
-          std::partial_sort(near.begin(), near.begin() + kk, near.end(), nearer);
           const double sign_weight =
               cls == y[r] ? -1.0 / double(kk) : (double(count[cls]) / double(n)) / (1.0 - p_r) / double(kk);
-          for (std::size_t q = 0; q < kk; ++q) near_of[l].emplace_back(near[q], sign_weight);
+          for (std::size_t q = 0; q < kk; ++q) near_of[l].emplace_back(pass.candidates[near[q]], sign_weight);
         }
       }
-      const T* zr = &Z[r * stride];
+      const T* zr = &N.Z[pass.candidates[r] * stride];
       if constexpr (std::is_same_v<T, float>) {
         for (std::size_t p = 0; p < stride; p += kUpdatePanel) {
           const std::size_t len = std::min(kUpdatePanel, stride - p);
           for (std::size_t l = 0; l < labelings; ++l)
             for (const auto& [q, weight] : near_of[l])
-              add_weighted_abs_diff(&acc[l * stride + p], zr + p, &Z[q * stride + p], static_cast<float>(weight), len);
+              add_weighted_abs_diff(&acc[l * stride + p], zr + p, &N.Z[q * stride + p], static_cast<float>(weight),
+                                    len);
         }
         for (std::size_t l = 0; l < labelings; ++l) {  // one instance's sum in float, then into the double total
           float* a = &acc[l * stride];
-          double* wl = &w[l * d];
-          for (std::size_t f = 0; f < d; ++f) wl[f] += double(a[f]);
+          double* wl = &w[l * stride];
+          for (std::size_t f = 0; f < stride; ++f) wl[f] += double(a[f]);
           std::fill(a, a + stride, 0.0f);
         }
       } else {
         for (std::size_t l = 0; l < labelings; ++l) {
-          double* wl = &w[l * d];
+          double* wl = &w[l * stride];
           for (const auto& [q, weight] : near_of[l]) {
-            const T* zq = &Z[q * stride];
-            for (std::size_t f = 0; f < d; ++f) wl[f] += weight * std::abs(zr[f] - zq[f]);
+            const T* zq = &N.Z[q * stride];
+            for (std::size_t f = 0; f < stride; ++f) wl[f] += weight * std::abs(zr[f] - zq[f]);
           }
         }
       }
     }
+    if (progress) progress->done += per_sample * (std::min(m, (blk + 1) * kBlock) - blk * kBlock);
     partial[blk] = std::move(w);
   });
-  std::vector<double> out(labelings * d, 0.0);
-  const double norm = 1.0 / double(m);
-  for (std::size_t l = 0; l < labelings; ++l) {
-    double* o = &out[l * d];
-    for (std::size_t blk = 0; blk < blocks; ++blk)
-      for (std::size_t f = 0; f < d; ++f) o[f] += partial[blk][l * d + f];
-    for (std::size_t f = 0; f < d; ++f) o[f] = scale[f] == T(0) ? 0.0 : o[f] * norm;
+  std::vector<double> out(labelings * stride, 0.0);
+  for (std::size_t blk = 0; blk < blocks; ++blk)
+    for (std::size_t f = 0; f < out.size(); ++f) out[f] += partial[blk][f];
+  return out;
+}
+
+bool& force_rows_path() {
+  static bool force = false;
+  return force;
+}
+
+// Weights of every labeling (Y: labelings x n, row-major) on the whole set and on each subset of
+// its instances: (1 + subsets) x labelings x d. The features constant over the whole set weigh 0
+// and are left out of every distance (they add nothing to one). The distances of the whole set
+// are computed once; a subset's differ only in the features whose range is narrower on the
+// subset (each difference is divided by the range it has there), and those are added to them.
+template <class T>
+std::vector<double> weights(const T* X, std::size_t n, std::size_t d, const std::uint8_t* Y, std::size_t labelings,
+                            const std::vector<std::vector<std::size_t>>& subsets, const ReliefFConfig& c) {
+  // --- what is asked for
+  if (n < 2 || d < 1) throw std::invalid_argument("ReliefF needs at least 2 instances and 1 feature");
+  if (labelings < 1) throw std::invalid_argument("ReliefF needs at least one labeling of the instances");
+  if (c.n_neighbors < 1) throw std::invalid_argument("n_neighbors must be >= 1");
+  auto name = [&](std::size_t l) { return labelings > 1 ? "labeling " + std::to_string(l) + ": " : std::string(); };
+  Pass whole;
+  whole.candidates.resize(n);
+  std::iota(whole.candidates.begin(), whole.candidates.end(), std::size_t{0});
+  whole.labels.assign(Y, Y + labelings * n);
+  for (std::size_t l = 0; l < labelings; ++l) whole.counts.push_back(class_counts(Y + l * n, n, name(l)));
+  const std::vector<std::size_t> sample = relieff_sample(n, c);
+  const bool all_sampled = sample.size() == n && !force_rows_path();  // every pair's distance is needed
+  whole.samples = sample;
+  for (std::size_t s = 0; s < subsets.size(); ++s) {
+    const std::vector<std::size_t>& sub = subsets[s];
+    if (sub.size() < 2) throw std::invalid_argument("subset " + std::to_string(s) + " holds fewer than 2 instances");
+    for (std::size_t i = 0; i < sub.size(); ++i)
+      if (sub[i] >= n || (i > 0 && sub[i] <= sub[i - 1]))
+        throw std::invalid_argument("subset " + std::to_string(s) + " must hold ascending instance indices below " +
+                                    std::to_string(n) + " without repeats");
+  }
+  const std::size_t k = static_cast<std::size_t>(c.n_neighbors);
+
+  // --- ranges: column blocks in parallel; v - v is 0 for a finite v and NaN otherwise, so `probe`
+  // flags a non-finite value without a branch in the loop (the first one is then found in order).
+  // `rows` null: every row.
+  constexpr std::size_t kColumns = 512;
+  auto ranges = [&](const std::vector<std::size_t>* rows, const std::vector<std::size_t>& cols, std::vector<T>& lo,
+                    std::vector<T>& hi) {
+    lo.assign(cols.size(), std::numeric_limits<T>::infinity());
+    hi.assign(cols.size(), -std::numeric_limits<T>::infinity());
+    std::atomic<bool> finite{true};
+    const std::size_t count = rows ? rows->size() : n;
+    parallel_for((cols.size() + kColumns - 1) / kColumns, c.n_threads, [&](std::size_t blk) {
+      const std::size_t k0 = blk * kColumns, k1 = std::min(cols.size(), k0 + kColumns);
+      T probe = 0;
+      for (std::size_t i = 0; i < count; ++i) {
+        const T* x = X + (rows ? (*rows)[i] : i) * d;
+        for (std::size_t q = k0; q < k1; ++q) {
+          const T v = x[cols[q]];
+          probe += v - v;
+          lo[q] = std::min(lo[q], v);
+          hi[q] = std::max(hi[q], v);
+        }
+      }
+      if (!(probe == 0)) finite = false;
+    });
+    return bool(finite);
+  };
+  std::vector<std::size_t> every(d);
+  std::iota(every.begin(), every.end(), std::size_t{0});
+  std::vector<T> lo_all, hi_all;
+  if (!ranges(nullptr, every, lo_all, hi_all))
+    for (std::size_t i = 0; i < n; ++i)
+      for (std::size_t f = 0; f < d; ++f)
+        if (!std::isfinite(X[i * d + f]))
+          throw std::invalid_argument("feature " + std::to_string(f) + " of instance " + std::to_string(i) +
+                                      " is not finite: ReliefF needs finite values");
+  std::vector<std::size_t> cols;  // the features that vary, and their ranges
+  std::vector<T> lo, hi, scale;
+  for (std::size_t f = 0; f < d; ++f)
+    if (hi_all[f] > lo_all[f]) {
+      cols.push_back(f);
+      lo.push_back(lo_all[f]);
+      hi.push_back(hi_all[f]);
+      scale.push_back(T(1) / (hi_all[f] - lo_all[f]));
+    }
+  std::vector<double> out((1 + subsets.size()) * labelings * d, 0.0);
+  if (cols.empty()) return out;  // every feature constant: every weight 0
+  const Normalised<T> N = normalise(X, d, whole.candidates, cols, lo, scale, c.n_threads);
+
+  // --- the whole set's distances: every pair, or the sampled rows' to every row
+  // The work of the neighbour sums, known now; the subsets' corrections are counted when known.
+  if (c.progress) {
+    std::vector<char> sampled(n, 0);
+    for (std::size_t r : sample) sampled[r] = 1;
+    std::uint64_t work = std::uint64_t(sample.size()) * (2 * k * N.stride + n);
+    for (const auto& sub : subsets) {
+      std::uint64_t held = 0;
+      for (std::size_t i : sub) held += std::uint64_t(sampled[i]);
+      work += held * (2 * k * N.stride + sub.size());
+    }
+    c.progress->total += work * labelings;
+  }
+  const std::vector<double> D =
+      distances(N, all_sampled ? std::vector<std::size_t>{} : sample, c.n_threads, c.progress);
+  // The row of D holding instance i's distances (sampled instances only, when not every pair is known).
+  std::vector<std::size_t> d_row(n, n);
+  for (std::size_t s = 0; s < sample.size(); ++s) d_row[sample[s]] = all_sampled ? sample[s] : s;
+
+  // Weights from a pass's sums: divided by the sampled count and by each feature's range there
+  // relative to the whole set's (`ratio`; 1 for the whole set, 0 for a feature constant there).
+  auto finish = [&](const std::vector<double>& sums, std::size_t m, const std::vector<double>& ratio, double* o) {
+    const double norm = 1.0 / double(m);
+    for (std::size_t l = 0; l < labelings; ++l)
+      for (std::size_t q = 0; q < cols.size(); ++q)
+        o[l * d + cols[q]] = ratio[q] == 0.0 ? 0.0 : sums[l * N.stride + q] * norm * ratio[q];
+  };
+  finish(neighbour_sums(N, whole, labelings, k, c.n_threads, c.progress,
+                        [&](std::size_t s, double* row) {
+                          const double* src = &D[d_row[whole.samples[s]] * n];
+                          std::copy(src, src + n, row);
+                        }),
+         whole.samples.size(), std::vector<double>(cols.size(), 1.0), out.data());
+
+  for (std::size_t s = 0; s < subsets.size(); ++s) {
+    Pass pass;
+    pass.candidates = subsets[s];
+    const std::size_t ns = pass.candidates.size();
+    pass.labels.resize(labelings * ns);
+    for (std::size_t l = 0; l < labelings; ++l) {
+      for (std::size_t j = 0; j < ns; ++j) pass.labels[l * ns + j] = Y[l * n + pass.candidates[j]];
+      pass.counts.push_back(class_counts(
+          &pass.labels[l * ns], ns, "subset " + std::to_string(s) + ", " + (name(l).empty() ? "" : name(l)), true));
+    }
+    // The subset samples the whole set's sampled instances that it holds, in their order.
+    std::vector<std::size_t> position(n, n);
+    for (std::size_t j = 0; j < ns; ++j) position[pass.candidates[j]] = j;
+    for (std::size_t r : sample)
+      if (position[r] < n) pass.samples.push_back(position[r]);
+    if (pass.samples.empty())
+      throw std::invalid_argument("subset " + std::to_string(s) + " holds none of the sampled instances");
+    // Ranges on the subset; the features whose range is narrower there get the difference of
+    // their scales as a correction of the whole set's distances.
+    std::vector<T> lo_s, hi_s;
+    ranges(&pass.candidates, cols, lo_s, hi_s);
+    std::vector<double> ratio(cols.size(), 1.0);
+    std::vector<std::size_t> narrower, narrower_cols;
+    std::vector<T> narrower_lo, narrower_scale;
+    for (std::size_t q = 0; q < cols.size(); ++q) {
+      if (!(hi_s[q] > lo_s[q])) {
+        ratio[q] = 0.0;  // constant on the subset: no difference among its instances, weight 0
+      } else if (hi_s[q] < hi[q] || lo_s[q] > lo[q]) {
+        ratio[q] = double(hi[q] - lo[q]) / double(hi_s[q] - lo_s[q]);
+        narrower.push_back(q);
+        narrower_cols.push_back(cols[q]);
+        narrower_lo.push_back(lo[q]);
+        narrower_scale.push_back(T(1) / (hi_s[q] - lo_s[q]) - scale[q]);
+      }
+    }
+    std::vector<double> Dc;
+    std::vector<std::size_t> c_row(ns, ns);  // the row of Dc holding a subset instance's corrections
+    if (!narrower.empty()) {
+      const Normalised<T> Nc =
+          normalise(X, d, pass.candidates, narrower_cols, narrower_lo, narrower_scale, c.n_threads);
+      const std::vector<std::size_t> query = all_sampled ? std::vector<std::size_t>{} : pass.samples;
+      Dc = distances(Nc, query, c.n_threads, c.progress);
+      for (std::size_t t = 0; t < pass.samples.size(); ++t) c_row[pass.samples[t]] = all_sampled ? pass.samples[t] : t;
+    }
+    finish(neighbour_sums(N, pass, labelings, k, c.n_threads, c.progress,
+                          [&](std::size_t t, double* row) {
+                            const std::size_t r = pass.samples[t];
+                            const double* whole_row = &D[d_row[pass.candidates[r]] * n];
+                            for (std::size_t j = 0; j < ns; ++j) row[j] = whole_row[pass.candidates[j]];
+                            if (!Dc.empty()) {
+                              const double* corr = &Dc[c_row[r] * ns];
+                              for (std::size_t j = 0; j < ns; ++j) row[j] += corr[j];
+                            }
+                          }),
+           pass.samples.size(), ratio, out.data() + (1 + s) * labelings * d);
   }
   return out;
 }
 
 }  // namespace
+
+bool& detail::relieff_force_rows_path() { return force_rows_path(); }
 
 std::vector<std::size_t> relieff_sample(std::size_t n, const ReliefFConfig& c) {
   if (c.n_samples == -1 || static_cast<std::size_t>(c.n_samples) == n) {
@@ -457,22 +688,34 @@ std::vector<std::size_t> relieff_sample(std::size_t n, const ReliefFConfig& c) {
 
 std::vector<double> relieff_weights(const float* X, std::size_t n, std::size_t d, const std::uint8_t* y,
                                     const ReliefFConfig& config) {
-  return weights(X, n, d, y, 1, config);
+  return weights(X, n, d, y, 1, {}, config);
 }
 
 std::vector<double> relieff_weights(const double* X, std::size_t n, std::size_t d, const std::uint8_t* y,
                                     const ReliefFConfig& config) {
-  return weights(X, n, d, y, 1, config);
+  return weights(X, n, d, y, 1, {}, config);
 }
 
 std::vector<double> relieff_weights_many(const float* X, std::size_t n, std::size_t d, const std::uint8_t* Y,
                                          std::size_t labelings, const ReliefFConfig& config) {
-  return weights(X, n, d, Y, labelings, config);
+  return weights(X, n, d, Y, labelings, {}, config);
 }
 
 std::vector<double> relieff_weights_many(const double* X, std::size_t n, std::size_t d, const std::uint8_t* Y,
                                          std::size_t labelings, const ReliefFConfig& config) {
-  return weights(X, n, d, Y, labelings, config);
+  return weights(X, n, d, Y, labelings, {}, config);
+}
+
+std::vector<double> relieff_weights_subsets(const float* X, std::size_t n, std::size_t d, const std::uint8_t* Y,
+                                            std::size_t labelings, const std::vector<std::vector<std::size_t>>& subsets,
+                                            const ReliefFConfig& config) {
+  return weights(X, n, d, Y, labelings, subsets, config);
+}
+
+std::vector<double> relieff_weights_subsets(const double* X, std::size_t n, std::size_t d, const std::uint8_t* Y,
+                                            std::size_t labelings, const std::vector<std::vector<std::size_t>>& subsets,
+                                            const ReliefFConfig& config) {
+  return weights(X, n, d, Y, labelings, subsets, config);
 }
 
 }  // namespace afford

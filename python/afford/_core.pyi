@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['Behaviour', 'FeatureKind', 'FeatureLayout', 'FeatureLocation', 'InterpenetrationError', 'NO_RETURN', 'ObjectInfo', 'ObjectSpec', 'Outcome', 'PhysicsConfig', 'Pose', 'RangeImage', 'Robot', 'RobotDescription', 'RobotStart', 'RoundedPrism', 'ScanBackend', 'ScannerConfig', 'Shape', 'ShapeType', 'Shortcuts', 'SimulationError', 'SuccessCriterion', 'Twist', 'World', 'WorldFormatError', 'WorldSpec', 'Wrench', 'XmlLimits', 'behaviour_named', 'downscale_ranges', 'extract_features', 'extract_features_batch', 'extract_grid_features', 'load_world_xml', 'parse_world_xml', 'relieff_weights', 'save_world_xml', 'scan', 'table_5_1', 'world_to_xml']
+__all__: list[str] = ['Behaviour', 'FeatureKind', 'FeatureLayout', 'FeatureLocation', 'InterpenetrationError', 'NO_RETURN', 'ObjectInfo', 'ObjectSpec', 'Outcome', 'PhysicsConfig', 'Pose', 'RangeImage', 'ReliefFProgress', 'Robot', 'RobotDescription', 'RobotStart', 'RoundedPrism', 'ScanBackend', 'ScannerConfig', 'Shape', 'ShapeType', 'Shortcuts', 'SimulationError', 'SuccessCriterion', 'Twist', 'World', 'WorldFormatError', 'WorldSpec', 'Wrench', 'XmlLimits', 'behaviour_named', 'downscale_ranges', 'extract_features', 'extract_features_batch', 'extract_grid_features', 'load_world_xml', 'parse_world_xml', 'relieff_weights', 'relieff_weights_subsets', 'save_world_xml', 'scan', 'table_5_1', 'world_to_xml']
 class WorldFormatError(ValueError):
     pass
 class InterpenetrationError(ValueError):
@@ -1305,6 +1305,18 @@ class FeatureLayout:
     @property
     def size(self) -> int:
         ...
+class ReliefFProgress:
+    """
+    How far a ReliefF computation has come, in units of work; read it from another thread while relieff_weights_subsets runs.
+    """
+    def __init__(self) -> None:
+        ...
+    @property
+    def done(self) -> int:
+        ...
+    @property
+    def total(self) -> int:
+        ...
 def behaviour_named(name: str) -> Behaviour:
     ...
 def downscale_ranges(image: RangeImage) -> numpy.typing.NDArray[numpy.float32]:
@@ -1336,6 +1348,13 @@ def relieff_weights(X: numpy.ndarray[typing.Any, numpy.dtype[typing.Any]], y: nu
     ReliefF weights (thesis Algorithm 2) of X's columns for class labels y: float64 (n_features,) for y of
     shape (n_samples,), or (L, n_features) for L labelings y of shape (L, n_samples), whose distances are
     computed once (each row equals the weights of its labeling alone).
+    """
+def relieff_weights_subsets(X: numpy.ndarray[typing.Any, numpy.dtype[typing.Any]], Y: numpy.ndarray[typing.Any, numpy.dtype[typing.Any]], subsets: collections.abc.Sequence[collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex]], n_neighbors: typing.SupportsInt | typing.SupportsIndex = 10, n_samples: typing.SupportsInt | typing.SupportsIndex = -1, seed: typing.SupportsInt | typing.SupportsIndex = 0, n_threads: typing.SupportsInt | typing.SupportsIndex = 1, progress: ReliefFProgress = None) -> numpy.typing.NDArray[numpy.float64]:
+    """
+    ReliefF weights of L labelings Y (L, n_samples) on all of X's rows and on each subset of them
+    (ascending row indices, e.g. cross-validation folds' training parts): (1 + subsets, L, n_features), all
+    rows first. Each subset's weights are those of relieff_weights on its rows alone (to rounding), from one
+    distance pass; a subset samples the sampled rows it holds. `progress` (a ReliefFProgress) counts the work.
     """
 def save_world_xml(spec: WorldSpec, path: str) -> None:
     ...

@@ -118,9 +118,15 @@ def _learn(args: argparse.Namespace) -> int:
 
     repo = Repository.open(args.store)
     behaviours = [b.strip() for b in args.behaviours.split(",")] if args.behaviours else None
+    compare: bool | list[str] = False if args.no_compare or args.compare == "none" else (
+        True if args.compare == "all" else [b.strip() for b in args.compare.split(",")])
+    if args.samples is not None and args.samples < 1:
+        raise ValueError(f"--samples must be at least 1, got {args.samples}")
+    progress = not args.quiet and (args.progress or sys.stderr.isatty())
     try:
         model, results = learn_repository(repo, behaviours, n_train=args.train, n_test=args.test, n_jobs=args.jobs,
-                                          seed=args.seed, compare=not args.no_compare, progress=True)
+                                          seed=args.seed, compare=compare, progress=progress,
+                                          n_samples=args.samples)
     except KeyError as e:
         raise ValueError(str(e).strip("'\"")) from e
     out = write_report(model, results, args.out)
@@ -129,6 +135,8 @@ def _learn(args: argparse.Namespace) -> int:
         acc = f"{r['test_accuracy']:.1%}" if r["test_accuracy"] is not None else "-"
         base = f"{r['majority_baseline']:.1%}" if r["majority_baseline"] is not None else "-"
         print(f"{name:20s} {acc:>9s} {base:>9s} {r['tau']:8.4g} {r['n_relevant']:9d}")
+    print("stages: " + ", ".join(f"{k} {r['seconds']:.1f} s" for k, r in results["stages"].items())
+          + f"; peak memory {results['peak_rss_mb']:,.0f} MB")
     print(f"model, report and figure written to {out}")
     if args.json:
         _write_json(args.json, results)
@@ -205,10 +213,15 @@ def _reproduce(args: argparse.Namespace) -> int:
 
 
 def _bench(args: argparse.Namespace) -> int:
-    from afford.bench import explore, features, physics, relieff, scan, table
+    from afford.bench import explore, features, learn, physics, relieff, scan, table
 
     def one(suite: str) -> dict[str, Any]:
-        if suite == "relieff":
+        if suite == "learn":
+            sizes = [int(v) for v in args.sizes.split(",")]
+            result = learn.run(store=args.store, sizes=sizes, unscaled=[n for n in sizes if n <= 4000],
+                               progress=args.progress)
+            print(learn.format_result(result))
+        elif suite == "relieff":
             result = relieff.run()
             print(relieff.format_result(result))
         elif suite == "explore":
@@ -230,7 +243,10 @@ def _bench(args: argparse.Namespace) -> int:
     else:
         payload = one(args.suite)
     _write_json(args.json, payload)
-    if args.readme:
+    if args.readme and args.suite == "learn":
+        table.replace_block(args.readme, learn.BEGIN, learn.END, learn.markdown(payload))
+        print(f"learning's scaling table in {args.readme} regenerated")
+    elif args.readme:
         table.update_readme(args.readme, payload if args.suite == "all" else {args.suite: payload})
         print(f"benchmark table in {args.readme} regenerated")
     return 0
@@ -293,9 +309,18 @@ def build_parser() -> argparse.ArgumentParser:
     learn.add_argument("--behaviours", metavar="LIST", help="comma-separated behaviours (default: all seven)")
     learn.add_argument("--train", type=int, help="training trials (default: two thirds); the rest test")
     learn.add_argument("--test", type=int, help="test trials (default: all the others)")
-    learn.add_argument("--jobs", type=int, default=1, help="threads of the ReliefF kernel (-1: every core)")
+    learn.add_argument("--jobs", type=int, default=-1,
+                       help="threads of the ReliefF kernel and processes of the SVM fits (default -1: every core)")
     learn.add_argument("--seed", type=int, default=0, help="seed of the split and the folds")
+    learn.add_argument("--compare", default="move-forward", metavar="LIST",
+                       help="behaviours whose classifiers are compared, on at most 2,000 training trials "
+                            "(default move-forward; 'all' or 'none')")
     learn.add_argument("--no-compare", action="store_true", help="skip the comparison of classifiers")
+    learn.add_argument("--samples", type=int, metavar="M",
+                       help="ReliefF samples M trials (Algorithm 2's m; default all, each once)")
+    learn.add_argument("--progress", action="store_true",
+                       help="show the stages' progress bars with the time left (default: when on a terminal)")
+    learn.add_argument("--quiet", action="store_true", help="no progress bars")
     learn.add_argument("--json", metavar="PATH", help="also write the results as JSON")
     learn.set_defaults(func=_learn)
 
@@ -350,11 +375,16 @@ def build_parser() -> argparse.ArgumentParser:
     rep.set_defaults(func=_reproduce)
 
     bench = sub.add_parser("bench", help="benchmarks against the anchors (prints, and writes JSON with --json)")
-    bench.add_argument("suite", choices=["all", "physics", "scan", "features", "explore", "relieff"],
+    bench.add_argument("suite", choices=["all", "physics", "scan", "features", "explore", "relieff", "learn"],
                        help="one suite, or all of them into one JSON")
     bench.add_argument("--readme", metavar="PATH",
                        help="regenerate the benchmark table between <!-- bench:begin --> and <!-- bench:end -->")
     bench.add_argument("--json", metavar="PATH")
+    bench.add_argument("--store", default="data/complex-10k.zarr",
+                       help="learn: a complex store of at least 10,000 trials (explored there, seed 2026, if missing)")
+    bench.add_argument("--sizes", default="2000,4000,8000", help="learn: training sizes (the unscaled "
+                       "computation runs beside those up to 4,000)")
+    bench.add_argument("--progress", action="store_true", help="learn: the stages' progress bars")
     bench.add_argument("--repeats", type=int, default=3, help="timed repetitions per figure (best is kept)")
     bench.add_argument("--anchors", metavar="DIR", help="folder with the anchor programs (default: ../shared/anchors)")
     bench.add_argument("--trials", type=int, default=64, help="explore: trials timed")

@@ -199,3 +199,113 @@ TEST(ReliefF, BadInputIsNamed) {
   c.n_samples = 31;
   EXPECT_THROW(relieff_weights(s.X.data(), s.n, s.d, s.y.data(), c), std::invalid_argument);
 }
+
+// With m < n only the sampled rows' distances are computed; forced onto that path with m = n, the
+// weights keep every bit of the all-pairs path's, in float and double, on several threads.
+TEST(ReliefF, SampledRowsPathGivesTheAllPairsBits) {
+  const Data s = make(77, 1100, 8);  // two feature panels, tiles with remainders
+  const std::vector<float> Xf(s.X.begin(), s.X.end());
+  ReliefFConfig c;
+  c.n_neighbors = 6;
+  c.n_threads = 2;
+  const std::vector<double> pairs = relieff_weights(s.X.data(), s.n, s.d, s.y.data(), c);
+  const std::vector<double> pairs_f = relieff_weights(Xf.data(), s.n, s.d, s.y.data(), c);
+  detail::relieff_force_rows_path() = true;
+  const std::vector<double> rows = relieff_weights(s.X.data(), s.n, s.d, s.y.data(), c);
+  const std::vector<double> rows_f = relieff_weights(Xf.data(), s.n, s.d, s.y.data(), c);
+  detail::relieff_force_rows_path() = false;
+  EXPECT_EQ(rows, pairs);
+  EXPECT_EQ(rows_f, pairs_f);
+}
+
+namespace {
+
+// The rows `rows` of s, and the labels of labeling Y (labelings x n) on them.
+Data subset_of(const Data& s, const std::vector<std::size_t>& rows) {
+  Data out{rows.size(), s.d, {}, {}};
+  for (std::size_t r : rows) {
+    out.X.insert(out.X.end(), s.X.begin() + r * s.d, s.X.begin() + (r + 1) * s.d);
+    out.y.push_back(s.y[r]);
+  }
+  return out;
+}
+
+}  // namespace
+
+// The weights on subsets (cross-validation folds' training parts) from one distance pass equal
+// Algorithm 2 run on each subset's instances alone, its ranges its own: here a subset on which a
+// feature's range narrows (its extremes left out), one on which a feature is constant, with all
+// instances sampled and with m < n (the subset samples the whole set's sampled instances it holds).
+TEST(ReliefF, SubsetsEqualThePlainAlgorithmOnTheirOwnInstances) {
+  Data s = make(91, 40, 9);
+  s.X[0 * s.d + 4] = 9.0, s.X[1 * s.d + 4] = -9.0;  // feature 4's extremes: instances 0 and 1
+  s.X[2 * s.d + 6] = 5.0;                           // feature 6 varies on instance 2 alone
+  for (std::size_t i = 0; i < s.n; ++i)
+    if (i != 2) s.X[i * s.d + 6] = 1.0;
+  std::vector<std::vector<std::size_t>> subsets(3);
+  for (std::size_t i = 0; i < s.n; ++i) {
+    if (i % 5 != 0 && i > 2) subsets[0].push_back(i);  // without 0, 1, 2: feature 4 narrower, 6 constant
+    if (i % 3 != 1) subsets[1].push_back(i);
+    if (i >= 20) subsets[2].push_back(i);
+  }
+  for (int m : {-1, 50}) {
+    ReliefFConfig c;
+    c.n_neighbors = 5;
+    c.n_threads = 2;
+    c.n_samples = m;
+    c.seed = 3;
+    const std::vector<double> w = relieff_weights_subsets(s.X.data(), s.n, s.d, s.y.data(), 1, subsets, c);
+    ASSERT_EQ(w.size(), 4 * s.d);
+    const std::vector<std::size_t> sample = relieff_sample(s.n, c);
+    const std::vector<double> whole = reference(s.X, s.n, s.d, s.y, 5, sample);
+    for (std::size_t f = 0; f < s.d; ++f) EXPECT_NEAR(w[f], whole[f], 1e-12) << f;
+    for (std::size_t k = 0; k < subsets.size(); ++k) {
+      const Data sub = subset_of(s, subsets[k]);
+      std::vector<std::size_t> local;  // the whole set's sample, among the subset's instances
+      for (std::size_t r : sample) {
+        auto it = std::find(subsets[k].begin(), subsets[k].end(), r);
+        if (it != subsets[k].end()) local.push_back(static_cast<std::size_t>(it - subsets[k].begin()));
+      }
+      const std::vector<double> ref = reference(sub.X, sub.n, sub.d, sub.y, 5, local);
+      for (std::size_t f = 0; f < s.d; ++f)
+        EXPECT_NEAR(w[(1 + k) * s.d + f], ref[f], 1e-12) << "subset " << k << " " << f;
+      if (m == -1) {  // and, all sampled, the same as relieff_weights on the subset's own copy
+        const std::vector<double> own = relieff_weights(sub.X.data(), sub.n, sub.d, sub.y.data(), c);
+        for (std::size_t f = 0; f < s.d; ++f) EXPECT_NEAR(w[(1 + k) * s.d + f], own[f], 1e-12) << k << " " << f;
+      }
+    }
+    EXPECT_EQ(w[1 * s.d + 6], 0.0);  // constant on subset 0
+    EXPECT_NE(w[0 * s.d + 6], 0.0);
+  }
+  // Float: the same to float precision.
+  const std::vector<float> Xf(s.X.begin(), s.X.end());
+  ReliefFConfig c;
+  c.n_neighbors = 5;
+  const std::vector<double> wd = relieff_weights_subsets(s.X.data(), s.n, s.d, s.y.data(), 1, subsets, c);
+  const std::vector<double> wf = relieff_weights_subsets(Xf.data(), s.n, s.d, s.y.data(), 1, subsets, c);
+  for (std::size_t f = 0; f < wd.size(); ++f) EXPECT_NEAR(wf[f], wd[f], 1e-5) << f;
+  // Subsets that are not ascending indices of the instances are named.
+  subsets[2] = {5, 3};
+  EXPECT_THROW(relieff_weights_subsets(s.X.data(), s.n, s.d, s.y.data(), 1, subsets, c), std::invalid_argument);
+  subsets[2] = {5, 91};
+  EXPECT_THROW(relieff_weights_subsets(s.X.data(), s.n, s.d, s.y.data(), 1, subsets, c), std::invalid_argument);
+}
+
+// The progress counter ends with all the work it announced done, and counting does not change a bit.
+TEST(ReliefF, ProgressCountsTheWholeWork) {
+  const Data s = make(70, 60, 10);
+  std::vector<std::vector<std::size_t>> subsets(2);
+  for (std::size_t i = 0; i < s.n; ++i) subsets[i % 2].push_back(i);
+  for (int m : {-1, 30}) {
+    ReliefFConfig c;
+    c.n_neighbors = 4;
+    c.n_threads = 2;
+    c.n_samples = m;
+    const std::vector<double> plain = relieff_weights_subsets(s.X.data(), s.n, s.d, s.y.data(), 1, subsets, c);
+    ReliefFProgress progress;
+    c.progress = &progress;
+    EXPECT_EQ(relieff_weights_subsets(s.X.data(), s.n, s.d, s.y.data(), 1, subsets, c), plain);
+    EXPECT_GT(progress.total.load(), 0u);
+    EXPECT_EQ(progress.done.load(), progress.total.load()) << "m = " << m;
+  }
+}

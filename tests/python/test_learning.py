@@ -198,3 +198,51 @@ def test_learn_command_on_an_exploration_store(tmp_path: Path, capsys) -> None: 
     group.attrs["feature_layout"] = {**group.attrs["feature_layout"], "grid_rows": 20}
     assert main(["learn", str(store), "--out", str(tmp_path / "m4"), "--behaviours", "move-forward"]) == 2
     assert "the store's features have layout" in capsys.readouterr().err
+
+
+def test_fold_weights_from_one_distance_pass_equal_separate_passes() -> None:
+    """relieff_folds: the weights on all trials are relieff_many's bit for bit, and each fold's
+    training part's equal a pass on its own copy to float rounding, though its ranges differ."""
+    from sklearn.model_selection import StratifiedKFold
+
+    from afford.learning.relieff import relieff_folds
+
+    X, y = synthetic(120, 5)
+    X = X[:, :3000].copy()
+    X[7, 11] = 40.0  # a range that the folds without trial 7 see narrower
+    rng = np.random.default_rng(1)
+    Y = np.stack([y, rng.random(120) < 0.3, X[:, 2] > 0.5])
+    folds = [np.sort(train) for train, _ in StratifiedKFold(4, shuffle=True, random_state=0).split(X, y)]
+    whole, per_fold = relieff_folds(X, Y, folds, n_jobs=2)
+    np.testing.assert_array_equal(whole, relieff_many(X, Y, n_jobs=1))
+    for train, W in zip(folds, per_fold, strict=True):
+        own = relieff_many(X[train], Y[:, train], n_jobs=2)
+        np.testing.assert_allclose(W, own, rtol=0, atol=2e-7)
+        assert np.array_equal(np.argsort(-W[0])[:8], np.argsort(-own[0])[:8])
+    with pytest.raises(ValueError, match="subset 1 must be ascending"):
+        relieff_folds(X, Y, [folds[0], folds[1][::-1]])
+
+
+def test_sampled_relieff_with_every_trial_equals_the_full_one_and_float32_agrees_with_float64() -> None:
+    X, y = synthetic(150, 6)
+    X = X[:, :2000]
+    full = ReliefF(n_jobs=2).fit(X, y).feature_importances_
+    np.testing.assert_array_equal(ReliefF(n_samples=150, n_jobs=2).fit(X, y).feature_importances_, full)
+    # Sampling m < n computes only the sampled trials' distances: the weights of those m alone.
+    half = ReliefF(n_samples=75, random_state=3, n_jobs=2).fit(X, y).feature_importances_
+    assert not np.array_equal(half, full)
+    assert set(np.argsort(-half)[:4]) <= set(np.argsort(-full)[:16])
+    # The float32 pass (sums of max(a, b) in float lanes) against float64 (sums of |a - b|):
+    # the same weights to 1e-6, far below the gaps between the informative weights.
+    double = ReliefF(n_jobs=2).fit(X.astype(np.float64), y).feature_importances_
+    np.testing.assert_allclose(full, double, rtol=0, atol=1e-6)
+
+
+def test_tau_never_keeps_more_than_the_thesis_share() -> None:
+    from afford.learning.affordance import MAX_SHARE, default_taus
+
+    w = np.random.default_rng(0).random(D)
+    cap = int(MAX_SHARE * D)
+    taus = default_taus(w, max_features=cap)
+    assert int(np.sum(w >= taus.min())) == cap == 386
+    assert int(np.sum(w >= default_taus(w).min())) == D // 10  # uncapped: the top 10% of the positive

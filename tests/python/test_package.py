@@ -100,3 +100,25 @@ def test_the_readme_benchmark_table_is_regenerated_between_its_markers(tmp_path:
     readme.write_text("no markers\n")
     with pytest.raises(ValueError, match="bench:begin"):
         update_readme(readme, results)
+
+
+def test_the_readme_learning_scaling_table_is_generated_from_the_committed_bench_results() -> None:
+    """The README's scaling table is what `afford bench learn --readme` makes of the committed
+    bench/results/learn.json, and those results meet the goals the README states: 8,000 training
+    trials in at most 3 minutes and 4 GB, and every size learned both ways within 0.5 points."""
+    import json
+
+    from afford.bench import learn
+    from afford.bench.table import block
+
+    results = json.loads((ROOT / "bench" / "results" / "learn.json").read_text())
+    assert block(ROOT / "README.md", learn.BEGIN, learn.END) == learn.markdown(results)
+    by_size = {s["n_train"]: s for s in results["sizes"]}
+    assert set(by_size) == {2000, 4000, 8000} and all(s["n_test"] == 2000 for s in results["sizes"])
+    big = by_size[8000]
+    assert big["seconds"] <= 180 and big["peak_rss_mb"] <= 4096
+    assert len(big["test_accuracy"]) == 7
+    rows = learn.side_by_side(results)
+    assert [r["n_train"] for r in rows] == [2000, 4000]
+    assert all(abs(r["points"]) <= 0.5 for r in rows), rows
+    assert {"cores", "cpu", "date"} <= set(results["machine"])

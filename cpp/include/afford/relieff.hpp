@@ -3,21 +3,32 @@
 // instances, the k nearest hits and the k nearest misses under the Manhattan distance of
 // range-normalised features, and
 //     w_f = (1 / m) sum_r [ (1/k) sum_misses |x_rf - x_mf| - (1/k) sum_hits |x_rf - x_hf| ] / range_f.
+// Features constant over the data weigh 0 and take no part in the distances. With m < n only the
+// m sampled instances' distances to all others are computed (memory and time m x n, not n^2).
 // Distances and differences use float accumulation for float input (lanes summed in a fixed order,
 // so every CPU gives the same bits; distances as sum (2 max(a, b) - a - b), one max and one add an
 // element) and double for double input (sum |a - b|).
 // A feature constant over the data has range 0 and weight 0.
+#include <atomic>
 #include <cstddef>
 #include <cstdint>
 #include <vector>
 
 namespace afford {
 
+// How far a computation has come, in units of work (a pair's distance over one feature, a
+// neighbour's difference over one feature): `total` grows as the work becomes known, `done` as
+// it is finished. Another thread may read both while the computation runs.
+struct ReliefFProgress {
+  std::atomic<std::uint64_t> done{0}, total{0};
+};
+
 struct ReliefFConfig {
-  int n_neighbors = 10;    // k: nearest hits and nearest misses per sampled instance
-  int n_samples = -1;      // m: instances sampled (-1: all n, each once, in index order)
-  std::uint64_t seed = 0;  // which m instances, when m < n (drawn without replacement)
-  int n_threads = 1;       // worker threads; the weights do not depend on it
+  int n_neighbors = 10;                 // k: nearest hits and nearest misses per sampled instance
+  int n_samples = -1;                   // m: instances sampled (-1: all n, each once, in index order)
+  std::uint64_t seed = 0;               // which m instances, when m < n (drawn without replacement)
+  int n_threads = 1;                    // worker threads; the weights do not depend on it
+  ReliefFProgress* progress = nullptr;  // where to count the work done, if anywhere
 };
 
 // Weights of the d features of n instances (row-major n x d, float or double) with labels 0 .. C-1.
@@ -38,6 +49,20 @@ std::vector<double> relieff_weights_many(const float* X, std::size_t n, std::siz
 std::vector<double> relieff_weights_many(const double* X, std::size_t n, std::size_t d, const std::uint8_t* Y,
                                          std::size_t labelings, const ReliefFConfig& config);
 
+// The weights of several labelings on the whole set of instances and on each of several subsets of
+// them (ascending instance indices, e.g. the training parts of cross-validation folds):
+// (1 + subsets) x labelings x d, the whole set's first. Each subset's weights are those of
+// relieff_weights_many on its instances alone (to rounding: its distances are the whole set's,
+// corrected for the features whose range is narrower on the subset), with the subset sampling
+// those of the whole set's sampled instances that it holds (all of them when m = n). One
+// distance pass serves every subset.
+std::vector<double> relieff_weights_subsets(const float* X, std::size_t n, std::size_t d, const std::uint8_t* Y,
+                                            std::size_t labelings, const std::vector<std::vector<std::size_t>>& subsets,
+                                            const ReliefFConfig& config);
+std::vector<double> relieff_weights_subsets(const double* X, std::size_t n, std::size_t d, const std::uint8_t* Y,
+                                            std::size_t labelings, const std::vector<std::vector<std::size_t>>& subsets,
+                                            const ReliefFConfig& config);
+
 // The instances a config samples from n (ascending when all are used), for reports and tests.
 std::vector<std::size_t> relieff_sample(std::size_t n, const ReliefFConfig& config);
 
@@ -47,6 +72,9 @@ namespace detail {
 // level finds the same neighbours.
 int relieff_simd_supported();
 int& relieff_simd();
+// With m < n only the sampled instances' distances are computed (m x n, not all pairs). Tests set
+// this to take that path with m = n too, to check that it gives the all-pairs path's bits.
+bool& relieff_force_rows_path();
 }  // namespace detail
 
 }  // namespace afford

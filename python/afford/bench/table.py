@@ -52,8 +52,8 @@ def markdown(results: dict[str, Any]) -> str:
     return "\n".join(lines)
 
 
-def update_readme(path: str | Path, results: dict[str, Any]) -> Path:
-    """Replaces the table between the markers.
+def replace_block(path: str | Path, begin: str, end: str, body: str) -> Path:
+    """Replaces the lines between the markers begin and end of a file with body.
 
     Raises
     ------
@@ -62,9 +62,26 @@ def update_readme(path: str | Path, results: dict[str, Any]) -> Path:
     """
     path = Path(path)
     text = path.read_text()
-    if BEGIN not in text or END not in text or text.index(BEGIN) > text.index(END):
-        raise ValueError(f"{path} has no {BEGIN} ... {END} section to regenerate")
-    head, rest = text.split(BEGIN, 1)
-    _, tail = rest.split(END, 1)
-    path.write_text(head + BEGIN + "\n" + markdown(results) + "\n" + END + tail)
+    if begin not in text or end not in text or text.index(begin) > text.index(end):
+        raise ValueError(f"{path} has no {begin} ... {end} section to regenerate")
+    head, rest = text.split(begin, 1)
+    _, tail = rest.split(end, 1)
+    path.write_text(head + begin + "\n" + body + "\n" + end + tail)
     return path
+
+
+def block(path: str | Path, begin: str, end: str) -> str:
+    """The text between the markers of a file (what replace_block wrote as body)."""
+    text = Path(path).read_text()
+    return text.split(begin, 1)[1].split(end, 1)[0].strip("\n")
+
+
+def update_readme(path: str | Path, results: dict[str, Any]) -> Path:
+    """Replaces the table between the markers.
+
+    Raises
+    ------
+    ValueError
+        When the file lacks the markers.
+    """
+    return replace_block(path, BEGIN, END, markdown(results))

@@ -32,6 +32,7 @@ from afford._core import (
     extract_grid_features,
 )
 from afford.feature_layout import layout_json
+from afford.resources import Stages
 
 SCHEMA = "afford.affordance-model"
 SCHEMA_VERSION = 1
@@ -75,13 +76,23 @@ def _svm(C: float, seed: int = 0, tol: float = 1e-4) -> Any:
     return make_pipeline(StandardScaler(), LinearSVC(C=C, dual="auto", tol=tol, max_iter=20000, random_state=seed))
 
 
-def default_taus(weights: npt.NDArray[np.float64], count: int = 12) -> npt.NDArray[np.float64]:
-    """Thresholds from keeping the top ~5 features to the top 10% of those with positive weight."""
+#: The largest share of the features a behaviour's model keeps: the thesis's (section 6.2: "at
+#: most, 1.1% of the whole feature set is found to be relevant"). The tau grid stops there, which
+#: also bounds the cost of the fits that choose tau.
+MAX_SHARE = 0.011
+
+
+def default_taus(weights: npt.NDArray[np.float64], count: int = 12, max_features: int | None = None
+                 ) -> npt.NDArray[np.float64]:
+    """Thresholds from keeping the top ~5 features to the top 10% of those with positive weight,
+    and to no more than max_features of them."""
     positive = np.sort(weights[weights > 0])[::-1]
     if positive.size == 0:
         return np.array([float(np.max(weights))])
-    keep = np.unique(np.geomspace(min(5, positive.size), max(1, positive.size // 10 or positive.size), count)
-                     .round().astype(int))
+    top = max(1, positive.size // 10 or positive.size)
+    if max_features is not None:
+        top = max(1, min(top, int(max_features)))
+    keep = np.unique(np.geomspace(min(5, top), top, count).round().astype(int))
     return np.asarray([positive[min(k, positive.size) - 1] for k in keep], dtype=np.float64)
 
 
@@ -118,20 +129,22 @@ def _check_outcomes(y: npt.NDArray[np.bool_], behaviour: str, n_neighbors: int, 
                          f"and {cv} folds need at least {need} of each outcome")
 
 
-def parallel_fits(n_jobs: int, tasks: int) -> Any:
+def parallel_fits(n_jobs: int, tasks: int, return_as: str = "list") -> Any:
     """Runs ``tasks`` SVM fits on processes (liblinear holds the GIL): n_jobs of them (-1 every
-    core), never more than there are tasks; a single task runs here, its data not copied out."""
+    core), never more than there are tasks; a single task runs here, its data not copied out.
+    Arrays over 1 MB reach the processes memory-mapped, not copied (joblib's max_nbytes)."""
     import os
 
     from joblib import Parallel
 
     workers = (os.cpu_count() or 1) if n_jobs < 0 else max(1, n_jobs)
-    return Parallel(n_jobs=min(workers, max(1, tasks)), prefer="processes")
+    return Parallel(n_jobs=min(workers, max(1, tasks)), prefer="processes", return_as=return_as, max_nbytes="1M")
 
 
 def learn_behaviour(X: npt.NDArray[Any], y: npt.NDArray[Any], behaviour: str, n_neighbors: int = 10,
                     taus: npt.ArrayLike | None = None, cv: int = 5, C: float = 1.0, n_jobs: int = 1,
-                    seed: int = 0) -> BehaviourModel:
+                    seed: int = 0, n_samples: int | None = None, max_share: float | None = MAX_SHARE
+                    ) -> BehaviourModel:
     """Learns one behaviour from (X, y): ReliefF, tau by cross-validation, the final SVM.
 
     Raises
@@ -141,21 +154,35 @@ def learn_behaviour(X: npt.NDArray[Any], y: npt.NDArray[Any], behaviour: str, n_
         the folds, or X holds NaN or infinite values.
     """
     return learn_behaviours(X, {behaviour: y}, n_neighbors=n_neighbors, taus=taus, cv=cv, C=C, n_jobs=n_jobs,
-                            seed=seed)[behaviour]
+                            seed=seed, n_samples=n_samples, max_share=max_share)[behaviour]
 
 
 def learn_behaviours(X: npt.NDArray[Any], outcomes: Mapping[str, npt.ArrayLike], n_neighbors: int = 10,
                      taus: npt.ArrayLike | None = None, cv: int = 5, C: float = 1.0, n_jobs: int = 1,
-                     seed: int = 0, progress: bool = False) -> dict[str, BehaviourModel]:
+                     seed: int = 0, progress: bool = False, n_samples: int | None = None,
+                     max_share: float | None = MAX_SHARE, stages: Stages | None = None) -> dict[str, BehaviourModel]:
     """Learns every behaviour whose outcomes on the trials X are given (ReliefF, tau by
     cross-validation, the final SVM, as learn_behaviour), with the cross-validation folds shared by
     all behaviours.
 
     The folds are stratified on the behaviour with the fewest trials of its rarer outcome (one
     behaviour alone: on its own outcomes). A behaviour left without one outcome in some fold's
-    training part is learned on folds of its own. ReliefF computes the trials' distances once per
-    fold (and once on all of X) for all the others together, and the SVM fits run on n_jobs
-    processes.
+    training part is learned on folds of its own. ReliefF is refitted on each fold's training part,
+    so the accuracy that picks tau never saw the fold it is measured on; one pass of distances
+    serves all the trials, every fold and every behaviour (relieff_folds), and no fold's features
+    are copied. The SVM fits run on n_jobs processes.
+
+    Parameters
+    ----------
+    n_samples
+        Algorithm 2's m, the trials ReliefF samples (None: all of them, each once); each fold
+        samples those it holds.
+    max_share
+        The largest share of the features tau may keep (default the thesis's 1.1%; None: the
+        top 10% of the positively weighted ones).
+    stages
+        Where to record the seconds and peak memory of the stages ``relieff``, ``tau_search`` and
+        ``final_fit``.
 
     Raises
     ------
@@ -164,7 +191,7 @@ def learn_behaviours(X: npt.NDArray[Any], outcomes: Mapping[str, npt.ArrayLike],
     """
     from sklearn.model_selection import StratifiedKFold
 
-    from afford.learning.relieff import relieff_many
+    from afford.learning.relieff import relieff_folds
 
     X = np.ascontiguousarray(X)
     if X.ndim != 2:
@@ -180,6 +207,7 @@ def learn_behaviours(X: npt.NDArray[Any], outcomes: Mapping[str, npt.ArrayLike],
         raise ValueError(f"{', '.join(names)}: the features hold NaN or infinite values")
     for name, y in ys.items():
         _check_outcomes(y, name, n_neighbors, cv)
+    stages = stages if stages is not None else Stages()
     Y = np.stack([ys[name] for name in names])
     rarest = names[int(np.argmin([min(y.sum(), (~y).sum()) for y in Y]))]
     folds = list(StratifiedKFold(n_splits=cv, shuffle=True, random_state=seed).split(X, ys[rarest]))
@@ -188,34 +216,39 @@ def learn_behaviours(X: npt.NDArray[Any], outcomes: Mapping[str, npt.ArrayLike],
     shared = [n for n in names if n not in alone]
     models: dict[str, BehaviourModel] = {}
     for name in alone:
-        models.update(learn_behaviours(X, {name: ys[name]}, n_neighbors, taus, cv, C, n_jobs, seed))
+        models.update(learn_behaviours(X, {name: ys[name]}, n_neighbors, taus, cv, C, n_jobs, seed, progress,
+                                       n_samples, max_share, stages))
     if not shared:
         return {name: models[name] for name in names}
     Y = np.stack([ys[name] for name in shared])
 
-    from tqdm.auto import tqdm
-
-    steps = tqdm(total=cv + 3, desc="learning", unit="step", disable=not progress, leave=False)
-    weights = relieff_many(X, Y, n_neighbors=n_neighbors, n_jobs=n_jobs)  # (behaviours, features)
-    steps.update(1)
-    grids = [np.asarray(taus, dtype=np.float64) if taus is not None else default_taus(w) for w in weights]
-    fold_weights = []
-    for train, _ in folds:
-        fold_weights.append(relieff_many(X[train], Y[:, train], n_neighbors=n_neighbors, n_jobs=n_jobs))
-        steps.update(1)
+    with stages("relieff"):
+        weights, fold_weights = _relieff_with_progress(
+            relieff_folds, X, Y, [np.sort(train) for train, _ in folds], n_neighbors, n_samples, seed, n_jobs,
+            progress, f"ReliefF: {X.shape[0]} trials and {cv} folds, {len(shared)} behaviours")
+    max_features = None if max_share is None else max(1, int(max_share * X.shape[1]))
+    grids = [np.asarray(taus, dtype=np.float64) if taus is not None else default_taus(w, max_features=max_features)
+             for w in weights]
 
     from joblib import delayed
+    from tqdm.auto import tqdm
 
     # Every (behaviour, fold) with its taus' fits, on n_jobs processes; each task carries only the
     # columns its largest feature set needs.
-    keeps = [[_kept(fold_weights[f][b], tau) for tau in grids[b]] for b in range(len(shared)) for f in range(cv)]
-    columns = [np.unique(np.concatenate(k)) for k in keeps]
-    tasks = [(b, f) for b in range(len(shared)) for f in range(cv)]
-    results = parallel_fits(n_jobs, len(tasks))(
-        delayed(_fold_scores)(X[:, columns[i]], Y[b], folds[f][0], folds[f][1],
-                              [np.searchsorted(columns[i], k) for k in keeps[i]], C, seed)
-        for i, (b, f) in enumerate(tasks))
-    steps.update(1)
+    with stages("tau_search"):
+        keeps = [[_kept(fold_weights[f][b], tau) for tau in grids[b]] for b in range(len(shared)) for f in range(cv)]
+        columns = [np.unique(np.concatenate(k)) for k in keeps]
+        tasks = [(b, f) for b in range(len(shared)) for f in range(cv)]
+        bar = tqdm(total=len(tasks), desc="tau search: SVM fits per behaviour and fold", unit="fold",
+                   disable=not progress, leave=False)
+        results = []
+        for r in parallel_fits(n_jobs, len(tasks), return_as="generator")(
+                delayed(_fold_scores)(X[:, columns[i]], Y[b], folds[f][0], folds[f][1],
+                                      [np.searchsorted(columns[i], k) for k in keeps[i]], C, seed)
+                for i, (b, f) in enumerate(tasks)):
+            results.append(r)
+            bar.update(1)
+        bar.close()
     scores = [np.zeros((cv, g.size)) for g in grids]
     sizes = [np.zeros((cv, g.size)) for g in grids]
     for i, (b, f) in enumerate(tasks):
@@ -226,10 +259,9 @@ def learn_behaviours(X: npt.NDArray[Any], outcomes: Mapping[str, npt.ArrayLike],
         mean = scores[b].mean(axis=0)
         best = int(np.flatnonzero(mean == mean.max())[np.argmax(grids[b][mean == mean.max()])])  # ties: larger tau
         chosen.append((float(grids[b][best]), _kept(weights[b], float(grids[b][best]))))
-    finals = parallel_fits(n_jobs, len(chosen))(delayed(_final_fit)(X[:, relevant], Y[b], C, seed)
-                                                for b, (_, relevant) in enumerate(chosen))
-    steps.update(1)
-    steps.close()
+    with stages("final_fit"):
+        finals = parallel_fits(n_jobs, len(chosen))(delayed(_final_fit)(X[:, relevant], Y[b], C, seed)
+                                                    for b, (_, relevant) in enumerate(chosen))
     for b, name in enumerate(shared):
         tau, relevant = chosen[b]
         scaler, svm = finals[b].steps[0][1], finals[b].steps[1][1]
@@ -241,6 +273,42 @@ def learn_behaviours(X: npt.NDArray[Any], outcomes: Mapping[str, npt.ArrayLike],
             cv_curve=[{"tau": float(t), "n_relevant": float(s), "cv_accuracy": float(a)}
                       for t, s, a in zip(grids[b], sizes[b].mean(axis=0), scores[b].mean(axis=0), strict=True)])
     return {name: models[name] for name in names}
+
+
+def _relieff_with_progress(relieff_folds: Any, X: npt.NDArray[Any], Y: npt.NDArray[Any],
+                           subsets: list[npt.NDArray[np.intp]], n_neighbors: int, n_samples: int | None, seed: int,
+                           n_jobs: int, progress: bool, desc: str
+                           ) -> tuple[npt.NDArray[np.float64], list[npt.NDArray[np.float64]]]:
+    """relieff_folds, with a bar (share of the work done, and the time left) fed by the kernel's
+    own counter from another thread while it runs."""
+    if not progress:
+        return relieff_folds(X, Y, subsets, n_neighbors, n_samples, seed, n_jobs)  # type: ignore[no-any-return]
+    import threading
+
+    from tqdm.auto import tqdm
+
+    from afford._core import ReliefFProgress
+
+    counter = ReliefFProgress()
+    stop = threading.Event()
+    bar = tqdm(total=1000, desc=desc, unit="‰", leave=False, bar_format="{desc}: {percentage:3.0f}%|{bar}| "
+               "[{elapsed}<{remaining}]")
+
+    def poll() -> None:
+        while not stop.wait(0.25):
+            if counter.total:
+                bar.n = min(1000, int(1000 * counter.done / counter.total))
+                bar.refresh()
+
+    watcher = threading.Thread(target=poll, daemon=True)
+    watcher.start()
+    try:
+        return relieff_folds(X, Y, subsets, n_neighbors, n_samples, seed, n_jobs,  # type: ignore[no-any-return]
+                             progress=counter)
+    finally:
+        stop.set()
+        watcher.join()
+        bar.close()
 
 
 class AffordanceModel:

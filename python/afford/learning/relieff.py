@@ -13,6 +13,7 @@ the neighbour set instead, so the two agree exactly on two classes only. Paramet
 from __future__ import annotations
 
 import os
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
@@ -22,7 +23,7 @@ from sklearn.feature_selection import SelectorMixin
 from sklearn.utils.multiclass import check_classification_targets
 from sklearn.utils.validation import check_is_fitted, validate_data
 
-from afford._core import relieff_weights
+from afford._core import ReliefFProgress, relieff_weights, relieff_weights_subsets
 
 
 def _threads(n_jobs: int | None) -> int:
@@ -30,17 +31,8 @@ def _threads(n_jobs: int | None) -> int:
     return (os.cpu_count() or 1) if jobs < 0 else max(1, int(jobs))
 
 
-def relieff_many(X: Any, Y: Any, n_neighbors: int = 10, n_jobs: int = 1) -> npt.NDArray[np.float64]:
-    """ReliefF weights of X's features for each of several labelings of its rows at once (e.g.
-    every behaviour's outcomes on the same trials): Y of shape (L, n_samples), weights (L,
-    n_features). Row l equals ``ReliefF(n_neighbors).fit(X, Y[l]).feature_importances_`` bit for
-    bit; the pairwise distances, which do not depend on the labels, are computed once.
-
-    Raises
-    ------
-    ValueError
-        For X not 2-D, Y not (L, n_samples), NaN or infinite features, or a labeling with one class.
-    """
+def _labelings(X: Any, Y: Any) -> tuple[npt.NDArray[Any], npt.NDArray[np.uint8]]:
+    """X as a contiguous float array and Y (L, n_samples) as class codes 0 .. C-1 per labeling."""
     X = np.asarray(X)
     Y = np.asarray(Y)
     if X.ndim != 2:
@@ -54,8 +46,56 @@ def relieff_many(X: Any, Y: Any, n_neighbors: int = 10, n_jobs: int = 1) -> npt.
         classes, codes[row] = np.unique(labels, return_inverse=True)
         if not 2 <= len(classes) <= 255:
             raise ValueError(f"labeling {row} holds {len(classes)} classes: ReliefF takes 2 to 255")
-    return np.asarray(relieff_weights(np.ascontiguousarray(X), codes, int(n_neighbors), -1, 0, _threads(n_jobs)),
-                      dtype=np.float64)
+    return np.ascontiguousarray(X), codes
+
+
+def relieff_many(X: Any, Y: Any, n_neighbors: int = 10, n_jobs: int = 1) -> npt.NDArray[np.float64]:
+    """ReliefF weights of X's features for each of several labelings of its rows at once (e.g.
+    every behaviour's outcomes on the same trials): Y of shape (L, n_samples), weights (L,
+    n_features). Row l equals ``ReliefF(n_neighbors).fit(X, Y[l]).feature_importances_`` bit for
+    bit; the pairwise distances, which do not depend on the labels, are computed once.
+
+    Raises
+    ------
+    ValueError
+        For X not 2-D, Y not (L, n_samples), NaN or infinite features, or a labeling with one class.
+    """
+    X, codes = _labelings(X, Y)
+    return np.asarray(relieff_weights(X, codes, int(n_neighbors), -1, 0, _threads(n_jobs)), dtype=np.float64)
+
+
+def relieff_folds(X: Any, Y: Any, subsets: Sequence[npt.ArrayLike], n_neighbors: int = 10,
+                  n_samples: int | None = None, random_state: int = 0, n_jobs: int = 1,
+                  progress: ReliefFProgress | None = None
+                  ) -> tuple[npt.NDArray[np.float64], list[npt.NDArray[np.float64]]]:
+    """ReliefF weights of several labelings Y (L, n_samples) on all of X's rows and on each subset
+    of them (e.g. the training parts of cross-validation folds), from one pass of distances:
+    (weights on all rows (L, n_features), [weights on each subset (L, n_features)]).
+
+    The weights on all rows equal :func:`relieff_many`'s (``ReliefF(n_samples=...)``'s, with
+    sampling) bit for bit. A subset's equal ``relieff_many(X[subset], Y[:, subset])`` to rounding:
+    its distances are those of all rows, corrected for the features whose range is narrower on
+    the subset, so no copy of X[subset] is made. With ``n_samples`` = m < n, m rows are sampled
+    (Algorithm 2's m; only their distances are computed) and each subset samples those it holds.
+    ``progress`` (a ``ReliefFProgress``) counts the work done, for another thread to read.
+
+    Raises
+    ------
+    ValueError
+        As relieff_many; or for a subset that is not ascending row indices, or on which a labeling
+        has one class.
+    """
+    X, codes = _labelings(X, Y)
+    sets = [np.asarray(s, dtype=np.int64) for s in subsets]
+    for k, s in enumerate(sets):
+        if s.ndim != 1 or s.size < 2 or s.min() < 0 or s.max() >= X.shape[0] or np.any(np.diff(s) <= 0):
+            raise ValueError(f"subset {k} must be ascending row indices of X in [0, {X.shape[0]}) without repeats, "
+                             "at least 2 of them")
+    m = -1 if n_samples is None else int(n_samples)
+    args = (X, codes, [s.tolist() for s in sets], int(n_neighbors), m, int(random_state), _threads(n_jobs))
+    W = np.asarray(relieff_weights_subsets(*args) if progress is None else relieff_weights_subsets(*args, progress),
+                   dtype=np.float64)
+    return W[0], list(W[1:])
 
 
 class ReliefF(SelectorMixin, BaseEstimator):  # type: ignore[misc]

@@ -16,7 +16,8 @@ from joblib import delayed
 from afford.exploration import Repository
 from afford.feature_layout import layout_json
 from afford.figures import save_figure, subplots
-from afford.learning.affordance import AffordanceModel, learn_behaviours, parallel_fits
+from afford.learning.affordance import MAX_SHARE, AffordanceModel, learn_behaviours, parallel_fits
+from afford.resources import Stages
 
 #: Table 6.2 of the thesis, in Table 5.1's behaviour order: (tau, relevant features).
 THESIS_TABLE_6_2 = {"turn-sharp-left": (0.025, 121), "turn-left": (0.03, 106), "turn-smooth-left": (0.01, 341),
@@ -25,13 +26,22 @@ THESIS_TABLE_6_2 = {"turn-sharp-left": (0.025, 121), "turn-left": (0.03, 106), "
 THESIS_ACCURACY = 0.94  # Figure 6.2: "around 94%" for every behaviour
 
 
+#: The classifier comparison trains on at most this many training trials (the lowest-numbered:
+#: trials are independent draws, so any of them are a fair sample): libsvm's fits grow faster
+#: than n^2, and the thesis learned from 2,000.
+COMPARE_MAX_TRAIN = 2000
+
+
 def learn_repository(repo: Repository, behaviours: Sequence[str] | None = None, n_train: int | None = None,
                      n_test: int | None = None, n_jobs: int = 1, seed: int = 0, cv: int = 5,
-                     compare: bool | Sequence[str] = True, progress: bool = False
-                     ) -> tuple[AffordanceModel, dict[str, Any]]:
+                     compare: bool | Sequence[str] = ("move-forward",), progress: bool = False,
+                     n_samples: int | None = None, max_share: float | None = MAX_SHARE,
+                     split: tuple[np.ndarray, np.ndarray] | None = None) -> tuple[AffordanceModel, dict[str, Any]]:
     """Learns every (or the named) behaviour on a train split of the store and tests it on the rest;
-    ``compare`` adds the classifier comparison (compare_classifiers) for every behaviour (True), none
-    (False) or the named ones.
+    ``compare`` adds the classifier comparison (compare_classifiers, on at most COMPARE_MAX_TRAIN
+    training trials) for every behaviour (True), none (False) or the named ones (by default
+    move-forward). ``n_samples`` and ``max_share`` are learn_behaviours'. The results hold the
+    seconds and peak memory of each stage (``stages``).
 
     Raises
     ------
@@ -46,18 +56,28 @@ def learn_repository(repo: Repository, behaviours: Sequence[str] | None = None, 
     for b in names:
         repo.behaviour_index(b)  # KeyError naming the known ones
     total = len(repo)
-    n_train = n_train if n_train is not None else int(round(total * 2 / 3))
-    train, test = repo.split(n_train, n_test, seed=seed)
-    X, ys = repo.datasets(names, train)
-    Xt, yts = repo.datasets(names, test)
+    if split is not None:
+        train, test = (np.asarray(s, dtype=np.int64) for s in split)
+        if np.intersect1d(train, test).size:
+            raise ValueError("the train and test trials overlap")
+    else:
+        train, test = repo.split(n_train if n_train is not None else int(round(total * 2 / 3)), n_test, seed=seed)
+    stages = Stages()
+    with stages("read"):
+        X, ys = repo.datasets(names, train)
+        Xt, yts = repo.datasets(names, test)
     t = time.perf_counter()
-    models = learn_behaviours(X, ys, n_jobs=n_jobs, seed=seed, cv=cv, progress=progress)
+    models = learn_behaviours(X, ys, n_jobs=n_jobs, seed=seed, cv=cv, progress=progress, n_samples=n_samples,
+                              max_share=max_share, stages=stages)
     seconds = (time.perf_counter() - t) / len(names)  # learned together: the share of each
     results: dict[str, Any] = {"trials": total, "train": int(len(train)), "test": int(len(test)),
-                               "learning_s": time.perf_counter() - t, "behaviours": {}}
+                               "learning_s": time.perf_counter() - t, "n_samples": n_samples,
+                               "max_share": max_share, "behaviours": {}}
+    with stages("test"):
+        predictions = {name: models[name].predict(Xt) if len(test) else np.zeros(0, dtype=bool) for name in names}
     for name in names:
         m, y, yt = models[name], ys[name], yts[name]
-        pred = m.predict(Xt) if len(test) else np.zeros(0, dtype=bool)
+        pred = predictions[name]
         majority = bool(y.mean() >= 0.5)
         results["behaviours"][name] = {
             "test_accuracy": float(np.mean(pred == yt)) if len(test) else None,
@@ -70,11 +90,14 @@ def learn_repository(repo: Repository, behaviours: Sequence[str] | None = None, 
         }
     compared = [n for n in names if n in compare] if not isinstance(compare, bool) else names if compare else []
     if compared and len(test):
-        t = time.perf_counter()
-        results["svm_comparison"] = dict(zip(compared, parallel_fits(n_jobs, len(compared))(
-            delayed(compare_classifiers)(X, ys[name], Xt, yts[name], models[name].relevant, seed)
-            for name in compared), strict=True))
-        results["comparison_s"] = time.perf_counter() - t
+        few = slice(0, min(len(train), COMPARE_MAX_TRAIN))
+        with stages("comparison"):
+            t = time.perf_counter()
+            results["svm_comparison"] = dict(zip(compared, parallel_fits(n_jobs, len(compared))(
+                delayed(compare_classifiers)(X[few], ys[name][few], Xt, yts[name], models[name].relevant, seed)
+                for name in compared), strict=True))
+            results["comparison_s"] = time.perf_counter() - t
+            results["comparison_train"] = few.stop
     model = AffordanceModel(models, info={"store": str(repo.path), "train": train.tolist(), "test": test.tolist(),
                                           "seed": seed})
     for name in names:
@@ -82,6 +105,9 @@ def learn_repository(repo: Repository, behaviours: Sequence[str] | None = None, 
         results["behaviours"][name]["relevant_grids"] = len(model.relevant_grids(name))
         results["behaviours"][name]["perceptual_economy"] = model.perceptual_economy(name)
         results["behaviours"][name]["relevant_angles_deg"] = model.relevant_angles(name)
+    results["stages"] = stages.as_json()
+    results["peak_rss_mb"] = stages.peak_rss_mb()
+    results["seconds"] = sum(r["seconds"] for r in results["stages"].values())
     return model, results
 
 
@@ -190,8 +216,15 @@ def write_report(model: AffordanceModel, results: dict[str, Any], folder: str | 
                      f"{e['grids_saved']:.1%} | {e['features']} / {e['features_on_grids']} | "
                      f"{e['features_saved']:.1%} |")
     lines.append("")
+    if results.get("stages"):
+        lines += ["## Stages (seconds; peak resident memory of this process and its workers)", "",
+                  "| stage | seconds | peak memory |", "| --- | --- | --- |"]
+        for stage, r in results["stages"].items():
+            lines.append(f"| {stage} | {r['seconds']:.1f} | {r['peak_rss_mb']:,.0f} MB |")
+        lines.append("")
     if results.get("svm_comparison"):
-        lines += ["## Classifiers compared (test accuracy; fit / predict seconds)", ""]
+        lines += [f"## Classifiers compared (test accuracy; fit / predict seconds; trained on "
+                  f"{results.get('comparison_train', results['train'])} of the training trials)", ""]
         for name, rows in results["svm_comparison"].items():
             lines += [f"### {name}", "", "| classifier | features | test accuracy | fit s | predict s |",
                       "| --- | --- | --- | --- | --- |"]
