@@ -130,11 +130,12 @@ def _learn(args: argparse.Namespace) -> int:
     except KeyError as e:
         raise ValueError(str(e).strip("'\"")) from e
     out = write_report(model, results, args.out)
-    print(f"{'behaviour':20s} {'test acc':>9s} {'majority':>9s} {'tau':>8s} {'relevant':>9s}")
+    print(f"{'behaviour':20s} {'test acc':>9s} {'majority':>9s} {'tau':>8s} {'SVM':>10s} {'relevant':>9s}")
     for name, r in results["behaviours"].items():
         acc = f"{r['test_accuracy']:.1%}" if r["test_accuracy"] is not None else "-"
         base = f"{r['majority_baseline']:.1%}" if r["majority_baseline"] is not None else "-"
-        print(f"{name:20s} {acc:>9s} {base:>9s} {r['tau']:8.4g} {r['n_relevant']:9d}")
+        svm = f"{r['penalty'].upper()} C={r['C']:g}"
+        print(f"{name:20s} {acc:>9s} {base:>9s} {r['tau']:8.4g} {svm:>10s} {r['n_relevant']:9d}")
     print("stages: " + ", ".join(f"{k} {r['seconds']:.1f} s" for k, r in results["stages"].items())
           + f"; peak memory {results['peak_rss_mb']:,.0f} MB")
     print(f"model, report and figure written to {out}")

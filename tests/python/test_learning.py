@@ -239,7 +239,7 @@ def test_sampled_relieff_with_every_trial_equals_the_full_one_and_float32_agrees
 
 
 def test_tau_never_keeps_more_than_the_thesis_share() -> None:
-    from afford.learning.affordance import MAX_SHARE, default_taus
+    from afford.learning.classifier import MAX_SHARE, default_taus
 
     w = np.random.default_rng(0).random(D)
     cap = int(MAX_SHARE * D)

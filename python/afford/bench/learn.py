@@ -70,7 +70,7 @@ def run(store: str | Path = DEFAULT_STORE, sizes: Sequence[int] = (2000, 4000, 8
         ) -> dict[str, Any]:
     """Every size learned and tested on one split of the store's trials: a seeded permutation,
     the last n_test of it held out, the first n_train of the rest for training."""
-    from afford.learning.affordance import MAX_SHARE
+    from afford.learning.classifier import MAX_SHARE
 
     repo = _store(store, progress)
     trials = np.random.default_rng(seed).permutation(repo.committed())

@@ -1,6 +1,17 @@
-"""Learning (Algorithm 1's second phase): ReliefF feature selection and per-behaviour linear SVMs."""
+"""Learning (Algorithm 1's second phase): ReliefF feature selection and per-behaviour linear SVMs.
 
-from afford.learning.affordance import AffordanceModel, BehaviourModel, learn_behaviour, learn_behaviours
-from afford.learning.relieff import ReliefF, relieff_many
+* ``relieff``: ReliefF as a scikit-learn selector, and its weights for many labelings and folds;
+* ``classifier``: :class:`AffordanceClassifier`, one behaviour's learner as a scikit-learn classifier;
+* ``search``: learn_behaviours, every behaviour's classifier chosen by cross-validation, fast;
+* ``model``: :class:`AffordanceModel`, every behaviour's learned perception, and its file format;
+* ``perception``: what a model perceives, and perceiving only that;
+* ``report``: learning from an exploration store, and its report.
+"""
 
-__all__ = ["AffordanceModel", "BehaviourModel", "ReliefF", "learn_behaviour", "learn_behaviours", "relieff_many"]
+from afford.learning.classifier import AffordanceClassifier
+from afford.learning.model import AffordanceModel, BehaviourModel
+from afford.learning.relieff import ReliefF, relieff_folds, relieff_many
+from afford.learning.search import learn_behaviour, learn_behaviours
+
+__all__ = ["AffordanceClassifier", "AffordanceModel", "BehaviourModel", "ReliefF", "learn_behaviour",
+           "learn_behaviours", "relieff_folds", "relieff_many"]

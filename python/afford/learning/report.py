@@ -16,7 +16,9 @@ from joblib import delayed
 from afford.exploration import Repository
 from afford.feature_layout import layout_json
 from afford.figures import save_figure, subplots
-from afford.learning.affordance import MAX_SHARE, AffordanceModel, learn_behaviours, parallel_fits
+from afford.learning.classifier import MAX_SHARE
+from afford.learning.model import AffordanceModel
+from afford.learning.search import DEFAULT_CS, DEFAULT_PENALTIES, learn_behaviours, parallel_fits
 from afford.resources import Stages
 
 #: Table 6.2 of the thesis, in Table 5.1's behaviour order: (tau, relevant features).
@@ -36,11 +38,12 @@ def learn_repository(repo: Repository, behaviours: Sequence[str] | None = None, 
                      n_test: int | None = None, n_jobs: int = 1, seed: int = 0, cv: int = 5,
                      compare: bool | Sequence[str] = ("move-forward",), progress: bool = False,
                      n_samples: int | None = None, max_share: float | None = MAX_SHARE,
-                     split: tuple[np.ndarray, np.ndarray] | None = None) -> tuple[AffordanceModel, dict[str, Any]]:
+                     split: tuple[np.ndarray, np.ndarray] | None = None, Cs: Sequence[float] = DEFAULT_CS,
+                     penalties: Sequence[str] = DEFAULT_PENALTIES) -> tuple[AffordanceModel, dict[str, Any]]:
     """Learns every (or the named) behaviour on a train split of the store and tests it on the rest;
     ``compare`` adds the classifier comparison (compare_classifiers, on at most COMPARE_MAX_TRAIN
     training trials) for every behaviour (True), none (False) or the named ones (by default
-    move-forward). ``n_samples`` and ``max_share`` are learn_behaviours'. The results hold the
+    move-forward). ``n_samples``, ``max_share``, ``Cs`` and ``penalties`` are learn_behaviours'. The results hold the
     seconds and peak memory of each stage (``stages``).
 
     Raises
@@ -68,7 +71,7 @@ def learn_repository(repo: Repository, behaviours: Sequence[str] | None = None, 
         Xt, yts = repo.datasets(names, test)
     t = time.perf_counter()
     models = learn_behaviours(X, ys, n_jobs=n_jobs, seed=seed, cv=cv, progress=progress, n_samples=n_samples,
-                              max_share=max_share, stages=stages)
+                              max_share=max_share, stages=stages, Cs=Cs, penalties=penalties)
     seconds = (time.perf_counter() - t) / len(names)  # learned together: the share of each
     results: dict[str, Any] = {"trials": total, "train": int(len(train)), "test": int(len(test)),
                                "learning_s": time.perf_counter() - t, "n_samples": n_samples,
@@ -82,7 +85,7 @@ def learn_repository(repo: Repository, behaviours: Sequence[str] | None = None, 
         results["behaviours"][name] = {
             "test_accuracy": float(np.mean(pred == yt)) if len(test) else None,
             "majority_baseline": float(np.mean(yt == majority)) if len(test) else None,
-            "tau": m.tau, "n_relevant": int(m.relevant.size),
+            "tau": m.tau, "C": m.C, "penalty": m.penalty, "n_relevant": int(m.relevant.size),
             "share_of_features": float(m.relevant.size / X.shape[1]),
             "train_success_rate": float(y.mean()), "seconds": seconds,
             "thesis_tau": THESIS_TABLE_6_2.get(name, (None, None))[0],
@@ -162,7 +165,7 @@ def save_tau_curves(model: AffordanceModel, path: str | Path) -> Path:
     """Figures 6.3 and 6.4: cross-validated accuracy and relevant-feature count against tau."""
     fig, (acc_ax, n_ax) = subplots(1, 2, figsize=(10, 3.6))
     for name, m in model.behaviours.items():
-        curve = sorted(m.cv_curve, key=lambda c: c["tau"])
+        curve = m.curve()
         taus = [c["tau"] for c in curve]
         line = acc_ax.plot(taus, [c["cv_accuracy"] for c in curve], marker=".", label=name)[0]
         acc_ax.axvline(m.tau, color=line.get_color(), linewidth=0.6, linestyle=":")
@@ -185,14 +188,15 @@ def write_report(model: AffordanceModel, results: dict[str, Any], folder: str | 
     save_tau_curves(model, out / "tau_curves.png")
     (out / "results.json").write_text(json.dumps(results, indent=1))
     lines = [f"# Learning report: {results['trials']} trials ({results['train']} train, {results['test']} test)", "",
-             "| behaviour | test accuracy | majority baseline | thesis (Fig. 6.2) | tau | thesis tau | relevant "
+             "| behaviour | test accuracy | majority baseline | thesis (Fig. 6.2) | tau | thesis tau | SVM | relevant "
              "features | thesis (Table 6.2) | share | distance / phi / theta |",
-             "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+             "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
     for name, r in results["behaviours"].items():
         acc = f"{r['test_accuracy']:.1%}" if r["test_accuracy"] is not None else "-"
         base = f"{r['majority_baseline']:.1%}" if r["majority_baseline"] is not None else "-"
         k = r["relevant_kinds"]
         lines.append(f"| {name} | {acc} | {base} | ~{THESIS_ACCURACY:.0%} | {r['tau']:.4g} | {r['thesis_tau']} | "
+                     f"{r['penalty'].upper()}, C = {r['C']:g} | "
                      f"{r['n_relevant']} | {r['thesis_n_relevant']} | {r['share_of_features']:.2%} | "
                      f"{k['distance']} / {k['phi']} / {k['theta']} |")
     lines += ["", "![relevant grids](relevant_grids.png)", "", "![tau curves](tau_curves.png)", "",

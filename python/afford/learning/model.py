@@ -1,0 +1,230 @@
+"""The learned model of every behaviour's affordance and its file format: each behaviour's
+relevant features (ReliefF, tau), their standardisation, its linear SVM and the sigmoid that
+calibrates its decisions, saved as JSON + npz (no pickle) with a schema version and the feature
+layout it was learned on."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+from afford._core import FeatureLayout
+from afford.feature_layout import layout_json
+from afford.learning.classifier import sigmoid_probability
+from afford.learning.perception import Perception
+
+SCHEMA = "afford.affordance-model"
+SCHEMA_VERSION = 2
+#: Versions this afford reads: 1 lacks the SVM's penalty and C and the calibration.
+READS = (1, 2)
+
+
+@dataclass
+class BehaviourModel:
+    """One behaviour's learned perception: which features, and the linear SVM on them."""
+
+    behaviour: str
+    tau: float
+    relevant: npt.NDArray[np.int64]        # feature indices (FeatureLayout order), ascending
+    mean: npt.NDArray[np.float64]          # standardisation of the relevant features
+    scale: npt.NDArray[np.float64]
+    coef: npt.NDArray[np.float64]          # linear SVM on the standardised relevant features
+    intercept: float
+    weights: npt.NDArray[np.float64]       # ReliefF weights of every feature (training split)
+    # tau, C, penalty, n_relevant, cv_accuracy of every candidate the cross-validation scored
+    cv_curve: list[dict[str, Any]] = field(default_factory=list)
+    penalty: str = "l2"                    # the SVM's
+    C: float = 1.0
+    # Platt's sigmoid of the decision, P(afforded) = 1 / (1 + exp(a f + b)), fitted on held-out
+    # folds; None for a model of schema version 1, which predicts but has no probabilities.
+    calibration: tuple[float, float] | None = None
+
+    def decision(self, features: npt.NDArray[Any]) -> npt.NDArray[np.float64]:
+        """Signed distance to the SVM's hyperplane (> 0: afforded) for full feature vectors (n, d) or (d,)."""
+        X = np.atleast_2d(np.asarray(features, dtype=np.float64))[:, self.relevant]
+        return np.asarray(((X - self.mean) / self.scale) @ self.coef + self.intercept)
+
+    def predict(self, features: npt.NDArray[Any]) -> npt.NDArray[np.bool_]:
+        return np.asarray(self.decision(features) > 0)
+
+    def probability(self, features: npt.NDArray[Any]) -> npt.NDArray[np.float64]:
+        """The calibrated probability that the behaviour is afforded.
+
+        Raises
+        ------
+        ValueError
+            For a model without calibration (learned by an afford before schema version 2).
+        """
+        if self.calibration is None:
+            raise ValueError(f"{self.behaviour}: the model holds no calibration (schema version 1): relearn it "
+                             "for probabilities")
+        return sigmoid_probability(self.decision(features), *self.calibration)
+
+    def curve(self) -> list[dict[str, Any]]:
+        """The cross-validated accuracy against tau at the chosen penalty and C (Figures 6.3, 6.4)."""
+        return sorted((c for c in self.cv_curve if c.get("C", self.C) == self.C
+                       and c.get("penalty", self.penalty) == self.penalty), key=lambda c: c["tau"])
+
+
+class AffordanceModel(Perception):
+    """Every behaviour's learned perception, and the feature layout it reads."""
+
+    def __init__(self, behaviours: dict[str, BehaviourModel], layout: FeatureLayout | None = None,
+                 info: dict[str, Any] | None = None) -> None:
+        self.behaviours = behaviours
+        self.layout = layout if layout is not None else FeatureLayout()
+        self.info = info or {}
+
+    def predict(self, features: npt.NDArray[Any]) -> dict[str, npt.NDArray[np.bool_]]:
+        """Afforded or not, per behaviour, for feature vectors (n, d) or (d,).
+
+        Raises
+        ------
+        ValueError
+            When the vectors are not of the model's layout size, or hold NaN.
+        """
+        F = np.atleast_2d(np.asarray(features))
+        if F.shape[1] != self.layout.size:
+            raise ValueError(f"feature vectors must have {self.layout.size} values (the model's layout), "
+                             f"got {F.shape[1]}")
+        if not np.isfinite(F).all():
+            raise ValueError("feature vectors hold NaN or infinite values")
+        return {name: m.predict(F) for name, m in self.behaviours.items()}
+
+    def predict_proba(self, features: npt.NDArray[Any]) -> dict[str, npt.NDArray[np.float64]]:
+        """The calibrated probability that each behaviour is afforded, for feature vectors (n, d)
+        or (d,). Raises as predict, and for a model without calibration."""
+        F = np.atleast_2d(np.asarray(features))
+        self.predict(F[:1])  # the same checks
+        if not np.isfinite(F).all():
+            raise ValueError("feature vectors hold NaN or infinite values")
+        return {name: m.probability(F) for name, m in self.behaviours.items()}
+
+    # ------------------------------------------------------------------ files
+
+    def save(self, folder: str | Path) -> Path:
+        """Writes model.json and model.npz into folder; returns it."""
+        import afford
+
+        out = Path(folder)
+        out.mkdir(parents=True, exist_ok=True)
+        arrays: dict[str, npt.NDArray[Any]] = {}
+        meta: dict[str, Any] = {"schema": SCHEMA, "schema_version": SCHEMA_VERSION,
+                                "afford_version": afford.__version__, "layout": layout_json(self.layout),
+                                "info": self.info, "behaviours": {}}
+        for k, (name, m) in enumerate(self.behaviours.items()):
+            meta["behaviours"][name] = {"index": k, "tau": m.tau, "intercept": m.intercept,
+                                        "n_relevant": int(m.relevant.size), "penalty": m.penalty, "C": m.C,
+                                        "calibration": list(m.calibration) if m.calibration else None,
+                                        "cv_curve": m.cv_curve}
+            for key in ("relevant", "mean", "scale", "coef", "weights"):
+                arrays[f"b{k}_{key}"] = getattr(m, key)
+        (out / "model.json").write_text(json.dumps(meta, indent=1))
+        plain: dict[str, Any] = arrays  # numbers only: load() reads with allow_pickle=False
+        np.savez(out / "model.npz", **plain)
+        return out
+
+    @staticmethod
+    def shipped() -> dict[str, Path]:
+        """The models installed with the package, by name: ``complex`` was learned from 2,000 trials
+        of the complex environment (Table 6.1), as `afford learn` reports it in the README."""
+        root = Path(__file__).resolve().parent.parent / "models"
+        return {p.parent.name: p.parent for p in sorted(root.glob("*/model.json"))}
+
+    @classmethod
+    def resolve(cls, name: str | Path) -> Path:
+        """A model folder: an existing folder, or the name of a shipped model.
+
+        Raises
+        ------
+        FileNotFoundError
+            Naming the shipped models, when ``name`` is neither.
+        """
+        path = Path(name)
+        if path.is_dir():
+            return path
+        shipped = cls.shipped()
+        if str(name) in shipped:
+            return shipped[str(name)]
+        raise FileNotFoundError(f"no model '{name}': expected a folder written by AffordanceModel.save or one of "
+                                f"the shipped models: {', '.join(shipped) or 'none'}")
+
+    @classmethod
+    def load(cls, folder: str | Path, layout: FeatureLayout | None = None) -> AffordanceModel:
+        """Reads a saved model and checks it completely.
+
+        Raises
+        ------
+        FileNotFoundError
+            When ``folder`` is neither a folder nor a shipped model's name (see resolve), or lacks
+            model.json or model.npz.
+        ValueError
+            For another schema or version, a layout other than `layout` (default FeatureLayout()),
+            or arrays of the wrong shape, type or values.
+        """
+        folder = cls.resolve(folder)
+        for f in ("model.json", "model.npz"):
+            if not (folder / f).is_file():
+                raise FileNotFoundError(f"no {f} in {folder}: expected a folder written by AffordanceModel.save")
+        try:
+            meta = json.loads((folder / "model.json").read_text())
+        except json.JSONDecodeError as e:
+            raise ValueError(f"{folder / 'model.json'} is not JSON: {e}") from e
+        if not isinstance(meta, dict) or meta.get("schema") != SCHEMA:
+            raise ValueError(f"{folder} does not hold an afford affordance model (schema {SCHEMA!r} expected)")
+        version = meta.get("schema_version")
+        if not isinstance(version, int) or isinstance(version, bool) or version not in READS:
+            raise ValueError(f"{folder} holds model schema version {version!r}, this afford reads versions "
+                             f"{', '.join(map(str, READS))}")
+        layout = layout if layout is not None else FeatureLayout()
+        if meta.get("layout") != layout_json(layout):
+            raise ValueError(f"the model was learned on feature layout {meta.get('layout')}, not "
+                             f"{layout_json(layout)}: its feature indices would mean other features")
+        d = layout.size
+        try:
+            npz = np.load(folder / "model.npz", allow_pickle=False)
+        except Exception as e:
+            raise ValueError(f"{folder / 'model.npz'} is not a numpy archive of plain arrays: {e}") from e
+        behaviours: dict[str, BehaviourModel] = {}
+        with npz:
+            for name, b in meta["behaviours"].items():
+                k = b["index"]
+                try:
+                    arr = {key: npz[f"b{k}_{key}"] for key in ("relevant", "mean", "scale", "coef", "weights")}
+                except KeyError as e:
+                    raise ValueError(f"model.npz lacks {e} for behaviour {name!r}") from e
+                except ValueError as e:  # an object array: it would need pickle
+                    raise ValueError(f"{folder / 'model.npz'} is not a numpy archive of plain arrays "
+                                     f"(behaviour {name!r}: {e})") from e
+                rel = arr["relevant"]
+                n = rel.size
+                ok = (rel.dtype.kind in "iu" and rel.ndim == 1 and n >= 1 and rel.min() >= 0 and rel.max() < d
+                      and np.all(np.diff(rel) > 0) and n == b["n_relevant"]
+                      and all(arr[key].shape == (n,) for key in ("mean", "scale", "coef"))
+                      and arr["weights"].shape == (d,)
+                      and all(np.isfinite(arr[key]).all() for key in ("mean", "scale", "coef", "weights"))
+                      and np.all(arr["scale"] > 0) and np.isfinite(b["intercept"]) and np.isfinite(b["tau"]))
+                if not ok:
+                    raise ValueError(f"behaviour {name!r} in {folder}: the arrays do not form a model of {n} relevant "
+                                     f"features of {d} (indices ascending in range, finite values, positive scales)")
+                penalty, C, calibration = b.get("penalty", "l2"), b.get("C", 1.0), b.get("calibration")
+                if version >= 2 and not (penalty in ("l1", "l2") and isinstance(C, (int, float)) and np.isfinite(C)
+                                         and C > 0 and isinstance(calibration, list) and len(calibration) == 2
+                                         and all(isinstance(v, (int, float)) and np.isfinite(v)
+                                                 for v in calibration)):
+                    raise ValueError(f"behaviour {name!r} in {folder / 'model.json'}: expected penalty 'l1' or 'l2', "
+                                     f"a positive C and calibration [a, b] of two finite numbers, got penalty "
+                                     f"{penalty!r}, C {C!r}, calibration {calibration!r}")
+                behaviours[name] = BehaviourModel(
+                    behaviour=name, tau=float(b["tau"]), relevant=rel.astype(np.int64),
+                    mean=arr["mean"].astype(np.float64), scale=arr["scale"].astype(np.float64),
+                    coef=arr["coef"].astype(np.float64), intercept=float(b["intercept"]),
+                    weights=arr["weights"].astype(np.float64), cv_curve=list(b.get("cv_curve", [])),
+                    penalty=str(penalty), C=float(C),
+                    calibration=(float(calibration[0]), float(calibration[1])) if calibration else None)
+        return cls(behaviours, layout, meta.get("info", {}))

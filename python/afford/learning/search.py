@@ -1,0 +1,265 @@
+"""Learning every behaviour's affordance at once (Algorithm 1's learning phase): for each, the
+AffordanceClassifier whose tau, C and penalty score best in cross-validation on the training
+trials, as GridSearchCV over them would choose, made fast.
+
+What makes it fast sits here, behind that choice: the behaviours share their folds, one ReliefF
+distance pass serves all the trials, every fold and every behaviour (relieff_folds, no fold's
+features copied), each fold's SVM fits for every candidate run together on worker processes with
+only the columns they need, and the held-out decisions those fits make calibrate the chosen
+model's probabilities (Platt scaling), so calibration costs no fit of its own.
+"""
+
+from __future__ import annotations
+
+import itertools
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+from afford.learning.classifier import MAX_SHARE, SELECTION_TOL, default_taus, kept, linear_svm, platt_scaling
+from afford.learning.model import BehaviourModel
+from afford.resources import Stages
+
+#: The SVM's C values the search tries by default, strongest regularisation first (ties go to it):
+#: C = 1 on standardised features over-fits the sharp turns (100% training accuracy).
+DEFAULT_CS = (0.003, 0.01, 0.03, 0.1, 1.0)
+DEFAULT_PENALTIES = ("l2",)
+
+
+def candidates(taus: npt.ArrayLike, Cs: Sequence[float], penalties: Sequence[str]) -> list[dict[str, Any]]:
+    """The hyper-parameters scored, in the order of scikit-learn's ParameterGrid over {"C": Cs,
+    "penalty": penalties, "tau": taus} (so that the first best is GridSearchCV's best_params_):
+    C slowest, then the penalty, then tau, as given (descending: the fewest features first)."""
+    return [{"C": float(C), "penalty": str(p), "tau": float(t)}
+            for C, p, t in itertools.product(Cs, penalties, np.asarray(taus, dtype=np.float64))]
+
+
+def _fold_scores(A: npt.NDArray[Any], y: npt.NDArray[np.bool_], train: npt.NDArray[np.intp],
+                 test: npt.NDArray[np.intp], keeps: list[npt.NDArray[np.intp]], grid: list[dict[str, Any]],
+                 keep_of: list[int], seed: int) -> tuple[list[float], npt.NDArray[np.float64]]:
+    """One fold: the held-out accuracy and decisions of the SVM of every candidate, trained on the
+    fold's training part; candidate k keeps the columns keeps[keep_of[k]] of A."""
+    scores, decisions = [], np.empty((len(grid), test.size))
+    for k, c in enumerate(grid):
+        keep = keeps[keep_of[k]]
+        model = linear_svm(c["C"], c["penalty"], SELECTION_TOL, seed).fit(A[np.ix_(train, keep)], y[train])
+        decisions[k] = model.decision_function(A[np.ix_(test, keep)])
+        scores.append(float(np.mean((decisions[k] > 0) == y[test])))
+    return scores, decisions
+
+
+def _final_fit(A: npt.NDArray[Any], y: npt.NDArray[np.bool_], C: float, penalty: str, seed: int) -> Any:
+    return linear_svm(C, penalty, seed=seed).fit(A, y)
+
+
+def _check_outcomes(y: npt.NDArray[np.bool_], behaviour: str, n_neighbors: int, cv: int) -> None:
+    counts = np.bincount(y.astype(int), minlength=2)
+    if counts.min() == 0:
+        raise ValueError(f"{behaviour}: every training trial {'succeeded' if y.all() else 'failed'}; "
+                         "learning needs both outcomes")
+    need = max(n_neighbors + 1, cv)
+    if counts.min() < need:
+        raise ValueError(f"{behaviour}: only {counts.min()} training trials "
+                         f"{'succeeded' if counts[1] < counts[0] else 'failed'}; n_neighbors = {n_neighbors} "
+                         f"and {cv} folds need at least {need} of each outcome")
+
+
+def parallel_fits(n_jobs: int, tasks: int, return_as: str = "list") -> Any:
+    """Runs ``tasks`` SVM fits on processes (liblinear holds the GIL): n_jobs of them (-1 every
+    core), never more than there are tasks; a single task runs here, its data not copied out.
+    Arrays over 1 MB reach the processes memory-mapped, not copied (joblib's max_nbytes)."""
+    import os
+
+    from joblib import Parallel
+
+    workers = (os.cpu_count() or 1) if n_jobs < 0 else max(1, n_jobs)
+    return Parallel(n_jobs=min(workers, max(1, tasks)), prefer="processes", return_as=return_as, max_nbytes="1M")
+
+
+def learn_behaviour(X: npt.NDArray[Any], y: npt.NDArray[Any], behaviour: str, n_neighbors: int = 10,
+                    taus: npt.ArrayLike | None = None, cv: int = 5, Cs: Sequence[float] = DEFAULT_CS,
+                    penalties: Sequence[str] = DEFAULT_PENALTIES, n_jobs: int = 1, seed: int = 0,
+                    n_samples: int | None = None, max_share: float | None = MAX_SHARE) -> BehaviourModel:
+    """Learns one behaviour from (X, y): ReliefF, tau, C and penalty by cross-validation, the
+    final SVM and its calibration. Raises as learn_behaviours."""
+    return learn_behaviours(X, {behaviour: y}, n_neighbors=n_neighbors, taus=taus, cv=cv, Cs=Cs, penalties=penalties,
+                            n_jobs=n_jobs, seed=seed, n_samples=n_samples, max_share=max_share)[behaviour]
+
+
+def learn_behaviours(X: npt.NDArray[Any], outcomes: Mapping[str, npt.ArrayLike], n_neighbors: int = 10,
+                     taus: npt.ArrayLike | None = None, cv: int = 5, Cs: Sequence[float] = DEFAULT_CS,
+                     penalties: Sequence[str] = DEFAULT_PENALTIES, n_jobs: int = 1, seed: int = 0,
+                     progress: bool = False, n_samples: int | None = None, max_share: float | None = MAX_SHARE,
+                     stages: Stages | None = None) -> dict[str, BehaviourModel]:
+    """Learns every behaviour whose outcomes on the trials X are given: the AffordanceClassifier
+    whose (tau, C, penalty) scores best in cross-validation, as GridSearchCV over
+    ``candidates(taus, Cs, penalties)`` with the same folds would choose (ties: the first, so the
+    larger tau and the smaller C), refitted on all of X and calibrated on the folds' held-out
+    decisions.
+
+    The folds are shared by all behaviours, stratified on the behaviour with the fewest trials of
+    its rarer outcome (one behaviour alone: on its own outcomes); a behaviour left without one
+    outcome in some fold's training part is learned on folds of its own. ReliefF is refitted on
+    each fold's training part, so the accuracy that picks the candidate never saw the fold it is
+    measured on.
+
+    Parameters
+    ----------
+    taus
+        The thresholds tried (default: default_taus of each behaviour's weights on all of X, up
+        to max_share of the features).
+    Cs, penalties
+        The SVM's C values and penalties tried.
+    n_samples
+        Algorithm 2's m, the trials ReliefF samples (None: all of them, each once); each fold
+        samples those it holds.
+    max_share
+        The largest share of the features tau may keep (default the thesis's 1.1%; None: the
+        top 10% of the positively weighted ones).
+    stages
+        Where to record the seconds and peak memory of the stages ``relieff``, ``search`` and
+        ``final_fit``.
+
+    Raises
+    ------
+    ValueError
+        Naming the behaviour: when its outcomes are not one per row of X or hold one class, or a
+        class has fewer trials than n_neighbors + 1 or than the folds; or X holds NaN or infinite
+        values.
+    """
+    from sklearn.model_selection import StratifiedKFold
+
+    from afford.learning.relieff import relieff_folds
+
+    X = np.ascontiguousarray(X)
+    if X.ndim != 2:
+        raise ValueError(f"X must be 2-D (trials, features), got shape {X.shape}")
+    if not outcomes:
+        raise ValueError("no behaviour to learn: outcomes is empty")
+    if not Cs or not penalties:
+        raise ValueError("Cs and penalties must name at least one value each")
+    for C in Cs:
+        for p in penalties:
+            linear_svm(C, p)  # ValueError naming a bad one
+    names = list(outcomes)
+    ys = {name: np.asarray(outcomes[name], dtype=bool) for name in names}
+    for name, y in ys.items():
+        if y.shape != (X.shape[0],):
+            raise ValueError(f"{name}: outcomes must be one per trial, shape ({X.shape[0]},), got {y.shape}")
+    if not np.isfinite(X).all():
+        raise ValueError(f"{', '.join(names)}: the features hold NaN or infinite values")
+    for name, y in ys.items():
+        _check_outcomes(y, name, n_neighbors, cv)
+    stages = stages if stages is not None else Stages()
+    Y = np.stack([ys[name] for name in names])
+    rarest = names[int(np.argmin([min(y.sum(), (~y).sum()) for y in Y]))]
+    folds = list(StratifiedKFold(n_splits=cv, shuffle=True, random_state=seed).split(X, ys[rarest]))
+    # A behaviour left without one outcome in some fold's training part is learned on folds of its own.
+    alone = [n for n in names if any(len(np.unique(ys[n][train])) < 2 for train, _ in folds)]
+    shared = [n for n in names if n not in alone]
+    models: dict[str, BehaviourModel] = {}
+    for name in alone:
+        models.update(learn_behaviours(X, {name: ys[name]}, n_neighbors, taus, cv, Cs, penalties, n_jobs, seed,
+                                       progress, n_samples, max_share, stages))
+    if not shared:
+        return {name: models[name] for name in names}
+    Y = np.stack([ys[name] for name in shared])
+
+    with stages("relieff"):
+        weights, fold_weights = _relieff_with_progress(
+            relieff_folds, X, Y, [np.sort(train) for train, _ in folds], n_neighbors, n_samples, seed, n_jobs,
+            progress, f"ReliefF: {X.shape[0]} trials and {cv} folds, {len(shared)} behaviours")
+    max_features = None if max_share is None else max(1, int(max_share * X.shape[1]))
+    tau_grids = [np.unique(np.asarray(taus if taus is not None else default_taus(w, max_features=max_features),
+                                      dtype=np.float64))[::-1] for w in weights]  # descending: fewest features first
+    grids = [candidates(t, Cs, penalties) for t in tau_grids]
+    keep_of = [[int(np.flatnonzero(t == c["tau"])[0]) for c in g] for t, g in zip(tau_grids, grids, strict=True)]
+
+    from joblib import delayed
+    from tqdm.auto import tqdm
+
+    # Every (behaviour, fold) with all its candidates' fits, on n_jobs processes; each task
+    # carries only the columns its largest feature set needs.
+    with stages("search"):
+        keeps = [[kept(fold_weights[f][b], tau) for tau in tau_grids[b]] for b in range(len(shared))
+                 for f in range(cv)]
+        columns = [np.unique(np.concatenate(k)) for k in keeps]
+        tasks = [(b, f) for b in range(len(shared)) for f in range(cv)]
+        n_fits = sum(len(grids[b]) for b, _ in tasks)
+        bar = tqdm(total=len(tasks), desc=f"search: {n_fits} SVM fits for tau, C and penalty", unit="fold",
+                   disable=not progress, leave=False)
+        results = []
+        for r in parallel_fits(n_jobs, len(tasks), return_as="generator")(
+                delayed(_fold_scores)(X[:, columns[i]], Y[b], folds[f][0], folds[f][1],
+                                      [np.searchsorted(columns[i], k) for k in keeps[i]], grids[b], keep_of[b],
+                                      seed)
+                for i, (b, f) in enumerate(tasks)):
+            results.append(r)
+            bar.update(1)
+        bar.close()
+    scores = [np.zeros((cv, len(g))) for g in grids]
+    sizes = [np.zeros((cv, len(g))) for g in grids]
+    held_out = [np.zeros((len(g), X.shape[0])) for g in grids]  # every candidate's held-out decisions
+    for i, (b, f) in enumerate(tasks):
+        scores[b][f], held_out[b][:, folds[f][1]] = results[i]
+        sizes[b][f] = [keeps[i][k].size for k in keep_of[b]]
+    chosen = []
+    for b in range(len(shared)):
+        mean = np.mean(scores[b], axis=0)
+        best = int(np.argmax(mean))  # the first best, as GridSearchCV's
+        c = grids[b][best]
+        chosen.append((c, kept(weights[b], c["tau"]), platt_scaling(held_out[b][best], Y[b])))
+    with stages("final_fit"):
+        finals = parallel_fits(n_jobs, len(chosen))(
+            delayed(_final_fit)(X[:, relevant], Y[b], c["C"], c["penalty"], seed)
+            for b, (c, relevant, _) in enumerate(chosen))
+    for b, name in enumerate(shared):
+        c, relevant, calibration = chosen[b]
+        scaler, svm = finals[b].steps[0][1], finals[b].steps[1][1]
+        models[name] = BehaviourModel(
+            behaviour=name, tau=c["tau"], relevant=relevant.astype(np.int64),
+            mean=np.asarray(scaler.mean_, dtype=np.float64), scale=np.asarray(scaler.scale_, dtype=np.float64),
+            coef=np.asarray(svm.coef_[0], dtype=np.float64), intercept=float(svm.intercept_[0]),
+            weights=np.asarray(weights[b], dtype=np.float64), penalty=c["penalty"], C=c["C"],
+            calibration=calibration,
+            cv_curve=[{**g, "n_relevant": float(s), "cv_accuracy": float(a)}
+                      for g, s, a in zip(grids[b], sizes[b].mean(axis=0), scores[b].mean(axis=0), strict=True)])
+    return {name: models[name] for name in names}
+
+
+def _relieff_with_progress(relieff_folds: Any, X: npt.NDArray[Any], Y: npt.NDArray[Any],
+                           subsets: list[npt.NDArray[np.intp]], n_neighbors: int, n_samples: int | None, seed: int,
+                           n_jobs: int, progress: bool, desc: str
+                           ) -> tuple[npt.NDArray[np.float64], list[npt.NDArray[np.float64]]]:
+    """relieff_folds, with a bar (share of the work done, and the time left) fed by the kernel's
+    own counter from another thread while it runs."""
+    if not progress:
+        return relieff_folds(X, Y, subsets, n_neighbors, n_samples, seed, n_jobs)  # type: ignore[no-any-return]
+    import threading
+
+    from tqdm.auto import tqdm
+
+    from afford._core import ReliefFProgress
+
+    counter = ReliefFProgress()
+    stop = threading.Event()
+    bar = tqdm(total=1000, desc=desc, leave=False,
+               bar_format="{desc}: {percentage:3.0f}%|{bar}| [{elapsed}<{remaining}]")
+
+    def poll() -> None:
+        while not stop.wait(0.25):
+            if counter.total:
+                bar.n = min(1000, int(1000 * counter.done / counter.total))
+                bar.refresh()
+
+    watcher = threading.Thread(target=poll, daemon=True)
+    watcher.start()
+    try:
+        return relieff_folds(X, Y, subsets, n_neighbors, n_samples, seed, n_jobs,  # type: ignore[no-any-return]
+                             progress=counter)
+    finally:
+        stop.set()
+        watcher.join()
+        bar.close()

@@ -1,0 +1,117 @@
+"""AffordanceClassifier: scikit-learn's estimator checks, grid search and cross-validation on it,
+the fast search of learn_behaviours making the plain grid search's choice, and probabilities
+calibrated by Platt scaling."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+from sklearn.model_selection import GridSearchCV, StratifiedKFold, cross_val_score
+from sklearn.utils.estimator_checks import parametrize_with_checks
+
+from afford._core import FeatureLayout
+from afford.learning import AffordanceClassifier, AffordanceModel, learn_behaviours
+from afford.learning.classifier import SELECTION_TOL, platt_scaling, sigmoid_probability
+from afford.learning.search import candidates
+
+
+def data(n: int, d: int, seed: int, flip: float = 0.1) -> tuple[np.ndarray, np.ndarray]:
+    """Six of d columns follow the outcome (half signal, half noise), and a share `flip` of the
+    outcomes is then flipped: noise no classifier can learn."""
+    rng = np.random.default_rng(seed)
+    X = rng.random((n, d), dtype=np.float32)
+    y = rng.random(n) < 0.5
+    X[:, :6] = 0.5 * y[:, None] + 0.5 * X[:, :6] * (1 + np.arange(6))[None, :] / 3
+    return X, y ^ (rng.random(n) < flip)
+
+
+@parametrize_with_checks([AffordanceClassifier(n_neighbors=3, calibration_cv=2, max_share=0.5)])
+def test_scikit_learn_estimator_checks(estimator, check) -> None:  # type: ignore[no-untyped-def]
+    check(estimator)
+
+
+def test_the_fast_search_makes_the_grid_searchs_choice() -> None:
+    """learn_behaviours scores every (C, penalty, tau) on shared folds with one ReliefF pass; a
+    GridSearchCV over AffordanceClassifier refits ReliefF on each fold's copy. Same folds: the same
+    accuracies for every candidate, so the same choice."""
+    X, y = data(180, 1500, 0)
+    taus = np.array([0.02, 0.012, 0.008, 0.005])
+    Cs, penalties = (0.01, 1.0), ("l2", "l1")
+    fast = learn_behaviours(X, {"move-forward": y}, taus=taus, Cs=Cs, penalties=penalties, cv=3, seed=4,
+                            n_jobs=2)["move-forward"]
+    folds = list(StratifiedKFold(n_splits=3, shuffle=True, random_state=4).split(X, y))
+    grid = GridSearchCV(AffordanceClassifier(tol=SELECTION_TOL, random_state=4),
+                        {"tau": list(taus), "C": list(Cs), "penalty": list(penalties)}, cv=folds).fit(X, y)
+    order = candidates(np.sort(taus)[::-1], Cs, penalties)
+    assert [dict(p) for p in grid.cv_results_["params"]] == order  # ParameterGrid's order is ours
+    np.testing.assert_array_equal([c["cv_accuracy"] for c in fast.cv_curve], grid.cv_results_["mean_test_score"])
+    assert grid.best_params_ == {"C": fast.C, "penalty": fast.penalty, "tau": fast.tau}
+    assert len({round(c["cv_accuracy"], 6) for c in fast.cv_curve}) > 3  # the candidates do differ
+    # The refitted best estimator is the fast path's final model.
+    best = grid.best_estimator_
+    np.testing.assert_array_equal(best.relevant_, fast.relevant)
+
+
+def test_grid_search_and_cross_validation_work_on_it() -> None:
+    X, y = data(240, 800, 1)
+    scores = cross_val_score(AffordanceClassifier(C=0.1), X, y, cv=3)
+    assert scores.mean() > 0.8  # of at most 0.9: a tenth of the outcomes are flipped
+    clf = AffordanceClassifier(tau=0.01, C=0.1).fit(X, y)
+    assert set(range(6)) <= set(clf.relevant_.tolist())  # ReliefF keeps the informative columns
+    assert clf.predict(X).dtype == y.dtype and set(np.unique(clf.predict(X))) <= {False, True}
+    p = clf.predict_proba(X)
+    np.testing.assert_allclose(p.sum(axis=1), 1.0)
+    assert np.mean(np.abs(p[:, 1] - y)) < 0.35
+    with pytest.raises(ValueError, match="binary"):
+        AffordanceClassifier().fit(X, np.arange(240) % 3)
+    with pytest.raises(ValueError, match="penalty must be one of"):
+        AffordanceClassifier(penalty="l3").fit(X, y)
+
+
+def test_platt_scaling_recovers_a_known_sigmoid() -> None:
+    rng = np.random.default_rng(2)
+    f = rng.standard_normal(40_000)
+    a, b = -2.0, 0.5
+    y = rng.random(f.size) < sigmoid_probability(f, a, b)
+    fa, fb = platt_scaling(f, y)
+    assert fa == pytest.approx(a, abs=0.06) and fb == pytest.approx(b, abs=0.04)
+
+
+def test_learned_probabilities_are_calibrated_and_saved(tmp_path: Path) -> None:
+    """With a quarter of the outcomes flipped, no prediction is surer than about 75%: calibrated
+    probabilities say so, where the SVM's decisions alone would not."""
+    layout = FeatureLayout(grid_rows=2, grid_cols=5)  # 390 features
+    X, y = data(900, layout.size, 3, flip=0.25)
+    Xt, yt = data(4000, layout.size, 4, flip=0.25)
+    m = learn_behaviours(X, {"move-forward": y}, cv=3, n_jobs=2)["move-forward"]
+    assert m.calibration is not None and m.C in (0.003, 0.01, 0.03, 0.1, 1.0) and m.penalty == "l2"
+    p = m.probability(Xt)
+    # Reliability: in each fifth of the predicted probabilities, the share afforded is near the
+    # mean predicted probability.
+    for part in np.array_split(np.argsort(p), 5):
+        assert abs(p[part].mean() - yt[part].mean()) < 0.06, (p[part].mean(), yt[part].mean())
+    assert 0.6 < np.percentile(p, 90) < 0.85
+    model = AffordanceModel({"move-forward": m}, layout=layout)
+    model.save(tmp_path / "m")
+    back = AffordanceModel.load(tmp_path / "m", layout)
+    np.testing.assert_array_equal(back.predict_proba(Xt)["move-forward"], p)
+    meta = json.loads((tmp_path / "m" / "model.json").read_text())
+    entry = meta["behaviours"]["move-forward"]
+    assert entry["C"] == m.C and entry["penalty"] == "l2" and entry["calibration"] == list(m.calibration)
+    # A damaged calibration is named.
+    entry["calibration"] = ["x", 1]
+    (tmp_path / "m" / "model.json").write_text(json.dumps(meta))
+    with pytest.raises(ValueError, match="calibration"):
+        AffordanceModel.load(tmp_path / "m", layout)
+
+
+def test_a_model_of_schema_version_1_predicts_but_has_no_probabilities() -> None:
+    model = AffordanceModel.load("complex")
+    assert json.loads((AffordanceModel.resolve("complex") / "model.json").read_text())["schema_version"] == 1
+    X = np.zeros((1, model.layout.size), dtype=np.float32)
+    assert set(model.predict(X)) == set(model.behaviours)
+    with pytest.raises(ValueError, match="schema version 1"):
+        model.predict_proba(X)
