@@ -18,3 +18,6 @@ target_compile_options(afford_core PRIVATE -Wall -Wextra -Wpedantic)
 # baseline and AVX2 copies of each kernel give the same bits.
 set_source_files_properties(src/features.cpp PROPERTIES COMPILE_OPTIONS
                             "-fno-math-errno;-fno-trapping-math;-ffp-contract=off")
+# ReliefF's neighbour sums multiply and then add: no contraction into fused multiply-adds (which
+# GCC would make of the AVX-512 intrinsics), so every SIMD level gives the same bits.
+set_source_files_properties(src/relieff.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")

@@ -126,14 +126,56 @@ __attribute__((target("avx2"))) void max_lanes_4x4_avx2(const float* const a[4],
   }
 }
 
-// acc[f] += weight * |a[f] - b[f]| for f < len (a multiple of 8), product then sum, as the
-// portable loop does.
-__attribute__((target("avx2"))) void add_weighted_abs_diff_avx2(float* acc, const float* a, const float* b,
-                                                                float weight, std::size_t len) {
-  const __m256 sign = _mm256_set1_ps(-0.0f), w = _mm256_set1_ps(weight);
+// One instance's weighted differences to its neighbours, for G labelings at once: for each
+// feature f < len (a multiple of 16), acc_j = sum over the neighbours q, in order, of w[q][j] *
+// |zr[f] - zq[f]| in float (product then sum, as the portable loop does; a labeling of which q is
+// no neighbour has w 0, which adds +0 and changes no bit), then out[j][f] += acc_j in double.
+// Each sum stays in a register across the neighbours.
+#if !defined(__clang__)  // GCC bug 105593 again, in _mm512_extractf64x4_pd and _mm512_cvtps_pd
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
+template <int G>
+__attribute__((target("avx512f"))) void neighbour_sums_avx512(const float* zr, const float* const* zq, const float* w,
+                                                              std::size_t nq, std::size_t len, double* const* out) {
+  for (std::size_t f = 0; f < len; f += 16) {
+    __m512 acc[G];
+    for (int j = 0; j < G; ++j) acc[j] = _mm512_setzero_ps();
+    const __m512 a = _mm512_loadu_ps(zr + f);
+    for (std::size_t q = 0; q < nq; ++q) {
+      const __m512 d = _mm512_abs_ps(_mm512_sub_ps(a, _mm512_loadu_ps(zq[q] + f)));
+      for (int j = 0; j < G; ++j) acc[j] = _mm512_add_ps(acc[j], _mm512_mul_ps(_mm512_set1_ps(w[q * G + j]), d));
+    }
+    for (int j = 0; j < G; ++j) {
+      double* o = out[j] + f;
+      const __m256 lo = _mm512_castps512_ps256(acc[j]);
+      const __m256 hi = _mm256_castpd_ps(_mm512_extractf64x4_pd(_mm512_castps_pd(acc[j]), 1));
+      _mm512_storeu_pd(o, _mm512_add_pd(_mm512_loadu_pd(o), _mm512_cvtps_pd(lo)));
+      _mm512_storeu_pd(o + 8, _mm512_add_pd(_mm512_loadu_pd(o + 8), _mm512_cvtps_pd(hi)));
+    }
+  }
+}
+#if !defined(__clang__)
+#pragma GCC diagnostic pop
+#endif
+
+template <int G>
+__attribute__((target("avx2"))) void neighbour_sums_avx2(const float* zr, const float* const* zq, const float* w,
+                                                         std::size_t nq, std::size_t len, double* const* out) {
+  const __m256 sign = _mm256_set1_ps(-0.0f);
   for (std::size_t f = 0; f < len; f += 8) {
-    const __m256 d = _mm256_andnot_ps(sign, _mm256_sub_ps(_mm256_loadu_ps(a + f), _mm256_loadu_ps(b + f)));
-    _mm256_storeu_ps(acc + f, _mm256_add_ps(_mm256_loadu_ps(acc + f), _mm256_mul_ps(w, d)));
+    __m256 acc[G];
+    for (int j = 0; j < G; ++j) acc[j] = _mm256_setzero_ps();
+    const __m256 a = _mm256_loadu_ps(zr + f);
+    for (std::size_t q = 0; q < nq; ++q) {
+      const __m256 d = _mm256_andnot_ps(sign, _mm256_sub_ps(a, _mm256_loadu_ps(zq[q] + f)));
+      for (int j = 0; j < G; ++j) acc[j] = _mm256_add_ps(acc[j], _mm256_mul_ps(_mm256_set1_ps(w[q * G + j]), d));
+    }
+    for (int j = 0; j < G; ++j) {
+      double* o = out[j] + f;
+      _mm256_storeu_pd(o, _mm256_add_pd(_mm256_loadu_pd(o), _mm256_cvtps_pd(_mm256_castps256_ps128(acc[j]))));
+      _mm256_storeu_pd(o + 4, _mm256_add_pd(_mm256_loadu_pd(o + 4), _mm256_cvtps_pd(_mm256_extractf128_ps(acc[j], 1))));
+    }
   }
 }
 
@@ -187,30 +229,75 @@ void max_lanes_4x4(const float* const a[4], const float* const b[4], std::size_t
 }
 
 // One panel's distances of four rows a to four rows b from the lane sums of max(a, b) and the
-// rows' own lane sums: each pair's lanes combined in order (the same bits on every CPU), the 16
-// pairs interleaved so that their sums do not wait on one another.
-// `ab` subtracts a's sums first, `ba` b's: a pair's distance is the one with its lower-indexed row
-// first, whichever side it came in on.
+// rows' own lane sums: for each pair, lane by lane (2 max - a) - b, then the 16 lanes summed as a
+// fixed tree (halves, quarters, ...): the same bits on every CPU, and vector-friendly.
+// `ab` subtracts a's sums first; with Both, `ba` subtracts b's first, so that a pair's distance
+// can be the one with its lower-indexed row first, whichever side it came in on.
+template <bool Both>
 void l1_from_lanes(const float m[4][4][kMaxLanes], const float* const a[4], const float* const b[4], float ab[4][4],
                    float ba[4][4]) {
-  float r[4][4] = {}, s[4][4] = {};
-  for (std::size_t l = 0; l < kMaxLanes; ++l)
-    for (int i = 0; i < 4; ++i)
-      for (int q = 0; q < 4; ++q) {
-        r[i][q] += (2.0f * m[i][q][l] - a[i][l]) - b[q][l];
-        s[i][q] += (2.0f * m[i][q][l] - b[q][l]) - a[i][l];
+  static_assert(kMaxLanes == 16, "the tree below sums 16 lanes");
+  auto tree = [](float t[kMaxLanes]) {
+    for (std::size_t w = kMaxLanes / 2; w >= 1; w /= 2)
+      for (std::size_t l = 0; l < w; ++l) t[l] += t[l + w];
+    return t[0];
+  };
+  for (int i = 0; i < 4; ++i)
+    for (int q = 0; q < 4; ++q) {
+      float t[kMaxLanes];
+      for (std::size_t l = 0; l < kMaxLanes; ++l) t[l] = (2.0f * m[i][q][l] - a[i][l]) - b[q][l];
+      ab[i][q] = tree(t);
+      if constexpr (Both) {
+        for (std::size_t l = 0; l < kMaxLanes; ++l) t[l] = (2.0f * m[i][q][l] - b[q][l]) - a[i][l];
+        ba[i][q] = tree(t);
       }
-  std::copy(&r[0][0], &r[0][0] + 16, &ab[0][0]);
-  std::copy(&s[0][0], &s[0][0] + 16, &ba[0][0]);
+    }
 }
 
-void add_weighted_abs_diff(float* acc, const float* a, const float* b, float weight, std::size_t len) {
-#ifdef AFFORD_RELIEFF_AVX2
-  if (simd_enabled()) return add_weighted_abs_diff_avx2(acc, a, b, weight, len);
-#endif
+template <int G>
+void neighbour_sums_portable(const float* zr, const float* const* zq, const float* w, std::size_t nq, std::size_t len,
+                             double* const* out) {
   for (std::size_t f = 0; f < len; ++f) {
-    const float d = std::abs(a[f] - b[f]);
-    acc[f] = acc[f] + weight * d;
+    float acc[G] = {};
+    for (std::size_t q = 0; q < nq; ++q) {
+      const float d = std::abs(zr[f] - zq[q][f]);
+      for (int j = 0; j < G; ++j) acc[j] = acc[j] + w[q * G + j] * d;
+    }
+    for (int j = 0; j < G; ++j) out[j][f] += double(acc[j]);
+  }
+}
+
+// The kernel for G labelings on this CPU (see neighbour_sums_avx512).
+template <int G>
+void neighbour_sums_g(const float* zr, const float* const* zq, const float* w, std::size_t nq, std::size_t len,
+                      double* const* out) {
+#ifdef AFFORD_RELIEFF_AVX2
+  if (detail::relieff_simd() >= 2) return neighbour_sums_avx512<G>(zr, zq, w, nq, len, out);
+  if (detail::relieff_simd() == 1) return neighbour_sums_avx2<G>(zr, zq, w, nq, len, out);
+#endif
+  neighbour_sums_portable<G>(zr, zq, w, nq, len, out);
+}
+
+// At most 8 labelings a call (their sums fill registers); w is nq x g.
+void neighbour_sums_group(std::size_t g, const float* zr, const float* const* zq, const float* w, std::size_t nq,
+                          std::size_t len, double* const* out) {
+  switch (g) {
+    case 1:
+      return neighbour_sums_g<1>(zr, zq, w, nq, len, out);
+    case 2:
+      return neighbour_sums_g<2>(zr, zq, w, nq, len, out);
+    case 3:
+      return neighbour_sums_g<3>(zr, zq, w, nq, len, out);
+    case 4:
+      return neighbour_sums_g<4>(zr, zq, w, nq, len, out);
+    case 5:
+      return neighbour_sums_g<5>(zr, zq, w, nq, len, out);
+    case 6:
+      return neighbour_sums_g<6>(zr, zq, w, nq, len, out);
+    case 7:
+      return neighbour_sums_g<7>(zr, zq, w, nq, len, out);
+    default:
+      return neighbour_sums_g<8>(zr, zq, w, nq, len, out);
   }
 }
 
@@ -327,7 +414,10 @@ std::vector<double> distances(const Normalised<T>& N, const std::vector<std::siz
             }
             float mx[4][4][kMaxLanes], ab[4][4], ba[4][4];
             max_lanes_4x4(a, b, len, mx);
-            l1_from_lanes(mx, sa, sb, ab, ba);
+            if (all)
+              l1_from_lanes<false>(mx, sa, sb, ab, ba);  // every pair here has its lower row in a
+            else
+              l1_from_lanes<true>(mx, sa, sb, ab, ba);
             for (std::size_t r = 0; r < 4 && i + r < i1; ++r)
               for (std::size_t q = 0; q < 4 && j + q < j1; ++q) {
                 const std::size_t col = j + q;
@@ -385,14 +475,15 @@ std::vector<double> neighbour_sums(const Normalised<T>& N, const Pass& pass, std
                                    int threads, ReliefFProgress* progress, DistanceRow distance_row) {
   const std::size_t stride = N.stride, n = pass.candidates.size(), m = pass.samples.size();
   constexpr std::size_t kBlock = 64;
-  constexpr std::size_t kUpdatePanel = 2048;  // features per panel of the updates (8 KB of floats)
   const std::size_t blocks = (m + kBlock - 1) / kBlock;
   std::vector<std::vector<double>> partial(blocks);  // labelings x stride each
   // A sample's work: its neighbours' differences, and (as much again per candidate) their search.
   const std::uint64_t per_sample = std::uint64_t(labelings) * (2 * k * stride + n);
   parallel_for(blocks, threads, [&](std::size_t blk) {
     std::vector<double> w(labelings * stride, 0.0);
-    std::vector<float> acc(std::is_same_v<T, float> ? labelings * stride : 0, 0.0f);
+    std::vector<std::size_t> union_rows;  // float: the neighbours of a group of labelings
+    std::vector<float> union_w;
+    std::vector<const float*> union_z;
     std::vector<double> dr(n);
     std::vector<std::size_t> order(n);
     std::vector<std::vector<std::size_t>> by_class;
@@ -452,18 +543,27 @@ std::vector<double> neighbour_sums(const Normalised<T>& N, const Pass& pass, std
       }
       const T* zr = &N.Z[pass.candidates[r] * stride];
       if constexpr (std::is_same_v<T, float>) {
-        for (std::size_t p = 0; p < stride; p += kUpdatePanel) {
-          const std::size_t len = std::min(kUpdatePanel, stride - p);
-          for (std::size_t l = 0; l < labelings; ++l)
-            for (const auto& [q, weight] : near_of[l])
-              add_weighted_abs_diff(&acc[l * stride + p], zr + p, &N.Z[q * stride + p], static_cast<float>(weight),
-                                    len);
-        }
-        for (std::size_t l = 0; l < labelings; ++l) {  // one instance's sum in float, then into the double total
-          float* a = &acc[l * stride];
-          double* wl = &w[l * stride];
-          for (std::size_t f = 0; f < stride; ++f) wl[f] += double(a[f]);
-          std::fill(a, a + stride, 0.0f);
+        // Every labeling's neighbours, once each, in index order, with their weight in each
+        // labeling (0 where they are none of its neighbours): each labeling's sum runs over its
+        // neighbours in index order whichever others come with it.
+        for (std::size_t l0 = 0; l0 < labelings; l0 += 8) {
+          const std::size_t g = std::min<std::size_t>(8, labelings - l0);
+          union_rows.clear();
+          for (std::size_t l = l0; l < l0 + g; ++l)
+            for (const auto& nw : near_of[l]) union_rows.push_back(nw.first);
+          std::sort(union_rows.begin(), union_rows.end());
+          union_rows.erase(std::unique(union_rows.begin(), union_rows.end()), union_rows.end());
+          union_w.assign(union_rows.size() * g, 0.0f);
+          for (std::size_t l = l0; l < l0 + g; ++l)
+            for (const auto& [q, weight] : near_of[l]) {
+              const std::size_t at = std::lower_bound(union_rows.begin(), union_rows.end(), q) - union_rows.begin();
+              union_w[at * g + (l - l0)] = static_cast<float>(weight);
+            }
+          union_z.resize(union_rows.size());
+          for (std::size_t u = 0; u < union_rows.size(); ++u) union_z[u] = &N.Z[union_rows[u] * stride];
+          double* out[8];
+          for (std::size_t j = 0; j < g; ++j) out[j] = &w[(l0 + j) * stride];
+          neighbour_sums_group(g, zr, union_z.data(), union_w.data(), union_rows.size(), stride, out);
         }
       } else {
         for (std::size_t l = 0; l < labelings; ++l) {
