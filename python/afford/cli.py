@@ -123,10 +123,17 @@ def _learn(args: argparse.Namespace) -> int:
     if args.samples is not None and args.samples < 1:
         raise ValueError(f"--samples must be at least 1, got {args.samples}")
     progress = not args.quiet and (args.progress or sys.stderr.isatty())
+    from afford.learning.search import DEFAULT_CS, DEFAULT_PENALTIES
+
+    try:
+        Cs = tuple(float(v) for v in args.C.split(",")) if args.C else DEFAULT_CS
+    except ValueError as e:
+        raise ValueError(f"--C must be comma-separated numbers, got {args.C!r}") from e
+    penalties = tuple(p.strip() for p in args.penalties.split(",")) if args.penalties else DEFAULT_PENALTIES
     try:
         model, results = learn_repository(repo, behaviours, n_train=args.train, n_test=args.test, n_jobs=args.jobs,
                                           seed=args.seed, compare=compare, progress=progress,
-                                          n_samples=args.samples)
+                                          n_samples=args.samples, Cs=Cs, penalties=penalties)
     except KeyError as e:
         raise ValueError(str(e).strip("'\"")) from e
     out = write_report(model, results, args.out)
@@ -317,6 +324,10 @@ def build_parser() -> argparse.ArgumentParser:
                        help="behaviours whose classifiers are compared, on at most 2,000 training trials "
                             "(default move-forward; 'all' or 'none')")
     learn.add_argument("--no-compare", action="store_true", help="skip the comparison of classifiers")
+    learn.add_argument("--C", metavar="LIST",
+                       help="the SVM's C values the cross-validation tries (default: afford.learning.search.DEFAULT_CS)")
+    learn.add_argument("--penalties", metavar="LIST",
+                       help="the SVM's penalties it tries, l2 and/or l1 (default: search.DEFAULT_PENALTIES)")
     learn.add_argument("--samples", type=int, metavar="M",
                        help="ReliefF samples M trials (Algorithm 2's m; default all, each once)")
     learn.add_argument("--progress", action="store_true",

@@ -175,10 +175,9 @@ class AffordanceClassifier(ClassifierMixin, BaseEstimator):  # type: ignore[misc
             For NaN or infinite features, labels of other than two classes, or bad parameters.
         """
         from sklearn.model_selection import StratifiedKFold
+        from sklearn.utils.multiclass import type_of_target
 
         from afford.learning.relieff import relieff_folds
-
-        from sklearn.utils.multiclass import type_of_target
 
         X, y = validate_data(self, X, y, dtype=[np.float64, np.float32], ensure_min_samples=2)
         check_classification_targets(y)
