@@ -325,7 +325,7 @@ def build_parser() -> argparse.ArgumentParser:
                             "(default move-forward; 'all' or 'none')")
     learn.add_argument("--no-compare", action="store_true", help="skip the comparison of classifiers")
     learn.add_argument("--C", metavar="LIST",
-                       help="the SVM's C values the cross-validation tries (default: afford.learning.search.DEFAULT_CS)")
+                       help="the SVM's C values the cross-validation tries (default: search.DEFAULT_CS)")
     learn.add_argument("--penalties", metavar="LIST",
                        help="the SVM's penalties it tries, l2 and/or l1 (default: search.DEFAULT_PENALTIES)")
     learn.add_argument("--samples", type=int, metavar="M",
