@@ -136,6 +136,7 @@ def _learn(args: argparse.Namespace) -> int:
                                           n_samples=args.samples, Cs=Cs, penalties=penalties)
     except KeyError as e:
         raise ValueError(str(e).strip("'\"")) from e
+    model.info["command"] = " ".join(["afford", *args.argv])
     out = write_report(model, results, args.out)
     print(f"{'behaviour':20s} {'test acc':>9s} {'majority':>9s} {'tau':>8s} {'SVM':>10s} {'relevant':>9s}")
     for name, r in results["behaviours"].items():
@@ -257,6 +258,22 @@ def _bench(args: argparse.Namespace) -> int:
     elif args.readme:
         table.update_readme(args.readme, payload if args.suite == "all" else {args.suite: payload})
         print(f"benchmark table in {args.readme} regenerated")
+    return 0
+
+
+def _docs(args: argparse.Namespace) -> int:
+    from afford import docs
+
+    if args.check:
+        stale = docs.stale(args.readme)
+        if stale:
+            print(f"afford docs: {args.readme}: blocks differ from their results: {', '.join(stale)} "
+                  "(run afford docs to regenerate them)", file=sys.stderr)
+            return 1
+        print(f"{args.readme}: every generated block matches its results")
+        return 0
+    changed = docs.regenerate(args.readme)
+    print(f"{args.readme}: regenerated {', '.join(changed) if changed else 'nothing (all blocks current)'}")
     return 0
 
 
@@ -404,6 +421,11 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument("--agreement", type=int, default=0, metavar="N",
                        help="explore: also check the shortcuts' outcomes against the full simulation over N trials")
     bench.set_defaults(func=_bench)
+
+    doc = sub.add_parser("docs", help="regenerate the README's figures from the committed results they come from")
+    doc.add_argument("--readme", default="README.md", help="the README of a source checkout (default %(default)s)")
+    doc.add_argument("--check", action="store_true", help="only check: exit 1 if a block differs from its results")
+    doc.set_defaults(func=_docs)
     return parser
 
 
@@ -411,6 +433,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``afford`` command."""
     parser = build_parser()
     args = parser.parse_args(argv)
+    args.argv = list(argv) if argv is not None else sys.argv[1:]  # as typed: the models record it
     if getattr(args, "repeats", 1) is not None and getattr(args, "repeats", 1) < 1:
         parser.error("--repeats must be at least 1")
     try:

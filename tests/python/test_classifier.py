@@ -108,10 +108,44 @@ def test_learned_probabilities_are_calibrated_and_saved(tmp_path: Path) -> None:
         AffordanceModel.load(tmp_path / "m", layout)
 
 
-def test_a_model_of_schema_version_1_predicts_but_has_no_probabilities() -> None:
+def test_a_model_of_schema_version_1_predicts_but_has_no_probabilities(tmp_path: Path) -> None:
+    """A model written before calibration (schema version 1: no penalty, C or calibration) loads
+    and predicts as before, and says why it has no probabilities."""
     model = AffordanceModel.load("complex")
-    assert json.loads((AffordanceModel.resolve("complex") / "model.json").read_text())["schema_version"] == 1
-    X = np.zeros((1, model.layout.size), dtype=np.float32)
-    assert set(model.predict(X)) == set(model.behaviours)
+    model.save(tmp_path / "v1")
+    meta = json.loads((tmp_path / "v1" / "model.json").read_text())
+    meta["schema_version"] = 1
+    for entry in meta["behaviours"].values():
+        for key in ("penalty", "C", "calibration"):
+            del entry[key]
+    (tmp_path / "v1" / "model.json").write_text(json.dumps(meta))
+    old = AffordanceModel.load(tmp_path / "v1")
+    X = np.random.default_rng(0).random((3, model.layout.size), dtype=np.float32)
+    assert {k: v.tolist() for k, v in old.predict(X).items()} == {k: v.tolist() for k, v in model.predict(X).items()}
+    assert all(0 <= p.min() and p.max() <= 1 for p in model.predict_proba(X).values())
     with pytest.raises(ValueError, match="schema version 1"):
-        model.predict_proba(X)
+        old.predict_proba(X)
+    meta["schema_version"] = "2"
+    (tmp_path / "v1" / "model.json").write_text(json.dumps(meta))
+    with pytest.raises(ValueError, match="schema version '2', this afford reads versions 1, 2"):
+        AffordanceModel.load(tmp_path / "v1")
+
+
+def test_the_shipped_model_is_what_the_current_code_learns_from_a_stated_store() -> None:
+    """Its metadata names the store's run (afford explore --env complex --trials 3000 --seed 2026)
+    and the command that learned it, no temporary path, and the held-out figures of the README."""
+    folder = AffordanceModel.resolve("complex")
+    text = (folder / "model.json").read_text()
+    meta = json.loads(text)
+    info = meta["info"]
+    assert meta["schema_version"] == 2
+    assert info["store_run"] == {"environment": "complex", "n_trials": 3000, "run_seed": 2026,
+                                 "afford_version": meta["afford_version"]}
+    assert info["command"] == ("afford learn data/complex-3000.zarr --out runs/complex-model --train 2000 "
+                               "--test 1000 --json runs/complex-learn.json --quiet")
+    assert "/tmp" not in text and "/work" not in text and info["store"] == "data/complex-3000.zarr"
+    assert len(info["train"]) == 2000 and len(info["test"]) == 1000 and not set(info["train"]) & set(info["test"])
+    model = AffordanceModel.load("complex")
+    for name, m in model.behaviours.items():
+        assert m.calibration is not None and m.relevant.size <= 0.011 * model.layout.size, name
+        assert info["results"]["behaviours"][name]["n_relevant"] == m.relevant.size

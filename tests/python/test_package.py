@@ -122,3 +122,15 @@ def test_the_readme_learning_scaling_table_is_generated_from_the_committed_bench
     assert [r["n_train"] for r in rows] == [2000, 4000]
     assert all(abs(r["points"]) <= 0.5 for r in rows), rows
     assert {"cores", "cpu", "date"} <= set(results["machine"])
+
+
+def test_every_generated_readme_block_matches_its_results() -> None:
+    """afford docs --check: the README's learning, perceptual-economy and scaling tables are what
+    the shipped model's metadata and bench/results/learn.json generate."""
+    from afford import docs
+
+    assert docs.stale(ROOT / "README.md") == []
+    text = (ROOT / "README.md").read_text()
+    for name in docs.BLOCKS:
+        begin, end = docs.markers(name)
+        assert text.count(begin) == 1 and text.count(end) == 1, name

@@ -101,17 +101,70 @@ def learn_repository(repo: Repository, behaviours: Sequence[str] | None = None, 
                 for name in compared), strict=True))
             results["comparison_s"] = time.perf_counter() - t
             results["comparison_train"] = few.stop
-    model = AffordanceModel(models, info={"store": str(repo.path), "train": train.tolist(), "test": test.tolist(),
-                                          "seed": seed})
+    attrs = repo.attrs
+    model = AffordanceModel(models, info={
+        "store": str(repo.path), "train": train.tolist(), "test": test.tolist(), "seed": seed,
+        # The store's run, enough to make it again (afford explore --env ENV --trials N --seed S).
+        "store_run": {"environment": attrs["trial_config"]["environment"].get("name"), "n_trials": attrs["n_trials"],
+                      "run_seed": attrs["run_seed"], "afford_version": attrs.get("afford_version")}})
     for name in names:
         results["behaviours"][name]["relevant_kinds"] = model.relevant_kinds(name)
         results["behaviours"][name]["relevant_grids"] = len(model.relevant_grids(name))
         results["behaviours"][name]["perceptual_economy"] = model.perceptual_economy(name)
         results["behaviours"][name]["relevant_angles_deg"] = model.relevant_angles(name)
+    # What the held-out trials said of the model, kept with it (the README's learning table).
+    model.info["results"] = {"train": results["train"], "test": results["test"], "behaviours": {
+        name: {k: r[k] for k in ("test_accuracy", "majority_baseline", "tau", "C", "penalty", "n_relevant",
+                                 "share_of_features", "relevant_kinds", "perceptual_economy")}
+        for name, r in results["behaviours"].items()}}
     results["stages"] = stages.as_json()
     results["peak_rss_mb"] = stages.peak_rss_mb()
     results["seconds"] = sum(r["seconds"] for r in results["stages"].values())
     return model, results
+
+
+def learning_table(model: AffordanceModel) -> str:
+    """The README's learning table: each behaviour's held-out accuracy beside the majority class,
+    its tau, SVM and relevant features beside Table 6.2, from the results a model keeps (those of
+    learn_repository), and where the store came from."""
+    info = model.info
+    r = info.get("results")
+    if not r:
+        raise ValueError("the model keeps no learning results (learned before they were kept): relearn it")
+    run = info.get("store_run", {})
+    lines = ["| behaviour | held-out accuracy | majority baseline | τ | SVM | relevant features (thesis Table 6.2) | "
+             "share | distance / φ / θ |", "| --- | --- | --- | --- | --- | --- | --- | --- |"]
+    for name, b in r["behaviours"].items():
+        k = b["relevant_kinds"]
+        lines.append(f"| {name} | {b['test_accuracy']:.1%} | {b['majority_baseline']:.1%} | {b['tau']:.3g} | "
+                     f"{b['penalty'].upper()}, C = {b['C']:g} | {b['n_relevant']} "
+                     f"({THESIS_TABLE_6_2.get(name, (None, '-'))[1]}) | {b['share_of_features']:.2%} | "
+                     f"{k['distance']} / {k['phi']} / {k['theta']} |")
+    accs = [b["test_accuracy"] for b in r["behaviours"].values()]
+    made = (f"`afford explore --env {run.get('environment')} --trials {run.get('n_trials')} --seed "
+            f"{run.get('run_seed')} --out {info.get('store')}`")
+    lines += ["", f"*{r['train']:,} training and {r['test']:,} held-out trials of the {run.get('n_trials', 0):,}-trial "
+              f"store {made}; mean held-out accuracy {np.mean(accs):.1%} (thesis: ~{THESIS_ACCURACY:.0%}); "
+              f"learned by `{info.get('command', 'afford learn')}`.*"]
+    return "\n".join(lines)
+
+
+#: Section 6.2: what move-forward's perception saves at the thesis's three levels.
+THESIS_ECONOMY = {"scan_saved": 0.766, "grids_saved": 0.81, "features_saved": 0.91}
+
+
+def economy_table(model: AffordanceModel, behaviour: str = "move-forward") -> str:
+    """The README's perceptual-economy table of one behaviour, beside the thesis's figures."""
+    e = model.perceptual_economy(behaviour)
+    L = model.layout
+    rows = [("scanner rows", f"{e['scan_rows']} of {L.grid_rows * 2 * L.pixels_per_grid}", e["scan_saved"],
+             THESIS_ECONOMY["scan_saved"]),
+            ("grids computed", f"{e['grids']} of the {e['band_grids']} in that band", e["grids_saved"],
+             THESIS_ECONOMY["grids_saved"]),
+            ("features read", f"{e['features']} of the {e['features_on_grids']} on those grids", e["features_saved"],
+             THESIS_ECONOMY["features_saved"])]
+    return "\n".join(["| level | needed | saved | thesis |", "| --- | --- | --- | --- |"]
+                     + [f"| {a} | {b} | {c:.1%} | {d:.1%} |" for a, b, c, d in rows])
 
 
 def compare_classifiers(X: np.ndarray, y: np.ndarray, Xt: np.ndarray, yt: np.ndarray, relevant: np.ndarray,

@@ -1,0 +1,89 @@
+"""The README's generated blocks: every figure in a block between ``<!-- NAME:begin -->`` and
+``<!-- NAME:end -->`` comes from a committed results file through the generator named here, so
+that ``afford docs`` rewrites them and ``afford docs --check`` (and the tests) fail when a block
+and its results disagree.
+
+======================  ===================================================  ==========================
+block                   results                                              generator
+======================  ===================================================  ==========================
+``bench-learn``         ``bench/results/learn.json`` (``afford bench learn``)  afford.bench.learn.markdown
+``learning``            the shipped model ``python/afford/models/complex``     learning.report.learning_table
+``economy``             the same                                             learning.report.economy_table
+======================  ===================================================  ==========================
+
+``afford docs`` also draws the README's pictures of the shipped model (docs/images/): its relevant
+grids (Figure 6.5), its tau curves and move-forward's grids over a scan of the complex arena.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+from afford.bench.table import block, replace_block
+
+
+def _bench_learn(root: Path) -> str:
+    from afford.bench import learn
+
+    return learn.markdown(json.loads((root / "bench" / "results" / "learn.json").read_text()))
+
+
+def _shipped(root: Path) -> Any:
+    from afford.learning import AffordanceModel
+
+    return AffordanceModel.load(root / "python" / "afford" / "models" / "complex")
+
+
+def _learning(root: Path) -> str:
+    from afford.learning.report import learning_table
+
+    return learning_table(_shipped(root))
+
+
+def _economy(root: Path) -> str:
+    from afford.learning.report import economy_table
+
+    return economy_table(_shipped(root))
+
+
+BLOCKS: dict[str, Callable[[Path], str]] = {"bench-learn": _bench_learn, "learning": _learning, "economy": _economy}
+
+
+def draw_pictures(root: Path) -> list[Path]:
+    """The shipped model's pictures in root/docs/images."""
+    from afford._core import ScannerConfig
+    from afford.learning.report import save_relevant_grids, save_tau_curves
+    from afford.range_images import save_grid_overlay
+    from afford.worlds import load_world
+
+    model, images = _shipped(root), root / "docs" / "images"
+    image = load_world("complex_arena").robot.scan(ScannerConfig())
+    return [save_relevant_grids(model, images / "relevant_grids_complex.png"),
+            save_tau_curves(model, images / "tau_curves_complex.png"),
+            save_grid_overlay(image, model.relevant_grids("move-forward"), images / "grids_move_forward_learned.png")]
+
+
+def markers(name: str) -> tuple[str, str]:
+    return f"<!-- {name}:begin -->", f"<!-- {name}:end -->"
+
+
+def stale(readme: str | Path = "README.md") -> list[str]:
+    """The blocks of the README (in a source checkout: its folder holds bench/ and python/) that
+    differ from what their results generate."""
+    path = Path(readme)
+    return [name for name, make in BLOCKS.items() if block(path, *markers(name)) != make(path.parent)]
+
+
+def regenerate(readme: str | Path = "README.md", pictures: bool = True) -> list[str]:
+    """Rewrites every block from its results, and draws the pictures; returns the names of the
+    blocks that changed."""
+    path = Path(readme)
+    changed = stale(path)
+    for name in changed:
+        replace_block(path, *markers(name), BLOCKS[name](path.parent))
+    if pictures:
+        draw_pictures(path.parent)
+    return changed
