@@ -78,8 +78,12 @@ def run(store: str | Path = DEFAULT_STORE, sizes: Sequence[int] = (2000, 4000, 8
         raise ValueError(f"{store} holds {len(trials)} trials: too few for {max(sizes)} training and {n_test} test "
                          "trials")
     test = np.sort(trials[-n_test:])
+    env = repo.attrs["trial_config"]["environment"].get("name")
     out: dict[str, Any] = {"suite": "learn", "store": str(store), "store_trials": len(trials),
-                           "store_run_seed": repo.attrs.get("run_seed"), "split_seed": seed, "n_test": n_test,
+                           "store_run_seed": repo.attrs.get("run_seed"),
+                           "store_command": f"afford explore --env {env} --trials {repo.n_trials} --seed "
+                                            f"{repo.attrs.get('run_seed')} --out {store}",
+                           "split_seed": seed, "n_test": n_test,
                            "jobs": jobs, "max_share": MAX_SHARE, "machine": machine(), "goals": GOALS,
                            "sizes": [], "unscaled": []}
     for n in sizes:
@@ -137,7 +141,7 @@ def markdown(r: dict[str, Any]) -> str:
                                                              f"{u['unscaled_mean_test_accuracy']:.1%} | "
                                                              f"{u['points']:+.2f} points |" if u else "- | - | - |"))
     lines += ["", f"*`afford bench learn` ({r['date'] if 'date' in r else m['date']}, {m['cores']} cores, {m['cpu']}): "
-              f"`afford learn` on {r['store_trials']:,} complex trials (run seed {r['store_run_seed']}), every size "
+              f"`afford learn` on the {r['store_trials']:,} trials of `{r['store_command']}`, every size "
               f"tested on the same {r['n_test']:,}; goals: {g['n_train']:,} training trials in {g['seconds']:.0f} s "
               f"and {g['peak_rss_mb'] / 1024:.0f} GB, within {g['accuracy_points']} points of the unscaled "
               "computation. Results: [`bench/results/learn.json`](bench/results/learn.json).*"]
