@@ -17,7 +17,6 @@ import time
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
-from typing import Any
 
 _PROC = Path("/proc")
 
@@ -119,10 +118,3 @@ class Stages:
     def peak_rss_mb(self) -> float:
         """The largest of the stages' peaks."""
         return max((r["peak_rss_mb"] for r in self.records.values()), default=0.0)
-
-    def merge(self, other: Any) -> None:
-        """Adds another recorder's stages (times summed, peaks the larger)."""
-        for name, r in other.records.items():
-            mine = self.records.setdefault(name, {"seconds": 0.0, "peak_rss_mb": 0.0})
-            mine["seconds"] += r["seconds"]
-            mine["peak_rss_mb"] = max(mine["peak_rss_mb"], r["peak_rss_mb"])
