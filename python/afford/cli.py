@@ -159,7 +159,8 @@ def _navigate(args: argparse.Namespace) -> int:
         raise ValueError(f"--steps must be at least 1, got {args.steps}")
     heading = None if args.heading_deg.lower() == "none" else float(args.heading_deg)
     results = navigate(args.model, args.world, args.steps, args.out, baseline=args.baseline, seed=args.seed,
-                       heading_deg=heading, video=not args.no_video, progress=not args.quiet)
+                       heading_deg=heading, video=not args.no_video, progress=not args.quiet,
+                       online=not args.no_online)
     print(format_results(results))
     print(f"trajectory picture, video and results written to {args.out}")
     _write_json(args.json, results)
@@ -363,6 +364,8 @@ def build_parser() -> argparse.ArgumentParser:
     nav.add_argument("--heading-deg", default="0", metavar="DEG",
                      help="preferred world heading in degrees, or 'none' for straight on (default 0: +x)")
     nav.add_argument("--no-video", action="store_true", help="skip the MP4 videos")
+    nav.add_argument("--no-online", action="store_true",
+                     help="the learned policy does not learn from the behaviours it called afforded that failed")
     nav.add_argument("--quiet", action="store_true", help="no progress bar")
     nav.add_argument("--json", metavar="PATH", help="also write the results as JSON")
     nav.set_defaults(func=_navigate)

@@ -4,6 +4,7 @@ pictures and video, and `afford navigate`."""
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 from pathlib import Path
@@ -173,3 +174,94 @@ def test_navigate_command(tmp_path: Path, capsys) -> None:  # type: ignore[no-un
     assert r["baseline"]["distance_m"] == base["distance_m"] and r["baseline"]["random_turns"] == base["random_turns"]
     assert main(["navigate", str(tmp_path / "nothing"), "--steps", "2", "--out", str(out)]) == 2
     assert "shipped models: complex" in capsys.readouterr().err
+
+
+def test_the_online_update_changes_the_answer_where_the_robot_failed_and_little_elsewhere(
+        model: AffordanceModel) -> None:
+    """A failed afforded behaviour is experience: the correction puts that scan a margin of 1 on
+    the not-afforded side, a fresh scan of the same place (other noise) stays there, and of other
+    scenes' answers it changes at most 3% (scans of the cluttered room from at least 40 poses);
+    a model saved with its corrections answers the same after loading."""
+    from afford._core import ScannerConfig
+
+    cfg = ScannerConfig()
+    m = model.behaviours["move-forward"]
+    scenes, poses = [], []  # poses: (x, y, yaw) of the robot
+    for k in range(120):  # the robot placed about the room's first metres, facing roughly along it
+        spec = cluttered_room(0)
+        spec.robot = RobotStart(0.5 + 0.025 * k, 0.8 * math.sin(k), 0.35 * math.cos(1.7 * k))
+        try:
+            world = World(spec)
+        except Exception:  # a start inside an object: another place
+            continue
+        scenes.append(model.perceive_scan(world.robot, cfg, ["move-forward"])[1])
+        poses.append((spec.robot.x, spec.robot.y, spec.robot.yaw))
+    assert len(scenes) >= 40
+    X, P = np.stack(scenes), np.array(poses)
+    before = m.predict(X)
+    failed = int(np.flatnonzero(before)[0])  # a scene called afforded: say that it failed there
+    updated = dataclasses.replace(m)
+    assert updated.update(X[failed], afforded=False) == pytest.approx(-1.0)
+    assert not updated.predict(X[failed])[0] and m.predict(X[failed])[0]  # the caller's model is left as it was
+    # The same place scanned again (other noise) is not afforded any more either.
+    spec = cluttered_room(0)
+    spec.robot = RobotStart(*P[failed])
+    again = ScannerConfig()
+    again.seed = 7
+    assert not updated.predict(model.perceive_scan(World(spec).robot, again, ["move-forward"])[1])[0]
+    # Elsewhere in what the robot perceives (scenes whose standardised relevant features differ
+    # from the failed one's by twice the correction radius or more, RMS): each decision moves by
+    # at most exp(-2) of the correction's weight, and at most 3% of those answers change. (Open
+    # floor looks alike wherever it is: nearness is in the percept, not in the room.)
+    Z = (X[:, m.relevant] - m.mean) / m.scale
+    rms = np.sqrt(np.mean((Z - Z[failed]) ** 2, axis=1))
+    elsewhere = rms >= 2 * updated.correction_radius
+    assert elsewhere.sum() >= 30
+    assert updated.correction_weights is not None
+    shift = np.abs(updated.decision(X[elsewhere]) - m.decision(X[elsewhere]))
+    assert np.all(shift <= np.exp(-2) * abs(updated.correction_weights[0]) + 1e-12)
+    assert np.mean(updated.predict(X[elsewhere]) != before[elsewhere]) <= 0.03
+    assert updated.update(X[failed], afforded=False) == pytest.approx(-1.0)  # already right: nothing added
+    assert updated.corrections is not None and len(updated.corrections) == 1
+    # Saved with its correction, it answers the same after loading.
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as folder:
+        saved = AffordanceModel({"move-forward": updated}, model.layout)
+        saved.save(folder)
+        back = AffordanceModel.load(folder).behaviours["move-forward"]
+    np.testing.assert_array_equal(back.decision(X), updated.decision(X))
+
+
+def test_a_repeated_mistake_is_one_in_the_same_place() -> None:
+    from afford.execution.navigator import NavigationRun, Step
+    from afford.execution.policies import Decision
+
+    def step(i: int, x: float, yaw: float, behaviour: str, success: bool) -> Step:
+        path = np.array([[x, 0.0, yaw], [x + 0.01, 0.0, yaw]])
+        return Step(i, Decision(behaviour), behaviour, success, path, [], {}, {})
+
+    run = NavigationRun("affordances", steps=[
+        step(0, 1.0, 0.0, "move-forward", False),
+        step(1, 1.05, 0.1, "move-forward", False),   # 5 cm and 6 degrees away: the same place
+        step(2, 1.05, 0.1, "turn-left", False),      # another behaviour
+        step(3, 1.5, 0.0, "move-forward", False),    # 50 cm on
+        step(4, 1.0, 1.0, "move-forward", False),    # facing 57 degrees away
+        step(5, 1.0, 0.0, "move-forward", True),     # no mistake
+    ])
+    m = run.metrics()
+    assert m["wrong_predictions"] == m["stalls"] == 5 and m["repeated_wrong_predictions"] == 1
+
+
+def test_the_learned_policy_learns_from_its_failures_on_its_own_copy(model: AffordanceModel) -> None:
+    world = World(cluttered_room(0))
+    policy = AffordancePolicy(model)
+    run = Navigator(world, policy, Motivation.towards(0), seed=0).navigate(30)
+    m = run.metrics()
+    assert m["online_updates"] == policy.updates == m["wrong_predictions"] > 0
+    corrected = {n: len(b.corrections) for n, b in policy.model.behaviours.items() if b.corrections is not None}
+    assert sum(corrected.values()) == m["wrong_predictions"] and all(s.learned == s.stalled for s in run.steps)
+    assert all(b.corrections is None for b in model.behaviours.values())  # the caller's model learned nothing
+    fixed = AffordancePolicy(model, online=False)
+    Navigator(World(cluttered_room(0)), fixed, Motivation.towards(0), seed=0).navigate(5)
+    assert fixed.updates == 0 and fixed.model is model

@@ -45,6 +45,7 @@ class Step:
     touched: list[str]               # objects the robot touched
     moved: dict[str, float]          # objects that moved more than 1 cm in this step, by how much (m)
     object_poses: dict[str, Pose]    # every portable object's pose after the step
+    learned: bool = False            # whether the policy learned from what the behaviour did
 
     @property
     def random_turn(self) -> bool:
@@ -98,6 +99,24 @@ class NavigationRun:
                 out[name] = d
         return out
 
+    def repeated_wrong(self, radius: float = 0.15, angle: float = math.radians(20)) -> int:
+        """Wrong predictions (stalls) of a behaviour that began within ``radius`` (m) and ``angle``
+        (rad) of where the same behaviour had been wrongly predicted before: the same mistake in
+        the same place."""
+        seen: dict[str, list[npt.NDArray[np.float64]]] = {}
+        repeats = 0
+        for s in self.steps:
+            if not s.stalled:
+                continue
+            start = s.path[0]
+            for other in seen.get(s.behaviour, []):
+                turn = abs((start[2] - other[2] + math.pi) % (2 * math.pi) - math.pi)
+                if math.hypot(*(start[:2] - other[:2])) < radius and turn < angle:
+                    repeats += 1
+                    break
+            seen.setdefault(s.behaviour, []).append(start)
+        return repeats
+
     def stuck(self, window: int = 10, radius: float = 0.3) -> bool:
         """Whether the robot ended the run hemmed in: its last ``window`` steps all ended within
         ``radius`` (m) of where they began."""
@@ -124,6 +143,9 @@ class NavigationRun:
             "progress_m": self.progress(),
             "steps": len(self.steps),
             "stalls": sum(s.stalled for s in self.steps),
+            "wrong_predictions": sum(s.stalled for s in self.steps),
+            "repeated_wrong_predictions": self.repeated_wrong(),
+            "online_updates": sum(s.learned for s in self.steps),
             "random_turns": sum(s.random_turn for s in self.steps),
             "pushed": sum(label(n) in PUSHABLE_LABELS for n in pushed),
             "pushed_objects": {n: {"label": label(n, "unlabelled"), "moved_m": m} for n, m in sorted(pushed.items())},
@@ -214,10 +236,11 @@ class Navigator:
             d = float(np.linalg.norm(np.asarray(after[n].position) - np.asarray(before[n].position)))
             if d > 0.01:
                 moved[n] = d
-        step = Step(index=index, decision=decision, behaviour=behaviour.name,
-                    success=True if decision.behaviour is None else bool(outcome.success),
+        success = True if decision.behaviour is None else bool(outcome.success)
+        learned = decision.behaviour is not None and self.policy.learn(decision.behaviour, success)
+        step = Step(index=index, decision=decision, behaviour=behaviour.name, success=success,
                     path=np.array(outcome.path, dtype=np.float64), touched=list(outcome.touched), moved=moved,
-                    object_poses=after)
+                    object_poses=after, learned=learned)
         self.run.steps.append(step)
         return step
 

@@ -12,6 +12,7 @@
 from __future__ import annotations
 
 import copy
+import dataclasses
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -49,6 +50,10 @@ class Policy(Protocol):
         """The first behaviour of ``ranked`` the surroundings afford (scanner noise seeded by ``seed``)."""
         ...
 
+    def learn(self, behaviour: str, succeeded: bool) -> bool:
+        """What the last chosen behaviour then did; returns whether the policy learned from it."""
+        ...
+
 
 def _scanner(base: ScannerConfig | None, seed: int) -> ScannerConfig:
     """The policy's scanner config (default: Kurt3D's) with the step's noise seed."""
@@ -58,13 +63,25 @@ def _scanner(base: ScannerConfig | None, seed: int) -> ScannerConfig:
 
 
 class AffordancePolicy:
-    """Perceives each behaviour's affordance with its learned relevant features only."""
+    """Perceives each behaviour's affordance with its learned relevant features only.
+
+    With ``online`` (the default), a behaviour it called afforded that then failed is experience:
+    its model gains a correction centred on the features of the scan it acted on
+    (BehaviourModel.update), so that scenes like it are no longer called afforded and others keep
+    their answers. The policy learns on its own copy of the model; the thesis's execution mode did
+    not learn (its future work)."""
 
     name = "affordances"
 
-    def __init__(self, model: AffordanceModel, scanner: ScannerConfig | None = None) -> None:
-        self.model = model
+    def __init__(self, model: AffordanceModel, scanner: ScannerConfig | None = None, online: bool = True) -> None:
+        # Learning replaces a behaviour model's corrections (never writes into them), so copies of
+        # the behaviour models keep the caller's model as it was.
+        self.model = AffordanceModel({n: dataclasses.replace(m) for n, m in model.behaviours.items()}, model.layout,
+                                     model.info) if online else model
         self.scanner = scanner
+        self.online = online
+        self.updates = 0
+        self._last: tuple[str, npt.NDArray[np.float32]] | None = None  # the chosen behaviour, its features
         # What one question about each behaviour perceives: beam rows, grids, features.
         self._cost: dict[str, tuple[int, int, int]] = {}
         for name, m in model.behaviours.items():
@@ -79,7 +96,8 @@ class AffordancePolicy:
         for b in ranked:
             if b.name not in self.model.behaviours:
                 continue
-            afforded = self.model.predict_scan(robot, _scanner(self.scanner, seed), [b.name])[b.name]
+            answers, seen = self.model.perceive_scan(robot, _scanner(self.scanner, seed), [b.name])
+            afforded = answers[b.name]
             d.answers[b.name] = afforded
             rows, grids, features = self._cost[b.name]
             d.rows += rows
@@ -90,8 +108,18 @@ class AffordancePolicy:
             d.full_features += layout.size
             if afforded:
                 d.behaviour = b.name
+                self._last = (b.name, seen)
                 break
         return d
+
+    def learn(self, behaviour: str, succeeded: bool) -> bool:
+        """A failure of the behaviour it last called afforded updates that behaviour's model."""
+        if not self.online or self._last is None or self._last[0] != behaviour or succeeded:
+            return False
+        self.model.behaviours[behaviour].update(self._last[1], afforded=False)
+        self.updates += 1
+        self._last = None
+        return True
 
 
 class ObstacleAvoidance:
@@ -158,3 +186,7 @@ class ObstacleAvoidance:
                 d.behaviour = b.name
                 break
         return d
+
+    def learn(self, behaviour: str, succeeded: bool) -> bool:
+        """Geometry does not learn."""
+        return False

@@ -102,7 +102,7 @@ def save_video(path: str | Path, objects: Sequence[ObjectSpec], run: NavigationR
 
 
 def _navigation_run(policy: str, model: str, world: str, steps: int, seed: int, heading_deg: float | None,
-                    progress: bool, bar_position: int | None = None) -> NavigationRun:
+                    progress: bool, bar_position: int | None = None, online: bool = True) -> NavigationRun:
     """One run of navigate: the learned policy ("learned") or the baseline ("baseline")."""
     from afford._core import World
     from afford.execution.motivation import Motivation
@@ -112,20 +112,22 @@ def _navigation_run(policy: str, model: str, world: str, steps: int, seed: int, 
     from afford.worlds import load_world
 
     first = load_world(world)
-    chosen: Policy = AffordancePolicy(AffordanceModel.load(model)) if policy == "learned" else ObstacleAvoidance()
+    chosen: Policy = (AffordancePolicy(AffordanceModel.load(model), online=online) if policy == "learned"
+                      else ObstacleAvoidance())
     motivation = Motivation.forward() if heading_deg is None else Motivation.towards(heading_deg)
     nav = Navigator(World(first.spec(), first.robot.description), chosen, motivation, seed=seed)
     return nav.navigate(steps, progress=progress, bar_position=bar_position)
 
 
 def navigate(model: str | Path, world: str | Path, steps: int, out: str | Path, baseline: bool = False,
-             seed: int = 0, heading_deg: float | None = 0.0, video: bool = True, progress: bool = True
-             ) -> dict[str, object]:
+             seed: int = 0, heading_deg: float | None = 0.0, video: bool = True, progress: bool = True,
+             online: bool = True) -> dict[str, object]:
     """``afford navigate``: the learned policy (and, with ``baseline``, the obstacle-avoidance
     baseline from the same start) for ``steps`` steps in a world; writes trajectory.png,
     navigation.mp4 (and baseline.mp4), results.json; returns the results.
 
-    ``heading_deg`` is the motivation's preferred world heading (None: straight on)."""
+    ``heading_deg`` is the motivation's preferred world heading (None: straight on); ``online``
+    lets the learned policy learn from its failed choices (AffordancePolicy)."""
     import json
     import os
     from concurrent.futures import ProcessPoolExecutor
@@ -139,7 +141,7 @@ def navigate(model: str | Path, world: str | Path, steps: int, out: str | Path, 
     folder = Path(out)
     folder.mkdir(parents=True, exist_ok=True)
     policies = ["learned", "baseline"] if baseline else ["learned"]
-    jobs = [(p, str(model), str(world), steps, seed, heading_deg, progress, k if baseline else None)
+    jobs = [(p, str(model), str(world), steps, seed, heading_deg, progress, k if baseline else None, online)
             for k, p in enumerate(policies)]
     if len(jobs) > 1 and (os.cpu_count() or 1) > 1:
         # The two runs share nothing: each on a process of its own.
@@ -163,7 +165,9 @@ def navigate(model: str | Path, world: str | Path, steps: int, out: str | Path, 
 def format_results(r: dict[str, object]) -> str:
     """The navigation figures as a small table, the baseline beside the learned policy."""
     keys = [("progress_m", "progress along the heading (m)"), ("distance_m", "distance travelled (m)"),
-            ("steps", "steps"), ("stalls", "stalls after an afforded choice"), ("random_turns", "random turns"),
+            ("steps", "steps"), ("stalls", "stalls after an afforded choice"),
+            ("repeated_wrong_predictions", "of them repeating a mistake in its place"),
+            ("online_updates", "online updates of the model"), ("random_turns", "random turns"),
             ("pushed", "spheres and lying cylinders pushed"),
             ("blocking_contacts", "contacts with boxes, upright cylinders, walls"), ("stuck", "stuck at the end"),
             ("scan_rows_saved", "scan rows saved"), ("features_saved", "features saved")]

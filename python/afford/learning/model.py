@@ -44,10 +44,46 @@ class BehaviourModel:
     # folds; None for a model of schema version 1, which predicts but has no probabilities.
     calibration: tuple[float, float] | None = None
 
-    def decision(self, features: npt.NDArray[Any]) -> npt.NDArray[np.float64]:
-        """Signed distance to the SVM's hyperplane (> 0: afforded) for full feature vectors (n, d) or (d,)."""
+    # Experience from execution (update): scenes where the behaviour did otherwise than the SVM
+    # said, as standardised relevant features (m, n), and each one's weight in the decision.
+    corrections: npt.NDArray[np.float64] | None = None
+    correction_weights: npt.NDArray[np.float64] | None = None
+    # How near (RMS difference per standardised feature) a scene must be to a remembered one for
+    # its correction to count fully: a re-scan of the same place differs by about 0.17, a place
+    # 10 cm or 10 degrees away by 0.3-0.5, one 50 cm away by 1.1 (move-forward, the cluttered room).
+    correction_radius: float = 0.3
+
+    def _standardised(self, features: npt.NDArray[Any]) -> npt.NDArray[np.float64]:
         X = np.atleast_2d(np.asarray(features, dtype=np.float64))[:, self.relevant]
-        return np.asarray(((X - self.mean) / self.scale) @ self.coef + self.intercept)
+        return np.asarray((X - self.mean) / self.scale)
+
+    def decision(self, features: npt.NDArray[Any]) -> npt.NDArray[np.float64]:
+        """Signed distance to the SVM's hyperplane (> 0: afforded) for full feature vectors (n, d)
+        or (d,), plus the corrections learned in execution near the scenes they came from."""
+        X = self._standardised(features)
+        f = X @ self.coef + self.intercept
+        if self.corrections is not None and self.correction_weights is not None and len(self.corrections):
+            d2 = ((X[:, None, :] - self.corrections[None, :, :]) ** 2).sum(axis=2)
+            f = f + np.exp(-d2 / (2 * self.correction_radius ** 2 * X.shape[1])) @ self.correction_weights
+        return np.asarray(f)
+
+    def update(self, features: npt.NDArray[Any], afforded: bool) -> float:
+        """Learns from one experience in execution: the features of the scan a behaviour was chosen
+        on, and whether it then succeeded. Where the decision there was not already a margin of 1
+        on the right side, a correction centred on this scene is added whose weight brings it to
+        exactly that margin; it fades with the distance from the scene (a Gaussian of width
+        correction_radius per standardised feature), so that the same mistake in the same place is
+        not made again while the answers elsewhere stay what they were. The SVM itself is left as
+        it was. Returns the new decision here.
+        """
+        x = self._standardised(features)
+        y = 1.0 if afforded else -1.0
+        f = float(self.decision(features)[0])
+        if y * f < 1.0 - 1e-9:  # a margin short of 1 (not by rounding alone)
+            self.corrections = x if self.corrections is None else np.vstack([self.corrections, x])
+            prior = self.correction_weights if self.correction_weights is not None else np.zeros(0)
+            self.correction_weights = np.append(prior, y - f)
+        return float(self.decision(features)[0])
 
     def predict(self, features: npt.NDArray[Any]) -> npt.NDArray[np.bool_]:
         return np.asarray(self.decision(features) > 0)
@@ -124,6 +160,10 @@ class AffordanceModel(Perception):
                                         "cv_curve": m.cv_curve}
             for key in ("relevant", "mean", "scale", "coef", "weights"):
                 arrays[f"b{k}_{key}"] = getattr(m, key)
+            if m.corrections is not None and m.correction_weights is not None and len(m.corrections):
+                meta["behaviours"][name]["correction_radius"] = m.correction_radius
+                arrays[f"b{k}_corrections"] = m.corrections
+                arrays[f"b{k}_correction_weights"] = m.correction_weights
         (out / "model.json").write_text(json.dumps(meta, indent=1))
         plain: dict[str, Any] = arrays  # numbers only: load() reads with allow_pickle=False
         np.savez(out / "model.npz", **plain)
@@ -227,4 +267,15 @@ class AffordanceModel(Perception):
                     weights=arr["weights"].astype(np.float64), cv_curve=list(b.get("cv_curve", [])),
                     penalty=str(penalty), C=float(C),
                     calibration=(float(calibration[0]), float(calibration[1])) if calibration else None)
+                if f"b{k}_corrections" in npz:  # experience from execution (BehaviourModel.update)
+                    corr, cw = npz[f"b{k}_corrections"], npz.get(f"b{k}_correction_weights")
+                    radius = b.get("correction_radius")
+                    if (cw is None or corr.ndim != 2 or corr.shape != (cw.size, n) or not np.isfinite(corr).all()
+                            or not np.isfinite(cw).all() or not isinstance(radius, (int, float)) or not radius > 0):
+                        raise ValueError(f"behaviour {name!r} in {folder}: expected corrections ({n} standardised "
+                                         "features each), one finite weight per correction and a positive "
+                                         "correction_radius")
+                    m = behaviours[name]
+                    m.corrections, m.correction_weights = corr.astype(np.float64), cw.astype(np.float64)
+                    m.correction_radius = float(radius)
         return cls(behaviours, layout, meta.get("info", {}))

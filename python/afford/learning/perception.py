@@ -103,6 +103,12 @@ class Perception:
         behaviours' band, features are computed only on their grids, and only relevant features
         reach each SVM. Gives exactly what a full scan and full features would (same noise seed).
         """
+        return self.perceive_scan(robot, config, behaviours)[0]
+
+    def perceive_scan(self, robot: Robot, config: ScannerConfig | None = None,
+                      behaviours: list[str] | None = None) -> tuple[dict[str, bool], Any]:
+        """predict_scan's answers, and the feature vector they came from (full layout size; only
+        the behaviours' grids computed, the rest 0)."""
         names = behaviours if behaviours is not None else list(self.behaviours)
         cfg = copy.copy(config) if config is not None else ScannerConfig()  # theirs is left as it was
         begin, end = self.scan_band(names)
@@ -114,4 +120,4 @@ class Perception:
         full = np.zeros(self.layout.size, dtype=np.float32)  # only the computed grids are filled
         for k, g in enumerate(grids):
             full[g * per:(g + 1) * per] = values[k * per:(k + 1) * per]
-        return {name: bool(self.behaviours[name].predict(full)[0]) for name in names}
+        return {name: bool(self.behaviours[name].predict(full)[0]) for name in names}, full
