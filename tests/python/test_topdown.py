@@ -41,7 +41,7 @@ def test_sphere_footprint_is_its_circle() -> None:
 
 def test_demo_picture(tmp_path: Path) -> None:
     out = tmp_path / "paths.png"
-    assert main(["demo", "--picture", str(out)]) == 0
+    assert main(["demo", "--only-behaviours", "--picture", str(out)]) == 0  # nothing written beside the tests
     data = out.read_bytes()
     assert data[:8] == b"\x89PNG\r\n\x1a\n"
     width, height = int.from_bytes(data[16:20], "big"), int.from_bytes(data[20:24], "big")
