@@ -175,8 +175,17 @@ def test_learn_command_on_an_exploration_store(tmp_path: Path, capsys) -> None: 
     out_json = tmp_path / "learn.json"
     assert main(["learn", str(store), "--out", str(tmp_path / "model"), "--behaviours", "move-forward",
                  "--train", "44", "--json", str(out_json)]) == 0
-    r = json.loads(out_json.read_text())["behaviours"]["move-forward"]
-    assert {"test_accuracy", "majority_baseline", "tau", "n_relevant"} <= set(r)
+    results = json.loads(out_json.read_text())
+    r = results["behaviours"]["move-forward"]
+    assert {"test_accuracy", "majority_baseline", "tau", "n_relevant", "C", "penalty"} <= set(r)
+    # Each stage's seconds and peak memory: the learning stages at least hold the 44 training
+    # trials' features (44 x 35,100 float32, 6 MB) beside the interpreter.
+    stages = results["stages"]
+    assert list(stages) == ["read", "relieff", "search", "final_fit", "test", "comparison"]
+    assert all(v["seconds"] > 0 and v["peak_rss_mb"] > 44 * D * 4 / 2**20 for v in stages.values())
+    assert results["seconds"] == pytest.approx(sum(v["seconds"] for v in stages.values()))
+    assert results["peak_rss_mb"] == max(v["peak_rss_mb"] for v in stages.values())
+    assert results["comparison_train"] == 44
     assert r["test_accuracy"] >= r["majority_baseline"]
     comparison = json.loads(out_json.read_text())["svm_comparison"]["move-forward"]
     assert len(comparison) == 5 and all(0 <= c["test_accuracy"] <= 1 for c in comparison.values())
