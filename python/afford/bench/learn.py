@@ -2,13 +2,14 @@
 complex store, every size tested on the same 2,000 held-out trials, with the seconds and peak
 memory of each stage; and, side by side at the smaller sizes, the unscaled computation.
 
-The unscaled computation is the learning as it was before it was made to scale: the same ReliefF
-weights (to rounding; the shared distance pass is checked against separate passes by the tests),
-and a tau grid reaching the top 10% of the positively weighted features rather than stopping at
-the thesis's 1.1%, so that every fold fits SVMs on up to a few thousand features.
+The unscaled computation is the same learning without what bounds its cost: the same ReliefF
+weights (to rounding; the shared distance pass is checked against separate passes by the tests)
+and the same SVM candidates, with a tau grid reaching the top 10% of the positively weighted
+features, as before this version, rather than stopping at the thesis's 1.1%, so that every fold
+fits SVMs on up to a few thousand features.
 
-The store is made if it is missing: 10,000 complex trials of run seed 2026 (about 7 minutes on
-two cores); the figures name it and the machine they were measured on.
+The store is made if it is missing: 10,000 complex trials of run seed 2026; the figures name it
+and the machine they were measured on.
 """
 
 from __future__ import annotations
