@@ -183,9 +183,8 @@ def _points(ours: float | None, theirs: float | None) -> str:
 
 def report_markdown(folder: str | Path, r: dict[str, Any]) -> str:
     """The report of a reproduction's results (figures referred to by paths relative to folder)."""
-    from afford.experiments.generalisation import THESIS_TABLE_6_4, accuracy_grid
-    from afford.exploration.runner import THESIS_TABLE_6_3
-    from afford.learning.report import THESIS_ACCURACY
+    from afford import thesis
+    from afford.experiments.generalisation import accuracy_grid
 
     sizes = r["sizes"]
     sec = r["seconds"]
@@ -213,34 +212,36 @@ def report_markdown(folder: str | Path, r: dict[str, Any]) -> str:
           "Move-forward success per category in the simple environment:", "",
           "| category | afford | thesis (Table 6.3) | difference |", "| --- | --- | --- | --- |"]
     by = r["simple_exploration"].get("by_category", {})
-    for cat, thesis in THESIS_TABLE_6_3.items():
+    for cat, theirs in thesis.TABLE_6_3.items():
         ours = by.get(cat, {}).get("move_forward_success")
-        L.append(f"| {cat} | {_pct(ours)} | {_pct(thesis)} | {_points(ours, thesis)} |")
+        L.append(f"| {cat} | {_pct(ours)} | {_pct(theirs)} | {_points(ours, theirs)} |")
     L += ["", "Success rate per behaviour in the complex environment: " + ", ".join(
         f"{k} {_pct(v)}" for k, v in r["complex_exploration"]["success_rate"].items()), ""]
 
     learning = r["learning"]
     L += [f"## Learning (Figure 6.2, Table 6.2): {learning['train']} train, {learning['test']} test trials", "",
-          "| behaviour | test accuracy | thesis (~94%) | difference | majority baseline | tau (thesis) | "
-          "relevant features (thesis) | share (thesis: <= 1.1%) |", "| --- | --- | --- | --- | --- | --- | --- | --- |"]
+          f"| behaviour | test accuracy | thesis (~{thesis.ACCURACY:.0%}) | difference | majority baseline | "
+          f"tau (thesis) | relevant features (thesis) | share (thesis: <= {thesis.MAX_SHARE:.1%}) |",
+          "| --- | --- | --- | --- | --- | --- | --- | --- |"]
     for name, b in learning["behaviours"].items():
-        L.append(f"| {name} | {_pct(b['test_accuracy'])} | {_pct(THESIS_ACCURACY)} | "
-                 f"{_points(b['test_accuracy'], THESIS_ACCURACY)} | {_pct(b['majority_baseline'])} | "
+        L.append(f"| {name} | {_pct(b['test_accuracy'])} | {_pct(thesis.ACCURACY)} | "
+                 f"{_points(b['test_accuracy'], thesis.ACCURACY)} | {_pct(b['majority_baseline'])} | "
                  f"{b['tau']:.3g} ({b['thesis_tau']}) | {b['n_relevant']} ({b['thesis_n_relevant']}) | "
                  f"{b['share_of_features']:.2%} |")
     e = learning["behaviours"].get("move-forward", {}).get("perceptual_economy")
     if e:
         L += ["", "Perceptual economy of move-forward (section 6.2):", "",
               "| level | afford | thesis | difference |", "| --- | --- | --- | --- |",
-              f"| scanning saved | {_pct(e['scan_saved'])} | 76.6% | {_points(e['scan_saved'], 0.766)} |",
-              f"| grids saved | {_pct(e['grids_saved'])} | 81% | {_points(e['grids_saved'], 0.81)} |",
-              f"| features saved | {_pct(e['features_saved'])} | 91% | {_points(e['features_saved'], 0.91)} |"]
+              *(f"| {label} saved | {_pct(e[key])} | {_pct(thesis.ECONOMY[key])} | "
+                f"{_points(e[key], thesis.ECONOMY[key])} |"
+                for label, key in (("scanning", "scan_saved"), ("grids", "grids_saved"),
+                                   ("features", "features_saved")))]
     L += ["", "![Relevant grids per behaviour (Figure 6.5)](learning/relevant_grids.png)", "",
           "![Cross-validated accuracy against tau (Figures 6.3, 6.4)](learning/tau_curves.png)", ""]
 
     g = r["generalisation"]
     grid = accuracy_grid(g)
-    thesis_grid = np.asarray(THESIS_TABLE_6_4, dtype=float)
+    thesis_grid = np.asarray(thesis.TABLE_6_4, dtype=float)
     ok = np.isfinite(grid)
     L += ["## Generalisation (Table 6.4)", "",
           f"Mean absolute difference from the thesis over {int(ok.sum())} cells: "

@@ -12,6 +12,7 @@ import pytest
 from sklearn.model_selection import GridSearchCV, StratifiedKFold, cross_val_score
 from sklearn.utils.estimator_checks import parametrize_with_checks
 
+from afford import thesis
 from afford._core import FeatureLayout
 from afford.learning import AffordanceClassifier, AffordanceModel, learn_behaviours
 from afford.learning.classifier import SELECTION_TOL, platt_scaling, sigmoid_probability
@@ -147,5 +148,5 @@ def test_the_shipped_model_is_what_the_current_code_learns_from_a_stated_store()
     assert len(info["train"]) == 2000 and len(info["test"]) == 1000 and not set(info["train"]) & set(info["test"])
     model = AffordanceModel.load("complex")
     for name, m in model.behaviours.items():
-        assert m.calibration is not None and m.relevant.size <= 0.011 * model.layout.size, name
+        assert m.calibration is not None and m.relevant.size <= thesis.MAX_SHARE * model.layout.size, name
         assert info["results"]["behaviours"][name]["n_relevant"] == m.relevant.size

@@ -13,11 +13,11 @@ import pytest
 import afford
 from afford import ObjectSpec, RobotStart, World, WorldSpec
 from afford.exploration import random_object
+from afford.thesis import TABLE_6_3
 
 FRONT = 0.225  # m, Kurt3D's front face ahead of its centre
 AHEAD = 0.40   # m, Table 6.1: the object 40 cm from the robot body, at angle 0
 FORWARD = afford.behaviour_named("move-forward")
-THESIS_TABLE_6_3 = {"box": 0.00, "sphere": 1.00, "upright-cylinder": 0.00, "lying-cylinder": 0.53}
 SAMPLES = 60
 
 
@@ -38,14 +38,14 @@ def success_rate(category: str, seed: int = 0) -> tuple[float, list[afford.Outco
 
 @pytest.fixture(scope="module")
 def rates() -> dict[str, tuple[float, list[afford.Outcome]]]:
-    return {c: success_rate(c) for c in THESIS_TABLE_6_3}
+    return {c: success_rate(c) for c in TABLE_6_3}
 
 
 def test_table_6_3_success_rates(rates: dict[str, tuple[float, list[afford.Outcome]]], report: list[str]) -> None:
     report.append(f"move-forward success in the simple environment, {SAMPLES} seeds per category:")
     report.append(f"  {'category':18s} {'afford':>7s} {'thesis Table 6.3':>17s}")
     for category, (rate, _) in rates.items():
-        report.append(f"  {category:18s} {rate:7.0%} {THESIS_TABLE_6_3[category]:17.0%}")
+        report.append(f"  {category:18s} {rate:7.0%} {TABLE_6_3[category]:17.0%}")
     assert rates["sphere"][0] >= 0.95
     assert rates["box"][0] <= 0.05
     assert rates["upright-cylinder"][0] <= 0.05
@@ -82,7 +82,7 @@ def test_lying_cylinder_rolls_across_its_axis_and_blocks_along_it(diameter: floa
 
 def test_same_material_for_every_category() -> None:
     rng = random.Random(1)
-    specs = [simple_object(c, rng) for c in THESIS_TABLE_6_3]
+    specs = [simple_object(c, rng) for c in TABLE_6_3]
     assert {s.density for s in specs} == {afford.CONCRETE_DENSITY}
     assert {s.friction for s in specs} == {afford.OBJECT_FRICTION}
 

@@ -17,17 +17,9 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from afford import thesis
 from afford.exploration import CATEGORIES, Repository
 from afford.learning import learn_behaviour
-
-#: Table 6.4 of the thesis: accuracy (%) of each training case (rows, in its order) on the test
-#: objects box, sphere, upright cylinder, lying cylinder (columns).
-THESIS_TABLE_6_4 = [
-    [100, 0, 100, 53.4], [100, 0, 100, 53.4], [0, 100, 0, 46.6], [100, 0, 100, 53.3],
-    [100, 83.8, 100, 94.7], [100, 100, 100, 86.4], [100, 0, 100, 53.4], [100, 83.8, 100, 95.6],
-    [99.2, 100, 100, 85.9], [100, 100, 100, 93.8], [100, 83.8, 100, 94.7], [100, 100, 100, 86.4],
-    [100, 100, 100, 95.6], [100, 83.8, 100, 95.6], [100, 100, 100, 94.7], [100, 100, 100, 94.7],
-]
 
 
 def training_cases() -> list[tuple[str, ...]]:
@@ -91,7 +83,7 @@ def run(repo: Repository, behaviour: str = "move-forward", seed: int = 0, cv: in
     return {"behaviour": behaviour, "categories": list(CATEGORIES), "store": str(repo.path),
             "test_sizes": {c: len(test[c]) for c in CATEGORIES},
             "success_rate": {c: float(np.mean(y[test[c]])) for c in CATEGORIES}, "cases": cases,
-            "thesis": THESIS_TABLE_6_4}
+            "thesis": thesis.TABLE_6_4}
 
 
 def accuracy_grid(result: dict[str, Any]) -> npt.NDArray[np.float64]:
@@ -106,10 +98,10 @@ def format_table(result: dict[str, Any]) -> str:
     cats = result["categories"]
     lines = [f"{'case':>4s}  {'trained on':34s}" + "".join(f"{short[c]:>15s}" for c in cats)]
     grid = accuracy_grid(result)
-    for k, (case, thesis) in enumerate(zip(result["cases"], result["thesis"], strict=True)):
+    for k, (case, theirs) in enumerate(zip(result["cases"], result["thesis"], strict=True)):
         names = ", ".join(short[c] for c in case["train"]) or "(nothing)"
         ours = [f"{v:.1f}" if np.isfinite(v) else "-" for v in grid[k]]
-        cells = "".join(f"{f'{ours[j]} / {thesis[j]:g}':>15s}" for j in range(len(cats)))
+        cells = "".join(f"{f'{ours[j]} / {theirs[j]:g}':>15s}" for j in range(len(cats)))
         lines.append(f"{k + 1:>4d}  {names:34s}{cells}")
     lines.append("cells: afford / thesis accuracy (%)")
     return "\n".join(lines)

@@ -9,7 +9,7 @@ from afford.exploration.environments import (
     random_object,
 )
 from afford.exploration.repository import Repository
-from afford.exploration.runner import THESIS_TABLE_6_3, RunSummary, format_summary, run_trials
+from afford.exploration.runner import RunSummary, format_summary, run_trials
 from afford.exploration.trial import TrialConfig, TrialResult, behaviours, run_trial, trial_seed
 
 __all__ = [
@@ -20,7 +20,6 @@ __all__ = [
     "random_object",
     "Repository",
     "RunSummary",
-    "THESIS_TABLE_6_3",
     "format_summary",
     "run_trials",
     "TrialConfig",

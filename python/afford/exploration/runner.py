@@ -23,6 +23,7 @@ import numpy as np
 from afford._core import RobotDescription
 from afford.exploration.repository import Repository
 from afford.exploration.trial import TrialConfig, TrialResult, behaviours, run_trial
+from afford.thesis import TABLE_6_3
 
 #: Environment variable of the crash tests: "CHUNK:ARRAY" makes the writer kill its process group
 #: right after writing ARRAY of chunk CHUNK (before the commit).
@@ -174,8 +175,6 @@ def summarise(repo: Repository, summary: RunSummary) -> None:
                                         "trials": int(mask.sum())}
 
 
-#: Table 6.3 of the thesis: move-forward success per category in the simple environment.
-THESIS_TABLE_6_3 = {"box": 0.00, "sphere": 1.00, "upright-cylinder": 0.00, "lying-cylinder": 0.53}
 
 
 def format_summary(s: RunSummary) -> str:
@@ -191,7 +190,7 @@ def format_summary(s: RunSummary) -> str:
         lines.append("move-forward success per category, beside the thesis's Table 6.3:")
         lines.append(f"{'category':20s} {'afford':>8s} {'thesis':>8s} {'trials':>7s}")
         for cat, row in s.by_category.items():
-            thesis = THESIS_TABLE_6_3.get(cat)
+            thesis = TABLE_6_3.get(cat)
             lines.append(f"{cat:20s} {row['move_forward_success']:8.0%} "
                          f"{(f'{thesis:.0%}' if thesis is not None else '-'):>8s} {row['trials']:7d}")
     return "\n".join(lines)

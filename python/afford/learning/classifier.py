@@ -18,10 +18,11 @@ from sklearn.base import BaseEstimator, ClassifierMixin
 from sklearn.utils.multiclass import check_classification_targets
 from sklearn.utils.validation import check_is_fitted, validate_data
 
-#: The largest share of the features a behaviour's model keeps: the thesis's (section 6.2: "at
-#: most, 1.1% of the whole feature set is found to be relevant"). The tau grid stops there, which
-#: also bounds the cost of the fits that choose tau.
-MAX_SHARE = 0.011
+from afford import thesis
+
+#: The largest share of the features a behaviour's model keeps: the thesis's (thesis.MAX_SHARE).
+#: The tau grid stops there, which also bounds the cost of the fits that choose tau.
+MAX_SHARE = thesis.MAX_SHARE
 
 #: Stopping tolerance of the SVMs that only score a candidate on a fold (LinearSVC's default,
 #: 1e-4, for the final model): their accuracies pick the hyper-parameters, and a tenth of the

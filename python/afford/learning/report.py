@@ -13,6 +13,7 @@ from typing import Any
 import numpy as np
 from joblib import delayed
 
+from afford import thesis
 from afford.exploration import Repository
 from afford.feature_layout import layout_json
 from afford.figures import save_figure, subplots
@@ -20,13 +21,6 @@ from afford.learning.classifier import MAX_SHARE
 from afford.learning.model import AffordanceModel
 from afford.learning.search import DEFAULT_CS, DEFAULT_PENALTIES, learn_behaviours, parallel_fits
 from afford.resources import Stages
-
-#: Table 6.2 of the thesis, in Table 5.1's behaviour order: (tau, relevant features).
-THESIS_TABLE_6_2 = {"turn-sharp-left": (0.025, 121), "turn-left": (0.03, 106), "turn-smooth-left": (0.01, 341),
-                    "move-forward": (0.0175, 146), "turn-smooth-right": (0.0125, 250), "turn-right": (0.0125, 355),
-                    "turn-sharp-right": (0.02, 207)}
-THESIS_ACCURACY = 0.94  # Figure 6.2: "around 94%" for every behaviour
-
 
 #: The classifier comparison trains on at most this many training trials (the lowest-numbered:
 #: trials are independent draws, so any of them are a fair sample): libsvm's fits grow faster
@@ -88,8 +82,8 @@ def learn_repository(repo: Repository, behaviours: Sequence[str] | None = None, 
             "tau": m.tau, "C": m.C, "penalty": m.penalty, "n_relevant": int(m.relevant.size),
             "share_of_features": float(m.relevant.size / X.shape[1]),
             "train_success_rate": float(y.mean()), "seconds": seconds,
-            "thesis_tau": THESIS_TABLE_6_2.get(name, (None, None))[0],
-            "thesis_n_relevant": THESIS_TABLE_6_2.get(name, (None, None))[1],
+            "thesis_tau": thesis.TABLE_6_2.get(name, (None, None))[0],
+            "thesis_n_relevant": thesis.TABLE_6_2.get(name, (None, None))[1],
         }
     compared = [n for n in names if n in compare] if not isinstance(compare, bool) else names if compare else []
     if compared and len(test):
@@ -138,19 +132,15 @@ def learning_table(model: AffordanceModel) -> str:
         k = b["relevant_kinds"]
         lines.append(f"| {name} | {b['test_accuracy']:.1%} | {b['majority_baseline']:.1%} | {b['tau']:.3g} | "
                      f"{b['penalty'].upper()}, C = {b['C']:g} | {b['n_relevant']} "
-                     f"({THESIS_TABLE_6_2.get(name, (None, '-'))[1]}) | {b['share_of_features']:.2%} | "
+                     f"({thesis.TABLE_6_2.get(name, (None, '-'))[1]}) | {b['share_of_features']:.2%} | "
                      f"{k['distance']} / {k['phi']} / {k['theta']} |")
     accs = [b["test_accuracy"] for b in r["behaviours"].values()]
     made = (f"`afford explore --env {run.get('environment')} --trials {run.get('n_trials')} --seed "
             f"{run.get('run_seed')} --out {info.get('store')}`")
     lines += ["", f"*{r['train']:,} training and {r['test']:,} held-out trials of the {run.get('n_trials', 0):,}-trial "
-              f"store {made}; mean held-out accuracy {np.mean(accs):.1%} (thesis: ~{THESIS_ACCURACY:.0%}); "
+              f"store {made}; mean held-out accuracy {np.mean(accs):.1%} (thesis: ~{thesis.ACCURACY:.0%}); "
               f"learned by `{info.get('command', 'afford learn')}`.*"]
     return "\n".join(lines)
-
-
-#: Section 6.2: what move-forward's perception saves at the thesis's three levels.
-THESIS_ECONOMY = {"scan_saved": 0.766, "grids_saved": 0.81, "features_saved": 0.91}
 
 
 def economy_table(model: AffordanceModel, behaviour: str = "move-forward") -> str:
@@ -158,11 +148,11 @@ def economy_table(model: AffordanceModel, behaviour: str = "move-forward") -> st
     e = model.perceptual_economy(behaviour)
     L = model.layout
     rows = [("scanner rows", f"{e['scan_rows']} of {L.grid_rows * 2 * L.pixels_per_grid}", e["scan_saved"],
-             THESIS_ECONOMY["scan_saved"]),
+             thesis.ECONOMY["scan_saved"]),
             ("grids computed", f"{e['grids']} of the {e['band_grids']} in that band", e["grids_saved"],
-             THESIS_ECONOMY["grids_saved"]),
+             thesis.ECONOMY["grids_saved"]),
             ("features read", f"{e['features']} of the {e['features_on_grids']} on those grids", e["features_saved"],
-             THESIS_ECONOMY["features_saved"])]
+             thesis.ECONOMY["features_saved"])]
     return "\n".join(["| level | needed | saved | thesis |", "| --- | --- | --- | --- |"]
                      + [f"| {a} | {b} | {c:.1%} | {d:.1%} |" for a, b, c, d in rows])
 
@@ -248,7 +238,7 @@ def write_report(model: AffordanceModel, results: dict[str, Any], folder: str | 
         acc = f"{r['test_accuracy']:.1%}" if r["test_accuracy"] is not None else "-"
         base = f"{r['majority_baseline']:.1%}" if r["majority_baseline"] is not None else "-"
         k = r["relevant_kinds"]
-        lines.append(f"| {name} | {acc} | {base} | ~{THESIS_ACCURACY:.0%} | {r['tau']:.4g} | {r['thesis_tau']} | "
+        lines.append(f"| {name} | {acc} | {base} | ~{thesis.ACCURACY:.0%} | {r['tau']:.4g} | {r['thesis_tau']} | "
                      f"{r['penalty'].upper()}, C = {r['C']:g} | "
                      f"{r['n_relevant']} | {r['thesis_n_relevant']} | {r['share_of_features']:.2%} | "
                      f"{k['distance']} / {k['phi']} / {k['theta']} |")
@@ -263,8 +253,9 @@ def write_report(model: AffordanceModel, results: dict[str, Any], folder: str | 
 
         lines.append(f"| {name} | {fmt(a['phi'])} | {fmt(a['theta'])} |")
     lines += ["",
-              "## Perceptual economy (section 6.2; thesis for move-forward: 76.6% of scanning, 81% of grids, "
-              "91% of features saved)", "",
+              "## Perceptual economy (section 6.2; thesis for move-forward: "
+              f"{thesis.ECONOMY['scan_saved']:.1%} of scanning, {thesis.ECONOMY['grids_saved']:.0%} of grids, "
+              f"{thesis.ECONOMY['features_saved']:.0%} of features saved)", "",
               "| behaviour | scan rows | scanning saved | grids / in band | grids saved | features / on grids | "
               "features saved |", "| --- | --- | --- | --- | --- | --- | --- |"]
     for name, r in results["behaviours"].items():
