@@ -439,11 +439,22 @@ def main(argv: Sequence[str] | None = None) -> int:
     args.argv = list(argv) if argv is not None else sys.argv[1:]  # as typed: the models record it
     if getattr(args, "repeats", 1) is not None and getattr(args, "repeats", 1) < 1:
         parser.error("--repeats must be at least 1")
+    from afford._core import SimulationError
+
+    # One line for the user, never a traceback: exit 2 for input afford or the file system refused
+    # (the message names the file or value), 1 for a simulation that failed, 130 for Ctrl-C.
     try:
         code: int = args.func(args)
-    except (FileNotFoundError, ValueError) as exc:
-        print(f"afford {args.command}: error: {exc}", file=sys.stderr)
+    except KeyboardInterrupt:
+        print(f"afford {args.command}: interrupted; rerun the same command to resume", file=sys.stderr)
+        return 130
+    except (ValueError, KeyError, OSError) as exc:  # FileNotFoundError and PermissionError among them
+        message = str(exc).strip("'\"") if isinstance(exc, KeyError) else str(exc)
+        print(f"afford {args.command}: error: {message}", file=sys.stderr)
         return 2
+    except SimulationError as exc:
+        print(f"afford {args.command}: error: the simulation failed: {exc}", file=sys.stderr)
+        return 1
     return code
 
 

@@ -87,3 +87,30 @@ def test_bench_features_json(tmp_path: Path) -> None:
     r = json.loads(out.read_text())
     assert {"afford_full_ms", "afford_relevant_ms", "numpy_ms"} <= set(r)
     assert r["afford_relevant_ms"] < r["afford_full_ms"]  # 45 of 900 grids cost a fraction of all
+
+
+def test_failures_are_one_line_with_the_right_exit_code(tmp_path: Path, capsys, monkeypatch) -> None:  # type: ignore[no-untyped-def]
+    """What the file system refuses is named (exit 2); a failed simulation is exit 1; Ctrl-C says
+    how to resume (exit 130); never a traceback."""
+    import afford.cli as cli
+    from afford._core import SimulationError
+
+    blocker = tmp_path / "a-file"
+    blocker.write_text("x")
+    assert main(["behaviours", "--json", str(blocker / "b.json")]) == 2  # a folder that is a file
+    err = capsys.readouterr().err
+    assert err.startswith("afford behaviours: error:") and str(blocker) in err and err.count("\n") == 1
+    assert "Traceback" not in err
+
+    def interrupted(args) -> int:  # type: ignore[no-untyped-def]
+        raise KeyboardInterrupt
+
+    def exploded(args) -> int:  # type: ignore[no-untyped-def]
+        raise SimulationError("the solver diverged")
+
+    monkeypatch.setattr(cli, "_behaviours", interrupted)
+    assert main(["behaviours"]) == 130
+    assert capsys.readouterr().err == "afford behaviours: interrupted; rerun the same command to resume\n"
+    monkeypatch.setattr(cli, "_behaviours", exploded)
+    assert main(["behaviours"]) == 1
+    assert capsys.readouterr().err == "afford behaviours: error: the simulation failed: the solver diverged\n"
