@@ -16,20 +16,25 @@ def worlds_dir() -> Path:
 
 
 def world_path(name: str | Path) -> Path:
-    """Path of a world: a shipped world by name (``"complex_arena"``) or any existing XML file.
+    """Path of a world: a shipped world by its bare name (``"complex_arena"``), or an XML file
+    (any name with a folder or an ``.xml`` suffix), which must exist: a missing file is never
+    taken for a shipped world of the same name.
 
     Raises
     ------
     FileNotFoundError
-        Naming the shipped worlds when ``name`` is neither.
+        Naming the missing file, or the shipped worlds when a bare name is none of them.
     """
     path = Path(name)
-    if path.suffix == ".xml" and path.is_file():
-        return path
-    shipped = worlds_dir() / f"{path.stem}.xml"
+    names = ", ".join(sorted(p.stem for p in worlds_dir().glob("*.xml")))
+    if path.suffix == ".xml" or len(path.parts) > 1:
+        if path.is_file():
+            return path
+        raise FileNotFoundError(f"no world file {path}: expected an existing XML file, or a shipped world's bare "
+                                f"name ({names})")
+    shipped = worlds_dir() / f"{path.name}.xml"
     if shipped.is_file():
         return shipped
-    names = ", ".join(sorted(p.stem for p in worlds_dir().glob("*.xml")))
     raise FileNotFoundError(f"no world '{name}': expected an XML file or one of the shipped worlds: {names}")
 
 

@@ -38,6 +38,14 @@ def test_bad_world_is_a_clear_error(tmp_path: Path, capsys) -> None:  # type: ig
     bad.write_text('<world version="1"><object name="x"/></world>')
     assert main(["demo", "--only-behaviours", "--world", str(bad)]) == 2
     assert "bad.xml:1:" in capsys.readouterr().err
+    # A world file that does not exist is an error, even where a shipped world has its name.
+    for missing in ("nope/complex_arena.xml", "nope/complex_arena", "complex_arena.xml"):
+        assert main(["demo", "--only-behaviours", "--world", str(tmp_path / missing)]) == 2
+        assert f"no world file {tmp_path / missing}" in capsys.readouterr().err
+    assert main(["scan", "--world", "nope/complex_arena.xml", "--png", str(tmp_path / "s.png")]) == 2
+    assert "no world file nope/complex_arena.xml" in capsys.readouterr().err
+    assert main(["demo", "--only-behaviours", "--world", "complex_arenaa"]) == 2
+    assert "one of the shipped worlds: " in capsys.readouterr().err
 
 
 def test_behaviours_json(tmp_path: Path) -> None:
