@@ -17,6 +17,7 @@ grids (Figure 6.5), its tau curves and move-forward's grids over a scan of the c
 
 from __future__ import annotations
 
+import functools
 import json
 from collections.abc import Callable
 from pathlib import Path
@@ -31,7 +32,9 @@ def _bench_learn(root: Path) -> str:
     return learn.markdown(json.loads((root / "bench" / "results" / "learn.json").read_text()))
 
 
+@functools.lru_cache(maxsize=2)
 def _shipped(root: Path) -> Any:
+    """The shipped model of a checkout, loaded once (the blocks and the pictures only read it)."""
     from afford.learning import AffordanceModel
 
     return AffordanceModel.load(root / "python" / "afford" / "models" / "complex")

@@ -15,7 +15,6 @@ and the machine they were measured on.
 from __future__ import annotations
 
 import datetime
-import os
 import platform
 from collections.abc import Sequence
 from pathlib import Path
@@ -39,8 +38,9 @@ def machine() -> dict[str, Any]:
                 break
     except OSError:
         pass
-    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
-    return {"cores": cores, "cpu": model, "python": platform.python_version(),
+    from afford.exploration.runner import default_workers
+
+    return {"cores": default_workers(), "cpu": model, "python": platform.python_version(),
             "date": datetime.date.today().isoformat()}
 
 
@@ -141,7 +141,7 @@ def markdown(r: dict[str, Any]) -> str:
                      f"{s['mean_test_accuracy']:.1%} | " + (f"{u['unscaled_seconds']:.0f} | "
                                                              f"{u['unscaled_mean_test_accuracy']:.1%} | "
                                                              f"{u['points']:+.2f} points |" if u else "- | - | - |"))
-    lines += ["", f"*`afford bench learn` ({r['date'] if 'date' in r else m['date']}, {m['cores']} cores, {m['cpu']}): "
+    lines += ["", f"*`afford bench learn` ({m['date']}, {m['cores']} cores, {m['cpu']}): "
               f"`afford learn` on the {r['store_trials']:,} trials of `{r['store_command']}`, every size "
               f"tested on the same {r['n_test']:,}; goals: {g['n_train']:,} training trials in {g['seconds']:.0f} s "
               f"and {g['peak_rss_mb'] / 1024:.0f} GB, within {g['accuracy_points']} points of the unscaled "

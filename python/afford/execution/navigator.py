@@ -132,6 +132,7 @@ class NavigationRun:
         contacts = Counter(label(n, "unlabelled") for s in self.steps for n in s.touched)
         pushed = self.pushed()
         d = [s.decision for s in self.steps]
+        stalls = sum(s.stalled for s in self.steps)  # an afforded choice that failed: a wrong prediction
 
         def share(part: str, whole: str) -> float | None:
             total = sum(getattr(x, whole) for x in d)
@@ -142,8 +143,8 @@ class NavigationRun:
             "distance_m": self.distance(),
             "progress_m": self.progress(),
             "steps": len(self.steps),
-            "stalls": sum(s.stalled for s in self.steps),
-            "wrong_predictions": sum(s.stalled for s in self.steps),
+            "stalls": stalls,
+            "wrong_predictions": stalls,
             "repeated_wrong_predictions": self.repeated_wrong(),
             "online_updates": sum(s.learned for s in self.steps),
             "random_turns": sum(s.random_turn for s in self.steps),

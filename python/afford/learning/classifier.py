@@ -33,6 +33,20 @@ SELECTION_TOL = 1e-3
 PENALTIES = ("l2", "l1")
 
 
+def check_svm(C: Any, penalty: Any) -> None:
+    """Raises ValueError naming a penalty other than PENALTIES or a C that is not positive and finite."""
+    if penalty not in PENALTIES:
+        raise ValueError(f"penalty must be one of {PENALTIES}, got {penalty!r}")
+    if not (isinstance(C, (int, float, np.floating)) and np.isfinite(C) and C > 0):
+        raise ValueError(f"C must be a positive finite number, got {C!r}")
+
+
+def check_n_neighbors(k: Any) -> None:
+    """Raises ValueError unless ReliefF's k is a positive int."""
+    if not isinstance(k, (int, np.integer)) or k < 1:
+        raise ValueError(f"n_neighbors must be a positive int, got {k!r}")
+
+
 def linear_svm(C: float = 1.0, penalty: str = "l2", tol: float = 1e-4, seed: int = 0) -> Any:
     """Standardisation and a linear SVM (squared hinge loss; L1 or L2 penalty), as one pipeline.
     L1 is solved in the primal (liblinear's coordinate descent), L2 in whichever of primal and
@@ -41,13 +55,18 @@ def linear_svm(C: float = 1.0, penalty: str = "l2", tol: float = 1e-4, seed: int
     from sklearn.preprocessing import StandardScaler
     from sklearn.svm import LinearSVC
 
-    if penalty not in PENALTIES:
-        raise ValueError(f"penalty must be one of {PENALTIES}, got {penalty!r}")
-    if not (isinstance(C, (int, float, np.floating)) and np.isfinite(C) and C > 0):
-        raise ValueError(f"C must be a positive finite number, got {C!r}")
+    check_svm(C, penalty)
     dual: Any = False if penalty == "l1" else "auto"
     return make_pipeline(StandardScaler(), LinearSVC(C=float(C), penalty=penalty, dual=dual, tol=tol, max_iter=20000,
                                                      random_state=seed))
+
+
+def svm_parts(model: Any) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.float64], float]:
+    """A fitted linear_svm pipeline as (mean, scale, coef, intercept): its standardisation, and
+    the SVM on the standardised features."""
+    scaler, svm = model.steps[0][1], model.steps[1][1]
+    return (np.asarray(scaler.mean_, dtype=np.float64), np.asarray(scaler.scale_, dtype=np.float64),
+            np.asarray(svm.coef_[0], dtype=np.float64), float(svm.intercept_[0]))
 
 
 def default_taus(weights: npt.NDArray[np.float64], count: int = 12, max_features: int | None = None
@@ -188,13 +207,12 @@ class AffordanceClassifier(ClassifierMixin, BaseEstimator):  # type: ignore[misc
             raise ValueError(f"Only binary classification is supported (afforded or not). The type of the target is "
                              f"{kind}: y holds {len(self.classes_)} class{'es' if len(self.classes_) != 1 else ''}, "
                              "expected 2")
-        if not isinstance(self.n_neighbors, (int, np.integer)) or self.n_neighbors < 1:
-            raise ValueError(f"n_neighbors must be a positive int, got {self.n_neighbors!r}")
+        check_n_neighbors(self.n_neighbors)
         if not isinstance(self.calibration_cv, (int, np.integer)) or self.calibration_cv < 2:
             raise ValueError(f"calibration_cv must be an int >= 2, got {self.calibration_cv!r}")
         if self.tau is None and not (0 < self.max_share <= 1):
             raise ValueError(f"max_share must be in (0, 1], got {self.max_share!r}")
-        linear_svm(self.C, self.penalty)  # checks them
+        check_svm(self.C, self.penalty)
         labels = codes.astype(bool)
         folds = None
         if np.bincount(codes).min() >= self.calibration_cv:
@@ -206,7 +224,7 @@ class AffordanceClassifier(ClassifierMixin, BaseEstimator):  # type: ignore[misc
         self.feature_importances_ = weights[0]
         self.relevant_ = self._keep(self.feature_importances_)
         model = linear_svm(self.C, self.penalty, self.tol, self.random_state).fit(X[:, self.relevant_], labels)
-        self._set_svm(model)
+        self.mean_, self.scale_, self.coef_, self.intercept_ = svm_parts(model)
         if folds:  # held-out decisions of models that never saw them
             decision = np.empty(X.shape[0])
             for (train, test), w in zip(folds, fold_weights, strict=True):
@@ -218,13 +236,6 @@ class AffordanceClassifier(ClassifierMixin, BaseEstimator):  # type: ignore[misc
             decision = self.decision_function(X)
         self.calibration_ = platt_scaling(decision, labels)
         return self
-
-    def _set_svm(self, model: Any) -> None:
-        scaler, svm = model.steps[0][1], model.steps[1][1]
-        self.mean_ = np.asarray(scaler.mean_, dtype=np.float64)
-        self.scale_ = np.asarray(scaler.scale_, dtype=np.float64)
-        self.coef_ = np.asarray(svm.coef_[0], dtype=np.float64)
-        self.intercept_ = float(svm.intercept_[0])
 
     def decision_function(self, X: Any) -> npt.NDArray[np.float64]:
         """Signed distance to the SVM's hyperplane (> 0: the positive class, afforded)."""

@@ -116,6 +116,16 @@ class AffordanceModel(Perception):
         self.layout = layout if layout is not None else FeatureLayout()
         self.info = info or {}
 
+    def _vectors(self, features: npt.NDArray[Any]) -> npt.NDArray[Any]:
+        """Feature vectors (n, d) or (d,) as (n, d), checked: the model's layout size, finite."""
+        F = np.atleast_2d(np.asarray(features))
+        if F.shape[1] != self.layout.size:
+            raise ValueError(f"feature vectors must have {self.layout.size} values (the model's layout), "
+                             f"got {F.shape[1]}")
+        if not np.isfinite(F).all():
+            raise ValueError("feature vectors hold NaN or infinite values")
+        return F
+
     def predict(self, features: npt.NDArray[Any]) -> dict[str, npt.NDArray[np.bool_]]:
         """Afforded or not, per behaviour, for feature vectors (n, d) or (d,).
 
@@ -124,21 +134,13 @@ class AffordanceModel(Perception):
         ValueError
             When the vectors are not of the model's layout size, or hold NaN.
         """
-        F = np.atleast_2d(np.asarray(features))
-        if F.shape[1] != self.layout.size:
-            raise ValueError(f"feature vectors must have {self.layout.size} values (the model's layout), "
-                             f"got {F.shape[1]}")
-        if not np.isfinite(F).all():
-            raise ValueError("feature vectors hold NaN or infinite values")
+        F = self._vectors(features)
         return {name: m.predict(F) for name, m in self.behaviours.items()}
 
     def predict_proba(self, features: npt.NDArray[Any]) -> dict[str, npt.NDArray[np.float64]]:
         """The calibrated probability that each behaviour is afforded, for feature vectors (n, d)
         or (d,). Raises as predict, and for a model without calibration."""
-        F = np.atleast_2d(np.asarray(features))
-        self.predict(F[:1])  # the same checks
-        if not np.isfinite(F).all():
-            raise ValueError("feature vectors hold NaN or infinite values")
+        F = self._vectors(features)
         return {name: m.probability(F) for name, m in self.behaviours.items()}
 
     # ------------------------------------------------------------------ files

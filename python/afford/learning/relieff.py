@@ -145,8 +145,9 @@ class ReliefF(SelectorMixin, BaseEstimator):  # type: ignore[misc]
         """
         X, y = validate_data(self, X, y, dtype=[np.float64, np.float32], ensure_min_samples=2)
         check_classification_targets(y)
-        if not isinstance(self.n_neighbors, (int, np.integer)) or self.n_neighbors < 1:
-            raise ValueError(f"n_neighbors must be a positive int, got {self.n_neighbors!r}")
+        from afford.learning.classifier import check_n_neighbors
+
+        check_n_neighbors(self.n_neighbors)
         self.classes_, codes = np.unique(y, return_inverse=True)
         if len(self.classes_) < 2:
             raise ValueError("ReliefF needs at least 2 classes in y, got 1 class")

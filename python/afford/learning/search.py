@@ -18,7 +18,16 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from afford.learning.classifier import MAX_SHARE, SELECTION_TOL, default_taus, kept, linear_svm, platt_scaling
+from afford.learning.classifier import (
+    MAX_SHARE,
+    SELECTION_TOL,
+    check_svm,
+    default_taus,
+    kept,
+    linear_svm,
+    platt_scaling,
+    svm_parts,
+)
 from afford.learning.model import BehaviourModel
 from afford.resources import Stages
 
@@ -131,8 +140,6 @@ def learn_behaviours(X: npt.NDArray[Any], outcomes: Mapping[str, npt.ArrayLike],
     """
     from sklearn.model_selection import StratifiedKFold
 
-    from afford.learning.relieff import relieff_folds
-
     X = np.ascontiguousarray(X)
     if X.ndim != 2:
         raise ValueError(f"X must be 2-D (trials, features), got shape {X.shape}")
@@ -142,7 +149,7 @@ def learn_behaviours(X: npt.NDArray[Any], outcomes: Mapping[str, npt.ArrayLike],
         raise ValueError("Cs and penalties must name at least one value each")
     for C in Cs:
         for p in penalties:
-            linear_svm(C, p)  # ValueError naming a bad one
+            check_svm(C, p)
     names = list(outcomes)
     ys = {name: np.asarray(outcomes[name], dtype=bool) for name in names}
     for name, y in ys.items():
@@ -169,7 +176,7 @@ def learn_behaviours(X: npt.NDArray[Any], outcomes: Mapping[str, npt.ArrayLike],
 
     with stages("relieff"):
         weights, fold_weights = _relieff_with_progress(
-            relieff_folds, X, Y, [np.sort(train) for train, _ in folds], n_neighbors, n_samples, seed, n_jobs,
+            X, Y, [np.sort(train) for train, _ in folds], n_neighbors, n_samples, seed, n_jobs,
             progress, f"ReliefF: {X.shape[0]} trials and {cv} folds, {len(shared)} behaviours")
     max_features = None if max_share is None else max(1, int(max_share * X.shape[1]))
     tau_grids = [np.unique(np.asarray(taus if taus is not None else default_taus(w, max_features=max_features),
@@ -217,11 +224,10 @@ def learn_behaviours(X: npt.NDArray[Any], outcomes: Mapping[str, npt.ArrayLike],
             for b, (c, relevant, _) in enumerate(chosen))
     for b, name in enumerate(shared):
         c, relevant, calibration = chosen[b]
-        scaler, svm = finals[b].steps[0][1], finals[b].steps[1][1]
+        mean, scale, coef, intercept = svm_parts(finals[b])
         models[name] = BehaviourModel(
-            behaviour=name, tau=c["tau"], relevant=relevant.astype(np.int64),
-            mean=np.asarray(scaler.mean_, dtype=np.float64), scale=np.asarray(scaler.scale_, dtype=np.float64),
-            coef=np.asarray(svm.coef_[0], dtype=np.float64), intercept=float(svm.intercept_[0]),
+            behaviour=name, tau=c["tau"], relevant=relevant.astype(np.int64), mean=mean, scale=scale, coef=coef,
+            intercept=intercept,
             weights=np.asarray(weights[b], dtype=np.float64), penalty=c["penalty"], C=c["C"],
             calibration=calibration,
             cv_curve=[{**g, "n_relevant": float(s), "cv_accuracy": float(a)}
@@ -229,14 +235,16 @@ def learn_behaviours(X: npt.NDArray[Any], outcomes: Mapping[str, npt.ArrayLike],
     return {name: models[name] for name in names}
 
 
-def _relieff_with_progress(relieff_folds: Any, X: npt.NDArray[Any], Y: npt.NDArray[Any],
+def _relieff_with_progress(X: npt.NDArray[Any], Y: npt.NDArray[Any],
                            subsets: list[npt.NDArray[np.intp]], n_neighbors: int, n_samples: int | None, seed: int,
                            n_jobs: int, progress: bool, desc: str
                            ) -> tuple[npt.NDArray[np.float64], list[npt.NDArray[np.float64]]]:
     """relieff_folds, with a bar (share of the work done, and the time left) fed by the kernel's
     own counter from another thread while it runs."""
+    from afford.learning.relieff import relieff_folds
+
     if not progress:
-        return relieff_folds(X, Y, subsets, n_neighbors, n_samples, seed, n_jobs)  # type: ignore[no-any-return]
+        return relieff_folds(X, Y, subsets, n_neighbors, n_samples, seed, n_jobs)
     import threading
 
     from tqdm.auto import tqdm
@@ -257,7 +265,7 @@ def _relieff_with_progress(relieff_folds: Any, X: npt.NDArray[Any], Y: npt.NDArr
     watcher = threading.Thread(target=poll, daemon=True)
     watcher.start()
     try:
-        return relieff_folds(X, Y, subsets, n_neighbors, n_samples, seed, n_jobs,  # type: ignore[no-any-return]
+        return relieff_folds(X, Y, subsets, n_neighbors, n_samples, seed, n_jobs,
                              progress=counter)
     finally:
         stop.set()
