@@ -102,7 +102,7 @@ def _explore(args: argparse.Namespace) -> int:
         executor = client.get_executor()
     try:
         summary = run_trials(config, args.trials, seed=args.seed, out=out, executor=executor, workers=args.workers,
-                             chunk=args.chunk, progress=not args.quiet)
+                             chunk=args.chunk, progress=not args.quiet, repair=args.repair)
     finally:
         if client is not None:
             client.close()
@@ -110,6 +110,33 @@ def _explore(args: argparse.Namespace) -> int:
     if args.json:
         _write_json(args.json, summary.to_json())
     return 0
+
+
+def _verify(args: argparse.Namespace) -> int:
+    from afford.exploration import Repository
+
+    repo = Repository.open(args.store)
+    found = repo.verify(progress=not args.quiet and sys.stderr.isatty())
+    for p in found.problems:
+        print(p)
+    if found.torn:
+        print(f"{args.store}/commits.log ends in a torn line: a commit cut short, which is no commit (the next "
+              "afford explore discards it and computes that chunk)")
+    checked = (f"{found.committed} committed chunks of {found.chunks} ({repo.n_trials:,} trials), "
+               f"{len(repo.array_names())} arrays")
+    if not found.digests:
+        print(f"{args.store}: written by an older afford (schema version 1): its commits carry no digests, so only "
+              f"the commit log was checked ({checked})")
+    elif found.problems:
+        n = len(found.problems)
+        print(f"{args.store}: {n} problem{'s' if n > 1 else ''}; afford explore with the run's arguments and "
+              "--repair computes the damaged chunks again")
+    else:
+        print(f"{args.store}: sound: {checked}, every digest matches")
+    _write_json(args.json, {"store": args.store, "sound": found.sound, "problems": found.problems,
+                            "committed_chunks": found.committed, "chunks": found.chunks, "digests": found.digests,
+                            "torn_commit": found.torn})
+    return 0 if found.sound else 1
 
 
 def _learn(args: argparse.Namespace) -> int:
@@ -325,9 +352,17 @@ def build_parser() -> argparse.ArgumentParser:
     explore.add_argument("--save-range-images", action="store_true", help="also keep the 360 x 360 range images")
     explore.add_argument("--no-shortcuts", action="store_true", help="simulate every step of every behaviour")
     explore.add_argument("--chunk", type=int, default=16, help="trials written and committed together")
+    explore.add_argument("--repair", action="store_true",
+                         help="compute a damaged store's damaged chunks again (afford verify lists them)")
     explore.add_argument("--quiet", action="store_true", help="no progress bar")
     explore.add_argument("--json", metavar="PATH", help="also write the summary as JSON")
     explore.set_defaults(func=_explore)
+
+    verify = sub.add_parser("verify", help="check every committed chunk of an exploration store against its digests")
+    verify.add_argument("store", help="an exploration store (afford explore --out)")
+    verify.add_argument("--quiet", action="store_true", help="no progress bar")
+    verify.add_argument("--json", metavar="PATH", help="also write the findings as JSON")
+    verify.set_defaults(func=_verify)
 
     learn = sub.add_parser("learn", help="ReliefF, tau and a linear SVM per behaviour from an exploration store")
     learn.add_argument("store", help="an exploration store (afford explore --out)")

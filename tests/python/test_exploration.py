@@ -129,9 +129,9 @@ def test_repository_round_trip_commits_and_splits(tmp_path: Path) -> None:
     assert attrs["afford_version"] == afford.__version__ and attrs["feature_layout"]["size"] == 35100
     assert attrs["robot"]["wheel_radius"] == afford.RobotDescription.kurt3d().wheel_radius
     # A torn last line of the commit log is no commit; a committed chunk is never rewritten.
-    with open(tmp_path / "s.zarr" / COMMIT_LOG) as f:
-        log = f.read()
-    (tmp_path / "s.zarr" / COMMIT_LOG).write_text(log.replace("2\n", "") + "2")
+    log = (tmp_path / "s.zarr" / COMMIT_LOG).read_text().splitlines(keepends=True)
+    (tmp_path / "s.zarr" / COMMIT_LOG).write_text("".join(line for line in log if '"chunk":2,' not in line)
+                                                  + next(line for line in log if '"chunk":2,' in line)[:-1])
     assert 2 not in Repository.open(tmp_path / "s.zarr").committed_chunks()
     writable = Repository.open(tmp_path / "s.zarr", mode="r+")
     with pytest.raises(ValueError, match="committed already"):
@@ -175,13 +175,15 @@ def _arrays(path: Path) -> dict[str, np.ndarray]:
     return {n: np.asarray(repo.array(n)[:]) for n in names}
 
 
-def test_sigkill_mid_write_then_resume_equals_an_uninterrupted_run(tmp_path: Path, report: list[str]) -> None:
+@pytest.mark.parametrize("moment", ["features", "commit"])
+def test_sigkill_mid_write_then_resume_equals_an_uninterrupted_run(tmp_path: Path, report: list[str],
+                                                                   moment: str) -> None:
     whole = tmp_path / "whole.zarr"
     subprocess.run(_explore_cmd(whole), check=True, timeout=300)
     # Killed (the whole process group, workers too) in the middle of writing chunk 3: after its
-    # features, before its outcomes and its commit.
+    # features, before its outcomes and its commit; or half-way through its commit line.
     crashed = tmp_path / "crashed.zarr"
-    env = dict(os.environ, **{CRASH_HOOK: "3:features"})
+    env = dict(os.environ, **{CRASH_HOOK: f"3:{moment}"})
     proc = subprocess.run(_explore_cmd(crashed), env=env, timeout=300, start_new_session=True)
     assert proc.returncode == -signal.SIGKILL
     repo = Repository.open(crashed)
@@ -194,8 +196,9 @@ def test_sigkill_mid_write_then_resume_equals_an_uninterrupted_run(tmp_path: Pat
     a, b = _arrays(whole), _arrays(crashed)
     for name in a:
         np.testing.assert_array_equal(a[name], b[name], err_msg=name)
-    report.append(f"kill and resume: SIGKILL while writing chunk 3 left {before} of 6 chunks committed and readable; "
-                  "the resumed store equals the uninterrupted one array for array")
+    assert Repository.open(crashed).verify().sound
+    report.append(f"kill and resume: SIGKILL while writing chunk 3's {moment} left {before} of 6 chunks committed and "
+                  "readable; the resumed store equals the uninterrupted one array for array")
 
 
 def test_sigkill_at_any_moment_leaves_a_readable_store(tmp_path: Path) -> None:

@@ -8,7 +8,7 @@ from afford.exploration.environments import (
     generate,
     random_object,
 )
-from afford.exploration.repository import Repository
+from afford.exploration.repository import Repository, StoreDamageError, Verification
 from afford.exploration.runner import RunSummary, format_summary, run_trials
 from afford.exploration.trial import TrialConfig, TrialResult, behaviours, run_trial, trial_seed
 
@@ -19,6 +19,8 @@ __all__ = [
     "generate",
     "random_object",
     "Repository",
+    "StoreDamageError",
+    "Verification",
     "RunSummary",
     "format_summary",
     "run_trials",

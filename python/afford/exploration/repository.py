@@ -1,4 +1,4 @@
-"""The exploration repository: a Zarr store of trials, written by one writer, crash-safe.
+"""The exploration repository: a Zarr store of trials, written by one writer, crash-safe, checked.
 
 Layout (a Zarr v3 group; trial i is row i of every array, chunked ``chunk`` rows at a time):
 
@@ -22,17 +22,33 @@ The features are float32 because that is what they are: ranges in float32 metres
 fractions k/n computed in float32; any narrower type would change them. zstd compresses them (most
 histogram bins are 0).
 
-Crash safety: a chunk of rows is written once, whole, and only then committed by appending its
-index to ``commits.log`` (flushed and fsynced). Readers see only committed rows; a chunk that was
-being written when the writer died is not committed and is rewritten whole on resume, so no write
-ever touches a committed chunk.
+Integrity. A chunk of rows is written once, whole; its files are fsynced; only then is it committed
+by one line of ``commits.log``: ``{"chunk": c, "rows": [start, stop], "sums": {array: digest}}``
+with a BLAKE2b-128 digest of every array's values on those rows, ended by a newline and fsynced.
+So:
+
+- a kill at any moment leaves every committed chunk whole: a chunk being written is not committed
+  and is rewritten whole on resume; a commit line being written is torn (no newline) and is
+  discarded on resume;
+- a damaged store is never read as valid: every chunk read is checked against its digest (once per
+  open), and a deleted or altered chunk file, or a commit line that is malformed, negative,
+  repeated or of another chunk's rows, is an error naming the array, chunk, file or line;
+- :meth:`Repository.verify` (``afford verify STORE``) checks a whole store, and
+  :meth:`Repository.repair` (``afford explore ... --repair``) drops the damaged chunks' commits so
+  that the run computes them again, equal bit for bit to a clean run's (a trial is a pure function
+  of its index and the run's seed).
+
+A store can be extended: a run of more trials with the same configuration and seed keeps the
+committed trials and adds the rest (a partly filled last chunk is computed again, whole).
 """
 
 from __future__ import annotations
 
+import hashlib
 import json
 import os
 from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Literal
 
@@ -44,10 +60,51 @@ from afford.exploration.trial import TrialConfig, TrialResult
 from afford.feature_layout import layout_json
 
 SCHEMA = "afford.exploration"
-SCHEMA_VERSION = 1
+SCHEMA_VERSION = 2  # 2: commit records are JSON lines with digests; 1 (read only): a chunk index a line
 COMMIT_LOG = "commits.log"
+#: The largest run a store is made for (10 M trials: ~1.4 TB of features before compression), and
+#: the largest chunk (each chunk is held in memory whole before it is written: 1,024 rows ~ 144 MB).
+MAX_TRIALS = 10_000_000
+MAX_CHUNK = 1024
 _PER_BEHAVIOUR = {"success": "bool", "longitudinal": "float32", "lateral": "float32", "heading_change": "float32",
                   "touched": "int16", "simulated_steps": "int16"}
+_ARRAYS = ("features", *_PER_BEHAVIOUR, "seeds", "environments", "categories", "range_images")
+
+
+class StoreDamageError(ValueError):
+    """A store whose files disagree with its commit records; the message names what is damaged."""
+
+
+@dataclass(frozen=True)
+class Commit:
+    """One commit record: chunk ``chunk`` holds rows ``start`` .. ``stop - 1``, whose values in each
+    array have the digest ``sums[array]`` (no digests in a schema-1 store)."""
+
+    chunk: int
+    start: int
+    stop: int
+    sums: dict[str, str]
+
+    def line(self) -> str:
+        return json.dumps({"chunk": self.chunk, "rows": [self.start, self.stop], "sums": self.sums},
+                          sort_keys=True, separators=(",", ":")) + "\n"
+
+
+def digest(values: Any) -> str:
+    """BLAKE2b-128 of an array's values (dtype, shape and bytes; strings as UTF-8, length-prefixed)."""
+    a = np.asarray(values)
+    h = hashlib.blake2b(digest_size=16)
+    h.update(repr(a.shape).encode())
+    if a.dtype.kind in "OTU":
+        h.update(b"str")
+        for s in a.ravel().tolist():
+            b = str(s).encode("utf-8", "surrogatepass")
+            h.update(len(b).to_bytes(8, "little"))
+            h.update(b)
+    else:
+        h.update(a.dtype.str.encode())
+        h.update(np.ascontiguousarray(a).tobytes())
+    return h.hexdigest()
 
 
 def _plain(obj: Any) -> Any:
@@ -85,12 +142,44 @@ def provenance(config: TrialConfig, robot: RobotDescription) -> dict[str, Any]:
     }
 
 
+def check_size(n_trials: int, chunk: int) -> None:
+    """Refuses a trial count or chunk size a store is not made for, before anything is allocated."""
+    if not 1 <= n_trials <= MAX_TRIALS:
+        raise ValueError(f"the number of trials must be 1 .. {MAX_TRIALS:,}, got {n_trials:,}")
+    if not 1 <= chunk <= MAX_CHUNK:
+        raise ValueError(f"the chunk size must be 1 .. {MAX_CHUNK:,} trials, got {chunk:,}")
+
+
+def _fsync(path: Path) -> None:
+    fd = os.open(path, os.O_RDONLY)
+    try:
+        os.fsync(fd)
+    finally:
+        os.close(fd)
+
+
+@dataclass
+class Verification:
+    """What :meth:`Repository.verify` found."""
+
+    problems: list[str]   # one line each, naming the file and line, or the array, chunk and trials
+    committed: int        # chunks committed by well-formed records (each checked in every array)
+    chunks: int           # chunks of the store
+    digests: bool         # False for a schema-1 store: only its commit log could be checked
+    torn: bool            # the log ends in a torn line (a commit cut short: no commit, discarded on resume)
+
+    @property
+    def sound(self) -> bool:
+        return not self.problems
+
+
 class Repository:
     """An exploration store on disk. Open it with :meth:`create`, :meth:`open` or :meth:`resume`."""
 
     def __init__(self, path: Path, group: Any) -> None:
         self.path = path
         self._group = group
+        self._checked: set[tuple[str, int]] = set()  # (array, chunk) whose digest matched once
 
     # ------------------------------------------------------------------ opening
 
@@ -104,14 +193,13 @@ class Repository:
         FileExistsError
             When something already exists at path (a store is never silently overwritten).
         ValueError
-            For n_trials or chunk < 1.
+            For n_trials or chunk outside 1 .. MAX_TRIALS and 1 .. MAX_CHUNK.
         """
         import zarr
         from zarr.codecs import ZstdCodec
 
         path = Path(path)
-        if n_trials < 1 or chunk < 1:
-            raise ValueError(f"n_trials and chunk must be >= 1, got {n_trials} and {chunk}")
+        check_size(n_trials, chunk)
         if path.exists():
             raise FileExistsError(f"{path} already exists: resume it, or choose another path")
         robot = robot if robot is not None else RobotDescription.kurt3d()
@@ -139,7 +227,8 @@ class Repository:
 
     @classmethod
     def open(cls, path: str | Path, mode: Literal["r", "r+"] = "r") -> Repository:
-        """An existing store, checked to be one of afford's exploration stores of this schema.
+        """An existing store, checked to be one of afford's exploration stores of a schema this
+        afford reads (2; and 1, without digests, for reading only).
 
         Raises
         ------
@@ -161,34 +250,54 @@ class Repository:
         if attrs.get("schema") != SCHEMA:
             raise ValueError(f"{path} is not an afford exploration store (schema {attrs.get('schema')!r}, "
                              f"expected {SCHEMA!r})")
-        if attrs.get("schema_version") != SCHEMA_VERSION:
-            raise ValueError(f"{path} has schema version {attrs.get('schema_version')}, this afford reads "
-                             f"version {SCHEMA_VERSION}")
+        version = attrs.get("schema_version")
+        if version not in (1, SCHEMA_VERSION) or isinstance(version, bool):
+            raise ValueError(f"{path} has schema version {version!r}; this afford reads versions 1 and "
+                             f"{SCHEMA_VERSION}")
+        if mode != "r" and version != SCHEMA_VERSION:
+            raise ValueError(f"{path} was written by an older afford (schema version {version}, commits without "
+                             f"digests): it can be read, not written; explore into another path")
         if not (path / COMMIT_LOG).is_file():
             raise ValueError(f"{path} has no {COMMIT_LOG}: not an afford exploration store, or damaged")
+        for key in ("n_trials", "chunk"):
+            value = attrs.get(key)
+            if not isinstance(value, int) or isinstance(value, bool) or value < 1:
+                raise StoreDamageError(f"{path}/zarr.json: attribute {key!r} must be a positive integer, got "
+                                       f"{value!r}")
         return cls(path, group)
 
     @classmethod
     def resume(cls, path: str | Path, config: TrialConfig, n_trials: int, run_seed: int,
                robot: RobotDescription | None = None, chunk: int = 16) -> Repository:
-        """The store at path if it exists (checked to hold this very run), else a new one.
+        """The store at path if it exists (checked to hold this very run, and extended when asked
+        for more trials than it holds), else a new one. A torn last commit line is discarded.
 
         Raises
         ------
         ValueError
-            When the existing store was made with another configuration, seed, robot, chunk size,
-            trial count or afford version, naming what differs.
+            When the existing store was made with another configuration, seed, robot, chunk size or
+            afford version, naming what differs, or holds more trials than asked for.
+        StoreDamageError
+            When its commit log is damaged beyond a torn last line.
         """
         path = Path(path)
+        check_size(n_trials, chunk)
         if not path.exists():
             return cls.create(path, config, n_trials, run_seed, robot, chunk)
         repo = cls.open(path, mode="r+")
         have = dict(repo._group.attrs)
-        differ = [k for k, v in {"n_trials": n_trials, "chunk": chunk}.items() if have.get(k) != v]
+        differ = ["chunk"] if have.get("chunk") != chunk else []
         differ += repo.differences(config, run_seed, robot)
         if differ:
             raise ValueError(f"{path} holds a run of another configuration ({', '.join(differ)} differ): resume it "
                              f"with the same arguments, or write to another path")
+        if n_trials < repo.n_trials:
+            raise ValueError(f"{path} holds a run of {repo.n_trials:,} trials, more than the {n_trials:,} asked for: "
+                             f"ask for at least {repo.n_trials:,} (its first {n_trials:,} trials are the run's first "
+                             f"{n_trials:,}; learn from them with afford learn --train/--test)")
+        repo._discard_torn_commit()
+        if n_trials > repo.n_trials:
+            repo._extend(n_trials)
         return repo
 
     def differences(self, config: TrialConfig, run_seed: int, robot: RobotDescription | None = None,
@@ -206,7 +315,7 @@ class Repository:
             have["trial_config"] = {k: v for k, v in (have.get("trial_config") or {}).items() if k != "behaviours"}
         return [k for k, v in want.items() if json.dumps(have.get(k), sort_keys=True) != json.dumps(v, sort_keys=True)]
 
-    # ------------------------------------------------------------------ writing
+    # ------------------------------------------------------------------ the commit log
 
     @property
     def attrs(self) -> dict[str, Any]:
@@ -221,8 +330,20 @@ class Repository:
         return int(self._group.attrs["chunk"])
 
     @property
+    def schema_version(self) -> int:
+        return int(self._group.attrs["schema_version"])
+
+    @property
     def behaviour_names(self) -> list[str]:
         return [b["name"] for b in self._group.attrs["behaviours"]]
+
+    def array_names(self) -> list[str]:
+        """The arrays every commit record has a digest of (the layout's, range images when kept)."""
+        return sorted(name for name in _ARRAYS if name in self._group)
+
+    def chunk_file(self, name: str, c: int) -> Path:
+        """The file of an array's chunk c (Zarr v3's default chunk keys: a chunk spans every other axis)."""
+        return self.path / name / "c" / str(c) / Path(*(["0"] * (self._group[name].ndim - 1)))
 
     def chunk_rows(self, c: int) -> range:
         return range(c * self.chunk, min(self.n_trials, (c + 1) * self.chunk))
@@ -230,21 +351,127 @@ class Repository:
     def n_chunks(self) -> int:
         return -(-self.n_trials // self.chunk)
 
+    def _parse_line(self, raw: bytes) -> Commit:
+        """One complete commit line as a Commit; ValueError says what is wrong with it."""
+        try:
+            text = raw.decode("utf-8")
+        except UnicodeDecodeError as e:
+            raise ValueError(f"not UTF-8 ({e.reason} at byte {e.start})") from None
+        if self.schema_version == 1:
+            if not text.strip().isdigit():
+                raise ValueError(f"expected a chunk index, got {text[:60]!r}")
+            c = int(text)
+            rows = self.chunk_rows(c)
+            commit = Commit(c, rows.start, rows.stop, {})
+        else:
+            try:
+                rec = json.loads(text)
+            except ValueError:
+                raise ValueError(f"expected a JSON commit record, got {text[:60]!r}") from None
+            if not isinstance(rec, dict) or set(rec) != {"chunk", "rows", "sums"}:
+                raise ValueError(f"expected a record of chunk, rows and sums, got {text[:60]!r}")
+            c, rows_, sums = rec["chunk"], rec["rows"], rec["sums"]
+            if not isinstance(c, int) or isinstance(c, bool):
+                raise ValueError(f"chunk must be an integer, got {c!r}")
+            if (not isinstance(rows_, list) or len(rows_) != 2
+                    or not all(isinstance(v, int) and not isinstance(v, bool) for v in rows_)):
+                raise ValueError(f"rows must be [start, stop], got {rows_!r}")
+            if not isinstance(sums, dict) or not all(isinstance(v, str) for v in sums.values()):
+                raise ValueError("sums must map every array to its digest")
+            commit = Commit(c, rows_[0], rows_[1], dict(sums))
+        if not 0 <= commit.chunk < self.n_chunks():
+            raise ValueError(f"chunk {commit.chunk} is outside the store's chunks 0 .. {self.n_chunks() - 1}")
+        rows = self.chunk_rows(commit.chunk)
+        if (commit.start, commit.stop) != (rows.start, rows.stop):
+            raise ValueError(f"chunk {commit.chunk} holds rows {rows.start} .. {rows.stop - 1}, the record says "
+                             f"{commit.start} .. {commit.stop - 1}")
+        if self.schema_version != 1 and set(commit.sums) != set(self.array_names()):
+            raise ValueError(f"the record has digests of {sorted(commit.sums)}, the store's arrays are "
+                             f"{self.array_names()}")
+        return commit
+
+    def _log(self) -> tuple[dict[int, Commit], list[str], int]:
+        """(the commits by chunk, what is wrong with the log's lines, the byte length of its complete
+        lines). The part after the last newline is a torn write, not a commit, and not a problem."""
+        log = self.path / COMMIT_LOG
+        data = log.read_bytes()
+        complete = data.rfind(b"\n") + 1
+        commits: dict[int, Commit] = {}
+        first_line: dict[int, int] = {}
+        problems = []
+        for number, raw in enumerate(data[:complete].split(b"\n")[:-1], start=1):
+            try:
+                commit = self._parse_line(raw)
+            except ValueError as e:
+                problems.append(f"{log}: line {number}: {e}")
+                continue
+            if commit.chunk in commits:
+                problems.append(f"{log}: line {number}: chunk {commit.chunk} is committed again (first on line "
+                                f"{first_line[commit.chunk]})")
+                continue
+            commits[commit.chunk], first_line[commit.chunk] = commit, number
+        return commits, problems, complete
+
+    def commits(self) -> dict[int, Commit]:
+        """The commit records by chunk.
+
+        Raises
+        ------
+        StoreDamageError
+            When a complete line of the log is malformed, out of range or repeated, naming the file
+            and line (a torn last line is no commit, and no error).
+        """
+        commits, problems, _ = self._log()
+        if problems:
+            raise StoreDamageError(problems[0] + (f" (and {len(problems) - 1} more)" if len(problems) > 1 else "")
+                                   + "; afford verify lists the damage, afford explore --repair mends it")
+        return commits
+
     def committed_chunks(self) -> set[int]:
-        """Chunks named by complete lines of the commit log (a torn last line is not a commit)."""
-        text = (self.path / COMMIT_LOG).read_text()
-        lines = text.split("\n")
-        complete = lines[:-1]  # the part after the last newline is torn or empty
-        out = set()
-        for line in complete:
-            line = line.strip()
-            if line:
-                out.add(int(line))
-        return out
+        """Chunks named by complete lines of the commit log (raises as :meth:`commits` does)."""
+        return set(self.commits())
+
+    def _discard_torn_commit(self) -> None:
+        """Cuts a torn last line off the log, so that the next commit starts on a line of its own."""
+        log = self.path / COMMIT_LOG
+        complete = self._log()[2]
+        if log.stat().st_size != complete:
+            os.truncate(log, complete)
+            _fsync(log)
+
+    def _rewrite_log(self, commits: Iterable[Commit]) -> None:
+        """Replaces the log by these records, atomically (a new file, fsynced, renamed over it)."""
+        log = self.path / COMMIT_LOG
+        tmp = log.with_name(COMMIT_LOG + ".new")
+        with open(tmp, "w") as f:
+            f.writelines(c.line() for c in sorted(commits, key=lambda c: c.chunk))
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, log)
+        _fsync(self.path)
+
+    def _extend(self, n_trials: int) -> None:
+        """Grows the store to n_trials rows: a partly filled last chunk is uncommitted first (it is
+        computed again whole), then the arrays grow, then the trial count (each step survives a kill:
+        a rerun repeats what is left)."""
+        commits, problems, _ = self._log()
+        if problems:
+            self.commits()  # raises, naming the damage
+        keep = [c for c in commits.values()
+                if (c.start, c.stop) == (c.chunk * self.chunk, min(n_trials, (c.chunk + 1) * self.chunk))]
+        if len(keep) != len(commits):
+            self._rewrite_log(keep)
+        for name in self.array_names():
+            a = self._group[name]
+            a.resize((n_trials, *a.shape[1:]))
+        self._group.attrs["n_trials"] = n_trials
+
+    # ------------------------------------------------------------------ writing
 
     def write_chunk(self, c: int, results: Sequence[TrialResult], crash_after: str | None = None) -> None:
-        """Writes every row of chunk c, then commits it. `crash_after` names an array after which the
-        process kills itself (SIGKILL, its whole process group): the crash tests' hook.
+        """Writes every row of chunk c, fsyncs its files, then commits it with its digests.
+        `crash_after` names an array (or "commit": half a commit line) after which the process kills
+        itself (SIGKILL, its whole process group): the crash tests' hook.
 
         Raises
         ------
@@ -260,27 +487,46 @@ class Repository:
         ordered = sorted(results, key=lambda r: r.index)
         sl = slice(rows.start, rows.stop)
         g = self._group
+        sums: dict[str, str] = {}
+
+        def crash() -> None:
+            import signal
+
+            os.killpg(os.getpgid(0), signal.SIGKILL)
 
         def put(name: str, data: Any) -> None:
-            g[name][sl] = data
+            array = g[name]
+            data = np.asarray(data, dtype=object) if array.dtype.kind in "OTU" else np.asarray(data, array.dtype)
+            array[sl] = data
+            sums[name] = digest(data)
             if crash_after == name:
-                import signal
-
-                os.killpg(os.getpgid(0), signal.SIGKILL)
+                crash()
 
         put("features", np.stack([r.features for r in ordered]))
         for name in _PER_BEHAVIOUR:
             put(name, np.stack([getattr(r, name) for r in ordered]))
         put("seeds", np.array([r.seed for r in ordered], dtype=np.int64))
-        put("environments", np.array([r.environment_xml for r in ordered], dtype=object))
-        put("categories", np.array([",".join(r.categories) for r in ordered], dtype=object))
+        put("environments", [r.environment_xml for r in ordered])
+        put("categories", [",".join(r.categories) for r in ordered])
         if "range_images" in g:
             images = [r.range_image for r in ordered]
             if any(i is None for i in images):
                 raise ValueError("this store keeps range images, but a trial came without one")
             put("range_images", np.stack([i for i in images if i is not None]))
+        for name in sums:  # the chunk's data reaches the disk before its commit does (a chunk of
+            f = self.chunk_file(name, c)  # fill values only, e.g. no success, is not written at all)
+            if f.is_file():
+                _fsync(f)
+            for d in f.relative_to(self.path / name).parents:
+                if (self.path / name / d).is_dir():
+                    _fsync(self.path / name / d)
+        line = Commit(c, rows.start, rows.stop, sums).line()
         with open(self.path / COMMIT_LOG, "a") as log:
-            log.write(f"{c}\n")
+            if crash_after == "commit":
+                log.write(line[: len(line) // 2])
+                log.flush()
+                crash()
+            log.write(line)
             log.flush()
             os.fsync(log.fileno())
 
@@ -297,15 +543,75 @@ class Repository:
         return len(self.committed())
 
     def features(self) -> Any:
-        """The features array, lazily (a Zarr array: index it to read rows); only committed rows are
-        meaningful (uncommitted rows read as NaN)."""
+        """The features array, lazily and unchecked (a Zarr array: index it to read rows); only
+        committed rows are meaningful (uncommitted rows read as NaN). :meth:`read` checks digests."""
         return self._group["features"]
 
     def array(self, name: str) -> Any:
-        """Any array of the layout above, lazily."""
+        """Any array of the layout above, lazily and unchecked (:meth:`read` checks digests)."""
         if name not in self._group:
-            raise KeyError(f"no array {name!r} in {self.path}; it holds {sorted(self._group.array_keys())}")
+            raise KeyError(f"no array {name!r} in {self.path}; it holds {self.array_names()}")
         return self._group[name]
+
+    def _chunk_values(self, name: str, commit: Commit) -> Any:
+        """An array's values on a committed chunk's rows, checked against the commit's digest (once
+        per open).
+
+        Raises
+        ------
+        StoreDamageError
+            Naming the array, chunk, rows and file, when they cannot be decoded or differ.
+        """
+        array = self.array(name)
+        file = self.chunk_file(name, commit.chunk)
+        where = (f"{self.path}: array {name!r}, chunk {commit.chunk} (trials {commit.start} .. {commit.stop - 1}, "
+                 f"file {file.relative_to(self.path)}")
+        try:
+            values = array[commit.start:commit.stop]
+        except Exception as e:  # a torn or flipped compressed chunk: the codec's own error
+            raise StoreDamageError(f"{where}) cannot be decoded ({type(e).__name__}: {e})") from e
+        if commit.sums and (name, commit.chunk) not in self._checked:
+            if digest(values) != commit.sums.get(name):
+                missing = not file.exists()
+                raise StoreDamageError(f"{where}{', missing' if missing else ''}) differs from its commit record: "
+                                       "the store is damaged; afford explore --repair computes it again")
+            self._checked.add((name, commit.chunk))
+        return values
+
+    def read(self, name: str, trials: Iterable[int] | None = None) -> Any:
+        """An array's values on the given committed trials (all committed ones by default), in the
+        order asked for, every chunk read checked against its digest.
+
+        Raises
+        ------
+        KeyError
+            When the store holds no such array.
+        ValueError
+            When a trial asked for is not committed; StoreDamageError when a chunk is damaged.
+        """
+        return self._read([name], trials)[0]
+
+    def _read(self, names: Sequence[str], trials: Iterable[int] | None) -> list[Any]:
+        for name in names:
+            self.array(name)  # KeyError naming the arrays there are
+        commits = self.commits()
+        committed = self.committed()
+        idx = committed if trials is None else np.asarray(list(trials), dtype=np.int64).reshape(-1)
+        missing = np.setdiff1d(idx, committed)
+        if missing.size:
+            raise ValueError(f"trials {missing[:5].tolist()} are not committed in {self.path}")
+        out = []
+        for name in names:
+            a = self._group[name]
+            dtype = np.dtype(object) if a.dtype.kind in "OTU" else a.dtype
+            values = np.empty((len(idx), *a.shape[1:]), dtype=dtype)
+            chunks = idx // self.chunk
+            for c in np.unique(chunks):
+                at = np.flatnonzero(chunks == c)
+                block = self._chunk_values(name, commits[int(c)])
+                values[at] = np.asarray(block, dtype=dtype)[idx[at] - int(c) * self.chunk]
+            out.append(values)
+        return out
 
     def behaviour_index(self, behaviour: str) -> int:
         names = self.behaviour_names
@@ -316,37 +622,25 @@ class Repository:
     def dataset(self, behaviour: str, trials: Iterable[int] | None = None
                 ) -> tuple[npt.NDArray[np.float32], npt.NDArray[np.bool_]]:
         """(X, y) for one behaviour: the features and successes of the given committed trials (all
-        committed ones by default), read in chunk-sized blocks. Raises as :meth:`datasets` does."""
+        committed ones by default). Raises as :meth:`datasets` does."""
         X, ys = self.datasets([behaviour], trials)
         return X, ys[behaviour]
 
     def datasets(self, behaviours: Iterable[str] | None = None, trials: Iterable[int] | None = None
                  ) -> tuple[npt.NDArray[np.float32], dict[str, npt.NDArray[np.bool_]]]:
-        """The features of the given committed trials, read once, and each behaviour's successes on
-        them (every behaviour of the store by default), in the order asked for.
+        """The features of the given committed trials, read once and checked, and each behaviour's
+        successes on them (every behaviour of the store by default), in the order asked for.
 
         Raises
         ------
         KeyError
             When the store holds no such behaviour.
         ValueError
-            When a trial asked for is not committed.
+            When a trial asked for is not committed; StoreDamageError when a chunk is damaged.
         """
         names = list(behaviours) if behaviours is not None else self.behaviour_names
         columns = [self.behaviour_index(b) for b in names]
-        idx = self.committed() if trials is None else np.asarray(list(trials), dtype=np.int64)
-        missing = np.setdiff1d(idx, self.committed())
-        if missing.size:
-            raise ValueError(f"trials {missing[:5].tolist()} are not committed in {self.path}")
-        features, success = self._group["features"], self._group["success"]
-        order = np.argsort(idx, kind="stable")
-        X = np.empty((len(idx), features.shape[1]), dtype=np.float32)
-        Y = np.empty((len(idx), success.shape[1]), dtype=bool)
-        sorted_idx = idx[order]
-        for start in range(0, len(sorted_idx), 256):
-            block = sorted_idx[start:start + 256]
-            X[order[start:start + 256]] = features.get_orthogonal_selection((block, slice(None)))
-            Y[order[start:start + 256]] = success.get_orthogonal_selection((block, slice(None)))
+        X, Y = self._read(["features", "success"], trials)
         return X, {name: np.ascontiguousarray(Y[:, c]) for name, c in zip(names, columns, strict=True)}
 
     def split(self, n_train: int, n_test: int | None = None, seed: int = 0
@@ -366,3 +660,40 @@ class Repository:
                              f"{n_test} for testing")
         perm = np.random.default_rng(seed).permutation(trials)
         return np.sort(perm[:n_train]), np.sort(perm[n_train:n_train + n_test])
+
+    # ------------------------------------------------------------------ checking and mending
+
+    def verify(self, progress: bool = False) -> Verification:
+        """Everything wrong with the store: bad commit lines, and committed chunks of any array
+        that cannot be decoded or differ from their digests."""
+        commits, problems, complete = self._log()
+        torn = (self.path / COMMIT_LOG).stat().st_size != complete
+        self._checked.clear()
+        chunks = sorted(commits)
+        bar = None
+        if progress:
+            from tqdm import tqdm
+
+            bar = tqdm(total=len(chunks), unit="chunk", desc="verifying", leave=False)
+        for c in chunks:
+            for name in self.array_names():
+                try:
+                    self._chunk_values(name, commits[c])
+                except StoreDamageError as e:
+                    problems.append(str(e).split(": the store is damaged")[0])
+            if bar is not None:
+                bar.update(1)
+        if bar is not None:
+            bar.close()
+        return Verification(problems, len(chunks), self.n_chunks(), self.schema_version >= 2, torn)
+
+    def repair(self) -> list[str]:
+        """Keeps only the commits that are well formed and whose chunks are sound, so that resuming
+        the run computes the rest again; returns what was wrong (as :meth:`verify`)."""
+        problems = self.verify().problems
+        if problems:
+            commits, _, _ = self._log()
+            damaged = {c for c in commits for name in self.array_names() if (name, c) not in self._checked
+                       and commits[c].sums}
+            self._rewrite_log(c for k, c in commits.items() if k not in damaged)
+        return problems

@@ -13,7 +13,7 @@ import pickle
 import sys
 import time
 from collections.abc import Callable
-from concurrent.futures import Executor, Future, ProcessPoolExecutor, as_completed
+from concurrent.futures import FIRST_COMPLETED, Executor, Future, ProcessPoolExecutor, wait
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -21,7 +21,7 @@ from typing import Any
 import numpy as np
 
 from afford._core import RobotDescription
-from afford.exploration.repository import Repository
+from afford.exploration.repository import Repository, StoreDamageError, check_size
 from afford.exploration.trial import TrialConfig, TrialResult, behaviours, run_trial
 from afford.thesis import TABLE_6_3
 
@@ -42,11 +42,13 @@ class RunSummary:
     workers: int | None
     success_rate: dict[str, float]    # per behaviour, over the committed trials
     by_category: dict[str, dict[str, float]] = field(default_factory=dict)  # simple runs: category -> rate
+    repaired: list[str] = field(default_factory=list)  # the damage --repair found (its chunks were run again)
 
     def to_json(self) -> dict[str, Any]:
         return {"path": self.path, "trials": self.trials, "ran": self.ran, "skipped": self.skipped,
                 "wall_s": self.wall_s, "trials_per_s": self.ran / self.wall_s if self.wall_s > 0 else None,
-                "workers": self.workers, "success_rate": self.success_rate, "by_category": self.by_category}
+                "workers": self.workers, "success_rate": self.success_rate, "by_category": self.by_category,
+                "repaired": self.repaired}
 
 
 def dask_client(address: str) -> Any:
@@ -83,33 +85,52 @@ def _progress(total: int, initial: int, enabled: bool) -> Any:
 def run_trials(config: TrialConfig, n_trials: int, seed: int = 0, out: str | Path | None = None,
                executor: Executor | None = None, workers: int | None = None, chunk: int = 16,
                robot: RobotDescription | None = None, progress: bool = True,
-               on_result: Callable[[TrialResult], None] | None = None) -> RunSummary:
+               on_result: Callable[[TrialResult], None] | None = None, repair: bool = False) -> RunSummary:
     """Runs trials 0 .. n_trials - 1 of the run seeded `seed`.
 
     Parameters
     ----------
     out
-        A repository path: created, or resumed when it holds this same run (see Repository.resume).
-        Without it nothing is stored; `on_result` sees every result.
+        A repository path: created, resumed when it holds this same run, or extended when it holds
+        fewer trials of it (see Repository.resume). An existing store is verified first. Without it
+        nothing is stored; `on_result` sees every result.
     executor
         Any concurrent.futures executor (a Dask ``Client.get_executor()`` for a cluster); by default
         a local process pool of `workers` processes (every core).
     chunk
         Trials written and committed together.
+    repair
+        Recompute the chunks of a damaged store (see Repository.repair) instead of refusing it.
 
     Raises
     ------
     ValueError
         For a bad count, or a store at `out` of another configuration.
+    StoreDamageError
+        When the store at `out` is damaged and `repair` is not set, with what is wrong.
     """
-    if n_trials < 1:
-        raise ValueError(f"n_trials must be >= 1, got {n_trials}")
-    repo = Repository.resume(out, config, n_trials, seed, robot, chunk) if out is not None else None
+    check_size(n_trials, chunk)
+    repo = None
+    repaired: list[str] = []
+    if out is not None:
+        existed = Path(out).exists()
+        repo = Repository.resume(out, config, n_trials, seed, robot, chunk)
+        if existed:
+            repaired = repo.repair() if repair else []
+            damage = [] if repair else repo.verify(progress=progress).problems
+            if damage:
+                raise StoreDamageError(f"{out} is damaged: {damage[0]}"
+                                       + (f" (and {len(damage) - 1} more; afford verify lists them)"
+                                          if len(damage) > 1 else "")
+                                       + "; rerun with --repair to compute the damaged chunks again")
     done_chunks = repo.committed_chunks() if repo is not None else set()
     n_chunks = -(-n_trials // chunk)
     todo = [c for c in range(n_chunks) if c not in done_chunks]
-    rows = {c: list(range(c * chunk, min(n_trials, (c + 1) * chunk))) for c in todo}
-    skipped = n_trials - sum(len(r) for r in rows.values())
+
+    def rows(c: int) -> range:
+        return range(c * chunk, min(n_trials, (c + 1) * chunk))
+
+    skipped = n_trials - sum(len(rows(c)) for c in todo)
     crash = os.environ.get(CRASH_HOOK)
     crash_chunk, crash_array = (int(crash.split(":")[0]), crash.split(":")[1]) if crash else (-1, None)
 
@@ -122,28 +143,40 @@ def run_trials(config: TrialConfig, n_trials: int, seed: int = 0, out: str | Pat
     own = executor is None
     n_workers = workers if workers is not None else (default_workers() if own else None)
     pool: Executor = ProcessPoolExecutor(max_workers=n_workers) if own else executor  # type: ignore[assignment]
-    pending: dict[int, list[TrialResult]] = {c: [] for c in todo}
+    # Tasks are submitted a window at a time, in chunk order, so that memory stays bounded by the
+    # window (results wait only for the rest of their chunk), whatever the trial count.
+    window = max(4 * chunk, 8 * (n_workers or 8))
+    tasks = ((c, i) for c in todo for i in rows(c))
+    pending: dict[int, list[TrialResult]] = {}
     t0 = time.perf_counter()
     ran = 0
     bar = None
     try:
         futures: dict[Future[TrialResult], int] = {}
-        for c in todo:
-            for i in rows[c]:
+
+        def submit() -> None:
+            for c, i in tasks:
                 futures[pool.submit(run_trial, i, seed, config, robot)] = c
+                if len(futures) >= window:
+                    return
+
+        submit()
         bar = _progress(n_trials, skipped, progress)  # after the workers exist
-        for fut in as_completed(futures):
-            result = fut.result()
-            ran += 1
-            c = futures[fut]
-            if on_result is not None:
-                on_result(result)
-            if repo is not None:
-                pending[c].append(result)
-                if len(pending[c]) == len(rows[c]):
-                    repo.write_chunk(c, pending.pop(c), crash_array if c == crash_chunk else None)
-            if bar is not None:
-                bar.update(1)
+        while futures:
+            done, _ = wait(futures, return_when=FIRST_COMPLETED)
+            for fut in done:
+                c = futures.pop(fut)
+                result = fut.result()
+                ran += 1
+                if on_result is not None:
+                    on_result(result)
+                if repo is not None:
+                    pending.setdefault(c, []).append(result)
+                    if len(pending[c]) == len(rows(c)):
+                        repo.write_chunk(c, pending.pop(c), crash_array if c == crash_chunk else None)
+                if bar is not None:
+                    bar.update(1)
+            submit()
     finally:
         if bar is not None:
             bar.close()
@@ -151,7 +184,7 @@ def run_trials(config: TrialConfig, n_trials: int, seed: int = 0, out: str | Pat
             pool.shutdown(wait=True, cancel_futures=True)
     wall = time.perf_counter() - t0
     summary = RunSummary(path=str(out) if out is not None else None, trials=len(repo) if repo else ran, ran=ran,
-                         skipped=skipped, wall_s=wall, workers=n_workers, success_rate={})
+                         skipped=skipped, wall_s=wall, workers=n_workers, success_rate={}, repaired=repaired)
     if repo is not None:
         summarise(repo, summary)
     return summary
@@ -163,11 +196,11 @@ def summarise(repo: Repository, summary: RunSummary) -> None:
     idx = repo.committed()
     if idx.size == 0:
         return
-    success = repo.array("success").get_orthogonal_selection((idx, slice(None)))
+    success = repo.read("success", idx)
     for k, name in enumerate(repo.behaviour_names):
         summary.success_rate[name] = float(np.mean(success[:, k]))
     if repo.attrs["trial_config"]["environment"]["n_objects"] == 1 and "move-forward" in repo.behaviour_names:
-        cats = repo.array("categories").get_orthogonal_selection((idx,))
+        cats = repo.read("categories", idx)
         forward = repo.behaviour_index("move-forward")
         for cat in sorted(set(cats.tolist())):
             mask = np.asarray(cats == cat)
@@ -178,7 +211,8 @@ def summarise(repo: Repository, summary: RunSummary) -> None:
 
 
 def format_summary(s: RunSummary) -> str:
-    lines = [f"{s.trials} trials in {s.path or '(not stored)'}: {s.ran} run now in {s.wall_s:.1f} s"
+    lines = [f"repaired: {p}" for p in s.repaired]
+    lines += [f"{s.trials} trials in {s.path or '(not stored)'}: {s.ran} run now in {s.wall_s:.1f} s"
              + (f" ({s.ran / s.wall_s:.1f} trials/s on {s.workers or '?'} workers)" if s.ran and s.wall_s > 0 else "")
              + (f", {s.skipped} already committed" if s.skipped else "")]
     if s.success_rate:
