@@ -314,7 +314,44 @@ void Robot::restore_home() {
   touched_slots_.clear();
 }
 
+Robot::Snapshot Robot::snapshot() const {
+  Snapshot s;
+  for (dBodyID b : bodies_) {
+    s.bodies.push_back(body_dynamics(b));
+    s.enabled.push_back(dBodyIsEnabled(b));
+  }
+  for (const auto* hinges : {&hinges_left_, &hinges_right_})
+    for (dJointID h : *hinges) s.motors.push_back({dJointGetHingeParam(h, dParamVel), dJointGetHingeParam(h, dParamFMax)});
+  s.home = home_;
+  s.scanner_target = scanner_target_;
+  s.recording = recording_;
+  s.touched = touched_slots_;
+  return s;
+}
+
+void Robot::restore(const Snapshot& s) {
+  for (size_t i = 0; i < bodies_.size(); ++i) {
+    set_body_dynamics(bodies_[i], s.bodies[i]);
+    if (s.enabled[i])
+      dBodyEnable(bodies_[i]);
+    else
+      dBodyDisable(bodies_[i]);
+  }
+  size_t k = 0;
+  for (const auto* hinges : {&hinges_left_, &hinges_right_})
+    for (dJointID h : *hinges) {
+      dJointSetHingeParam(h, dParamVel, s.motors[k][0]);
+      dJointSetHingeParam(h, dParamFMax, s.motors[k][1]);
+      ++k;
+    }
+  home_ = s.home;
+  scanner_target_ = s.scanner_target;
+  recording_ = s.recording;
+  touched_slots_ = s.touched;
+}
+
 Pose Robot::pose() const {
+  WorldEntry entry(world_);
   const dReal* p = dBodyGetPosition(chassis_);
   const dReal* q = dBodyGetQuaternion(chassis_);
   Pose out;
@@ -362,6 +399,7 @@ Pose Robot::scanner_pose() const {
 }
 
 RangeImage Robot::scan(const ScannerConfig& config, ScanBackend backend) const {
+  WorldEntry entry(world_);  // the robot's pose and the world it scans stay this thread's for the scan
   return afford::scan(world_, scanner_frame(), config, backend);
 }
 

@@ -351,6 +351,7 @@ void cast_ode(const World& world, dGeomID skip, const Pose& frame, const Scanner
 }  // namespace
 
 RangeImage scan(const World& world, const Pose& scanner, const ScannerConfig& config, ScanBackend backend) {
+  WorldEntry entry(world);
   config.validate();
   if (!scanner.position.allFinite() || !scanner.orientation.coeffs().allFinite())
     throw std::invalid_argument("scanner pose must be finite");

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 
 namespace afford {
@@ -64,16 +65,20 @@ void Shape::validate() const {
   const int used = dims_used(type);
   for (int i = 0; i < 3; ++i) {
     const double v = dims[i];
-    const bool ok = i < used ? (std::isfinite(v) && v > 0.0) : v == 0.0;
+    const bool ok =
+        i < used ? (std::isfinite(v) && v >= PhysicalBounds::min_length && v <= PhysicalBounds::max_length) : v == 0.0;
     if (!ok) {
+      char got[32];
+      std::snprintf(got, sizeof got, "%.6g", v);
       throw std::invalid_argument(std::string(shape_type_name(type)) + " dimensions must be " + std::to_string(used) +
-                                  " finite positive numbers (" + meaning[static_cast<int>(type)] +
-                                  ", metres), got dims[" + std::to_string(i) + "] = " + std::to_string(v));
+                                  " lengths from 1 mm to 1 km (" + meaning[static_cast<int>(type)] +
+                                  ", metres), got dims[" + std::to_string(i) + "] = " + got);
     }
   }
   if (!offset.position.allFinite() || !offset.orientation.coeffs().allFinite() ||
-      std::abs(offset.orientation.norm() - 1.0) > 1e-6) {
-    throw std::invalid_argument("shape offset must be a finite position and a unit quaternion");
+      std::abs(offset.orientation.norm() - 1.0) > 1e-6 ||
+      offset.position.cwiseAbs().maxCoeff() > PhysicalBounds::max_length) {
+    throw std::invalid_argument("shape offset must be a position within 1 km and a unit quaternion");
   }
 }
 

@@ -76,7 +76,28 @@ double norm3(const dReal* v) { return std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2]
 
 }  // namespace
 
-WorldEntry::WorldEntry(World& w) : w_(w) {
+BodyDynamics body_dynamics(dBodyID b) {
+  BodyDynamics s{};
+  const dReal* parts[6] = {dBodyGetPosition(b),  dBodyGetQuaternion(b), dBodyGetLinearVel(b),
+                           dBodyGetAngularVel(b), dBodyGetForce(b),      dBodyGetTorque(b)};
+  const int sizes[6] = {3, 4, 3, 3, 3, 3};
+  int k = 0;
+  for (int i = 0; i < 6; ++i)
+    for (int j = 0; j < sizes[i]; ++j) s[k++] = parts[i][j];
+  return s;
+}
+
+void set_body_dynamics(dBodyID b, const BodyDynamics& s) {
+  dBodySetPosition(b, s[0], s[1], s[2]);
+  const dReal q[4] = {s[3], s[4], s[5], s[6]};
+  dBodySetQuaternion(b, q);
+  dBodySetLinearVel(b, s[7], s[8], s[9]);
+  dBodySetAngularVel(b, s[10], s[11], s[12]);
+  dBodySetForce(b, s[13], s[14], s[15]);
+  dBodySetTorque(b, s[16], s[17], s[18]);
+}
+
+WorldEntry::WorldEntry(const World& w) : w_(w) {
   static thread_local char me;
   const void* expected = nullptr;
   if (!w_.owner_.compare_exchange_strong(expected, &me) && expected != &me)
@@ -92,7 +113,8 @@ void PhysicsConfig::validate() const {
   auto need = [](bool ok, const char* what) {
     if (!ok) throw std::invalid_argument(std::string("physics: ") + what);
   };
-  need(gravity.allFinite(), "gravity must be 3 finite numbers (m/s^2)");
+  need(gravity.allFinite() && gravity.norm() <= PhysicalBounds::max_gravity,
+       "gravity must be 3 finite numbers (m/s^2) of magnitude at most 100");
   need(std::isfinite(control_step) && control_step > 0 && control_step <= 1.0, "control_step must be in (0, 1] s");
   need(substeps >= 1 && substeps <= 1000, "substeps must be an integer in [1, 1000]");
   need(solver_iterations >= 1 && solver_iterations <= 1000, "solver_iterations must be in [1, 1000]");
@@ -113,6 +135,9 @@ void ObjectSpec::validate() const {
   if (name == "ground" || name == "robot")
     throw std::invalid_argument(who + "the names 'ground' and 'robot' are reserved");
   if (shapes.empty()) throw std::invalid_argument(who + "needs at least one shape");
+  if (shapes.size() > static_cast<size_t>(PhysicalBounds::max_shapes))
+    throw std::invalid_argument(who + "has " + std::to_string(shapes.size()) + " shapes, over the limit of " +
+                                std::to_string(PhysicalBounds::max_shapes));
   for (const Shape& s : shapes) {
     try {
       s.validate();
@@ -123,10 +148,18 @@ void ObjectSpec::validate() const {
   if (!pose.position.allFinite() || !pose.orientation.coeffs().allFinite() ||
       std::abs(pose.orientation.norm() - 1.0) > 1e-6)
     throw std::invalid_argument(who + "pose must be a finite position and a unit quaternion");
+  if (pose.position.cwiseAbs().maxCoeff() > PhysicalBounds::max_length)
+    throw std::invalid_argument(who + "position " + fmt_m(pose.position.cwiseAbs().maxCoeff()) +
+                                " m from the origin along an axis: at most 1000 m");
   const bool has_mass = mass > 0, has_density = density > 0;
   if (!std::isfinite(mass) || !std::isfinite(density) || mass < 0 || density < 0 || has_mass == has_density)
     throw std::invalid_argument(who + "exactly one of mass (kg) and density (kg/m^3) must be a finite positive number");
-  if (!std::isfinite(friction) || friction < 0) throw std::invalid_argument(who + "friction must be finite and >= 0");
+  if (has_mass && (mass < PhysicalBounds::min_mass || mass > PhysicalBounds::max_mass))
+    throw std::invalid_argument(who + "mass must be in [0.001, 1e6] kg, got " + fmt_m(mass));
+  if (has_density && (density < PhysicalBounds::min_density || density > PhysicalBounds::max_density))
+    throw std::invalid_argument(who + "density must be in [0.1, 1e5] kg/m^3, got " + fmt_m(density));
+  if (!std::isfinite(friction) || friction < 0 || friction > PhysicalBounds::max_friction)
+    throw std::invalid_argument(who + "friction must be in [0, 100]");
   if (!color.allFinite() || color.minCoeff() < 0 || color.maxCoeff() > 1)
     throw std::invalid_argument(who + "color must be 3 numbers in [0, 1]");
 }
@@ -372,6 +405,7 @@ void World::remove(const std::string& name) {
 }
 
 Pose World::pose(const std::string& name) const {
+  WorldEntry entry(*this);
   const Object& obj = find(name);
   if (!obj.body) return obj.spec.pose;
   const dReal* p = dBodyGetPosition(obj.body);
@@ -383,6 +417,7 @@ Pose World::pose(const std::string& name) const {
 }
 
 ObjectInfo World::info(const std::string& name) const {
+  WorldEntry entry(*this);
   const Object& obj = find(name);
   ObjectInfo info;
   info.spec = obj.spec;
@@ -393,6 +428,7 @@ ObjectInfo World::info(const std::string& name) const {
 }
 
 std::vector<ObjectInfo> World::objects() const {
+  WorldEntry entry(*this);
   std::vector<ObjectInfo> out;
   for (const auto& o : slots_)
     if (o) out.push_back(info(o->spec.name));
@@ -407,6 +443,7 @@ void World::set_pose(const std::string& name, const Pose& pose) {
   probe.pose = pose;
   probe.validate();
   const Pose old = obj.spec.pose;
+  const Motion now = motion(obj);
   obj.spec.pose = pose;
   place_object(obj);
   try {
@@ -414,6 +451,7 @@ void World::set_pose(const std::string& name, const Pose& pose) {
   } catch (...) {
     obj.spec.pose = old;
     place_object(obj);
+    restore_motion(obj, now);
     throw;
   }
 }
@@ -425,33 +463,67 @@ void World::set_dimensions(const std::string& name, const Eigen::Vector3d& dims)
   if (obj.spec.composite())
     throw std::invalid_argument("object '" + name + "' is composite (" + std::to_string(obj.spec.shapes.size()) +
                                 " shapes): only basic objects' dimensions can be set");
-  const ObjectSpec old = obj.spec;
   ObjectSpec next = obj.spec;
   next.shapes[0].dims = dims;
   next.validate();
+  rebuild(obj, next, "resizing object '" + name + "'");
+}
+
+void World::rebuild(Object& obj, const ObjectSpec& next, const std::string& what) {
+  // All or nothing: on any failure (ODE refusing the mass, an overlap) the old object is built again
+  // with its home pose and velocity, so the world is as it was.
+  const ObjectSpec old = obj.spec;
+  const Twist twist = obj.home_twist;
+  const Motion now = motion(obj);
   destroy_object(obj);
-  obj.spec = next;
-  build_object(obj);
-  place_object(obj);
   try {
-    check_clear(obj.geoms, "resizing object '" + name + "'");
+    obj.spec = next;
+    build_object(obj);
+    place_object(obj);
+    check_clear(obj.geoms, what);
   } catch (...) {
     destroy_object(obj);
     obj.spec = old;
+    obj.home_twist = twist;
     build_object(obj);
     place_object(obj);
+    restore_motion(obj, now);
     throw;
   }
 }
 
+World::Motion World::motion(const Object& obj) const {
+  Motion m;
+  m.wrench = obj.wrench;
+  m.accumulated = obj.accumulated;
+  if (obj.body) {
+    m.body = body_dynamics(obj.body);
+    m.enabled = dBodyIsEnabled(obj.body);
+  }
+  return m;
+}
+
+void World::restore_motion(Object& obj, const Motion& m) {
+  obj.wrench = m.wrench;
+  obj.accumulated = m.accumulated;
+  if (obj.body && m.body) {
+    set_body_dynamics(obj.body, *m.body);
+    if (m.enabled)
+      dBodyEnable(obj.body);
+    else
+      dBodyDisable(obj.body);
+  }
+}
+
 void World::set_mass(const std::string& name, double mass) {
-  if (!std::isfinite(mass) || mass <= 0) throw std::invalid_argument("mass must be a finite positive number of kg");
+  if (!std::isfinite(mass) || mass < PhysicalBounds::min_mass || mass > PhysicalBounds::max_mass)
+    throw std::invalid_argument("mass must be a finite number of kg in [0.001, 1e6], got " + fmt_m(mass));
   set_material(name, mass, 0.0);
 }
 
 void World::set_density(const std::string& name, double density) {
-  if (!std::isfinite(density) || density <= 0)
-    throw std::invalid_argument("density must be a finite positive number of kg/m^3");
+  if (!std::isfinite(density) || density < PhysicalBounds::min_density || density > PhysicalBounds::max_density)
+    throw std::invalid_argument("density must be a finite number of kg/m^3 in [0.1, 1e5], got " + fmt_m(density));
   set_material(name, 0.0, density);
 }
 
@@ -459,14 +531,17 @@ void World::set_material(const std::string& name, double mass, double density) {
   WorldEntry entry(*this);
   ensure_ode_ready();
   Object& obj = find(name);
-  destroy_object(obj);  // ODE bodies take a new mass whole: rebuild with the same geometry and pose
-  obj.spec.mass = mass;
-  obj.spec.density = density;
-  build_object(obj);
-  place_object(obj);
+  ObjectSpec next = obj.spec;  // ODE bodies take a new mass whole: rebuild with the same geometry and pose
+  next.mass = mass;
+  next.density = density;
+  next.validate();
+  rebuild(obj, next, "object '" + name + "'");
 }
 
-double World::mass(const std::string& name) const { return find(name).body_mass; }
+double World::mass(const std::string& name) const {
+  WorldEntry entry(*this);
+  return find(name).body_mass;
+}
 
 void World::set_velocity(const std::string& name, const Twist& twist) {
   WorldEntry entry(*this);
@@ -474,12 +549,18 @@ void World::set_velocity(const std::string& name, const Twist& twist) {
   if (!obj.body) throw std::invalid_argument("object '" + name + "' is fixed: it has no velocity to set");
   if (!twist.linear.allFinite() || !twist.angular.allFinite())
     throw std::invalid_argument("velocity must be finite (m/s, rad/s)");
+  if (twist.linear.norm() > physics_.max_linear_speed || twist.angular.norm() > physics_.max_angular_speed)
+    throw std::invalid_argument("velocity of object '" + name + "' must be at most " +
+                                fmt_m(physics_.max_linear_speed) + " m/s and " + fmt_m(physics_.max_angular_speed) +
+                                " rad/s (physics max_linear_speed, max_angular_speed), got " +
+                                fmt_m(twist.linear.norm()) + " m/s and " + fmt_m(twist.angular.norm()) + " rad/s");
   obj.home_twist = twist;
   dBodySetLinearVel(obj.body, twist.linear.x(), twist.linear.y(), twist.linear.z());
   dBodySetAngularVel(obj.body, twist.angular.x(), twist.angular.y(), twist.angular.z());
 }
 
 Twist World::velocity(const std::string& name) const {
+  WorldEntry entry(*this);
   const Object& obj = find(name);
   Twist t;
   if (!obj.body) return t;
@@ -490,7 +571,10 @@ Twist World::velocity(const std::string& name) const {
   return t;
 }
 
-Wrench World::contact_wrench(const std::string& name) const { return find(name).wrench; }
+Wrench World::contact_wrench(const std::string& name) const {
+  WorldEntry entry(*this);
+  return find(name).wrench;
+}
 
 // ---------------------------------------------------------------- robot
 
@@ -503,22 +587,24 @@ const Robot& World::robot() const { return const_cast<World*>(this)->robot(); }
 
 void World::set_robot_start(const RobotStart& start) {
   WorldEntry entry(*this);
-  if (!std::isfinite(start.x) || !std::isfinite(start.y) || !std::isfinite(start.yaw))
-    throw std::invalid_argument("robot start must be finite (x, y in m, yaw in rad)");
+  if (!std::isfinite(start.x) || !std::isfinite(start.y) || !std::isfinite(start.yaw) ||
+      std::max(std::abs(start.x), std::abs(start.y)) > PhysicalBounds::max_length)
+    throw std::invalid_argument("robot start must be finite, within 1000 m of the origin (x, y in m, yaw in rad)");
   ensure_ode_ready();
   Robot& r = robot();
-  const RobotStart old = robot_start_;
+  const Robot::Snapshot now = r.snapshot();
   r.place(start);
   try {
     check_clear(r.geoms(), "robot");
   } catch (...) {
-    r.place(old);
+    r.restore(now);
     throw;
   }
   robot_start_ = start;
 }
 
 WorldSpec World::spec() const {
+  WorldEntry entry(*this);
   WorldSpec s;
   s.physics = physics_;
   if (robot_) s.robot = robot_start_;

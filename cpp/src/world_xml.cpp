@@ -62,12 +62,44 @@ class Reader {
     if (text.size() > limits_.max_file_bytes)
       fail({path, 0}, "file is " + std::to_string(text.size()) + " bytes, over the limit of " +
                           std::to_string(limits_.max_file_bytes));
+    check_utf8(text, path);
     if (doc.Parse(text.data(), text.size()) != tinyxml2::XML_SUCCESS)
       fail({path, doc.ErrorLineNum()}, std::string("not well-formed XML: ") + doc.ErrorStr());
     const tinyxml2::XMLElement* top = doc.RootElement();
     if (!top) fail({path, 1}, "no root element: expected <world> or <library>");
     check_depth(top, path, 1);
     return top;
+  }
+
+  // World files are UTF-8 (tinyxml2 passes any byte through): the first byte that does not start
+  // or continue a well-formed, shortest-form UTF-8 character is refused with its line.
+  static void check_utf8(const std::string& text, const std::string& path) {
+    int line = 1;
+    const auto* b = reinterpret_cast<const unsigned char*>(text.data());
+    const size_t n = text.size();
+    for (size_t i = 0; i < n;) {
+      const unsigned c = b[i];
+      int len = c < 0x80 ? 1 : (c >> 5) == 0x6 ? 2 : (c >> 4) == 0xE ? 3 : (c >> 3) == 0x1E ? 4 : 0;
+      bool ok = len > 0 && i + len <= n && !(c == 0xC0 || c == 0xC1 || c > 0xF4);
+      for (int k = 1; ok && k < len; ++k) ok = (b[i + k] & 0xC0) == 0x80;
+      if (ok && len == 3) {
+        const unsigned cp = ((c & 0x0F) << 12) | ((b[i + 1] & 0x3F) << 6) | (b[i + 2] & 0x3F);
+        ok = cp >= 0x800 && !(cp >= 0xD800 && cp <= 0xDFFF);
+      }
+      if (ok && len == 4) {
+        const unsigned cp =
+            ((c & 0x07) << 18) | ((b[i + 1] & 0x3F) << 12) | ((b[i + 2] & 0x3F) << 6) | (b[i + 3] & 0x3F);
+        ok = cp >= 0x10000 && cp <= 0x10FFFF;
+      }
+      if (!ok) {
+        char hex[8];
+        std::snprintf(hex, sizeof hex, "0x%02X", c);
+        fail({path, line}, std::string("not UTF-8: byte ") + hex + " at offset " + std::to_string(i) +
+                               " (world files must be UTF-8)");
+      }
+      if (c == '\n') ++line;
+      i += static_cast<size_t>(len);
+    }
   }
 
   void check_depth(const tinyxml2::XMLElement* e, const std::string& path, int depth) {
@@ -428,9 +460,10 @@ class Reader {
       auto it = n.attrs.find(k);
       if (it == n.attrs.end()) return;
       const double v = numbers(it->second, k, 1, "an integer")[0];
-      if (v != std::floor(v) || std::abs(v) > 1e9)
-        fail(it->second.origin, std::string("'") + k + "' must be an integer");
-      out = static_cast<int>(v);
+      if (v != std::floor(v))
+        fail(it->second.origin, std::string("'") + k + "' must be an integer, got '" + it->second.value + "'");
+      // Beyond int's range the value is out of every field's range: validate() below names the range.
+      out = static_cast<int>(std::clamp(v, -2147483647.0, 2147483647.0));
     };
     p.control_step = number(n, "control_step", p.control_step);
     integer("substeps", p.substeps);

@@ -10,6 +10,7 @@
 
 #include "afford/error.hpp"
 #include "afford/robot.hpp"
+#include "afford/world_xml.hpp"
 
 using namespace afford;
 
@@ -142,9 +143,13 @@ TEST(World, ContactForceOfARestingBoxIsItsWeight) {
 }
 
 TEST(World, ExplodingStateRaisesAndResetRecovers) {
-  World w;
-  w.insert(sphere_at("s", 1, 0, 0.1));
-  w.set_velocity("s", Twist{{1e6, 0, 0}, {0, 0, 0}});
+  WorldSpec spec;
+  spec.physics.max_linear_speed = 5.0;  // m/s: a sphere falling at 4.9 m/s passes it within a step
+  World w(spec);
+  ObjectSpec s = sphere_at("s", 1, 0, 0.1);
+  s.pose.position.z() = 2.0;
+  w.insert(s);
+  w.set_velocity("s", Twist{{0, 0, -4.9}, {0, 0, 0}});
   try {
     w.step(1);
     FAIL() << "an exploding state was not caught";
@@ -156,6 +161,60 @@ TEST(World, ExplodingStateRaisesAndResetRecovers) {
   w.reset();
   w.step(2);
   EXPECT_NEAR(w.pose("s").position.x(), 1.0, 1e-6);
+}
+
+TEST(World, AbsurdEditsAreRefusedAndLeaveTheWorldAsItWas) {
+  // Issue 17's fourth reproduction: a failed edit kept a radius of 1e-300 and a mass of 0, and
+  // reset() restored a velocity of 1e9 m/s or a mass of 1e300 kg that exploded again.
+  World w;
+  w.insert(sphere_at("ball", 1, 0, 0.1));
+  const WorldSpec before = w.spec();
+  const double mass = w.mass("ball");
+  EXPECT_THROW(w.set_dimensions("ball", {1e-300, 0, 0}), std::invalid_argument);
+  EXPECT_THROW(w.set_dimensions("ball", {2e3, 0, 0}), std::invalid_argument);
+  EXPECT_THROW(w.set_mass("ball", 1e300), std::invalid_argument);
+  EXPECT_THROW(w.set_density("ball", 1e308), std::invalid_argument);
+  EXPECT_THROW(w.set_velocity("ball", Twist{{1e9, 0, 0}, {0, 0, 0}}), std::invalid_argument);
+  EXPECT_THROW(w.set_velocity("ball", Twist{{0, 0, 0}, {0, 0, 1e4}}), std::invalid_argument);
+  Pose far;
+  far.position = {1e9, 0, 0.1};
+  EXPECT_THROW(w.set_pose("ball", far), std::invalid_argument);
+  EXPECT_TRUE(w.spec() == before);
+  EXPECT_EQ(w.mass("ball"), mass);
+  EXPECT_EQ(w.velocity("ball").linear.norm(), 0.0);
+  // An overlap refused after the body was rebuilt with the new radius: rebuilt as it was, whole.
+  w.insert(sphere_at("other", 1.5, 0, 0.1));
+  EXPECT_THROW(w.set_dimensions("ball", {0.45, 0, 0}), InterpenetrationError);
+  EXPECT_EQ(w.info("ball").spec.shapes[0].dims.x(), 0.1);
+  EXPECT_EQ(w.mass("ball"), mass);
+  w.step(3);
+  w.reset();
+  EXPECT_TRUE(w.pose("ball") == before.objects[0].pose);
+}
+
+TEST(World, PhysicalBoundsAreRefusedNamingTheValue) {
+  auto message = [](const ObjectSpec& o) {
+    try {
+      o.validate();
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  ObjectSpec o = sphere_at("s", 0, 0, 0.1);
+  o.density = 1e308;
+  EXPECT_NE(message(o).find("density must be in [0.1, 1e5] kg/m^3"), std::string::npos) << message(o);
+  o.density = 0;
+  o.mass = 1e-9;
+  EXPECT_NE(message(o).find("mass must be in [0.001, 1e6] kg"), std::string::npos) << message(o);
+  o = sphere_at("s", 0, 0, 0.0005);
+  EXPECT_NE(message(o).find("from 1 mm to 1 km"), std::string::npos) << message(o);
+  o = sphere_at("s", 0, 0, 0.1);
+  o.shapes.assign(65, o.shapes[0]);
+  EXPECT_NE(message(o).find("65 shapes, over the limit of 64"), std::string::npos) << message(o);
+  WorldSpec spec;
+  spec.physics.gravity = {0, 0, -1e300};
+  EXPECT_THROW(World{spec}, std::invalid_argument);
 }
 
 TEST(World, OdeErrorsBecomeExceptionsNotAborts) {
@@ -226,4 +285,51 @@ TEST(World, SecondThreadIsRefusedWhileOneSteps) {
   EXPECT_GT(refused.load(), 0);
   // Nested entries of one thread are fine: perform() steps the world it already holds.
   EXPECT_NO_THROW(w.robot().perform(behaviour_named("move-forward")));
+}
+
+TEST(World, ScansAndQueriesAreRefusedWhileAnotherThreadPerforms) {
+  // Issue 17's sixth reproduction: scan() raced with perform() ("Bad argument(s) in dGeomIsSpace").
+  WorldSpec spec;
+  spec.robot = RobotStart{};
+  World w(spec);
+  w.insert(sphere_at("ball", 0.6, 0, 0.1));
+  w.robot().criterion(behaviour_named("move-forward"));
+  ScannerConfig small;
+  small.rows = small.cols = 60;
+  std::atomic<bool> done{false};
+  std::atomic<int> refused{0}, scanned{0};
+  std::atomic<int> performed{0};
+  std::thread performer([&] {
+    while (performed < 3) {
+      try {
+        w.robot().perform(behaviour_named("move-forward"));
+        ++performed;
+      } catch (const std::logic_error&) {  // the main thread held the world: try again
+      }
+    }
+    done = true;
+  });
+  while (!done) {
+    try {
+      const RangeImage img = w.robot().scan(small);
+      ++scanned;
+      EXPECT_EQ(img.ranges.size(), 3600u);
+    } catch (const std::logic_error& e) {
+      EXPECT_NE(std::string(e.what()).find("in use by another thread"), std::string::npos);
+      ++refused;
+    }
+    for (auto query : {0, 1, 2, 3}) {
+      try {
+        if (query == 0) (void)w.objects();
+        if (query == 1) (void)w.pose("ball");
+        if (query == 2) (void)w.contact_wrench("ball");
+        if (query == 3) (void)w.robot().pose();
+      } catch (const std::logic_error&) {
+        ++refused;
+      }
+    }
+  }
+  performer.join();
+  EXPECT_GT(refused.load(), 0);
+  EXPECT_EQ(w.robot().scan(small).ranges.size(), 3600u);  // free again once the behaviour ended
 }

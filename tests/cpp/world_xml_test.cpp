@@ -226,6 +226,35 @@ TEST_F(Xml, PhysicsElement) {
   EXPECT_ERROR(error_of("c.xml"), "c.xml:2:", "erp must be in (0, 1]");
 }
 
+TEST_F(Xml, AbsurdValuesAndNonUtf8AreRefusedWithTheirLine) {
+  // Issue 17's seventh reproduction: these passed the reader and ended in a raw ODE assertion or
+  // a bare UnicodeDecodeError in Python.
+  write("utf.xml", world(R"(<object name="b)"
+                         "\xff\xfe"
+                         R"(" shape="box" size="0.3 0.3 0.3" pos="1 0 0.15"/>)"));
+  EXPECT_ERROR(error_of("utf.xml"), "utf.xml:2", "not UTF-8: byte 0xFF");
+  write("overlong.xml", world(std::string(kBox) + "\n<!-- \xc0\xaf -->"));
+  EXPECT_ERROR(error_of("overlong.xml"), "overlong.xml:3", "not UTF-8: byte 0xC0");
+  write("ok.xml", world(R"(<object name="caf\xc3\xa9" shape="box" size="0.3 0.3 0.3" pos="1 0 0.15" density="9"/>)"));
+  EXPECT_EQ(error_of("ok.xml"), "");
+  write("r.xml", world(R"(<object name="s" shape="sphere" radius="1e-300" pos="1 0 1" density="2400"/>)"));
+  EXPECT_ERROR(error_of("r.xml"), "r.xml:2", "from 1 mm to 1 km");
+  write("d.xml", world(R"(<object name="s" shape="sphere" radius="0.1" pos="1 0 1" density="1e308"/>)"));
+  EXPECT_ERROR(error_of("d.xml"), "d.xml:2", "density must be in [0.1, 1e5] kg/m^3");
+  write("m.xml", world(R"(<object name="s" shape="sphere" radius="0.1" pos="1 0 1" mass="1e300"/>)"));
+  EXPECT_ERROR(error_of("m.xml"), "m.xml:2", "mass must be in [0.001, 1e6] kg");
+  write("g.xml", world(R"(<physics gravity="0 0 -1e300"/>)"));
+  EXPECT_ERROR(error_of("g.xml"), "g.xml:2", "gravity must be 3 finite numbers (m/s^2) of magnitude at most 100");
+  write("s.xml", world(R"(<physics substeps="2000000000"/>)"));
+  EXPECT_ERROR(error_of("s.xml"), "s.xml:2", "substeps must be an integer in [1, 1000]");
+  write("f.xml", world(R"(<physics substeps="2.5"/>)"));
+  EXPECT_ERROR(error_of("f.xml"), "f.xml:2", "'substeps' must be an integer, got '2.5'");
+  std::string many = R"(<object name="c" pos="1 0 0.1" density="100">)";
+  for (int i = 0; i < 65; ++i) many += R"(<shape type="sphere" radius="0.05"/>)";
+  write("many.xml", world(many + "</object>"));
+  EXPECT_ERROR(error_of("many.xml"), "many.xml:2", "65 shapes, over the limit of 64");
+}
+
 TEST(XmlRoundTrip, ShippedWorldsAreLossless) {
   for (const char* name : {"empty_arena.xml", "simple_arena.xml", "complex_arena.xml"}) {
     const std::string path = std::string(AFFORD_WORLDS_DIR) + "/" + name;

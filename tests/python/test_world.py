@@ -7,6 +7,8 @@ import threading
 
 import numpy as np
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 import afford
 from afford import InterpenetrationError, Pose, RobotStart, SimulationError, Twist, World, WorldSpec
@@ -50,9 +52,13 @@ def test_errors_are_python_exceptions() -> None:
 
 
 def test_exploding_state_raises_and_reset_recovers() -> None:
-    world = World()
-    world.insert(afford.sphere("s", 0.3, 1.0, 0.0))
-    world.set_velocity("s", Twist([1e7, 0, 0], [0, 0, 0]))
+    physics = afford.PhysicsConfig()
+    physics.max_linear_speed = 5.0  # m/s: a sphere falling at 4.9 m/s passes it within a control step
+    world = World(WorldSpec(physics=physics))
+    ball = afford.sphere("s", 0.3, 1.0, 0.0)
+    ball.pose = Pose([1.0, 0.0, 2.0])
+    world.insert(ball)
+    world.set_velocity("s", Twist([0, 0, -4.9], [0, 0, 0]))
     with pytest.raises(SimulationError, match="unstable"):
         world.step()
     with pytest.raises(SimulationError, match="reset"):
@@ -149,9 +155,18 @@ def test_one_world_from_two_threads_is_refused_not_raced() -> None:
         finally:
             stop.set()
 
-    def meddle() -> None:
+    small = afford.ScannerConfig()
+    small.rows = small.cols = 90
+    scans: list[np.ndarray] = []
+
+    def meddle() -> None:  # every kind of call: a step, a scan (issue 17's sixth reproduction), queries
         while not stop.is_set():
             guarded(world.step)
+            guarded(lambda: scans.append(np.asarray(world.robot.scan(small).ranges)))
+            guarded(world.objects)
+            guarded(lambda: world.pose(world.names()[0]))
+            guarded(lambda: world.contact_wrench(world.names()[0]))
+            guarded(world.robot.pose)
 
     threads = [threading.Thread(target=perform), threading.Thread(target=meddle)]
     for t in threads:
@@ -161,3 +176,112 @@ def test_one_world_from_two_threads_is_refused_not_raced() -> None:
     assert not any(t.is_alive() for t in threads)
     assert refused, "neither thread was ever refused"
     assert all("in use by another thread" in r for r in refused), refused[:3]
+    # Every scan that was let in ran whole, between two behaviours.
+    assert all(s.shape == (90, 90) for s in scans)
+
+
+# ---------------------------------------------------------------- atomic edits (issue 17, item 4)
+
+def _state(world: World) -> tuple:
+    """Everything the supervisor can see, bit for bit: the world as XML (homes, dimensions, masses)
+    and each object's and the robot's current pose and velocity."""
+    objects = tuple((o.spec.name, tuple(o.spec.pose.position), tuple(o.spec.pose.orientation), tuple(o.velocity.linear),
+                     tuple(o.velocity.angular), o.mass) for o in world.objects())
+    robot = (tuple(world.robot.pose().position), tuple(world.robot.pose().orientation)) if world.has_robot else ()
+    return afford.world_to_xml(world.spec()), objects, robot
+
+
+def test_a_refused_edit_leaves_the_world_as_it_was() -> None:
+    # Issue 17's fourth reproduction, each refused and the world unchanged.
+    world = World(WorldSpec(robot=RobotStart(), objects=[afford.sphere("ball", 0.3, 1.0, 0.0),
+                                                          afford.box("b", (0.3, 0.3, 0.3), 2.0, 0.0)]))
+    before = _state(world)
+    for edit, message in [
+        (lambda: world.set_dimensions("ball", [1e-300, 0, 0]), "from 1 mm to 1 km"),
+        (lambda: world.set_velocity("ball", Twist([1e9, 0, 0], [0, 0, 0])), "at most 30 m/s and 300 rad/s"),
+        (lambda: world.set_mass("ball", 1e300), r"in \[0.001, 1e6\]"),
+        (lambda: world.set_density("ball", 1e308), r"in \[0.1, 1e5\]"),
+        (lambda: world.set_pose("ball", Pose([1e9, 0, 0.15])), "at most 1000 m"),
+        (lambda: world.set_dimensions("ball", [0.9, 0, 0]), "interpenetrate"),  # rebuilt, then refused
+    ]:
+        with pytest.raises((ValueError, InterpenetrationError), match=message):
+            edit()
+        assert _state(world) == before
+    world.step(2)
+    world.reset()
+    assert _state(world) == before
+
+
+_NAMES = ("ball", "crate", "log", "nobody")
+_NUMBERS = st.one_of(st.floats(allow_nan=True, allow_infinity=True, width=64),
+                     st.floats(min_value=-3.0, max_value=3.0), st.sampled_from([0.0, 1e-3, 0.05, 0.2, 1e-300, 1e300]))
+_EDITS = st.one_of(
+    st.tuples(st.just("set_pose"), st.sampled_from(_NAMES), st.tuples(_NUMBERS, _NUMBERS, st.floats(0.0, 1.0)),
+              st.floats(-4.0, 4.0)),
+    st.tuples(st.just("set_dimensions"), st.sampled_from(_NAMES), st.tuples(_NUMBERS, _NUMBERS, _NUMBERS)),
+    st.tuples(st.just("set_mass"), st.sampled_from(_NAMES), _NUMBERS),
+    st.tuples(st.just("set_density"), st.sampled_from(_NAMES), st.one_of(_NUMBERS, st.floats(1.0, 1e4))),
+    st.tuples(st.just("set_velocity"), st.sampled_from(_NAMES), st.tuples(_NUMBERS, _NUMBERS, _NUMBERS),
+              st.tuples(_NUMBERS, _NUMBERS, _NUMBERS)),
+    st.tuples(st.just("set_robot_start"), st.tuples(_NUMBERS, _NUMBERS, _NUMBERS)),
+    st.tuples(st.just("step"), st.integers(1, 3)),
+    st.tuples(st.just("reset")),
+)
+
+
+def _apply(world: World, edit: tuple) -> None:
+    op = edit[0]
+    if op == "set_pose":
+        world.set_pose(edit[1], Pose.from_rpy(list(edit[2]), 0.0, 0.0, edit[3]))
+    elif op == "set_dimensions":
+        world.set_dimensions(edit[1], list(edit[2]))
+    elif op in ("set_mass", "set_density"):
+        getattr(world, op)(edit[1], edit[2])
+    elif op == "set_velocity":
+        world.set_velocity(edit[1], Twist(list(edit[2]), list(edit[3])))
+    elif op == "set_robot_start":
+        world.set_robot_start(RobotStart(*edit[1]))
+    elif op == "step":
+        world.step(edit[1])
+    else:
+        world.reset()
+
+
+@settings(max_examples=200, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
+@given(st.lists(_EDITS, min_size=1, max_size=12))
+def test_supervisor_calls_apply_whole_or_not_at_all_and_reset_recovers(edits: list[tuple]) -> None:
+    spec = WorldSpec(robot=RobotStart(), objects=[afford.sphere("ball", 0.3, 1.5, 0.0),
+                                                   afford.box("crate", (0.3, 0.3, 0.3), 1.5, 1.0),
+                                                   afford.lying_cylinder("log", 0.2, 0.6, 3.0, -1.0)])
+    world = World(spec)
+    for edit in edits:
+        before = _state(world)
+        try:
+            _apply(world, edit)
+        except SimulationError:  # the state exploded while stepping: reset() must recover it
+            assert edit[0] == "step"
+            world.reset()
+            continue
+        except (ValueError, InterpenetrationError, KeyError, IndexError, TypeError):
+            assert _state(world) == before, edit  # refused: nothing changed
+            continue
+        if edit[0] == "set_pose":
+            pose = world.spec().objects[[o.name for o in world.spec().objects].index(edit[1])].pose
+            assert tuple(pose.position) == tuple(float(v) for v in edit[2])
+        elif edit[0] == "set_dimensions":
+            assert tuple(world.info(edit[1]).spec.shapes[0].dims) == tuple(float(v) for v in edit[2])
+        elif edit[0] == "set_mass":
+            assert world.mass(edit[1]) == pytest.approx(edit[2], rel=1e-12)
+        elif edit[0] == "set_velocity":
+            assert tuple(world.velocity(edit[1]).linear) == tuple(float(v) for v in edit[2])
+        elif edit[0] == "set_robot_start":
+            assert (world.robot_start.x, world.robot_start.y, world.robot_start.yaw) == edit[1]
+    # reset() gives back the home state bit for bit, however the world was stepped.
+    world.reset()
+    home = _state(world)
+    try:
+        world.step(3)
+    except SimulationError:
+        pass
+    world.reset()
+    assert _state(world) == home

@@ -2,6 +2,8 @@
 // The simulated robot inside a World: its bodies, joints and motors, and performing behaviours.
 #include <ode/ode.h>
 
+#include <array>
+
 #include <string>
 #include <vector>
 
@@ -71,12 +73,30 @@ class Robot {
   void set_success_fraction(double fraction);
 
   // --- for World ---
+  struct BodyHome {
+    dBodyID body;
+    dReal position[3];
+    dReal quaternion[4];
+  };
   const std::vector<dGeomID>& geoms() const { return geoms_; }
   const std::vector<dBodyID>& bodies() const { return bodies_; }
   // Puts every body at the given start (bodies at rest, wheels stopped) and makes it home.
   void place(const RobotStart& start);
   // Restores every body to its home state bit for bit.
   void restore_home();
+  // Everything that moves or drives the robot now (bodies, motors, scanner servo, touches, home):
+  // what an edit that is refused puts back.
+  struct Snapshot {
+    std::vector<BodyDynamics> bodies;
+    std::vector<int> enabled;
+    std::vector<std::array<dReal, 2>> motors;  // each hinge's dParamVel and dParamFMax
+    std::vector<BodyHome> home;
+    double scanner_target = 0.0;
+    bool recording = false;
+    std::vector<int> touched;
+  };
+  Snapshot snapshot() const;
+  void restore(const Snapshot& s);
   // Called from collision handling when a robot geom touches object slot `slot`.
   void note_touch(int slot);
   // Called by World before every physics substep (the scanner hinge's position servo).
@@ -86,11 +106,6 @@ class Robot {
   static constexpr double kMinLateralForCriterion = 0.05;
 
  private:
-  struct BodyHome {
-    dBodyID body;
-    dReal position[3];
-    dReal quaternion[4];
-  };
   void build();
   const Calibration& calibration(const Behaviour& b);
   // Drives the behaviour and measures the displacement, without judging success; with first_step

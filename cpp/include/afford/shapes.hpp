@@ -5,6 +5,20 @@
 
 namespace afford {
 
+// What a world may hold: beyond these, a value is refused as physically absurd (ODE's own checks
+// would end in an assertion, or a state that explodes). worlds/README.md documents them.
+struct PhysicalBounds {
+  static constexpr double min_length = 1e-3;     // m: every dimension of a shape
+  static constexpr double max_length = 1000.0;   // m: every dimension, and |coordinate| of a position
+  static constexpr double min_mass = 1e-3;       // kg: an object's given mass
+  static constexpr double max_mass = 1e6;        // kg
+  static constexpr double min_density = 0.1;     // kg/m^3: an object's given density
+  static constexpr double max_density = 1e5;     // kg/m^3 (osmium: 22,590)
+  static constexpr double max_friction = 100.0;  // Coulomb mu
+  static constexpr double max_gravity = 100.0;   // m/s^2: |gravity|
+  static constexpr int max_shapes = 64;          // primitives of one composite object
+};
+
 // A rigid transform. In the world frame: x forward (robot start), y left, z up; metres.
 struct Pose {
   Eigen::Vector3d position = Eigen::Vector3d::Zero();

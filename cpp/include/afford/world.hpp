@@ -4,6 +4,7 @@
 #include <ode/ode.h>
 
 #include <Eigen/Core>
+#include <array>
 #include <atomic>
 #include <cstdint>
 #include <deque>
@@ -21,20 +22,26 @@ namespace afford {
 class Robot;
 class World;
 
-// Marks a World as in use by the calling thread for the scope of one public call that steps or
-// changes it. The same thread may nest entries (perform() steps the world); another thread gets
-// std::logic_error, so that concurrent calls from Python (the GIL is released while stepping)
-// never race inside ODE.
+// Marks a World as in use by the calling thread for the scope of one public call that steps,
+// changes, scans or reads it. The same thread may nest entries (perform() steps the world);
+// another thread gets std::logic_error, so that concurrent calls from Python (the GIL is released
+// while stepping and scanning) never race inside ODE.
 class WorldEntry {
  public:
-  explicit WorldEntry(World& world);
+  explicit WorldEntry(const World& world);
   ~WorldEntry();
   WorldEntry(const WorldEntry&) = delete;
   WorldEntry& operator=(const WorldEntry&) = delete;
 
  private:
-  World& w_;
+  const World& w_;
 };
+
+// A rigid body's whole dynamic state: position, quaternion, linear and angular velocity, force
+// and torque (world frame). What a refused edit puts back.
+using BodyDynamics = std::array<dReal, 19>;
+BodyDynamics body_dynamics(dBodyID body);
+void set_body_dynamics(dBodyID body, const BodyDynamics& s);
 
 // Physics parameters of a world. Defaults are documented in worlds/README.md.
 struct PhysicsConfig {
@@ -114,8 +121,10 @@ struct ObjectInfo {
 };
 
 // An ODE world with a ground plane at z = 0, objects and at most one robot.
-// Not copyable. One thread at a time may change or step a World: a second thread doing so while
-// the first is inside step(), reset() or a supervisor edit gets std::logic_error, not a race.
+// Not copyable. One thread at a time may use a World: a second thread calling any public method
+// while the first is inside one (step, reset, an edit, a query, a scan, a behaviour) gets
+// std::logic_error, not a race. Every edit applies whole or throws leaving the world as it was,
+// and reset() always returns to the last home state set through this API.
 class World {
  public:
   // Builds the world; throws WorldFormatError-compatible std::invalid_argument or InterpenetrationError.
@@ -156,7 +165,8 @@ class World {
   // Sets density (kg/m^3), keeping the volume: mass follows.
   void set_density(const std::string& name, double density);
   double mass(const std::string& name) const;
-  // Sets an object's velocity (and makes it part of its home state). Fixed objects refuse.
+  // Sets an object's velocity (and makes it part of its home state). Fixed objects refuse, and so
+  // does a speed over physics().max_linear_speed or max_angular_speed (an exploding state).
   void set_velocity(const std::string& name, const Twist& twist);
   Twist velocity(const std::string& name) const;
   // Contact force and torque on an object over the last control step.
@@ -213,6 +223,16 @@ class World {
   void destroy();
   // Sets mass or density (the other 0) and rebuilds the body.
   void set_material(const std::string& name, double mass, double density);
+  // Rebuilds an object as `next` (validated); on any failure, rebuilds it as it was and rethrows.
+  void rebuild(Object& obj, const ObjectSpec& next, const std::string& what);
+  // An object's motion now (body state, contact wrenches), which a refused edit puts back.
+  struct Motion {
+    std::optional<BodyDynamics> body;
+    bool enabled = true;
+    Wrench wrench, accumulated;
+  };
+  Motion motion(const Object& obj) const;
+  void restore_motion(Object& obj, const Motion& m);
   static void near_callback(void* data, dGeomID a, dGeomID b);
   static void static_callback(void* data, dGeomID a, dGeomID b);
   void collide_pair(dGeomID a, dGeomID b);
@@ -244,8 +264,8 @@ class World {
   std::uint32_t ode_seed_ = 0;
   double time_ = 0.0;
   bool broken_ = false;
-  std::atomic<int> busy_{0};  // depth of the calling thread's nested entries; see Entry in world.cpp
-  std::atomic<const void*> owner_{nullptr};
+  mutable std::atomic<int> busy_{0};  // depth of the calling thread's nested entries; see WorldEntry
+  mutable std::atomic<const void*> owner_{nullptr};
   friend class WorldEntry;
   std::string broken_reason_;
 };
