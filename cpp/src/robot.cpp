@@ -321,7 +321,8 @@ Robot::Snapshot Robot::snapshot() const {
     s.enabled.push_back(dBodyIsEnabled(b));
   }
   for (const auto* hinges : {&hinges_left_, &hinges_right_})
-    for (dJointID h : *hinges) s.motors.push_back({dJointGetHingeParam(h, dParamVel), dJointGetHingeParam(h, dParamFMax)});
+    for (dJointID h : *hinges)
+      s.motors.push_back({dJointGetHingeParam(h, dParamVel), dJointGetHingeParam(h, dParamFMax)});
   s.home = home_;
   s.scanner_target = scanner_target_;
   s.recording = recording_;

@@ -78,7 +78,7 @@ double norm3(const dReal* v) { return std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2]
 
 BodyDynamics body_dynamics(dBodyID b) {
   BodyDynamics s{};
-  const dReal* parts[6] = {dBodyGetPosition(b),  dBodyGetQuaternion(b), dBodyGetLinearVel(b),
+  const dReal* parts[6] = {dBodyGetPosition(b),   dBodyGetQuaternion(b), dBodyGetLinearVel(b),
                            dBodyGetAngularVel(b), dBodyGetForce(b),      dBodyGetTorque(b)};
   const int sizes[6] = {3, 4, 3, 3, 3, 3};
   int k = 0;

@@ -3,7 +3,6 @@
 #include <ode/ode.h>
 
 #include <array>
-
 #include <string>
 #include <vector>
 
