@@ -103,10 +103,14 @@ void BindFeatures(py::module_& m) {
         const py::ssize_t rows = static_cast<py::ssize_t>(betas.size()), cols = static_cast<py::ssize_t>(alphas.size());
         if (!ranges.dtype().equal(py::dtype::of<float>()))
           throw std::invalid_argument("ranges must be float32 (metres), got " + std::string(py::str(ranges.dtype())));
-        if (ranges.ndim() != 3 || ranges.shape(1) != rows || ranges.shape(2) != cols)
+        if (ranges.ndim() != 3 || ranges.shape(1) != rows || ranges.shape(2) != cols) {
+          std::string shape = "(";
+          for (py::ssize_t d = 0; d < ranges.ndim(); ++d) shape += (d ? ", " : "") + std::to_string(ranges.shape(d));
           throw std::invalid_argument("ranges must have shape (n, " + std::to_string(rows) + ", " +
-                                      std::to_string(cols) + ") to match the angles, got ndim " +
-                                      std::to_string(ranges.ndim()));
+                                      std::to_string(cols) + ") to match the " + std::to_string(rows) + " betas and " +
+                                      std::to_string(cols) + " alphas, got shape " + shape +
+                                      (ranges.ndim() == 1 ? ",)" : ")"));
+        }
         if (!(ranges.flags() & py::array::c_style))
           throw std::invalid_argument("ranges must be C-contiguous (row-major); pass numpy.ascontiguousarray(ranges)");
         const std::size_t n = static_cast<std::size_t>(ranges.shape(0));

@@ -470,6 +470,16 @@ void check_size(const RangeImage& image, const FeatureLayout& L) {
     throw std::invalid_argument("features need a " + std::to_string(2 * L.image_rows()) + " x " +
                                 std::to_string(2 * L.image_cols()) + " range image with its angles, got " +
                                 std::to_string(image.rows) + " x " + std::to_string(image.cols));
+  if (!std::isfinite(image.max_range) || image.max_range <= 0)
+    throw std::invalid_argument("max_range must be a finite positive number of metres, got " +
+                                std::to_string(image.max_range));
+  // Beam angles (rad): a NaN or infinite one would put every normal in no bin at all.
+  for (const auto* angles : {&image.alphas, &image.betas})
+    for (size_t i = 0; i < angles->size(); ++i)
+      if (!std::isfinite((*angles)[i]) || std::abs((*angles)[i]) > 2 * M_PI)
+        throw std::invalid_argument(std::string(angles == &image.alphas ? "alphas" : "betas") + "[" +
+                                    std::to_string(i) + "] = " + std::to_string((*angles)[i]) +
+                                    ": beam angles must be finite radians within +-2 pi");
   if (count_ranges(image.ranges.data(), image.ranges.size()) != image.ranges.size())
     throw std::invalid_argument(
         "range image holds a NaN, negative or -inf range: expected metres >= 0 or +inf "

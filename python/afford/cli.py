@@ -16,6 +16,35 @@ def _write_json(path: str | None, payload: Any) -> None:
         Path(path).write_text(json.dumps(payload, indent=2) + "\n")
 
 
+#: Arguments that name a file afford writes, and commands whose --out is a folder it writes into.
+_FILE_OUTPUTS = ("json", "png", "picture", "footprint_png")
+_FOLDER_OUT = ("demo", "learn", "navigate", "experiment", "reproduce")
+
+
+def _check_outputs(args: argparse.Namespace) -> None:
+    """Every output path is checked before any work: an error after an hour of learning loses it."""
+    import os
+
+    def writable(path: Path, flag: str, folder: bool) -> None:
+        if folder and path.exists() and not path.is_dir():
+            raise ValueError(f"{flag} {path} is a file: expected a folder to write into")
+        if not folder and path.is_dir():
+            raise ValueError(f"{flag} {path} is a folder: expected the path of a file to write")
+        ancestor = path if folder else path.parent
+        while not ancestor.exists():
+            ancestor = ancestor.parent
+        if not ancestor.is_dir():
+            raise ValueError(f"{flag} {path}: {ancestor} is a file, so nothing can be written under it")
+        if not os.access(ancestor, os.W_OK | os.X_OK):
+            raise PermissionError(f"{flag} {path}: {ancestor} is not writable")
+
+    for name in _FILE_OUTPUTS:
+        if getattr(args, name, None):
+            writable(Path(getattr(args, name)), "--" + name.replace("_", "-"), folder=False)
+    if args.command in _FOLDER_OUT and getattr(args, "out", None):
+        writable(Path(args.out), "--out", folder=True)
+
+
 def _demo(args: argparse.Namespace) -> int:
     from afford.demo import rows_as_json, run_demo
 
@@ -84,7 +113,9 @@ def _explore(args: argparse.Namespace) -> int:
         raise ValueError(f"--workers must be at least 1, got {args.workers}")
     if args.workers is not None and args.scheduler:
         raise ValueError("--workers is for local processes; a Dask cluster (--scheduler) has its own workers")
-    categories = tuple(c.strip() for c in args.categories.split(",")) if args.categories else None
+    categories = tuple(c.strip() for c in args.categories.split(",")) if args.categories is not None else None
+    if categories is not None and not any(categories):
+        raise ValueError("--categories must name at least one category (default: all four)")
     env = EnvironmentConfig.named(args.env, *(() if categories is None else (categories,)))
     config = TrialConfig(environment=env, shortcuts=not args.no_shortcuts, save_range_images=args.save_range_images)
     # The thesis's simple environment tries move-forward alone, the complex one all seven (section 6.1).
@@ -144,6 +175,8 @@ def _learn(args: argparse.Namespace) -> int:
     from afford.learning.report import learn_repository, write_report
 
     repo = Repository.open(args.store)
+    if (Path(args.out) / "model.json").exists() and not args.overwrite:
+        raise ValueError(f"{args.out} holds a model already: pass --overwrite to replace it, or choose another --out")
     behaviours = [b.strip() for b in args.behaviours.split(",")] if args.behaviours else None
     compare: bool | list[str] = False if args.no_compare or args.compare == "none" else (
         True if args.compare == "all" else [b.strip() for b in args.compare.split(",")])
@@ -187,7 +220,11 @@ def _navigate(args: argparse.Namespace) -> int:
     heading = None if args.heading_deg.lower() == "none" else float(args.heading_deg)
     results = navigate(args.model, args.world, args.steps, args.out, baseline=args.baseline, seed=args.seed,
                        heading_deg=heading, video=not args.no_video, progress=not args.quiet,
-                       online=not args.no_online)
+                       online=not args.no_online, any_robot=args.any_robot)
+    mismatch: Any = results.get("robot_mismatch")
+    if mismatch:
+        print(f"note: the model was learned with another robot or scanner ({', '.join(mismatch)} differ); "
+              "--any-robot let it drive this one")
     print(format_results(results))
     print(f"trajectory picture, video and results written to {args.out}")
     _write_json(args.json, results)
@@ -231,6 +268,9 @@ def _perceive(args: argparse.Namespace) -> int:
 
     model = AffordanceModel.load(args.model)
     scan = read_scan(args.scan)
+    mismatch = model.check_robot(None, scan.config, allow=args.any_robot) if model.info.get("scanner") else []
+    if mismatch:
+        print(f"note: the model was learned with another scanner ({', '.join(mismatch)} differ)")
     afforded = {name: bool(v[0]) for name, v in model.predict(scan.features(model.layout)).items()}
     for name, ok in afforded.items():
         print(f"{name:20s} {'afforded' if ok else 'not afforded'}")
@@ -367,6 +407,7 @@ def build_parser() -> argparse.ArgumentParser:
     learn = sub.add_parser("learn", help="ReliefF, tau and a linear SVM per behaviour from an exploration store")
     learn.add_argument("store", help="an exploration store (afford explore --out)")
     learn.add_argument("--out", required=True, metavar="DIR", help="where the model, report and figures go")
+    learn.add_argument("--overwrite", action="store_true", help="replace a model already in --out")
     learn.add_argument("--behaviours", metavar="LIST", help="comma-separated behaviours (default: all seven)")
     learn.add_argument("--train", type=int, help="training trials (default: two thirds); the rest test")
     learn.add_argument("--test", type=int, help="test trials (default: all the others)")
@@ -399,6 +440,8 @@ def build_parser() -> argparse.ArgumentParser:
     nav.add_argument("--heading-deg", default="0", metavar="DEG",
                      help="preferred world heading in degrees, or 'none' for straight on (default 0: +x)")
     nav.add_argument("--no-video", action="store_true", help="skip the MP4 videos")
+    nav.add_argument("--any-robot", action="store_true",
+                     help="drive with a model learned for another robot or scanner (the results name what differs)")
     nav.add_argument("--no-online", action="store_true",
                      help="the learned policy does not learn from the behaviours it called afforded that failed")
     nav.add_argument("--quiet", action="store_true", help="no progress bar")
@@ -428,6 +471,7 @@ def build_parser() -> argparse.ArgumentParser:
     per.add_argument("model", help="a model folder or a shipped model: complex")
     per.add_argument("scan", help="a .npy of metres, a 16-bit .png of millimetres or an organised .pcd (720 x 720, "
                                   "Kurt3D's geometry: see afford.scan_files)")
+    per.add_argument("--any-robot", action="store_true", help="judge with a model learned for another scanner")
     per.add_argument("--json", metavar="PATH", help="also write the answers as JSON")
     per.set_defaults(func=_perceive)
 
@@ -479,6 +523,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     # One line for the user, never a traceback: exit 2 for input afford or the file system refused
     # (the message names the file or value), 1 for a simulation that failed, 130 for Ctrl-C.
     try:
+        _check_outputs(args)
         code: int = args.func(args)
     except KeyboardInterrupt:
         print(f"afford {args.command}: interrupted; rerun the same command to resume", file=sys.stderr)

@@ -32,6 +32,11 @@ import numpy.typing as npt
 
 from afford._core import FeatureLayout, ScannerConfig, extract_features_batch
 
+#: The least share of beams that must return for a range image to be judged: a level Kurt3D scan
+#: sees the ground alone in 44% of its beams (more with anything around), so an image below this is
+#: not of this scanner's geometry, or is broken (all NaN, all zeros).
+MIN_RETURN_SHARE = 0.10
+
 
 @dataclass
 class ScanArray:
@@ -56,6 +61,11 @@ class ScanArray:
         if self.ranges.shape != (rows, cols):
             raise ValueError(f"the feature layout needs a {rows} x {cols} range image, got "
                              f"{self.ranges.shape[0]} x {self.ranges.shape[1]}")
+        share = float(np.mean(np.isfinite(self.ranges)))
+        if share < MIN_RETURN_SHARE:
+            raise ValueError(f"only {share:.1%} of the range image's beams returned (finite, positive ranges): "
+                             f"at least {MIN_RETURN_SHARE:.0%} must (a level Kurt3D scan sees the ground alone in "
+                             "44% of its beams); is it all NaN, zeros or no-return?")
         out = extract_features_batch(np.ascontiguousarray(self.ranges[None]), self.alphas, self.betas,
                                      self.config.max_range, layout)
         return np.asarray(out[0])
@@ -129,6 +139,14 @@ def write_png_mm(path: str | Path, ranges: npt.NDArray[Any]) -> Path:
     return out
 
 
+def _numbers(tokens: list[str]) -> bool:
+    try:
+        [float(v) for v in tokens]
+    except ValueError:
+        return False
+    return True
+
+
 def read_pcd(path: str | Path, config: ScannerConfig | None = None, tolerance_deg: float = 1.0) -> ScanArray:
     """A range image from an organised PCD file of scanner-frame points (see the module's notes).
 
@@ -172,6 +190,15 @@ def read_pcd(path: str | Path, config: ScannerConfig | None = None, tolerance_de
         raise ValueError(f"{path}: fields {fields}; expected x, y and z")
     kinds = {("F", 4): "<f4", ("F", 8): "<f8", ("U", 1): "u1", ("U", 2): "<u2", ("U", 4): "<u4", ("I", 1): "i1",
              ("I", 2): "<i2", ("I", 4): "<i4"}
+    if not len(fields) == len(sizes) == len(types) == len(counts):
+        raise ValueError(f"{path}: the PCD header gives {len(fields)} FIELDS, {len(sizes)} SIZE, {len(types)} TYPE "
+                         f"and {len(counts)} COUNT values; expected one of each per field")
+    for f, t, size, count in zip(fields, types, sizes, counts, strict=True):
+        if (t.upper(), size) not in kinds or count < 1:
+            raise ValueError(f"{path}: field {f!r} has TYPE {t} SIZE {size} COUNT {count}; expected TYPE F (SIZE 4 "
+                             f"or 8), U or I (SIZE 1, 2 or 4) and COUNT >= 1")
+    if width < 1 or height < 1 or width * height > 4096 * 4096:
+        raise ValueError(f"{path}: WIDTH {width} x HEIGHT {height}; expected 1 .. 4096 each")
     dtype = np.dtype([(f, kinds[(t.upper(), s)], (c,)) if c > 1 else (f, kinds[(t.upper(), s)])
                       for f, s, t, c in zip(fields, sizes, types, counts, strict=True)])
     n = width * height
@@ -188,7 +215,12 @@ def read_pcd(path: str | Path, config: ScannerConfig | None = None, tolerance_de
         tokens = [line.split() for line in lines if line.strip()]
         if len(tokens) < n:
             raise ValueError(f"{path}: {len(tokens)} ascii points, {n} expected")
-        table = np.array([[float(v) for v in r] for r in tokens[:n]])
+        try:
+            table = np.array([[float(v) for v in r] for r in tokens[:n]])
+        except ValueError as e:
+            bad = next(k for k, r in enumerate(tokens[:n]) if len(r) != len(tokens[0]) or not _numbers(r))
+            raise ValueError(f"{path}: ascii point {bad} ({' '.join(tokens[bad])[:60]!r}) is not "
+                             f"{len(fields)} numbers") from e
         cols = {f: k for k, f in enumerate(fields)}
         xyz = table[:, [cols["x"], cols["y"], cols["z"]]]
     else:

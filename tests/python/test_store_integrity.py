@@ -79,6 +79,12 @@ def _damages(clean: Path) -> dict[str, tuple[Callable[[Path], None], str]]:
             lambda s: (s / COMMIT_LOG).write_bytes(b"\xff\xfe\n" + (s / COMMIT_LOG).read_bytes()),
             r"commits.log: line 1: not UTF-8"),
     }
+    success = next(c for c in range(3) if repo.chunk_file("success", c).is_file())
+    out["deleted success chunk"] = (lambda s: (s / "success" / "c" / str(success) / "0").unlink(),
+                                    rf"array 'success', chunk {success} .*, missing\)")
+    out["truncated features chunk"] = (
+        lambda s: (s / "features/c/2/0").write_bytes((s / "features/c/2/0").read_bytes()[:100]),
+        r"array 'features', chunk 2 \(trials 8 \.\. 11, file features/c/2/0\) cannot be decoded")
     for name in repo.array_names():  # a flipped byte in one chunk of every array there is a file of
         chunk = next(c for c in range(3) if repo.chunk_file(name, c).is_file())
         rel = repo.chunk_file(name, chunk).relative_to(clean)

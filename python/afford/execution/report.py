@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
-from afford._core import ObjectSpec, Pose, RobotDescription
+from afford._core import ObjectSpec, Pose, RobotDescription, ScannerConfig
 from afford.execution.navigator import NavigationRun
 from afford.figures import save_figure, subplots
 from afford.topdown import draw_run, footprint, robot_outline, wheel_trails
@@ -121,13 +121,15 @@ def _navigation_run(policy: str, model: str, world: str, steps: int, seed: int, 
 
 def navigate(model: str | Path, world: str | Path, steps: int, out: str | Path, baseline: bool = False,
              seed: int = 0, heading_deg: float | None = 0.0, video: bool = True, progress: bool = True,
-             online: bool = True) -> dict[str, object]:
+             online: bool = True, any_robot: bool = False) -> dict[str, object]:
     """``afford navigate``: the learned policy (and, with ``baseline``, the obstacle-avoidance
     baseline from the same start) for ``steps`` steps in a world; writes trajectory.png,
     navigation.mp4 (and baseline.mp4), results.json; returns the results.
 
     ``heading_deg`` is the motivation's preferred world heading (None: straight on); ``online``
-    lets the learned policy learn from its failed choices (AffordancePolicy)."""
+    lets the learned policy learn from its failed choices (AffordancePolicy). A model learned with
+    another robot or scanner than the world's is refused unless ``any_robot``; the results then
+    name what differs (``robot_mismatch``)."""
     import json
     import os
     from concurrent.futures import ProcessPoolExecutor
@@ -135,9 +137,10 @@ def navigate(model: str | Path, world: str | Path, steps: int, out: str | Path, 
     from afford.learning import AffordanceModel
     from afford.worlds import load_world
 
-    AffordanceModel.load(model)  # a bad model is named now, not after the baseline's run
+    learned = AffordanceModel.load(model)  # a bad model is named now, not after the baseline's run
     first = load_world(world)
     spec, robot = first.spec(), first.robot.description
+    mismatch = learned.check_robot(robot, ScannerConfig(), allow=any_robot)
     folder = Path(out)
     folder.mkdir(parents=True, exist_ok=True)
     policies = ["learned", "baseline"] if baseline else ["learned"]
@@ -151,7 +154,8 @@ def navigate(model: str | Path, world: str | Path, steps: int, out: str | Path, 
         runs = [_navigation_run(*job) for job in jobs]
     save_trajectories(folder / "trajectory.png", spec.objects, runs, robot)
     results: dict[str, object] = dict(runs[0].metrics())
-    results.update({"model": str(model), "world": str(world), "seed": seed, "heading_deg": heading_deg})
+    results.update({"model": str(model), "world": str(world), "seed": seed, "heading_deg": heading_deg,
+                    "robot_mismatch": mismatch})
     if video:
         save_video(folder / "navigation.mp4", spec.objects, runs[0], robot)
     if baseline:

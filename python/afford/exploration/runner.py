@@ -64,7 +64,10 @@ def dask_client(address: str) -> Any:
     except ImportError as e:
         raise RuntimeError("a Dask scheduler needs the distributed package: pip install 'afford[dask]'") from e
     client_type: Any = distributed.Client  # untyped upstream
-    return client_type(address)
+    try:
+        return client_type(address)
+    except OSError as e:  # TimeoutError among them
+        raise OSError(f"cannot reach the Dask scheduler at {address}: {e}") from e
 
 
 def default_workers() -> int:

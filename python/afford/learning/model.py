@@ -116,6 +116,47 @@ class AffordanceModel(Perception):
         self.layout = layout if layout is not None else FeatureLayout()
         self.info = info or {}
 
+    #: The scanner fields that decide what a feature means (its seed and noise do not).
+    SCANNER_GEOMETRY = ("alpha_min", "alpha_max", "beta_min", "beta_max", "rows", "cols", "max_range")
+
+    def robot_differences(self, robot: Any) -> list[str] | None:
+        """The fields of a RobotDescription in which ``robot`` differs from the robot this model was
+        learned with ([] for the same robot; None when the model does not record its robot)."""
+        from afford.exploration.repository import _plain
+
+        mine = self.info.get("robot")
+        if not isinstance(mine, dict):
+            return None
+        theirs = _plain(robot)
+        return sorted(k for k in set(mine) | set(theirs) if mine.get(k) != theirs.get(k))
+
+    def scanner_differences(self, config: Any) -> list[str] | None:
+        """The geometry fields of a ScannerConfig in which ``config`` differs from the scanner this
+        model was learned with ([] for the same; None when the model does not record it)."""
+        mine = self.info.get("scanner")
+        if not isinstance(mine, dict):
+            return None
+        return [k for k in self.SCANNER_GEOMETRY if mine.get(k) != getattr(config, k)]
+
+    def check_robot(self, robot: Any, config: Any = None, allow: bool = False) -> list[str]:
+        """What differs between this model's robot and scanner and these (a list of "robot.field"
+        and "scanner.field"); raises unless ``allow``.
+
+        Raises
+        ------
+        ValueError
+            Naming what differs, when something does and ``allow`` is False.
+        """
+        differ = [f"robot.{k}" for k in (self.robot_differences(robot) or [])] if robot is not None else []
+        if config is not None:
+            differ += [f"scanner.{k}" for k in (self.scanner_differences(config) or [])]
+        if differ and not allow:
+            name = (self.info.get("robot") or {}).get("name", "?")
+            raise ValueError(f"the model was learned with another robot or scanner ({name!r}; {', '.join(differ)} "
+                             "differ): its features and outcomes would mean other things; pass --any-robot (or "
+                             "allow=True) to use it anyway")
+        return differ
+
     def _vectors(self, features: npt.NDArray[Any]) -> npt.NDArray[Any]:
         """Feature vectors (n, d) or (d,) as (n, d), checked: the model's layout size, finite."""
         F = np.atleast_2d(np.asarray(features))
@@ -214,15 +255,30 @@ class AffordanceModel(Perception):
             if not (folder / f).is_file():
                 raise FileNotFoundError(f"no {f} in {folder}: expected a folder written by AffordanceModel.save")
         try:
-            meta = json.loads((folder / "model.json").read_text())
-        except json.JSONDecodeError as e:
-            raise ValueError(f"{folder / 'model.json'} is not JSON: {e}") from e
+            meta = json.loads((folder / "model.json").read_text(encoding="utf-8"))
+        except (json.JSONDecodeError, UnicodeDecodeError) as e:
+            raise ValueError(f"{folder / 'model.json'} is not UTF-8 JSON: {e}") from e
+        except RecursionError:
+            raise ValueError(f"{folder / 'model.json'} nests deeper than any afford model does: not a model") from None
         if not isinstance(meta, dict) or meta.get("schema") != SCHEMA:
             raise ValueError(f"{folder} does not hold an afford affordance model (schema {SCHEMA!r} expected)")
         version = meta.get("schema_version")
         if not isinstance(version, int) or isinstance(version, bool) or version not in READS:
-            raise ValueError(f"{folder} holds model schema version {version!r}, this afford reads versions "
-                             f"{', '.join(map(str, READS))}")
+            what = f"the {type(version).__name__} {version!r}" if not isinstance(version, int) else f"{version}"
+            raise ValueError(f"{folder / 'model.json'}: schema_version is {what}; this afford reads the integers "
+                             f"{' and '.join(map(str, READS))}")
+        if not isinstance(meta.get("behaviours"), dict) or not meta["behaviours"]:
+            raise ValueError(f"{folder / 'model.json'}: expected 'behaviours', an object of one entry per behaviour, "
+                             f"got {type(meta['behaviours']).__name__ if 'behaviours' in meta else 'none'}")
+        for name, b in meta["behaviours"].items():
+            fields = {"index": int, "n_relevant": int, "tau": float, "intercept": float}
+            bad = [k for k, kind in fields.items()
+                   if not isinstance(b, dict) or isinstance(b.get(k), bool)
+                   or not isinstance(b.get(k), (int, float) if kind is float else int)]
+            if bad:
+                raise ValueError(f"{folder / 'model.json'}: behaviour {name!r} needs {', '.join(bad)} as "
+                                 f"{'numbers' if len(bad) > 1 else 'a number'} (index and n_relevant integers), got "
+                                 + ", ".join(f"{k} {b.get(k)!r}" if isinstance(b, dict) else repr(b) for k in bad))
         layout = layout if layout is not None else FeatureLayout()
         if meta.get("layout") != layout_json(layout):
             raise ValueError(f"the model was learned on feature layout {meta.get('layout')}, not "

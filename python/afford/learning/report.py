@@ -100,7 +100,9 @@ def learn_repository(repo: Repository, behaviours: Sequence[str] | None = None, 
         "store": str(repo.path), "train": train.tolist(), "test": test.tolist(), "seed": seed,
         # The store's run, enough to make it again (afford explore --env ENV --trials N --seed S).
         "store_run": {"environment": attrs["trial_config"]["environment"].get("name"), "n_trials": attrs["n_trials"],
-                      "run_seed": attrs["run_seed"], "afford_version": attrs.get("afford_version")}})
+                      "run_seed": attrs["run_seed"], "afford_version": attrs.get("afford_version")},
+        # The robot and scanner the trials were made with: a model refuses to drive or perceive for others.
+        "robot": attrs.get("robot"), "scanner": attrs.get("scanner")})
     for name in names:
         results["behaviours"][name]["relevant_kinds"] = model.relevant_kinds(name)
         results["behaviours"][name]["relevant_grids"] = len(model.relevant_grids(name))
