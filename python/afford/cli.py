@@ -191,9 +191,18 @@ def _learn(args: argparse.Namespace) -> int:
         raise ValueError(f"--C must be comma-separated numbers, got {args.C!r}") from e
     penalties = tuple(p.strip() for p in args.penalties.split(",")) if args.penalties else DEFAULT_PENALTIES
     try:
+        curve = tuple(float(v) for v in args.curve.split(",")) if args.curve and args.curve != "none" else ()
+    except ValueError:
+        raise ValueError(f"--curve must be comma-separated fractions in (0, 1) or none, got {args.curve!r}") from None
+    if any(not 0 < f < 1 for f in curve):
+        raise ValueError(f"--curve must be fractions in (0, 1) of the training trials, got {args.curve!r}")
+    if args.noise_trials < 0:
+        raise ValueError(f"--noise-trials must be >= 0, got {args.noise_trials}")
+    try:
         model, results = learn_repository(repo, behaviours, n_train=args.train, n_test=args.test, n_jobs=args.jobs,
                                           seed=args.seed, compare=compare, progress=progress,
-                                          n_samples=args.samples, Cs=Cs, penalties=penalties)
+                                          n_samples=args.samples, Cs=Cs, penalties=penalties, curve=curve,
+                                          noise_trials=args.noise_trials)
     except KeyError as e:
         raise ValueError(str(e).strip("'\"")) from e
     model.info["command"] = " ".join(["afford", *args.argv])
@@ -218,9 +227,32 @@ def _navigate(args: argparse.Namespace) -> int:
     if args.steps < 1:
         raise ValueError(f"--steps must be at least 1, got {args.steps}")
     heading = None if args.heading_deg.lower() == "none" else float(args.heading_deg)
+    from afford.execution.navigator import BACK_OFF_M
+    from afford.execution.policies import MIN_PROBABILITY
+
+    p = args.min_probability
+    try:
+        min_probability = MIN_PROBABILITY if p is None else None if p.lower() == "none" else float(p)
+    except ValueError:
+        raise ValueError(f"--min-probability must be a number in (0, 1) or none, got {p!r}") from None
+    options: dict[str, Any] = dict(heading_deg=heading, video=not args.no_video, progress=not args.quiet,
+                                   online=not args.no_online, any_robot=args.any_robot,
+                                   min_probability=min_probability,
+                                   back_off_m=BACK_OFF_M if args.back_off is None else args.back_off)
+    if args.seeds:
+        from afford.execution.report import navigate_seeds, seeds_table
+
+        try:
+            seeds = [int(v) for v in args.seeds.split(",")]
+        except ValueError:
+            raise ValueError(f"--seeds must be comma-separated integers, got {args.seeds!r}") from None
+        many = navigate_seeds(args.model, args.world, args.steps, args.out, seeds, **options)
+        print(seeds_table(many))
+        print(f"each seed's pictures and results written to {args.out}/seed-N, the summary to {args.out}/results.json")
+        _write_json(args.json, many)
+        return 0
     results = navigate(args.model, args.world, args.steps, args.out, baseline=args.baseline, seed=args.seed,
-                       heading_deg=heading, video=not args.no_video, progress=not args.quiet,
-                       online=not args.no_online, any_robot=args.any_robot)
+                       **options)
     mismatch: Any = results.get("robot_mismatch")
     if mismatch:
         print(f"note: the model was learned with another robot or scanner ({', '.join(mismatch)} differ); "
@@ -408,6 +440,12 @@ def build_parser() -> argparse.ArgumentParser:
     learn.add_argument("store", help="an exploration store (afford explore --out)")
     learn.add_argument("--out", required=True, metavar="DIR", help="where the model, report and figures go")
     learn.add_argument("--overwrite", action="store_true", help="replace a model already in --out")
+    learn.add_argument("--curve", default="0.25,0.5", metavar="LIST|none",
+                       help="the learning curve: also learn on these fractions of the training trials (default "
+                            "0.25,0.5)")
+    learn.add_argument("--noise-trials", type=int, default=40, metavar="N",
+                       help="the noise ceiling: re-simulate the first N test trials under tiny perturbations "
+                            "(default 40; 0: none)")
     learn.add_argument("--behaviours", metavar="LIST", help="comma-separated behaviours (default: all seven)")
     learn.add_argument("--train", type=int, help="training trials (default: two thirds); the rest test")
     learn.add_argument("--test", type=int, help="test trials (default: all the others)")
@@ -440,6 +478,15 @@ def build_parser() -> argparse.ArgumentParser:
     nav.add_argument("--heading-deg", default="0", metavar="DEG",
                      help="preferred world heading in degrees, or 'none' for straight on (default 0: +x)")
     nav.add_argument("--no-video", action="store_true", help="skip the MP4 videos")
+    # The defaults are execution's MIN_PROBABILITY and BACK_OFF_M (not imported here: the parser
+    # stays light); a test keeps these help texts equal to them.
+    nav.add_argument("--seeds", metavar="LIST",
+                     help="one run with the baseline per seed (comma-separated), and how they meet the goals")
+    nav.add_argument("--min-probability", metavar="P|none",
+                     help="act on a behaviour from this calibrated probability of success (default 0.9; none: the "
+                          "SVM's sign, as the thesis)")
+    nav.add_argument("--back-off", type=float, metavar="M",
+                     help="metres backed off after a failed behaviour (default 0.15; 0: as the thesis)")
     nav.add_argument("--any-robot", action="store_true",
                      help="drive with a model learned for another robot or scanner (the results name what differs)")
     nav.add_argument("--no-online", action="store_true",

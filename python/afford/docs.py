@@ -9,6 +9,7 @@ block                   results                                              gen
 ``bench-learn``         ``bench/results/learn.json`` (``afford bench learn``)  afford.bench.learn.markdown
 ``learning``            the shipped model ``python/afford/models/complex``     learning.report.learning_table
 ``economy``             the same                                             learning.report.economy_table
+``navigation``          ``docs/results/navigation.json`` (``afford navigate --seeds``)  execution.report.seeds_table
 ======================  ===================================================  ==========================
 
 ``afford docs`` also draws the README's pictures of the shipped model (docs/images/): its relevant
@@ -52,7 +53,14 @@ def _economy(root: Path) -> str:
     return economy_table(_shipped(root))
 
 
-BLOCKS: dict[str, Callable[[Path], str]] = {"bench-learn": _bench_learn, "learning": _learning, "economy": _economy}
+def _navigation(root: Path) -> str:
+    from afford.execution.report import seeds_table
+
+    return seeds_table(json.loads((root / "docs" / "results" / "navigation.json").read_text()))
+
+
+BLOCKS: dict[str, Callable[[Path], str]] = {"bench-learn": _bench_learn, "learning": _learning, "economy": _economy,
+                                            "navigation": _navigation}
 
 
 def draw_pictures(root: Path) -> list[Path]:

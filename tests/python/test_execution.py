@@ -114,10 +114,10 @@ def test_the_navigators_books_match_the_world(model: AffordanceModel) -> None:
     assert m["random_turns"] == sum(1 for s in run.steps if s.behaviour == "random-turn")
     for name, p in run.steps[-1].object_poses.items():
         assert np.asarray(p.position) == pytest.approx(np.asarray(world.pose(name).position))
-    # A stalled behaviour is not asked for first at the next step.
-    for a, b in zip(run.steps, run.steps[1:], strict=False):
+    # After a stall the robot backs off, then does not ask for the stalled behaviour first.
+    for a, b, c in zip(run.steps, run.steps[1:], run.steps[2:], strict=False):
         if a.stalled:
-            assert a.behaviour not in b.decision.answers
+            assert b.back_off and not b.decision.answers and a.behaviour not in c.decision.answers
     # A run crosses processes whole: its poses come back bit for bit.
     import pickle
 
@@ -255,13 +255,63 @@ def test_a_repeated_mistake_is_one_in_the_same_place() -> None:
 
 def test_the_learned_policy_learns_from_its_failures_on_its_own_copy(model: AffordanceModel) -> None:
     world = World(cluttered_room(0))
-    policy = AffordancePolicy(model)
+    policy = AffordancePolicy(model, min_probability=None)  # the SVM's sign: it errs within 30 steps
     run = Navigator(world, policy, Motivation.towards(0), seed=0).navigate(30)
     m = run.metrics()
     assert m["online_updates"] == policy.updates == m["wrong_predictions"] > 0
     corrected = {n: len(b.corrections) for n, b in policy.model.behaviours.items() if b.corrections is not None}
     assert sum(corrected.values()) == m["wrong_predictions"] and all(s.learned == s.stalled for s in run.steps)
     assert all(b.corrections is None for b in model.behaviours.values())  # the caller's model learned nothing
-    fixed = AffordancePolicy(model, online=False)
+    fixed = AffordancePolicy(model, online=False, min_probability=None)
     Navigator(World(cluttered_room(0)), fixed, Motivation.towards(0), seed=0).navigate(5)
     assert fixed.updates == 0 and fixed.model is model
+
+
+def test_the_policy_acts_only_from_its_calibrated_probability(model: AffordanceModel) -> None:
+    world = alone(afford.sphere("s", 0.25, 0.65, 0.0))
+    p = AffordancePolicy(model).choose(world.robot, [FORWARD], seed=1).probabilities["move-forward"]
+    assert 0.0 < p < 1.0
+    above = AffordancePolicy(model, min_probability=min(p + 1e-6, 0.999999)).choose(world.robot, [FORWARD], seed=1)
+    below = AffordancePolicy(model, min_probability=max(p - 1e-6, 1e-6)).choose(world.robot, [FORWARD], seed=1)
+    assert above.behaviour is None and below.behaviour == "move-forward"
+    assert above.answers == {"move-forward": False} and below.answers == {"move-forward": True}
+    with pytest.raises(ValueError, match=r"min_probability must be in \(0, 1\)"):
+        AffordancePolicy(model, min_probability=1.0)
+
+
+class _Always:
+    """A policy that calls the first behaviour afforded, whatever it sees."""
+
+    name = "always"
+
+    def choose(self, robot, ranked, seed):  # type: ignore[no-untyped-def]
+        from afford.execution.policies import Decision
+
+        return Decision(ranked[0].name, answers={ranked[0].name: True})
+
+    def learn(self, behaviour: str, succeeded: bool) -> bool:
+        return False
+
+
+def test_after_a_stall_the_robot_backs_off_before_perceiving_again() -> None:
+    # A fixed wall 0.45 m ahead: move-forward stalls against it.
+    from afford.objects import wall as make_wall
+
+    wall = make_wall("w", (0.1, 2.0, 0.5), 0.55, 0.0)
+    nav = Navigator(alone(wall), _Always(), Motivation.forward(), seed=0, back_off_m=0.15)
+    stalled = nav.step()
+    assert stalled.behaviour == "move-forward" and stalled.stalled
+    back = nav.step()
+    assert back.back_off and not back.stalled and back.decision.behaviour is None
+    x0, x1 = back.path[0, 0], back.path[-1, 0]
+    assert 0.10 < x0 - x1 < 0.18  # about 15 cm straight back
+    assert abs(back.path[-1, 1] - back.path[0, 1]) < 0.01
+    nxt = nav.step()
+    assert nxt.behaviour != "move-forward"  # the stalled behaviour is not asked for first
+    m = nav.run.metrics()
+    assert m["back_offs"] == 1 and m["random_turns"] == 0 and m["stalls"] == 1 + nxt.stalled
+    thesis = Navigator(alone(wall), _Always(), Motivation.forward(), seed=0, back_off_m=0.0)
+    thesis.step()
+    assert not thesis.step().back_off
+    with pytest.raises(ValueError, match=r"back_off_m must be in \[0, 1\] m"):
+        Navigator(alone(wall), _Always(), back_off_m=-1.0)

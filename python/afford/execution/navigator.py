@@ -31,6 +31,8 @@ BLOCKING_LABELS = ("box", "upright-cylinder", "wall")
 PUSHABLE_LABELS = ("sphere", "lying-cylinder")
 
 SPIN_SPEED = 0.15  # m/s at the wheel rims, opposite on the two sides, for the random turn on the spot
+BACK_SPEED = 0.15  # m/s at the wheel rims, both sides backwards, for backing off after a stall
+BACK_OFF_M = 0.15  # m backed off after a stall (see Navigator)
 
 
 @dataclass
@@ -49,12 +51,16 @@ class Step:
 
     @property
     def random_turn(self) -> bool:
-        return self.decision.behaviour is None
+        return self.decision.behaviour is None and self.behaviour == "random-turn"
+
+    @property
+    def back_off(self) -> bool:
+        return self.behaviour == "back-off"
 
     @property
     def stalled(self) -> bool:
         """An afforded behaviour chosen, and its success criterion not met."""
-        return not self.random_turn and not self.success
+        return self.decision.behaviour is not None and not self.success
 
 
 @dataclass
@@ -148,6 +154,8 @@ class NavigationRun:
             "repeated_wrong_predictions": self.repeated_wrong(),
             "online_updates": sum(s.learned for s in self.steps),
             "random_turns": sum(s.random_turn for s in self.steps),
+            "back_offs": sum(s.back_off for s in self.steps),
+            "afforded_choices": sum(s.decision.behaviour is not None for s in self.steps),
             "pushed": sum(label(n) in PUSHABLE_LABELS for n in pushed),
             "pushed_objects": {n: {"label": label(n, "unlabelled"), "moved_m": m} for n, m in sorted(pushed.items())},
             "blocking_contacts": sum(c for lab, c in contacts.items() if lab in BLOCKING_LABELS),
@@ -182,11 +190,16 @@ class Navigator:
         Whether a behaviour that just stalled may be chosen again at the next step. The thesis's
         navigator would (it has no memory), and can then push against the same obstacle step after
         step; by default the navigator asks for the others first, once.
+    back_off_m
+        After a stalled behaviour, back straight off this far (m, in free space) before perceiving
+        again: a robot pressed against an object sees a scene unlike any it learned from (every
+        exploration trial starts touching nothing), and a turn against a box fails. 0: the
+        thesis's navigator, which perceives from where it stalled. Backing off is a step of its own.
     """
 
     def __init__(self, world: World, policy: Policy, motivation: Motivation | None = None, seed: int = 0,
                  behaviours: Sequence[Behaviour] | None = None, turn_deg: tuple[float, float] = (60.0, 180.0),
-                 retry_after_stall: bool = False) -> None:
+                 retry_after_stall: bool = False, back_off_m: float = BACK_OFF_M) -> None:
         if not world.has_robot:
             raise ValueError("the world has no robot: add <robot> to its XML or a RobotStart to its spec")
         lo, hi = turn_deg
@@ -198,6 +211,9 @@ class Navigator:
         self.behaviours = list(behaviours) if behaviours is not None else table_behaviours()
         self.turn_deg = turn_deg
         self.retry_after_stall = retry_after_stall
+        if not (math.isfinite(back_off_m) and 0.0 <= back_off_m <= 1.0):
+            raise ValueError(f"back_off_m must be in [0, 1] m, got {back_off_m}")
+        self.back_off_m = back_off_m
         self.seed = seed
         self.rng = random.Random(seed)
         spec = world.spec()
@@ -222,14 +238,21 @@ class Navigator:
         robot = self.world.robot
         index = len(self.run.steps)
         before = {n: self.world.pose(n) for n in self._portable}
-        ranked = self.motivation.rank(robot, self.behaviours)
-        if not self.retry_after_stall and self.run.steps and self.run.steps[-1].stalled:
-            ranked = [b for b in ranked if b.name != self.run.steps[-1].behaviour]
-        decision = self.policy.choose(robot, ranked, seed=self.seed * 1_000_003 + index)
-        if decision.behaviour is None:
-            behaviour = self._random_turn()
+        last = self.run.steps[-1] if self.run.steps else None
+        if last is not None and last.stalled and self.back_off_m > 0:
+            decision = Decision(None)
+            steps = max(1, round(self.back_off_m / BACK_SPEED / self.world.physics.control_step))
+            behaviour = Behaviour("back-off", -BACK_SPEED, -BACK_SPEED, steps)
         else:
-            behaviour = next(b for b in self.behaviours if b.name == decision.behaviour)
+            ranked = self.motivation.rank(robot, self.behaviours)
+            stalled_before = [s for s in self.run.steps[-2:] if s.stalled]
+            if not self.retry_after_stall and stalled_before:
+                ranked = [b for b in ranked if b.name != stalled_before[-1].behaviour]
+            decision = self.policy.choose(robot, ranked, seed=self.seed * 1_000_003 + index)
+            if decision.behaviour is None:
+                behaviour = self._random_turn()
+            else:
+                behaviour = next(b for b in self.behaviours if b.name == decision.behaviour)
         outcome = robot.perform(behaviour)
         after = {n: self.world.pose(n) for n in self._portable}
         moved = {}

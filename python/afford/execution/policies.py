@@ -35,6 +35,7 @@ class Decision:
 
     behaviour: str | None
     answers: dict[str, bool] = field(default_factory=dict)
+    probabilities: dict[str, float] = field(default_factory=dict)  # calibrated P(success), when asked
     rows: int = 0
     grids: int = 0
     features: int = 0
@@ -62,6 +63,14 @@ def _scanner(base: ScannerConfig | None, seed: int) -> ScannerConfig:
     return cfg
 
 
+#: The calibrated probability of success from which AffordancePolicy acts on a behaviour. Chosen
+#: on navigation seeds 5-9 of the cluttered room (with the navigator backing off after a stall):
+#: failed afforded behaviours per 150 steps went from 6-31 at the SVM's sign to 4-14 at 0.8 and
+#: 1-5 at 0.9, while the progress along the room stayed 6.4-6.7 m; afford navigate's results on
+#: seeds 0-4 are the held-out check.
+MIN_PROBABILITY = 0.9
+
+
 class AffordancePolicy:
     """Perceives each behaviour's affordance with its learned relevant features only.
 
@@ -69,11 +78,25 @@ class AffordancePolicy:
     its model gains a correction centred on the features of the scan it acted on
     (BehaviourModel.update), so that scenes like it are no longer called afforded and others keep
     their answers. The policy learns on its own copy of the model; the thesis's execution mode did
-    not learn (its future work)."""
+    not learn (its future work).
+
+    With ``min_probability`` P (default MIN_PROBABILITY), a behaviour is afforded when its
+    calibrated probability of success (BehaviourModel.probability) is at least P: the robot acts
+    only on what it is confident of. None takes the SVM's sign, as the thesis did.
+    """
 
     name = "affordances"
 
-    def __init__(self, model: AffordanceModel, scanner: ScannerConfig | None = None, online: bool = True) -> None:
+    def __init__(self, model: AffordanceModel, scanner: ScannerConfig | None = None, online: bool = True,
+                 min_probability: float | None = MIN_PROBABILITY) -> None:
+        if min_probability is not None:
+            if not (math.isfinite(min_probability) and 0.0 < min_probability < 1.0):
+                raise ValueError(f"min_probability must be in (0, 1), got {min_probability}")
+            missing = [n for n, m in model.behaviours.items() if m.calibration is None]
+            if missing:
+                raise ValueError(f"min_probability needs calibrated models; {', '.join(missing)} have none "
+                                 "(learned before schema version 2): relearn them")
+        self.min_probability = min_probability
         # Learning replaces a behaviour model's corrections (never writes into them), so copies of
         # the behaviour models keep the caller's model as it was.
         self.model = AffordanceModel({n: dataclasses.replace(m) for n, m in model.behaviours.items()}, model.layout,
@@ -98,6 +121,10 @@ class AffordancePolicy:
                 continue
             answers, seen = self.model.perceive_scan(robot, _scanner(self.scanner, seed), [b.name])
             afforded = answers[b.name]
+            if self.min_probability is not None:
+                p = float(self.model.behaviours[b.name].probability(seen)[0])
+                d.probabilities[b.name] = p
+                afforded = p >= self.min_probability
             d.answers[b.name] = afforded
             rows, grids, features = self._cost[b.name]
             d.rows += rows

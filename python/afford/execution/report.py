@@ -5,11 +5,13 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 from afford._core import ObjectSpec, Pose, RobotDescription, ScannerConfig
-from afford.execution.navigator import NavigationRun
+from afford.execution.navigator import BACK_OFF_M, NavigationRun
+from afford.execution.policies import MIN_PROBABILITY
 from afford.figures import save_figure, subplots
 from afford.topdown import draw_run, footprint, robot_outline, wheel_trails
 
@@ -102,7 +104,8 @@ def save_video(path: str | Path, objects: Sequence[ObjectSpec], run: NavigationR
 
 
 def _navigation_run(policy: str, model: str, world: str, steps: int, seed: int, heading_deg: float | None,
-                    progress: bool, bar_position: int | None = None, online: bool = True) -> NavigationRun:
+                    progress: bool, bar_position: int | None = None, online: bool = True,
+                    min_probability: float | None = MIN_PROBABILITY, back_off_m: float = BACK_OFF_M) -> NavigationRun:
     """One run of navigate: the learned policy ("learned") or the baseline ("baseline")."""
     from afford._core import World
     from afford.execution.motivation import Motivation
@@ -112,22 +115,26 @@ def _navigation_run(policy: str, model: str, world: str, steps: int, seed: int, 
     from afford.worlds import load_world
 
     first = load_world(world)
-    chosen: Policy = (AffordancePolicy(AffordanceModel.load(model), online=online) if policy == "learned"
-                      else ObstacleAvoidance())
+    chosen: Policy = (AffordancePolicy(AffordanceModel.load(model), online=online, min_probability=min_probability)
+                      if policy == "learned" else ObstacleAvoidance())
     motivation = Motivation.forward() if heading_deg is None else Motivation.towards(heading_deg)
-    nav = Navigator(World(first.spec(), first.robot.description), chosen, motivation, seed=seed)
+    nav = Navigator(World(first.spec(), first.robot.description), chosen, motivation, seed=seed,
+                    back_off_m=back_off_m if policy == "learned" else 0.0)
     return nav.navigate(steps, progress=progress, bar_position=bar_position)
 
 
 def navigate(model: str | Path, world: str | Path, steps: int, out: str | Path, baseline: bool = False,
              seed: int = 0, heading_deg: float | None = 0.0, video: bool = True, progress: bool = True,
-             online: bool = True, any_robot: bool = False) -> dict[str, object]:
+             online: bool = True, any_robot: bool = False, min_probability: float | None = MIN_PROBABILITY,
+             back_off_m: float = BACK_OFF_M) -> dict[str, object]:
     """``afford navigate``: the learned policy (and, with ``baseline``, the obstacle-avoidance
     baseline from the same start) for ``steps`` steps in a world; writes trajectory.png,
     navigation.mp4 (and baseline.mp4), results.json; returns the results.
 
     ``heading_deg`` is the motivation's preferred world heading (None: straight on); ``online``
-    lets the learned policy learn from its failed choices (AffordancePolicy). A model learned with
+    lets the learned policy learn from its failed choices; ``min_probability`` is the calibrated
+    probability it acts from (AffordancePolicy; None: the SVM's sign) and ``back_off_m`` how far it
+    backs off after a stall (Navigator; the baseline does not). A model learned with
     another robot or scanner than the world's is refused unless ``any_robot``; the results then
     name what differs (``robot_mismatch``)."""
     import json
@@ -144,8 +151,8 @@ def navigate(model: str | Path, world: str | Path, steps: int, out: str | Path, 
     folder = Path(out)
     folder.mkdir(parents=True, exist_ok=True)
     policies = ["learned", "baseline"] if baseline else ["learned"]
-    jobs = [(p, str(model), str(world), steps, seed, heading_deg, progress, k if baseline else None, online)
-            for k, p in enumerate(policies)]
+    jobs = [(p, str(model), str(world), steps, seed, heading_deg, progress, k if baseline else None, online,
+             min_probability, back_off_m) for k, p in enumerate(policies)]
     if len(jobs) > 1 and (os.cpu_count() or 1) > 1:
         # The two runs share nothing: each on a process of its own.
         with ProcessPoolExecutor(max_workers=len(jobs)) as pool:
@@ -155,6 +162,7 @@ def navigate(model: str | Path, world: str | Path, steps: int, out: str | Path, 
     save_trajectories(folder / "trajectory.png", spec.objects, runs, robot)
     results: dict[str, object] = dict(runs[0].metrics())
     results.update({"model": str(model), "world": str(world), "seed": seed, "heading_deg": heading_deg,
+                    "min_probability": min_probability, "back_off_m": back_off_m,
                     "robot_mismatch": mismatch})
     if video:
         save_video(folder / "navigation.mp4", spec.objects, runs[0], robot)
@@ -166,12 +174,67 @@ def navigate(model: str | Path, world: str | Path, steps: int, out: str | Path, 
     return results
 
 
+#: The goals a navigation over several seeds is held to (issue 13): never stuck, at most this share
+#: of its steps a failed afforded behaviour, and more progress than the baseline on every seed.
+MAX_STALL_SHARE = 0.10
+
+
+def navigate_seeds(model: str | Path, world: str | Path, steps: int, out: str | Path, seeds: Sequence[int],
+                   **kwargs: Any) -> dict[str, Any]:
+    """``afford navigate --seeds``: navigate() with the baseline for each seed (into out/seed-N),
+    and how the runs meet the goals: per seed progress beside the baseline's, the share of steps
+    that were a failed afforded behaviour, stuck or not; results.json in out."""
+    import json
+
+    runs = {}
+    for seed in seeds:
+        r: Any = navigate(model, world, steps, Path(out) / f"seed-{seed}", baseline=True, seed=seed, **kwargs)
+        b: Any = r["baseline"]
+        runs[str(seed)] = {"progress_m": r["progress_m"], "baseline_progress_m": b["progress_m"],
+                           "steps": r["steps"], "stalls": r["stalls"], "stall_share": r["stalls"] / r["steps"],
+                           "repeated_wrong_predictions": r["repeated_wrong_predictions"],
+                           "random_turns": r["random_turns"], "back_offs": r["back_offs"], "stuck": r["stuck"],
+                           "baseline_stuck": b["stuck"]}
+    results = {"model": str(model), "world": str(world), "steps": steps, "seeds": list(seeds),
+               "min_probability": kwargs.get("min_probability", MIN_PROBABILITY),
+               "back_off_m": kwargs.get("back_off_m", BACK_OFF_M), "runs": runs,
+               "goals": {"never_stuck": not any(r["stuck"] for r in runs.values()),
+                         "max_stall_share": max(r["stall_share"] for r in runs.values()),
+                         "stall_share_met": all(r["stall_share"] <= MAX_STALL_SHARE for r in runs.values()),
+                         "beats_baseline_every_seed": all(r["progress_m"] > r["baseline_progress_m"]
+                                                          for r in runs.values())}}
+    Path(out).mkdir(parents=True, exist_ok=True)
+    (Path(out) / "results.json").write_text(json.dumps(results, indent=2) + "\n")
+    return results
+
+
+def seeds_table(results: dict[str, Any]) -> str:
+    """The README's navigation block: each seed's run beside the baseline, and the goals."""
+    lines = [f"| seed ({results['steps']} steps) | progress along the room | baseline's progress | failed afforded "
+             "behaviours | of them repeats | backing off | random turns | stuck |",
+             "| --- | --- | --- | --- | --- | --- | --- | --- |"]
+    for seed, r in results["runs"].items():
+        lines.append(f"| {seed} | {r['progress_m']:.2f} m | {r['baseline_progress_m']:.2f} m | {r['stalls']} "
+                     f"({r['stall_share']:.0%} of the steps) | {r['repeated_wrong_predictions']} | {r['back_offs']} | "
+                     f"{r['random_turns']} | {'yes' if r['stuck'] else 'no'} |")
+    g = results["goals"]
+    p = results["min_probability"]
+    lines.append("")
+    lines.append(f"Acting from a calibrated probability of {p} ({'the SVM sign' if p is None else 'min_probability'}) "
+                 f"and backing off {results['back_off_m']:.2f} m after a stall: never stuck: "
+                 f"{'yes' if g['never_stuck'] else 'no'}; at most {g['max_stall_share']:.0%} of a run's steps a failed "
+                 f"afforded behaviour (goal {MAX_STALL_SHARE:.0%}); more progress than the baseline on every seed: "
+                 f"{'yes' if g['beats_baseline_every_seed'] else 'no'}.")
+    return "\n".join(lines)
+
+
 def format_results(r: dict[str, object]) -> str:
     """The navigation figures as a small table, the baseline beside the learned policy."""
     keys = [("progress_m", "progress along the heading (m)"), ("distance_m", "distance travelled (m)"),
             ("steps", "steps"), ("stalls", "stalls after an afforded choice"),
             ("repeated_wrong_predictions", "of them repeating a mistake in its place"),
             ("online_updates", "online updates of the model"), ("random_turns", "random turns"),
+            ("back_offs", "backing off after a stall"),
             ("pushed", "spheres and lying cylinders pushed"),
             ("blocking_contacts", "contacts with boxes, upright cylinders, walls"), ("stuck", "stuck at the end"),
             ("scan_rows_saved", "scan rows saved"), ("features_saved", "features saved")]

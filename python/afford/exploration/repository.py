@@ -12,6 +12,8 @@ array                   shape, dtype        what
 ``heading_change``      (n, b) f4           rad
 ``touched``             (n, b) i2           objects the robot touched
 ``simulated_steps``     (n, b) i2           control steps simulated (shortcuts simulate fewer)
+``remaining_reach``     (n, b) f4           m the outcome could still differ from the full run's
+``remaining_turn``      (n, b) f4           rad, likewise (0 and 0: simulated to the end)
 ``seeds``               (n,) i8             the trial's seed (environment and scanner noise)
 ``environments``        (n,) str            the trial's world, afford XML, every number exact
 ``categories``          (n,) str            the objects' categories, comma-separated
@@ -67,7 +69,8 @@ COMMIT_LOG = "commits.log"
 MAX_TRIALS = 10_000_000
 MAX_CHUNK = 1024
 _PER_BEHAVIOUR = {"success": "bool", "longitudinal": "float32", "lateral": "float32", "heading_change": "float32",
-                  "touched": "int16", "simulated_steps": "int16"}
+                  "touched": "int16", "simulated_steps": "int16", "remaining_reach": "float32",
+                  "remaining_turn": "float32"}
 _ARRAYS = ("features", *_PER_BEHAVIOUR, "seeds", "environments", "categories", "range_images")
 
 

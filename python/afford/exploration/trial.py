@@ -98,6 +98,11 @@ class TrialResult:
     heading_change: npt.NDArray[np.float32]           # (behaviours,) rad
     touched: npt.NDArray[np.int16]                    # (behaviours,) objects touched
     simulated_steps: npt.NDArray[np.int16]            # (behaviours,) control steps simulated
+    # How far (m) and how much (rad) the outcome could still differ from the full simulation's: the
+    # control steps a shortcut cut off (stalled or unreachable) at the top speed of the robot's
+    # wheels; 0 where the behaviour was simulated to its end (or its sweep was clear).
+    remaining_reach: npt.NDArray[np.float32]          # (behaviours,) m
+    remaining_turn: npt.NDArray[np.float32]           # (behaviours,) rad
     range_image: npt.NDArray[np.float32] | None       # (360, 360) m, +inf no return; when asked for
     seconds: dict[str, float]                         # wall time of each stage
 
@@ -110,7 +115,8 @@ def run_trial(index: int, run_seed: int, config: TrialConfig, robot: RobotDescri
     env: EnvironmentSpec = generate(config.environment, seed, robot)
     spec = env.world_spec()
     spec.physics.seed = config.physics_seed
-    world = World(spec, robot if robot is not None else RobotDescription.kurt3d())
+    body = robot if robot is not None else RobotDescription.kurt3d()
+    world = World(spec, body)
     times["build"] = time.perf_counter() - t
 
     t = time.perf_counter()
@@ -127,12 +133,19 @@ def run_trial(index: int, run_seed: int, config: TrialConfig, robot: RobotDescri
 
     shortcuts = Shortcuts.all() if config.shortcuts else Shortcuts()
     rows: list[Any] = []
+    reach: list[tuple[float, float]] = []
     for b in config.tried():
         t = time.perf_counter()
         o = world.robot.perform(b, shortcuts)
         world.reset()
         times[b.name] = time.perf_counter() - t
         rows.append(o)
+        # The steps a shortcut cut off, at the fastest the robot's own wheels can move it: straight at
+        # their top speed, or turning on the spot with the two sides opposite (the robot's kinematic
+        # reach; a bound from its free-space path would not hold against pushed objects).
+        cut = b.steps - (len(o.path) - 1) if o.shortcut in ("stalled", "unreachable") else 0
+        seconds = cut * spec.physics.control_step
+        reach.append((seconds * body.max_wheel_speed, seconds * 2 * body.max_wheel_speed / body.wheel_track))
     return TrialResult(
         index=index,
         seed=seed,
@@ -145,6 +158,8 @@ def run_trial(index: int, run_seed: int, config: TrialConfig, robot: RobotDescri
         heading_change=np.array([o.heading_change for o in rows], dtype=np.float32),
         touched=np.array([len(o.touched) for o in rows], dtype=np.int16),
         simulated_steps=np.array([o.simulated_steps for o in rows], dtype=np.int16),
+        remaining_reach=np.array([r[0] for r in reach], dtype=np.float32),
+        remaining_turn=np.array([r[1] for r in reach], dtype=np.float32),
         range_image=downscaled,
         seconds=times,
     )

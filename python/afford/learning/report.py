@@ -33,12 +33,16 @@ def learn_repository(repo: Repository, behaviours: Sequence[str] | None = None, 
                      compare: bool | Sequence[str] = ("move-forward",), progress: bool = False,
                      n_samples: int | None = None, max_share: float | None = MAX_SHARE,
                      split: tuple[np.ndarray, np.ndarray] | None = None, Cs: Sequence[float] = DEFAULT_CS,
-                     penalties: Sequence[str] = DEFAULT_PENALTIES) -> tuple[AffordanceModel, dict[str, Any]]:
+                     penalties: Sequence[str] = DEFAULT_PENALTIES, curve: Sequence[float] = (),
+                     noise_trials: int = 0) -> tuple[AffordanceModel, dict[str, Any]]:
     """Learns every (or the named) behaviour on a train split of the store and tests it on the rest;
     ``compare`` adds the classifier comparison (compare_classifiers, on at most COMPARE_MAX_TRAIN
     training trials) for every behaviour (True), none (False) or the named ones (by default
     move-forward). ``n_samples``, ``max_share``, ``Cs`` and ``penalties`` are learn_behaviours'. The results hold the
-    seconds and peak memory of each stage (``stages``).
+    seconds and peak memory of each stage (``stages``), and per behaviour its diagnostics
+    (afford.learning.diagnostics): borderline shares, error anatomy and reliability on the test
+    trials; with ``curve`` (fractions of the training trials) the learning curve; with
+    ``noise_trials`` N the noise ceiling over the first N test trials.
 
     Raises
     ------
@@ -95,6 +99,30 @@ def learn_repository(repo: Repository, behaviours: Sequence[str] | None = None, 
                 for name in compared), strict=True))
             results["comparison_s"] = time.perf_counter() - t
             results["comparison_train"] = few.stop
+    with stages("diagnostics"):
+        diagnose(repo, names, models, Xt, yts, test, results)
+    if curve and len(test):
+        with stages("curve"):
+            for fraction in curve:
+                k = max(2 * cv, int(round(len(train) * fraction)))
+                if k >= len(train):
+                    continue
+                try:
+                    smaller = learn_behaviours(X[:k], {n: ys[n][:k] for n in names}, n_jobs=n_jobs, seed=seed,
+                                               cv=cv, n_samples=n_samples, max_share=max_share, Cs=Cs,
+                                               penalties=penalties)
+                except ValueError as e:  # too few of an outcome at this size: no point of the curve
+                    results.setdefault("curve_skipped", []).append({"train": k, "why": str(e)})
+                    continue
+                for name in names:
+                    results["behaviours"][name].setdefault("learning_curve", []).append(
+                        {"train": k, "test_accuracy": float(np.mean(smaller[name].predict(Xt) == yts[name]))})
+            for name in names:
+                results["behaviours"][name].setdefault("learning_curve", []).append(
+                    {"train": int(len(train)), "test_accuracy": results["behaviours"][name]["test_accuracy"]})
+    if noise_trials > 0 and len(test):
+        with stages("noise_ceiling"):
+            results["noise_ceiling"] = noise_of(repo, names, test[:noise_trials], n_jobs)
     attrs = repo.attrs
     model = AffordanceModel(models, info={
         "store": str(repo.path), "train": train.tolist(), "test": test.tolist(), "seed": seed,
@@ -117,6 +145,102 @@ def learn_repository(repo: Repository, behaviours: Sequence[str] | None = None, 
     results["peak_rss_mb"] = stages.peak_rss_mb()
     results["seconds"] = sum(r["seconds"] for r in results["stages"].values())
     return model, results
+
+
+def _store_robot(repo: Repository) -> Any:
+    """The store's robot as a RobotDescription when it is Kurt3D (or scaled Kurt3D); None otherwise."""
+    from afford._core import RobotDescription
+    from afford.exploration.repository import _plain
+
+    have = repo.attrs.get("robot")
+    kurt = RobotDescription.kurt3d()
+    if have == _plain(kurt):
+        return kurt
+    for scale in (0.5, 0.6, 0.7, 0.8, 0.9, 1.1, 1.2, 1.3, 1.4, 1.5):  # body scaling's robots
+        scaled = kurt.scaled(1.0, scale, 1.0)
+        if have == _plain(scaled):
+            return scaled
+    return None
+
+
+def diagnose(repo: Repository, names: Sequence[str], models: dict[str, Any], Xt: np.ndarray,
+             yts: dict[str, np.ndarray], test: np.ndarray, results: dict[str, Any]) -> None:
+    """Each behaviour's borderline shares, error anatomy and reliability on the test trials, into
+    results["behaviours"][name]["diagnostics"]."""
+    from afford.learning import diagnostics as dg
+
+    if not len(test):
+        return
+    robot = _store_robot(repo)
+    crit = dg.criteria(robot, names) if robot is not None else {}
+    arrays = {a: repo.read(a, test) for a in ("longitudinal", "lateral", "touched")}
+    reach = repo.read("remaining_reach", test) if "remaining_reach" in repo.array_names() else None
+    for name in names:
+        k = repo.behaviour_index(name)
+        y, pred = yts[name], models[name].predict(Xt)
+        cut = reach[:, k] > 0 if reach is not None else np.zeros(len(test), dtype=bool)
+        out: dict[str, Any] = {}
+        if name in crit:
+            margin = dg.margins(arrays["longitudinal"][:, k], arrays["lateral"][:, k], crit[name])
+            out["borderline"] = dg.borderline(margin, cut)
+            out["borderline_error_share"] = (float(np.mean((np.abs(margin) <= 0.10)[pred != y] & ~cut[pred != y]))
+                                             if np.any(pred != y) else 0.0)
+        else:
+            margin = np.full(len(test), np.inf)
+        out["error_anatomy"] = dg.error_anatomy(y, pred, arrays["touched"][:, k], margin, cut)
+        if models[name].calibration is not None:
+            points = dg.reliability(models[name].probability(Xt), y)
+            out["reliability"] = points
+            out["calibration_error"] = dg.expected_calibration_error(points)
+        results["behaviours"][name]["diagnostics"] = out
+
+
+def noise_of(repo: Repository, names: Sequence[str], trials: np.ndarray, n_jobs: int) -> dict[str, Any]:
+    """The noise ceiling (diagnostics.noise_ceiling) over these trials, split over n_jobs processes."""
+    from afford.learning import diagnostics as dg
+
+    robot = _store_robot(repo)
+    if robot is None:
+        return {"trials": 0, "why": "the store's robot is not Kurt3D or a width-scaled Kurt3D"}
+    envs = [str(e) for e in repo.read("environments", trials)]
+    seed = int(repo.attrs["trial_config"].get("physics_seed", 0))
+    parts = [envs[i::max(1, n_jobs if n_jobs > 0 else 2)] for i in range(max(1, n_jobs if n_jobs > 0 else 2))]
+    done = parallel_fits(n_jobs, len(parts))(delayed(dg.noise_ceiling)(p, names, robot, seed) for p in parts if p)
+    n = sum(d["trials"] for d in done)
+    flips = {name: sum(d["flip_share"][name] * d["trials"] for d in done) / n for name in names}
+    return {"trials": n, "shift_m": done[0]["shift_m"], "turn_deg": done[0]["turn_deg"], "flip_share": flips,
+            "ceiling": {name: 1.0 - f for name, f in flips.items()}}
+
+
+def save_diagnostics(results: dict[str, Any], path: str | Path) -> Path | None:
+    """The reliability diagram of every behaviour and, when measured, the learning curves."""
+    rows = {n: r for n, r in results["behaviours"].items() if r.get("diagnostics", {}).get("reliability")}
+    if not rows:
+        return None
+    curves = any(r.get("learning_curve") for r in results["behaviours"].values())
+    fig, axes = subplots(1, 2 if curves else 1, figsize=(10 if curves else 5, 4), dpi=120, squeeze=False)
+    ax = axes[0][0]
+    ax.plot([0, 1], [0, 1], color="0.6", linestyle="--", linewidth=1)
+    for name, r in rows.items():
+        pts = r["diagnostics"]["reliability"]
+        ax.plot([p["mean_probability"] for p in pts], [p["success_rate"] for p in pts], "o-", markersize=3,
+                label=name, linewidth=1)
+    ax.set_xlabel("predicted probability of success")
+    ax.set_ylabel("share that succeeded (held-out)")
+    ax.set_title("reliability of the calibrated probabilities", fontsize=9)
+    ax.legend(fontsize=6)
+    if curves:
+        ax = axes[0][1]
+        for name, r in results["behaviours"].items():
+            c = r.get("learning_curve", [])
+            ax.plot([p["train"] for p in c], [p["test_accuracy"] * 100 for p in c], "o-", markersize=3, label=name)
+        ax.axhline(thesis.ACCURACY * 100, color="0.5", linestyle=":", label="thesis ~94%")
+        ax.set_xlabel("training trials")
+        ax.set_ylabel("held-out accuracy (%)")
+        ax.set_title("learning curve", fontsize=9)
+        ax.legend(fontsize=6)
+    fig.tight_layout()
+    return save_figure(fig, path)
 
 
 def learning_table(model: AffordanceModel) -> str:
@@ -225,12 +349,51 @@ def save_tau_curves(model: AffordanceModel, path: str | Path) -> Path:
     return save_figure(fig, path, dpi=110, bbox_inches="tight")
 
 
+def diagnostics_lines(results: dict[str, Any]) -> list[str]:
+    """The report's section on why each accuracy is what it is (see afford.learning.diagnostics)."""
+    rows = results["behaviours"]
+    if not any(r.get("diagnostics") for r in rows.values()):
+        return []
+    noise = results.get("noise_ceiling") or {}
+    lines = ["## Why the accuracy is what it is (held-out trials)", "",
+             "Borderline: outcomes within 5% and 10% of the success threshold (of those simulated to the end), and "
+             "the share a shortcut cut short. Noise ceiling: 1 - the share of trials whose outcome flips when "
+             f"every object moves {noise.get('shift_m', 0.001) * 1000:g} mm, the robot turns "
+             f"{noise.get('turn_deg', 0.1):g} degrees or the solver gets another seed "
+             f"({noise.get('trials', 0)} test trials; - when not measured).", "",
+             "| behaviour | accuracy | noise ceiling | within 5% | within 10% | cut short | errors near the "
+             "threshold | errors: touched nothing / blocked / pushed through | calibration error |",
+             "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+    for name, r in rows.items():
+        d = r.get("diagnostics", {})
+        b = d.get("borderline", {})
+        a = d.get("error_anatomy", {})
+        ceiling = (noise.get("ceiling") or {}).get(name)
+        anatomy = " / ".join(f"{a[k]['errors']} of {a[k]['of']}" for k in ("touched nothing", "blocked",
+                                                                             "pushed through") if k in a)
+        lines.append(f"| {name} | {r['test_accuracy']:.1%} | {f'{ceiling:.1%}' if ceiling is not None else '-'} | "
+                     f"{b.get('within_5pct', float('nan')):.1%} | {b.get('within_10pct', float('nan')):.1%} | "
+                     f"{b.get('cut_short', float('nan')):.1%} | {d.get('borderline_error_share', float('nan')):.0%} | "
+                     f"{anatomy} | {d.get('calibration_error', float('nan')):.3f} |")
+    if any(r.get("learning_curve") for r in rows.values()):
+        sizes = [p["train"] for p in next(r["learning_curve"] for r in rows.values() if r.get("learning_curve"))]
+        lines += ["", "Learning curve (held-out accuracy against training trials):", "",
+                  "| behaviour | " + " | ".join(f"{n:,}" for n in sizes) + " |",
+                  "| --- |" + " --- |" * len(sizes)]
+        for name, r in rows.items():
+            lines.append(f"| {name} | " + " | ".join(f"{p['test_accuracy']:.1%}" for p in r.get("learning_curve", []))
+                         + " |")
+    lines += ["", "![reliability and learning curve](diagnostics.png)", ""]
+    return lines
+
+
 def write_report(model: AffordanceModel, results: dict[str, Any], folder: str | Path) -> Path:
     """model/, report.md, relevant_grids.png, tau_curves.png and results.json in folder."""
     out = Path(folder)
     model.save(out / "model")
     save_relevant_grids(model, out / "relevant_grids.png")
     save_tau_curves(model, out / "tau_curves.png")
+    save_diagnostics(results, out / "diagnostics.png")
     (out / "results.json").write_text(json.dumps(results, indent=1))
     lines = [f"# Learning report: {results['trials']} trials ({results['train']} train, {results['test']} test)", "",
              "| behaviour | test accuracy | majority baseline | thesis (Fig. 6.2) | tau | thesis tau | SVM | relevant "
@@ -266,6 +429,7 @@ def write_report(model: AffordanceModel, results: dict[str, Any], folder: str | 
                      f"{e['grids_saved']:.1%} | {e['features']} / {e['features_on_grids']} | "
                      f"{e['features_saved']:.1%} |")
     lines.append("")
+    lines += diagnostics_lines(results)
     if results.get("stages"):
         lines += ["## Stages (seconds; peak resident memory of this process and its workers)", "",
                   "| stage | seconds | peak memory |", "| --- | --- | --- |"]

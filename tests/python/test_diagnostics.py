@@ -1,0 +1,82 @@
+"""The learning diagnostics (issue 13): margins agree with the success criterion, borderline
+shares, error anatomy and reliability count what they say, the noise ceiling of a scene no nudge can
+change is 1, and the stored reach of a cut-short outcome bounds its difference from the full
+simulation."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import afford
+from afford.exploration import EnvironmentConfig, TrialConfig, run_trial
+from afford.learning import diagnostics as dg
+
+NAMES = [b.name for b in afford.BEHAVIOURS]
+
+
+def test_a_margin_is_non_negative_exactly_when_the_criterion_is_met() -> None:
+    crit = dg.criteria(afford.RobotDescription.kurt3d(), NAMES)
+    rng = np.random.default_rng(0)
+    for name, c in crit.items():
+        lon = rng.uniform(-0.2, 1.5 * c.min_longitudinal, 400)
+        lat = rng.uniform(-1.0, 1.0, 400)
+        m = dg.margins(lon, lat, c)
+        assert np.array_equal(m >= 0, np.array([c.met(a, b) for a, b in zip(lon, lat, strict=True)])), name
+    # 10% short of move-forward's required longitudinal displacement is a margin of -0.1.
+    forward = crit["move-forward"]
+    assert dg.margins([0.9 * forward.min_longitudinal], [0.0], forward)[0] == pytest.approx(-0.1)
+
+
+def test_borderline_anatomy_and_reliability_count_what_they_say() -> None:
+    margin = np.array([0.03, -0.04, 0.08, -0.2, 0.5, 0.0])
+    cut = np.array([False, False, False, False, False, True])
+    b = dg.borderline(margin, cut)
+    assert b == {"within_5pct": 2 / 5, "within_10pct": 3 / 5, "cut_short": 1 / 6}
+    y = np.array([True, False, True, False, True, False])
+    pred = np.array([False, False, True, True, True, True])
+    touched = np.array([0, 2, 1, 1, 0, 3])
+    a = dg.error_anatomy(y, pred, touched, margin, cut)
+    assert a["touched nothing"] == {"errors": 1, "of": 2, "errors_near_threshold": 1}
+    assert a["blocked"] == {"errors": 2, "of": 3, "errors_near_threshold": 0}
+    assert a["pushed through"] == {"errors": 0, "of": 1, "errors_near_threshold": 0}
+    # Probabilities that mean what they say: the calibration error is the sampling noise alone.
+    rng = np.random.default_rng(1)
+    p = rng.uniform(0, 1, 20000)
+    points = dg.reliability(p, rng.uniform(0, 1, p.size) < p)
+    assert sum(q["n"] for q in points) == p.size and len(points) == 10
+    assert dg.expected_calibration_error(points) < 0.02
+    assert dg.expected_calibration_error(dg.reliability(p, rng.uniform(0, 1, p.size) < 0.5)) > 0.2
+
+
+def test_the_noise_ceiling_of_a_scene_no_nudge_changes_is_one() -> None:
+    # One box 1.5 m to the side of every behaviour's sweep, and one 40 cm ahead: each outcome is
+    # far from its threshold, so no 1 mm shift, 0.1 degree turn or solver seed flips it.
+    spec = afford.WorldSpec(robot=afford.RobotStart(), objects=[afford.box("far", (0.3, 0.3, 0.3), 0.0, 2.0),
+                                                                 afford.box("ahead", (0.3, 0.3, 0.3), 0.55, 0.0)])
+    xml = afford.world_to_xml(spec)
+    out = dg.noise_ceiling([xml], NAMES, afford.RobotDescription.kurt3d())
+    assert out["trials"] == 1 and all(v == 1.0 for v in out["ceiling"].values())
+
+
+def test_a_cut_short_outcome_lies_within_its_reach_of_the_full_simulation(report: list[str]) -> None:
+    short, full = TrialConfig(EnvironmentConfig.complex()), TrialConfig(EnvironmentConfig.complex(), shortcuts=False)
+    cut = total = 0
+    worst = 0.0
+    for i in range(6):
+        a, b = run_trial(i, 77, short), run_trial(i, 77, full)
+        assert np.all(b.remaining_reach == 0) and np.all(b.remaining_turn == 0)  # simulated to the end
+        for k in range(len(NAMES)):
+            total += 1
+            d = float(np.hypot(a.longitudinal[k] - b.longitudinal[k], a.lateral[k] - b.lateral[k]))
+            turn = abs(float(a.heading_change[k] - b.heading_change[k]))
+            if a.remaining_reach[k] > 0:
+                cut += 1
+                assert d <= a.remaining_reach[k] and turn <= a.remaining_turn[k], (i, NAMES[k])
+                worst = max(worst, d / a.remaining_reach[k])
+            else:  # not cut: the full simulation's displacement to 1 cm and heading to 3 degrees (the
+                # clear-sweep shortcut starts from the free-space run's state, not bit for bit)
+                assert d < 0.01 and turn < np.radians(3), (i, NAMES[k], d, turn)
+    assert cut > 0
+    report.append(f"uncut displacements: {cut} of {total} outcomes cut short, each within its stored reach of the "
+                  f"full simulation (at most {worst:.0%} of it); the others within 1 cm and 3 degrees")
