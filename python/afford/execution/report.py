@@ -220,8 +220,8 @@ def seeds_table(results: dict[str, Any]) -> str:
     g = results["goals"]
     p = results["min_probability"]
     lines.append("")
-    lines.append(f"Acting from a calibrated probability of {p} ({'the SVM sign' if p is None else 'min_probability'}) "
-                 f"and backing off {results['back_off_m']:.2f} m after a stall: never stuck: "
+    acting = "on the SVM's sign" if p is None else f"from a calibrated probability of success of {p:g}"
+    lines.append(f"Acting {acting} and backing off {results['back_off_m'] * 100:.0f} cm after a stall: never stuck: "
                  f"{'yes' if g['never_stuck'] else 'no'}; at most {g['max_stall_share']:.0%} of a run's steps a failed "
                  f"afforded behaviour (goal {MAX_STALL_SHARE:.0%}); more progress than the baseline on every seed: "
                  f"{'yes' if g['beats_baseline_every_seed'] else 'no'}.")
