@@ -9,6 +9,7 @@ block                   results                                              gen
 ``bench-learn``         ``bench/results/learn.json`` (``afford bench learn``)  afford.bench.learn.markdown
 ``learning``            the shipped model ``python/afford/models/complex``     learning.report.learning_table
 ``economy``             the same                                             learning.report.economy_table
+``diagnostics``         the same                                             learning.report.diagnostics_table
 ``navigation``          ``docs/results/navigation.json`` (``afford navigate --seeds``)  execution.report.seeds_table
 ======================  ===================================================  ==========================
 
@@ -53,6 +54,12 @@ def _economy(root: Path) -> str:
     return economy_table(_shipped(root))
 
 
+def _diagnostics(root: Path) -> str:
+    from afford.learning.report import diagnostics_table
+
+    return diagnostics_table(_shipped(root))
+
+
 def _navigation(root: Path) -> str:
     from afford.execution.report import seeds_table
 
@@ -60,7 +67,7 @@ def _navigation(root: Path) -> str:
 
 
 BLOCKS: dict[str, Callable[[Path], str]] = {"bench-learn": _bench_learn, "learning": _learning, "economy": _economy,
-                                            "navigation": _navigation}
+                                            "diagnostics": _diagnostics, "navigation": _navigation}
 
 
 def draw_pictures(root: Path) -> list[Path]:

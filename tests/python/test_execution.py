@@ -315,3 +315,38 @@ def test_after_a_stall_the_robot_backs_off_before_perceiving_again() -> None:
     assert not thesis.step().back_off
     with pytest.raises(ValueError, match=r"back_off_m must be in \[0, 1\] m"):
         Navigator(alone(wall), _Always(), back_off_m=-1.0)
+
+
+def test_the_documented_defaults_are_the_code_defaults() -> None:
+    """The CLI's help and the README name the policy's probability threshold and the back-off
+    distance; both are the constants the code uses."""
+    from afford.cli import build_parser
+    from afford.execution.navigator import BACK_OFF_M
+    from afford.execution.policies import MIN_PROBABILITY
+
+    helps = {a.dest: a.help for a in build_parser()._subparsers._group_actions[0].choices["navigate"]._actions}
+    assert f"default {MIN_PROBABILITY:g};" in helps["min_probability"]
+    assert f"default {BACK_OFF_M:g};" in helps["back_off"]
+    readme = (Path(__file__).parents[2] / "README.md").read_text()
+    assert f"`min_probability` ({MIN_PROBABILITY:g};" in readme
+    assert f"backs straight off {BACK_OFF_M * 100:.0f} cm" in readme
+
+
+def test_navigate_over_seeds_checks_the_goals_on_each(tmp_path: Path, capsys) -> None:  # type: ignore[no-untyped-def]
+    from afford.execution.report import MAX_STALL_SHARE, seeds_table
+
+    out = tmp_path / "nav"
+    assert main(["navigate", "complex", "--steps", "3", "--seeds", "0,1", "--no-video", "--quiet", "--out", str(out),
+                 "--json", str(tmp_path / "n.json")]) == 0
+    r = json.loads((tmp_path / "n.json").read_text())
+    assert r == json.loads((out / "results.json").read_text()) and r["seeds"] == [0, 1]
+    for seed in ("0", "1"):
+        one = json.loads((out / f"seed-{seed}" / "results.json").read_text())
+        run = r["runs"][seed]
+        assert run["progress_m"] == one["progress_m"] and run["baseline_progress_m"] == one["baseline"]["progress_m"]
+        assert run["stall_share"] == one["stalls"] / one["steps"] and one["seed"] == int(seed)
+    g = r["goals"]
+    assert g["beats_baseline_every_seed"] == all(x["progress_m"] > x["baseline_progress_m"] for x in r["runs"].values())
+    assert g["stall_share_met"] == all(x["stall_share"] <= MAX_STALL_SHARE for x in r["runs"].values())
+    assert capsys.readouterr().out.startswith(seeds_table(r))
+    assert main(["navigate", "complex", "--seeds", "0,x", "--out", str(out)]) == 2

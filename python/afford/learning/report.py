@@ -137,10 +137,17 @@ def learn_repository(repo: Repository, behaviours: Sequence[str] | None = None, 
         results["behaviours"][name]["perceptual_economy"] = model.perceptual_economy(name)
         results["behaviours"][name]["relevant_angles_deg"] = model.relevant_angles(name)
     # What the held-out trials said of the model, kept with it (the README's learning table).
+    noise = results.get("noise_ceiling") or {}
     model.info["results"] = {"train": results["train"], "test": results["test"], "behaviours": {
-        name: {k: r[k] for k in ("test_accuracy", "majority_baseline", "tau", "C", "penalty", "n_relevant",
-                                 "share_of_features", "relevant_kinds", "perceptual_economy")}
-        for name, r in results["behaviours"].items()}}
+        name: {**{k: r[k] for k in ("test_accuracy", "majority_baseline", "tau", "C", "penalty", "n_relevant",
+                                    "share_of_features", "relevant_kinds", "perceptual_economy")},
+               # Why the accuracy is what it is (the README's diagnostics table).
+               "borderline": r.get("diagnostics", {}).get("borderline"),
+               "borderline_error_share": r.get("diagnostics", {}).get("borderline_error_share"),
+               "calibration_error": r.get("diagnostics", {}).get("calibration_error"),
+               "noise_ceiling": (noise.get("ceiling") or {}).get(name),
+               "learning_curve": r.get("learning_curve")}
+        for name, r in results["behaviours"].items()}, "noise_trials": noise.get("trials", 0)}
     results["stages"] = stages.as_json()
     results["peak_rss_mb"] = stages.peak_rss_mb()
     results["seconds"] = sum(r["seconds"] for r in results["stages"].values())
@@ -241,6 +248,30 @@ def save_diagnostics(results: dict[str, Any], path: str | Path) -> Path | None:
         ax.legend(fontsize=6)
     fig.tight_layout()
     return save_figure(fig, path)
+
+
+def diagnostics_table(model: AffordanceModel) -> str:
+    """The README's diagnostics table, from the results a model keeps: each behaviour's held-out
+    accuracy beside its noise ceiling, borderline share, the share of its errors near the
+    threshold, its calibration error and its learning curve."""
+    r = model.info.get("results")
+    if not r or not any(b.get("borderline") for b in r["behaviours"].values()):
+        raise ValueError("the model keeps no diagnostics (learned before they were kept): relearn it")
+    sizes: list[dict[str, Any]] = next((b["learning_curve"] for b in r["behaviours"].values()
+                                        if b.get("learning_curve")), [])
+    lines = ["| behaviour | held-out accuracy | noise ceiling | outcomes within 10% of the threshold | cut short | "
+             "errors near the threshold | calibration error | " + " | ".join(f"{p['train']:,} trials"
+                                                                             for p in sizes) + " |",
+             "| --- | --- | --- | --- | --- | --- | --- |" + " --- |" * len(sizes)]
+    for name, b in r["behaviours"].items():
+        ceiling = b.get("noise_ceiling")
+        curve = " | ".join(f"{p['test_accuracy']:.1%}" for p in b.get("learning_curve") or [])
+        lines.append(f"| {name} | {b['test_accuracy']:.1%} | {f'{ceiling:.1%}' if ceiling is not None else '-'} | "
+                     f"{b['borderline']['within_10pct']:.1%} | {b['borderline']['cut_short']:.1%} | "
+                     f"{b['borderline_error_share']:.0%} | {b['calibration_error']:.3f} | {curve} |")
+    lines += ["", f"Noise ceiling over {r.get('noise_trials', 0)} held-out trials; the last columns are the "
+              "learning curve (held-out accuracy against training trials)."]
+    return "\n".join(lines)
 
 
 def learning_table(model: AffordanceModel) -> str:
