@@ -43,6 +43,8 @@ class Sizes:
     systematic_size: int = 9
     navigation_steps: int = 60
     video: bool = True
+    curve: tuple[float, ...] = (0.25, 0.5)  # the learning curve: fractions of the training trials also learned on
+    noise_trials: int = 20                  # the noise ceiling: held-out trials re-simulated under tiny nudges
     body_scales: tuple[float, ...] = (0.7, 1.0, 1.4)
     body_trials: int = 1000
 
@@ -53,7 +55,8 @@ class Sizes:
     @classmethod
     def quick(cls) -> Sizes:
         return cls(complex_trials=240, complex_train=160, simple_trials=160, cv=3, compare=(), systematic_size=3,
-                   navigation_steps=8, video=False, body_scales=(0.7, 1.4), body_trials=96)
+                   navigation_steps=8, video=False, body_scales=(0.7, 1.4), body_trials=96, curve=(),
+                   noise_trials=2)
 
 
 def run(out: str | Path, sizes: Sizes | None = None, workers: int | None = None, jobs: int = -1, seed: int = 0,
@@ -99,7 +102,8 @@ def run(out: str | Path, sizes: Sizes | None = None, workers: int | None = None,
 
     t = clock()
     model, learning = learn_repository(Repository.open(complex_store), n_train=sizes.complex_train, n_jobs=threads,
-                                       seed=seed, cv=sizes.cv, compare=sizes.compare, progress=progress)
+                                       seed=seed, cv=sizes.cv, compare=sizes.compare, progress=progress,
+                                       curve=sizes.curve, noise_trials=sizes.noise_trials)
     write_report(model, learning, folder / "learning")
     results["learning"] = learning
     stage("learning", t)
@@ -236,6 +240,10 @@ def report_markdown(folder: str | Path, r: dict[str, Any]) -> str:
                 f"{_points(e[key], thesis.ECONOMY[key])} |"
                 for label, key in (("scanning", "scan_saved"), ("grids", "grids_saved"),
                                    ("features", "features_saved")))]
+    from afford.learning.report import diagnostics_lines
+
+    L += [""] + [line.replace("](diagnostics.png)", "](learning/diagnostics.png)")
+                 for line in diagnostics_lines(learning)]
     L += ["", "![Relevant grids per behaviour (Figure 6.5)](learning/relevant_grids.png)", "",
           "![Cross-validated accuracy against tau (Figures 6.3, 6.4)](learning/tau_curves.png)", ""]
 

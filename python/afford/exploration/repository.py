@@ -183,6 +183,9 @@ class Repository:
         self.path = path
         self._group = group
         self._checked: set[tuple[str, int]] = set()  # (array, chunk) whose digest matched once
+        # The attributes and arrays, read once (Zarr reads zarr.json from disk on every access).
+        self._attrs: dict[str, Any] = dict(group.attrs)
+        self._arrays = sorted(name for name in _ARRAYS if name in group)
 
     # ------------------------------------------------------------------ opening
 
@@ -311,7 +314,7 @@ class Repository:
         starts from the same reset world, so a behaviour tried in both gives the same outcome)."""
         robot = robot if robot is not None else RobotDescription.kurt3d()
         want = {"run_seed": run_seed, **provenance(config, robot)}
-        have = dict(self._group.attrs)
+        have = dict(self._attrs)
         if not behaviours:
             want.pop("behaviours")
             want["trial_config"] = {k: v for k, v in want["trial_config"].items() if k != "behaviours"}
@@ -322,27 +325,27 @@ class Repository:
 
     @property
     def attrs(self) -> dict[str, Any]:
-        return dict(self._group.attrs)
+        return dict(self._attrs)
 
     @property
     def n_trials(self) -> int:
-        return int(self._group.attrs["n_trials"])
+        return int(self._attrs["n_trials"])
 
     @property
     def chunk(self) -> int:
-        return int(self._group.attrs["chunk"])
+        return int(self._attrs["chunk"])
 
     @property
     def schema_version(self) -> int:
-        return int(self._group.attrs["schema_version"])
+        return int(self._attrs["schema_version"])
 
     @property
     def behaviour_names(self) -> list[str]:
-        return [b["name"] for b in self._group.attrs["behaviours"]]
+        return [b["name"] for b in self._attrs["behaviours"]]
 
     def array_names(self) -> list[str]:
         """The arrays every commit record has a digest of (the layout's, range images when kept)."""
-        return sorted(name for name in _ARRAYS if name in self._group)
+        return list(self._arrays)
 
     def chunk_file(self, name: str, c: int) -> Path:
         """The file of an array's chunk c (Zarr v3's default chunk keys: a chunk spans every other axis)."""
@@ -468,6 +471,7 @@ class Repository:
             a = self._group[name]
             a.resize((n_trials, *a.shape[1:]))
         self._group.attrs["n_trials"] = n_trials
+        self._attrs["n_trials"] = n_trials
 
     # ------------------------------------------------------------------ writing
 
@@ -573,13 +577,48 @@ class Repository:
             values = array[commit.start:commit.stop]
         except Exception as e:  # a torn or flipped compressed chunk: the codec's own error
             raise StoreDamageError(f"{where}) cannot be decoded ({type(e).__name__}: {e})") from e
+        self._check(name, commit, values)
+        return values
+
+    def _chunks_values(self, name: str, commits: Sequence[Commit]) -> dict[int, Any]:
+        """An array's values on each of these committed chunks, checked (as _chunk_values). Runs of
+        neighbouring chunks are read in one call of up to ~64 MB (Zarr's cost is mostly per call);
+        when a run cannot be decoded, its chunks are read one by one to name the damaged one."""
+        array = self._group[name]
+        row_bytes = max(1, int(np.prod(array.shape[1:], dtype=np.int64)) * max(1, array.dtype.itemsize))
+        per_read = max(1, (64 << 20) // (row_bytes * self.chunk))  # chunks per call
+        ordered = sorted(commits, key=lambda c: c.chunk)
+        runs: list[list[Commit]] = []
+        for c in ordered:
+            if runs and runs[-1][-1].chunk == c.chunk - 1 and len(runs[-1]) < per_read:
+                runs[-1].append(c)
+            else:
+                runs.append([c])
+        out: dict[int, Any] = {}
+        for run in runs:
+            try:
+                block = array[run[0].start:run[-1].stop]
+            except Exception:  # a damaged chunk in the run: read each to name it
+                for c in run:
+                    out[c.chunk] = self._chunk_values(name, c)
+                continue
+            for c in run:
+                values = block[c.start - run[0].start:c.stop - run[0].start]
+                self._check(name, c, values)
+                out[c.chunk] = values
+        return out
+
+    def _check(self, name: str, commit: Commit, values: Any) -> None:
+        """Raises StoreDamageError when values differ from the commit's digest (checked once per open)."""
         if commit.sums and (name, commit.chunk) not in self._checked:
             if digest(values) != commit.sums.get(name):
-                missing = not file.exists()
-                raise StoreDamageError(f"{where}{', missing' if missing else ''}) differs from its commit record: "
-                                       "the store is damaged; afford explore --repair computes it again")
+                file = self.chunk_file(name, commit.chunk)
+                missing = ", missing" if not file.exists() else ""
+                raise StoreDamageError(f"{self.path}: array {name!r}, chunk {commit.chunk} (trials {commit.start} .. "
+                                       f"{commit.stop - 1}, file {file.relative_to(self.path)}{missing}) differs from "
+                                       "its commit record: the store is damaged; afford explore --repair computes it "
+                                       "again")
             self._checked.add((name, commit.chunk))
-        return values
 
     def read(self, name: str, trials: Iterable[int] | None = None) -> Any:
         """An array's values on the given committed trials (all committed ones by default), in the
@@ -609,10 +648,13 @@ class Repository:
             dtype = np.dtype(object) if a.dtype.kind in "OTU" else a.dtype
             values = np.empty((len(idx), *a.shape[1:]), dtype=dtype)
             chunks = idx // self.chunk
-            for c in np.unique(chunks):
-                at = np.flatnonzero(chunks == c)
-                block = self._chunk_values(name, commits[int(c)])
-                values[at] = np.asarray(block, dtype=dtype)[idx[at] - int(c) * self.chunk]
+            order = np.argsort(chunks, kind="stable")
+            wanted = np.unique(chunks)
+            blocks = self._chunks_values(name, [commits[int(c)] for c in wanted])
+            bounds = np.searchsorted(chunks[order], wanted, side="left").tolist() + [len(idx)]
+            for k, c in enumerate(wanted.tolist()):
+                at = order[bounds[k]:bounds[k + 1]]
+                values[at] = np.asarray(blocks[c], dtype=dtype)[idx[at] - c * self.chunk]
             out.append(values)
         return out
 
@@ -678,14 +720,20 @@ class Repository:
             from tqdm import tqdm
 
             bar = tqdm(total=len(chunks), unit="chunk", desc="verifying", leave=False)
-        for c in chunks:
+        step = 64  # chunks read per call, per array
+        for at in range(0, len(chunks), step):
+            block = [commits[c] for c in chunks[at:at + step]]
             for name in self.array_names():
                 try:
-                    self._chunk_values(name, commits[c])
-                except StoreDamageError as e:
-                    problems.append(str(e).split(": the store is damaged")[0])
+                    self._chunks_values(name, block)
+                except StoreDamageError:  # which of them: each on its own (the sound ones are cached)
+                    for commit in block:
+                        try:
+                            self._chunks_values(name, [commit])
+                        except StoreDamageError as e:
+                            problems.append(str(e).split(": the store is damaged")[0])
             if bar is not None:
-                bar.update(1)
+                bar.update(len(block))
         if bar is not None:
             bar.close()
         return Verification(problems, len(chunks), self.n_chunks(), self.schema_version >= 2, torn)
