@@ -143,7 +143,7 @@ def test_the_shipped_model_is_what_the_current_code_learns_from_a_stated_store()
     assert info["store_run"] == {"environment": "complex", "n_trials": 3000, "run_seed": 2026,
                                  "afford_version": meta["afford_version"]}
     assert info["command"] == ("afford learn data/complex-3000.zarr --out runs/complex-model --train 2000 "
-                               "--test 1000 --json runs/complex-learn.json --quiet")
+                               "--test 1000 --json runs/complex-learn.json --quiet --noise-trials 100 --overwrite")
     assert "/tmp" not in text and "/work" not in text and info["store"] == "data/complex-3000.zarr"
     assert len(info["train"]) == 2000 and len(info["test"]) == 1000 and not set(info["train"]) & set(info["test"])
     model = AffordanceModel.load("complex")

@@ -181,7 +181,8 @@ def test_learn_command_on_an_exploration_store(tmp_path: Path, capsys) -> None: 
     # Each stage's seconds and peak memory: the learning stages at least hold the 44 training
     # trials' features (44 x 35,100 float32, 6 MB) beside the interpreter.
     stages = results["stages"]
-    assert list(stages) == ["read", "relieff", "search", "final_fit", "test", "comparison"]
+    assert list(stages) == ["read", "relieff", "search", "final_fit", "test", "comparison", "diagnostics", "curve",
+                            "noise_ceiling"]
     assert all(v["seconds"] > 0 and v["peak_rss_mb"] > 44 * D * 4 / 2**20 for v in stages.values())
     assert results["seconds"] == pytest.approx(sum(v["seconds"] for v in stages.values()))
     assert results["peak_rss_mb"] == max(v["peak_rss_mb"] for v in stages.values())
@@ -190,7 +191,16 @@ def test_learn_command_on_an_exploration_store(tmp_path: Path, capsys) -> None: 
     comparison = json.loads(out_json.read_text())["svm_comparison"]["move-forward"]
     assert len(comparison) == 5 and all(0 <= c["test_accuracy"] <= 1 for c in comparison.values())
     assert comparison["LinearSVC, all features (no selection)"]["features"] == 35100
-    for f in ("report.md", "relevant_grids.png", "tau_curves.png"):
+    # Why the accuracy is what it is: every test trial is in one bin of the error anatomy, the
+    # reliability bins hold every test trial, and the noise ceiling re-simulated the 20 test trials.
+    d = r["diagnostics"]
+    assert sum(v["of"] for v in d["error_anatomy"].values()) == results["test"] == 20
+    assert sum(v["errors"] for v in d["error_anatomy"].values()) == round((1 - r["test_accuracy"]) * 20)
+    assert sum(p["n"] for p in d["reliability"]) == 20 and 0 <= d["calibration_error"] <= 1
+    assert results["noise_ceiling"]["trials"] == 20 and 0 <= results["noise_ceiling"]["ceiling"]["move-forward"] <= 1
+    assert r["learning_curve"][-1] == {"train": 44, "test_accuracy": r["test_accuracy"]}
+    assert "## Why the accuracy is what it is" in (tmp_path / "model" / "report.md").read_text()
+    for f in ("report.md", "relevant_grids.png", "tau_curves.png", "diagnostics.png"):
         assert (tmp_path / "model" / f).is_file(), f
     model = AffordanceModel.load(tmp_path / "model" / "model")
     X, y = Repository.open(store).dataset("move-forward")
