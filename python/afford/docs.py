@@ -11,6 +11,10 @@ block                   results                                              gen
 ``economy``             the same                                             learning.report.economy_table
 ``diagnostics``         the same                                             learning.report.diagnostics_table
 ``navigation``          ``docs/results/navigation.json`` (``afford navigate --seeds``)  execution.report.seeds_table
+``systematic``          ``docs/reproduction/results.json`` (``afford reproduce``)  reproduce.systematic_table
+``apertures``           the same                                             reproduce.apertures_sentence
+``body-scaling``        the same                                             reproduce.body_scaling_table
+``reproduce-stages``    the same                                             reproduce.stages_table
 ======================  ===================================================  ==========================
 
 ``afford docs`` also draws the README's pictures of the shipped model (docs/images/): its relevant
@@ -66,8 +70,23 @@ def _navigation(root: Path) -> str:
     return seeds_table(json.loads((root / "docs" / "results" / "navigation.json").read_text()))
 
 
+def _reproduction(make: str) -> Callable[[Path], str]:
+    def generate(root: Path) -> str:
+        from afford import reproduce
+
+        results = json.loads((root / "docs" / "reproduction" / "results.json").read_text())
+        text: str = getattr(reproduce, make)(results)
+        return text
+
+    return generate
+
+
 BLOCKS: dict[str, Callable[[Path], str]] = {"bench-learn": _bench_learn, "learning": _learning, "economy": _economy,
-                                            "diagnostics": _diagnostics, "navigation": _navigation}
+                                            "diagnostics": _diagnostics, "navigation": _navigation,
+                                            "systematic": _reproduction("systematic_table"),
+                                            "apertures": _reproduction("apertures_sentence"),
+                                            "body-scaling": _reproduction("body_scaling_table"),
+                                            "reproduce-stages": _reproduction("stages_table")}
 
 
 def draw_pictures(root: Path) -> list[Path]:

@@ -74,7 +74,9 @@ def run(out: str | Path, sizes: Sizes | None = None, workers: int | None = None,
     threads = (os.cpu_count() or 1) if jobs == -1 else jobs
     folder = Path(out)
     folder.mkdir(parents=True, exist_ok=True)
-    results: dict[str, Any] = {"sizes": asdict(sizes), "seconds": {}, "cpu_stolen": {}}
+    from afford.resources import machine
+
+    results: dict[str, Any] = {"sizes": asdict(sizes), "machine": machine(), "seconds": {}, "cpu_stolen": {}}
     clock = time.perf_counter
     # On a virtual machine the hypervisor may run others on its cores: the share of CPU time it
     # took during each stage says how far the stage's seconds are this machine's own.
@@ -191,27 +193,10 @@ def report_markdown(folder: str | Path, r: dict[str, Any]) -> str:
     from afford.experiments.generalisation import accuracy_grid
 
     sizes = r["sizes"]
-    sec = r["seconds"]
     L: list[str] = ["# afford: chapter 6 of Uğur (2006), reproduced", ""]
     if sizes["complex_trials"] < 3000:
         L += ["*A quick run: smaller than the thesis's experiments, so its figures are not the thesis's.*", ""]
-    stolen = r.get("cpu_stolen", {})
-
-    def steal(k: str) -> str:
-        return "-" if stolen.get(k) is None else f"{stolen[k]:.0%}"
-
-    L += [f"Complex exploration {sizes['complex_trials']} trials ({sizes['complex_train']} to train), simple "
-          f"{sizes['simple_trials']}; whole run {sec['total'] / 60:.1f} min, while the hypervisor took "
-          f"{steal('total')} of this machine's CPU time for others.", "",
-          "| stage | seconds | CPU time taken by the hypervisor |", "| --- | --- | --- |"]
-    resumed = {"complex exploration": r["complex_exploration"], "simple exploration": r["simple_exploration"]}
-    for k, v in sec.items():
-        if k == "total":
-            continue
-        note = ""
-        if k in resumed and resumed[k].get("skipped"):
-            note = f" ({resumed[k]['skipped']} trials were already in the store and resumed)"
-        L.append(f"| {k} | {v:.0f}{note} | {steal(k)} |")
+    L += [stages_table(r)]
     L += ["", "## Exploration (Tables 6.1 and 6.3)", "",
           "Move-forward success per category in the simple environment:", "",
           "| category | afford | thesis (Table 6.3) | difference |", "| --- | --- | --- | --- |"]
@@ -266,10 +251,7 @@ def report_markdown(folder: str | Path, r: dict[str, Any]) -> str:
     sy = r["systematic"]
     L += ["## Systematic analyses (Figures 6.7-6.12), move-forward predicted beside simulated", "",
           f"Agreement over every configuration: {_pct(sy['agreement'])} (the thesis shows predictions only).", "",
-          "| sweep | figure | agreement | afforded: predicted / true |", "| --- | --- | --- | --- |"]
-    for name, sw in sy["sweeps"].items():
-        p, t = np.asarray(sw["predicted"]), np.asarray(sw["true"])
-        L.append(f"| {name} | {sw['figure']} | {_pct(sw['agreement'])} | {_pct(p.mean())} / {_pct(t.mean())} |")
+          systematic_table(r)]
     L += [""] + [f"![{name}](systematic/{name}.png)" for name in sy["sweeps"]] + [""]
 
     nav = r["navigation"]
@@ -290,16 +272,7 @@ def report_markdown(folder: str | Path, r: dict[str, Any]) -> str:
           f"{cm(ap['critical_width_true_m'])}, robot width {cm(ap['robot_width_m'])} (the thesis: the real robot "
           f"perceived traversable apertures correctly). Agreement {_pct(ap['agreement'])}.", "",
           "![Apertures](apertures/apertures.png)", ""]
-    bs = r["body_scaling"]
-    L += ["## Body scaling (beyond the thesis)", "",
-          "| width scale | body | critical gap predicted | simulated | predicted / body | simulated / body |",
-          "| --- | --- | --- | --- | --- | --- |"]
-    for row in bs["robots"]:
-        def ratio(v: float | None) -> str:
-            return "-" if v is None else f"{v:.2f}"
-        L.append(f"| {row['scale']:g} | {cm(row['body_width_m'])} | {cm(row['critical_width_predicted_m'])} | "
-                 f"{cm(row['critical_width_true_m'])} | {ratio(row['ratio_predicted'])} | "
-                 f"{ratio(row['ratio_true'])} |")
+    L += ["## Body scaling (beyond the thesis)", "", body_scaling_table(r)]
     L += ["", "![Body scaling](body_scaling/body_scaling.png)", ""]
     return "\n".join(L)
 
@@ -354,3 +327,65 @@ def write_reproduction_report(folder: str | Path, results: dict[str, Any]) -> tu
     md.write_text(text + "\n")
     page.write_text(markdown_to_html(text, folder))
     return md, page
+
+
+def stages_table(r: dict[str, Any]) -> str:
+    """How long each stage took beside the CPU time the hypervisor took meanwhile (report.md and
+    the README's reproduce-stages block)."""
+    sizes, sec, stolen = r["sizes"], r["seconds"], r.get("cpu_stolen", {})
+
+    def steal(k: str) -> str:
+        return "-" if stolen.get(k) is None else f"{stolen[k]:.0%}"
+
+    m = r.get("machine")
+    on = f" on {m['cores']} cores of an {m['cpu']} ({m['date']})" if m else ""
+    lines = [f"Complex exploration {sizes['complex_trials']:,} trials ({sizes['complex_train']:,} to train), simple "
+             f"{sizes['simple_trials']:,}; whole run {sec['total'] / 60:.1f} min{on}, while the hypervisor took "
+             f"{steal('total')} of this machine's CPU time for others.", "",
+             "| stage | seconds | CPU time taken by the hypervisor |", "| --- | --- | --- |"]
+    resumed = {"complex exploration": r["complex_exploration"], "simple exploration": r["simple_exploration"]}
+    for k, v in sec.items():
+        if k == "total":
+            continue
+        note = ""
+        if k in resumed and resumed[k].get("skipped"):
+            note = f" ({resumed[k]['skipped']} trials were already in the store and resumed)"
+        lines.append(f"| {k} | {v:.0f}{note} | {steal(k)} |")
+    return "\n".join(lines)
+
+
+def systematic_table(r: dict[str, Any]) -> str:
+    """Each sweep of 6.4: agreement with the physics and the afforded shares (report.md, README)."""
+    lines = ["| sweep | figure | agreement with the physics | afforded: predicted / true |",
+             "| --- | --- | --- | --- |"]
+    for name, sw in r["systematic"]["sweeps"].items():
+        p, t = np.asarray(sw["predicted"]), np.asarray(sw["true"])
+        lines.append(f"| {name} | {sw['figure']} | {_pct(sw['agreement'])} | {_pct(p.mean())} / {_pct(t.mean())} |")
+    return "\n".join(lines)
+
+
+def body_scaling_table(r: dict[str, Any]) -> str:
+    """Each robot width's critical gap, predicted and simulated (report.md, README)."""
+    from afford.experiments.sweeps import centimetres as cm
+
+    def ratio(v: float | None) -> str:
+        return "-" if v is None else f"{v:.2f}"
+
+    lines = ["| width scale | body width | critical gap: predicted | simulated | predicted / body | simulated / body | "
+             "agreement |", "| --- | --- | --- | --- | --- | --- | --- |"]
+    for row in r["body_scaling"]["robots"]:
+        lines.append(f"| {row['scale']:g} | {cm(row['body_width_m'])} | {cm(row['critical_width_predicted_m'])} | "
+                     f"{cm(row['critical_width_true_m'])} | {ratio(row['ratio_predicted'])} | "
+                     f"{ratio(row['ratio_true'])} | {_pct(row.get('agreement'))} |")
+    return "\n".join(lines)
+
+
+def apertures_sentence(r: dict[str, Any]) -> str:
+    """The apertures' figures in a sentence (README)."""
+    from afford.experiments.sweeps import centimetres as cm
+
+    ap = r["apertures"]
+    n = len(ap["x_values"])
+    return (f"The robot never measured a width, yet the model's critical gap is "
+            f"{cm(ap['critical_width_predicted_m'])}, against the simulated {cm(ap['critical_width_true_m'])} and "
+            f"Kurt3D's {cm(ap['robot_width_m'])} body width; {round(ap['agreement'] * n)} of {n} widths agree.")

@@ -10,13 +10,16 @@ process (joblib's memory-mapped arrays) count once per process, so the figure er
 
 from __future__ import annotations
 
+import datetime
 import os
+import platform
 import resource
 import threading
 import time
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
+from typing import Any
 
 _PROC = Path("/proc")
 
@@ -118,3 +121,19 @@ class Stages:
     def peak_rss_mb(self) -> float:
         """The largest of the stages' peaks."""
         return max((r["peak_rss_mb"] for r in self.records.values()), default=0.0)
+
+
+def machine() -> dict[str, Any]:
+    """What the figures were measured on: cores, CPU model, Python, date."""
+    model = platform.processor() or platform.machine()
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                model = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    from afford.exploration.runner import default_workers
+
+    return {"cores": default_workers(), "cpu": model, "python": platform.python_version(),
+            "date": datetime.date.today().isoformat()}

@@ -14,13 +14,13 @@ and the machine they were measured on.
 
 from __future__ import annotations
 
-import datetime
-import platform
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+from afford.resources import machine
 
 DEFAULT_STORE = "data/complex-10k.zarr"
 STORE_TRIALS = 10_000
@@ -28,20 +28,7 @@ STORE_SEED = 2026
 GOALS = {"n_train": 8000, "seconds": 180.0, "peak_rss_mb": 4096.0, "accuracy_points": 0.5}
 
 
-def machine() -> dict[str, Any]:
-    """What the figures were measured on: cores, CPU model, Python, date."""
-    model = platform.processor() or platform.machine()
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                model = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
-    from afford.exploration.runner import default_workers
 
-    return {"cores": default_workers(), "cpu": model, "python": platform.python_version(),
-            "date": datetime.date.today().isoformat()}
 
 
 def _store(path: str | Path, progress: bool) -> Any:

@@ -195,7 +195,9 @@ def navigate_seeds(model: str | Path, world: str | Path, steps: int, out: str | 
                            "repeated_wrong_predictions": r["repeated_wrong_predictions"],
                            "random_turns": r["random_turns"], "back_offs": r["back_offs"], "stuck": r["stuck"],
                            "baseline_stuck": b["stuck"]}
-    results = {"model": str(model), "world": str(world), "steps": steps, "seeds": list(seeds),
+    from afford.resources import machine
+
+    results = {"model": str(model), "world": str(world), "steps": steps, "seeds": list(seeds), "machine": machine(),
                "min_probability": kwargs.get("min_probability", MIN_PROBABILITY),
                "back_off_m": kwargs.get("back_off_m", BACK_OFF_M), "runs": runs,
                "goals": {"never_stuck": not any(r["stuck"] for r in runs.values()),
@@ -224,7 +226,9 @@ def seeds_table(results: dict[str, Any]) -> str:
     lines.append(f"Acting {acting} and backing off {results['back_off_m'] * 100:.0f} cm after a stall: never stuck: "
                  f"{'yes' if g['never_stuck'] else 'no'}; at most {g['max_stall_share']:.0%} of a run's steps a failed "
                  f"afforded behaviour (goal {MAX_STALL_SHARE:.0%}); more progress than the baseline on every seed: "
-                 f"{'yes' if g['beats_baseline_every_seed'] else 'no'}.")
+                 f"{'yes' if g['beats_baseline_every_seed'] else 'no'}."
+                 + (f" Run on {m['cores']} cores of an {m['cpu']} ({m['date']})." if (m := results.get("machine"))
+                    else ""))
     return "\n".join(lines)
 
 
