@@ -203,6 +203,8 @@ def test_learn_command_on_an_exploration_store(tmp_path: Path, capsys) -> None: 
     for f in ("report.md", "relevant_grids.png", "tau_curves.png", "diagnostics.png"):
         assert (tmp_path / "model" / f).is_file(), f
     model = AffordanceModel.load(tmp_path / "model" / "model")
+    # The folder afford learn --out wrote is a model folder too (afford navigate MODEL takes it).
+    assert AffordanceModel.resolve(tmp_path / "model") == tmp_path / "model" / "model"
     X, y = Repository.open(store).dataset("move-forward")
     assert model.predict(X)["move-forward"].shape == y.shape
     # Turning sharply succeeds in almost every simple trial: too few failures for k = 10.

@@ -221,7 +221,8 @@ class AffordanceModel(Perception):
 
     @classmethod
     def resolve(cls, name: str | Path) -> Path:
-        """A model folder: an existing folder, or the name of a shipped model.
+        """A model folder: an existing folder (or the folder ``afford learn --out`` wrote, whose
+        model/ holds the model), or the name of a shipped model.
 
         Raises
         ------
@@ -230,6 +231,8 @@ class AffordanceModel(Perception):
         """
         path = Path(name)
         if path.is_dir():
+            if not (path / "model.json").exists() and (path / "model" / "model.json").is_file():
+                return path / "model"
             return path
         shipped = cls.shipped()
         if str(name) in shipped:
