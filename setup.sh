@@ -14,7 +14,8 @@ case "$job" in demo|test) ;; *) echo "usage: $0 demo|test" >&2; exit 2 ;; esac
 as_root() { if [ "$(id -u)" -eq 0 ]; then "$@"; else sudo "$@"; fi; }
 
 # --- system packages (apt), only those missing
-packages=(g++ pkg-config libode-dev libeigen3-dev libtinyxml2-dev libgtest-dev)
+# libembree-dev: the raybench anchor that afford bench scan builds beside afford's own caster
+packages=(g++ pkg-config libode-dev libeigen3-dev libtinyxml2-dev libgtest-dev libembree-dev)
 [ "$job" = test ] && packages+=(cmake ninja-build clang libclang-rt-14-dev clang-format)
 python3 -c 'import ensurepip' 2>/dev/null || packages+=(python3-venv)
 python3 -c 'import sysconfig, os, sys; sys.exit(not os.path.exists(os.path.join(sysconfig.get_paths()["include"], "Python.h")))' \

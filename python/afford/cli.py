@@ -347,10 +347,13 @@ def _bench(args: argparse.Namespace) -> int:
             print(features.format_result(result))
         return result
 
+    from afford.resources import machine
+
     if args.suite == "all":
         payload: dict[str, Any] = {s: one(s) for s in ("physics", "scan", "features", "explore", "relieff")}
     else:
         payload = one(args.suite)
+    payload.setdefault("machine", machine())  # committed results name what they were measured on
     _write_json(args.json, payload)
     if args.readme and args.suite == "learn":
         table.replace_block(args.readme, learn.BEGIN, learn.END, learn.markdown(payload))

@@ -6,6 +6,8 @@ and its results disagree.
 ======================  ===================================================  ==========================
 block                   results                                              generator
 ======================  ===================================================  ==========================
+``bench``               ``bench/results/all.json`` (``afford bench all``)    afford.bench.table.markdown
+``bench-details``       the same                                             each suite's format_result
 ``bench-learn``         ``bench/results/learn.json`` (``afford bench learn``)  afford.bench.learn.markdown
 ``learning``            the shipped model ``python/afford/models/complex``     learning.report.learning_table
 ``economy``             the same                                             learning.report.economy_table
@@ -30,6 +32,12 @@ from pathlib import Path
 from typing import Any
 
 from afford.bench.table import block, replace_block
+
+
+def _bench_all(root: Path) -> str:
+    from afford.bench import table
+
+    return table.markdown(json.loads((root / "bench" / "results" / "all.json").read_text()))
 
 
 def _bench_learn(root: Path) -> str:
@@ -81,7 +89,19 @@ def _reproduction(make: str) -> Callable[[Path], str]:
     return generate
 
 
-BLOCKS: dict[str, Callable[[Path], str]] = {"bench-learn": _bench_learn, "learning": _learning, "economy": _economy,
+def _bench_details(root: Path) -> str:
+    """Each suite's own summary (what ``afford bench SUITE`` prints), from the same results."""
+    from afford.bench import explore, features, physics, relieff, scan
+
+    r = json.loads((root / "bench" / "results" / "all.json").read_text())
+    parts = [mod.format_result(r[name]) for name, mod in (("physics", physics), ("scan", scan),
+                                                           ("features", features), ("explore", explore),
+                                                           ("relieff", relieff)) if name in r]
+    return "```text\n" + "\n\n".join(parts) + "\n```"
+
+
+BLOCKS: dict[str, Callable[[Path], str]] = {"bench": _bench_all, "bench-details": _bench_details,
+                                            "bench-learn": _bench_learn, "learning": _learning, "economy": _economy,
                                             "diagnostics": _diagnostics, "navigation": _navigation,
                                             "systematic": _reproduction("systematic_table"),
                                             "apertures": _reproduction("apertures_sentence"),

@@ -49,6 +49,8 @@ def rows(results: dict[str, Any]) -> list[tuple[str, str, str, str]]:
 def markdown(results: dict[str, Any]) -> str:
     lines = ["| figure | afford | anchor / reference (same run) | ratio |", "| --- | --- | --- | --- |"]
     lines += [f"| {a} | {b} | {c} | {d} |" for a, b, c, d in rows(results)]
+    if m := results.get("machine"):
+        lines += ["", f"*Measured in one run on {m['cores']} cores of an {m['cpu']} ({m['date']}).*"]
     return "\n".join(lines)
 
 
