@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 from dataclasses import asdict, dataclass
 from pathlib import Path
+from typing import Any
 
 from afford._core import Outcome, Robot, World, table_5_1
 from afford.worlds import load_world, world_path
@@ -114,3 +115,16 @@ def run_demo(world_name: str = "complex_arena", picture: str | Path | None = Non
 def rows_as_json(rows: list[BehaviourRow]) -> list[dict[str, object]]:
     """The rows as JSON-ready dictionaries."""
     return [asdict(r) for r in rows]
+
+
+def markdown_table(rows: list[dict[str, Any]]) -> str:
+    """The README's Table 5.1 block, from ``afford behaviours --json`` (rows_as_json): each
+    behaviour's wheel speeds and steps, its free-space displacement (lateral left-positive) beside
+    the thesis's d1, d2 (its sign turned to left-positive)."""
+    lines = ["| behaviour | V_l, V_r (m/s) | steps | afford dx, dy (m) | Table 5.1 d1, d2 (m) |",
+             "| --- | --- | --- | --- | --- |"]
+    for r in rows:
+        lines.append(f"| {r['behaviour']} | {r['v_left']:.2f}, {r['v_right']:.2f} | {r['steps']} | "
+                     f"{r['free_longitudinal']:.2f}, {r['free_lateral']:+.2f} | "
+                     f"{r['thesis_d1']:.2f}, {r['thesis_d2_left']:+.2f} |")
+    return "\n".join(lines).replace("+-", "-")

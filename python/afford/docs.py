@@ -17,6 +17,8 @@ block                   results                                              gen
 ``apertures``           the same                                             reproduce.apertures_sentence
 ``body-scaling``        the same                                             reproduce.body_scaling_table
 ``reproduce-stages``    the same                                             reproduce.stages_table
+``table-6-3``           the same                                             reproduce.table_6_3
+``table-5-1``           ``docs/results/behaviours.json`` (``afford behaviours``)  demo.markdown_table
 ======================  ===================================================  ==========================
 
 ``afford docs`` also draws the README's pictures of the shipped model (docs/images/): its relevant
@@ -72,6 +74,12 @@ def _diagnostics(root: Path) -> str:
     return diagnostics_table(_shipped(root))
 
 
+def _behaviours(root: Path) -> str:
+    from afford.demo import markdown_table
+
+    return markdown_table(json.loads((root / "docs" / "results" / "behaviours.json").read_text())["behaviours"])
+
+
 def _navigation(root: Path) -> str:
     from afford.execution.report import seeds_table
 
@@ -106,7 +114,8 @@ BLOCKS: dict[str, Callable[[Path], str]] = {"bench": _bench_all, "bench-details"
                                             "systematic": _reproduction("systematic_table"),
                                             "apertures": _reproduction("apertures_sentence"),
                                             "body-scaling": _reproduction("body_scaling_table"),
-                                            "reproduce-stages": _reproduction("stages_table")}
+                                            "reproduce-stages": _reproduction("stages_table"),
+                                            "table-6-3": _reproduction("table_6_3"), "table-5-1": _behaviours}
 
 
 def draw_pictures(root: Path) -> list[Path]:

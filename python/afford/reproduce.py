@@ -389,3 +389,16 @@ def apertures_sentence(r: dict[str, Any]) -> str:
     return (f"The robot never measured a width, yet the model's critical gap is "
             f"{cm(ap['critical_width_predicted_m'])}, against the simulated {cm(ap['critical_width_true_m'])} and "
             f"Kurt3D's {cm(ap['robot_width_m'])} body width; {round(ap['agreement'] * n)} of {n} widths agree.")
+
+
+def table_6_3(r: dict[str, Any]) -> str:
+    """Move-forward's success per category in the simple environment beside Table 6.3 (README)."""
+    from afford import thesis
+
+    by = r["simple_exploration"].get("by_category", {})
+    lines = ["| category | afford | trials | thesis Table 6.3 |", "| --- | --- | --- | --- |"]
+    for cat, theirs in thesis.TABLE_6_3.items():
+        ours = by.get(cat, {})
+        lines.append(f"| {cat} | {_pct(ours.get('move_forward_success'))} | {ours.get('trials', 0):,} | "
+                     f"{_pct(theirs)} |")
+    return "\n".join(lines)

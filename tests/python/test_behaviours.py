@@ -62,3 +62,17 @@ def test_outcome_frame_is_the_start_frame() -> None:
     assert b.longitudinal == pytest.approx(a.longitudinal, abs=0.01)
     assert b.lateral == pytest.approx(a.lateral, abs=0.01)
     assert b.final_pose.position[0] == pytest.approx(1.0 - a.lateral, abs=0.01)
+
+
+def test_the_committed_behaviours_table_is_what_the_physics_gives_now() -> None:
+    """docs/results/behaviours.json (the README's Table 5.1 block) is what afford behaviours
+    computes with this code, number for number."""
+    import json
+    from pathlib import Path
+
+    from afford.demo import behaviour_rows, rows_as_json
+    from afford.worlds import load_world
+
+    committed = json.loads((Path(__file__).parents[2] / "docs" / "results" / "behaviours.json").read_text())
+    now = rows_as_json(behaviour_rows(load_world("empty_arena")))
+    assert committed["behaviours"] == json.loads(json.dumps(now))  # as JSON holds them (lists, not tuples)
