@@ -2,6 +2,7 @@
 
 #include <optional>
 
+#include "afford/random.hpp"
 #include "afford/scanner.hpp"
 #include "afford/world.hpp"
 #include "bindings.hpp"
@@ -45,15 +46,10 @@ void BindScanner(py::module_& m) {
       .def(
           "directions",
           [](const ScannerConfig& c) {
-            c.validate();
+            std::vector<double> d = c.directions();
             py::array_t<double> out(
                 {static_cast<py::ssize_t>(c.rows), static_cast<py::ssize_t>(c.cols), py::ssize_t{3}});
-            double* o = out.mutable_data();
-            for (int i = 0; i < c.rows; ++i)
-              for (int j = 0; j < c.cols; ++j) {
-                const Eigen::Vector3d d = c.direction(c.alpha(j), c.beta(i));
-                for (int k = 0; k < 3; ++k) *o++ = d[k];
-              }
+            std::copy(d.begin(), d.end(), out.mutable_data());
             return out;
           },
           "Unit direction of every beam in the scanner frame, float64 (rows, cols, 3).")
@@ -110,6 +106,8 @@ void BindScanner(py::module_& m) {
           "World-frame points of the beams, float32 (rows, cols, 3) metres; NaN where nothing returned.");
 
   m.attr("NO_RETURN") = py::float_(kNoReturn);
+  m.def("mix64", &mix64, py::arg("z"),
+        "splitmix64's mixer of the core's counter-based randomness: a bijection of 64-bit integers.");
   m.def("scan", &scan, py::arg("world"), py::arg("scanner"), py::arg_v("config", ScannerConfig{}, "ScannerConfig()"),
         py::arg_v("backend", ScanBackend::Analytic, "ScanBackend.ANALYTIC"), py::call_guard<py::gil_scoped_release>(),
         "Casts a scan from a scanner frame (world frame) against the ground, objects and robot.");

@@ -96,8 +96,7 @@ void BindWorld(py::module_& m) {
       .def_readonly("centre_of_mass", &ObjectInfo::centre_of_mass)
       .def_property_readonly("name", [](const ObjectInfo& i) { return i.spec.name; })
       .def_property_readonly("pose", [](const ObjectInfo& i) { return i.spec.pose; })
-      .def_property_readonly(
-          "mass", [](const ObjectInfo& i) { return i.spec.mass > 0 ? i.spec.mass : i.spec.density * i.spec.volume(); });
+      .def_readonly("mass", &ObjectInfo::mass, "kg, as the body has it (World.mass)");
 
   using release = py::call_guard<py::gil_scoped_release>;
   declared<World>(m, "World")

@@ -43,6 +43,18 @@ Eigen::Vector3d ScannerConfig::direction(double a, double b) const {
   return {std::sin(a) * std::cos(b), std::cos(a), -std::sin(a) * std::sin(b)};
 }
 
+std::vector<double> ScannerConfig::directions() const {
+  validate();
+  std::vector<double> out;
+  out.reserve(static_cast<size_t>(rows) * cols * 3);
+  for (int i = 0; i < rows; ++i)
+    for (int j = 0; j < cols; ++j) {
+      const Eigen::Vector3d d = direction(alpha(j), beta(i));
+      out.insert(out.end(), {d.x(), d.y(), d.z()});
+    }
+  return out;
+}
+
 bool ScannerConfig::beam_towards(const Eigen::Vector3d& point, double& row, double& col) const {
   const double len = point.norm();
   if (!(len > 0) || !point.allFinite()) return false;

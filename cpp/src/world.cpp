@@ -424,6 +424,7 @@ ObjectInfo World::info(const std::string& name) const {
   info.spec.pose = pose(name);
   info.velocity = velocity(name);
   info.centre_of_mass = info.spec.pose.apply(obj.com);
+  info.mass = obj.body_mass;
   return info;
 }
 

@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['Behaviour', 'FeatureKind', 'FeatureLayout', 'FeatureLocation', 'InterpenetrationError', 'NO_RETURN', 'ObjectInfo', 'ObjectSpec', 'Outcome', 'PhysicsConfig', 'Pose', 'RangeImage', 'ReliefFProgress', 'Robot', 'RobotDescription', 'RobotStart', 'RoundedPrism', 'ScanBackend', 'ScannerConfig', 'Shape', 'ShapeType', 'Shortcuts', 'SimulationError', 'SuccessCriterion', 'Twist', 'World', 'WorldFormatError', 'WorldSpec', 'Wrench', 'XmlLimits', 'behaviour_named', 'downscale_ranges', 'extract_features', 'extract_features_batch', 'extract_grid_features', 'load_world_xml', 'parse_world_xml', 'relieff_weights', 'relieff_weights_subsets', 'save_world_xml', 'scan', 'table_5_1', 'world_to_xml']
+__all__: list[str] = ['Behaviour', 'FeatureKind', 'FeatureLayout', 'FeatureLocation', 'InterpenetrationError', 'NO_RETURN', 'ObjectInfo', 'ObjectSpec', 'Outcome', 'PhysicsConfig', 'Pose', 'RangeImage', 'ReliefFProgress', 'Robot', 'RobotDescription', 'RobotStart', 'RoundedPrism', 'ScanBackend', 'ScannerConfig', 'Shape', 'ShapeType', 'Shortcuts', 'SimulationError', 'SuccessCriterion', 'Twist', 'World', 'WorldFormatError', 'WorldSpec', 'Wrench', 'XmlLimits', 'behaviour_named', 'downscale_ranges', 'extract_features', 'extract_features_batch', 'extract_grid_features', 'load_world_xml', 'mix64', 'parse_world_xml', 'relieff_weights', 'relieff_weights_subsets', 'save_world_xml', 'scan', 'table_5_1', 'world_to_xml']
 class WorldFormatError(ValueError):
     pass
 class InterpenetrationError(ValueError):
@@ -854,7 +854,9 @@ class ObjectInfo:
         ...
     @property
     def mass(self) -> float:
-        ...
+        """
+        kg, as the body has it (World.mass)
+        """
     @property
     def name(self) -> str:
         ...
@@ -1338,6 +1340,10 @@ def extract_grid_features(image: RangeImage, grids: collections.abc.Sequence[typ
 def load_world_xml(path: str, limits: XmlLimits = ...) -> WorldSpec:
     """
     Reads a world file; WorldFormatError names file:line and what was expected.
+    """
+def mix64(z: typing.SupportsInt | typing.SupportsIndex) -> int:
+    """
+    splitmix64's mixer of the core's counter-based randomness: a bijection of 64-bit integers.
     """
 def parse_world_xml(text: str, path: str, limits: XmlLimits = ...) -> WorldSpec:
     """

@@ -287,3 +287,21 @@ def test_a_custom_robot_reaches_the_worker_processes_whole(tmp_path: Path) -> No
     repo = Repository.open(store)
     assert repo.attrs["robot"]["name"] == "narrow"
     assert np.array_equal(repo.features()[3], here.features)
+
+
+def test_trial_seeds_are_the_cores_splitmix64_as_before() -> None:
+    """trial_seed uses the core's mixer (afford._core.mix64); every stored trial's seed is what the
+    earlier pure-Python splitmix64 gave, here the oracle."""
+    from afford._core import mix64
+    from afford.exploration import trial_seed
+
+    def oracle(run_seed: int, index: int) -> int:
+        z = (run_seed * 0x9E3779B97F4A7C15 + index + 1) & 0xFFFFFFFFFFFFFFFF
+        z = ((z ^ (z >> 30)) * 0xBF58476D1CE4E5B9) & 0xFFFFFFFFFFFFFFFF
+        z = ((z ^ (z >> 27)) * 0x94D049BB133111EB) & 0xFFFFFFFFFFFFFFFF
+        return (z ^ (z >> 31)) >> 1
+
+    for run_seed in (0, 1, 5, 2026, 2**40 + 3, -7):
+        for index in (0, 1, 2, 999, 9_999_999):
+            assert trial_seed(run_seed, index) == oracle(run_seed, index), (run_seed, index)
+    assert mix64(0) == 0xE220A8397B1DCDAF  # splitmix64's first output from state 0

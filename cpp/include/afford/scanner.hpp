@@ -43,6 +43,8 @@ struct ScannerConfig {
   double beta(int row) const;
   // Unit beam direction in the scanner frame.
   Eigen::Vector3d direction(double alpha, double beta) const;
+  // Every beam's unit direction, row-major (rows x cols x 3 doubles); validates first.
+  std::vector<double> directions() const;
   // The inverse: the fractional (row, col) of the beam pointing at `point` (scanner frame, m), or
   // false when no beam of the sweep does (behind the scanner, or outside the angle ranges).
   bool beam_towards(const Eigen::Vector3d& point, double& row, double& col) const;

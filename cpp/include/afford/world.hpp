@@ -118,6 +118,7 @@ struct ObjectInfo {
   ObjectSpec spec;                                           // with the current pose, dimensions and mass
   Twist velocity;                                            // zero for fixed objects
   Eigen::Vector3d centre_of_mass = Eigen::Vector3d::Zero();  // world frame
+  double mass = 0.0;                                         // kg, as the body has it (World::mass)
 };
 
 // An ODE world with a ground plane at z = 0, objects and at most one robot.

@@ -23,6 +23,7 @@ from afford._core import (
     World,
     downscale_ranges,
     extract_features,
+    mix64,
     table_5_1,
 )
 from afford.exploration.environments import EnvironmentConfig, EnvironmentSpec, generate
@@ -75,12 +76,10 @@ def behaviours() -> list[Behaviour]:
 
 
 def trial_seed(run_seed: int, index: int) -> int:
-    """The seed of trial `index` of a run: a 63-bit mix of both (splitmix64), so neighbouring trials
-    and neighbouring runs share no stream."""
-    z = (run_seed * 0x9E3779B97F4A7C15 + index + 1) & 0xFFFFFFFFFFFFFFFF
-    z = ((z ^ (z >> 30)) * 0xBF58476D1CE4E5B9) & 0xFFFFFFFFFFFFFFFF
-    z = ((z ^ (z >> 27)) * 0x94D049BB133111EB) & 0xFFFFFFFFFFFFFFFF
-    return (z ^ (z >> 31)) >> 1
+    """The seed of trial `index` of a run: a 63-bit mix of both by the core's splitmix64 mixer
+    (afford._core.mix64), so neighbouring trials and neighbouring runs share no stream."""
+    golden = 0x9E3779B97F4A7C15  # the mixer adds it first: the mix of run_seed * golden + index + 1
+    return mix64((run_seed * golden + index + 1 - golden) & 0xFFFFFFFFFFFFFFFF) >> 1
 
 
 @dataclass
