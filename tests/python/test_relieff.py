@@ -13,7 +13,11 @@ from sklearn.utils.estimator_checks import parametrize_with_checks
 
 from afford.learning import ReliefF
 
-skrebate = pytest.importorskip("skrebate")
+try:  # the reference implementation; only the tests against it need it
+    import skrebate
+except ImportError:  # pragma: no cover - installed by the test extra
+    skrebate = None
+needs_skrebate = pytest.mark.skipif(skrebate is None, reason="skrebate (the reference ReliefF) is not installed")
 
 
 def data(n: int, d: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
@@ -23,6 +27,7 @@ def data(n: int, d: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
     return X, y
 
 
+@needs_skrebate
 @pytest.mark.parametrize(("n", "d", "k", "seed"), [(120, 30, 10, 0), (200, 64, 5, 1), (77, 13, 10, 2)])
 def test_weights_equal_skrebate_on_continuous_data(n: int, d: int, k: int, seed: int) -> None:
     X, y = data(n, d, seed)
@@ -35,6 +40,7 @@ def test_weights_equal_skrebate_on_continuous_data(n: int, d: int, k: int, seed:
     np.testing.assert_allclose(mine32, theirs, atol=1e-5, rtol=0)
 
 
+@needs_skrebate
 def test_where_the_definitions_differ() -> None:
     X, y = data(150, 8, 3)
     X[:, 5] = np.round(X[:, 5] * 2) / 2  # three values: skrebate calls it discrete (<= 10 unique)
@@ -54,6 +60,7 @@ def test_where_the_definitions_differ() -> None:
     np.testing.assert_allclose(w[:-1], mine, atol=1e-12)
 
 
+@needs_skrebate
 def test_three_classes_follow_kononenko_where_skrebate_differs() -> None:
     rng = np.random.default_rng(7)
     X = rng.random((150, 10))
