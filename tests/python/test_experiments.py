@@ -143,8 +143,9 @@ def test_the_true_aperture_scales_with_the_body(scale: float) -> None:
     assert robot.wheel_track == pytest.approx(scale * ROBOT.wheel_track)
     near = [w for w in WIDTHS if abs(w - width) < 0.06]  # the gaps around the body's width
     r = run_sweep(AffordanceModel.load("complex"), aperture_sweep(near), robot=robot)
-    # The physics: a gap narrower than the body blocks it, one 2.5 cm wider lets it through.
-    assert critical_width(near, r.true[0]) == pytest.approx(min(w for w in near if w >= width + 0.005), abs=0.026)
+    # The physics: every gap narrower than the body blocks it; the narrowest gap of the 2.5 cm grid
+    # that leaves it 5 mm of room lets it through (the README: "about one 2.5 cm step wider").
+    assert critical_width(near, r.true[0]) == min(w for w in near if w >= width + 0.005)
 
 
 def test_body_scaling_command_learns_from_scratch(tmp_path: Path) -> None:
@@ -158,4 +159,6 @@ def test_body_scaling_command_learns_from_scratch(tmp_path: Path) -> None:
     assert row["n_relevant"] == model.behaviours["move-forward"].relevant.size
     assert row["body_width_m"] == pytest.approx(0.7 * ROBOT.extent()[1])
     assert row["ratio_true"] == pytest.approx(row["critical_width_true_m"] / row["body_width_m"])
-    assert 1.0 <= row["ratio_true"] <= 1.0 + 0.026 / row["body_width_m"] + 1e-9
+    from afford.experiments.body_scaling import WIDTHS
+
+    assert row["critical_width_true_m"] == min(w for w in WIDTHS if w >= row["body_width_m"] + 0.005)
