@@ -47,6 +47,12 @@ void BindFeatures(py::module_& m) {
       .def_property_readonly("bins", &FeatureLayout::bins)
       .def_property_readonly("pixels_per_grid", &FeatureLayout::pixels_per_grid)
       .def_property_readonly("per_grid", &FeatureLayout::per_grid)
+      .def_property_readonly("image_rows", &FeatureLayout::image_rows,
+                             "Rows of the downscaled image the grids tile (a pixel: the mean of 2 x 2 beams).")
+      .def_property_readonly("image_cols", &FeatureLayout::image_cols, "Its columns.")
+      .def_property_readonly("beams_per_grid", &FeatureLayout::beams_per_grid, "Beams a grid spans on each side.")
+      .def_property_readonly("beam_rows", &FeatureLayout::beam_rows, "Rows of the range image the features read.")
+      .def_property_readonly("beam_cols", &FeatureLayout::beam_cols, "Its columns.")
       .def_property_readonly("size", &FeatureLayout::size)
       .def("__len__", &FeatureLayout::size)
       .def("locate", &FeatureLayout::locate, py::arg("index"))

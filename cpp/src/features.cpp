@@ -464,11 +464,11 @@ class Strip {
 };
 
 void check_size(const RangeImage& image, const FeatureLayout& L) {
-  if (image.rows != 2 * L.image_rows() || image.cols != 2 * L.image_cols() ||
+  if (image.rows != L.beam_rows() || image.cols != L.beam_cols() ||
       image.ranges.size() != static_cast<size_t>(image.rows) * image.cols ||
       image.alphas.size() != static_cast<size_t>(image.cols) || image.betas.size() != static_cast<size_t>(image.rows))
-    throw std::invalid_argument("features need a " + std::to_string(2 * L.image_rows()) + " x " +
-                                std::to_string(2 * L.image_cols()) + " range image with its angles, got " +
+    throw std::invalid_argument("features need a " + std::to_string(L.beam_rows()) + " x " +
+                                std::to_string(L.beam_cols()) + " range image with its angles, got " +
                                 std::to_string(image.rows) + " x " + std::to_string(image.cols));
   if (!std::isfinite(image.max_range) || image.max_range <= 0)
     throw std::invalid_argument("max_range must be a finite positive number of metres, got " +

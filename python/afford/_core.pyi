@@ -1290,6 +1290,21 @@ class FeatureLayout:
     def name(self, index: typing.SupportsInt | typing.SupportsIndex) -> str:
         ...
     @property
+    def beam_cols(self) -> int:
+        """
+        Its columns.
+        """
+    @property
+    def beam_rows(self) -> int:
+        """
+        Rows of the range image the features read.
+        """
+    @property
+    def beams_per_grid(self) -> int:
+        """
+        Beams a grid spans on each side.
+        """
+    @property
     def bins(self) -> int:
         ...
     @property
@@ -1298,6 +1313,16 @@ class FeatureLayout:
     @property
     def grid_rows(self) -> int:
         ...
+    @property
+    def image_cols(self) -> int:
+        """
+        Its columns.
+        """
+    @property
+    def image_rows(self) -> int:
+        """
+        Rows of the downscaled image the grids tile (a pixel: the mean of 2 x 2 beams).
+        """
     @property
     def per_grid(self) -> int:
         ...

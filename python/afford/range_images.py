@@ -75,18 +75,16 @@ def grid_overlay(image: RangeImage, grids: Iterable[int], layout: FeatureLayout 
     import cv2
 
     layout = layout if layout is not None else FeatureLayout()
-    if image.rows != 2 * layout.grid_rows * layout.pixels_per_grid or \
-            image.cols != 2 * layout.grid_cols * layout.pixels_per_grid:
+    if image.rows != layout.beam_rows or image.cols != layout.beam_cols:
         raise ValueError(f"a {image.rows} x {image.cols} range image does not match the layout's "
-                         f"{2 * layout.grid_rows * layout.pixels_per_grid} x "
-                         f"{2 * layout.grid_cols * layout.pixels_per_grid}")
+                         f"{layout.beam_rows} x {layout.beam_cols}")
     n = layout.grid_rows * layout.grid_cols
     chosen = sorted(set(int(g) for g in grids))
     bad = [g for g in chosen if not 0 <= g < n]
     if bad:
         raise ValueError(f"grid indices must be in [0, {n}), got {bad[:5]}")
     out = cv2.cvtColor(to_grey(image), cv2.COLOR_GRAY2BGR)
-    step = 2 * layout.pixels_per_grid  # beams per grid side
+    step = layout.beams_per_grid
     tint = out.copy()
     for g in chosen:
         r, c = divmod(g, layout.grid_cols)
@@ -134,7 +132,7 @@ def footprint_grids(behaviour: Behaviour, robot: RobotDescription | None = None,
     length, width, _ = robot.extent()
     xs = np.linspace(-length / 2, length / 2, max(2, math.ceil(length / spacing) + 1))
     ys = np.linspace(-width / 2, width / 2, max(2, math.ceil(width / spacing) + 1))
-    beams_per_grid = 2 * layout.pixels_per_grid
+    beams_per_grid = layout.beams_per_grid
     x0, y0, yaw0 = path[0]
     c0, s0 = math.cos(yaw0), math.sin(yaw0)
     grids: set[int] = set()

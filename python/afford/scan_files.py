@@ -57,7 +57,7 @@ class ScanArray:
     def features(self, layout: FeatureLayout | None = None) -> npt.NDArray[np.float32]:
         """The feature vector (float32), as ``extract_features`` gives for a simulated scan."""
         layout = layout if layout is not None else FeatureLayout()
-        rows, cols = 2 * layout.grid_rows * layout.pixels_per_grid, 2 * layout.grid_cols * layout.pixels_per_grid
+        rows, cols = layout.beam_rows, layout.beam_cols
         if self.ranges.shape != (rows, cols):
             raise ValueError(f"the feature layout needs a {rows} x {cols} range image, got "
                              f"{self.ranges.shape[0]} x {self.ranges.shape[1]}")

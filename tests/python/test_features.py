@@ -141,3 +141,15 @@ def test_bad_arrays_are_value_errors(scans: list[afford.RangeImage]) -> None:
     with pytest.raises(ValueError, match="720 x 720"):
         extract_features(afford.load_world("empty_arena").robot.scan(small))
     assert math.isinf(afford.NO_RETURN)
+
+
+def test_the_layout_owns_the_beam_and_grid_geometry() -> None:
+    """FeatureLayout is the one home of how beams, pixels and grids nest: a pixel is 2 x 2 beams,
+    a grid pixels_per_grid pixels a side; Kurt3D's 720 x 720 scan is 360 x 360 pixels, 24 beams a
+    grid side."""
+    layout, scanner = afford.FeatureLayout(), afford.ScannerConfig()
+    assert (layout.image_rows, layout.image_cols, layout.beams_per_grid) == (360, 360, 24)
+    assert (layout.beam_rows, layout.beam_cols) == (720, 720) == (scanner.rows, scanner.cols)
+    other = afford.FeatureLayout(10, 20, 18, 3)
+    geometry = (other.image_rows, other.image_cols, other.beams_per_grid, other.beam_rows, other.beam_cols)
+    assert geometry == (30, 60, 6, 60, 120) and other.beam_rows == other.grid_rows * other.beams_per_grid

@@ -48,9 +48,14 @@ class FeatureLayout {
   int pixels_per_grid() const { return pixels_; }
   int per_grid() const { return 3 + 2 * bins_; }
   int size() const { return grid_rows_ * grid_cols_ * per_grid(); }
-  // The downscaled image the grids tile (rows, cols).
+  // The downscaled image the grids tile (rows, cols): a pixel is the mean of 2 x 2 beams.
   int image_rows() const { return grid_rows_ * pixels_; }
   int image_cols() const { return grid_cols_ * pixels_; }
+  // The scan the features read: 2 x 2 beams a pixel, so each grid spans beams_per_grid() beams
+  // a side, and the range image is beam_rows() x beam_cols().
+  int beams_per_grid() const { return 2 * pixels_; }
+  int beam_rows() const { return 2 * image_rows(); }
+  int beam_cols() const { return 2 * image_cols(); }
   // Index -> location and back; both throw std::out_of_range naming the bad value.
   FeatureLocation locate(int index) const;
   int index(const FeatureLocation& where) const;

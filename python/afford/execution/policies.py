@@ -113,7 +113,7 @@ class AffordancePolicy:
 
     def choose(self, robot: Robot, ranked: Sequence[Behaviour], seed: int) -> Decision:
         layout = self.model.layout
-        total_rows = layout.grid_rows * 2 * layout.pixels_per_grid
+        total_rows = layout.beam_rows
         total_grids = layout.grid_rows * layout.grid_cols
         d = Decision(None)
         for b in ranked:

@@ -57,7 +57,7 @@ from typing import Any, Literal
 import numpy as np
 import numpy.typing as npt
 
-from afford._core import PhysicsConfig, RobotDescription, ScannerConfig
+from afford._core import FeatureLayout, PhysicsConfig, RobotDescription, ScannerConfig
 from afford.exploration.trial import TrialConfig, TrialResult
 from afford.feature_layout import layout_json
 
@@ -224,8 +224,7 @@ class Repository:
         group.create_array("environments", shape=(n_trials,), chunks=(chunk,), dtype=str)
         group.create_array("categories", shape=(n_trials,), chunks=(chunk,), dtype=str)
         if config.save_range_images:
-            layout = meta["feature_layout"]
-            h, w = layout["grid_rows"] * layout["pixels_per_grid"], layout["grid_cols"] * layout["pixels_per_grid"]
+            h, w = FeatureLayout().image_rows, FeatureLayout().image_cols  # the layout layout_json() records
             group.create_array("range_images", shape=(n_trials, h, w), chunks=(chunk, h, w), dtype="float32",
                                compressors=zstd, fill_value=np.nan)
         (path / COMMIT_LOG).touch()

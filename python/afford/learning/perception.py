@@ -77,9 +77,9 @@ class Perception:
 
     def scan_band(self, behaviours: list[str] | None = None) -> tuple[int, int]:
         """The beam rows [begin, end) of a full scan that the behaviours' relevant grids need (each
-        grid row spans 2 x pixels_per_grid beam rows): the scanner's vertical range (sensor level)."""
+        grid row spans layout.beams_per_grid beam rows): the scanner's vertical range (sensor level)."""
         rows = [g // self.layout.grid_cols for g in self.grids_needed(behaviours)]
-        per = 2 * self.layout.pixels_per_grid
+        per = self.layout.beams_per_grid
         return min(rows) * per, (max(rows) + 1) * per
 
     def perceptual_economy(self, behaviour: str) -> dict[str, float]:
@@ -87,7 +87,7 @@ class Perception:
         rows outside its band, the grids of that band it need not compute, and the features of its
         grids that the SVM does not read."""
         begin, end = self.scan_band([behaviour])
-        per = 2 * self.layout.pixels_per_grid
+        per = self.layout.beams_per_grid
         total_rows = self.layout.grid_rows * per
         band_grids = (end - begin) // per * self.layout.grid_cols
         grids = len(self.relevant_grids(behaviour))

@@ -304,7 +304,7 @@ def economy_table(model: AffordanceModel, behaviour: str = "move-forward") -> st
     """The README's perceptual-economy table of one behaviour, beside the thesis's figures."""
     e = model.perceptual_economy(behaviour)
     L = model.layout
-    rows = [("scanner rows", f"{e['scan_rows']} of {L.grid_rows * 2 * L.pixels_per_grid}", e["scan_saved"],
+    rows = [("scanner rows", f"{e['scan_rows']} of {L.beam_rows}", e["scan_saved"],
              thesis.ECONOMY["scan_saved"]),
             ("grids computed", f"{e['grids']} of the {e['band_grids']} in that band", e["grids_saved"],
              thesis.ECONOMY["grids_saved"]),
