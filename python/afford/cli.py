@@ -102,9 +102,8 @@ def _scan(args: argparse.Namespace) -> int:
 
 
 def _explore(args: argparse.Namespace) -> int:
-    from dataclasses import replace
 
-    from afford.exploration import EnvironmentConfig, TrialConfig, format_summary, run_trials
+    from afford.exploration import TrialConfig, format_summary, run_trials
     from afford.exploration.runner import dask_client
 
     if args.trials < 1:
@@ -116,13 +115,9 @@ def _explore(args: argparse.Namespace) -> int:
     categories = tuple(c.strip() for c in args.categories.split(",")) if args.categories is not None else None
     if categories is not None and not any(categories):
         raise ValueError("--categories must name at least one category (default: all four)")
-    env = EnvironmentConfig.named(args.env, *(() if categories is None else (categories,)))
-    config = TrialConfig(environment=env, shortcuts=not args.no_shortcuts, save_range_images=args.save_range_images)
-    # The thesis's simple environment tries move-forward alone, the complex one all seven (section 6.1).
-    if args.behaviours:
-        config = replace(config, behaviours=tuple(b.strip() for b in args.behaviours.split(",")))
-    elif args.env == "simple":
-        config = replace(config, behaviours=("move-forward",))
+    chosen = {"behaviours": tuple(b.strip() for b in args.behaviours.split(","))} if args.behaviours else {}
+    config = TrialConfig.named(args.env, categories=categories, shortcuts=not args.no_shortcuts,
+                               save_range_images=args.save_range_images, **chosen)
     out = Path(args.out)
     if out.exists() and not (out / "commits.log").exists():
         raise ValueError(f"{out} exists and is not an exploration store: refusing to write into it")

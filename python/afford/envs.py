@@ -26,9 +26,8 @@ try:
 except ImportError as e:  # pragma: no cover - exercised only without the extra
     raise ImportError("afford.envs needs gymnasium: pip install 'afford[gym]'") from e
 
-from afford._core import Behaviour, FeatureLayout, ScannerConfig, World, downscale_ranges, extract_features
+from afford._core import Behaviour, FeatureLayout, ScannerConfig, World, downscale_ranges, extract_features, table_5_1
 from afford.exploration.environments import EnvironmentConfig, generate
-from afford.exploration.trial import behaviours
 from afford.worlds import load_world
 
 Observation = npt.NDArray[Any]  # float32 (see the spaces)
@@ -62,7 +61,7 @@ class _BehaviourEnv(gym.Env[Observation, np.int64]):
     def __init__(self, observation: str) -> None:
         self.kind = observation
         self.observation_space = _space(observation)
-        self.behaviours = behaviours()
+        self.behaviours = list(table_5_1())
         self.action_space = spaces.Discrete(len(self.behaviours))
         self._world: World | None = None
         self._seed = 0

@@ -96,7 +96,7 @@ def run(out: str | Path, sizes: Sizes | None = None, workers: int | None = None,
                                                 progress=progress).to_json()
     stage("complex exploration", t)
     t = clock()
-    results["simple_exploration"] = run_trials(TrialConfig(EnvironmentConfig.simple(), behaviours=("move-forward",)),
+    results["simple_exploration"] = run_trials(TrialConfig.named("simple"),
                                                sizes.simple_trials,
                                                seed=seed, out=simple_store, workers=workers,
                                                progress=progress).to_json()

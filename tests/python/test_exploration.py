@@ -305,3 +305,15 @@ def test_trial_seeds_are_the_cores_splitmix64_as_before() -> None:
         for index in (0, 1, 2, 999, 9_999_999):
             assert trial_seed(run_seed, index) == oracle(run_seed, index), (run_seed, index)
     assert mix64(0) == 0xE220A8397B1DCDAF  # splitmix64's first output from state 0
+
+
+def test_each_set_up_tries_what_the_thesis_tried_there() -> None:
+    """Section 6.1: the simple environment tries move-forward alone, the complex one all seven;
+    TrialConfig.named is the one home of that, and an explicit list wins."""
+    simple, complex_ = TrialConfig.named("simple"), TrialConfig.named("complex")
+    assert simple.behaviours == ("move-forward",) and simple.environment == EnvironmentConfig.simple()
+    assert complex_.behaviours == tuple(b.name for b in afford.BEHAVIOURS)
+    assert complex_.environment == EnvironmentConfig.complex()
+    chosen = TrialConfig.named("simple", behaviours=("turn-left",), categories=("box",), shortcuts=False)
+    assert chosen.behaviours == ("turn-left",) and not chosen.shortcuts
+    assert chosen.environment == EnvironmentConfig.named("simple", ("box",))

@@ -12,7 +12,8 @@ from typing import Any
 
 import numpy as np
 
-from afford.exploration import TrialConfig, TrialResult, behaviours, run_trials
+from afford._core import table_5_1
+from afford.exploration import TrialConfig, TrialResult, run_trials
 from afford.exploration.runner import default_workers
 
 
@@ -37,7 +38,7 @@ def run(trials: int = 64, workers: int | None = None, agreement: int = 0, seed: 
         "trials_per_s": summary.ran / summary.wall_s, "wall_s": summary.wall_s,
         "ms_per_trial_in_a_worker": per_stage, "ms_per_trial_total": float(sum(per_stage.values())),
         "simulated_step_fraction": float(np.mean([r.simulated_steps.sum() for r in results])
-                                         / sum(b.steps for b in behaviours())),
+                                         / sum(b.steps for b in table_5_1())),
         "goal_trials_per_s": 25.0,
     }
     if agreement > 0:
@@ -47,7 +48,7 @@ def run(trials: int = 64, workers: int | None = None, agreement: int = 0, seed: 
         s_fast = np.stack([r.success for r in fast])
         s_full = np.stack([r.success for r in full])
         s_other = np.stack([r.success for r in other])
-        names = [b.name for b in behaviours()]
+        names = [b.name for b in table_5_1()]
         out["agreement"] = {
             "trials": agreement, "outcomes": int(s_full.size),
             "shortcuts_vs_full": float(np.mean(s_fast == s_full)),

@@ -19,10 +19,9 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from afford._core import Behaviour, Pose, World
+from afford._core import Behaviour, Pose, World, table_5_1
 from afford.execution.motivation import Motivation
 from afford.execution.policies import Decision, Policy
-from afford.exploration.trial import behaviours as table_behaviours
 
 #: Labels whose objects the thesis's robot should drive around (Figure 6.13): touching them counts
 #: as a blocking contact in the reports. Physics never reads a label.
@@ -208,7 +207,7 @@ class Navigator:
         self.world = world
         self.policy = policy
         self.motivation = motivation if motivation is not None else Motivation.forward()
-        self.behaviours = list(behaviours) if behaviours is not None else table_behaviours()
+        self.behaviours = list(behaviours) if behaviours is not None else list(table_5_1())
         self.turn_deg = turn_deg
         self.retry_after_stall = retry_after_stall
         if not (math.isfinite(back_off_m) and 0.0 <= back_off_m <= 1.0):

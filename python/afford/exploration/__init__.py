@@ -10,7 +10,7 @@ from afford.exploration.environments import (
 )
 from afford.exploration.repository import Repository, StoreDamageError, Verification
 from afford.exploration.runner import RunSummary, format_summary, run_trials
-from afford.exploration.trial import TrialConfig, TrialResult, behaviours, run_trial, trial_seed
+from afford.exploration.trial import TrialConfig, TrialResult, run_trial, trial_seed
 
 __all__ = [
     "CATEGORIES",
@@ -26,7 +26,6 @@ __all__ = [
     "run_trials",
     "TrialConfig",
     "TrialResult",
-    "behaviours",
     "run_trial",
     "trial_seed",
 ]

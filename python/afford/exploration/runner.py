@@ -20,9 +20,9 @@ from typing import Any
 
 import numpy as np
 
-from afford._core import RobotDescription
+from afford._core import RobotDescription, table_5_1
 from afford.exploration.repository import Repository, StoreDamageError, check_size
-from afford.exploration.trial import TrialConfig, TrialResult, behaviours, run_trial
+from afford.exploration.trial import TrialConfig, TrialResult, run_trial
 from afford.thesis import TABLE_6_3
 
 #: Environment variable of the crash tests: "CHUNK:ARRAY" makes the writer kill its process group
@@ -220,7 +220,7 @@ def format_summary(s: RunSummary) -> str:
              + (f", {s.skipped} already committed" if s.skipped else "")]
     if s.success_rate:
         lines.append(f"{'behaviour':20s} {'success':>8s}")
-        for b in behaviours():
+        for b in table_5_1():
             if b.name in s.success_rate:
                 lines.append(f"{b.name:20s} {s.success_rate[b.name]:8.1%}")
     if s.by_category:

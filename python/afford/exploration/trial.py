@@ -50,6 +50,19 @@ class TrialConfig:
         if not names or unknown or len(set(names)) != len(names):
             raise ValueError(f"behaviours must be distinct names of Table 5.1 ({', '.join(known)}), got {list(names)}")
 
+    #: What each set-up of Table 6.1 tries by default: the thesis's simple environment tries
+    #: move-forward alone, the complex one all seven (section 6.1).
+    DEFAULT_BEHAVIOURS = {"simple": ("move-forward",), "complex": tuple(b.name for b in table_5_1())}
+
+    @classmethod
+    def named(cls, environment: str, **kwargs: Any) -> TrialConfig:
+        """The trials of Table 6.1's "simple" or "complex" set-up, trying what the thesis tried
+        there (DEFAULT_BEHAVIOURS) unless ``behaviours`` is given; other fields as TrialConfig's."""
+        categories = kwargs.pop("categories", None)
+        env = EnvironmentConfig.named(environment, *(() if categories is None else (categories,)))
+        kwargs.setdefault("behaviours", cls.DEFAULT_BEHAVIOURS[environment])
+        return cls(environment=env, **kwargs)
+
     def tried(self) -> list[Behaviour]:
         """The behaviours each trial performs, in the stored order."""
         by_name = {b.name: b for b in table_5_1()}
@@ -68,11 +81,6 @@ class TrialConfig:
         if "behaviours" in d:
             d["behaviours"] = tuple(d["behaviours"])
         return cls(**d)
-
-
-def behaviours() -> list[Behaviour]:
-    """Table 5.1's seven behaviours, in its order: what a trial tries by default."""
-    return list(table_5_1())
 
 
 def trial_seed(run_seed: int, index: int) -> int:
