@@ -72,3 +72,21 @@ def test_complex_arena_is_table_6_1() -> None:
 def test_unknown_world_name_lists_the_shipped_ones() -> None:
     with pytest.raises(FileNotFoundError, match="complex_arena"):
         afford.world_path("no_such_world")
+
+
+def test_the_library_is_the_one_home_of_each_categorys_material_and_colour() -> None:
+    """afford.objects builds its specs from worlds/library/objects.xml's templates, so an object made
+    in Python and one made from the library in XML are the same material and colour."""
+    from afford import objects
+
+    arena = afford.load_world_xml(str(afford.world_path("complex_arena")))
+    made = {"box": objects.box("b", (0.3, 0.3, 0.3), 1, 0), "sphere": objects.sphere("s", 0.3, 1, 0),
+            "upright-cylinder": objects.cylinder("c", 0.3, 0.3, 1, 0),
+            "lying-cylinder": objects.lying_cylinder("l", 0.3, 0.3, 1, 0)}
+    assert {o.label for o in arena.objects} >= set(made)  # every category is in the arena
+    for o in arena.objects:
+        if o.label in made:
+            m = made[o.label]
+            assert (list(o.color), o.density, o.friction, o.fixed) == (list(m.color), m.density, m.friction, m.fixed)
+    assert objects.CONCRETE_DENSITY == 2400.0 and objects.OBJECT_FRICTION == 0.6  # the thesis's concrete
+    assert objects.wall("w", (1.0, 0.1, 0.5), 0, 0).fixed and objects.COLOURS["wall"] == (0.75, 0.75, 0.75)
