@@ -42,4 +42,6 @@ TEST(Features, EverySimdLevelGivesTheSameBits) {
     with_normals += std::abs(phi - 1) < 1e-5;
   }
   EXPECT_GT(with_normals, 300);
+  // Said, not passed silently: on a CPU with the portable level only, no two levels were compared.
+  if (best == 0) GTEST_SKIP() << "this CPU has only the portable level: no SIMD level to compare it with";
 }

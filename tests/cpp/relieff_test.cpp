@@ -139,6 +139,8 @@ TEST(ReliefF, EverySimdLevelGivesTheSameWeights) {
   detail::relieff_simd() = best;
   const std::vector<double> ref = reference(s.X, s.n, s.d, s.y, 7, relieff_sample(s.n, c));
   for (std::size_t f = 0; f < s.d; ++f) EXPECT_NEAR(simd[f], ref[f], 1e-5) << f;
+  // Said, not passed silently: on a CPU with the portable level only, no two levels were compared.
+  if (best == 0) GTEST_SKIP() << "this CPU has only the portable level: no SIMD level to compare it with";
 }
 
 // Several labelings at once (one distance pass) give each labeling's own weights, bit for bit,
