@@ -18,6 +18,7 @@ block                   results                                              gen
 ``body-scaling``        the same                                             reproduce.body_scaling_table
 ``reproduce-stages``    the same                                             reproduce.stages_table
 ``table-6-3``           the same                                             reproduce.table_6_3
+``generalisation``      the same                                             reproduce.generalisation_sentence
 ``table-5-1``           ``docs/results/behaviours.json`` (``afford behaviours``)  demo.markdown_table
 ======================  ===================================================  ==========================
 
@@ -115,7 +116,8 @@ BLOCKS: dict[str, Callable[[Path], str]] = {"bench": _bench_all, "bench-details"
                                             "apertures": _reproduction("apertures_sentence"),
                                             "body-scaling": _reproduction("body_scaling_table"),
                                             "reproduce-stages": _reproduction("stages_table"),
-                                            "table-6-3": _reproduction("table_6_3"), "table-5-1": _behaviours}
+                                            "table-6-3": _reproduction("table_6_3"), "table-5-1": _behaviours,
+                                            "generalisation": _reproduction("generalisation_sentence")}
 
 
 def draw_pictures(root: Path) -> list[Path]:

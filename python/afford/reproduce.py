@@ -402,3 +402,22 @@ def table_6_3(r: dict[str, Any]) -> str:
         lines.append(f"| {cat} | {_pct(ours.get('move_forward_success'))} | {ours.get('trials', 0):,} | "
                      f"{_pct(theirs)} |")
     return "\n".join(lines)
+
+
+def generalisation_sentence(r: dict[str, Any]) -> str:
+    """Table 6.4 in two sentences (README): the lying-cylinder-only case beside the thesis's, and
+    how many cells lie within 5 points of the thesis."""
+    from afford import thesis
+    from afford.experiments.generalisation import accuracy_grid
+
+    g = r["generalisation"]
+    ours, theirs = np.asarray(accuracy_grid(g)), np.asarray(thesis.TABLE_6_4)
+    cats = g["categories"]
+    k = next(i for i, c in enumerate(g["cases"]) if c["train"] == ["lying-cylinder"])
+    others = [j for j, c in enumerate(cats) if c != "lying-cylinder"]
+    off = np.abs(ours - theirs) > 5
+    far = [f"case {i + 1}'s {cats[j]} ({ours[i, j]:.1f}% against {theirs[i, j]:.1f}%)" for i, j in np.argwhere(off)]
+    return (f"Trained on lying cylinders alone (case {k + 1}), afford predicts "
+            + ", ".join(f"{cats[j]} {ours[k, j]:.1f}%" for j in others) + " right (the thesis: "
+            + ", ".join(f"{theirs[k, j]:.1f}" for j in others) + f"). afford lies within 5 points of the thesis in "
+            f"{int((~off).sum())} of {off.size} cells" + (f"; the others: {'; '.join(far)}." if far else "."))
