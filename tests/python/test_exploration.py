@@ -317,3 +317,16 @@ def test_each_set_up_tries_what_the_thesis_tried_there() -> None:
     chosen = TrialConfig.named("simple", behaviours=("turn-left",), categories=("box",), shortcuts=False)
     assert chosen.behaviours == ("turn-left",) and not chosen.shortcuts
     assert chosen.environment == EnvironmentConfig.named("simple", ("box",))
+
+
+def test_a_recorded_robot_is_rebuilt_from_its_fields() -> None:
+    """robot_from_plain gives back the RobotDescription a store or model recorded (every field,
+    nested prisms included), and None for fields that make none."""
+    from afford.exploration.repository import _plain, robot_from_plain
+
+    robot = afford.RobotDescription.kurt3d().scaled(1.1, 0.7, 0.9)
+    robot.name, robot.wheel_friction = "narrow", 0.93
+    back = robot_from_plain(_plain(robot))
+    assert back is not None and _plain(back) == _plain(robot) != _plain(afford.RobotDescription.kurt3d())
+    assert robot_from_plain({"wheel_radius": "wide"}) is None and robot_from_plain({"no_such_field": 1}) is None
+    assert robot_from_plain(None) is None

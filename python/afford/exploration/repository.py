@@ -129,6 +129,25 @@ def _plain(obj: Any) -> Any:
     return out
 
 
+def robot_from_plain(fields: Any) -> RobotDescription | None:
+    """The RobotDescription whose readable fields are ``fields`` (what _plain recorded in a store or
+    a model), or None when they do not make one (another layout of fields, a wrong type)."""
+    if not isinstance(fields, dict):
+        return None
+    robot = RobotDescription.kurt3d()
+    try:
+        for name, value in fields.items():
+            if isinstance(value, dict):  # a nested part (the body's prisms): its fields one by one
+                part = getattr(robot, name)
+                for k, v in value.items():
+                    setattr(part, k, v)
+                value = part
+            setattr(robot, name, value)
+    except (AttributeError, TypeError, ValueError):
+        return None
+    return robot if _plain(robot) == fields else None
+
+
 def provenance(config: TrialConfig, robot: RobotDescription) -> dict[str, Any]:
     """Everything a trial's data depends on, besides its seed."""
     import afford

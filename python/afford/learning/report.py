@@ -15,6 +15,7 @@ from joblib import delayed
 
 from afford import thesis
 from afford.exploration import Repository
+from afford.exploration.repository import robot_from_plain
 from afford.feature_layout import layout_json
 from afford.figures import save_figure, subplots
 from afford.learning.classifier import MAX_SHARE
@@ -154,22 +155,6 @@ def learn_repository(repo: Repository, behaviours: Sequence[str] | None = None, 
     return model, results
 
 
-def _store_robot(repo: Repository) -> Any:
-    """The store's robot as a RobotDescription when it is Kurt3D (or scaled Kurt3D); None otherwise."""
-    from afford._core import RobotDescription
-    from afford.exploration.repository import _plain
-
-    have = repo.attrs.get("robot")
-    kurt = RobotDescription.kurt3d()
-    if have == _plain(kurt):
-        return kurt
-    for scale in (0.5, 0.6, 0.7, 0.8, 0.9, 1.1, 1.2, 1.3, 1.4, 1.5):  # body scaling's robots
-        scaled = kurt.scaled(1.0, scale, 1.0)
-        if have == _plain(scaled):
-            return scaled
-    return None
-
-
 def diagnose(repo: Repository, names: Sequence[str], models: dict[str, Any], Xt: np.ndarray,
              yts: dict[str, np.ndarray], test: np.ndarray, results: dict[str, Any]) -> None:
     """Each behaviour's borderline shares, error anatomy and reliability on the test trials, into
@@ -178,7 +163,7 @@ def diagnose(repo: Repository, names: Sequence[str], models: dict[str, Any], Xt:
 
     if not len(test):
         return
-    robot = _store_robot(repo)
+    robot = robot_from_plain(repo.attrs.get("robot"))
     crit = dg.criteria(robot, names) if robot is not None else {}
     arrays = {a: repo.read(a, test) for a in ("longitudinal", "lateral", "touched")}
     reach = repo.read("remaining_reach", test) if "remaining_reach" in repo.array_names() else None
@@ -206,9 +191,9 @@ def noise_of(repo: Repository, names: Sequence[str], trials: np.ndarray, n_jobs:
     """The noise ceiling (diagnostics.noise_ceiling) over these trials, split over n_jobs processes."""
     from afford.learning import diagnostics as dg
 
-    robot = _store_robot(repo)
+    robot = robot_from_plain(repo.attrs.get("robot"))
     if robot is None:
-        return {"trials": 0, "why": "the store's robot is not Kurt3D or a width-scaled Kurt3D"}
+        return {"trials": 0, "why": "the store's robot fields do not make a RobotDescription of this afford"}
     envs = [str(e) for e in repo.read("environments", trials)]
     seed = int(repo.attrs["trial_config"].get("physics_seed", 0))
     parts = [envs[i::max(1, n_jobs if n_jobs > 0 else 2)] for i in range(max(1, n_jobs if n_jobs > 0 else 2))]
