@@ -69,10 +69,14 @@ def run(out: str | Path, scales: Sequence[float] = (0.7, 1.0, 1.4), trials: int 
         else:
             store, source = folder / f"width_{s:g}.zarr", "explored"
             run_trials(_trial_config(), trials, seed=seed, out=store, robot=robot, workers=workers, progress=progress)
-        X, y = Repository.open(store).dataset("move-forward", range(trials))
+        repo = Repository.open(store)
+        X, y = repo.dataset("move-forward", range(trials))
         m = learn_behaviour(X, y, "move-forward", cv=cv, n_jobs=jobs, seed=seed)
+        # The robot and scanner it learned with (as afford learn records them), so that navigating
+        # the standard Kurt3D with it is refused (AffordanceModel.check_robot).
         model = AffordanceModel({"move-forward": m}, info={"robot_width_scale": s, "trials": trials,
-                                                           "store": str(store)})
+                                                           "store": str(store), "robot": repo.attrs["robot"],
+                                                           "scanner": repo.attrs["scanner"]})
         model.save(folder / f"width_{s:g}")
         r = run_sweep(model, aperture_sweep(WIDTHS), robot=robot, progress=progress)
         widths = critical_widths(r, robot)
