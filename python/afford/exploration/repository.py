@@ -478,9 +478,7 @@ class Repository:
         """Grows the store to n_trials rows: a partly filled last chunk is uncommitted first (it is
         computed again whole), then the arrays grow, then the trial count (each step survives a kill:
         a rerun repeats what is left)."""
-        commits, problems, _ = self._log()
-        if problems:
-            self.commits()  # raises, naming the damage
+        commits = self.commits()
         keep = [c for c in commits.values()
                 if (c.start, c.stop) == (c.chunk * self.chunk, min(n_trials, (c.chunk + 1) * self.chunk))]
         if len(keep) != len(commits):
@@ -557,10 +555,10 @@ class Repository:
 
     # ------------------------------------------------------------------ reading
 
-    def committed(self) -> npt.NDArray[np.int64]:
-        """Indices of the committed trials, ascending."""
+    def committed(self, commits: dict[int, Commit] | None = None) -> npt.NDArray[np.int64]:
+        """Indices of the committed trials, ascending (of these commits: the log's by default)."""
         rows: list[int] = []
-        for c in sorted(self.committed_chunks()):
+        for c in sorted(self.commits() if commits is None else commits):
             rows.extend(self.chunk_rows(c))
         return np.asarray(rows, dtype=np.int64)
 
@@ -588,15 +586,18 @@ class Repository:
             Naming the array, chunk, rows and file, when they cannot be decoded or differ.
         """
         array = self.array(name)
-        file = self.chunk_file(name, commit.chunk)
-        where = (f"{self.path}: array {name!r}, chunk {commit.chunk} (trials {commit.start} .. {commit.stop - 1}, "
-                 f"file {file.relative_to(self.path)}")
         try:
             values = array[commit.start:commit.stop]
         except Exception as e:  # a torn or flipped compressed chunk: the codec's own error
-            raise StoreDamageError(f"{where}) cannot be decoded ({type(e).__name__}: {e})") from e
+            raise StoreDamageError(f"{self._where(name, commit)}) cannot be decoded ({type(e).__name__}: {e})") from e
         self._check(name, commit, values)
         return values
+
+    def _where(self, name: str, commit: Commit) -> str:
+        """The store, array, chunk, trials and file of a damage message (its closing parenthesis left open)."""
+        file = self.chunk_file(name, commit.chunk)
+        return (f"{self.path}: array {name!r}, chunk {commit.chunk} (trials {commit.start} .. {commit.stop - 1}, "
+                f"file {file.relative_to(self.path)}" + ("" if file.exists() else ", missing"))
 
     def _chunks_values(self, name: str, commits: Sequence[Commit]) -> dict[int, Any]:
         """An array's values on each of these committed chunks, checked (as _chunk_values). Runs of
@@ -630,12 +631,8 @@ class Repository:
         """Raises StoreDamageError when values differ from the commit's digest (checked once per open)."""
         if commit.sums and (name, commit.chunk) not in self._checked:
             if digest(values) != commit.sums.get(name):
-                file = self.chunk_file(name, commit.chunk)
-                missing = ", missing" if not file.exists() else ""
-                raise StoreDamageError(f"{self.path}: array {name!r}, chunk {commit.chunk} (trials {commit.start} .. "
-                                       f"{commit.stop - 1}, file {file.relative_to(self.path)}{missing}) differs from "
-                                       "its commit record: the store is damaged; afford explore --repair computes it "
-                                       "again")
+                raise StoreDamageError(f"{self._where(name, commit)}) differs from its commit record: the store is "
+                                       "damaged; afford explore --repair computes it again")
             self._checked.add((name, commit.chunk))
 
     def read(self, name: str, trials: Iterable[int] | None = None) -> Any:
@@ -655,7 +652,7 @@ class Repository:
         for name in names:
             self.array(name)  # KeyError naming the arrays there are
         commits = self.commits()
-        committed = self.committed()
+        committed = self.committed(commits)  # the log is parsed once a read
         idx = committed if trials is None else np.asarray(list(trials), dtype=np.int64).reshape(-1)
         missing = np.setdiff1d(idx, committed)
         if missing.size:
