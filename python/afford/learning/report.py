@@ -196,8 +196,11 @@ def noise_of(repo: Repository, names: Sequence[str], trials: np.ndarray, n_jobs:
         return {"trials": 0, "why": "the store's robot fields do not make a RobotDescription of this afford"}
     envs = [str(e) for e in repo.read("environments", trials)]
     seed = int(repo.attrs["trial_config"].get("physics_seed", 0))
-    parts = [envs[i::max(1, n_jobs if n_jobs > 0 else 2)] for i in range(max(1, n_jobs if n_jobs > 0 else 2))]
-    done = parallel_fits(n_jobs, len(parts))(delayed(dg.noise_ceiling)(p, names, robot, seed) for p in parts if p)
+    from afford.exploration.runner import default_workers
+
+    k = default_workers() if n_jobs < 1 else n_jobs  # processes, each re-simulating every k-th trial
+    parts = [envs[i::k] for i in range(k) if envs[i::k]]
+    done = parallel_fits(n_jobs, len(parts))(delayed(dg.noise_ceiling)(p, names, robot, seed) for p in parts)
     n = sum(d["trials"] for d in done)
     flips = {name: sum(d["flip_share"][name] * d["trials"] for d in done) / n for name in names}
     return {"trials": n, "shift_m": done[0]["shift_m"], "turn_deg": done[0]["turn_deg"], "flip_share": flips,
