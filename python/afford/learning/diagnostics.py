@@ -133,6 +133,6 @@ def noise_ceiling(environments: Sequence[str], behaviours: Sequence[str], robot:
         for k, name in enumerate(behaviours):
             flips[name] += int(changed[k])
     n = len(environments)
-    return {"trials": n, "shift_m": shift_m, "turn_deg": turn_deg,
+    return {"trials": n, "shift_m": shift_m, "turn_deg": turn_deg, "flips": dict(flips),
             "flip_share": {name: flips[name] / n if n else 0.0 for name in behaviours},
             "ceiling": {name: 1.0 - flips[name] / n if n else 1.0 for name in behaviours}}

@@ -202,7 +202,7 @@ def noise_of(repo: Repository, names: Sequence[str], trials: np.ndarray, n_jobs:
     parts = [envs[i::k] for i in range(k) if envs[i::k]]
     done = parallel_fits(n_jobs, len(parts))(delayed(dg.noise_ceiling)(p, names, robot, seed) for p in parts)
     n = sum(d["trials"] for d in done)
-    flips = {name: sum(d["flip_share"][name] * d["trials"] for d in done) / n for name in names}
+    flips = {name: sum(d["flips"][name] for d in done) / n for name in names}  # counts, summed exactly
     return {"trials": n, "shift_m": done[0]["shift_m"], "turn_deg": done[0]["turn_deg"], "flip_share": flips,
             "ceiling": {name: 1.0 - f for name, f in flips.items()}}
 
