@@ -189,6 +189,9 @@ def test_sigkill_mid_write_then_resume_equals_an_uninterrupted_run(tmp_path: Pat
     repo = Repository.open(crashed)
     committed = repo.committed_chunks()
     assert 3 not in committed and len(committed) >= 1  # readable, with every committed chunk
+    # verify names what the kill left: a torn commit line when it struck the commit, else nothing.
+    found = repo.verify()
+    assert found.sound and found.torn == (moment == "commit") and found.committed == len(committed)
     X, _ = repo.dataset("move-forward")
     assert np.isfinite(X).all()
     before = len(committed)
