@@ -278,27 +278,14 @@ void neighbour_sums_g(const float* zr, const float* const* zq, const float* w, s
   neighbour_sums_portable<G>(zr, zq, w, nq, len, out);
 }
 
-// At most 8 labelings a call (their sums fill registers); w is nq x g.
+// At most 8 labelings a call (their sums fill registers); w is nq x g (more than 8: the first 8).
 void neighbour_sums_group(std::size_t g, const float* zr, const float* const* zq, const float* w, std::size_t nq,
                           std::size_t len, double* const* out) {
-  switch (g) {
-    case 1:
-      return neighbour_sums_g<1>(zr, zq, w, nq, len, out);
-    case 2:
-      return neighbour_sums_g<2>(zr, zq, w, nq, len, out);
-    case 3:
-      return neighbour_sums_g<3>(zr, zq, w, nq, len, out);
-    case 4:
-      return neighbour_sums_g<4>(zr, zq, w, nq, len, out);
-    case 5:
-      return neighbour_sums_g<5>(zr, zq, w, nq, len, out);
-    case 6:
-      return neighbour_sums_g<6>(zr, zq, w, nq, len, out);
-    case 7:
-      return neighbour_sums_g<7>(zr, zq, w, nq, len, out);
-    default:
-      return neighbour_sums_g<8>(zr, zq, w, nq, len, out);
-  }
+  using Kernel = void (*)(const float*, const float* const*, const float*, std::size_t, std::size_t, double* const*);
+  static constexpr Kernel by_group[8] = {neighbour_sums_g<1>, neighbour_sums_g<2>, neighbour_sums_g<3>,
+                                         neighbour_sums_g<4>, neighbour_sums_g<5>, neighbour_sums_g<6>,
+                                         neighbour_sums_g<7>, neighbour_sums_g<8>};
+  by_group[g >= 1 && g <= 8 ? g - 1 : 7](zr, zq, w, nq, len, out);
 }
 
 template <class T>
