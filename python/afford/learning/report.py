@@ -101,7 +101,7 @@ def learn_repository(repo: Repository, behaviours: Sequence[str] | None = None, 
             results["comparison_s"] = time.perf_counter() - t
             results["comparison_train"] = few.stop
     with stages("diagnostics"):
-        diagnose(repo, names, models, Xt, yts, test, results)
+        diagnose(repo, names, models, Xt, yts, predictions, test, results)
     if curve and len(test):
         with stages("curve"):
             for fraction in curve:
@@ -156,9 +156,10 @@ def learn_repository(repo: Repository, behaviours: Sequence[str] | None = None, 
 
 
 def diagnose(repo: Repository, names: Sequence[str], models: dict[str, Any], Xt: np.ndarray,
-             yts: dict[str, np.ndarray], test: np.ndarray, results: dict[str, Any]) -> None:
-    """Each behaviour's borderline shares, error anatomy and reliability on the test trials, into
-    results["behaviours"][name]["diagnostics"]."""
+             yts: dict[str, np.ndarray], predictions: dict[str, np.ndarray], test: np.ndarray,
+             results: dict[str, Any]) -> None:
+    """Each behaviour's borderline shares, error anatomy and reliability on the test trials (whose
+    predictions are given), into results["behaviours"][name]["diagnostics"]."""
     from afford.learning import diagnostics as dg
 
     if not len(test):
@@ -169,17 +170,17 @@ def diagnose(repo: Repository, names: Sequence[str], models: dict[str, Any], Xt:
     reach = repo.read("remaining_reach", test) if "remaining_reach" in repo.array_names() else None
     for name in names:
         k = repo.behaviour_index(name)
-        y, pred = yts[name], models[name].predict(Xt)
+        y, pred = yts[name], predictions[name]
         cut = reach[:, k] > 0 if reach is not None else np.zeros(len(test), dtype=bool)
         out: dict[str, Any] = {}
+        margin = (dg.margins(arrays["longitudinal"][:, k], arrays["lateral"][:, k], crit[name]) if name in crit
+                  else np.full(len(test), np.inf))
+        anatomy = out["error_anatomy"] = dg.error_anatomy(y, pred, arrays["touched"][:, k], margin, cut)
         if name in crit:
-            margin = dg.margins(arrays["longitudinal"][:, k], arrays["lateral"][:, k], crit[name])
             out["borderline"] = dg.borderline(margin, cut)
-            out["borderline_error_share"] = (float(np.mean((np.abs(margin) <= 0.10)[pred != y] & ~cut[pred != y]))
-                                             if np.any(pred != y) else 0.0)
-        else:
-            margin = np.full(len(test), np.inf)
-        out["error_anatomy"] = dg.error_anatomy(y, pred, arrays["touched"][:, k], margin, cut)
+            errors = sum(v["errors"] for v in anatomy.values())  # the kinds partition the trials
+            out["borderline_error_share"] = (sum(v["errors_near_threshold"] for v in anatomy.values()) / errors
+                                             if errors else 0.0)
         if models[name].calibration is not None:
             points = dg.reliability(models[name].probability(Xt), y)
             out["reliability"] = points
