@@ -75,7 +75,12 @@ _ARRAYS = ("features", *_PER_BEHAVIOUR, "seeds", "environments", "categories", "
 
 
 class StoreDamageError(ValueError):
-    """A store whose files disagree with its commit records; the message names what is damaged."""
+    """A store whose files disagree with its commit records; the message names what is damaged and
+    how to mend it, ``what`` the damage alone (one line of afford verify's report)."""
+
+    def __init__(self, message: str, what: str | None = None) -> None:
+        super().__init__(message)
+        self.what = what if what is not None else message
 
 
 @dataclass(frozen=True)
@@ -631,8 +636,8 @@ class Repository:
         """Raises StoreDamageError when values differ from the commit's digest (checked once per open)."""
         if commit.sums and (name, commit.chunk) not in self._checked:
             if digest(values) != commit.sums.get(name):
-                raise StoreDamageError(f"{self._where(name, commit)}) differs from its commit record: the store is "
-                                       "damaged; afford explore --repair computes it again")
+                what = f"{self._where(name, commit)}) differs from its commit record"
+                raise StoreDamageError(f"{what}: the store is damaged; afford explore --repair computes it again", what)
             self._checked.add((name, commit.chunk))
 
     def read(self, name: str, trials: Iterable[int] | None = None) -> Any:
@@ -746,7 +751,7 @@ class Repository:
                         try:
                             self._chunks_values(name, [commit])
                         except StoreDamageError as e:
-                            problems.append(str(e).split(": the store is damaged")[0])
+                            problems.append(e.what)
             if bar is not None:
                 bar.update(len(block))
         if bar is not None:
