@@ -350,3 +350,22 @@ def test_navigate_over_seeds_checks_the_goals_on_each(tmp_path: Path, capsys) ->
     assert g["stall_share_met"] == all(x["stall_share"] <= MAX_STALL_SHARE for x in r["runs"].values())
     assert capsys.readouterr().out.startswith(seeds_table(r))
     assert main(["navigate", "complex", "--seeds", "0,x", "--out", str(out)]) == 2
+
+
+def test_only_the_last_decision_if_it_stalled_is_not_asked_for_first() -> None:
+    """After a stall the stalled behaviour is not asked for first at the next decision (a back-off
+    between them is no decision); a stall longer ago does not count."""
+    from afford.execution.navigator import Step
+    from afford.execution.policies import Decision
+
+    def step(behaviour: str, success: bool, decided: bool = True) -> Step:
+        return Step(0, Decision(behaviour if decided else None), behaviour, success, np.zeros((2, 3)), [], {}, {})
+
+    for history, first in [([step("move-forward", False)], False),
+                           ([step("move-forward", False), step("back-off", True, decided=False)], False),
+                           ([step("move-forward", False), step("turn-left", True)], True),
+                           ([], True)]:
+        nav = Navigator(alone(None), _Always(), Motivation.forward(), seed=0, back_off_m=0.0)
+        nav.run.steps = list(history)
+        chosen = nav.step()
+        assert (chosen.behaviour == "move-forward") == first, [s.behaviour for s in history]

@@ -244,9 +244,10 @@ class Navigator:
             behaviour = Behaviour("back-off", -BACK_SPEED, -BACK_SPEED, steps)
         else:
             ranked = self.motivation.rank(robot, self.behaviours)
-            stalled_before = [s for s in self.run.steps[-2:] if s.stalled]
-            if not self.retry_after_stall and stalled_before:
-                ranked = [b for b in ranked if b.name != stalled_before[-1].behaviour]
+            # The last decision's step (a back-off is none): if it stalled, its behaviour is not asked for first.
+            previous = next((s for s in reversed(self.run.steps) if not s.back_off), None)
+            if not self.retry_after_stall and previous is not None and previous.stalled:
+                ranked = [b for b in ranked if b.name != previous.behaviour]
             decision = self.policy.choose(robot, ranked, seed=self.seed * 1_000_003 + index)
             if decision.behaviour is None:
                 behaviour = self._random_turn()
