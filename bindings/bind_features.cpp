@@ -55,6 +55,15 @@ void BindFeatures(py::module_& m) {
       .def_property_readonly("beam_cols", &FeatureLayout::beam_cols, "Its columns.")
       .def_property_readonly("size", &FeatureLayout::size)
       .def("__len__", &FeatureLayout::size)
+      .def("grid_of_beam", &FeatureLayout::grid_of_beam, py::arg("row"), py::arg("col"),
+           "The grid (grid_row * grid_cols + grid_col) the beam at (row, col) falls in (nearest beam, edge beyond).")
+      .def(
+          "grid_slice",
+          [](const FeatureLayout& l, int grid) {
+            const auto [first, last] = l.grid_features(grid);
+            return py::slice(first, last, 1);
+          },
+          py::arg("grid"), "The slice of the feature vector that holds grid g's features.")
       .def("locate", &FeatureLayout::locate, py::arg("index"))
       .def("index", &FeatureLayout::index, py::arg("location"))
       .def("name", &FeatureLayout::name, py::arg("index"))

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "afford/footprint.hpp"
 #include "afford/shapes.hpp"
 #include "afford/world_xml.hpp"  // exact operator== of the specs
 #include "bindings.hpp"
@@ -33,7 +34,34 @@ void DeclareShapes(py::module_& m) {
       .value("SPHERE", ShapeType::Sphere)
       .value("CYLINDER", ShapeType::Cylinder)
       .value("CAPSULE", ShapeType::Capsule);
+  py::class_<SweptFootprint>(m, "SweptFootprint",
+                             "The ground a length x width footprint sweeps along a path of (x, y, yaw) poses (m, rad), "
+                             "grown by a margin (m): the one swept-area query of the shortcuts, the baseline and the "
+                             "footprint grids.");
 }
+
+namespace {
+using Points2 = Eigen::Matrix<double, Eigen::Dynamic, 2, Eigen::RowMajor>;
+using Poses = Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>;
+
+// An (n, k) float64 array's rows, or an error naming the array and the shape expected.
+template <int K>
+std::vector<Eigen::Matrix<double, K, 1>> rows_of(const py::array& a, const char* name, const char* what) {
+  const auto arr = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(a);
+  if (!arr || arr.ndim() != 2 || arr.shape(1) != K) {
+    std::ostringstream s;
+    s << name << " must be an (n, " << K << ") array of " << what << ", got shape (";
+    for (py::ssize_t i = 0; arr && i < arr.ndim(); ++i) s << (i ? ", " : "") << arr.shape(i);
+    s << ")";
+    throw std::invalid_argument(s.str());
+  }
+  std::vector<Eigen::Matrix<double, K, 1>> out(arr.shape(0));
+  const double* d = arr.data();
+  for (size_t i = 0; i < out.size(); ++i)
+    for (int j = 0; j < K; ++j) out[i][j] = d[i * K + j];
+  return out;
+}
+}  // namespace
 
 void BindShapes(py::module_& m) {
   declared<Pose>(m, "Pose")
@@ -86,6 +114,52 @@ void BindShapes(py::module_& m) {
   def_equality(pose);
   auto shape = declared<Shape>(m, "Shape");
   def_equality(shape);
+  declared<SweptFootprint>(m, "SweptFootprint")
+      .def(py::init([](double length, double width, const py::array& poses, double margin) {
+             std::vector<Eigen::Vector3d> p = rows_of<3>(poses, "poses", "(x, y, yaw)");
+             return SweptFootprint(length, width, std::move(p), margin);
+           }),
+           py::arg("length"), py::arg("width"), py::arg("poses"), py::arg("margin") = 0.0)
+      .def_property_readonly("length", &SweptFootprint::length, "m")
+      .def_property_readonly("width", &SweptFootprint::width, "m")
+      .def_property_readonly("margin", &SweptFootprint::margin, "m, on every side")
+      .def_property_readonly(
+          "poses",
+          [](const SweptFootprint& f) {
+            Poses out(f.poses().size(), 3);
+            for (size_t i = 0; i < f.poses().size(); ++i) out.row(i) = f.poses()[i].transpose();
+            return out;
+          },
+          "(n, 3) x, y, yaw (m, rad)")
+      .def("step", &SweptFootprint::step, "The longest travel of a footprint corner between two poses (m).")
+      .def("grown", &SweptFootprint::grown, py::arg("margin"), "The same path with another margin.")
+      .def("first_holding", &SweptFootprint::first_holding, py::arg("point"),
+           "Index of the first pose whose rectangle holds (x, y); len(poses) if none.")
+      .def(
+          "holds",
+          [](const SweptFootprint& f, const py::array& points) {
+            const std::vector<Eigen::Vector2d> p = rows_of<2>(points, "points", "(x, y)");
+            py::array_t<bool> out(static_cast<py::ssize_t>(p.size()));
+            bool* o = out.mutable_data();
+            {
+              py::gil_scoped_release release;
+              for (size_t i = 0; i < p.size(); ++i) o[i] = f.holds(p[i]);
+            }
+            return out;
+          },
+          py::arg("points"), "For each (x, y) of an (n, 2) array: whether some pose's rectangle holds it.")
+      .def("first_reaching", &SweptFootprint::first_reaching, py::arg("shape"), py::arg("at"), py::arg("extra") = 0.0,
+           "Index of the first pose whose rectangle, grown by extra (m), meets the shape's horizontal projection "
+           "placed at `at`; len(poses) if none.")
+      .def(
+          "samples",
+          [](const SweptFootprint& f, double spacing) {
+            const std::vector<Eigen::Vector2d> s = f.samples(spacing);
+            Points2 out(s.size(), 2);
+            for (size_t i = 0; i < s.size(); ++i) out.row(i) = s[i].transpose();
+            return out;
+          },
+          py::arg("spacing"), "(n, 2) points every `spacing` (m) over each pose's rectangle, pose by pose.");
 }
 
 }  // namespace afford::bindings

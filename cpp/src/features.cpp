@@ -16,6 +16,20 @@ FeatureLayout::FeatureLayout(int grid_rows, int grid_cols, int bins, int pixels_
     throw std::invalid_argument("feature layout: grid counts, bins and pixels per grid must be >= 1");
 }
 
+int FeatureLayout::grid_of_beam(double row, double col) const {
+  if (!std::isfinite(row) || !std::isfinite(col))
+    throw std::invalid_argument("beam (" + std::to_string(row) + ", " + std::to_string(col) + ") is not finite");
+  const auto beam = [](double v, int n) { return static_cast<int>(std::clamp(std::round(v), 0.0, n - 1.0)); };
+  return beam(row, beam_rows()) / beams_per_grid() * grid_cols_ + beam(col, beam_cols()) / beams_per_grid();
+}
+
+std::pair<int, int> FeatureLayout::grid_features(int grid) const {
+  if (grid < 0 || grid >= grid_rows_ * grid_cols_)
+    throw std::out_of_range("grid " + std::to_string(grid) + " outside [0, " + std::to_string(grid_rows_ * grid_cols_) +
+                            ")");
+  return {grid * per_grid(), (grid + 1) * per_grid()};
+}
+
 FeatureLocation FeatureLayout::locate(int index) const {
   if (index < 0 || index >= size())
     throw std::out_of_range("feature index " + std::to_string(index) + " outside [0, " + std::to_string(size()) + ")");

@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "afford/error.hpp"
+#include "afford/footprint.hpp"
 
 namespace afford {
 
@@ -427,6 +428,20 @@ Robot::BodyState state_of(dBodyID body) {
   const dReal *v = dBodyGetLinearVel(body), *w = dBodyGetAngularVel(body);
   return {{p[0], p[1], p[2]}, {v[0], v[1], v[2]}, {w[0], w[1], w[2]}, Eigen::Quaterniond(q[0], q[1], q[2], q[3])};
 }
+// A path pose (x, y, yaw) carried along with the robot from path pose `from` to path pose `to`.
+Eigen::Vector3d carried_pose(const Eigen::Vector3d& q, const Eigen::Vector3d& from, const Eigen::Vector3d& to) {
+  const double dyaw = to.z() - from.z(), c = std::cos(dyaw), s = std::sin(dyaw);
+  const double x = q.x() - from.x(), y = q.y() - from.y();
+  return {to.x() + c * x - s * y, to.y() + s * x + c * y, std::remainder(q.z() + dyaw, 2 * M_PI)};
+}
+
+void set_state(dBodyID body, const Robot::BodyState& s) {
+  dBodySetPosition(body, s.position.x(), s.position.y(), s.position.z());
+  const dQuaternion q = {s.orientation.w(), s.orientation.x(), s.orientation.y(), s.orientation.z()};
+  dBodySetQuaternion(body, q);
+  dBodySetLinearVel(body, s.linear.x(), s.linear.y(), s.linear.z());
+  dBodySetAngularVel(body, s.angular.x(), s.angular.y(), s.angular.z());
+}
 }  // namespace
 
 Robot::BodyState Robot::from_calibration(const BodyState& s, const Pose& start) const {
@@ -455,12 +470,7 @@ Outcome Robot::run(const Behaviour& b, const Shortcuts& shortcuts, int first_ste
     o.path.assign(free.path.begin(), free.path.begin() + first_step + 1);
     const std::vector<BodyState>& then = calibration(b).states[first_step];
     for (size_t i = 0; i < bodies_.size(); ++i) {
-      const BodyState s = from_calibration(then[i], start);
-      dBodySetPosition(bodies_[i], s.position.x(), s.position.y(), s.position.z());
-      const dQuaternion q = {s.orientation.w(), s.orientation.x(), s.orientation.y(), s.orientation.z()};
-      dBodySetQuaternion(bodies_[i], q);
-      dBodySetLinearVel(bodies_[i], s.linear.x(), s.linear.y(), s.linear.z());
-      dBodySetAngularVel(bodies_[i], s.angular.x(), s.angular.y(), s.angular.z());
+      set_state(bodies_[i], from_calibration(then[i], start));
     }
   }
   set_wheel_speeds(b.v_left, b.v_right);
@@ -591,14 +601,8 @@ Outcome Robot::free_space_from_here(const Behaviour& b) {
   Outcome free = free_space_outcome(b);
   // The calibration ran from the origin facing +x: carry its path and end onto this start.
   const Pose start = pose();
-  const Eigen::Vector3d first = free.path.front();
-  const double dyaw = start.yaw() - first.z(), c = std::cos(dyaw), s = std::sin(dyaw);
-  auto move = [&](const Eigen::Vector3d& q) {
-    const double x = q.x() - first.x(), y = q.y() - first.y();
-    return Eigen::Vector3d(start.position.x() + c * x - s * y, start.position.y() + s * x + c * y,
-                           std::remainder(q.z() + dyaw, 2 * M_PI));
-  };
-  for (Eigen::Vector3d& q : free.path) q = move(q);
+  const Eigen::Vector3d first = free.path.front(), here(start.position.x(), start.position.y(), start.yaw());
+  for (Eigen::Vector3d& q : free.path) q = carried_pose(q, first, here);
   const Eigen::Vector3d end = free.path.back();
   free.final_pose = Pose::from_rpy({end.x(), end.y(), start.position.z()}, 0, 0, end.z());
   free.touched.clear();
@@ -617,59 +621,21 @@ int Robot::clear_steps(const Behaviour& b, double clearance) {
         expected.orientation.angularDistance(now.orientation) > 1e-9)
       return 0;
   }
+  for (const ObjectInfo& obj : world_.objects())
+    if (obj.velocity.linear.norm() > 1e-9 || obj.velocity.angular.norm() > 1e-9) return 0;  // it moves anyway
   const Outcome free = free_space_from_here(b);
   const Eigen::Vector3d size = description_.extent();
-  double step = 0;  // the longest travel of a footprint corner between two path samples
-  const double corner = 0.5 * std::hypot(size.x(), size.y());
-  for (size_t k = 1; k < free.path.size(); ++k) {
-    const Eigen::Vector3d d = free.path[k] - free.path[k - 1];
-    step = std::max(step, std::hypot(d.x(), d.y()) + corner * std::abs(std::remainder(d.z(), 2 * M_PI)));
-  }
-  const double margin = clearance + step;
-  int first_in_reach = static_cast<int>(free.path.size());  // the first path pose within reach of an object
-  const double hx = size.x() / 2, hy = size.y() / 2;
-  for (const ObjectInfo& obj : world_.objects()) {
-    if (obj.velocity.linear.norm() > 1e-9 || obj.velocity.angular.norm() > 1e-9) return 0;  // it moves anyway
-    for (const Shape& shape : obj.spec.shapes) {
-      const Pose at = obj.spec.pose.compose(shape.offset);
-      const Eigen::Vector2d c = at.position.head<2>();
-      // The shape's horizontal projection: a disc for a sphere, else the projection of its
-      // bounding box, centre c plus or minus the three projected half-axes.
-      const Eigen::Matrix3d R = at.orientation.toRotationMatrix();
-      const Eigen::Vector3d h = shape.half_extents();
-      Eigen::Vector2d axis[3];
-      for (int i = 0; i < 3; ++i) axis[i] = R.col(i).head<2>() * h[i];
-      const bool disc = shape.type == ShapeType::Sphere;
-      for (int k = 0; k < first_in_reach; ++k) {
-        const Eigen::Vector3d& q = free.path[k];
-        const Eigen::Vector2d ux(std::cos(q.z()), std::sin(q.z())), uy(-ux.y(), ux.x()), d = c - q.head<2>();
-        bool reach;
-        if (disc) {  // distance from the centre to the footprint rectangle
-          const double lx = std::max(0.0, std::abs(ux.dot(d)) - hx), ly = std::max(0.0, std::abs(uy.dot(d)) - hy);
-          reach = std::hypot(lx, ly) < h.x() + margin;
-        } else {
-          // Separating axes of the footprint grown by `margin` on every side (it holds every point
-          // within margin of the footprint) and the projected box: the rectangle's two axes and the
-          // normals of the box's projected edges. Out of reach when one separates them.
-          auto apart = [&](const Eigen::Vector2d& n) {
-            const double box = std::abs(axis[0].dot(n)) + std::abs(axis[1].dot(n)) + std::abs(axis[2].dot(n));
-            const double rect = (hx + margin) * std::abs(ux.dot(n)) + (hy + margin) * std::abs(uy.dot(n));
-            return std::abs(d.dot(n)) > box + rect;
-          };
-          reach = !(apart(ux) || apart(uy));
-          for (int i = 0; i < 3 && reach; ++i)
-            if (axis[i].squaredNorm() > 1e-18) reach = !apart(Eigen::Vector2d(-axis[i].y(), axis[i].x()));
-        }
-        if (reach) {
-          first_in_reach = k;
-          break;
-        }
-      }
-    }
-  }
+  const SweptFootprint sweep(size.x(), size.y(), free.path);
+  // Checked at the path's poses: the margin holds one step's travel of a footprint corner besides.
+  const double margin = clearance + sweep.step();
+  size_t first_in_reach = free.path.size();  // the first path pose within reach of an object
+  for (const ObjectInfo& obj : world_.objects())
+    for (const Shape& shape : obj.spec.shapes)
+      first_in_reach =
+          std::min(first_in_reach, sweep.first_reaching(shape, obj.spec.pose.compose(shape.offset), margin));
   // Steps 0 .. first_in_reach - 2 move between poses out of reach; the next one may not.
-  if (first_in_reach >= static_cast<int>(free.path.size())) return b.steps;
-  return std::max(0, first_in_reach - 1);
+  if (first_in_reach >= free.path.size()) return b.steps;
+  return std::max(0, static_cast<int>(first_in_reach) - 1);
 }
 
 SuccessCriterion Robot::criterion(const Behaviour& b) {

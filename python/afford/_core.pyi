@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['Behaviour', 'FeatureKind', 'FeatureLayout', 'FeatureLocation', 'InterpenetrationError', 'NO_RETURN', 'ObjectInfo', 'ObjectSpec', 'Outcome', 'PhysicsConfig', 'Pose', 'RangeImage', 'ReliefFProgress', 'Robot', 'RobotDescription', 'RobotStart', 'RoundedPrism', 'ScanBackend', 'ScannerConfig', 'Shape', 'ShapeType', 'Shortcuts', 'SimulationError', 'SuccessCriterion', 'Twist', 'World', 'WorldFormatError', 'WorldSpec', 'Wrench', 'XmlLimits', 'behaviour_named', 'downscale_ranges', 'extract_features', 'extract_features_batch', 'extract_grid_features', 'load_world_xml', 'mix64', 'parse_world_xml', 'relieff_weights', 'relieff_weights_subsets', 'save_world_xml', 'scan', 'table_5_1', 'world_to_xml']
+__all__: list[str] = ['Behaviour', 'FeatureKind', 'FeatureLayout', 'FeatureLocation', 'InterpenetrationError', 'NO_RETURN', 'ObjectInfo', 'ObjectSpec', 'Outcome', 'PhysicsConfig', 'Pose', 'RangeImage', 'ReliefFProgress', 'Robot', 'RobotDescription', 'RobotStart', 'RoundedPrism', 'ScanBackend', 'ScannerConfig', 'Shape', 'ShapeType', 'Shortcuts', 'SimulationError', 'SuccessCriterion', 'SweptFootprint', 'Twist', 'World', 'WorldFormatError', 'WorldSpec', 'Wrench', 'XmlLimits', 'behaviour_named', 'downscale_ranges', 'extract_features', 'extract_features_batch', 'extract_grid_features', 'load_world_xml', 'mix64', 'parse_world_xml', 'relieff_weights', 'relieff_weights_subsets', 'save_world_xml', 'scan', 'table_5_1', 'world_to_xml']
 class WorldFormatError(ValueError):
     pass
 class InterpenetrationError(ValueError):
@@ -150,6 +150,56 @@ class ShapeType:
     @property
     def value(self) -> int:
         ...
+class SweptFootprint:
+    """
+    The ground a length x width footprint sweeps along a path of (x, y, yaw) poses (m, rad), grown by a margin (m): the one swept-area query of the shortcuts, the baseline and the footprint grids.
+    """
+    def __init__(self, length: typing.SupportsFloat | typing.SupportsIndex, width: typing.SupportsFloat | typing.SupportsIndex, poses: numpy.ndarray[typing.Any, numpy.dtype[typing.Any]], margin: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> None:
+        ...
+    def first_holding(self, point: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"]) -> int:
+        """
+        Index of the first pose whose rectangle holds (x, y); len(poses) if none.
+        """
+    def first_reaching(self, shape: Shape, at: Pose, extra: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> int:
+        """
+        Index of the first pose whose rectangle, grown by extra (m), meets the shape's horizontal projection placed at `at`; len(poses) if none.
+        """
+    def grown(self, margin: typing.SupportsFloat | typing.SupportsIndex) -> SweptFootprint:
+        """
+        The same path with another margin.
+        """
+    def holds(self, points: numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]) -> numpy.typing.NDArray[numpy.bool]:
+        """
+        For each (x, y) of an (n, 2) array: whether some pose's rectangle holds it.
+        """
+    def samples(self, spacing: typing.SupportsFloat | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 2]"]:
+        """
+        (n, 2) points every `spacing` (m) over each pose's rectangle, pose by pose.
+        """
+    def step(self) -> float:
+        """
+        The longest travel of a footprint corner between two poses (m).
+        """
+    @property
+    def length(self) -> float:
+        """
+        m
+        """
+    @property
+    def margin(self) -> float:
+        """
+        m, on every side
+        """
+    @property
+    def poses(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 3]"]:
+        """
+        (n, 3) x, y, yaw (m, rad)
+        """
+    @property
+    def width(self) -> float:
+        """
+        m
+        """
 class RoundedPrism:
     """
     A box with rounded vertical edges (two crossed boxes, four cylinders).
@@ -1283,6 +1333,14 @@ class FeatureLayout:
         ...
     def bin_low_deg(self, kind: FeatureKind, bin: typing.SupportsInt | typing.SupportsIndex) -> float:
         ...
+    def grid_of_beam(self, row: typing.SupportsFloat | typing.SupportsIndex, col: typing.SupportsFloat | typing.SupportsIndex) -> int:
+        """
+        The grid (grid_row * grid_cols + grid_col) the beam at (row, col) falls in (nearest beam, edge beyond).
+        """
+    def grid_slice(self, grid: typing.SupportsInt | typing.SupportsIndex) -> slice:
+        """
+        The slice of the feature vector that holds grid g's features.
+        """
     def index(self, location: FeatureLocation) -> int:
         ...
     def locate(self, index: typing.SupportsInt | typing.SupportsIndex) -> FeatureLocation:

@@ -4,7 +4,6 @@ feature layout drawn over them, and the grids that look at the space a behaviour
 
 from __future__ import annotations
 
-import math
 from collections.abc import Iterable
 from pathlib import Path
 
@@ -18,6 +17,7 @@ from afford._core import (
     RobotDescription,
     RobotStart,
     ScannerConfig,
+    SweptFootprint,
     World,
     WorldSpec,
 )
@@ -130,25 +130,12 @@ def footprint_grids(behaviour: Behaviour, robot: RobotDescription | None = None,
     to_scanner = world.robot.scanner_frame().inverse()
     path = np.asarray(world.robot.perform(behaviour).path)
     length, width, _ = robot.extent()
-    xs = np.linspace(-length / 2, length / 2, max(2, math.ceil(length / spacing) + 1))
-    ys = np.linspace(-width / 2, width / 2, max(2, math.ceil(width / spacing) + 1))
-    beams_per_grid = layout.beams_per_grid
-    x0, y0, yaw0 = path[0]
-    c0, s0 = math.cos(yaw0), math.sin(yaw0)
+    ground = SweptFootprint(length, width, path).samples(spacing)
+    # Under the robot at the start: hidden by its own body.
+    ground = ground[~SweptFootprint(length, width, path[:1]).holds(ground)]
     grids: set[int] = set()
-    for x, y, yaw in path:
-        c, s = math.cos(yaw), math.sin(yaw)
-        for bx in xs:
-            for by in ys:
-                gx, gy = x + c * bx - s * by, y + s * bx + c * by
-                dx, dy = gx - x0, gy - y0
-                if abs(c0 * dx + s0 * dy) <= length / 2 and abs(-s0 * dx + c0 * dy) <= width / 2:
-                    continue  # under the robot at the start: hidden by its own body
-                beam = config.beam_towards(to_scanner.apply((gx, gy, 0.0)))
-                if beam is None:
-                    continue
-                row, col = beam
-                gr = min(layout.grid_rows - 1, int(round(row)) // beams_per_grid)
-                gc = min(layout.grid_cols - 1, int(round(col)) // beams_per_grid)
-                grids.add(gr * layout.grid_cols + gc)
+    for gx, gy in ground:
+        beam = config.beam_towards(to_scanner.apply((gx, gy, 0.0)))
+        if beam is not None:
+            grids.add(layout.grid_of_beam(*beam))
     return sorted(grids)

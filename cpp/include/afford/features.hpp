@@ -18,6 +18,7 @@
 //     as fractions of the grid's pixels that have a normal. A grid with no return has the three
 //     ranges at max_range and empty histograms: never a NaN.
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "afford/scanner.hpp"
@@ -56,6 +57,12 @@ class FeatureLayout {
   int beams_per_grid() const { return 2 * pixels_; }
   int beam_rows() const { return 2 * image_rows(); }
   int beam_cols() const { return 2 * image_cols(); }
+  // The grid (grid_row * grid_cols + grid_col) that the beam at (row, col) of the range image falls
+  // in: fractional indices go to the nearest beam, and beyond the image to its edge. Throws
+  // std::invalid_argument for an index that is not finite.
+  int grid_of_beam(double row, double col) const;
+  // The feature indices [first, last) of grid g (grid-major); throws std::out_of_range outside the grids.
+  std::pair<int, int> grid_features(int grid) const;
   // Index -> location and back; both throw std::out_of_range naming the bad value.
   FeatureLocation locate(int index) const;
   int index(const FeatureLocation& where) const;

@@ -21,7 +21,7 @@ from typing import Protocol
 import numpy as np
 import numpy.typing as npt
 
-from afford._core import Behaviour, Robot, ScannerConfig
+from afford._core import Behaviour, Robot, ScannerConfig, SweptFootprint
 from afford.learning import AffordanceModel
 
 
@@ -186,21 +186,10 @@ class ObstacleAvoidance:
         if points.size == 0:
             return True
         length, width, _ = robot.description.extent()
-        hl, hw = length / 2 + self.margin, width / 2 + self.margin
         # (x, y, yaw) per control step from the origin, robot frame: at most 2.4 cm apart, so the
         # rectangles (45 cm long) overlap and the swept area has no gaps.
-        path = robot.free_space_outcome(behaviour).path
-        # Only points within a rectangle's half-diagonal of the path's bounding box can lie in one.
-        r = math.hypot(hl, hw)
-        lo, hi = path[:, :2].min(axis=0) - r, path[:, :2].max(axis=0) + r
-        near = points[np.all((points >= lo) & (points <= hi), axis=1)]
-        if near.size == 0:
-            return True
-        x, y, yaw = path[:, 0:1], path[:, 1:2], path[:, 2:3]
-        dx, dy = near[None, :, 0] - x, near[None, :, 1] - y
-        u = np.cos(yaw) * dx + np.sin(yaw) * dy
-        v = -np.sin(yaw) * dx + np.cos(yaw) * dy
-        return not bool(np.any((np.abs(u) <= hl) & (np.abs(v) <= hw)))
+        sweep = SweptFootprint(length, width, robot.free_space_outcome(behaviour).path, self.margin)
+        return not bool(np.any(sweep.holds(points)))
 
     def choose(self, robot: Robot, ranked: Sequence[Behaviour], seed: int) -> Decision:
         layout_rows = _scanner(self.scanner, seed).rows

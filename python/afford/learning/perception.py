@@ -119,5 +119,5 @@ class Perception:
         per = self.layout.per_grid
         full = np.zeros(self.layout.size, dtype=np.float32)  # only the computed grids are filled
         for k, g in enumerate(grids):
-            full[g * per:(g + 1) * per] = values[k * per:(k + 1) * per]
+            full[self.layout.grid_slice(g)] = values[k * per:(k + 1) * per]
         return {name: bool(self.behaviours[name].predict(full)[0]) for name in names}, full
