@@ -1,6 +1,8 @@
 #include "afford/behaviours.hpp"
 #include "afford/robot.hpp"
 #include "afford/robot_description.hpp"
+#include "afford/scanner.hpp"
+#include "afford/world.hpp"
 #include "bindings.hpp"
 
 namespace afford::bindings {
@@ -190,7 +192,8 @@ void BindRobot(py::module_& m) {
       .def_property_readonly("scanner_pitch", &Robot::scanner_pitch)
       .def("scanner_pose", &Robot::scanner_pose)
       .def("scanner_frame", &Robot::scanner_frame, "The frame a scan sweeps from: hinge centre, robot-aligned.")
-      .def("scan", &Robot::scan, py::arg_v("config", ScannerConfig{}, "ScannerConfig()"),
+      .def("scan", py::overload_cast<const Robot&, const ScannerConfig&, ScanBackend>(&afford::scan),
+           py::arg_v("config", ScannerConfig{}, "ScannerConfig()"),
            py::arg_v("backend", ScanBackend::Analytic, "ScanBackend.ANALYTIC"), release(),
            "A 3-D scan of the world as it is now, from scanner_frame().")
       .def("perform", &Robot::perform, py::arg("behaviour"), py::arg_v("shortcuts", Shortcuts{}, "Shortcuts()"),

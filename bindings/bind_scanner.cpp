@@ -108,7 +108,8 @@ void BindScanner(py::module_& m) {
   m.attr("NO_RETURN") = py::float_(kNoReturn);
   m.def("mix64", &mix64, py::arg("z"),
         "splitmix64's mixer of the core's counter-based randomness: a bijection of 64-bit integers.");
-  m.def("scan", &scan, py::arg("world"), py::arg("scanner"), py::arg_v("config", ScannerConfig{}, "ScannerConfig()"),
+  m.def("scan", py::overload_cast<const World&, const Pose&, const ScannerConfig&, ScanBackend>(&scan),
+        py::arg("world"), py::arg("scanner"), py::arg_v("config", ScannerConfig{}, "ScannerConfig()"),
         py::arg_v("backend", ScanBackend::Analytic, "ScanBackend.ANALYTIC"), py::call_guard<py::gil_scoped_release>(),
         "Casts a scan from a scanner frame (world frame) against the ground, objects and robot.");
 }

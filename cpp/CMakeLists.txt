@@ -1,6 +1,7 @@
 add_library(afford_core STATIC
   src/error.cpp
   src/shapes.cpp
+  src/dynamics.cpp
   src/footprint.cpp
   src/world.cpp
   src/robot.cpp

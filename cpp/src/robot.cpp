@@ -9,6 +9,7 @@
 
 #include "afford/error.hpp"
 #include "afford/footprint.hpp"
+#include "afford/world.hpp"
 
 namespace afford {
 
@@ -398,11 +399,6 @@ Pose Robot::scanner_pose() const {
   const dReal* p = dBodyGetPosition(scanner_);
   const dReal* q = dBodyGetQuaternion(scanner_);
   return {Eigen::Vector3d(p[0], p[1], p[2]), Eigen::Quaterniond(q[0], q[1], q[2], q[3])};
-}
-
-RangeImage Robot::scan(const ScannerConfig& config, ScanBackend backend) const {
-  WorldEntry entry(world_);  // the robot's pose and the world it scans stay this thread's for the scan
-  return afford::scan(world_, scanner_frame(), config, backend);
 }
 
 Pose Robot::scanner_frame() const {

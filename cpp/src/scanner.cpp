@@ -362,6 +362,11 @@ void cast_ode(const World& world, dGeomID skip, const Pose& frame, const Scanner
 
 }  // namespace
 
+RangeImage scan(const Robot& robot, const ScannerConfig& config, ScanBackend backend) {
+  WorldEntry entry(robot.world());  // the robot's pose and the world it scans stay this thread's for the scan
+  return scan(robot.world(), robot.scanner_frame(), config, backend);
+}
+
 RangeImage scan(const World& world, const Pose& scanner, const ScannerConfig& config, ScanBackend backend) {
   WorldEntry entry(world);
   config.validate();

@@ -8,6 +8,7 @@
 #include <cmath>
 
 #include "afford/robot.hpp"
+#include "afford/scanner.hpp"
 #include "afford/world.hpp"
 #include "afford/world_xml.hpp"
 
@@ -17,7 +18,7 @@ TEST(Features, EverySimdLevelGivesTheSameBits) {
   World world(load_world_xml(std::string(AFFORD_WORLDS_DIR) + "/complex_arena.xml"));
   ScannerConfig c;
   c.seed = 3;
-  RangeImage img = world.robot().scan(c);
+  RangeImage img = scan(world.robot(), c);
   for (int k = 0; k < 2000; ++k) img.ranges[(k * 7919) % img.ranges.size()] = kNoReturn;  // scattered holes
   const std::vector<int> grids = {0, 31, 455, 466, 899, 870, 600};
   const int best = detail::features_simd_supported();

@@ -5,6 +5,8 @@
 
 #include <cmath>
 
+#include "afford/world.hpp"
+
 using namespace afford;
 
 namespace {

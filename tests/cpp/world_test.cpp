@@ -10,6 +10,7 @@
 
 #include "afford/error.hpp"
 #include "afford/robot.hpp"
+#include "afford/scanner.hpp"
 #include "afford/world_xml.hpp"
 
 using namespace afford;
@@ -311,7 +312,7 @@ TEST(World, ScansAndQueriesAreRefusedWhileAnotherThreadPerforms) {
   });
   while (!done) {
     try {
-      const RangeImage img = w.robot().scan(small);
+      const RangeImage img = scan(w.robot(), small);
       ++scanned;
       EXPECT_EQ(img.ranges.size(), 3600u);
     } catch (const std::logic_error& e) {
@@ -331,5 +332,5 @@ TEST(World, ScansAndQueriesAreRefusedWhileAnotherThreadPerforms) {
   }
   performer.join();
   EXPECT_GT(refused.load(), 0);
-  EXPECT_EQ(w.robot().scan(small).ranges.size(), 3600u);  // free again once the behaviour ended
+  EXPECT_EQ(scan(w.robot(), small).ranges.size(), 3600u);  // free again once the behaviour ended
 }

@@ -7,11 +7,13 @@
 #include <vector>
 
 #include "afford/behaviours.hpp"
+#include "afford/dynamics.hpp"
 #include "afford/robot_description.hpp"
-#include "afford/scanner.hpp"
-#include "afford/world.hpp"
+#include "afford/shapes.hpp"
 
 namespace afford {
+
+class World;
 
 class Robot {
  public:
@@ -33,6 +35,8 @@ class Robot {
   Robot& operator=(const Robot&) = delete;
 
   const RobotDescription& description() const { return description_; }
+  // The world the robot is in (a scan of it from the robot: afford::scan(robot) in scanner.hpp).
+  const World& world() const { return world_; }
   // Robot frame (origin on the ground under the body centre, x forward, y left) in the world frame.
   Pose pose() const;
   // Velocity of the chassis (world frame).
@@ -47,8 +51,6 @@ class Robot {
   Pose scanner_pose() const;
   // The scanner frame a scan sweeps from: the hinge centre, aligned with the robot (pitch 0).
   Pose scanner_frame() const;
-  // A 3-D scan from scanner_frame() of the world as it is now (the robot does not move during it).
-  RangeImage scan(const ScannerConfig& config = {}, ScanBackend backend = ScanBackend::Analytic) const;
   // The scanner housing's geom, which the beams start inside of and so do not see.
   dGeomID scanner_housing() const { return scanner_geom_; }
 

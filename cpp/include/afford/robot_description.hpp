@@ -70,4 +70,11 @@ struct RobotDescription {
   double side_torque_at(double rim_speed) const;
 };
 
+// The robot's start on the ground: position (m) and heading about +z (rad).
+struct RobotStart {
+  double x = 0.0;
+  double y = 0.0;
+  double yaw = 0.0;
+};
+
 }  // namespace afford

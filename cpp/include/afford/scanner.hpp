@@ -19,6 +19,7 @@
 
 namespace afford {
 
+class Robot;
 class World;
 
 // Where a scan's rays go and what they measure.
@@ -84,5 +85,8 @@ enum class ScanBackend {
 // (config.seed, row, col) alone, so a band scan equals the same rows of a full scan bit for bit.
 RangeImage scan(const World& world, const Pose& scanner, const ScannerConfig& config,
                 ScanBackend backend = ScanBackend::Analytic);
+// A scan from the robot's scanner_frame() of the world it is in, as that world is now (the robot
+// does not move during it).
+RangeImage scan(const Robot& robot, const ScannerConfig& config = {}, ScanBackend backend = ScanBackend::Analytic);
 
 }  // namespace afford

@@ -14,6 +14,7 @@
 #include <unordered_map>
 #include <vector>
 
+#include "afford/dynamics.hpp"
 #include "afford/robot_description.hpp"
 #include "afford/shapes.hpp"
 
@@ -36,12 +37,6 @@ class WorldEntry {
  private:
   const World& w_;
 };
-
-// A rigid body's whole dynamic state: position, quaternion, linear and angular velocity, force
-// and torque (world frame). What a refused edit puts back.
-using BodyDynamics = std::array<dReal, 19>;
-BodyDynamics body_dynamics(dBodyID body);
-void set_body_dynamics(dBodyID body, const BodyDynamics& s);
 
 // Physics parameters of a world. Defaults are documented in worlds/README.md.
 struct PhysicsConfig {
@@ -86,24 +81,11 @@ struct ObjectSpec {
   double volume() const;
 };
 
-// The robot's start on the ground: position (m) and heading about +z (rad).
-struct RobotStart {
-  double x = 0.0;
-  double y = 0.0;
-  double yaw = 0.0;
-};
-
 // A whole world as data: what the XML format holds and what World is built from.
 struct WorldSpec {
   PhysicsConfig physics;
   std::optional<RobotStart> robot;  // no robot when empty
   std::vector<ObjectSpec> objects;
-};
-
-// Linear and angular velocity of an object (world frame, m/s and rad/s).
-struct Twist {
-  Eigen::Vector3d linear = Eigen::Vector3d::Zero();
-  Eigen::Vector3d angular = Eigen::Vector3d::Zero();
 };
 
 // Force (N) and torque (N m, about the object's centre of mass) that contacts applied to an object,
