@@ -6,32 +6,6 @@
 #include "bindings.hpp"
 
 namespace afford::bindings {
-namespace {
-// Every field of RobotDescription, as bound below (pickling reads and writes them by name).
-constexpr const char* kRobotFields[] = {"name",
-                                        "base",
-                                        "bulk",
-                                        "wheel_radius",
-                                        "wheel_width",
-                                        "wheel_mass",
-                                        "wheel_x",
-                                        "wheel_track",
-                                        "motor_power",
-                                        "max_wheel_speed",
-                                        "max_side_torque",
-                                        "wheel_friction",
-                                        "wheel_lateral_friction",
-                                        "body_friction",
-                                        "scanner_mount_size",
-                                        "scanner_mount_mass",
-                                        "scanner_size",
-                                        "scanner_mass",
-                                        "scanner_x",
-                                        "scanner_z",
-                                        "scanner_min_pitch",
-                                        "scanner_max_pitch",
-                                        "scanner_motor_torque"};
-}  // namespace
 
 void DeclareRobot(py::module_& m) {
   py::class_<RoundedPrism>(m, "RoundedPrism", "A box with rounded vertical edges (two crossed boxes, four cylinders).");
@@ -49,73 +23,66 @@ void DeclareRobot(py::module_& m) {
 }
 
 void BindRobot(py::module_& m) {
-  declared<RoundedPrism>(m, "RoundedPrism")
-      .def(py::init<>())
-      .def_readwrite("length", &RoundedPrism::length)
-      .def_readwrite("width", &RoundedPrism::width)
-      .def_readwrite("height", &RoundedPrism::height)
-      .def_readwrite("corner_radius", &RoundedPrism::corner_radius)
-      .def_readwrite("bottom", &RoundedPrism::bottom)
-      .def_readwrite("mass", &RoundedPrism::mass)
-      .def(py::pickle(
-          [](const RoundedPrism& p) {
-            return py::make_tuple(p.length, p.width, p.height, p.corner_radius, p.bottom, p.mass);
-          },
-          [](const py::tuple& t) {
-            if (t.size() != 6) throw std::invalid_argument("RoundedPrism state must hold 6 numbers");
-            return RoundedPrism{t[0].cast<double>(), t[1].cast<double>(), t[2].cast<double>(),
-                                t[3].cast<double>(), t[4].cast<double>(), t[5].cast<double>()};
-          }));
-
-  declared<RobotDescription>(m, "RobotDescription")
-      .def(py::init<>())
+  auto prism = declared<RoundedPrism>(m, "RoundedPrism");
+  prism.def(py::init<>());
+  prism.def_property_readonly_static(
+      "FIELDS",
+      [](const py::object&) {
+        py::list names;
+        RoundedPrism::for_each_field([&](const char* name, auto) { names.append(name); });
+        return py::tuple(names);
+      },
+      "Every field's name, in order.");
+  RoundedPrism::for_each_field([&](const char* name, auto member) { prism.def_readwrite(name, member); });
+  prism.def(py::pickle(
+      [](const RoundedPrism& p) {
+        py::tuple t(6);
+        int i = 0;
+        RoundedPrism::for_each_field([&](const char*, auto member) { t[i++] = p.*member; });
+        return t;
+      },
+      [](const py::tuple& t) {
+        RoundedPrism p;
+        int i = 0, n = 0;
+        RoundedPrism::for_each_field([&](const char*, auto) { ++n; });
+        if (static_cast<int>(t.size()) != n)
+          throw std::invalid_argument("RoundedPrism state must hold " + std::to_string(n) + " numbers");
+        RoundedPrism::for_each_field([&](const char*, auto member) { p.*member = t[i++].cast<double>(); });
+        return p;
+      }));
+  auto robot = declared<RobotDescription>(m, "RobotDescription");
+  robot.def(py::init<>())
       .def_static("kurt3d", &RobotDescription::kurt3d, "Kurt3D: 45 x 33 x 47 cm, 22.6 kg, 90 W motors.")
       .def("scaled", &RobotDescription::scaled, py::arg("sx"), py::arg("sy"), py::arg("sz"))
       .def("validate", &RobotDescription::validate)
       .def("total_mass", &RobotDescription::total_mass)
       .def("extent", &RobotDescription::extent, "Length, width, height in metres.")
       .def("side_torque_at", &RobotDescription::side_torque_at, py::arg("rim_speed"))
-      .def_readwrite("name", &RobotDescription::name)
-      .def_readwrite("base", &RobotDescription::base)
-      .def_readwrite("bulk", &RobotDescription::bulk)
-      .def_readwrite("wheel_radius", &RobotDescription::wheel_radius)
-      .def_readwrite("wheel_width", &RobotDescription::wheel_width)
-      .def_readwrite("wheel_mass", &RobotDescription::wheel_mass)
-      .def_readwrite("wheel_x", &RobotDescription::wheel_x)
-      .def_readwrite("wheel_track", &RobotDescription::wheel_track)
-      .def_readwrite("motor_power", &RobotDescription::motor_power)
-      .def_readwrite("max_wheel_speed", &RobotDescription::max_wheel_speed)
-      .def_readwrite("max_side_torque", &RobotDescription::max_side_torque)
-      .def_readwrite("wheel_friction", &RobotDescription::wheel_friction)
-      .def_readwrite("wheel_lateral_friction", &RobotDescription::wheel_lateral_friction)
-      .def_readwrite("body_friction", &RobotDescription::body_friction)
-      .def_readwrite("scanner_mount_size", &RobotDescription::scanner_mount_size)
-      .def_readwrite("scanner_mount_mass", &RobotDescription::scanner_mount_mass)
-      .def_readwrite("scanner_size", &RobotDescription::scanner_size)
-      .def_readwrite("scanner_mass", &RobotDescription::scanner_mass)
-      .def_readwrite("scanner_x", &RobotDescription::scanner_x)
-      .def_readwrite("scanner_z", &RobotDescription::scanner_z)
-      .def_readwrite("scanner_min_pitch", &RobotDescription::scanner_min_pitch)
-      .def_readwrite("scanner_max_pitch", &RobotDescription::scanner_max_pitch)
-      .def_readwrite("scanner_motor_torque", &RobotDescription::scanner_motor_torque)
-      // Pickled field by field (as a dict), so that process pools and Dask workers get the very
-      // robot the caller built.
-      .def(py::pickle(
-          [](py::object self) {
-            py::dict state;
-            for (const char* field : kRobotFields) state[field] = self.attr(field);
-            return state;
+      .def_property_readonly_static(
+          "FIELDS",
+          [](const py::object&) {
+            py::list names;
+            RobotDescription::for_each_field([&](const char* name, auto) { names.append(name); });
+            return py::tuple(names);
           },
-          [](const py::dict& state) {
-            py::object d = py::cast(RobotDescription{});
-            for (const char* field : kRobotFields) {
-              if (!state.contains(field))
-                throw std::invalid_argument(std::string("RobotDescription state lacks ") + field);
-              d.attr(field) = state[field];
-            }
-            return d.cast<RobotDescription>();
-          }));
-
+          "Every field's name, in order (what pickling and provenance read).");
+  RobotDescription::for_each_field([&](const char* name, auto member) { robot.def_readwrite(name, member); });
+  // Pickled field by field (as a dict), so that process pools and Dask workers get the very robot
+  // the caller built.
+  robot.def(py::pickle(
+      [](const RobotDescription& d) {
+        py::dict state;
+        RobotDescription::for_each_field([&](const char* name, auto member) { state[name] = py::cast(d.*member); });
+        return state;
+      },
+      [](const py::dict& state) {
+        RobotDescription d;
+        RobotDescription::for_each_field([&](const char* name, auto member) {
+          if (!state.contains(name)) throw std::invalid_argument(std::string("RobotDescription state lacks ") + name);
+          d.*member = state[name].cast<std::remove_reference_t<decltype(d.*member)>>();
+        });
+        return d;
+      }));
   declared<Behaviour>(m, "Behaviour")
       .def(py::init([](std::string name, double v_left, double v_right, int steps) {
              return Behaviour{std::move(name), v_left, v_right, steps, 0.0, 0.0};

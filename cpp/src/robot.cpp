@@ -6,6 +6,7 @@
 #include <map>
 #include <mutex>
 #include <stdexcept>
+#include <type_traits>
 
 #include "afford/error.hpp"
 #include "afford/footprint.hpp"
@@ -545,15 +546,24 @@ std::string calibration_key(const RobotDescription& d, const PhysicsConfig& p, c
     std::snprintf(buf, sizeof buf, "%a,", v);
     k += buf;
   };
-  for (const RoundedPrism* r : {&d.base, &d.bulk})
-    for (double v : {r->length, r->width, r->height, r->corner_radius, r->bottom, r->mass}) add(v);
-  for (double v :
-       {d.wheel_radius, d.wheel_width, d.wheel_mass, d.wheel_track, d.motor_power, d.max_wheel_speed, d.max_side_torque,
-        d.wheel_friction, d.wheel_lateral_friction, d.body_friction, d.scanner_mount_mass, d.scanner_mass, d.scanner_x,
-        d.scanner_z, d.scanner_min_pitch, d.scanner_max_pitch, d.scanner_motor_torque})
-    add(v);
-  for (double v : d.wheel_x) add(v);
-  for (int i = 0; i < 3; ++i) add(d.scanner_mount_size[i]), add(d.scanner_size[i]), add(p.gravity[i]);
+  // Every field of the robot but its name (no physics), whatever its type.
+  auto value = [&add](const auto& v) {
+    using T = std::decay_t<decltype(v)>;
+    if constexpr (std::is_same_v<T, double>) {
+      add(v);
+    } else if constexpr (std::is_same_v<T, std::vector<double>>) {
+      add(static_cast<double>(v.size()));
+      for (double x : v) add(x);
+    } else if constexpr (std::is_same_v<T, Eigen::Vector3d>) {
+      for (int i = 0; i < 3; ++i) add(v[i]);
+    } else if constexpr (std::is_same_v<T, RoundedPrism>) {
+      RoundedPrism::for_each_field([&](const char*, auto member) { add(v.*member); });
+    } else {
+      static_assert(std::is_same_v<T, std::string>, "a RobotDescription field of a type the key does not read");
+    }
+  };
+  RobotDescription::for_each_field([&](const char*, auto member) { value(d.*member); });
+  for (int i = 0; i < 3; ++i) add(p.gravity[i]);
   for (double v : {p.control_step, p.erp, p.cfm, p.contact_erp, p.contact_cfm, p.ground_friction,
                    p.penetration_tolerance, p.max_linear_speed, p.max_angular_speed})
     add(v);

@@ -204,7 +204,8 @@ class RoundedPrism:
     """
     A box with rounded vertical edges (two crossed boxes, four cylinders).
     """
-    def __getstate__(self) -> tuple[float, float, float, float, float, float]:
+    FIELDS: typing.ClassVar[tuple] = ('length', 'width', 'height', 'corner_radius', 'bottom', 'mass')
+    def __getstate__(self) -> tuple:
         ...
     def __init__(self) -> None:
         ...
@@ -250,6 +251,7 @@ class RobotDescription:
     """
     Every dimension (m), mass (kg) and motor limit of the robot.
     """
+    FIELDS: typing.ClassVar[tuple] = ('name', 'base', 'bulk', 'wheel_radius', 'wheel_width', 'wheel_mass', 'wheel_x', 'wheel_track', 'motor_power', 'max_wheel_speed', 'max_side_torque', 'wheel_friction', 'wheel_lateral_friction', 'body_friction', 'scanner_mount_size', 'scanner_mount_mass', 'scanner_size', 'scanner_mass', 'scanner_x', 'scanner_z', 'scanner_min_pitch', 'scanner_max_pitch', 'scanner_motor_torque')
     base: RoundedPrism
     bulk: RoundedPrism
     name: str

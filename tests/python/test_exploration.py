@@ -292,6 +292,42 @@ def test_a_custom_robot_reaches_the_worker_processes_whole(tmp_path: Path) -> No
     assert np.array_equal(repo.features()[3], here.features)
 
 
+def test_one_field_table_serves_bindings_pickling_and_provenance() -> None:
+    import pickle
+
+    from afford._core import RoundedPrism
+    from afford.exploration.repository import _plain, robot_from_plain
+
+    for cls in (afford.RobotDescription, RoundedPrism):
+        data = {n for n in dir(cls()) if not n.startswith("_") and n != "FIELDS" and not callable(getattr(cls(), n))}
+        assert set(cls.FIELDS) == data, f"{cls.__name__}: fields bound outside its table"
+    # Every field set to a value of its own, so one the pickle or the provenance forgot comes back
+    # as it was in a default-made description.
+    robot = afford.RobotDescription()
+    k = 0.0
+    for name in afford.RobotDescription.FIELDS:
+        k += 1.0
+        value = getattr(robot, name)
+        if isinstance(value, str):
+            setattr(robot, name, f"robot-{k}")
+        elif isinstance(value, RoundedPrism):
+            for part in RoundedPrism.FIELDS:
+                k += 1.0
+                setattr(value, part, k)
+            setattr(robot, name, value)
+        elif isinstance(value, list):
+            setattr(robot, name, [k, k + 0.5])
+        elif isinstance(value, np.ndarray):
+            setattr(robot, name, (k, k + 0.25, k + 0.5))
+        else:
+            setattr(robot, name, k)
+    back = pickle.loads(pickle.dumps(robot))
+    plain = _plain(robot)
+    assert list(plain) == list(afford.RobotDescription.FIELDS) and plain["bulk"]["mass"] > plain["base"]["mass"] > 0
+    assert _plain(back) == plain
+    assert _plain(robot_from_plain(plain)) == plain
+
+
 def test_trial_seeds_are_the_cores_splitmix64_as_before() -> None:
     """trial_seed uses the core's mixer (afford._core.mix64); every stored trial's seed is what the
     earlier pure-Python splitmix64 gave, here the oracle."""

@@ -17,6 +17,17 @@ struct RoundedPrism {
   double corner_radius = 0.0;  // m, radius of the vertical edges; 0 < r < min(length, width) / 2
   double bottom = 0.0;         // m, height of the underside above the ground
   double mass = 0.0;           // kg
+
+  // Calls f(name, member pointer) for every field above, in order.
+  template <class F>
+  static void for_each_field(F&& f) {
+    f("length", &RoundedPrism::length);
+    f("width", &RoundedPrism::width);
+    f("height", &RoundedPrism::height);
+    f("corner_radius", &RoundedPrism::corner_radius);
+    f("bottom", &RoundedPrism::bottom);
+    f("mass", &RoundedPrism::mass);
+  }
 };
 
 struct RobotDescription {
@@ -68,6 +79,35 @@ struct RobotDescription {
   // Torque limit (N m, summed over a side) at a commanded wheel-rim speed (m/s): the stall torque,
   // capped so that torque times wheel angular speed never exceeds the motor power.
   double side_torque_at(double rim_speed) const;
+
+  // Calls f(name, member pointer) for every field above, in order: the one field table that the
+  // bindings, pickling, provenance and the free-space calibration's key read.
+  template <class F>
+  static void for_each_field(F&& f) {
+    f("name", &RobotDescription::name);
+    f("base", &RobotDescription::base);
+    f("bulk", &RobotDescription::bulk);
+    f("wheel_radius", &RobotDescription::wheel_radius);
+    f("wheel_width", &RobotDescription::wheel_width);
+    f("wheel_mass", &RobotDescription::wheel_mass);
+    f("wheel_x", &RobotDescription::wheel_x);
+    f("wheel_track", &RobotDescription::wheel_track);
+    f("motor_power", &RobotDescription::motor_power);
+    f("max_wheel_speed", &RobotDescription::max_wheel_speed);
+    f("max_side_torque", &RobotDescription::max_side_torque);
+    f("wheel_friction", &RobotDescription::wheel_friction);
+    f("wheel_lateral_friction", &RobotDescription::wheel_lateral_friction);
+    f("body_friction", &RobotDescription::body_friction);
+    f("scanner_mount_size", &RobotDescription::scanner_mount_size);
+    f("scanner_mount_mass", &RobotDescription::scanner_mount_mass);
+    f("scanner_size", &RobotDescription::scanner_size);
+    f("scanner_mass", &RobotDescription::scanner_mass);
+    f("scanner_x", &RobotDescription::scanner_x);
+    f("scanner_z", &RobotDescription::scanner_z);
+    f("scanner_min_pitch", &RobotDescription::scanner_min_pitch);
+    f("scanner_max_pitch", &RobotDescription::scanner_max_pitch);
+    f("scanner_motor_torque", &RobotDescription::scanner_motor_torque);
+  }
 };
 
 // The robot's start on the ground: position (m) and heading about +z (rad).

@@ -123,6 +123,9 @@ def _plain(obj: Any) -> Any:
         return [_plain(v) for v in obj]
     if isinstance(obj, np.ndarray):
         return obj.tolist()
+    fields = getattr(type(obj), "FIELDS", None)  # the core's own field table, where it has one
+    if fields is not None:
+        return {name: _plain(getattr(obj, name)) for name in fields}
     out = {}
     for name in dir(obj):
         if name.startswith("_"):
