@@ -6,6 +6,15 @@
 #include "bindings.hpp"
 
 namespace afford::bindings {
+namespace {
+// The names of a struct's fields, from its for_each_field table, in order.
+template <class T>
+py::tuple field_names() {
+  py::list names;
+  T::for_each_field([&](const char* name, auto) { names.append(name); });
+  return py::tuple(names);
+}
+}  // namespace
 
 void DeclareRobot(py::module_& m) {
   py::class_<RoundedPrism>(m, "RoundedPrism", "A box with rounded vertical edges (two crossed boxes, four cylinders).");
@@ -26,13 +35,7 @@ void BindRobot(py::module_& m) {
   auto prism = declared<RoundedPrism>(m, "RoundedPrism");
   prism.def(py::init<>());
   prism.def_property_readonly_static(
-      "FIELDS",
-      [](const py::object&) {
-        py::list names;
-        RoundedPrism::for_each_field([&](const char* name, auto) { names.append(name); });
-        return py::tuple(names);
-      },
-      "Every field's name, in order.");
+      "FIELDS", [](const py::object&) { return field_names<RoundedPrism>(); }, "Every field's name, in order.");
   RoundedPrism::for_each_field([&](const char* name, auto member) { prism.def_readwrite(name, member); });
   prism.def(py::pickle(
       [](const RoundedPrism& p) {
@@ -59,12 +62,7 @@ void BindRobot(py::module_& m) {
       .def("extent", &RobotDescription::extent, "Length, width, height in metres.")
       .def("side_torque_at", &RobotDescription::side_torque_at, py::arg("rim_speed"))
       .def_property_readonly_static(
-          "FIELDS",
-          [](const py::object&) {
-            py::list names;
-            RobotDescription::for_each_field([&](const char* name, auto) { names.append(name); });
-            return py::tuple(names);
-          },
+          "FIELDS", [](const py::object&) { return field_names<RobotDescription>(); },
           "Every field's name, in order (what pickling and provenance read).");
   RobotDescription::for_each_field([&](const char* name, auto member) { robot.def_readwrite(name, member); });
   // Pickled field by field (as a dict), so that process pools and Dask workers get the very robot

@@ -167,7 +167,7 @@ def _verify(args: argparse.Namespace) -> int:
 
 def _learn(args: argparse.Namespace) -> int:
     from afford.exploration import Repository
-    from afford.learning.report import learn_repository, write_report
+    from afford.learning.runner import learn_repository, write_report
 
     repo = Repository.open(args.store)
     if (Path(args.out) / "model.json").exists() and not args.overwrite:
@@ -217,7 +217,7 @@ def _learn(args: argparse.Namespace) -> int:
 
 
 def _navigate(args: argparse.Namespace) -> int:
-    from afford.execution.report import format_results, navigate
+    from afford.execution.runner import format_results, navigate
 
     if args.steps < 1:
         raise ValueError(f"--steps must be at least 1, got {args.steps}")
@@ -235,7 +235,7 @@ def _navigate(args: argparse.Namespace) -> int:
                                    min_probability=min_probability,
                                    back_off_m=BACK_OFF_M if args.back_off is None else args.back_off)
     if args.seeds:
-        from afford.execution.report import navigate_seeds, seeds_table
+        from afford.execution.runner import navigate_seeds, seeds_table
 
         try:
             seeds = [int(v) for v in args.seeds.split(",")]
@@ -259,7 +259,7 @@ def _navigate(args: argparse.Namespace) -> int:
 
 
 def _experiment(args: argparse.Namespace) -> int:
-    from afford.experiments import report
+    from afford.experiments import runner
 
     if args.name != "body-scaling" and args.source is None:
         raise ValueError(f"experiment {args.name} needs a source: "
@@ -268,21 +268,21 @@ def _experiment(args: argparse.Namespace) -> int:
         from afford.experiments.body_scaling import format_table as body_table
 
         scales = [float(v) for v in args.scales.split(",")]
-        result = report.body_scaling(args.out, scales, trials=args.trials, workers=args.workers, jobs=args.jobs,
+        result = runner.body_scaling(args.out, scales, trials=args.trials, workers=args.workers, jobs=args.jobs,
                                      seed=args.seed, progress=not args.quiet)
         print(body_table(result))
     elif args.name == "systematic":
         if args.size < 2:
             raise ValueError(f"--size must be at least 2, got {args.size}")
-        result = report.systematic(args.source, args.out, size=args.size, progress=not args.quiet)
-        print(report.format_systematic(result))
+        result = runner.systematic(args.source, args.out, size=args.size, progress=not args.quiet)
+        print(runner.format_systematic(result))
     elif args.name == "apertures":
-        result = report.apertures(args.source, args.out, progress=not args.quiet)
-        print(report.format_apertures(result))
+        result = runner.apertures(args.source, args.out, progress=not args.quiet)
+        print(runner.format_apertures(result))
     else:
         from afford.experiments.generalisation import format_table
 
-        result = report.generalisation(args.source, args.out, jobs=args.jobs, seed=args.seed, progress=not args.quiet)
+        result = runner.generalisation(args.source, args.out, jobs=args.jobs, seed=args.seed, progress=not args.quiet)
         print(format_table(result))
     print(f"pictures and results written to {args.out}")
     _write_json(args.json, result)

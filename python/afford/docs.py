@@ -9,10 +9,10 @@ block                   results                                              gen
 ``bench``               ``bench/results/all.json`` (``afford bench all``)    afford.bench.table.markdown
 ``bench-details``       the same                                             each suite's format_result
 ``bench-learn``         ``bench/results/learn.json`` (``afford bench learn``)  afford.bench.learn.markdown
-``learning``            the shipped model ``python/afford/models/complex``     learning.report.learning_table
-``economy``             the same                                             learning.report.economy_table
-``diagnostics``         the same                                             learning.report.diagnostics_table
-``navigation``          ``docs/results/navigation.json`` (``afford navigate --seeds``)  execution.report.seeds_table
+``learning``            the shipped model ``python/afford/models/complex``     learning.runner.learning_table
+``economy``             the same                                             learning.runner.economy_table
+``diagnostics``         the same                                             learning.runner.diagnostics_table
+``navigation``          ``docs/results/navigation.json`` (``afford navigate --seeds``)  execution.runner.seeds_table
 ``systematic``          ``docs/reproduction/results.json`` (``afford reproduce``)  reproduce.systematic_table
 ``apertures``           the same                                             reproduce.apertures_sentence
 ``body-scaling``        the same                                             reproduce.body_scaling_table
@@ -58,19 +58,19 @@ def _shipped(root: Path) -> Any:
 
 
 def _learning(root: Path) -> str:
-    from afford.learning.report import learning_table
+    from afford.learning.runner import learning_table
 
     return learning_table(_shipped(root))
 
 
 def _economy(root: Path) -> str:
-    from afford.learning.report import economy_table
+    from afford.learning.runner import economy_table
 
     return economy_table(_shipped(root))
 
 
 def _diagnostics(root: Path) -> str:
-    from afford.learning.report import diagnostics_table
+    from afford.learning.runner import diagnostics_table
 
     return diagnostics_table(_shipped(root))
 
@@ -82,7 +82,7 @@ def _behaviours(root: Path) -> str:
 
 
 def _navigation(root: Path) -> str:
-    from afford.execution.report import seeds_table
+    from afford.execution.runner import seeds_table
 
     return seeds_table(json.loads((root / "docs" / "results" / "navigation.json").read_text()))
 
@@ -123,7 +123,7 @@ BLOCKS: dict[str, Callable[[Path], str]] = {"bench": _bench_all, "bench-details"
 def draw_pictures(root: Path) -> list[Path]:
     """The shipped model's pictures in root/docs/images."""
     from afford._core import ScannerConfig
-    from afford.learning.report import save_relevant_grids, save_tau_curves
+    from afford.learning.runner import save_relevant_grids, save_tau_curves
     from afford.range_images import save_grid_overlay
     from afford.worlds import load_world
 

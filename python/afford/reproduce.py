@@ -65,10 +65,10 @@ def run(out: str | Path, sizes: Sizes | None = None, workers: int | None = None,
     import os
 
     from afford.bench.timing import cpu_counters, stolen_share
-    from afford.execution.report import navigate
-    from afford.experiments import report as experiments
+    from afford.execution.runner import navigate
+    from afford.experiments import runner as experiments
     from afford.exploration import EnvironmentConfig, Repository, TrialConfig, run_trials
-    from afford.learning.report import learn_repository, write_report
+    from afford.learning.runner import learn_repository, write_report
 
     sizes = sizes if sizes is not None else Sizes.full()
     threads = (os.cpu_count() or 1) if jobs == -1 else jobs
@@ -225,7 +225,7 @@ def report_markdown(folder: str | Path, r: dict[str, Any]) -> str:
                 f"{_points(e[key], thesis.ECONOMY[key])} |"
                 for label, key in (("scanning", "scan_saved"), ("grids", "grids_saved"),
                                    ("features", "features_saved")))]
-    from afford.learning.report import diagnostics_lines
+    from afford.learning.runner import diagnostics_lines
 
     L += [""] + [line.replace("](diagnostics.png)", "](learning/diagnostics.png)")
                  for line in diagnostics_lines(learning)]

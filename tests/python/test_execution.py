@@ -16,8 +16,8 @@ import afford
 from afford import RobotStart, World, WorldSpec
 from afford.cli import main
 from afford.execution import AffordancePolicy, Motivation, Navigator, ObstacleAvoidance
-from afford.execution.report import save_trajectories, save_video
 from afford.execution.rooms import cluttered_room, room_xml
+from afford.execution.runner import save_trajectories, save_video
 from afford.learning import AffordanceModel
 
 FORWARD = afford.behaviour_named("move-forward")
@@ -110,7 +110,16 @@ def test_the_navigators_books_match_the_world(model: AffordanceModel) -> None:
     end = world.robot.pose()
     assert path[-1, :2] == pytest.approx(np.asarray(end.position)[:2], abs=1e-9)
     assert m["progress_m"] == pytest.approx(float(end.position[0] - run.start[0]), abs=1e-9)
-    assert m["stalls"] == sum(1 for s in run.steps if s.decision.behaviour is not None and not s.success)
+    # Stalls from the physics: each afforded step's displacement (start frame) against the criterion.
+    stalls = 0
+    for s in run.steps:
+        if s.decision.behaviour is None:
+            continue
+        (x0, y0, yaw0), (x1, y1, _) = s.path[0], s.path[-1]
+        lon = math.cos(yaw0) * (x1 - x0) + math.sin(yaw0) * (y1 - y0)
+        lat = -math.sin(yaw0) * (x1 - x0) + math.cos(yaw0) * (y1 - y0)
+        stalls += not world.robot.criterion(afford.behaviour_named(s.behaviour)).met(lon, lat)
+    assert m["stalls"] == stalls
     assert m["random_turns"] == sum(1 for s in run.steps if s.behaviour == "random-turn")
     for name, p in run.steps[-1].object_poses.items():
         assert np.asarray(p.position) == pytest.approx(np.asarray(world.pose(name).position))
@@ -165,7 +174,7 @@ def test_navigate_command(tmp_path: Path, capsys) -> None:  # type: ignore[no-un
     assert r["steps"] == 4 and (out / "trajectory.png").is_file() and (out / "results.json").is_file()
     assert "obstacle avoidance" in capsys.readouterr().out
     # The two runs went to processes of their own: they are the runs this process makes.
-    from afford.execution.report import _navigation_run
+    from afford.execution.runner import _navigation_run
 
     assert {k: r[k] for k in ("distance_m", "progress_m", "stalls", "random_turns", "questions")} == {
         k: v for k, v in _navigation_run("learned", "complex", "cluttered_room", 4, 0, 0.0, False).metrics().items()
@@ -333,7 +342,7 @@ def test_the_documented_defaults_are_the_code_defaults() -> None:
 
 
 def test_navigate_over_seeds_checks_the_goals_on_each(tmp_path: Path, capsys) -> None:  # type: ignore[no-untyped-def]
-    from afford.execution.report import MAX_STALL_SHARE, seeds_table
+    from afford.execution.runner import MAX_STALL_SHARE, seeds_table
 
     out = tmp_path / "nav"
     assert main(["navigate", "complex", "--steps", "3", "--seeds", "0,1", "--no-video", "--quiet", "--out", str(out),

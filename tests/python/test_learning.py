@@ -205,8 +205,15 @@ def test_learn_command_on_an_exploration_store(tmp_path: Path, capsys) -> None: 
     model = AffordanceModel.load(tmp_path / "model" / "model")
     # The folder afford learn --out wrote is a model folder too (afford navigate MODEL takes it).
     assert AffordanceModel.resolve(tmp_path / "model") == tmp_path / "model" / "model"
-    X, y = Repository.open(store).dataset("move-forward")
-    assert model.predict(X)["move-forward"].shape == y.shape
+    repo = Repository.open(store)
+    X, y = repo.dataset("move-forward")
+    # The reported accuracy and baseline are the saved model's on the 20 held-out trials, recounted.
+    predicted = model.predict(X)["move-forward"]
+    assert predicted.shape == y.shape
+    train, test = repo.split(44, None, seed=0)
+    assert r["test_accuracy"] == pytest.approx(np.mean(predicted[test] == y[test]), abs=1e-12)
+    # The baseline predicts the training trials' majority outcome for every held-out trial.
+    assert r["majority_baseline"] == pytest.approx(np.mean(y[test] == (np.mean(y[train]) >= 0.5)), abs=1e-12)
     # Turning sharply succeeds in almost every simple trial: too few failures for k = 10.
     assert main(["learn", str(store), "--out", str(tmp_path / "m2"), "--behaviours", "turn-sharp-left"]) == 2
     assert "need at least 11 of each outcome" in capsys.readouterr().err

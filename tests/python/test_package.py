@@ -124,6 +124,31 @@ def test_the_readme_learning_scaling_table_is_generated_from_the_committed_bench
     assert {"cores", "cpu", "date"} <= set(results["machine"])
 
 
+def test_the_readme_prose_states_no_measured_figure() -> None:
+    """Outside the generated blocks, code and tables, every percentage in README.md and docs/ is a
+    quote of the thesis (afford.thesis) or a setting of the code, and no time or speed-up is typed."""
+    import re
+
+    from afford import thesis
+    from afford.learning.diagnostics import BORDERLINE_BANDS
+
+    def pct(v: float) -> str:
+        return f"{100 * v:.1f}".rstrip("0").rstrip(".") + "%"
+
+    allowed = {pct(thesis.ACCURACY), pct(thesis.MAX_SHARE), *map(pct, thesis.ECONOMY.values()),
+               *map(pct, thesis.TABLE_6_3.values()), *map(pct, BORDERLINE_BANDS),
+               pct(afford.World(afford.WorldSpec(robot=afford.RobotStart())).robot.success_fraction)}
+    for path in [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]:
+        text = re.sub(r"<!-- ([\w-]+):begin -->.*?<!-- \1:end -->", "", path.read_text(), flags=re.S)
+        text = re.sub(r"```.*?```", "", text, flags=re.S)
+        prose = "\n".join(line for line in text.splitlines() if not line.startswith("|"))
+        percentages = set(re.findall(r"(?<![\w.])\d+(?:\.\d+)?%", prose))
+        assert percentages <= allowed, f"{path.name}: typed percentages {sorted(percentages - allowed)}"
+        timings = re.findall(r"\d+(?:\.\d+)? ?(?:ms|µs|s|min|trials/s)\b(?! ?substeps)|\d+(?:\.\d+)?× (?:the|faster)",
+                             prose)
+        assert not timings, f"{path.name}: typed timings {timings}"
+
+
 def test_every_generated_readme_block_matches_its_results() -> None:
     """afford docs --check: the README's learning, perceptual-economy and scaling tables are what
     the shipped model's metadata and bench/results/learn.json generate."""

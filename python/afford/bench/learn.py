@@ -43,7 +43,7 @@ def _store(path: str | Path, progress: bool) -> Any:
 
 def _one(repo: Any, train: np.ndarray, test: np.ndarray, jobs: int, max_share: float | None,
          progress: bool) -> dict[str, Any]:
-    from afford.learning.report import learn_repository
+    from afford.learning.runner import learn_repository
 
     _, r = learn_repository(repo, split=(train, test), n_jobs=jobs, max_share=max_share, progress=progress)
     acc = {name: b["test_accuracy"] for name, b in r["behaviours"].items()}

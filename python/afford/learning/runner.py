@@ -1,6 +1,6 @@
-"""Learning from an exploration store, and its report beside the thesis (Figure 6.2, Table 6.2,
-Figure 6.5): test accuracy next to the majority baseline, tau and relevant features, relevant
-grids as an image."""
+"""What ``afford learn`` runs: learning from an exploration store (``learn_repository``), its
+diagnostics, and its report beside the thesis (Figure 6.2, Table 6.2, Figure 6.5): test accuracy
+next to the majority baseline, tau and relevant features, relevant grids as an image."""
 
 from __future__ import annotations
 

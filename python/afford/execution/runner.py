@@ -1,5 +1,6 @@
-"""Pictures and videos of navigation runs (Figure 6.13): top-down trajectories with wheel trails,
-side by side for the learned policy and the baseline, and an MP4 of a run."""
+"""What ``afford navigate`` runs (``navigate``, ``navigate_seeds``): navigation runs of the learned
+policy and the baseline, and their pictures and videos (Figure 6.13): top-down trajectories with
+wheel trails, side by side, and an MP4 of a run."""
 
 from __future__ import annotations
 

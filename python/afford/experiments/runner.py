@@ -1,5 +1,5 @@
-"""Pictures, tables and the commands of the experiments: ``afford experiment systematic`` (6.4)
-and ``afford experiment apertures`` (6.6)."""
+"""What ``afford experiment`` runs: the systematic sweeps (6.4), the apertures (6.6), the
+generalisation cases (Table 6.4) and body scaling, with their pictures and tables."""
 
 from __future__ import annotations
 
