@@ -1,8 +1,10 @@
 """One exploration trial (Algorithm 1's exploration phase): build the environment, scan, extract
 the features, then perform every behaviour from the same start and record what the physics did.
 
-A trial is a pure function of (index, seed, configuration): workers rebuild their own simulator
-from those, so nothing from the C++ core is ever pickled, and a repeated trial gives the same bits.
+A trial is a pure function of (index, seed, configuration, robot): workers rebuild their own
+simulator from those, and a repeated trial gives the same bits. Of the core, only the robot's
+description crosses to the workers (pickled field by field, RobotDescription.FIELDS); worlds,
+robots and scans never leave the process that made them.
 """
 
 from __future__ import annotations
