@@ -16,7 +16,8 @@ as_root() { if [ "$(id -u)" -eq 0 ]; then "$@"; else sudo "$@"; fi; }
 # --- system packages (apt), only those missing
 # libembree-dev: the raybench anchor that afford bench scan builds beside afford's own caster
 packages=(g++ pkg-config libode-dev libeigen3-dev libtinyxml2-dev libgtest-dev libembree-dev)
-[ "$job" = test ] && packages+=(cmake ninja-build clang libclang-rt-14-dev clang-format)
+# chromium: the viewer tests open each 3-D view in a real headless browser and check its screenshot
+[ "$job" = test ] && packages+=(cmake ninja-build clang libclang-rt-14-dev clang-format chromium)
 python3 -c 'import ensurepip' 2>/dev/null || packages+=(python3-venv)
 python3 -c 'import sysconfig, os, sys; sys.exit(not os.path.exists(os.path.join(sysconfig.get_paths()["include"], "Python.h")))' \
   2>/dev/null || packages+=(python3-dev)
@@ -32,7 +33,7 @@ fi
 
 # --- the package and its Python dependencies, in .venv, rebuilt only when the sources changed
 [ -x .venv/bin/python ] || python3 -m venv .venv
-extras=""; [ "$job" = test ] && extras="[test]"
+extras="[viewer]"; [ "$job" = test ] && extras="[viewer,test]"
 stamp=".venv/.afford-installed${extras}"
 digest=$(find pyproject.toml CMakeLists.txt cpp bindings python worlds -type f -not -name '*.pyc' -print0 \
          | sort -z | xargs -0 sha256sum | sha256sum | cut -d' ' -f1)

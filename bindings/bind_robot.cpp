@@ -29,6 +29,8 @@ void DeclareRobot(py::module_& m) {
                         "Ways to reach a behaviour's outcome with less simulation; all off by default. "
                         "Shortcuts.all() turns every one on.");
   py::class_<Robot>(m, "Robot", "The robot inside a World (owned by it).");
+  py::class_<Robot::Part>(m, "RobotPart",
+                          "One of the robot's solids: its part and its primitive, placed in the world.");
 }
 
 void BindRobot(py::module_& m) {
@@ -81,6 +83,9 @@ void BindRobot(py::module_& m) {
         });
         return d;
       }));
+  declared<Robot::Part>(m, "RobotPart")
+      .def_readonly("part", &Robot::Part::part, "'body', 'wheel' or 'scanner'")
+      .def_readonly("shape", &Robot::Part::shape, "the primitive; its offset is its pose in the world frame");
   declared<Behaviour>(m, "Behaviour")
       .def(py::init([](std::string name, double v_left, double v_right, int steps) {
              return Behaviour{std::move(name), v_left, v_right, steps, 0.0, 0.0};
@@ -125,6 +130,16 @@ void BindRobot(py::module_& m) {
       .def_readonly("duration", &Outcome::duration, "s")
       .def_readonly("simulated_steps", &Outcome::simulated_steps, "control steps actually simulated")
       .def_readonly("shortcut", &Outcome::shortcut, "'' (simulated to the end), 'clear', 'stalled' or 'unreachable'")
+      .def_readonly("robot_poses", &Outcome::robot_poses,
+                    "With perform(record=True): the robot frame's pose at the start and after each control step.")
+      .def_property_readonly(
+          "object_poses",
+          [](const Outcome& o) {
+            py::dict d;
+            for (const auto& [name, poses] : o.object_poses) d[py::str(name)] = py::cast(poses);
+            return d;
+          },
+          "With perform(record=True): each portable object that moved, by name, its pose at the same instants.")
       .def("__repr__", [](const Outcome& o) {
         return "Outcome('" + o.behaviour + "', longitudinal=" + std::to_string(o.longitudinal) +
                ", lateral=" + std::to_string(o.lateral) + ", success=" + (o.success ? "True" : "False") + ")";
@@ -162,9 +177,13 @@ void BindRobot(py::module_& m) {
            py::arg_v("backend", ScanBackend::Analytic, "ScanBackend.ANALYTIC"), release(),
            "A 3-D scan of the world as it is now, from scanner_frame().")
       .def("perform", &Robot::perform, py::arg("behaviour"), py::arg_v("shortcuts", Shortcuts{}, "Shortcuts()"),
-           release(),
+           py::arg("record") = false, release(),
            "Runs a whole behaviour open-loop in the core and judges its success from the displacement; shortcuts "
-           "may end or skip the simulation (Outcome.shortcut says which).")
+           "may end or skip the simulation (Outcome.shortcut says which); record keeps every control step's robot "
+           "and moved-object poses (Outcome.robot_poses, Outcome.object_poses).")
+      .def("parts", &Robot::parts,
+           "The robot's collision solids as they are now: 'body', 'wheel' or 'scanner', each a Shape whose offset is "
+           "its world pose.")
       .def("clear_steps", &Robot::clear_steps, py::arg("behaviour"), py::arg("clearance") = 0.03, release(),
            "How many leading control steps of the behaviour's free-space sweep from here keep `clearance` (m) from "
            "every object (all of them when the whole sweep is clear).")

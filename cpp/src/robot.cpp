@@ -448,7 +448,7 @@ Robot::BodyState Robot::from_calibration(const BodyState& s, const Pose& start) 
 }
 
 Outcome Robot::run(const Behaviour& b, const Shortcuts& shortcuts, int first_step,
-                   std::vector<std::vector<BodyState>>* states, const SuccessCriterion* criterion) {
+                   std::vector<std::vector<BodyState>>* states, const SuccessCriterion* criterion, bool trace) {
   if (b.steps < 0) throw std::invalid_argument("behaviour '" + b.name + "': steps must be >= 0");
   const Pose start = pose();
   const double yaw0 = start.yaw();
@@ -461,10 +461,27 @@ Outcome Robot::run(const Behaviour& b, const Shortcuts& shortcuts, int first_ste
     for (dBodyID body : bodies_) states->back().push_back(state_of(body));
   };
   record();
+  // Every portable object's pose now, by slot order (for `record`).
+  std::vector<std::string> names;
+  std::vector<std::vector<Pose>> poses;
+  auto record_poses = [&](const Pose& robot) {
+    if (!trace) return;
+    o.robot_poses.push_back(robot);
+    const std::vector<ObjectInfo> objects = world_.objects();
+    if (names.empty() && poses.empty())
+      for (const ObjectInfo& obj : objects)
+        if (!obj.spec.fixed) names.push_back(obj.spec.name), poses.emplace_back();
+    size_t i = 0;
+    for (const ObjectInfo& obj : objects)
+      if (!obj.spec.fixed) poses[i++].push_back(obj.spec.pose);
+  };
+  record_poses(start);
   if (first_step > 0) {
     // Fast-forward: the free-space run's path and body states after first_step steps, moved here.
     const Outcome free = free_space_from_here(b);
     o.path.assign(free.path.begin(), free.path.begin() + first_step + 1);
+    for (int k = 1; k <= first_step; ++k)
+      record_poses(Pose::from_rpy({o.path[k].x(), o.path[k].y(), start.position.z()}, 0, 0, o.path[k].z()));
     const std::vector<BodyState>& then = calibration(b).states[first_step];
     for (size_t i = 0; i < bodies_.size(); ++i) {
       set_state(bodies_[i], from_calibration(then[i], start));
@@ -491,6 +508,7 @@ Outcome Robot::run(const Behaviour& b, const Shortcuts& shortcuts, int first_ste
       record();
       const Pose p = pose();
       o.path.emplace_back(p.position.x(), p.position.y(), p.yaw());
+      record_poses(p);
       // Stalled against an object: the pose over the last stall_steps steps has not changed.
       const int w = shortcuts.stall_steps;
       if (shortcuts.stop_when_stalled && !touched_slots_.empty() && w > 0 && k + 1 >= w && k + 1 < b.steps) {
@@ -533,6 +551,15 @@ Outcome Robot::run(const Behaviour& b, const Shortcuts& shortcuts, int first_ste
   o.heading_change = std::remainder(end.yaw() - yaw0, 2 * M_PI);
   o.final_pose = end;
   for (int slot : touched_slots_) o.touched.push_back(world_.slot_name(slot));
+  // Only the objects that moved: more than 1 mm or 10 mrad from their first recorded pose (objects at
+  // rest settle on the ground by less).
+  for (size_t i = 0; i < names.size(); ++i) {
+    const Pose& first = poses[i].front();
+    const bool moved = std::any_of(poses[i].begin(), poses[i].end(), [&](const Pose& q) {
+      return (q.position - first.position).norm() > 1e-3 || q.orientation.angularDistance(first.orientation) > 1e-2;
+    });
+    if (moved) o.object_poses.emplace_back(names[i], std::move(poses[i]));
+  }
   o.duration = b.steps * world_.physics().control_step;
   return o;
 }
@@ -644,6 +671,33 @@ int Robot::clear_steps(const Behaviour& b, double clearance) {
   return std::max(0, static_cast<int>(first_in_reach) - 1);
 }
 
+std::vector<Robot::Part> Robot::parts() const {
+  WorldEntry entry(world_);
+  std::vector<Part> out;
+  for (dGeomID g : geoms_) {
+    const auto* tag = static_cast<const World::GeomTag*>(dGeomGetData(g));
+    Part p;
+    p.part = tag->wheel ? "wheel" : (g == scanner_geom_ ? "scanner" : "body");
+    if (dGeomGetClass(g) == dBoxClass) {
+      dVector3 l;
+      dGeomBoxGetLengths(g, l);
+      p.shape.type = ShapeType::Box;
+      p.shape.dims = {l[0], l[1], l[2]};
+    } else {
+      dReal r, len;
+      dGeomCylinderGetParams(g, &r, &len);
+      p.shape.type = ShapeType::Cylinder;
+      p.shape.dims = {r, len, 0};
+    }
+    const dReal* pos = dGeomGetPosition(g);
+    dQuaternion q;
+    dGeomGetQuaternion(g, q);
+    p.shape.offset = {{pos[0], pos[1], pos[2]}, Eigen::Quaterniond(q[0], q[1], q[2], q[3]).normalized()};
+    out.push_back(std::move(p));
+  }
+  return out;
+}
+
 SuccessCriterion Robot::criterion(const Behaviour& b) {
   const Outcome free = free_space_outcome(b);
   SuccessCriterion c;
@@ -659,16 +713,20 @@ void Robot::set_success_fraction(double fraction) {
   success_fraction_ = fraction;
 }
 
-Outcome Robot::perform(const Behaviour& b, const Shortcuts& shortcuts) {
+Outcome Robot::perform(const Behaviour& b, const Shortcuts& shortcuts, bool record) {
   WorldEntry entry(world_);                 // the whole behaviour, not just each step, belongs to this thread
   const SuccessCriterion c = criterion(b);  // calibrated in a world of its own, before this one moves
   const int skip = shortcuts.skip_clear_steps ? clear_steps(b, shortcuts.clearance) : 0;
   if (skip >= b.steps && b.steps > 0) {
     Outcome o = free_space_from_here(b);
     o.success = c.met(o.longitudinal, o.lateral);
+    if (record) {  // the world is left as it was: nothing moves but along the free-space path
+      const double z = pose().position.z();
+      for (const Eigen::Vector3d& q : o.path) o.robot_poses.push_back(Pose::from_rpy({q.x(), q.y(), z}, 0, 0, q.z()));
+    }
     return o;
   }
-  Outcome o = run(b, shortcuts, skip, nullptr, &c);
+  Outcome o = run(b, shortcuts, skip, nullptr, &c, record);
   o.success = c.met(o.longitudinal, o.lateral);
   return o;
 }

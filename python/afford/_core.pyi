@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['Behaviour', 'FeatureKind', 'FeatureLayout', 'FeatureLocation', 'InterpenetrationError', 'NO_RETURN', 'ObjectInfo', 'ObjectSpec', 'Outcome', 'PhysicsConfig', 'Pose', 'RangeImage', 'ReliefFProgress', 'Robot', 'RobotDescription', 'RobotStart', 'RoundedPrism', 'ScanBackend', 'ScannerConfig', 'Shape', 'ShapeType', 'Shortcuts', 'SimulationError', 'SuccessCriterion', 'SweptFootprint', 'Twist', 'World', 'WorldFormatError', 'WorldSpec', 'Wrench', 'XmlLimits', 'behaviour_named', 'downscale_ranges', 'extract_features', 'extract_features_batch', 'extract_grid_features', 'load_world_xml', 'mix64', 'parse_world_xml', 'relieff_weights', 'relieff_weights_subsets', 'save_world_xml', 'scan', 'table_5_1', 'world_to_xml']
+__all__: list[str] = ['Behaviour', 'FeatureKind', 'FeatureLayout', 'FeatureLocation', 'InterpenetrationError', 'NO_RETURN', 'ObjectInfo', 'ObjectSpec', 'Outcome', 'PhysicsConfig', 'Pose', 'RangeImage', 'ReliefFProgress', 'Robot', 'RobotDescription', 'RobotPart', 'RobotStart', 'RoundedPrism', 'ScanBackend', 'ScannerConfig', 'Shape', 'ShapeType', 'Shortcuts', 'SimulationError', 'SuccessCriterion', 'SweptFootprint', 'Twist', 'World', 'WorldFormatError', 'WorldSpec', 'Wrench', 'XmlLimits', 'behaviour_named', 'downscale_ranges', 'extract_features', 'extract_features_batch', 'extract_grid_features', 'load_world_xml', 'mix64', 'parse_world_xml', 'relieff_weights', 'relieff_weights_subsets', 'save_world_xml', 'scan', 'table_5_1', 'world_to_xml']
 class WorldFormatError(ValueError):
     pass
 class InterpenetrationError(ValueError):
@@ -481,9 +481,19 @@ class Outcome:
         m
         """
     @property
+    def object_poses(self) -> dict:
+        """
+        With perform(record=True): each portable object that moved, by name, its pose at the same instants.
+        """
+    @property
     def path(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 3]"]:
         """
         Robot (x, y, yaw) in the world frame (m, rad): the start, then after each control step; shape (steps + 1, 3).
+        """
+    @property
+    def robot_poses(self) -> list[Pose]:
+        """
+        With perform(record=True): the robot frame's pose at the start and after each control step.
         """
     @property
     def shortcut(self) -> str:
@@ -594,9 +604,13 @@ class Robot:
         ...
     def free_space_outcome(self, behaviour: Behaviour) -> Outcome:
         ...
-    def perform(self, behaviour: Behaviour, shortcuts: Shortcuts = ...) -> Outcome:
+    def parts(self) -> list[RobotPart]:
         """
-        Runs a whole behaviour open-loop in the core and judges its success from the displacement; shortcuts may end or skip the simulation (Outcome.shortcut says which).
+        The robot's collision solids as they are now: 'body', 'wheel' or 'scanner', each a Shape whose offset is its world pose.
+        """
+    def perform(self, behaviour: Behaviour, shortcuts: Shortcuts = ..., record: bool = False) -> Outcome:
+        """
+        Runs a whole behaviour open-loop in the core and judges its success from the displacement; shortcuts may end or skip the simulation (Outcome.shortcut says which); record keeps every control step's robot and moved-object poses (Outcome.robot_poses, Outcome.object_poses).
         """
     def pose(self) -> Pose:
         """
@@ -630,6 +644,20 @@ class Robot:
     @success_fraction.setter
     def success_fraction(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
+class RobotPart:
+    """
+    One of the robot's solids: its part and its primitive, placed in the world.
+    """
+    @property
+    def part(self) -> str:
+        """
+        'body', 'wheel' or 'scanner'
+        """
+    @property
+    def shape(self) -> Shape:
+        """
+        the primitive; its offset is its pose in the world frame
+        """
 class PhysicsConfig:
     """
     Physics parameters of a world (SI units); see worlds/README.md.

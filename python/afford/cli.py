@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+import tempfile
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -17,7 +18,7 @@ def _write_json(path: str | None, payload: Any) -> None:
 
 
 #: Arguments that name a file afford writes, and commands whose --out is a folder it writes into.
-_FILE_OUTPUTS = ("json", "png", "picture", "footprint_png")
+_FILE_OUTPUTS = ("json", "png", "picture", "footprint_png", "html")
 _FOLDER_OUT = ("demo", "learn", "navigate", "experiment", "reproduce")
 
 
@@ -289,6 +290,42 @@ def _experiment(args: argparse.Namespace) -> int:
     return 0
 
 
+def _view(args: argparse.Namespace) -> int:
+    try:
+        from afford import viewer
+    except ImportError as e:  # pragma: no cover - the extra is installed by setup.sh
+        print(f"afford view: error: {e}", file=sys.stderr)
+        return 2
+    from afford.worlds import load_world
+
+    target = Path(args.target)
+    kwargs: dict[str, object] = {}
+    if (target / "replay.json").is_file() or target.name == "replay.json":
+        fig = viewer.run_figure(target)
+    elif (target / "commits.log").is_file():
+        fig = viewer.trial_figure(target, args.trial)
+    else:
+        world = load_world(args.target)
+        if args.scan or args.behaviour:
+            model = None
+            if args.model:
+                from afford.learning import AffordanceModel
+
+                model = AffordanceModel.load(args.model)
+            kwargs = {"behaviour": args.behaviour, "model": model, "seed": args.seed}
+            fig = viewer.scan_figure(world, **kwargs)  # type: ignore[arg-type]
+        else:
+            fig = viewer.world_figure(world, title=str(args.target))
+    out = Path(args.html) if args.html else Path(tempfile.mkdtemp(prefix="afford-view-")) / "view.html"
+    viewer.save_html(fig, out)
+    print(f"3-D view written to {out} (one offline file: open it in any browser)")
+    if not args.html and not args.no_open:
+        import webbrowser
+
+        webbrowser.open(out.resolve().as_uri())
+    return 0
+
+
 def _perceive(args: argparse.Namespace) -> int:
     from afford.learning import AffordanceModel
     from afford.scan_files import read_scan
@@ -511,6 +548,19 @@ def build_parser() -> argparse.ArgumentParser:
     exp.add_argument("--quiet", action="store_true", help="no progress bar")
     exp.add_argument("--json", metavar="PATH", help="also write the results as JSON")
     exp.set_defaults(func=_experiment)
+
+    view = sub.add_parser("view", help="a 3-D view of a world, its scan, an exploration trial or a navigation run")
+    view.add_argument("target", help="a shipped world name or XML file, an exploration store (with --trial) or "
+                                     "the folder afford navigate --out wrote")
+    view.add_argument("--scan", action="store_true", help="world: the scan as a point cloud beside the range image")
+    view.add_argument("--behaviour", help="world: highlight the points in this behaviour's grids (implies --scan)")
+    view.add_argument("--model", help="with --behaviour: its relevant grids from this model (default: the "
+                                      "footprint grids of geometry)")
+    view.add_argument("--trial", type=int, default=0, help="store: the trial to show (default %(default)s)")
+    view.add_argument("--seed", type=int, default=0, help="world --scan: the scanner noise seed")
+    view.add_argument("--html", metavar="FILE", help="write the view to this offline HTML file (and do not open it)")
+    view.add_argument("--no-open", action="store_true", help="do not open the view in a browser")
+    view.set_defaults(func=_view)
 
     per = sub.add_parser("perceive", help="which behaviours a range image from a file affords (real scans)")
     per.add_argument("model", help="a model folder or a shipped model: complex")

@@ -50,6 +50,13 @@ struct Outcome {
   double duration = 0.0;             // seconds of the behaviour (its steps x the control step)
   int simulated_steps = 0;           // control steps actually simulated (fewer when a shortcut applied)
   std::string shortcut;  // "" (simulated to the end), "clear" (nothing simulated), "stalled" or "unreachable"
+  // Recorded only when perform() is asked to (record = true), for replaying what the physics did:
+  // the robot frame's pose (world frame) at the start and after each control step, and the poses of
+  // every portable object that moved (more than 1 mm or 10 mrad), at the same instants. Steps a shortcut
+  // fast-forwarded get the free-space path's pose, flat on the ground; a shortcut that ended early ends the lists
+  // early.
+  std::vector<Pose> robot_poses;
+  std::vector<std::pair<std::string, std::vector<Pose>>> object_poses;
 };
 
 // Ways to reach a behaviour's outcome with less simulation. All off by default: perform() then

@@ -57,7 +57,15 @@ class Robot {
   // Runs a whole behaviour open-loop inside the core (b.steps control steps), then stops the wheels.
   // Success is judged from the displacement alone against criterion(b). `shortcuts` may end the
   // simulation early or skip it (Outcome::shortcut says which); objects are awake afterwards.
-  Outcome perform(const Behaviour& b, const Shortcuts& shortcuts = {});
+  // With `record`, the outcome also holds every control step's robot and moved-object poses.
+  Outcome perform(const Behaviour& b, const Shortcuts& shortcuts = {}, bool record = false);
+  // One of the robot's collision solids as it is now: its part ("body", "wheel" or "scanner") and its
+  // primitive, placed in the world frame (Shape::offset is the solid's world pose).
+  struct Part {
+    std::string part;
+    Shape shape;
+  };
+  std::vector<Part> parts() const;
   // How many leading control steps of the behaviour's free-space sweep from here keep `clearance`
   // (m, plus one step's travel) from every object: b.steps when the whole sweep is clear; 0 when an
   // object moves or the robot is not at rest at its start (the free-space run does not apply).
@@ -114,7 +122,8 @@ class Robot {
   // `states`, when given, receives every body's state at the start and after each simulated step.
   // `criterion` is needed by Shortcuts::stop_when_unreachable.
   Outcome run(const Behaviour& b, const Shortcuts& shortcuts = {}, int first_step = 0,
-              std::vector<std::vector<BodyState>>* states = nullptr, const SuccessCriterion* criterion = nullptr);
+              std::vector<std::vector<BodyState>>* states = nullptr, const SuccessCriterion* criterion = nullptr,
+              bool trace = false);
   // The free-space outcome moved to start from the current pose.
   Outcome free_space_from_here(const Behaviour& b);
   // Maps a calibration-frame body state onto a start (robot frame in the world frame).

@@ -47,6 +47,11 @@ class Step:
     moved: dict[str, float]          # objects that moved more than 1 cm in this step, by how much (m)
     object_poses: dict[str, Pose]    # every portable object's pose after the step
     learned: bool = False            # whether the policy learned from what the behaviour did
+    # What the physics did at each control step, recorded by the core (Outcome.robot_poses and
+    # object_poses): the robot frame's pose, and each object that moved in the step, as (n, 7)
+    # rows of x, y, z, qw, qx, qy, qz from the step's start to its end.
+    robot_poses: npt.NDArray[np.float64] = field(default_factory=lambda: np.zeros((0, 7)))
+    object_trace: dict[str, npt.NDArray[np.float64]] = field(default_factory=dict)
 
     @property
     def random_turn(self) -> bool:
@@ -60,6 +65,11 @@ class Step:
     def stalled(self) -> bool:
         """An afforded behaviour chosen, and its success criterion not met."""
         return self.decision.behaviour is not None and not self.success
+
+
+def pose_rows(poses: Sequence[Pose]) -> npt.NDArray[np.float64]:
+    """Poses as (n, 7) rows of x, y, z, qw, qx, qy, qz (m; unit quaternion)."""
+    return np.array([[*p.position, *p.orientation] for p in poses], dtype=np.float64).reshape(-1, 7)
 
 
 @dataclass
@@ -130,6 +140,21 @@ class NavigationRun:
         ends = np.array([s.path[-1, :2] for s in self.steps[-window:]])
         origin = self.steps[-window].path[0, :2]
         return bool(np.all(np.hypot(*(ends - origin).T) < radius))
+
+    def replay(self) -> dict[str, Any]:
+        """What a viewer replays (JSON-able): per step the decision, what was asked and answered,
+        and the per-control-step poses the core recorded (rows of x, y, z, qw, qx, qy, qz, rounded
+        to 10 micrometres and 1e-6)."""
+        def rows(a: npt.NDArray[np.float64]) -> list[list[float]]:
+            return [[round(float(v), 5) for v in r[:3]] + [round(float(v), 6) for v in r[3:]] for r in a]
+
+        return {"policy": self.policy, "start": list(self.start), "labels": dict(self.labels),
+                "steps": [{"index": st.index, "behaviour": st.behaviour, "chosen": st.decision.behaviour,
+                           "answers": dict(st.decision.answers), "success": st.success, "stalled": st.stalled,
+                           "random_turn": st.random_turn, "back_off": st.back_off, "touched": list(st.touched),
+                           "robot": rows(st.robot_poses),
+                           "objects": {n: rows(a) for n, a in sorted(st.object_trace.items())}}
+                          for st in self.steps]}
 
     def metrics(self) -> dict[str, Any]:
         """The run's figures: distance, steps, stalls, pushes and contacts, perception spent."""
@@ -253,7 +278,7 @@ class Navigator:
                 behaviour = self._random_turn()
             else:
                 behaviour = next(b for b in self.behaviours if b.name == decision.behaviour)
-        outcome = robot.perform(behaviour)
+        outcome = robot.perform(behaviour, record=True)
         after = {n: self.world.pose(n) for n in self._portable}
         moved = {}
         for n in self._portable:
@@ -264,7 +289,8 @@ class Navigator:
         learned = decision.behaviour is not None and self.policy.learn(decision.behaviour, success)
         step = Step(index=index, decision=decision, behaviour=behaviour.name, success=success,
                     path=np.array(outcome.path, dtype=np.float64), touched=list(outcome.touched), moved=moved,
-                    object_poses=after, learned=learned)
+                    object_poses=after, learned=learned, robot_poses=pose_rows(outcome.robot_poses),
+                    object_trace={n: pose_rows(p) for n, p in outcome.object_poses.items()})
         self.run.steps.append(step)
         return step
 

@@ -130,7 +130,8 @@ def navigate(model: str | Path, world: str | Path, steps: int, out: str | Path, 
              back_off_m: float = BACK_OFF_M) -> dict[str, object]:
     """``afford navigate``: the learned policy (and, with ``baseline``, the obstacle-avoidance
     baseline from the same start) for ``steps`` steps in a world; writes trajectory.png,
-    navigation.mp4 (and baseline.mp4), results.json; returns the results.
+    navigation.mp4 (and baseline.mp4), results.json and replay.json (what ``afford view`` shows);
+    returns the results.
 
     ``heading_deg`` is the motivation's preferred world heading (None: straight on); ``online``
     lets the learned policy learn from its failed choices; ``min_probability`` is the calibrated
@@ -172,7 +173,25 @@ def navigate(model: str | Path, world: str | Path, steps: int, out: str | Path, 
         if video:
             save_video(folder / "baseline.mp4", spec.objects, runs[1], robot)
     (folder / "results.json").write_text(json.dumps(results, indent=2) + "\n")
+    write_replay(folder / "replay.json", first, runs)
     return results
+
+
+#: What replay.json holds (afford view RUN_DIR reads it).
+REPLAY_SCHEMA = "afford.replay"
+
+
+def write_replay(path: Path, world: Any, runs: Sequence[NavigationRun]) -> Path:
+    """replay.json: the world as XML, the robot, and each run's per-control-step poses and decisions."""
+    import json
+
+    from afford._core import world_to_xml
+    from afford.exploration.repository import _plain
+
+    data = {"schema": REPLAY_SCHEMA, "schema_version": 1, "world_xml": str(world_to_xml(world.spec())),
+            "robot": _plain(world.robot.description), "runs": [r.replay() for r in runs]}
+    path.write_text(json.dumps(data, separators=(",", ":")) + "\n")
+    return path
 
 
 #: The goals a navigation over several seeds is held to (issue 13): never stuck, at most this share
