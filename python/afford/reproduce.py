@@ -132,11 +132,28 @@ def run(out: str | Path, sizes: Sizes | None = None, workers: int | None = None,
                                                        seed=seed, progress=progress,
                                                        stores={1.0: complex_store})  # Kurt3D's own trials
     stage("body scaling", t)
+    t = clock()
+    results["views"] = write_views(folder, complex_store)
+    stage("3-D views", t)
     results["seconds"]["total"] = sum(results["seconds"].values())
     results["cpu_stolen"]["total"] = stolen_share(counters[0], counters[-1])
     (folder / "results.json").write_text(json.dumps(results, indent=1, default=str) + "\n")
     write_reproduction_report(folder, results)
     return results
+
+
+def write_views(folder: Path, store: Path) -> dict[str, str]:
+    """views/navigation.html (the navigation run under a time slider) and views/trial-0.html (the
+    first complex exploration trial's seven behaviours): offline 3-D views, paths relative to
+    folder; none without the viewer extra."""
+    try:
+        from afford import viewer
+    except ImportError:  # pragma: no cover - setup.sh installs the extra
+        return {}
+    views = {"navigation": "views/navigation.html", "trial": "views/trial-0.html"}
+    viewer.save_html(viewer.run_figure(folder / "navigation"), folder / views["navigation"])
+    viewer.save_html(viewer.trial_figure(store, 0), folder / views["trial"])
+    return views
 
 
 def summary(results: dict[str, Any], out: str | Path) -> str:
@@ -169,6 +186,9 @@ def summary(results: dict[str, Any], out: str | Path) -> str:
         f"Every table and figure beside the thesis's: {Path(out) / 'report.html'} "
         f"({r['seconds']['total'] / 60:.1f} min).",
     ]
+    if r.get("views"):
+        lines.append("In 3-D, in any browser: " + " and ".join(str(Path(out) / v) for v in r["views"].values()) +
+                     f" (or `afford view {Path(out) / 'navigation'}`).")
     return "\n".join(lines)
 
 
@@ -264,6 +284,9 @@ def report_markdown(folder: str | Path, r: dict[str, Any]) -> str:
                        ("blocking_contacts", "contacts with boxes, upright cylinders, walls"), ("stuck", "stuck")):
         L.append(f"| {label} | {_number(nav.get(key))} | {_number(base.get(key))} |")
     L += ["", "![Navigation](navigation/trajectory.png)", ""]
+    if r.get("views"):
+        L += ["In 3-D (offline, any browser): [the navigation run under a time slider](" + r["views"]["navigation"] +
+              ") and [the first exploration trial's seven behaviours](" + r["views"]["trial"] + ").", ""]
 
     ap = r["apertures"]
     cm = centimetres

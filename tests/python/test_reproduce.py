@@ -25,7 +25,7 @@ def reproduction(tmp_path_factory: pytest.TempPathFactory) -> Path:
 def test_every_stage_ran_and_was_timed(reproduction: Path) -> None:
     r = json.loads((reproduction / "results.json").read_text())
     stages = ["complex exploration", "simple exploration", "learning", "generalisation", "systematic analyses",
-              "navigation", "apertures", "body scaling"]
+              "navigation", "apertures", "body scaling", "3-D views"]
     assert list(r["seconds"]) == stages + ["total"]
     assert r["seconds"]["total"] == pytest.approx(sum(r["seconds"][s] for s in stages))
     assert json.loads((reproduction / "times.json").read_text())["seconds"] == r["seconds"]
@@ -34,6 +34,13 @@ def test_every_stage_ran_and_was_timed(reproduction: Path) -> None:
     assert all(v is None or 0.0 <= v <= 1.0 for v in r["cpu_stolen"].values())
     for folder in ("learning/model", "generalisation", "systematic", "navigation", "apertures", "body_scaling"):
         assert (reproduction / folder).is_dir(), folder
+    # The 3-D views the report links: one offline file each, the run's slider over its control steps.
+    assert r["views"] == {"navigation": "views/navigation.html", "trial": "views/trial-0.html"}
+    replay = json.loads((reproduction / "navigation" / "replay.json").read_text())
+    assert len(replay["runs"][0]["steps"]) == r["sizes"]["navigation_steps"]
+    for view in r["views"].values():
+        text = (reproduction / view).read_text()
+        assert "<script src=" not in text and len(text) > 1_000_000
     assert len(Repository.open(reproduction / "explore" / "complex.zarr")) == r["sizes"]["complex_trials"]
 
 
@@ -56,6 +63,7 @@ def test_the_report_stands_results_beside_the_thesis(reproduction: Path) -> None
     page = (reproduction / "report.html").read_text()
     assert page.count("data:image/png;base64,") == len(figures) and "missing figure" not in page
     assert "<table>" in page and "<h2>Body scaling (beyond the thesis)</h2>" in page
+    assert "[the navigation run under a time slider](views/navigation.html)" in md
 
 
 def test_the_demo_runs_the_quick_pipeline_and_summarises_it(reproduction: Path, capsys) -> None:  # type: ignore[no-untyped-def]
@@ -68,6 +76,7 @@ def test_the_demo_runs_the_quick_pipeline_and_summarises_it(reproduction: Path, 
     assert f"kept {mf['n_relevant']} for move-forward and predicts it {100 * mf['test_accuracy']:.1f}% right" in text
     assert f"in the cluttered room it got {r['navigation']['progress_m']:.1f} m along" in text
     assert str(reproduction / "report.html") in text
+    assert f"In 3-D, in any browser: {reproduction / 'views' / 'navigation.html'}" in text  # how to open the views
     assert json.loads((reproduction / "demo.json").read_text())["reproduction"]["out"] == str(reproduction)
 
 
