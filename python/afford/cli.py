@@ -354,7 +354,7 @@ def _reproduce(args: argparse.Namespace) -> int:
 
 
 def _bench(args: argparse.Namespace) -> int:
-    from afford.bench import explore, features, learn, physics, relieff, scan, table
+    from afford.bench import explore, features, learn, physics, relieff, scan, table, view
 
     def one(suite: str) -> dict[str, Any]:
         if suite == "learn":
@@ -374,6 +374,9 @@ def _bench(args: argparse.Namespace) -> int:
         elif suite == "scan":
             result = scan.run(repeats=args.repeats, anchors=args.anchors)
             print(scan.format_result(result))
+        elif suite == "view":
+            result = view.run(repeats=args.repeats)
+            print(view.format_result(result))
         else:
             result = features.run(repeats=args.repeats)
             print(features.format_result(result))
@@ -581,7 +584,7 @@ def build_parser() -> argparse.ArgumentParser:
     rep.set_defaults(func=_reproduce)
 
     bench = sub.add_parser("bench", help="benchmarks against the anchors (prints, and writes JSON with --json)")
-    bench.add_argument("suite", choices=["all", "physics", "scan", "features", "explore", "relieff", "learn"],
+    bench.add_argument("suite", choices=["all", "physics", "scan", "features", "explore", "relieff", "learn", "view"],
                        help="one suite, or all of them into one JSON")
     bench.add_argument("--readme", metavar="PATH",
                        help="regenerate the benchmark table between <!-- bench:begin --> and <!-- bench:end -->")

@@ -20,6 +20,7 @@ block                   results                                              gen
 ``table-6-3``           the same                                             reproduce.table_6_3
 ``generalisation``      the same                                             reproduce.generalisation_sentence
 ``table-5-1``           ``docs/results/behaviours.json`` (``afford behaviours``)  demo.markdown_table
+``bench-view``          ``bench/results/view.json`` (``afford bench view``)   bench.view.markdown
 ======================  ===================================================  ==========================
 
 ``afford docs`` also draws the README's pictures of the shipped model (docs/images/): its relevant
@@ -109,7 +110,14 @@ def _bench_details(root: Path) -> str:
     return "```text\n" + "\n\n".join(parts) + "\n```"
 
 
-BLOCKS: dict[str, Callable[[Path], str]] = {"bench": _bench_all, "bench-details": _bench_details,
+def _bench_view(root: Path) -> str:
+    from afford.bench import view
+
+    return view.markdown(json.loads((root / "bench" / "results" / "view.json").read_text()))
+
+
+BLOCKS: dict[str, Callable[[Path], str]] = {"bench-view": _bench_view, "bench": _bench_all,
+                                            "bench-details": _bench_details,
                                             "bench-learn": _bench_learn, "learning": _learning, "economy": _economy,
                                             "diagnostics": _diagnostics, "navigation": _navigation,
                                             "systematic": _reproduction("systematic_table"),

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 import shutil
 import subprocess
 from pathlib import Path
@@ -21,6 +22,15 @@ from afford.cli import main
 from afford.learning import AffordanceModel
 
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
+
+
+#: With AFFORD_SCREENSHOTS=docs/images, the screenshots the README shows are written there.
+KEEP = os.environ.get("AFFORD_SCREENSHOTS")
+
+
+def keep(png: Path, name: str) -> None:
+    if KEEP:
+        shutil.copyfile(png, Path(KEEP) / name)
 
 
 def screenshot(html: Path, png: Path, fragment: str = "", size: tuple[int, int] = (1200, 800)) -> np.ndarray:
@@ -83,6 +93,12 @@ def test_the_world_view_draws_each_object_where_it_stands(tmp_path: Path) -> Non
     # To scale (orthographic, equal axes): sphere to box (1.2 m) is as far as the robot is from
     # their midpoint (1.2 m ahead).
     assert np.linalg.norm(r - b) == pytest.approx(np.linalg.norm(o - (r + b) / 2), rel=0.05)
+    # The complex arena from the default viewpoint: every category's colour is drawn.
+    arena = viewer.save_html(viewer.world_figure(afford.load_world("complex_arena")), tmp_path / "arena.html")
+    picture = screenshot(arena, tmp_path / "arena.png")
+    for spec in afford.load_world("complex_arena").spec().objects:
+        assert near(picture, viewer._hex(spec.color), 60).sum() > 200, spec.label
+    keep(tmp_path / "arena.png", "view_world.png")
 
 
 def test_the_scan_view_highlights_the_grids_a_behaviour_reads(tmp_path: Path) -> None:
@@ -93,6 +109,7 @@ def test_the_scan_view_highlights_the_grids_a_behaviour_reads(tmp_path: Path) ->
     a, b = screenshot(plain, tmp_path / "scan.png"), screenshot(lit, tmp_path / "lit.png")
     highlight_a, highlight_b = near(a, viewer.HIGHLIGHT, 30).sum(), near(b, viewer.HIGHLIGHT, 30).sum()
     assert highlight_a < 50 and highlight_b > 500, (highlight_a, highlight_b)
+    keep(tmp_path / "lit.png", "view_scan.png")
     # The range image beside the cloud: black where nothing returned, greys where something did.
     right = b[:, b.shape[1] // 2:]
     greys = (np.ptp(right, axis=2) < 12) & (right.mean(axis=2) > 30) & (right.mean(axis=2) < 225)
@@ -112,6 +129,7 @@ def test_the_trial_view_draws_each_behaviours_path_in_its_outcome(tmp_path: Path
     assert [n.endswith("success") for n in names] == success.tolist()  # the stored outcomes, replayed
     image = screenshot(viewer.save_html(viewer.top_view(fig), tmp_path / "trial.html"), tmp_path / "trial.png")
     assert near(image, viewer.SUCCESS, 30).sum() > 100 and near(image, viewer.FAILURE, 30).sum() > 100
+    keep(tmp_path / "trial.png", "view_trial.png")
 
 
 @pytest.fixture(scope="module")
@@ -149,6 +167,7 @@ def test_the_time_slider_moves_the_robot(run_dir: Path, tmp_path: Path) -> None:
     half = first.shape[1] // 2
     assert np.linalg.norm(centroid(a[:, :half]) - centroid(b[:, :half])) > 20
     assert (np.abs(first - last).sum(axis=2) > 60).sum() > 500  # the pictures differ where it moved
+    keep(tmp_path / "last.png", "view_run.png")
 
 
 def test_afford_view_writes_each_view_and_answers_bad_targets_in_one_line(run_dir: Path, tmp_path: Path,
