@@ -301,7 +301,7 @@ def _view(args: argparse.Namespace) -> int:
     target = Path(args.target)
     kwargs: dict[str, object] = {}
     if (target / "replay.json").is_file() or target.name == "replay.json":
-        fig = viewer.run_figure(target)
+        fig = viewer.run_figure(target, max_frames=args.frames)
     elif (target / "commits.log").is_file():
         fig = viewer.trial_figure(target, args.trial)
     else:
@@ -561,6 +561,9 @@ def build_parser() -> argparse.ArgumentParser:
                                       "footprint grids of geometry)")
     view.add_argument("--trial", type=int, default=0, help="store: the trial to show (default %(default)s)")
     view.add_argument("--seed", type=int, default=0, help="world --scan: the scanner noise seed")
+    view.add_argument("--frames", type=int, default=200,
+                      help="run: at most this many slider positions, every k-th control step (default %(default)s; "
+                           "every control step is in replay.json)")
     view.add_argument("--html", metavar="FILE", help="write the view to this offline HTML file (and do not open it)")
     view.add_argument("--no-open", action="store_true", help="do not open the view in a browser")
     view.set_defaults(func=_view)

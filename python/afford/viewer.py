@@ -389,6 +389,8 @@ def run_figure(run_dir: str | Path, max_frames: int = 200) -> Any:
     from afford.exploration.repository import robot_from_plain
 
     go = _plotly()
+    if max_frames < 1:
+        raise ValueError(f"max_frames must be at least 1, got {max_frames}")
     data = _replay(run_dir)
     spec = parse_world_xml(data["world_xml"], str(run_dir))
     robot = robot_from_plain(data.get("robot")) or RobotDescription.kurt3d()

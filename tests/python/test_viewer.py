@@ -189,6 +189,21 @@ def test_afford_view_writes_each_view_and_answers_bad_targets_in_one_line(run_di
     assert "no world 'no-such-world'" in capsys.readouterr().err
     assert main(["view", "complex_arena", "--html", str(tmp_path)]) == 2
     assert "is a folder: expected the path of a file" in capsys.readouterr().err
+    assert main(["view", str(run_dir), "--frames", "0", "--html", str(tmp_path / "x.html")]) == 2
+    assert "max_frames must be at least 1, got 0" in capsys.readouterr().err
+
+
+def test_one_entry_point_picks_the_view_of_what_it_is_given(run_dir: Path, tmp_path: Path) -> None:
+    """afford.viewer.figure (behind show, for notebooks): a World, its scan, a store's trial or a run."""
+    world = afford.load_world("complex_arena")
+    assert viewer.figure(world).layout.title.text == "world"
+    assert viewer.figure(world, scan=True, behaviour="turn-left").layout.title.text.startswith("scan: turn-left")
+    assert viewer.figure("complex_arena").layout.title.text == "world"
+    run = viewer.figure(run_dir, max_frames=3)
+    # Every k-th control step, and the longer run's very last one.
+    runs = json.loads((run_dir / "replay.json").read_text())["runs"]
+    steps = max(sum(len(s["robot"]) for s in r["steps"]) for r in runs)
+    assert len(run.frames) <= 4 and run.frames[-1].name == str(steps - 1)
 
 
 def test_perform_records_every_control_step_of_what_the_physics_did() -> None:
