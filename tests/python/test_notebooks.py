@@ -4,6 +4,7 @@ Committed notebooks carry no outputs."""
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import nbformat
@@ -27,7 +28,8 @@ def test_every_notebook_is_tested_and_committed_without_outputs() -> None:
         code = [c for c in nb.cells if c.cell_type == "code"]
         assert all(not c.outputs and c.execution_count is None for c in code), f"{name} has committed outputs"
         assert sum("parameters" in c.metadata.get("tags", []) for c in code) == 1, f"{name}: one parameters cell"
-        ids = [c.get("id") for c in nb.cells]  # nbformat 4.5 requires them (a warning today, an error to come)
+        # nbformat 4.5 requires ids (a warning today, an error to come); read() would invent them.
+        ids = [c.get("id") for c in json.loads((NOTEBOOKS / f"{name}.ipynb").read_text())["cells"]]
         assert all(ids) and len(set(ids)) == len(ids), f"{name}: every cell needs an id of its own"
 
 
