@@ -318,6 +318,7 @@ def trial_figure(store: str | Path, index: int) -> Any:
     """An exploration trial: its world and scan, and each behaviour's path with its outcome (success
     or failure, what it touched, how far each object moved), each toggled from the legend."""
     from afford.exploration import Repository, TrialConfig
+    from afford.exploration.repository import robot_from_plain
 
     go = _plotly()
     repo = Repository.open(store)
@@ -330,7 +331,7 @@ def trial_figure(store: str | Path, index: int) -> Any:
     config = TrialConfig.from_json(repo.attrs["trial_config"])
     spec = parse_world_xml(xml, f"{store} trial {index}")
     spec.physics.seed = config.physics_seed
-    world = World(spec, RobotDescription.kurt3d())
+    world = World(spec, robot_from_plain(repo.attrs.get("robot")) or RobotDescription.kurt3d())  # the store's robot
     stored = np.asarray(repo.array("success")[index])
     traces, _ = _world_traces(world)
     scanner = ScannerConfig()

@@ -243,3 +243,13 @@ def test_the_robots_parts_are_its_description_placed_in_the_world() -> None:
     scanner = next(p.shape for p in parts if p.part == "scanner")
     np.testing.assert_allclose(scanner.dims, d.scanner_size)
     np.testing.assert_allclose(to_robot.apply(scanner.offset.position), (d.scanner_x, 0.0, d.scanner_z), atol=1e-9)
+
+
+def test_a_trial_is_replayed_with_the_robot_that_explored_it(tmp_path: Path) -> None:
+    from afford.exploration import EnvironmentConfig, TrialConfig, run_trials
+
+    wide = afford.RobotDescription.kurt3d().scaled(1.0, 1.4, 1.0)
+    run_trials(TrialConfig(EnvironmentConfig.simple()), 2, seed=1, out=tmp_path / "wide.zarr", workers=1, chunk=2,
+               robot=wide, progress=False)
+    robot = next(t for t in viewer.trial_figure(tmp_path / "wide.zarr", 0).data if t.name == "robot")
+    assert float(np.ptp(np.asarray(robot.y))) == pytest.approx(wide.extent()[1], abs=1e-6)  # its own width
