@@ -291,33 +291,21 @@ def _experiment(args: argparse.Namespace) -> int:
 
 
 def _view(args: argparse.Namespace) -> int:
+    from afford import viewer
+
+    model = None
+    if args.model:
+        from afford.learning import AffordanceModel
+
+        model = AffordanceModel.load(args.model)
+    out = Path(args.html) if args.html else Path(tempfile.mkdtemp(prefix="afford-view-")) / "view.html"
     try:
-        from afford import viewer
-    except ImportError as e:  # pragma: no cover - the extra is installed by setup.sh
+        fig = viewer.figure(args.target, scan=args.scan, behaviour=args.behaviour, model=model, seed=args.seed,
+                            trial=args.trial, max_frames=args.frames)
+        viewer.save_html(fig, out)
+    except ImportError as e:  # the viewer extra is missing
         print(f"afford view: error: {e}", file=sys.stderr)
         return 2
-    from afford.worlds import load_world
-
-    target = Path(args.target)
-    kwargs: dict[str, object] = {}
-    if (target / "replay.json").is_file() or target.name == "replay.json":
-        fig = viewer.run_figure(target, max_frames=args.frames)
-    elif (target / "commits.log").is_file():
-        fig = viewer.trial_figure(target, args.trial)
-    else:
-        world = load_world(args.target)
-        if args.scan or args.behaviour:
-            model = None
-            if args.model:
-                from afford.learning import AffordanceModel
-
-                model = AffordanceModel.load(args.model)
-            kwargs = {"behaviour": args.behaviour, "model": model, "seed": args.seed}
-            fig = viewer.scan_figure(world, **kwargs)  # type: ignore[arg-type]
-        else:
-            fig = viewer.world_figure(world, title=str(args.target))
-    out = Path(args.html) if args.html else Path(tempfile.mkdtemp(prefix="afford-view-")) / "view.html"
-    viewer.save_html(fig, out)
     print(f"3-D view written to {out} (one offline file: open it in any browser)")
     if not args.html and not args.no_open:
         import webbrowser

@@ -530,22 +530,28 @@ def save_html(fig: Any, path: str | Path) -> Path:
     return path
 
 
-def figure(target: Any, **kwargs: Any) -> Any:
-    """The view of a World (world_figure, or scan_figure with scan=True), an exploration store
-    (trial_figure, trial=N) or a navigation run folder (run_figure)."""
+def figure(target: Any, scan: bool = False, behaviour: str | None = None, model: Any = None, seed: int = 0,
+           trial: int = 0, max_frames: int = 200) -> Any:
+    """The view of what ``target`` is: a World or a world's name or XML file (world_figure; with
+    ``scan`` or ``behaviour``, scan_figure), an exploration store (trial_figure of ``trial``) or a
+    folder ``afford navigate --out`` wrote (run_figure)."""
     if isinstance(target, World):
-        if kwargs.pop("scan", False):
-            return scan_figure(target, **kwargs)
+        if scan or behaviour is not None:
+            return scan_figure(target, behaviour, model, seed)
         return world_figure(target)
     p = Path(target)
     if (p / "replay.json").is_file() or p.name == "replay.json":
-        return run_figure(p, **kwargs)
-    if (p / "commits.log").is_file() or (p / ".zgroup").is_file() or (p / "zarr.json").is_file():
-        return trial_figure(p, kwargs.pop("trial", 0))
+        return run_figure(p, max_frames=max_frames)
+    from afford.exploration.repository import COMMIT_LOG
+
+    if (p / COMMIT_LOG).is_file():
+        return trial_figure(p, trial)
     from afford.worlds import load_world
 
     world = load_world(str(target))
-    return figure(world, **kwargs)
+    if scan or behaviour is not None:
+        return scan_figure(world, behaviour, model, seed)
+    return world_figure(world, title=str(target))
 
 
 def show(target: Any, **kwargs: Any) -> Any:

@@ -191,6 +191,19 @@ def test_afford_view_writes_each_view_and_answers_bad_targets_in_one_line(run_di
     assert "is a folder: expected the path of a file" in capsys.readouterr().err
     assert main(["view", str(run_dir), "--frames", "0", "--html", str(tmp_path / "x.html")]) == 2
     assert "max_frames must be at least 1, got 0" in capsys.readouterr().err
+    # Without the viewer extra: one line naming it.
+    import sys
+
+    saved = {k: v for k, v in sys.modules.items() if k == "plotly" or k.startswith("plotly.")}
+    for k in saved:
+        del sys.modules[k]
+    sys.modules["plotly"] = None  # type: ignore[assignment]
+    try:
+        assert main(["view", "complex_arena", "--html", str(tmp_path / "x.html")]) == 2
+    finally:
+        del sys.modules["plotly"]
+        sys.modules.update(saved)
+    assert "the 3-D viewer needs plotly: pip install 'afford[viewer]'" in capsys.readouterr().err
 
 
 def test_one_entry_point_picks_the_view_of_what_it_is_given(run_dir: Path, tmp_path: Path) -> None:
@@ -198,7 +211,7 @@ def test_one_entry_point_picks_the_view_of_what_it_is_given(run_dir: Path, tmp_p
     world = afford.load_world("complex_arena")
     assert viewer.figure(world).layout.title.text == "world"
     assert viewer.figure(world, scan=True, behaviour="turn-left").layout.title.text.startswith("scan: turn-left")
-    assert viewer.figure("complex_arena").layout.title.text == "world"
+    assert viewer.figure("complex_arena").layout.title.text == "complex_arena"
     run = viewer.figure(run_dir, max_frames=3)
     # Every k-th control step, and the longer run's very last one.
     runs = json.loads((run_dir / "replay.json").read_text())["runs"]
