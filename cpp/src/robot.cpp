@@ -461,19 +461,16 @@ Outcome Robot::run(const Behaviour& b, const Shortcuts& shortcuts, int first_ste
     for (dBodyID body : bodies_) states->back().push_back(state_of(body));
   };
   record();
-  // Every portable object's pose now, by slot order (for `record`).
+  // With `trace`: every portable object's name, and its pose at each recorded instant.
   std::vector<std::string> names;
-  std::vector<std::vector<Pose>> poses;
+  if (trace)
+    for (const ObjectInfo& obj : world_.objects())
+      if (!obj.spec.fixed) names.push_back(obj.spec.name);
+  std::vector<std::vector<Pose>> poses(names.size());
   auto record_poses = [&](const Pose& robot) {
     if (!trace) return;
     o.robot_poses.push_back(robot);
-    const std::vector<ObjectInfo> objects = world_.objects();
-    if (names.empty() && poses.empty())
-      for (const ObjectInfo& obj : objects)
-        if (!obj.spec.fixed) names.push_back(obj.spec.name), poses.emplace_back();
-    size_t i = 0;
-    for (const ObjectInfo& obj : objects)
-      if (!obj.spec.fixed) poses[i++].push_back(obj.spec.pose);
+    for (size_t i = 0; i < names.size(); ++i) poses[i].push_back(world_.pose(names[i]));
   };
   record_poses(start);
   if (first_step > 0) {

@@ -146,9 +146,11 @@ def write_views(folder: Path, store: Path) -> dict[str, str]:
     """views/navigation.html (the navigation run under a time slider) and views/trial-0.html (the
     first complex exploration trial's seven behaviours): offline 3-D views, paths relative to
     folder; none without the viewer extra."""
+    from afford import viewer
+
     try:
-        from afford import viewer
-    except ImportError:  # pragma: no cover - setup.sh installs the extra
+        viewer.plotly_objects()
+    except ImportError:  # without the viewer extra (setup.sh installs it) the report links no views
         return {}
     views = {"navigation": "views/navigation.html", "trial": "views/trial-0.html"}
     viewer.save_html(viewer.run_figure(folder / "navigation"), folder / views["navigation"])

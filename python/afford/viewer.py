@@ -43,7 +43,8 @@ GROUND = "#e5e5e5"
 Mesh = tuple[npt.NDArray[np.float64], npt.NDArray[np.int64]]  # vertices (n, 3), triangles (m, 3)
 
 
-def _plotly() -> Any:
+def plotly_objects() -> Any:
+    """plotly.graph_objects, or an ImportError naming the extra that brings it."""
     try:
         import plotly.graph_objects as go
     except ImportError as e:  # the optional extra
@@ -100,8 +101,17 @@ def shape_mesh(shape: Shape, pose: Pose, segments: int = 24) -> Mesh:
                for k in range(1, q + 1)]
         high = [(r, -z) for r, z in reversed(low)]
         v, f = _revolved(low + high, segments, (-d[1] / 2 - d[0], d[1] / 2 + d[0]))
-    R, t = np.asarray(pose.rotation_matrix()), np.asarray(pose.position)
-    return v @ R.T + t, f
+    return _moved(v, pose), f
+
+
+def _moved(v: npt.NDArray[np.float64], pose: Pose) -> npt.NDArray[np.float64]:
+    """Vertices of a frame carried into its parent by ``pose``."""
+    return np.asarray(v @ np.asarray(pose.rotation_matrix()).T + np.asarray(pose.position), dtype=np.float64)
+
+
+def _pose(row: Sequence[float]) -> Pose:
+    """A recorded pose row (x, y, z, qw, qx, qy, qz) as a Pose."""
+    return Pose(tuple(row[:3]), tuple(row[3:7]))
 
 
 def merge(meshes: Iterable[Mesh]) -> Mesh:
@@ -130,11 +140,10 @@ def robot_meshes(world: World, segments: int = 24) -> dict[str, Mesh]:
     return {k: merge(v) for k, v in parts.items()}
 
 
-def _placed(mesh: Mesh, row: Sequence[float]) -> npt.NDArray[np.float32]:
-    """A robot-frame mesh's vertices at a recorded pose row (x, y, z, qw, qx, qy, qz), as float32
-    (what a frame carries: plotly writes numpy arrays as packed binary)."""
-    pose = Pose(tuple(row[:3]), tuple(row[3:7]))
-    return np.asarray(mesh[0] @ np.asarray(pose.rotation_matrix()).T + np.asarray(pose.position), dtype=np.float32)
+def _placed(vertices: npt.NDArray[np.float64], row: Sequence[float]) -> npt.NDArray[np.float32]:
+    """Robot-frame vertices at a recorded pose row, as float32 (what a frame carries: plotly writes
+    numpy arrays as packed binary)."""
+    return np.asarray(_moved(vertices, _pose(row)), dtype=np.float32)
 
 
 def _hex(rgb: Sequence[float] | npt.NDArray[np.float64]) -> str:
@@ -147,7 +156,7 @@ def _mesh_trace(v: npt.NDArray[Any], f: npt.NDArray[np.int64], colour: str | Seq
                 group: str | None = None, legend: bool = False, opacity: float = 1.0,
                 hover: str | Sequence[str] | None = None, scene: str = "scene") -> Any:
     """One Mesh3d: a colour for all of it, or one per triangle; a hover text, or one per vertex."""
-    go = _plotly()
+    go = plotly_objects()
     colours = {"color": colour} if isinstance(colour, str) else {"facecolor": list(colour)}
     return go.Mesh3d(x=v[:, 0], y=v[:, 1], z=v[:, 2], i=f[:, 0], j=f[:, 1], k=f[:, 2], **colours,
                      flatshading=True, opacity=opacity, name=name, legendgroup=group or name, showlegend=legend,
@@ -167,7 +176,7 @@ def _coloured(pieces: Sequence[tuple[Mesh, str, str]]) -> tuple[Mesh, list[str],
 
 def _ground(lo: npt.NDArray[np.float64], hi: npt.NDArray[np.float64], scene: str = "scene") -> list[Any]:
     """A ground plate under the scene and 0.5 m grid lines on it."""
-    go = _plotly()
+    go = plotly_objects()
     lo, hi = np.floor(lo * 2) / 2 - 0.5, np.ceil(hi * 2) / 2 + 0.5
     plate = go.Mesh3d(x=[lo[0], hi[0], hi[0], lo[0]], y=[lo[1], lo[1], hi[1], hi[1]], z=[-0.002] * 4,
                       i=[0, 0], j=[1, 2], k=[2, 3], color=GROUND, hoverinfo="skip", showlegend=False,
@@ -186,13 +195,13 @@ def _ground(lo: npt.NDArray[np.float64], hi: npt.NDArray[np.float64], scene: str
     return [plate, lines]
 
 
-def _world_traces(world: World, scene: str = "scene", opacity: float = 1.0, poses: dict[str, Pose] | None = None,
+def _world_traces(world: World, scene: str = "scene", opacity: float = 1.0,
                   also: npt.NDArray[np.float64] | None = None, skip: Iterable[str] = (),
-                  robot: bool = True) -> tuple[list[Any], npt.NDArray[np.float64]]:
-    """Ground, objects in their colours (one trace; those in ``skip`` left out) and the robot's parts
-    (one trace, unless ``robot`` is False), and the scene's x/y bounds."""
+                  robot: bool = True) -> list[Any]:
+    """Ground (under everything, ``also`` included), objects in their colours (one trace; those in
+    ``skip`` left out) and the robot's parts (one trace, unless ``robot`` is False)."""
     left_out = set(skip)
-    pieces = [(object_mesh(o.spec, (poses or {}).get(o.spec.name)), _hex(o.spec.color),
+    pieces = [(object_mesh(o.spec), _hex(o.spec.color),
                f"{o.spec.name} ({o.spec.label or 'object'})") for o in world.objects() if o.spec.name not in left_out]
     traces, corners = [], [m[0] for m, _, _ in pieces]
     if pieces:
@@ -207,15 +216,14 @@ def _world_traces(world: World, scene: str = "scene", opacity: float = 1.0, pose
     if also is not None and len(also):
         corners.append(also)  # the ground reaches under these points too
     points = np.vstack(corners) if corners else np.zeros((1, 3))
-    lo, hi = points[:, :2].min(axis=0), points[:, :2].max(axis=0)
-    return _ground(lo, hi, scene) + traces, np.array([lo, hi])
+    return _ground(points[:, :2].min(axis=0), points[:, :2].max(axis=0), scene) + traces
 
 
 def _robot_mesh(parts: dict[str, Mesh], row: Sequence[float]
                 ) -> tuple[npt.NDArray[np.float32], npt.NDArray[np.int64], list[str], list[str]]:
     """The robot's parts as one mesh at a pose row, with per-triangle colours and per-vertex labels."""
     (v, f), faces, labels = _coloured([(m, ROBOT_COLOURS[p], f"robot: {p}") for p, m in parts.items()])
-    return _placed((v, f), row), f, faces, labels
+    return _placed(v, row), f, faces, labels
 
 
 def _layout(fig: Any, title: str, scenes: Sequence[str] = ("scene",)) -> Any:
@@ -232,17 +240,16 @@ def _layout(fig: Any, title: str, scenes: Sequence[str] = ("scene",)) -> Any:
 
 def world_figure(world: World, title: str = "world") -> Any:
     """The objects and walls as solids in their colours, the robot as its parts, the ground grid."""
-    go = _plotly()
-    traces, _ = _world_traces(world)
+    go = plotly_objects()
+    traces = _world_traces(world)
     return _layout(go.Figure(traces), title)
 
 
 def grids_of_beams(layout: FeatureLayout, rows: npt.NDArray[np.intp], cols: npt.NDArray[np.intp]
                    ) -> npt.NDArray[np.intp]:
-    """The feature grid of each beam (row, col), by FeatureLayout's rule."""
-    by_row = np.array([layout.grid_of_beam(float(r), 0.0) for r in range(layout.beam_rows)])
-    by_col = np.array([layout.grid_of_beam(0.0, float(c)) for c in range(layout.beam_cols)])
-    return np.asarray(by_row[rows] + by_col[cols], dtype=np.intp)
+    """The feature grid of each beam (row, col), by FeatureLayout.grid_of_beam."""
+    return np.array([layout.grid_of_beam(float(r), float(c)) for r, c in zip(rows, cols, strict=True)],
+                    dtype=np.intp)
 
 
 def scan_figure(world: World, behaviour: str | None = None, model: Any = None, seed: int = 0,
@@ -252,11 +259,11 @@ def scan_figure(world: World, behaviour: str | None = None, model: Any = None, s
     model learned relevant (``model``: an AffordanceModel), else the grids that see the ground its
     footprint sweeps (geometry). The cloud holds every ``stride``-th beam each way that returned
     within ``near`` metres."""
+    go = plotly_objects()
     from plotly.subplots import make_subplots
 
     from afford.range_images import footprint_grids
 
-    go = _plotly()
     cfg = config if config is not None else ScannerConfig()
     if config is None:
         cfg.seed = seed
@@ -281,7 +288,7 @@ def scan_figure(world: World, behaviour: str | None = None, model: Any = None, s
     fig = make_subplots(rows=1, cols=2, column_widths=[0.6, 0.4], specs=[[{"type": "scene"}, {"type": "xy"}]],
                         subplot_titles=["scan, seen from anywhere", "range image and its 30 x 30 grids"])
     p, r = points[rows, cols], ranges[rows, cols]
-    traces, _ = _world_traces(world, opacity=0.35, also=p)
+    traces = _world_traces(world, opacity=0.35, also=p)
     for t in traces:
         fig.add_trace(t, row=1, col=1)
     fig.add_trace(go.Scatter3d(x=p[~lit, 0], y=p[~lit, 1], z=p[~lit, 2], mode="markers", name="scan points",
@@ -320,7 +327,7 @@ def trial_figure(store: str | Path, index: int) -> Any:
     from afford.exploration import Repository, TrialConfig
     from afford.exploration.repository import robot_from_plain
 
-    go = _plotly()
+    go = plotly_objects()
     repo = Repository.open(store)
     if not 0 <= index < len(repo):
         raise ValueError(f"{store}: trial {index} outside the store's trials 0..{len(repo) - 1}")
@@ -333,7 +340,7 @@ def trial_figure(store: str | Path, index: int) -> Any:
     spec.physics.seed = config.physics_seed
     world = World(spec, robot_from_plain(repo.attrs.get("robot")) or RobotDescription.kurt3d())  # the store's robot
     stored = np.asarray(repo.array("success")[index])
-    traces, _ = _world_traces(world)
+    traces = _world_traces(world)
     scanner = ScannerConfig()
     scanner.noise_sigma, scanner.seed = config.noise_sigma, seed
     image = world.robot.scan(scanner)
@@ -385,11 +392,11 @@ def run_figure(run_dir: str | Path, max_frames: int = 200) -> Any:
     ``max_frames``), the path drawn whole, and for each position the behaviour chosen, what was
     asked and answered, stalls, back-offs and random turns; the learned policy and the baseline side
     by side when both ran."""
+    go = plotly_objects()
     from plotly.subplots import make_subplots
 
     from afford.exploration.repository import robot_from_plain
 
-    go = _plotly()
     if max_frames < 1:
         raise ValueError(f"max_frames must be at least 1, got {max_frames}")
     data = _replay(run_dir)
@@ -405,6 +412,7 @@ def run_figure(run_dir: str | Path, max_frames: int = 200) -> Any:
         def __init__(self, run: dict[str, Any], scene: str, col: int) -> None:
             world = World(spec, robot)
             self.run, self.parts = run, robot_meshes(world, segments=10)  # every frame carries these: few vertices
+            self.robot_vertices = merge(self.parts.values())[0]  # in _robot_mesh's order
             self.names = sorted({n for st in run["steps"] for n in st["objects"]})
             # Every control step: (step index, robot row, the moving objects' rows so far).
             self.timeline: list[tuple[int, list[float], dict[str, list[float]]]] = []
@@ -413,7 +421,7 @@ def run_figure(run_dir: str | Path, max_frames: int = 200) -> Any:
                 for j, row in enumerate(st["robot"]):
                     last.update({n: rows[j] for n, rows in st["objects"].items()})
                     self.timeline.append((st["index"], row, dict(last)))
-            static, _ = _world_traces(world, scene=scene, skip=self.names, robot=False)
+            static = _world_traces(world, scene=scene, skip=self.names, robot=False)
             for t in static:
                 fig.add_trace(t, row=1, col=col)
             pose = world.robot.pose()
@@ -436,10 +444,10 @@ def run_figure(run_dir: str | Path, max_frames: int = 200) -> Any:
         def frame(self, t: int) -> tuple[list[Any], str]:
             """The moved traces' data at control step t (the last one once the run is over), and a label."""
             step, row, objects = self.timeline[min(t, len(self.timeline) - 1)]
-            v = _placed((merge(self.parts.values())[0], np.zeros((0, 3), dtype=np.int64)), row)
+            v = _placed(self.robot_vertices, row)
             out = [go.Mesh3d(x=v[:, 0], y=v[:, 1], z=v[:, 2])]
             for n in self.names:
-                pose = Pose(tuple(objects[n][:3]), tuple(objects[n][3:])) if n in objects else specs[n].pose
+                pose = _pose(objects[n]) if n in objects else specs[n].pose
                 w = np.asarray(object_mesh(specs[n], pose)[0], dtype=np.float32)
                 out.append(go.Mesh3d(x=w[:, 0], y=w[:, 1], z=w[:, 2]))
             st = self.run["steps"][step]
@@ -518,12 +526,12 @@ def save_html(fig: Any, path: str | Path) -> Path:
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     frames = list(fig.frames or [])
-    still = _plotly().Figure(fig)
+    still = plotly_objects().Figure(fig)
     still.frames = []
     html = still.to_html(include_plotlyjs=True, full_html=True, post_script=_POST_SCRIPT,
                          config={"displaylogo": False})
     if frames:
-        held = pio.to_json(_plotly().Figure(frames=frames), validate=False)
+        held = pio.to_json(plotly_objects().Figure(frames=frames), validate=False)
         text = json.dumps(json.loads(held)["frames"], separators=(",", ":")).replace("</", "<\\/")
         html = html.replace("<body>", f'<body>\n<script type="application/json" id="afford-frames">{text}</script>', 1)
     path.write_text(html, encoding="utf-8")

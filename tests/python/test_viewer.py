@@ -5,11 +5,13 @@ the highlighted points are there, and the time slider moves the robot."""
 
 from __future__ import annotations
 
+import contextlib
 import json
 import math
 import os
 import shutil
 import subprocess
+from collections.abc import Iterator
 from pathlib import Path
 
 import cv2
@@ -68,6 +70,22 @@ def dark(image: np.ndarray, level: int = 70) -> np.ndarray:
 def centroid(mask: np.ndarray) -> np.ndarray:
     ys, xs = np.nonzero(mask)
     return np.array([xs.mean(), ys.mean()])
+
+
+@contextlib.contextmanager
+def no_plotly() -> Iterator[None]:
+    """As if plotly were not installed."""
+    import sys
+
+    saved = {k: v for k, v in sys.modules.items() if k == "plotly" or k.startswith("plotly.")}
+    for k in saved:
+        del sys.modules[k]
+    sys.modules["plotly"] = None  # type: ignore[assignment]
+    try:
+        yield
+    finally:
+        del sys.modules["plotly"]
+        sys.modules.update(saved)
 
 
 def two_objects() -> afford.World:
@@ -191,19 +209,14 @@ def test_afford_view_writes_each_view_and_answers_bad_targets_in_one_line(run_di
     assert "is a folder: expected the path of a file" in capsys.readouterr().err
     assert main(["view", str(run_dir), "--frames", "0", "--html", str(tmp_path / "x.html")]) == 2
     assert "max_frames must be at least 1, got 0" in capsys.readouterr().err
-    # Without the viewer extra: one line naming it.
-    import sys
+    # Without the viewer extra: one line naming it, for every view; the reproduction links no views.
+    from afford.reproduce import write_views
 
-    saved = {k: v for k, v in sys.modules.items() if k == "plotly" or k.startswith("plotly.")}
-    for k in saved:
-        del sys.modules[k]
-    sys.modules["plotly"] = None  # type: ignore[assignment]
-    try:
-        assert main(["view", "complex_arena", "--html", str(tmp_path / "x.html")]) == 2
-    finally:
-        del sys.modules["plotly"]
-        sys.modules.update(saved)
-    assert "the 3-D viewer needs plotly: pip install 'afford[viewer]'" in capsys.readouterr().err
+    with no_plotly():
+        for args in (["complex_arena"], ["complex_arena", "--behaviour", "turn-left"], [str(run_dir)]):
+            assert main(["view", *args, "--html", str(tmp_path / "x.html")]) == 2
+            assert "the 3-D viewer needs plotly: pip install 'afford[viewer]'" in capsys.readouterr().err
+        assert write_views(tmp_path, tmp_path / "no-store.zarr") == {}
 
 
 def test_one_entry_point_picks_the_view_of_what_it_is_given(run_dir: Path, tmp_path: Path) -> None:
