@@ -66,6 +66,18 @@ void BindFeatures(py::module_& m) {
           py::arg("grid"), "The slice of the feature vector that holds grid g's features.")
       .def("locate", &FeatureLayout::locate, py::arg("index"))
       .def("index", &FeatureLayout::index, py::arg("location"))
+      .def("mirrored", &FeatureLayout::mirrored, py::arg("index"),
+           "The feature that feature `index` becomes when the scene is mirrored left to right: its grid column and "
+           "theta bin reflected (scanner symmetric about straight ahead).")
+      .def(
+          "mirror_permutation",
+          [](const FeatureLayout& l) {
+            py::array_t<std::int64_t> out(l.size());
+            auto o = out.mutable_unchecked<1>();
+            for (int i = 0; i < l.size(); ++i) o(i) = l.mirrored(i);
+            return out;
+          },
+          "mirrored() of every feature as an int64 array P: a mirrored scene's features are features[P].")
       .def("name", &FeatureLayout::name, py::arg("index"))
       .def("bin_low_deg", &FeatureLayout::bin_low_deg, py::arg("kind"), py::arg("bin"));
 

@@ -66,6 +66,13 @@ int FeatureLayout::index(const FeatureLocation& f) const {
   return base;
 }
 
+int FeatureLayout::mirrored(int index) const {
+  FeatureLocation f = locate(index);
+  f.grid_col = grid_cols_ - 1 - f.grid_col;
+  if (f.kind == FeatureKind::Theta) f.bin = bins_ - 1 - f.bin;
+  return this->index(f);
+}
+
 std::string FeatureLayout::name(int index) const {
   const FeatureLocation f = locate(index);
   char grid[32], bin[16];

@@ -1375,6 +1375,14 @@ class FeatureLayout:
         ...
     def locate(self, index: typing.SupportsInt | typing.SupportsIndex) -> FeatureLocation:
         ...
+    def mirror_permutation(self) -> numpy.typing.NDArray[numpy.int64]:
+        """
+        mirrored() of every feature as an int64 array P: a mirrored scene's features are features[P].
+        """
+    def mirrored(self, index: typing.SupportsInt | typing.SupportsIndex) -> int:
+        """
+        The feature that feature `index` becomes when the scene is mirrored left to right: its grid column and theta bin reflected (scanner symmetric about straight ahead).
+        """
     def name(self, index: typing.SupportsInt | typing.SupportsIndex) -> str:
         ...
     @property

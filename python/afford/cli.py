@@ -198,7 +198,7 @@ def _learn(args: argparse.Namespace) -> int:
         model, results = learn_repository(repo, behaviours, n_train=args.train, n_test=args.test, n_jobs=args.jobs,
                                           seed=args.seed, compare=compare, progress=progress,
                                           n_samples=args.samples, Cs=Cs, penalties=penalties, curve=curve,
-                                          noise_trials=args.noise_trials)
+                                          noise_trials=args.noise_trials, mirror=not args.no_mirror)
     except KeyError as e:
         raise ValueError(str(e).strip("'\"")) from e
     model.info["command"] = " ".join(["afford", *args.argv])
@@ -486,6 +486,9 @@ def build_parser() -> argparse.ArgumentParser:
                        help="the SVM's C values the cross-validation tries (default: search.DEFAULT_CS)")
     learn.add_argument("--penalties", metavar="LIST",
                        help="the SVM's penalties it tries, l2 and/or l1 (default: search.DEFAULT_PENALTIES)")
+    learn.add_argument("--no-mirror", action="store_true",
+                       help="learn from the trials alone, not also from their mirror images (the robot's left-right "
+                            "symmetry: afford.learning.symmetry)")
     learn.add_argument("--samples", type=int, metavar="M",
                        help="ReliefF samples M trials (Algorithm 2's m; default all, each once)")
     learn.add_argument("--progress", action="store_true",

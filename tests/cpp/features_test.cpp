@@ -46,3 +46,16 @@ TEST(Features, EverySimdLevelGivesTheSameBits) {
   // Said, not passed silently: on a CPU with the portable level only, no two levels were compared.
   if (best == 0) GTEST_SKIP() << "this CPU has only the portable level: no SIMD level to compare it with";
 }
+
+TEST(Features, MirroringReflectsGridColumnsAndThetaBins) {
+  const FeatureLayout layout;
+  // Grid (3, 4)'s minimum range is grid (3, 25)'s mirrored; its theta bin 0 (-180..-160 deg) is
+  // bin 17 (160..180 deg) there; its phi bin 2 stays bin 2.
+  EXPECT_EQ(layout.mirrored(layout.index({3, 4, FeatureKind::MinRange, 0})),
+            layout.index({3, 25, FeatureKind::MinRange, 0}));
+  EXPECT_EQ(layout.mirrored(layout.index({3, 4, FeatureKind::Theta, 0})),
+            layout.index({3, 25, FeatureKind::Theta, 17}));
+  EXPECT_EQ(layout.mirrored(layout.index({3, 4, FeatureKind::Phi, 2})), layout.index({3, 25, FeatureKind::Phi, 2}));
+  for (int i = 0; i < layout.size(); ++i) ASSERT_EQ(layout.mirrored(layout.mirrored(i)), i) << layout.name(i);
+  EXPECT_THROW(layout.mirrored(layout.size()), std::out_of_range);
+}

@@ -188,6 +188,7 @@ def test_learn_command_on_an_exploration_store(tmp_path: Path, capsys) -> None: 
     assert results["peak_rss_mb"] == max(v["peak_rss_mb"] for v in stages.values())
     assert results["comparison_train"] == 44
     assert r["test_accuracy"] >= r["majority_baseline"]
+    assert results["mirror"] is True  # move-forward is its own twin: it learned from mirror images too
     comparison = json.loads(out_json.read_text())["svm_comparison"]["move-forward"]
     assert len(comparison) == 5 and all(0 <= c["test_accuracy"] <= 1 for c in comparison.values())
     assert comparison["LinearSVC, all features (no selection)"]["features"] == 35100
@@ -219,6 +220,19 @@ def test_learn_command_on_an_exploration_store(tmp_path: Path, capsys) -> None: 
     assert "need at least 11 of each outcome" in capsys.readouterr().err
     assert main(["learn", str(store), "--out", str(tmp_path / "m3"), "--behaviours", "fly"]) == 2
     assert "no behaviour 'fly'" in capsys.readouterr().err
+    assert main(["learn", str(store), "--out", str(tmp_path / "m5"), "--behaviours", "move-forward", "--train", "44",
+                 "--no-mirror", "--no-compare", "--curve", "none", "--noise-trials", "0",
+                 "--json", str(out_json)]) == 0
+    assert json.loads(out_json.read_text())["mirror"] is False
+    assert AffordanceModel.load(tmp_path / "m5" / "model").info["mirror"] is False
+    assert model.info["mirror"] is True
+    # Learning from mirror images needs the twin's outcomes: turn-left's are stored, turn-right's not.
+    lefts = tmp_path / "lefts.zarr"
+    run_trials(TrialConfig(EnvironmentConfig.complex(), behaviours=("turn-left",)), 4, seed=1, out=lefts, workers=1,
+               chunk=4, progress=False)
+    assert main(["learn", str(lefts), "--out", str(tmp_path / "m6")]) == 2
+    err = capsys.readouterr().err
+    assert "stores none for turn-right: pass --no-mirror" in err and len(err.strip().splitlines()) == 1
     # A store whose features were made on another layout: its indices would mean other features.
     import zarr
 

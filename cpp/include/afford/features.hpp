@@ -66,6 +66,12 @@ class FeatureLayout {
   // Index -> location and back; both throw std::out_of_range naming the bad value.
   FeatureLocation locate(int index) const;
   int index(const FeatureLocation& where) const;
+  // The feature that feature `index` becomes when the scene is mirrored left to right (y -> -y in
+  // the robot frame), for a scan whose mirror angles are symmetric about straight ahead
+  // (alpha_min + alpha_max = pi, so beam column j looks where column cols - 1 - j looks mirrored):
+  // the grid column reflected (c -> grid_cols - 1 - c), a theta bin reflected (theta -> -theta,
+  // bin k -> bins - 1 - k), the ranges and phi unchanged. An involution; throws as locate().
+  int mirrored(int index) const;
   // "g03_17.min", "g03_17.theta[05]", ... (grid row, grid col, kind, bin).
   std::string name(int index) const;
   // Bin edges in degrees: theta [-180 + 360 k / bins], phi [180 k / bins].

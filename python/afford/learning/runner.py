@@ -21,6 +21,7 @@ from afford.figures import save_figure, subplots
 from afford.learning.classifier import MAX_SHARE
 from afford.learning.model import AffordanceModel
 from afford.learning.search import DEFAULT_CS, DEFAULT_PENALTIES, learn_behaviours, parallel_fits
+from afford.learning.symmetry import Mirror, mirror_behaviour
 from afford.resources import Stages
 
 #: The classifier comparison trains on at most this many training trials (the lowest-numbered:
@@ -35,7 +36,7 @@ def learn_repository(repo: Repository, behaviours: Sequence[str] | None = None, 
                      n_samples: int | None = None, max_share: float | None = MAX_SHARE,
                      split: tuple[np.ndarray, np.ndarray] | None = None, Cs: Sequence[float] = DEFAULT_CS,
                      penalties: Sequence[str] = DEFAULT_PENALTIES, curve: Sequence[float] = (),
-                     noise_trials: int = 0) -> tuple[AffordanceModel, dict[str, Any]]:
+                     noise_trials: int = 0, mirror: bool = True) -> tuple[AffordanceModel, dict[str, Any]]:
     """Learns every (or the named) behaviour on a train split of the store and tests it on the rest;
     ``compare`` adds the classifier comparison (compare_classifiers, on at most COMPARE_MAX_TRAIN
     training trials) for every behaviour (True), none (False) or the named ones (by default
@@ -43,13 +44,16 @@ def learn_repository(repo: Repository, behaviours: Sequence[str] | None = None, 
     seconds and peak memory of each stage (``stages``), and per behaviour its diagnostics
     (afford.learning.diagnostics): borderline shares, error anatomy and reliability on the test
     trials; with ``curve`` (fractions of the training trials) the learning curve; with
-    ``noise_trials`` N the noise ceiling over the first N test trials.
+    ``noise_trials`` N the noise ceiling over the first N test trials. With ``mirror`` (the
+    default) every behaviour also learns from the training trials' mirror images
+    (afford.learning.symmetry), reading its twin's outcomes from the store where it was not named.
 
     Raises
     ------
     ValueError
         When the store's feature layout is not this afford's, a behaviour is unknown, or a split
-        or a behaviour's outcomes cannot be learned from (see learn_behaviours).
+        or a behaviour's outcomes cannot be learned from (see learn_behaviours); with ``mirror``,
+        when the store's scanner is not symmetric or a twin was not stored (Mirror.of).
     """
     stored, want = repo.attrs.get("feature_layout"), layout_json()
     if stored != want:
@@ -64,17 +68,31 @@ def learn_repository(repo: Repository, behaviours: Sequence[str] | None = None, 
             raise ValueError("the train and test trials overlap")
     else:
         train, test = repo.split(n_train if n_train is not None else int(round(total * 2 / 3)), n_test, seed=seed)
+    symmetry = None
+    if mirror:
+        stored = repo.behaviour_names
+        twins = [mirror_behaviour(b) for b in names]
+        absent = sorted({t for t in twins if t not in stored})
+        if absent:
+            raise ValueError(f"learning from mirror images needs the twins' outcomes, and {repo.path} stores none "
+                             f"for {', '.join(absent)}: pass --no-mirror to learn from the trials alone")
+        try:
+            symmetry = Mirror.of(dict.fromkeys([*names, *twins]), scanner=repo.attrs.get("scanner"))
+        except ValueError as e:
+            raise ValueError(f"{repo.path}: {e}; pass --no-mirror to learn from the trials alone") from None
+    read = list(symmetry.twins) if symmetry is not None else names
     stages = Stages()
     with stages("read"):
-        X, ys = repo.datasets(names, train)
+        X, ys = repo.datasets(read, train)
         Xt, yts = repo.datasets(names, test)
     t = time.perf_counter()
     models = learn_behaviours(X, ys, n_jobs=n_jobs, seed=seed, cv=cv, progress=progress, n_samples=n_samples,
-                              max_share=max_share, stages=stages, Cs=Cs, penalties=penalties)
+                              max_share=max_share, stages=stages, Cs=Cs, penalties=penalties, mirror=symmetry)
+    models = {name: models[name] for name in names}
     seconds = (time.perf_counter() - t) / len(names)  # learned together: the share of each
     results: dict[str, Any] = {"trials": total, "train": int(len(train)), "test": int(len(test)),
                                "learning_s": time.perf_counter() - t, "n_samples": n_samples,
-                               "max_share": max_share, "behaviours": {}}
+                               "max_share": max_share, "mirror": symmetry is not None, "behaviours": {}}
     with stages("test"):
         predictions = {name: models[name].predict(Xt) if len(test) else np.zeros(0, dtype=bool) for name in names}
     for name in names:
@@ -109,9 +127,9 @@ def learn_repository(repo: Repository, behaviours: Sequence[str] | None = None, 
                 if k >= len(train):
                     continue
                 try:
-                    smaller = learn_behaviours(X[:k], {n: ys[n][:k] for n in names}, n_jobs=n_jobs, seed=seed,
+                    smaller = learn_behaviours(X[:k], {n: ys[n][:k] for n in read}, n_jobs=n_jobs, seed=seed,
                                                cv=cv, n_samples=n_samples, max_share=max_share, Cs=Cs,
-                                               penalties=penalties)
+                                               penalties=penalties, mirror=symmetry)
                 except ValueError as e:  # too few of an outcome at this size: no point of the curve
                     results.setdefault("curve_skipped", []).append({"train": k, "why": str(e)})
                     continue
@@ -127,6 +145,8 @@ def learn_repository(repo: Repository, behaviours: Sequence[str] | None = None, 
     attrs = repo.attrs
     model = AffordanceModel(models, info={
         "store": str(repo.path), "train": train.tolist(), "test": test.tolist(), "seed": seed,
+        # Whether the training trials' mirror images were learned from too (afford.learning.symmetry).
+        "mirror": symmetry is not None,
         # The store's run, enough to make it again (afford explore --env ENV --trials N --seed S).
         "store_run": {"environment": attrs["trial_config"]["environment"].get("name"), "n_trials": attrs["n_trials"],
                       "run_seed": attrs["run_seed"], "afford_version": attrs.get("afford_version")},

@@ -29,6 +29,7 @@ from afford.learning.classifier import (
     svm_parts,
 )
 from afford.learning.model import BehaviourModel
+from afford.learning.symmetry import Mirror
 from afford.resources import Stages
 
 #: The SVM's C values the search tries by default, strongest regularisation first (ties go to it):
@@ -101,7 +102,7 @@ def learn_behaviours(X: npt.NDArray[Any], outcomes: Mapping[str, npt.ArrayLike],
                      taus: npt.ArrayLike | None = None, cv: int = 5, Cs: Sequence[float] = DEFAULT_CS,
                      penalties: Sequence[str] = DEFAULT_PENALTIES, n_jobs: int = 1, seed: int = 0,
                      progress: bool = False, n_samples: int | None = None, max_share: float | None = MAX_SHARE,
-                     stages: Stages | None = None) -> dict[str, BehaviourModel]:
+                     stages: Stages | None = None, mirror: Mirror | None = None) -> dict[str, BehaviourModel]:
     """Learns every behaviour whose outcomes on the trials X are given: the AffordanceClassifier
     whose (tau, C, penalty) scores best in cross-validation, as GridSearchCV over
     ``candidates(taus, Cs, penalties)`` with the same folds would choose (ties: the first, so the
@@ -127,6 +128,13 @@ def learn_behaviours(X: npt.NDArray[Any], outcomes: Mapping[str, npt.ArrayLike],
     max_share
         The largest share of the features tau may keep (default the thesis's 1.1%; None: the
         top 10% of the positively weighted ones).
+    mirror
+        Learn from each trial's mirror image too (afford.learning.symmetry): every behaviour's
+        training trials are the trials and their mirror images, labelled by its twin's outcomes;
+        a trial and its mirror image always fall in the same fold. ReliefF runs on the trials
+        alone, and a behaviour's weights are the mean of its own and its twin's mirrored. Of each
+        pair of twins the first named is learned, and the other is its mirror image
+        (Mirror.model). Every behaviour's twin must be among the outcomes.
     stages
         Where to record the seconds and peak memory of the stages ``relieff``, ``search`` and
         ``final_fit``.
@@ -159,17 +167,30 @@ def learn_behaviours(X: npt.NDArray[Any], outcomes: Mapping[str, npt.ArrayLike],
         raise ValueError(f"{', '.join(names)}: the features hold NaN or infinite values")
     for name, y in ys.items():
         _check_outcomes(y, name, n_neighbors, cv)
+    if mirror is not None:
+        missing = [mirror.twins.get(n, n) for n in names if mirror.twins.get(n) not in ys]
+        if missing:
+            raise ValueError(f"learning from mirror images needs each behaviour's twin: no outcomes for "
+                             f"{', '.join(sorted(set(missing)))}")
+        if X.shape[1] != mirror.permutation.size:
+            raise ValueError(f"learning from mirror images needs trials of {mirror.permutation.size} features (the "
+                             f"layout mirrored), got X of shape {X.shape}")
     stages = stages if stages is not None else Stages()
     Y = np.stack([ys[name] for name in names])
     rarest = names[int(np.argmin([min(y.sum(), (~y).sum()) for y in Y]))]
     folds = list(StratifiedKFold(n_splits=cv, shuffle=True, random_state=seed).split(X, ys[rarest]))
     # A behaviour left without one outcome in some fold's training part is learned on folds of its own.
+    # (With mirror images, a behaviour and its twin together.)
     alone = [n for n in names if any(len(np.unique(ys[n][train])) < 2 for train, _ in folds)]
+    if mirror is not None:
+        alone = [n for n in names if n in alone or mirror.twins[n] in alone]
     shared = [n for n in names if n not in alone]
     models: dict[str, BehaviourModel] = {}
     for name in alone:
-        models.update(learn_behaviours(X, {name: ys[name]}, n_neighbors, taus, cv, Cs, penalties, n_jobs, seed,
-                                       progress, n_samples, max_share, stages))
+        if name not in models:
+            group = [name] if mirror is None else list(dict.fromkeys([name, mirror.twins[name]]))
+            models.update(learn_behaviours(X, {n: ys[n] for n in group}, n_neighbors, taus, cv, Cs, penalties,
+                                           n_jobs, seed, progress, n_samples, max_share, stages, mirror))
     if not shared:
         return {name: models[name] for name in names}
     Y = np.stack([ys[name] for name in shared])
@@ -178,6 +199,21 @@ def learn_behaviours(X: npt.NDArray[Any], outcomes: Mapping[str, npt.ArrayLike],
         weights, fold_weights = _relieff_with_progress(
             X, Y, [np.sort(train) for train, _ in folds], n_neighbors, n_samples, seed, n_jobs,
             progress, f"ReliefF: {X.shape[0]} trials and {cv} folds, {len(shared)} behaviours")
+    n = X.shape[0]
+    if mirror is not None:
+        # Weights from the trials and their mirror images; the search learns one of each pair of
+        # twins, on both, a trial and its mirror image in the same fold.
+        def symmetric(w: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
+            return np.stack([mirror.weights(dict(zip(shared, w, strict=True)), name) for name in shared])
+
+        weights, fold_weights = symmetric(weights), [symmetric(w) for w in fold_weights]
+        learned = mirror.leaders(shared)
+        rows = [shared.index(name) for name in learned]
+        weights, fold_weights = weights[rows], [w[rows] for w in fold_weights]
+        Y = np.stack([np.concatenate([ys[name], ys[mirror.twins[name]]]) for name in learned])
+        folds = [(np.concatenate([tr, tr + n]), np.concatenate([te, te + n])) for tr, te in folds]
+    else:
+        learned = shared
     max_features = None if max_share is None else max(1, int(max_share * X.shape[1]))
     tau_grids = [np.unique(np.asarray(taus if taus is not None else default_taus(w, max_features=max_features),
                                       dtype=np.float64))[::-1] for w in weights]  # descending: fewest features first
@@ -190,16 +226,16 @@ def learn_behaviours(X: npt.NDArray[Any], outcomes: Mapping[str, npt.ArrayLike],
     # Every (behaviour, fold) with all its candidates' fits, on n_jobs processes; each task
     # carries only the columns its largest feature set needs.
     with stages("search"):
-        keeps = [[kept(fold_weights[f][b], tau) for tau in tau_grids[b]] for b in range(len(shared))
+        keeps = [[kept(fold_weights[f][b], tau) for tau in tau_grids[b]] for b in range(len(learned))
                  for f in range(cv)]
         columns = [np.unique(np.concatenate(k)) for k in keeps]
-        tasks = [(b, f) for b in range(len(shared)) for f in range(cv)]
+        tasks = [(b, f) for b in range(len(learned)) for f in range(cv)]
         n_fits = sum(len(grids[b]) for b, _ in tasks)
         bar = tqdm(total=len(tasks), desc=f"search: {n_fits} SVM fits for tau, C and penalty", unit="fold",
                    disable=not progress, leave=False)
         results = []
         for r in parallel_fits(n_jobs, len(tasks), return_as="generator")(
-                delayed(_fold_scores)(X[:, columns[i]], Y[b], folds[f][0], folds[f][1],
+                delayed(_fold_scores)(_columns(X, columns[i], mirror), Y[b], folds[f][0], folds[f][1],
                                       [np.searchsorted(columns[i], k) for k in keeps[i]], grids[b], keep_of[b],
                                       seed)
                 for i, (b, f) in enumerate(tasks)):
@@ -208,21 +244,21 @@ def learn_behaviours(X: npt.NDArray[Any], outcomes: Mapping[str, npt.ArrayLike],
         bar.close()
     scores = [np.zeros((cv, len(g))) for g in grids]
     sizes = [np.zeros((cv, len(g))) for g in grids]
-    held_out = [np.zeros((len(g), X.shape[0])) for g in grids]  # every candidate's held-out decisions
+    held_out = [np.zeros((len(g), Y.shape[1])) for g in grids]  # every candidate's held-out decisions
     for i, (b, f) in enumerate(tasks):
         scores[b][f], held_out[b][:, folds[f][1]] = results[i]
         sizes[b][f] = [keeps[i][k].size for k in keep_of[b]]
     chosen = []
-    for b in range(len(shared)):
+    for b in range(len(learned)):
         mean = np.mean(scores[b], axis=0)
         best = int(np.argmax(mean))  # the first best, as GridSearchCV's
         c = grids[b][best]
         chosen.append((c, kept(weights[b], c["tau"]), platt_scaling(held_out[b][best], Y[b])))
     with stages("final_fit"):
         finals = parallel_fits(n_jobs, len(chosen))(
-            delayed(_final_fit)(X[:, relevant], Y[b], c["C"], c["penalty"], seed)
+            delayed(_final_fit)(_columns(X, relevant, mirror), Y[b], c["C"], c["penalty"], seed)
             for b, (c, relevant, _) in enumerate(chosen))
-    for b, name in enumerate(shared):
+    for b, name in enumerate(learned):
         c, relevant, calibration = chosen[b]
         mean, scale, coef, intercept = svm_parts(finals[b])
         models[name] = BehaviourModel(
@@ -232,7 +268,17 @@ def learn_behaviours(X: npt.NDArray[Any], outcomes: Mapping[str, npt.ArrayLike],
             calibration=calibration,
             cv_curve=[{**g, "n_relevant": float(s), "cv_accuracy": float(a)}
                       for g, s, a in zip(grids[b], sizes[b].mean(axis=0), scores[b].mean(axis=0), strict=True)])
+        if mirror is not None and mirror.twins[name] != name:
+            models[mirror.twins[name]] = mirror.model(models[name])
     return {name: models[name] for name in names}
+
+
+def _columns(X: npt.NDArray[Any], columns: npt.NDArray[np.intp], mirror: Mirror | None) -> npt.NDArray[Any]:
+    """The columns of the trials' features, and with a mirror under them the same columns of the
+    trials' mirror images (2n rows)."""
+    if mirror is None:
+        return np.asarray(X[:, columns])
+    return np.concatenate([X[:, columns], mirror.features(X, columns)])
 
 
 def _relieff_with_progress(X: npt.NDArray[Any], Y: npt.NDArray[Any],
