@@ -201,7 +201,7 @@ def _learn(args: argparse.Namespace) -> int:
                                           noise_trials=args.noise_trials, mirror=not args.no_mirror)
     except KeyError as e:
         raise ValueError(str(e).strip("'\"")) from e
-    model.info["command"] = " ".join(["afford", *args.argv])
+    model.info["command"] = results["command"] = " ".join(["afford", *args.argv])
     out = write_report(model, results, args.out)
     print(f"{'behaviour':20s} {'test acc':>9s} {'majority':>9s} {'tau':>8s} {'SVM':>10s} {'relevant':>9s}")
     for name, r in results["behaviours"].items():

@@ -61,7 +61,8 @@ def _shipped(root: Path) -> Any:
 def _learning(root: Path) -> str:
     from afford.learning.runner import learning_table
 
-    return learning_table(_shipped(root))
+    alone = root / "docs" / "results" / "learn-no-mirror.json"
+    return learning_table(_shipped(root), json.loads(alone.read_text()) if alone.exists() else None)
 
 
 def _economy(root: Path) -> str:

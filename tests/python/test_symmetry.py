@@ -154,3 +154,18 @@ def test_mirroring_refuses_what_is_not_symmetric() -> None:
         learn_behaviours(X, {"turn-left": ys["turn-left"]}, cv=3, mirror=Mirror.of(ys))
     with pytest.raises(ValueError, match="trials of 35100 features.*\\(40, 100\\)"):
         learn_behaviours(X[:, :100], ys, cv=3, mirror=Mirror.of(ys))
+
+
+def test_the_learning_table_sets_beside_the_model_only_the_same_split_learned_from_the_trials_alone() -> None:
+    from afford.learning import AffordanceModel
+    from afford.learning.runner import learning_table
+
+    model = AffordanceModel.load("complex")
+    r = model.info["results"]
+    alone = {"mirror": False, "train": r["train"], "test": r["test"], "command": "afford learn --no-mirror",
+             "behaviours": {n: {"test_accuracy": 0.5} for n in r["behaviours"]}}
+    table = learning_table(model, alone)
+    assert table.splitlines()[0].count("|") == 10 and "| 50.0% |" in table and "mean 50.0%" in table
+    for wrong in ({"mirror": True}, {"train": r["train"] + 1}):
+        with pytest.raises(ValueError, match="same split without mirror images"):
+            learning_table(model, {**alone, **wrong})

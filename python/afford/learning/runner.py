@@ -283,29 +283,41 @@ def diagnostics_table(model: AffordanceModel) -> str:
     return "\n".join(lines)
 
 
-def learning_table(model: AffordanceModel) -> str:
+def learning_table(model: AffordanceModel, alone: dict[str, Any] | None = None) -> str:
     """The README's learning table: each behaviour's held-out accuracy beside the majority class,
     its tau, SVM and relevant features beside Table 6.2, from the results a model keeps (those of
-    learn_repository), and where the store came from."""
+    learn_repository), and where the store came from. ``alone``: the results (afford learn
+    --json) of learning from the same split without mirror images, shown beside."""
     info = model.info
     r = info.get("results")
     if not r:
         raise ValueError("the model keeps no learning results (learned before they were kept): relearn it")
+    if alone is not None and (alone.get("mirror") or alone["train"] != r["train"] or alone["test"] != r["test"]):
+        raise ValueError("the results beside the model must be learned from the same split without mirror images")
     run = info.get("store_run", {})
-    lines = ["| behaviour | held-out accuracy | majority baseline | τ | SVM | relevant features (thesis Table 6.2) | "
-             "share | distance / φ / θ |", "| --- | --- | --- | --- | --- | --- | --- | --- |"]
+    mirrored = bool(info.get("mirror"))
+    side = ["from the trials alone"] if alone is not None else []
+    lines = ["| " + " | ".join(["behaviour", "held-out accuracy", *side, "majority baseline", "τ", "SVM",
+                                "relevant features (thesis Table 6.2)", "share", "distance / φ / θ"]) + " |",
+             "| " + " | ".join(["---"] * (8 + len(side))) + " |"]
     for name, b in r["behaviours"].items():
         k = b["relevant_kinds"]
-        lines.append(f"| {name} | {b['test_accuracy']:.1%} | {b['majority_baseline']:.1%} | {b['tau']:.3g} | "
-                     f"{b['penalty'].upper()}, C = {b['C']:g} | {b['n_relevant']} "
-                     f"({thesis.TABLE_6_2.get(name, (None, '-'))[1]}) | {b['share_of_features']:.2%} | "
-                     f"{k['distance']} / {k['phi']} / {k['theta']} |")
+        beside = [f"{alone['behaviours'][name]['test_accuracy']:.1%}"] if alone is not None else []
+        lines.append("| " + " | ".join([
+            name, f"{b['test_accuracy']:.1%}", *beside, f"{b['majority_baseline']:.1%}", f"{b['tau']:.3g}",
+            f"{b['penalty'].upper()}, C = {b['C']:g}",
+            f"{b['n_relevant']} ({thesis.TABLE_6_2.get(name, (None, '-'))[1]})", f"{b['share_of_features']:.2%}",
+            f"{k['distance']} / {k['phi']} / {k['theta']}"]) + " |")
     accs = [b["test_accuracy"] for b in r["behaviours"].values()]
     made = (f"`afford explore --env {run.get('environment')} --trials {run.get('n_trials')} --seed "
             f"{run.get('run_seed')} --out {info.get('store')}`")
+    how = "from the trials and their mirror images" if mirrored else "from the trials alone"
     lines += ["", f"*{r['train']:,} training and {r['test']:,} held-out trials of the {run.get('n_trials', 0):,}-trial "
-              f"store {made}; mean held-out accuracy {np.mean(accs):.1%} (thesis: ~{thesis.ACCURACY:.0%}); "
-              f"learned by `{info.get('command', 'afford learn')}`.*"]
+              f"store {made}, learned {how}; mean held-out accuracy {np.mean(accs):.1%} (thesis: "
+              f"~{thesis.ACCURACY:.0%}); learned by `{info.get('command', 'afford learn')}`."
+              + (f" From the trials alone (`{alone.get('command', 'afford learn --no-mirror')}`): mean "
+                 f"{np.mean([b['test_accuracy'] for b in alone['behaviours'].values()]):.1%}." if alone is not None
+                 else "") + "*"]
     return "\n".join(lines)
 
 

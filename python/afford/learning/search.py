@@ -34,7 +34,7 @@ from afford.resources import Stages
 
 #: The SVM's C values the search tries by default, strongest regularisation first (ties go to it):
 #: C = 1 on standardised features over-fits the sharp turns (100% training accuracy).
-DEFAULT_CS = (0.01, 0.03, 0.1)
+DEFAULT_CS = (0.003, 0.01, 0.03, 0.1)
 DEFAULT_PENALTIES = ("l2",)
 
 
