@@ -288,3 +288,21 @@ def test_tau_never_keeps_more_than_the_thesis_share() -> None:
     taus = default_taus(w, max_features=cap)
     assert int(np.sum(w >= taus.min())) == cap == 386
     assert int(np.sum(w >= default_taus(w).min())) == D // 10  # uncapped: the top 10% of the positive
+
+
+def test_the_search_scores_the_first_search_trials_and_the_model_learns_from_all() -> None:
+    """search_trials = m: the cross-validation is that of the first m trials alone (same folds,
+    same scores), while ReliefF's weights and the final SVM are those of every trial."""
+    X, y = synthetic(150, 9)
+    X = X[:, :3000].copy()
+    taus = np.array([0.02, 0.05, 0.1])
+    capped = learn_behaviour(X, y, "move-forward", cv=3, taus=taus, search_trials=90)
+    first = learn_behaviour(X[:90], y[:90], "move-forward", cv=3, taus=taus, search_trials=None)
+    every = learn_behaviour(X, y, "move-forward", cv=3, taus=taus, search_trials=None)
+    assert [c["cv_accuracy"] for c in capped.cv_curve] == pytest.approx([c["cv_accuracy"] for c in first.cv_curve],
+                                                                         abs=1e-12)
+    np.testing.assert_array_equal(capped.weights, every.weights)
+    same = next(c for c in every.cv_curve if c["tau"] == capped.tau and c["C"] == capped.C)
+    assert same is not None and capped.relevant.tolist() == np.flatnonzero(every.weights >= capped.tau).tolist()
+    with pytest.raises(ValueError, match="at least 6 trials for 3 folds"):
+        learn_behaviour(X, y, "move-forward", cv=3, search_trials=4)

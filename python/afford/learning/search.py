@@ -36,6 +36,11 @@ from afford.resources import Stages
 #: C = 1 on standardised features over-fits the sharp turns (100% training accuracy).
 DEFAULT_CS = (0.003, 0.01, 0.03, 0.1)
 DEFAULT_PENALTIES = ("l2",)
+#: The cross-validation that chooses tau, C and the penalty scores them on at most this many of the
+#: training trials (the first ones; trials are independent draws). Its cost grows faster than the
+#: trials (the SVM fits), while ReliefF's weights and the final SVM, which use every trial, are
+#: where more trials pay (bench learn: 8,000 trials with mirror images, this against all of them).
+SEARCH_TRIALS = 4000
 
 
 def candidates(taus: npt.ArrayLike, Cs: Sequence[float], penalties: Sequence[str]) -> list[dict[str, Any]]:
@@ -91,18 +96,21 @@ def parallel_fits(n_jobs: int, tasks: int, return_as: str = "list") -> Any:
 def learn_behaviour(X: npt.NDArray[Any], y: npt.NDArray[Any], behaviour: str, n_neighbors: int = 10,
                     taus: npt.ArrayLike | None = None, cv: int = 5, Cs: Sequence[float] = DEFAULT_CS,
                     penalties: Sequence[str] = DEFAULT_PENALTIES, n_jobs: int = 1, seed: int = 0,
-                    n_samples: int | None = None, max_share: float | None = MAX_SHARE) -> BehaviourModel:
+                    n_samples: int | None = None, max_share: float | None = MAX_SHARE,
+                    search_trials: int | None = SEARCH_TRIALS) -> BehaviourModel:
     """Learns one behaviour from (X, y): ReliefF, tau, C and penalty by cross-validation, the
     final SVM and its calibration. Raises as learn_behaviours."""
     return learn_behaviours(X, {behaviour: y}, n_neighbors=n_neighbors, taus=taus, cv=cv, Cs=Cs, penalties=penalties,
-                            n_jobs=n_jobs, seed=seed, n_samples=n_samples, max_share=max_share)[behaviour]
+                            n_jobs=n_jobs, seed=seed, n_samples=n_samples, max_share=max_share,
+                            search_trials=search_trials)[behaviour]
 
 
 def learn_behaviours(X: npt.NDArray[Any], outcomes: Mapping[str, npt.ArrayLike], n_neighbors: int = 10,
                      taus: npt.ArrayLike | None = None, cv: int = 5, Cs: Sequence[float] = DEFAULT_CS,
                      penalties: Sequence[str] = DEFAULT_PENALTIES, n_jobs: int = 1, seed: int = 0,
                      progress: bool = False, n_samples: int | None = None, max_share: float | None = MAX_SHARE,
-                     stages: Stages | None = None, mirror: Mirror | None = None) -> dict[str, BehaviourModel]:
+                     stages: Stages | None = None, mirror: Mirror | None = None,
+                     search_trials: int | None = SEARCH_TRIALS) -> dict[str, BehaviourModel]:
     """Learns every behaviour whose outcomes on the trials X are given: the AffordanceClassifier
     whose (tau, C, penalty) scores best in cross-validation, as GridSearchCV over
     ``candidates(taus, Cs, penalties)`` with the same folds would choose (ties: the first, so the
@@ -135,6 +143,9 @@ def learn_behaviours(X: npt.NDArray[Any], outcomes: Mapping[str, npt.ArrayLike],
         alone, and a behaviour's weights are the mean of its own and its twin's mirrored. Of each
         pair of twins the first named is learned, and the other is its mirror image
         (Mirror.model). Every behaviour's twin must be among the outcomes.
+    search_trials
+        The cross-validation runs on the first search_trials trials (None: all of them); ReliefF's
+        weights on all trials and the final SVM use every one.
     stages
         Where to record the seconds and peak memory of the stages ``relieff``, ``search`` and
         ``final_fit``.
@@ -178,7 +189,14 @@ def learn_behaviours(X: npt.NDArray[Any], outcomes: Mapping[str, npt.ArrayLike],
     stages = stages if stages is not None else Stages()
     Y = np.stack([ys[name] for name in names])
     rarest = names[int(np.argmin([min(y.sum(), (~y).sum()) for y in Y]))]
-    folds = list(StratifiedKFold(n_splits=cv, shuffle=True, random_state=seed).split(X, ys[rarest]))
+    scored = X.shape[0] if search_trials is None else min(X.shape[0], int(search_trials))
+    if scored < 2 * cv:
+        raise ValueError(f"search_trials must leave at least {2 * cv} trials for {cv} folds, got {search_trials}")
+    need = max(n_neighbors + 1, cv)
+    if any(min(y[:scored].sum(), (~y[:scored]).sum()) < need for y in ys.values()):
+        scored = X.shape[0]  # too few of an outcome among the first ones: the search scores every trial
+    folds = list(StratifiedKFold(n_splits=cv, shuffle=True, random_state=seed).split(np.zeros(scored),
+                                                                                     ys[rarest][:scored]))
     # A behaviour left without one outcome in some fold's training part is learned on folds of its own.
     # (With mirror images, a behaviour and its twin together.)
     alone = [n for n in names if any(len(np.unique(ys[n][train])) < 2 for train, _ in folds)]
@@ -190,7 +208,8 @@ def learn_behaviours(X: npt.NDArray[Any], outcomes: Mapping[str, npt.ArrayLike],
         if name not in models:
             group = [name] if mirror is None else list(dict.fromkeys([name, mirror.twins[name]]))
             models.update(learn_behaviours(X, {n: ys[n] for n in group}, n_neighbors, taus, cv, Cs, penalties,
-                                           n_jobs, seed, progress, n_samples, max_share, stages, mirror))
+                                           n_jobs, seed, progress, n_samples, max_share, stages, mirror,
+                                           search_trials))
     if not shared:
         return {name: models[name] for name in names}
     Y = np.stack([ys[name] for name in shared])
@@ -242,6 +261,7 @@ def learn_behaviours(X: npt.NDArray[Any], outcomes: Mapping[str, npt.ArrayLike],
             results.append(r)
             bar.update(1)
         bar.close()
+    rows_scored = np.sort(np.concatenate([test for _, test in folds]))  # every fold's held-out rows
     scores = [np.zeros((cv, len(g))) for g in grids]
     sizes = [np.zeros((cv, len(g))) for g in grids]
     held_out = [np.zeros((len(g), Y.shape[1])) for g in grids]  # every candidate's held-out decisions
@@ -253,7 +273,8 @@ def learn_behaviours(X: npt.NDArray[Any], outcomes: Mapping[str, npt.ArrayLike],
         mean = np.mean(scores[b], axis=0)
         best = int(np.argmax(mean))  # the first best, as GridSearchCV's
         c = grids[b][best]
-        chosen.append((c, kept(weights[b], c["tau"]), platt_scaling(held_out[b][best], Y[b])))
+        chosen.append((c, kept(weights[b], c["tau"]), platt_scaling(held_out[b][best][rows_scored],
+                                                                   Y[b][rows_scored])))
     with stages("final_fit"):
         finals = parallel_fits(n_jobs, len(chosen))(
             delayed(_final_fit)(_columns(X, relevant, mirror), Y[b], c["C"], c["penalty"], seed)
