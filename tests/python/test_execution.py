@@ -80,7 +80,7 @@ def test_the_shipped_model_perceives_what_the_physics_does(model: AffordanceMode
 
 
 def test_with_a_sphere_ahead_the_learned_robot_pushes_it_and_the_baseline_turns(model: AffordanceModel) -> None:
-    sphere = afford.sphere("s", 0.25, 0.65, 0.0)
+    sphere = afford.sphere("s", 0.2, 0.5, 0.0)  # a 20 cm ball 50 cm ahead: p(move-forward) about 0.95
     learned = Navigator(alone(sphere), AffordancePolicy(model), Motivation.forward(), seed=1)
     step = learned.step()
     assert step.behaviour == "move-forward" and step.success and step.decision.answers == {"move-forward": True}

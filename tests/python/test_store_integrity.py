@@ -147,7 +147,7 @@ def test_verify_command_says_sound_or_lists_the_damage(clean: Path, tmp_path: Pa
     assert "chunk 2 (trials 8 .. 11, file features/c/2/0, missing)" in out[0] and "1 problem;" in out[-1]
     assert json.loads((tmp_path / "v.json").read_text())["sound"] is False
     # afford learn refuses it in one line, naming the chunk.
-    assert main(["learn", str(store), "--out", str(tmp_path / "m"), "--quiet"]) == 2
+    assert main(["learn", str(store), "--out", str(tmp_path / "m"), "--quiet", "--no-mirror"]) == 2
     assert "array 'features', chunk 2" in capsys.readouterr().err
 
 

@@ -3,15 +3,18 @@
 * ``relieff``: ReliefF as a scikit-learn selector, and its weights for many labelings and folds;
 * ``classifier``: :class:`AffordanceClassifier`, one behaviour's learner as a scikit-learn classifier;
 * ``search``: learn_behaviours, every behaviour's classifier chosen by cross-validation, fast;
+* ``symmetry``: the robot's left-right symmetry, each trial's mirror image as experience (:class:`Mirror`);
 * ``model``: :class:`AffordanceModel`, every behaviour's learned perception, and its file format;
 * ``perception``: what a model perceives, and perceiving only that;
-* ``report``: learning from an exploration store, and its report.
+* ``diagnostics``: why the accuracy is what it is (borderline outcomes, error anatomy, reliability);
+* ``runner``: learning from an exploration store (afford learn), and its report.
 """
 
 from afford.learning.classifier import AffordanceClassifier
 from afford.learning.model import AffordanceModel, BehaviourModel
 from afford.learning.relieff import ReliefF, relieff_folds, relieff_many
 from afford.learning.search import learn_behaviour, learn_behaviours
+from afford.learning.symmetry import Mirror
 
-__all__ = ["AffordanceClassifier", "AffordanceModel", "BehaviourModel", "ReliefF", "learn_behaviour",
+__all__ = ["AffordanceClassifier", "AffordanceModel", "BehaviourModel", "Mirror", "ReliefF", "learn_behaviour",
            "learn_behaviours", "relieff_folds", "relieff_many"]

@@ -6,7 +6,9 @@ What makes it fast sits here, behind that choice: the behaviours share their fol
 distance pass serves all the trials, every fold and every behaviour (relieff_folds, no fold's
 features copied), each fold's SVM fits for every candidate run together on worker processes with
 only the columns they need, and the held-out decisions those fits make calibrate the chosen
-model's probabilities (Platt scaling), so calibration costs no fit of its own.
+model's probabilities (Platt scaling), so calibration costs no fit of its own. The candidates are
+scored on at most SEARCH_TRIALS of the trials, and with a Mirror each pair of twins is learned
+once, from the trials and their mirror images.
 """
 
 from __future__ import annotations
