@@ -211,6 +211,8 @@ def _learn(args: argparse.Namespace) -> int:
         print(f"{name:20s} {acc:>9s} {base:>9s} {r['tau']:8.4g} {svm:>10s} {r['n_relevant']:9d}")
     print("stages: " + ", ".join(f"{k} {r['seconds']:.1f} s" for k, r in results["stages"].items())
           + f"; peak memory {results['peak_rss_mb']:,.0f} MB")
+    print("learned from the trials and their mirror images (--no-mirror: from the trials alone)" if results["mirror"]
+          else "learned from the trials alone, without their mirror images")
     print(f"model, report and figure written to {out}")
     if args.json:
         _write_json(args.json, results)

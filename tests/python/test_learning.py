@@ -189,6 +189,7 @@ def test_learn_command_on_an_exploration_store(tmp_path: Path, capsys) -> None: 
     assert results["comparison_train"] == 44
     assert r["test_accuracy"] >= r["majority_baseline"]
     assert results["mirror"] is True  # move-forward is its own twin: it learned from mirror images too
+    assert "learned from the trials and their mirror images" in capsys.readouterr().out
     comparison = json.loads(out_json.read_text())["svm_comparison"]["move-forward"]
     assert len(comparison) == 5 and all(0 <= c["test_accuracy"] <= 1 for c in comparison.values())
     assert comparison["LinearSVC, all features (no selection)"]["features"] == 35100
@@ -224,6 +225,7 @@ def test_learn_command_on_an_exploration_store(tmp_path: Path, capsys) -> None: 
                  "--no-mirror", "--no-compare", "--curve", "none", "--noise-trials", "0",
                  "--json", str(out_json)]) == 0
     assert json.loads(out_json.read_text())["mirror"] is False
+    assert "learned from the trials alone, without their mirror images" in capsys.readouterr().out
     assert AffordanceModel.load(tmp_path / "m5" / "model").info["mirror"] is False
     assert model.info["mirror"] is True
     # Learning from mirror images needs the twin's outcomes: turn-left's are stored, turn-right's not.
