@@ -71,12 +71,17 @@ def _final_fit(A: npt.NDArray[Any], y: npt.NDArray[np.bool_], C: float, penalty:
     return linear_svm(C, penalty, seed=seed).fit(A, y)
 
 
+def _outcomes_needed(n_neighbors: int, cv: int) -> int:
+    """The fewest trials of each outcome ReliefF's k neighbours and the folds need."""
+    return max(n_neighbors + 1, cv)
+
+
 def _check_outcomes(y: npt.NDArray[np.bool_], behaviour: str, n_neighbors: int, cv: int) -> None:
     counts = np.bincount(y.astype(int), minlength=2)
     if counts.min() == 0:
         raise ValueError(f"{behaviour}: every training trial {'succeeded' if y.all() else 'failed'}; "
                          "learning needs both outcomes")
-    need = max(n_neighbors + 1, cv)
+    need = _outcomes_needed(n_neighbors, cv)
     if counts.min() < need:
         raise ValueError(f"{behaviour}: only {counts.min()} training trials "
                          f"{'succeeded' if counts[1] < counts[0] else 'failed'}; n_neighbors = {n_neighbors} "
@@ -194,7 +199,7 @@ def learn_behaviours(X: npt.NDArray[Any], outcomes: Mapping[str, npt.ArrayLike],
     scored = X.shape[0] if search_trials is None else min(X.shape[0], int(search_trials))
     if scored < 2 * cv:
         raise ValueError(f"search_trials must leave at least {2 * cv} trials for {cv} folds, got {search_trials}")
-    need = max(n_neighbors + 1, cv)
+    need = _outcomes_needed(n_neighbors, cv)
     if any(min(y[:scored].sum(), (~y[:scored]).sum()) < need for y in ys.values()):
         scored = X.shape[0]  # too few of an outcome among the first ones: the search scores every trial
     folds = list(StratifiedKFold(n_splits=cv, shuffle=True, random_state=seed).split(np.zeros(scored),
@@ -225,7 +230,8 @@ def learn_behaviours(X: npt.NDArray[Any], outcomes: Mapping[str, npt.ArrayLike],
         # Weights from the trials and their mirror images; the search learns one of each pair of
         # twins, on both, a trial and its mirror image in the same fold.
         def symmetric(w: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
-            return np.stack([mirror.weights(dict(zip(shared, w, strict=True)), name) for name in shared])
+            by_name = dict(zip(shared, w, strict=True))
+            return np.stack([mirror.weights(by_name, name) for name in shared])
 
         weights, fold_weights = symmetric(weights), [symmetric(w) for w in fold_weights]
         learned = mirror.leaders(shared)
