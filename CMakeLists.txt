@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.18)
-project(afford VERSION 0.1.0 LANGUAGES CXX)
+project(afford VERSION 0.2.0 LANGUAGES CXX)
 
 # What to build. The wheel build (scikit-build-core) turns the Python module on and
 # the C++ tests off; the test command builds the core and tests under sanitizers.

@@ -153,6 +153,8 @@ void BindRobot(py::module_& m) {
                      "the leading steps whose free-space sweep is out of every object's reach are taken from the "
                      "free-space run; all of them (nothing simulated, the world left as it was) when it is all clear")
       .def_readwrite("clearance", &Shortcuts::clearance, "m, kept around the sweep")
+      .def_readwrite("settle_steps", &Shortcuts::settle_steps,
+                     "control steps simulated before the robot's first touch, for the objects to settle")
       .def_readwrite("sleep_objects", &Shortcuts::sleep_objects, "objects at rest sleep until touched")
       .def_readwrite("stop_when_stalled", &Shortcuts::stop_when_stalled,
                      "end once the robot, touching an object, has stood still for stall_steps control steps")

@@ -435,13 +435,16 @@ Eigen::Vector3d carried_pose(const Eigen::Vector3d& q, const Eigen::Vector3d& fr
 void set_state(dBodyID body, const Robot::BodyState& s) {
   dBodySetPosition(body, s.position.x(), s.position.y(), s.position.z());
   const dQuaternion q = {s.orientation.w(), s.orientation.x(), s.orientation.y(), s.orientation.z()};
-  dBodySetQuaternion(body, q);
+  set_body_quaternion(body, q);
   dBodySetLinearVel(body, s.linear.x(), s.linear.y(), s.linear.z());
   dBodySetAngularVel(body, s.angular.x(), s.angular.y(), s.angular.z());
 }
 }  // namespace
 
 Robot::BodyState Robot::from_calibration(const BodyState& s, const Pose& start) const {
+  // From the calibration's own start (the origin, facing +x) the state is the calibration's bit for
+  // bit, so that a fast-forward there continues exactly as the full simulation would.
+  if (start.position.x() == 0 && start.position.y() == 0 && start.yaw() == 0) return s;
   const Eigen::Quaterniond turn(Eigen::AngleAxisd(start.yaw(), Eigen::Vector3d::UnitZ()));
   const Eigen::Vector3d shift(start.position.x(), start.position.y(), 0.0);  // both starts on the ground
   return {shift + turn * s.position, turn * s.linear, turn * s.angular, (turn * s.orientation).normalized()};
@@ -497,6 +500,9 @@ Outcome Robot::run(const Behaviour& b, const Shortcuts& shortcuts, int first_ste
           reach_per_step, std::hypot(free_path[k].x() - free_path[k - 1].x(), free_path[k].y() - free_path[k - 1].y()));
     reach_per_step *= shortcuts.reach_margin;
   }
+  // The behaviour's substeps are numbered from its start, fast-forwarded ones included, so the solver
+  // draws what the free-space run and the full simulation draw at the same substep.
+  world_.set_solver_step(static_cast<std::uint64_t>(first_step) * world_.physics().substeps);
   if (shortcuts.sleep_objects) world_.sleep_objects_at_rest();
   try {
     for (int k = first_step; k < b.steps; ++k) {
@@ -615,7 +621,13 @@ const Robot::Calibration& Robot::calibration(const Behaviour& b) {
   empty.robot = RobotStart{};
   World free(empty, description_);
   Calibration c;
+  const std::vector<dBodyID>& bodies = free.robot().bodies_;
+  free.set_substep_observer([&] {
+    c.substates.emplace_back();
+    for (dBodyID body : bodies) c.substates.back().push_back(state_of(body));
+  });
   c.outcome = free.robot().run(b, {}, 0, &c.states);
+  free.set_substep_observer({});
   c.outcome.success = true;  // free space meets the criterion it defines (success_fraction <= 1)
   std::lock_guard<std::mutex> lock(g_calibration_mutex);
   return g_calibrations.emplace(key, std::move(c)).first->second;
@@ -641,7 +653,7 @@ Outcome Robot::free_space_from_here(const Behaviour& b) {
   return free;
 }
 
-int Robot::clear_steps(const Behaviour& b, double clearance) {
+bool Robot::free_space_applies(const Behaviour& b) {
   // The free-space run applies only from rest at the start it was calibrated from.
   const std::vector<BodyState>& initial = calibration(b).states.front();
   const Pose here = pose();
@@ -649,10 +661,35 @@ int Robot::clear_steps(const Behaviour& b, double clearance) {
     const BodyState expected = from_calibration(initial[i], here), now = state_of(bodies_[i]);
     if ((expected.position - now.position).norm() > 1e-9 || now.linear.norm() > 1e-9 || now.angular.norm() > 1e-9 ||
         expected.orientation.angularDistance(now.orientation) > 1e-9)
-      return 0;
+      return false;
   }
   for (const ObjectInfo& obj : world_.objects())
-    if (obj.velocity.linear.norm() > 1e-9 || obj.velocity.angular.norm() > 1e-9) return 0;  // it moves anyway
+    if (obj.velocity.linear.norm() > 1e-9 || obj.velocity.angular.norm() > 1e-9) return false;  // it moves anyway
+  return true;
+}
+
+int Robot::first_touching_step(const Behaviour& b, int from) {
+  const Calibration& cal = calibration(b);
+  const int per = world_.physics().substeps;
+  const Pose start = pose();
+  const Snapshot now = snapshot();
+  int k = std::max(0, from);
+  for (; k < b.steps; ++k) {
+    bool touched = false;
+    // The contact test of substep j sees the state that substep j - 1 ended in.
+    for (int j = 0; j < per && !touched; ++j) {
+      const std::vector<BodyState>& s = j == 0 ? cal.states[k] : cal.substates[static_cast<size_t>(k * per + j - 1)];
+      for (size_t i = 0; i < bodies_.size(); ++i) set_state(bodies_[i], from_calibration(s[i], start));
+      touched = world_.robot_touches_objects();
+    }
+    if (touched) break;
+  }
+  restore(now);
+  return k;
+}
+
+int Robot::clear_steps(const Behaviour& b, double clearance) {
+  if (!free_space_applies(b)) return 0;
   const Outcome free = free_space_from_here(b);
   const Eigen::Vector3d size = description_.extent();
   const SweptFootprint sweep(size.x(), size.y(), free.path);
@@ -713,7 +750,14 @@ void Robot::set_success_fraction(double fraction) {
 Outcome Robot::perform(const Behaviour& b, const Shortcuts& shortcuts, bool record) {
   WorldEntry entry(world_);                 // the whole behaviour, not just each step, belongs to this thread
   const SuccessCriterion c = criterion(b);  // calibrated in a world of its own, before this one moves
-  const int skip = shortcuts.skip_clear_steps ? clear_steps(b, shortcuts.clearance) : 0;
+  // The swept footprint's margin rules out most steps cheaply; the contact tests of the free-space
+  // run's substeps then find the first step at which the robot touches something, and the simulation
+  // takes over settle_steps before it.
+  int skip = shortcuts.skip_clear_steps ? clear_steps(b, shortcuts.clearance) : 0;
+  if (shortcuts.skip_clear_steps && skip < b.steps && free_space_applies(b)) {
+    const int touch = first_touching_step(b, skip);
+    skip = touch >= b.steps ? b.steps : std::max(skip, touch - std::max(0, shortcuts.settle_steps));
+  }
   if (skip >= b.steps && b.steps > 0) {
     Outcome o = free_space_from_here(b);
     o.success = c.met(o.longitudinal, o.lateral);

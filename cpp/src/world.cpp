@@ -7,14 +7,15 @@
 #include <stdexcept>
 
 #include "afford/error.hpp"
+#include "afford/random.hpp"
 #include "afford/robot.hpp"
 
 namespace afford {
 namespace {
 
-// ODE's quick-step solver reorders constraints with one process-wide generator. Each World keeps
-// its own generator state and swaps it in around its solver call, under this lock, so that worlds
-// stepping in the same process (or thread pool) stay bit-deterministic.
+// ODE's quick-step solver reorders constraints with one process-wide generator. Each World seeds it
+// around its solver calls, under this lock, so that worlds stepping in the same process (or thread
+// pool) stay bit-deterministic.
 std::mutex g_solver_mutex;
 
 std::string fmt_m(double v) {
@@ -178,7 +179,7 @@ World::World(const WorldSpec& spec, const RobotDescription& robot) : physics_(sp
   contact_group_ = dJointGroupCreate(0);
   ground_ = dCreatePlane(top_space_, 0, 0, 1, 0);
   dGeomSetData(ground_, make_tag({GeomTag::Ground, -1, false, physics_.ground_friction}));
-  ode_seed_ = physics_.seed;
+  solver_step_ = 0;
   try {
     for (const ObjectSpec& o : spec.objects) insert(o);
     if (spec.robot) {
@@ -690,12 +691,7 @@ void World::substep() {
     for (dGeomID g = dBodyGetFirstGeom(woken_[i]); g; g = dBodyGetNextGeom(g))
       dSpaceCollide2(g, reinterpret_cast<dGeomID>(top_space_), this, &static_callback);
   }
-  {
-    std::lock_guard<std::mutex> lock(g_solver_mutex);
-    dRandSetSeed(ode_seed_);
-    dWorldQuickStep(world_, physics_.dt());
-    ode_seed_ = static_cast<std::uint32_t>(dRandGetSeed());
-  }
+  solve();
   // Contact forces the solver found, onto the objects they act on.
   for (const ContactRecord& c : contacts_) {
     auto& obj = slots_[c.object];
@@ -718,6 +714,79 @@ void World::substep() {
   dJointGroupEmpty(contact_group_);
   time_ += physics_.dt();
   check_state();
+  if (substep_observer_) substep_observer_();
+}
+
+namespace {
+void touch_callback(void* data, dGeomID a, dGeomID b) {
+  bool& touched = *static_cast<bool*>(data);
+  if (touched) return;
+  if (dGeomIsSpace(a) || dGeomIsSpace(b)) {
+    dSpaceCollide2(a, b, data, &touch_callback);
+    return;
+  }
+  dContactGeom contact;
+  touched = dCollide(a, b, 1, &contact, sizeof(dContactGeom)) > 0;
+}
+}  // namespace
+
+bool World::robot_touches_objects() const {
+  bool touched = false;
+  // Geom by geom, so that each one's bounding box is brought up to date against the objects' space.
+  for (int i = 0, n = dSpaceGetNumGeoms(robot_space_); i < n && !touched; ++i)
+    dSpaceCollide2(dSpaceGetGeom(robot_space_, i), reinterpret_cast<dGeomID>(object_space_), &touched, &touch_callback);
+  return touched;
+}
+
+// ODE's quick-step reorders each island's constraints at random, islands one after another from one
+// stream. Seeded once per world step, the robot's draws would still depend on how many other islands
+// are awake (sleeping objects draw nothing) and on the draws of steps not simulated (a fast-forward).
+// So the robot's island (every body joined to the robot's by hinges or contacts) is solved alone,
+// from a seed of (physics seed, substep number), and then the other awake islands from another.
+// Each body is integrated once per substep either way; the shortcuts then give the robot the draws
+// of the full simulation.
+void World::solve() {
+  std::lock_guard<std::mutex> lock(g_solver_mutex);
+  const auto seed = [&](std::uint64_t phase) {
+    return static_cast<unsigned long>(
+        mix64(mix64((static_cast<std::uint64_t>(physics_.seed) << 1) | phase) ^ solver_step_) & 0xffffffffULL);
+  };
+  ++solver_step_;
+  if (!robot_) {
+    dRandSetSeed(seed(0));
+    dWorldQuickStep(world_, physics_.dt());
+    return;
+  }
+  // The robot's island, as ODE's island search would find it: through enabled joints, whether the
+  // body at the other end is awake or not (a joint wakes it).
+  island_.assign(robot_->bodies().begin(), robot_->bodies().end());
+  for (size_t i = 0; i < island_.size(); ++i) {
+    const int n = dBodyGetNumJoints(island_[i]);
+    for (int k = 0; k < n; ++k) {
+      const dJointID j = dBodyGetJoint(island_[i], k);
+      if (!dJointIsEnabled(j)) continue;
+      for (int end = 0; end < 2; ++end) {
+        const dBodyID b = dJointGetBody(j, end);
+        if (b && std::find(island_.begin(), island_.end(), b) == island_.end()) island_.push_back(b);
+      }
+    }
+  }
+  others_.clear();
+  for (const auto& o : slots_)
+    if (o && o->body && dBodyIsEnabled(o->body) && std::find(island_.begin(), island_.end(), o->body) == island_.end())
+      others_.push_back(o->body);
+  for (dBodyID b : others_) dBodyDisable(b);
+  dRandSetSeed(seed(0));
+  dWorldQuickStep(world_, physics_.dt());
+  for (dBodyID b : others_) dBodyEnable(b);
+  if (others_.empty()) return;
+  // The island's awake bodies sit out the second call (the first woke every body it joins).
+  island_.erase(std::remove_if(island_.begin(), island_.end(), [](dBodyID b) { return !dBodyIsEnabled(b); }),
+                island_.end());
+  for (dBodyID b : island_) dBodyDisable(b);
+  dRandSetSeed(seed(1));
+  dWorldQuickStep(world_, physics_.dt());
+  for (dBodyID b : island_) dBodyEnable(b);
 }
 
 void World::check_state() {
@@ -795,7 +864,7 @@ void World::reset() {
   for (auto& o : slots_)
     if (o) place_object(*o);
   if (robot_) robot_->restore_home();
-  ode_seed_ = physics_.seed;
+  solver_step_ = 0;
   time_ = 0.0;
   broken_ = false;
   broken_reason_.clear();

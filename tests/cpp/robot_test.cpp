@@ -70,6 +70,31 @@ TEST(Robot, RestsOnItsWheels) {
   EXPECT_NEAR(p.position.head<2>().norm(), 0.0, 5e-3);
 }
 
+TEST(Robot, AStateReadAndSetBackStepsExactlyAsBefore) {
+  // Mid-turn, every body's state is read and the world stepped on; set back (with the solver's
+  // substep number), the same steps give the same bits. ODE's dBodySetQuaternion alone would
+  // re-normalise the quaternions and move some of their last bits.
+  World w(with_robot());
+  Robot& r = w.robot();
+  r.set_wheel_speeds(0.1, 0.3);
+  w.step(7);
+  std::vector<BodyDynamics> then;
+  for (dBodyID b : r.bodies()) then.push_back(body_dynamics(b));
+  const std::uint64_t substep = w.solver_step();
+  auto run_on = [&] {
+    w.step(12);
+    std::vector<BodyDynamics> now;
+    for (dBodyID b : r.bodies()) now.push_back(body_dynamics(b));
+    return now;
+  };
+  const std::vector<BodyDynamics> first = run_on();
+  for (size_t i = 0; i < then.size(); ++i) set_body_dynamics(r.bodies()[i], then[i]);
+  w.set_solver_step(substep);
+  const std::vector<BodyDynamics> second = run_on();
+  for (size_t i = 0; i < first.size(); ++i)
+    for (size_t k = 0; k < first[i].size(); ++k) EXPECT_EQ(first[i][k], second[i][k]) << "body " << i << " value " << k;
+}
+
 TEST(Robot, FreeSpaceMotionFollowsTheWheelSpeeds) {
   World w(with_robot());
   Robot& r = w.robot();

@@ -1,6 +1,7 @@
 """Physics shortcuts against the full simulation: a clear sweep reuses the free-space run exactly,
-a partly clear one fast-forwards through it, a stalled robot ends early with the same outcome, and
-sleeping objects wake when touched, by the robot or by another object."""
+a partly clear one fast-forwards until the robot's first touch and continues as the full simulation
+does, a stalled robot ends early with the same outcome, and sleeping objects wake when touched, by
+the robot or by another object."""
 
 from __future__ import annotations
 
@@ -9,6 +10,7 @@ import numpy as np
 import afford
 from afford._core import Shortcuts
 from afford.bench.physics import scene
+from afford.objects import wall
 
 FORWARD = afford.behaviour_named("move-forward")
 
@@ -37,17 +39,77 @@ def test_a_clear_sweep_is_the_free_space_run_moved_to_the_start() -> None:
     np.testing.assert_allclose(np.asarray(full.path)[:, :2], np.asarray(o.path)[:, :2], atol=5e-3)
 
 
-def test_fast_forward_through_the_clear_part_of_the_sweep() -> None:
-    # A box beside the end of the forward path: in reach of the sweep's margin, never touched.
+def test_a_sweep_in_reach_that_is_never_touched_is_not_simulated() -> None:
+    # A box beside the end of the forward path: in reach of the sweep's margin, never touched. The
+    # contact tests of the free-space run's substeps find no touch, so nothing is simulated.
     w = world(afford.box("beside", (0.2, 0.2, 0.2), 1.2, 0.1, 0.0))
     skip = w.robot.clear_steps(FORWARD, 0.03)
     assert 0 < skip < FORWARD.steps
     full = w.robot.perform(FORWARD)
     w.reset()
     fast = w.robot.perform(FORWARD, only(skip_clear_steps=True))
-    assert fast.simulated_steps == FORWARD.steps - skip and fast.shortcut == ""
+    assert fast.simulated_steps == 0 and fast.shortcut == "clear"
     assert full.touched == [] and fast.touched == []
     assert abs(fast.longitudinal - full.longitudinal) < 2e-3 and fast.success == full.success
+
+
+def test_the_robots_outcome_does_not_depend_on_objects_it_never_touches() -> None:
+    # The solver's random constraint order is drawn for the robot's island alone (World.solve), so a
+    # box resting 3 m away and a ball rolling away behind the robot change nothing, bit for bit. ODE
+    # draws for one island after another from one stream: the ball, inserted after the robot, comes
+    # first in ODE's order and would otherwise hand the robot other draws.
+    alone = afford.World(afford.WorldSpec(robot=afford.RobotStart()))
+    busy = afford.World(afford.WorldSpec(robot=afford.RobotStart(), objects=[afford.box("far", (0.4, 0.4, 0.4), 0.5, 3.0)]))
+    busy.insert(afford.sphere("ball", 0.3, -1.0, -0.5))
+    busy.set_velocity("ball", afford.Twist([-1.0, -0.5, 0.0], [0.0, 0.0, 0.0]))
+    for b in afford.BEHAVIOURS:
+        a, o = alone.robot.perform(b), busy.robot.perform(b)
+        alone.reset()
+        busy.reset()
+        assert o.touched == [] and np.linalg.norm(busy.info("ball").spec.pose.position[:2] - (-1, -0.5)) < 1e-9
+        assert (o.longitudinal, o.lateral, o.heading_change) == (a.longitudinal, a.lateral, a.heading_change), b.name
+        np.testing.assert_array_equal(np.asarray(o.path), np.asarray(a.path))
+
+
+def test_fast_forward_continues_exactly_as_the_full_simulation() -> None:
+    # From the calibration's own start (the origin, facing +x) the skipped steps hand over the free-space
+    # run's state bit for bit, and the robot's draws are those of the full simulation: with objects that
+    # cannot settle (fixed), every behaviour's outcome is the full one exactly, on fewer simulated steps.
+    spec = afford.WorldSpec(robot=afford.RobotStart(), objects=[
+        wall("front", (0.2, 1.2, 0.4), 0.75, 0.0), wall("left", (0.6, 0.2, 0.4), 0.2, 0.55),
+        wall("right", (0.2, 0.2, 0.4), 0.35, -0.55, 0.6)])
+    w, skipped = afford.World(spec), 0
+    for b in afford.BEHAVIOURS:
+        full = w.robot.perform(b)
+        w.reset()
+        fast = w.robot.perform(b, only(skip_clear_steps=True))
+        w.reset()
+        assert fast.touched == full.touched and fast.success == full.success, b.name
+        assert (fast.longitudinal, fast.lateral, fast.heading_change) == \
+            (full.longitudinal, full.lateral, full.heading_change), b.name
+        skipped += b.steps - fast.simulated_steps
+        assert full.simulated_steps == b.steps
+    assert skipped > 40
+
+
+def test_the_simulation_takes_over_before_the_first_touch() -> None:
+    # A ball 20 cm ahead: the free-space run's substeps first touch it in some step c; the simulation
+    # starts settle_steps before c, and the pushed ball's outcome is the full one within 1 mm.
+    w = world(afford.sphere("ball", 0.3, 0.3 + 0.225 + 0.35, -0.2))
+    full = w.robot.perform(FORWARD)
+    w.reset()
+    outcomes = {}
+    for settle in (0, 1, 3):
+        s = Shortcuts.all()
+        s.settle_steps = settle
+        outcomes[settle] = w.robot.perform(FORWARD, s)
+        w.reset()
+    touch = FORWARD.steps - outcomes[0].simulated_steps  # the first step with a touch
+    assert 0 < touch < FORWARD.steps
+    for settle, o in outcomes.items():
+        assert o.simulated_steps == FORWARD.steps - (touch - settle)
+        assert o.touched == ["ball"] == full.touched and o.success == full.success
+        assert abs(o.longitudinal - full.longitudinal) < 1e-3 and abs(o.lateral - full.lateral) < 1e-3
 
 
 def test_a_stalled_robot_ends_early_with_the_full_outcome() -> None:

@@ -62,13 +62,19 @@ struct Outcome {
 // Ways to reach a behaviour's outcome with less simulation. All off by default: perform() then
 // simulates every step. Each is checked against the full simulation (bench explore, tests).
 struct Shortcuts {
-  // The leading control steps whose free-space sweep (the robot's footprint along its free-space
-  // path, widened by `clearance` plus one control step's travel) is out of reach of every object
-  // are not simulated: the robot starts from the free-space run's state after them. When the whole
-  // sweep is clear the outcome is the free-space one and nothing is simulated (the world is left as
-  // it was). Applies only with every object at rest and the robot at rest at its start.
+  // The leading control steps in which the robot touches nothing are not simulated: until its first
+  // touch the robot's path is the free-space run's, solver draw for solver draw (World::solve), so
+  // the robot starts from the free-space run's state after them. Which steps those are: the
+  // free-space sweep (the robot's footprint along its free-space path, widened by `clearance` plus
+  // one control step's travel) rules out most cheaply, then the contact test of every substep of the
+  // free-space run finds the first touch. The simulation takes over settle_steps control steps
+  // before it, so that the objects it wakes there have settled on the ground as in the full
+  // simulation (a resting object sinks about 0.2 mm into it within the first step). When the robot
+  // touches nothing, the outcome is the free-space one and nothing is simulated (the world is left
+  // as it was). Applies only with every object at rest and the robot at rest at its start.
   bool skip_clear_steps = false;
   double clearance = 0.03;  // m
+  int settle_steps = 1;
   // Objects at rest sleep until something awake touches them (World::sleep_objects_at_rest).
   bool sleep_objects = false;
   // End the behaviour once the robot, touching an object, has moved less than stall_distance (m)
@@ -80,8 +86,11 @@ struct Shortcuts {
   double stall_angle = 0.002;
   // End the behaviour as a failure once the displacement still required exceeds what the remaining
   // steps can cover at reach_margin times the robot's top speed in free space (per control step).
+  // The wheels are servoed to the behaviour's rim speeds, so what the robot touches holds it back
+  // rather than speeds it up: on 500 complex trials the same 17 of 3,500 outcomes differ from the
+  // full simulation at reach_margin 1 as at 1.25, with 9% fewer steps simulated.
   bool stop_when_unreachable = false;
-  double reach_margin = 1.25;
+  double reach_margin = 1.0;
 
   // Every shortcut on, with the defaults above.
   static Shortcuts all() {

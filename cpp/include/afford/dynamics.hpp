@@ -17,6 +17,10 @@ struct Twist {
 // and torque (world frame). What a refused edit puts back.
 using BodyDynamics = std::array<dReal, 19>;
 BodyDynamics body_dynamics(dBodyID body);
+// Puts back a state read with body_dynamics bit for bit, so that it steps exactly as it would have.
 void set_body_dynamics(dBodyID body, const BodyDynamics& s);
+// Sets a body's orientation. A unit quaternion (a state read from a body) is kept bit for bit, with
+// the rotation matrix the stepper derives from it; any other is normalised, as dBodySetQuaternion does.
+void set_body_quaternion(dBodyID body, const dReal q[4]);
 
 }  // namespace afford

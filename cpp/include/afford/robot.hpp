@@ -27,6 +27,8 @@ class Robot {
   struct Calibration {
     Outcome outcome;
     std::vector<std::vector<BodyState>> states;
+    // Every body's state after each substep: substates[k * substeps + j] ends substep j of step k.
+    std::vector<std::vector<BodyState>> substates;
   };
   // Built by World; `start` places the robot frame (ground level, centre of the footprint).
   Robot(World& world, const RobotDescription& description, const RobotStart& start);
@@ -70,6 +72,11 @@ class Robot {
   // (m, plus one step's travel) from every object: b.steps when the whole sweep is clear; 0 when an
   // object moves or the robot is not at rest at its start (the free-space run does not apply).
   int clear_steps(const Behaviour& b, double clearance);
+  // The first control step, from `from` on, at one of whose substeps a robot solid of the free-space
+  // run from here would touch an object (b.steps when none does). Until then the robot's path in the
+  // full simulation is the free-space run's, solver draw for solver draw (World::solve). The robot is
+  // left as it was.
+  int first_touching_step(const Behaviour& b, int from);
   // The success criterion of a behaviour for this robot, calibrated once from a free-space run in an
   // empty world with the same physics: each required displacement is success_fraction() of the
   // displacement achieved there.
@@ -126,6 +133,9 @@ class Robot {
               bool trace = false);
   // The free-space outcome moved to start from the current pose.
   Outcome free_space_from_here(const Behaviour& b);
+  // Whether the free-space run applies from here: the robot at rest where a start puts it, and every
+  // object at rest.
+  bool free_space_applies(const Behaviour& b);
   // Maps a calibration-frame body state onto a start (robot frame in the world frame).
   BodyState from_calibration(const BodyState& s, const Pose& start) const;
   void add_prism(const RoundedPrism& p, dMass& total, std::vector<std::pair<dGeomID, Eigen::Vector3d>>& placed);

@@ -8,6 +8,7 @@
 #include <atomic>
 #include <cstdint>
 #include <deque>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -53,7 +54,7 @@ struct PhysicsConfig {
   double penetration_tolerance = 0.001;      // m; deeper overlap on insert/move is refused
   double max_linear_speed = 30.0;            // m/s; faster is an exploding state
   double max_angular_speed = 300.0;          // rad/s; faster is an exploding state
-  std::uint32_t seed = 0;                    // seed of ODE's solver constraint reordering
+  std::uint32_t seed = 0;                    // seed of ODE's solver constraint reordering (see World::solve)
 
   // Throws std::invalid_argument naming the first field out of range.
   void validate() const;
@@ -176,6 +177,15 @@ class World {
   WorldSpec spec() const;
 
   // --- for the core's own modules (robot, scanner) ---
+  // Numbers the solver's substeps from `substep` on: the seed of each substep's constraint order is a
+  // function of (physics().seed, this number) alone. reset() sets 0; Robot::perform numbers each
+  // behaviour's substeps from its start, so an outcome depends on the state it starts from only.
+  void set_solver_step(std::uint64_t substep) { solver_step_ = substep; }
+  std::uint64_t solver_step() const { return solver_step_; }
+  // Called after every substep (the robot's calibration records its bodies there); empty: nothing.
+  void set_substep_observer(std::function<void()> observer) { substep_observer_ = std::move(observer); }
+  // Whether a robot solid touches an object as they stand now (the contact test of a substep).
+  bool robot_touches_objects() const;
   dWorldID ode_world() const { return world_; }
   dSpaceID robot_space() const { return robot_space_; }
   dSpaceID object_space() const { return object_space_; }
@@ -220,6 +230,8 @@ class World {
   static void static_callback(void* data, dGeomID a, dGeomID b);
   void collide_pair(dGeomID a, dGeomID b);
   void substep();
+  // One solver call per substep for the robot's island and one for every other awake island.
+  void solve();
   void check_state();
   Object& find(const std::string& name);
   const Object& find(const std::string& name) const;
@@ -244,7 +256,9 @@ class World {
   std::vector<dBodyID> woken_;  // sleeping bodies touched in this substep's collision pass
   std::unique_ptr<Robot> robot_;
   RobotStart robot_start_;
-  std::uint32_t ode_seed_ = 0;
+  std::uint64_t solver_step_ = 0;         // substeps numbered for the solver's seeds; see set_solver_step
+  std::vector<dBodyID> island_, others_;  // solve()'s scratch: the robot's island, the other awake bodies
+  std::function<void()> substep_observer_;
   double time_ = 0.0;
   bool broken_ = false;
   mutable std::atomic<int> busy_{0};  // depth of the calling thread's nested entries; see WorldEntry
