@@ -150,8 +150,9 @@ void BindRobot(py::module_& m) {
       .def(py::init<>())
       .def_static("all", &Shortcuts::all)
       .def_readwrite("skip_clear_steps", &Shortcuts::skip_clear_steps,
-                     "the leading steps whose free-space sweep is out of every object's reach are taken from the "
-                     "free-space run; all of them (nothing simulated, the world left as it was) when it is all clear")
+                     "the leading steps before the robot's first touch (contact tests of the free-space run's "
+                     "substeps) are taken from the free-space run, bit for bit; all of them (nothing simulated, the "
+                     "world left as it was) when it touches nothing")
       .def_readwrite("clearance", &Shortcuts::clearance, "m, kept around the sweep")
       .def_readwrite("settle_steps", &Shortcuts::settle_steps,
                      "control steps simulated before the robot's first touch, for the objects to settle")

@@ -539,6 +539,14 @@ class Shortcuts:
     def reach_margin(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
+    def settle_steps(self) -> int:
+        """
+        control steps simulated before the robot's first touch, for the objects to settle
+        """
+    @settle_steps.setter
+    def settle_steps(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
     def skip_clear_steps(self) -> bool:
         """
         the leading steps whose free-space sweep is out of every object's reach are taken from the free-space run; all of them (nothing simulated, the world left as it was) when it is all clear

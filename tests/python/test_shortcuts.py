@@ -59,7 +59,8 @@ def test_the_robots_outcome_does_not_depend_on_objects_it_never_touches() -> Non
     # draws for one island after another from one stream: the ball, inserted after the robot, comes
     # first in ODE's order and would otherwise hand the robot other draws.
     alone = afford.World(afford.WorldSpec(robot=afford.RobotStart()))
-    busy = afford.World(afford.WorldSpec(robot=afford.RobotStart(), objects=[afford.box("far", (0.4, 0.4, 0.4), 0.5, 3.0)]))
+    far = afford.box("far", (0.4, 0.4, 0.4), 0.5, 3.0)
+    busy = afford.World(afford.WorldSpec(robot=afford.RobotStart(), objects=[far]))
     busy.insert(afford.sphere("ball", 0.3, -1.0, -0.5))
     busy.set_velocity("ball", afford.Twist([-1.0, -0.5, 0.0], [0.0, 0.0, 0.0]))
     for b in afford.BEHAVIOURS:
