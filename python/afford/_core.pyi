@@ -549,7 +549,7 @@ class Shortcuts:
     @property
     def skip_clear_steps(self) -> bool:
         """
-        the leading steps whose free-space sweep is out of every object's reach are taken from the free-space run; all of them (nothing simulated, the world left as it was) when it is all clear
+        the leading steps before the robot's first touch (contact tests of the free-space run's substeps) are taken from the free-space run, bit for bit; all of them (nothing simulated, the world left as it was) when it touches nothing
         """
     @skip_clear_steps.setter
     def skip_clear_steps(self, arg0: bool) -> None:

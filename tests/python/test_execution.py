@@ -196,7 +196,7 @@ def test_the_online_update_changes_the_answer_where_the_robot_failed_and_little_
     cfg = ScannerConfig()
     m = model.behaviours["move-forward"]
     scenes, poses = [], []  # poses: (x, y, yaw) of the robot
-    for k in range(120):  # the robot placed about the room's first metres, facing roughly along it
+    for k in range(200):  # the robot placed about the room's first metres, facing roughly along it
         spec = cluttered_room(0)
         spec.robot = RobotStart(0.5 + 0.025 * k, 0.8 * math.sin(k), 0.35 * math.cos(1.7 * k))
         try:
