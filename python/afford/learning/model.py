@@ -50,8 +50,8 @@ class BehaviourModel:
     correction_weights: npt.NDArray[np.float64] | None = None
     # How near (RMS difference per standardised feature) a scene must be to a remembered one for
     # its correction to count fully: a re-scan of the same place (other noise) differs by 0.41-0.47,
-    # a place 10 cm or 10 degrees away by 0.7-1.2 (the shipped move-forward model, 386 features, in
-    # the cluttered room). At 0.45 a re-scan keeps 58% or more of the correction.
+    # the same place turned 10 degrees by 0.66-1.19 (the shipped move-forward model, 386 features,
+    # 10 poses in the cluttered room). At 0.45 a re-scan keeps 58% or more of the correction.
     correction_radius: float = 0.45
 
     def _standardised(self, features: npt.NDArray[Any]) -> npt.NDArray[np.float64]:
