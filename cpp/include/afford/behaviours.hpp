@@ -87,8 +87,8 @@ struct Shortcuts {
   // End the behaviour as a failure once the displacement still required exceeds what the remaining
   // steps can cover at reach_margin times the robot's top speed in free space (per control step).
   // The wheels are servoed to the behaviour's rim speeds, so what the robot touches holds it back
-  // rather than speeds it up: on 500 complex trials the same 17 of 3,500 outcomes differ from the
-  // full simulation at reach_margin 1 as at 1.25, with 9% fewer steps simulated.
+  // rather than speeds it up: on 500 complex trials 17 of 3,500 outcomes differ from the full
+  // simulation at reach_margin 1, as at 1.25, with 9% fewer steps simulated.
   bool stop_when_unreachable = false;
   double reach_margin = 1.0;
 
