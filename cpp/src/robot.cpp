@@ -689,7 +689,10 @@ int Robot::first_touching_step(const Behaviour& b, int from) {
 }
 
 int Robot::clear_steps(const Behaviour& b, double clearance) {
-  if (!free_space_applies(b)) return 0;
+  return free_space_applies(b) ? swept_clear_steps(b, clearance) : 0;
+}
+
+int Robot::swept_clear_steps(const Behaviour& b, double clearance) {
   const Outcome free = free_space_from_here(b);
   const Eigen::Vector3d size = description_.extent();
   const SweptFootprint sweep(size.x(), size.y(), free.path);
@@ -753,10 +756,13 @@ Outcome Robot::perform(const Behaviour& b, const Shortcuts& shortcuts, bool reco
   // The swept footprint's margin rules out most steps cheaply; the contact tests of the free-space
   // run's substeps then find the first step at which the robot touches something, and the simulation
   // takes over settle_steps before it.
-  int skip = shortcuts.skip_clear_steps ? clear_steps(b, shortcuts.clearance) : 0;
-  if (shortcuts.skip_clear_steps && skip < b.steps && free_space_applies(b)) {
-    const int touch = first_touching_step(b, skip);
-    skip = touch >= b.steps ? b.steps : std::max(skip, touch - std::max(0, shortcuts.settle_steps));
+  int skip = 0;
+  if (shortcuts.skip_clear_steps && free_space_applies(b)) {
+    skip = swept_clear_steps(b, shortcuts.clearance);
+    if (skip < b.steps) {
+      const int touch = first_touching_step(b, skip);
+      skip = touch >= b.steps ? b.steps : std::max(skip, touch - std::max(0, shortcuts.settle_steps));
+    }
   }
   if (skip >= b.steps && b.steps > 0) {
     Outcome o = free_space_from_here(b);

@@ -179,7 +179,6 @@ World::World(const WorldSpec& spec, const RobotDescription& robot) : physics_(sp
   contact_group_ = dJointGroupCreate(0);
   ground_ = dCreatePlane(top_space_, 0, 0, 1, 0);
   dGeomSetData(ground_, make_tag({GeomTag::Ground, -1, false, physics_.ground_friction}));
-  solver_step_ = 0;
   try {
     for (const ObjectSpec& o : spec.objects) insert(o);
     if (spec.robot) {
@@ -747,14 +746,15 @@ bool World::robot_touches_objects() const {
 // of the full simulation.
 void World::solve() {
   std::lock_guard<std::mutex> lock(g_solver_mutex);
-  const auto seed = [&](std::uint64_t phase) {
-    return static_cast<unsigned long>(
-        mix64(mix64((static_cast<std::uint64_t>(physics_.seed) << 1) | phase) ^ solver_step_) & 0xffffffffULL);
+  // One solver call over the awake bodies, its random order seeded by (physics seed, phase, substep).
+  const auto quick_step = [&](std::uint64_t phase) {
+    dRandSetSeed(static_cast<unsigned long>(
+        mix64(mix64((static_cast<std::uint64_t>(physics_.seed) << 1) | phase) ^ solver_step_) & 0xffffffffULL));
+    dWorldQuickStep(world_, physics_.dt());
   };
   ++solver_step_;
   if (!robot_) {
-    dRandSetSeed(seed(0));
-    dWorldQuickStep(world_, physics_.dt());
+    quick_step(0);
     return;
   }
   // The robot's island, as ODE's island search would find it: through enabled joints, whether the
@@ -776,16 +776,14 @@ void World::solve() {
     if (o && o->body && dBodyIsEnabled(o->body) && std::find(island_.begin(), island_.end(), o->body) == island_.end())
       others_.push_back(o->body);
   for (dBodyID b : others_) dBodyDisable(b);
-  dRandSetSeed(seed(0));
-  dWorldQuickStep(world_, physics_.dt());
+  quick_step(0);
   for (dBodyID b : others_) dBodyEnable(b);
   if (others_.empty()) return;
   // The island's awake bodies sit out the second call (the first woke every body it joins).
   island_.erase(std::remove_if(island_.begin(), island_.end(), [](dBodyID b) { return !dBodyIsEnabled(b); }),
                 island_.end());
   for (dBodyID b : island_) dBodyDisable(b);
-  dRandSetSeed(seed(1));
-  dWorldQuickStep(world_, physics_.dt());
+  quick_step(1);
   for (dBodyID b : island_) dBodyEnable(b);
 }
 

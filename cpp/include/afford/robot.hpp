@@ -136,6 +136,8 @@ class Robot {
   // Whether the free-space run applies from here: the robot at rest where a start puts it, and every
   // object at rest.
   bool free_space_applies(const Behaviour& b);
+  // clear_steps once the free-space run is known to apply: the swept footprint's test alone.
+  int swept_clear_steps(const Behaviour& b, double clearance);
   // Maps a calibration-frame body state onto a start (robot frame in the world frame).
   BodyState from_calibration(const BodyState& s, const Pose& start) const;
   void add_prism(const RoundedPrism& p, dMass& total, std::vector<std::pair<dGeomID, Eigen::Vector3d>>& placed);
