@@ -80,3 +80,58 @@ def test_a_cut_short_outcome_lies_within_its_reach_of_the_full_simulation(report
     assert cut > 0
     report.append(f"uncut displacements: {cut} of {total} outcomes cut short, each within its stored reach of the "
                   f"full simulation (at most {worst:.0%} of it); the others within 1 cm and 3 degrees")
+
+
+def test_scene_descriptors_hold_each_shapes_geometry_in_the_robots_start_frame() -> None:
+    # The robot starts at (1, 2) facing +y; a box 0.5 m ahead of it and 0.5 m to its left (world
+    # (0.5, 2.5)), turned 30 degrees more than the robot, and a lying cylinder 1 m ahead (world
+    # (1, 3)), its axis across the robot's heading.
+    import math
+
+    box = afford.box("b", (0.3, 0.2, 0.25), 0.5, 2.5, yaw=math.pi / 2 + math.radians(30))
+    log = afford.lying_cylinder("c", 0.2, 0.4, 1.0, 3.0, yaw=math.pi / 2)
+    spec = afford.WorldSpec(robot=afford.RobotStart(1.0, 2.0, math.pi / 2), objects=[log, box])
+    S = dg.scene_descriptors([afford.world_to_xml(spec)], max_shapes=3)
+    assert S.shape == (1, 3 * dg.SCENE_VALUES)
+    rows = S[0].reshape(3, dg.SCENE_VALUES)
+    near, far, pad = rows  # nearest first: the box at 0.71 m, the cylinder at 1 m
+    assert near[:4].tolist() == [1, 0, 0, 0] and far[:4].tolist() == [0, 0, 1, 0]
+    np.testing.assert_allclose(near[4:7], [0.3, 0.2, 0.25])
+    np.testing.assert_allclose(near[7:10], [0.5, 0.5, 0.125], atol=1e-12)
+    np.testing.assert_allclose(near[10:12], [math.hypot(0.5, 0.5), math.pi / 4], atol=1e-12)
+    np.testing.assert_allclose(near[12:15], [0, 0, 1], atol=1e-12)  # the box stands upright
+    np.testing.assert_allclose(near[15:17], [math.cos(math.radians(60)), math.sin(math.radians(60))], atol=1e-12)
+    assert near[17] == pytest.approx(0.3 * 0.2 * 0.25 * afford.CONCRETE_DENSITY) and near[18] == 0
+    np.testing.assert_allclose(far[7:12], [1.0, 0.0, 0.1, 1.0, 0.0], atol=1e-12)
+    assert abs(far[14]) < 1e-12 and abs(far[13]) == pytest.approx(1.0)  # its axis lies across the heading
+    assert pad[10] == dg.SCENE_FAR and not np.any(np.delete(pad, 10))
+    # The scene is the same whichever order its objects were listed in.
+    other = afford.WorldSpec(robot=spec.robot, objects=[box, log])
+    assert np.array_equal(dg.scene_descriptors([afford.world_to_xml(other)], max_shapes=3), S)
+
+
+def test_scene_descriptors_refuse_what_has_no_scene() -> None:
+    no_robot = afford.world_to_xml(afford.WorldSpec(objects=[afford.box("b", (0.3, 0.3, 0.3), 1.0, 0.0)]))
+    with pytest.raises(ValueError, match="trial 1: the world has no robot"):
+        dg.scene_descriptors([afford.world_to_xml(afford.WorldSpec(robot=afford.RobotStart())), no_robot])
+    two = afford.world_to_xml(afford.WorldSpec(robot=afford.RobotStart(), objects=[
+        afford.box("a", (0.3, 0.3, 0.3), 1.0, 0.0), afford.box("b", (0.3, 0.3, 0.3), 2.0, 0.0)]))
+    with pytest.raises(ValueError, match="trial 0: 2 shapes, more than the 1"):
+        dg.scene_descriptors([two], max_shapes=1)
+    with pytest.raises(ValueError, match="trial 0"):
+        dg.scene_descriptors(["<world version='1'><object"])
+
+
+def test_the_reference_learner_finds_what_a_linear_svm_cannot() -> None:
+    # Afforded exactly when the first feature lies within 0.5 of 0: no hyperplane separates it,
+    # trees do; the second feature is noise, and the reference reads only the columns given.
+    from afford.learning.classifier import linear_svm
+
+    rng = np.random.default_rng(0)
+    X, Xt = rng.uniform(-1, 1, (800, 2)), rng.uniform(-1, 1, (400, 2))
+    y, yt = np.abs(X[:, 0]) < 0.5, np.abs(Xt[:, 0]) < 0.5
+    acc = dg.reference_accuracies(X, {"b": y, "noise": y}, Xt, {"b": yt, "noise": yt},
+                                  {"b": np.array([0]), "noise": np.array([1])})
+    assert acc["b"] > 0.97
+    assert abs(acc["noise"] - 0.5) < 0.1
+    assert linear_svm(1.0).fit(X, y).score(Xt, yt) < 0.65

@@ -191,7 +191,7 @@ def test_learn_command_on_an_exploration_store(tmp_path: Path, capsys) -> None: 
     assert results["mirror"] is True  # move-forward is its own twin: it learned from mirror images too
     assert "learned from the trials and their mirror images" in capsys.readouterr().out
     comparison = json.loads(out_json.read_text())["svm_comparison"]["move-forward"]
-    assert len(comparison) == 5 and all(0 <= c["test_accuracy"] <= 1 for c in comparison.values())
+    assert len(comparison) == 6 and all(0 <= c["test_accuracy"] <= 1 for c in comparison.values())
     assert comparison["LinearSVC, all features (no selection)"]["features"] == 35100
     # Why the accuracy is what it is: every test trial is in one bin of the error anatomy, the
     # reliability bins hold every test trial, and the noise ceiling re-simulated the 20 test trials.

@@ -2,6 +2,11 @@
 complex store, every size tested on the same 2,000 held-out trials, with the seconds and peak
 memory of each stage; and, side by side at the smaller sizes, the unscaled computation.
 
+Beside each size's linear models, two references on the same trials (issue 13: how much of an
+accuracy goal is in reach at all): a non-linear learner (gradient-boosted trees) on each
+behaviour's relevant features, and the same learner on the exact geometry of every trial's scene
+(afford.learning.diagnostics.scene_descriptors), which is what perfect perception would give it.
+
 The unscaled computation is the same learning without what bounds its cost: the same ReliefF
 weights (to rounding; the shared distance pass is checked against separate passes by the tests)
 and the same SVM candidates, with a tau grid reaching the top 10% of the positively weighted
@@ -42,22 +47,50 @@ def _store(path: str | Path, progress: bool) -> Any:
 
 
 def _one(repo: Any, train: np.ndarray, test: np.ndarray, jobs: int, max_share: float | None,
-         progress: bool) -> dict[str, Any]:
+         progress: bool) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
+    """One size learned: its figures, and each behaviour's relevant features."""
     from afford.learning.runner import learn_repository
 
-    _, r = learn_repository(repo, split=(train, test), n_jobs=jobs, max_share=max_share, progress=progress)
+    model, r = learn_repository(repo, split=(train, test), n_jobs=jobs, max_share=max_share, progress=progress)
     acc = {name: b["test_accuracy"] for name, b in r["behaviours"].items()}
-    return {"n_train": int(len(train)), "n_test": int(len(test)), "seconds": r["seconds"],
-            "peak_rss_mb": r["peak_rss_mb"], "mean_test_accuracy": float(np.mean(list(acc.values()))),
-            "test_accuracy": acc, "n_relevant": {name: b["n_relevant"] for name, b in r["behaviours"].items()},
-            "stages": r["stages"]}
+    return ({"n_train": int(len(train)), "n_test": int(len(test)), "seconds": r["seconds"],
+             "peak_rss_mb": r["peak_rss_mb"], "mean_test_accuracy": float(np.mean(list(acc.values()))),
+             "test_accuracy": acc, "n_relevant": {name: b["n_relevant"] for name, b in r["behaviours"].items()},
+             "stages": r["stages"]}, {name: model.behaviours[name].relevant for name in acc})
+
+
+def references(repo: Any, sizes: list[dict[str, Any]], trials: np.ndarray, test: np.ndarray,
+               relevant: list[dict[str, np.ndarray]], seed: int = 0) -> None:
+    """Adds to each size its references (diagnostics.reference_accuracies): gradient-boosted trees
+    on each behaviour's relevant features, and on the scenes' exact geometry. Run after every size
+    has learned, so that they add nothing to the seconds and memory measured; the features of the
+    largest training set and the test trials are read once."""
+    from afford.learning.diagnostics import reference_accuracies, scene_descriptors
+
+    most = max(s["n_train"] for s in sizes)
+    rows = np.sort(np.concatenate([trials[:most], test]))
+    X, Y = repo.datasets(trials=rows)
+    S = scene_descriptors(repo.read("environments", rows))
+    at = {int(t): k for k, t in enumerate(rows)}
+    tested = np.asarray([at[int(t)] for t in test])
+    names = list(Y)
+    for s, cols in zip(sizes, relevant, strict=True):
+        train = np.asarray([at[int(t)] for t in np.sort(trials[:s["n_train"]])])
+        y = {b: Y[b][train] for b in names}
+        yt = {b: Y[b][tested] for b in names}
+        s["references"] = {
+            "trees_relevant_features": reference_accuracies(X[train], y, X[tested], yt, cols, seed),
+            "trees_exact_scene": reference_accuracies(S[train], y, S[tested], yt, None, seed)}
+        print(f"{s['n_train']} references: " + ", ".join(
+            f"{k} {np.mean(list(v.values())):.1%}" for k, v in s["references"].items()), flush=True)
 
 
 def run(store: str | Path = DEFAULT_STORE, sizes: Sequence[int] = (2000, 4000, 8000), n_test: int = 2000,
-        unscaled: Sequence[int] = (2000, 4000), jobs: int = -1, seed: int = 0, progress: bool = False
-        ) -> dict[str, Any]:
+        unscaled: Sequence[int] = (2000, 4000), jobs: int = -1, seed: int = 0, progress: bool = False,
+        with_references: bool = True) -> dict[str, Any]:
     """Every size learned and tested on one split of the store's trials: a seeded permutation,
-    the last n_test of it held out, the first n_train of the rest for training."""
+    the last n_test of it held out, the first n_train of the rest for training; with
+    ``with_references``, each size's references (see references)."""
     from afford.learning.classifier import MAX_SHARE
 
     repo = _store(store, progress)
@@ -74,12 +107,17 @@ def run(store: str | Path = DEFAULT_STORE, sizes: Sequence[int] = (2000, 4000, 8
                            "split_seed": seed, "n_test": n_test,
                            "jobs": jobs, "max_share": MAX_SHARE, "machine": machine(), "goals": GOALS,
                            "sizes": [], "unscaled": []}
+    relevant = []
     for n in sizes:
-        out["sizes"].append(_one(repo, np.sort(trials[:n]), test, jobs, MAX_SHARE, progress))
-        print(format_size(out["sizes"][-1]), flush=True)
+        size, cols = _one(repo, np.sort(trials[:n]), test, jobs, MAX_SHARE, progress)
+        out["sizes"].append(size)
+        relevant.append(cols)
+        print(format_size(size), flush=True)
     for n in unscaled:
-        out["unscaled"].append(_one(repo, np.sort(trials[:n]), test, jobs, None, progress))
+        out["unscaled"].append(_one(repo, np.sort(trials[:n]), test, jobs, None, progress)[0])
         print("unscaled: " + format_size(out["unscaled"][-1]), flush=True)
+    if with_references:
+        references(repo, out["sizes"], trials, test, relevant, seed)
     return out
 
 
@@ -133,4 +171,20 @@ def markdown(r: dict[str, Any]) -> str:
               f"tested on the same {r['n_test']:,}; goals: {g['n_train']:,} training trials in {g['seconds']:.0f} s "
               f"and {g['peak_rss_mb'] / 1024:.0f} GB, within {g['accuracy_points']} points of the unscaled "
               "computation. Results: [`bench/results/learn.json`](bench/results/learn.json).*"]
+    with_refs = [s for s in r["sizes"] if s.get("references")]
+    if with_refs:
+        names = list(with_refs[0]["test_accuracy"])
+        lines += ["", "| training trials | held-out accuracy of | " + " | ".join(names) + " | mean |",
+                  "| --- | --- | " + " | ".join("---" for _ in names) + " | --- |"]
+        for s in with_refs:
+            for label, acc in (("linear SVMs (`afford learn`)", s["test_accuracy"]),
+                               ("trees, on the same features", s["references"]["trees_relevant_features"]),
+                               ("trees, on the exact scene", s["references"]["trees_exact_scene"])):
+                lines.append(f"| {s['n_train']:,} | {label} | " + " | ".join(f"{acc[n]:.1%}" for n in names)
+                             + f" | {np.mean([acc[n] for n in names]):.1%} |")
+        lines += ["", "*The same sizes, trials and tests: each behaviour's linear SVM, and two references. "
+                  "Gradient-boosted trees (scikit-learn's HistGradientBoostingClassifier) on the SVM's relevant "
+                  "features, and on the exact geometry of each trial's scene: every shape's kind, size, pose and "
+                  "mass (`afford.learning.diagnostics.scene_descriptors`): perfect perception, as a list of shapes "
+                  "in which the learner must find the spatial relations itself.*"]
     return "\n".join(lines)

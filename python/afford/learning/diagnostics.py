@@ -136,3 +136,79 @@ def noise_ceiling(environments: Sequence[str], behaviours: Sequence[str], robot:
     return {"trials": n, "shift_m": shift_m, "turn_deg": turn_deg, "flips": dict(flips),
             "flip_share": {name: flips[name] / n if n else 0.0 for name in behaviours},
             "ceiling": {name: 1.0 - flips[name] / n if n else 1.0 for name in behaviours}}
+
+
+#: Values per row of scene_descriptors: the shape's kind (4, one-hot), dimensions (3), centre in
+#: the robot's start frame (3), range and bearing of the centre (2), its local z axis in the start
+#: frame (3), the heading of its local x axis as (cos 2psi, sin 2psi) (2), and its object's mass
+#: and fixedness (2).
+SCENE_VALUES = 19
+#: The range (m) a padding row of scene_descriptors puts its non-shape at: beyond any trial's objects.
+SCENE_FAR = 10.0
+
+
+def scene_descriptors(environments: Sequence[str], max_shapes: int | None = None) -> npt.NDArray[np.float64]:
+    """The exact geometry of each trial's world as one vector: a row of SCENE_VALUES per shape,
+    nearest first, in the robot's start frame, padded with empty rows at SCENE_FAR to max_shapes
+    (default: the most any world has). What a learner with perfect perception would see, for
+    telling how much of an affordance's error is perception's: shape kinds, sizes, poses and
+    masses, never an object's label.
+
+    Raises
+    ------
+    ValueError
+        When a world is not valid world XML, has no robot, or holds more shapes than max_shapes.
+    """
+    from afford._core import Pose, ShapeType, parse_world_xml
+
+    kinds = (ShapeType.BOX, ShapeType.SPHERE, ShapeType.CYLINDER, ShapeType.CAPSULE)
+    scenes = []
+    for k, xml in enumerate(environments):
+        spec = parse_world_xml(xml, f"trial {k}")
+        if spec.robot is None:
+            raise ValueError(f"trial {k}: the world has no robot, so its scene has no frame")
+        start = Pose.from_rpy((spec.robot.x, spec.robot.y, 0.0), 0.0, 0.0, spec.robot.yaw).inverse()
+        rows = []
+        for o in spec.objects:
+            for s in o.shapes:
+                pose = start.compose(o.pose).compose(s.offset)
+                R = pose.rotation_matrix()
+                c = np.asarray(pose.position, dtype=np.float64)
+                psi = np.arctan2(R[1, 0], R[0, 0])
+                rows.append([*(float(s.type == t) for t in kinds), *np.asarray(s.dims, dtype=np.float64), *c,
+                             float(np.hypot(c[0], c[1])), float(np.arctan2(c[1], c[0])), *R[:, 2],
+                             np.cos(2 * psi), np.sin(2 * psi), o.mass if o.mass > 0 else o.density * o.volume(),
+                             float(o.fixed)])
+        rows.sort(key=lambda r: r[10])
+        scenes.append(rows)
+    width = max((len(r) for r in scenes), default=0) if max_shapes is None else int(max_shapes)
+    out = np.zeros((len(scenes), width, SCENE_VALUES))
+    out[:, :, 10] = SCENE_FAR
+    for k, rows in enumerate(scenes):
+        if len(rows) > width:
+            raise ValueError(f"trial {k}: {len(rows)} shapes, more than the {width} a scene holds")
+        if rows:
+            out[k, :len(rows)] = rows
+    return out.reshape(len(scenes), width * SCENE_VALUES)
+
+
+def reference_learner(seed: int = 0) -> Any:
+    """The non-linear reference beside the linear SVMs: scikit-learn's histogram gradient-boosted
+    trees, early-stopped on a tenth of the training rows."""
+    from sklearn.ensemble import HistGradientBoostingClassifier
+
+    return HistGradientBoostingClassifier(max_iter=500, learning_rate=0.05, early_stopping=True,
+                                          validation_fraction=0.1, n_iter_no_change=30, random_state=seed)
+
+
+def reference_accuracies(X: npt.NDArray[Any], outcomes: dict[str, npt.NDArray[np.bool_]], Xt: npt.NDArray[Any],
+                         test_outcomes: dict[str, npt.NDArray[np.bool_]],
+                         columns: dict[str, npt.NDArray[np.intp]] | None = None, seed: int = 0) -> dict[str, float]:
+    """Held-out accuracy per behaviour of reference_learner on the columns given for it (all by
+    default): how much a linear SVM leaves on the same inputs."""
+    out = {}
+    for name, y in outcomes.items():
+        cols = slice(None) if columns is None else columns[name]
+        clf = reference_learner(seed).fit(X[:, cols], y)
+        out[name] = float(np.mean(clf.predict(Xt[:, cols]) == test_outcomes[name]))
+    return out

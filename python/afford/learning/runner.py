@@ -338,17 +338,21 @@ def economy_table(model: AffordanceModel, behaviour: str = "move-forward") -> st
 def compare_classifiers(X: np.ndarray, y: np.ndarray, Xt: np.ndarray, yt: np.ndarray, relevant: np.ndarray,
                         seed: int = 0) -> dict[str, dict[str, float]]:
     """Test accuracy and fit / predict seconds of the classifiers a user would try, on the relevant
-    features (standardised), and of the linear SVM on every feature without selection."""
+    features (standardised), and of the linear SVM on every feature without selection; the SVMs and
+    the regression at their default C of 1, the trees as diagnostics.reference_learner."""
     from sklearn.linear_model import LogisticRegression
     from sklearn.pipeline import make_pipeline
     from sklearn.preprocessing import StandardScaler
     from sklearn.svm import SVC, LinearSVC
+
+    from afford.learning.diagnostics import reference_learner
 
     candidates = {
         "LinearSVC (liblinear), relevant features": (LinearSVC(dual="auto", max_iter=20000), relevant),
         "SVC linear kernel (libsvm, the thesis's), relevant features": (SVC(kernel="linear"), relevant),
         "SVC RBF kernel, relevant features": (SVC(kernel="rbf", gamma="scale"), relevant),
         "logistic regression, relevant features": (LogisticRegression(max_iter=5000), relevant),
+        "gradient-boosted trees, relevant features": (reference_learner(seed), relevant),
         "LinearSVC, all features (no selection)": (LinearSVC(dual="auto", max_iter=20000), None),
     }
     out: dict[str, dict[str, float]] = {}
