@@ -18,7 +18,7 @@ def _write_json(path: str | None, payload: Any) -> None:
 
 
 #: Arguments that name a file afford writes, and commands whose --out is a folder it writes into.
-_FILE_OUTPUTS = ("json", "png", "picture", "footprint_png", "html")
+_FILE_OUTPUTS = ("json", "png", "picture", "footprint_png", "html", "references_json")
 _FOLDER_OUT = ("demo", "learn", "navigate", "experiment", "reproduce")
 
 
@@ -380,9 +380,13 @@ def _bench(args: argparse.Namespace) -> int:
         payload = one(args.suite)
     payload.setdefault("machine", machine())  # committed results name what they were measured on
     _write_json(args.json, payload)
+    if args.suite == "learn" and args.references_json:
+        _write_json(args.references_json, learn.references_payload(payload))
     if args.readme and args.suite == "learn":
         table.replace_block(args.readme, learn.BEGIN, learn.END, learn.markdown(payload))
-        print(f"learning's scaling table in {args.readme} regenerated")
+        table.replace_block(args.readme, learn.REFERENCES_BEGIN, learn.REFERENCES_END,
+                            learn.references_markdown(learn.references_payload(payload)))
+        print(f"learning's scaling and references tables in {args.readme} regenerated")
     elif args.readme:
         table.update_readme(args.readme, payload if args.suite == "all" else {args.suite: payload})
         print(f"benchmark table in {args.readme} regenerated")
@@ -585,6 +589,8 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument("--readme", metavar="PATH",
                        help="regenerate the benchmark table between <!-- bench:begin --> and <!-- bench:end -->")
     bench.add_argument("--json", metavar="PATH")
+    bench.add_argument("--references-json", metavar="PATH",
+                       help="learn: also write each size's accuracies beside the references' here")
     bench.add_argument("--store", default="data/complex-10k.zarr",
                        help="learn: a complex store of at least 10,000 trials (explored there, seed 2026, if missing)")
     bench.add_argument("--sizes", default="2000,4000,8000", help="learn: training sizes (the unscaled "

@@ -9,6 +9,7 @@ block                   results                                              gen
 ``bench``               ``bench/results/all.json`` (``afford bench all``)    afford.bench.table.markdown
 ``bench-details``       the same                                             each suite's format_result
 ``bench-learn``         ``bench/results/learn.json`` (``afford bench learn``)  afford.bench.learn.markdown
+``bench-learn-references``  ``bench/results/learn-references.json`` (the same)  afford.bench.learn.references_markdown
 ``learning``            the shipped model ``python/afford/models/complex``     learning.runner.learning_table
 ``economy``             the same                                             learning.runner.economy_table
 ``diagnostics``         the same                                             learning.runner.diagnostics_table
@@ -48,6 +49,12 @@ def _bench_learn(root: Path) -> str:
     from afford.bench import learn
 
     return learn.markdown(json.loads((root / "bench" / "results" / "learn.json").read_text()))
+
+
+def _bench_learn_references(root: Path) -> str:
+    from afford.bench import learn
+
+    return learn.references_markdown(json.loads((root / "bench" / "results" / "learn-references.json").read_text()))
 
 
 @functools.lru_cache(maxsize=2)
@@ -119,7 +126,9 @@ def _bench_view(root: Path) -> str:
 
 BLOCKS: dict[str, Callable[[Path], str]] = {"bench-view": _bench_view, "bench": _bench_all,
                                             "bench-details": _bench_details,
-                                            "bench-learn": _bench_learn, "learning": _learning, "economy": _economy,
+                                            "bench-learn": _bench_learn,
+                                            "bench-learn-references": _bench_learn_references,
+                                            "learning": _learning, "economy": _economy,
                                             "diagnostics": _diagnostics, "navigation": _navigation,
                                             "systematic": _reproduction("systematic_table"),
                                             "apertures": _reproduction("apertures_sentence"),

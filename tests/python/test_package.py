@@ -124,6 +124,34 @@ def test_the_readme_learning_scaling_table_is_generated_from_the_committed_bench
     assert {"cores", "cpu", "date"} <= set(results["machine"])
 
 
+def test_the_readme_references_table_is_generated_from_the_committed_references() -> None:
+    """The README's references table is what `afford bench learn --readme` makes of the committed
+    bench/results/learn-references.json, and that run learned what the timing run did: the same
+    store, split and sizes, and the same linear SVMs' accuracies to the last digit (they do not
+    depend on the machine)."""
+    import json
+
+    from afford.bench import learn
+    from afford.bench.table import block
+
+    refs = json.loads((ROOT / "bench" / "results" / "learn-references.json").read_text())
+    timed = json.loads((ROOT / "bench" / "results" / "learn.json").read_text())
+    assert block(ROOT / "README.md", learn.REFERENCES_BEGIN, learn.REFERENCES_END) == learn.references_markdown(refs)
+    for key in ("store_command", "split_seed", "n_test"):
+        assert refs[key] == timed[key], key
+    assert [s["n_train"] for s in refs["sizes"]] == [s["n_train"] for s in timed["sizes"]]
+    for r, t in zip(refs["sizes"], timed["sizes"], strict=True):
+        assert r["test_accuracy"] == t["test_accuracy"], r["n_train"]
+        for kind in ("trees_relevant_features", "trees_exact_scene"):
+            assert set(r["references"][kind]) == set(t["test_accuracy"]), kind
+            assert all(0.5 < v <= 1 for v in r["references"][kind].values()), kind
+    # A run without references writes no references file rather than an empty one.
+    bare = {**timed, "sizes": [{k: v for k, v in t.items() if k != "references"} for t in timed["sizes"]]}
+    with pytest.raises(ValueError, match="computed no references"):
+        learn.references_payload(bare)
+    assert learn.references_payload({**timed, "sizes": refs["sizes"]})["sizes"] == refs["sizes"]
+
+
 def test_the_readme_prose_states_no_measured_figure() -> None:
     """Outside the generated blocks, code and tables, every percentage in README.md and docs/ is a
     quote of the thesis (afford.thesis) or a setting of the code, and no time or speed-up is typed."""

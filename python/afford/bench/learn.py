@@ -171,20 +171,41 @@ def markdown(r: dict[str, Any]) -> str:
               f"tested on the same {r['n_test']:,}; goals: {g['n_train']:,} training trials in {g['seconds']:.0f} s "
               f"and {g['peak_rss_mb'] / 1024:.0f} GB, within {g['accuracy_points']} points of the unscaled "
               "computation. Results: [`bench/results/learn.json`](bench/results/learn.json).*"]
-    with_refs = [s for s in r["sizes"] if s.get("references")]
-    if with_refs:
-        names = list(with_refs[0]["test_accuracy"])
-        lines += ["", "| training trials | held-out accuracy of | " + " | ".join(names) + " | mean |",
-                  "| --- | --- | " + " | ".join("---" for _ in names) + " | --- |"]
-        for s in with_refs:
-            for label, acc in (("linear SVMs (`afford learn`)", s["test_accuracy"]),
-                               ("trees, on the same features", s["references"]["trees_relevant_features"]),
-                               ("trees, on the exact scene", s["references"]["trees_exact_scene"])):
-                lines.append(f"| {s['n_train']:,} | {label} | " + " | ".join(f"{acc[n]:.1%}" for n in names)
-                             + f" | {np.mean([acc[n] for n in names]):.1%} |")
-        lines += ["", "*The same sizes, trials and tests: each behaviour's linear SVM, and two references. "
-                  "Gradient-boosted trees (scikit-learn's HistGradientBoostingClassifier) on the SVM's relevant "
-                  "features, and on the exact geometry of each trial's scene: every shape's kind, size, pose and "
-                  "mass (`afford.learning.diagnostics.scene_descriptors`): perfect perception, as a list of shapes "
-                  "in which the learner must find the spatial relations itself.*"]
+    return "\n".join(lines)
+
+
+REFERENCES_BEGIN, REFERENCES_END = "<!-- bench-learn-references:begin -->", "<!-- bench-learn-references:end -->"
+
+
+def references_payload(r: dict[str, Any]) -> dict[str, Any]:
+    """What of a run the references file keeps: the store, the split and the machine, and per size
+    the linear SVMs' held-out accuracies beside the references'. Accuracies do not depend on how
+    busy the machine was, so this file can come from a run whose seconds the timing file does not
+    keep."""
+    keep = ("store", "store_trials", "store_run_seed", "store_command", "split_seed", "n_test", "machine")
+    sizes = [{"n_train": s["n_train"], "test_accuracy": s["test_accuracy"], "references": s["references"]}
+             for s in r["sizes"] if s.get("references")]
+    if not sizes:
+        raise ValueError("the run computed no references (with_references=False)")
+    return {"suite": "learn-references", **{k: r[k] for k in keep}, "sizes": sizes}
+
+
+def references_markdown(r: dict[str, Any]) -> str:
+    """The README's table of each size's linear SVMs beside the two references, per behaviour."""
+    names = list(r["sizes"][0]["test_accuracy"])
+    lines = ["| training trials | held-out accuracy of | " + " | ".join(names) + " | mean |",
+             "| --- | --- | " + " | ".join("---" for _ in names) + " | --- |"]
+    for s in r["sizes"]:
+        for label, acc in (("linear SVMs (`afford learn`)", s["test_accuracy"]),
+                           ("trees, on the same features", s["references"]["trees_relevant_features"]),
+                           ("trees, on the exact scene", s["references"]["trees_exact_scene"])):
+            lines.append(f"| {s['n_train']:,} | {label} | " + " | ".join(f"{acc[n]:.1%}" for n in names)
+                         + f" | {np.mean([acc[n] for n in names]):.1%} |")
+    m = r["machine"]
+    lines += ["", f"*`afford bench learn` ({m['date']}): the sizes, trials and tests of the table above. Each "
+              "behaviour's linear SVM, and two references: gradient-boosted trees (scikit-learn's "
+              "HistGradientBoostingClassifier) on the SVM's relevant features, and on the exact geometry of each "
+              "trial's scene, every shape's kind, size, pose and mass (`afford.learning.diagnostics.scene_descriptors`"
+              "): perfect perception, as a list of shapes in which the learner must find the spatial relations "
+              "itself. Results: [`bench/results/learn-references.json`](bench/results/learn-references.json).*"]
     return "\n".join(lines)
