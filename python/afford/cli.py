@@ -380,12 +380,13 @@ def _bench(args: argparse.Namespace) -> int:
         payload = one(args.suite)
     payload.setdefault("machine", machine())  # committed results name what they were measured on
     _write_json(args.json, payload)
-    if args.suite == "learn" and args.references_json:
-        _write_json(args.references_json, learn.references_payload(payload))
-    if args.readme and args.suite == "learn":
+    references = learn.references_payload(payload) if args.suite == "learn" else None
+    if references is not None:
+        _write_json(args.references_json, references)
+    if args.readme and references is not None:
         table.replace_block(args.readme, learn.BEGIN, learn.END, learn.markdown(payload))
         table.replace_block(args.readme, learn.REFERENCES_BEGIN, learn.REFERENCES_END,
-                            learn.references_markdown(learn.references_payload(payload)))
+                            learn.references_markdown(references))
         print(f"learning's scaling and references tables in {args.readme} regenerated")
     elif args.readme:
         table.update_readme(args.readme, payload if args.suite == "all" else {args.suite: payload})

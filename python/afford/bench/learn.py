@@ -71,11 +71,10 @@ def references(repo: Any, sizes: list[dict[str, Any]], trials: np.ndarray, test:
     rows = np.sort(np.concatenate([trials[:most], test]))
     X, Y = repo.datasets(trials=rows)
     S = scene_descriptors(repo.read("environments", rows))
-    at = {int(t): k for k, t in enumerate(rows)}
-    tested = np.asarray([at[int(t)] for t in test])
+    tested = np.searchsorted(rows, test)  # rows is sorted and holds every trial asked for
     names = list(Y)
     for s, cols in zip(sizes, relevant, strict=True):
-        train = np.asarray([at[int(t)] for t in np.sort(trials[:s["n_train"]])])
+        train = np.searchsorted(rows, np.sort(trials[:s["n_train"]]))
         y = {b: Y[b][train] for b in names}
         yt = {b: Y[b][tested] for b in names}
         s["references"] = {

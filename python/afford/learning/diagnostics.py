@@ -143,6 +143,7 @@ def noise_ceiling(environments: Sequence[str], behaviours: Sequence[str], robot:
 #: frame (3), the heading of its local x axis as (cos 2psi, sin 2psi) (2), and its object's mass
 #: and fixedness (2).
 SCENE_VALUES = 19
+_SCENE_RANGE = 10  # the column of a row's range
 #: The range (m) a padding row of scene_descriptors puts its non-shape at: beyond any trial's objects.
 SCENE_FAR = 10.0
 
@@ -179,11 +180,11 @@ def scene_descriptors(environments: Sequence[str], max_shapes: int | None = None
                              float(np.hypot(c[0], c[1])), float(np.arctan2(c[1], c[0])), *R[:, 2],
                              np.cos(2 * psi), np.sin(2 * psi), o.mass if o.mass > 0 else o.density * o.volume(),
                              float(o.fixed)])
-        rows.sort(key=lambda r: r[10])
+        rows.sort(key=lambda r: r[_SCENE_RANGE])
         scenes.append(rows)
     width = max((len(r) for r in scenes), default=0) if max_shapes is None else int(max_shapes)
     out = np.zeros((len(scenes), width, SCENE_VALUES))
-    out[:, :, 10] = SCENE_FAR
+    out[:, :, _SCENE_RANGE] = SCENE_FAR
     for k, rows in enumerate(scenes):
         if len(rows) > width:
             raise ValueError(f"trial {k}: {len(rows)} shapes, more than the {width} a scene holds")
