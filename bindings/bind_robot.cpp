@@ -34,6 +34,7 @@ void DeclareRobot(py::module_& m) {
 }
 
 void BindRobot(py::module_& m) {
+  m.attr("STAYED_PUT") = py::float_(kStayedPut);
   auto prism = declared<RoundedPrism>(m, "RoundedPrism");
   prism.def(py::init<>());
   prism.def_property_readonly_static(
@@ -126,6 +127,10 @@ void BindRobot(py::module_& m) {
           "Robot (x, y, yaw) in the world frame (m, rad): the start, then after each control step; shape (steps + 1, "
           "3).")
       .def_readonly("touched", &Outcome::touched, "Objects touched, in first-touch order.")
+      .def_readonly("touched_moved", &Outcome::touched_moved,
+                    "m each touched object's centre of mass moved from its first touch to the end, in touched order.")
+      .def_readonly("blocking_contact", &Outcome::blocking_contact,
+                    "Whether a touched object stayed put (moved less than STAYED_PUT m): decided by physics alone.")
       .def_readonly("success", &Outcome::success)
       .def_readonly("duration", &Outcome::duration, "s")
       .def_readonly("simulated_steps", &Outcome::simulated_steps, "control steps actually simulated")

@@ -13,6 +13,8 @@ void DeclareWorld(py::module_& m) {
   py::class_<Twist>(m, "Twist", "Linear (m/s) and angular (rad/s) velocity, world frame.");
   py::class_<Wrench>(m, "Wrench", "Contact force (N) and torque (N m, about the centre of mass), world frame.");
   py::class_<ObjectInfo>(m, "ObjectInfo", "What the supervisor reports of an object.");
+  py::class_<WorldState>(m, "WorldState",
+                         "Everything that moves in a World at one instant (World.state); opaque, for restore_state.");
   py::class_<World>(m, "World",
                     "An ODE world: ground plane at z = 0, objects, at most one robot, and the supervisor API. "
                     "Use one World from one thread at a time.");
@@ -99,6 +101,8 @@ void BindWorld(py::module_& m) {
       .def_readonly("mass", &ObjectInfo::mass, "kg, as the body has it (World.mass)");
 
   using release = py::call_guard<py::gil_scoped_release>;
+  declared<WorldState>(m, "WorldState")
+      .def_property_readonly("time", &WorldState::time, "Simulated seconds of the world when the state was taken.");
   declared<World>(m, "World")
       .def(py::init<const WorldSpec&, const RobotDescription&>(), py::arg_v("spec", WorldSpec{}, "WorldSpec()"),
            py::arg_v("robot", RobotDescription::kurt3d(), "RobotDescription.kurt3d()"))
@@ -112,6 +116,9 @@ void BindWorld(py::module_& m) {
       .def("step", &World::step, py::arg("control_steps") = 1, release(),
            "Advances by control steps of physics.control_step seconds.")
       .def("reset", &World::reset, release(), "Robot and objects back to their home state, bit for bit.")
+      .def("state", &World::state, "Everything that moves now, for restore_state (try a behaviour, then undo it).")
+      .def("restore_state", &World::restore_state, py::arg("state"), release(),
+           "Puts a state of this world back bit for bit; ValueError for another world's or an empty state.")
       .def("sleep_objects_at_rest", &World::sleep_objects_at_rest,
            "Objects at rest stop being simulated until something awake touches them.")
       .def("wake_objects", &World::wake_objects)

@@ -315,6 +315,7 @@ void Robot::restore_home() {
   dJointSetHingeParam(scanner_hinge_, dParamVel, 0.0);
   recording_ = false;
   touched_slots_.clear();
+  touched_from_.clear();
 }
 
 Robot::Snapshot Robot::snapshot() const {
@@ -330,6 +331,7 @@ Robot::Snapshot Robot::snapshot() const {
   s.scanner_target = scanner_target_;
   s.recording = recording_;
   s.touched = touched_slots_;
+  s.touched_from = touched_from_;
   return s;
 }
 
@@ -352,6 +354,7 @@ void Robot::restore(const Snapshot& s) {
   scanner_target_ = s.scanner_target;
   recording_ = s.recording;
   touched_slots_ = s.touched;
+  touched_from_ = s.touched_from;
 }
 
 Pose Robot::pose() const {
@@ -417,6 +420,7 @@ void Robot::note_touch(int slot) {
   if (!recording_) return;
   if (std::find(touched_slots_.begin(), touched_slots_.end(), slot) != touched_slots_.end()) return;
   touched_slots_.push_back(slot);
+  touched_from_.push_back(world_.slot_position(slot));
 }
 
 namespace {
@@ -489,6 +493,7 @@ Outcome Robot::run(const Behaviour& b, const Shortcuts& shortcuts, int first_ste
   }
   set_wheel_speeds(b.v_left, b.v_right);
   touched_slots_.clear();
+  touched_from_.clear();
   recording_ = true;
   // The most the robot can travel in one control step: its free-space top speed, with a margin.
   double reach_per_step = 0;
@@ -553,7 +558,11 @@ Outcome Robot::run(const Behaviour& b, const Shortcuts& shortcuts, int first_ste
   o.lateral = -std::sin(yaw0) * d.x() + std::cos(yaw0) * d.y();
   o.heading_change = std::remainder(end.yaw() - yaw0, 2 * M_PI);
   o.final_pose = end;
-  for (int slot : touched_slots_) o.touched.push_back(world_.slot_name(slot));
+  for (size_t i = 0; i < touched_slots_.size(); ++i) {
+    o.touched.push_back(world_.slot_name(touched_slots_[i]));
+    o.touched_moved.push_back((world_.slot_position(touched_slots_[i]) - touched_from_[i]).norm());
+    o.blocking_contact = o.blocking_contact || o.touched_moved.back() < kStayedPut;
+  }
   // Only the objects that moved: more than 1 mm or 10 mrad from their first recorded pose (objects at
   // rest settle on the ground by less).
   for (size_t i = 0; i < names.size(); ++i) {
@@ -648,6 +657,8 @@ Outcome Robot::free_space_from_here(const Behaviour& b) {
   const Eigen::Vector3d end = free.path.back();
   free.final_pose = Pose::from_rpy({end.x(), end.y(), start.position.z()}, 0, 0, end.z());
   free.touched.clear();
+  free.touched_moved.clear();
+  free.blocking_contact = false;
   free.simulated_steps = 0;
   free.shortcut = "clear";
   return free;

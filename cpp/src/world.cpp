@@ -219,6 +219,14 @@ std::string World::slot_name(int slot) const {
   return obj ? obj->spec.name : "?";
 }
 
+Eigen::Vector3d World::slot_position(int slot) const {
+  const auto& obj = slots_.at(slot);
+  if (!obj) return Eigen::Vector3d::Constant(std::nan(""));
+  if (!obj->body) return obj->spec.pose.apply(obj->com);  // fixed: where it was placed
+  const dReal* p = dBodyGetPosition(obj->body);
+  return {p[0], p[1], p[2]};
+}
+
 // ---------------------------------------------------------------- objects
 
 World::Object& World::find(const std::string& name) {
@@ -851,6 +859,59 @@ int World::sleeping_objects() const {
   int n = 0;
   for (const auto& o : slots_) n += o && o->body && !dBodyIsEnabled(o->body);
   return n;
+}
+
+// What World::state holds: each slot's object (by name, to check it is still the same one) and its
+// motion, the robot's snapshot, the clock and the solver's substep number.
+struct WorldStateData {
+  std::vector<std::string> names;  // per slot; "" for a removed slot
+  std::vector<World::Motion> motions;
+  std::optional<Robot::Snapshot> robot;
+  double time = 0.0;
+  std::uint64_t solver_step = 0;
+};
+
+double WorldState::time() const {
+  if (!data_) throw std::invalid_argument("an empty WorldState (not taken by World.state())");
+  return data_->time;
+}
+
+WorldState World::state() const {
+  WorldEntry entry(*this);
+  auto d = std::make_shared<WorldStateData>();
+  for (const auto& o : slots_) {
+    d->names.push_back(o ? o->spec.name : "");
+    d->motions.push_back(o ? motion(*o) : Motion{});
+  }
+  if (robot_) d->robot = robot_->snapshot();
+  d->time = time_;
+  d->solver_step = solver_step_;
+  WorldState s;
+  s.data_ = std::move(d);
+  return s;
+}
+
+void World::restore_state(const WorldState& state) {
+  WorldEntry entry(*this);
+  if (!state.data_) throw std::invalid_argument("an empty WorldState: take one with World.state()");
+  const WorldStateData& d = *state.data_;
+  bool same = d.names.size() == slots_.size() && d.robot.has_value() == (robot_ != nullptr);
+  for (size_t i = 0; same && i < slots_.size(); ++i) same = d.names[i] == (slots_[i] ? slots_[i]->spec.name : "");
+  if (same && robot_) same = d.robot->bodies.size() == robot_->bodies().size();
+  if (!same)
+    throw std::invalid_argument(
+        "the state was taken of another world, or of this one before an object was inserted or removed");
+  ensure_ode_ready();
+  dJointGroupEmpty(contact_group_);
+  contacts_.clear();
+  feedback_.clear();
+  for (size_t i = 0; i < slots_.size(); ++i)
+    if (slots_[i]) restore_motion(*slots_[i], d.motions[i]);
+  if (robot_) robot_->restore(*d.robot);
+  time_ = d.time;
+  solver_step_ = d.solver_step;
+  broken_ = false;
+  broken_reason_.clear();
 }
 
 void World::reset() {

@@ -15,6 +15,7 @@ from importlib.metadata import PackageNotFoundError, version
 
 from afford._core import (
     NO_RETURN,
+    STAYED_PUT,
     Behaviour,
     FeatureKind,
     FeatureLayout,
@@ -41,6 +42,7 @@ from afford._core import (
     World,
     WorldFormatError,
     WorldSpec,
+    WorldState,
     Wrench,
     XmlLimits,
     behaviour_named,
@@ -70,6 +72,7 @@ BEHAVIOURS: tuple[Behaviour, ...] = tuple(table_5_1())
 __all__ = [
     "BEHAVIOURS",
     "NO_RETURN",
+    "STAYED_PUT",
     "RangeImage",
     "ScanBackend",
     "ScannerConfig",
@@ -109,6 +112,7 @@ __all__ = [
     "World",
     "WorldFormatError",
     "WorldSpec",
+    "WorldState",
     "Wrench",
     "XmlLimits",
     "__version__",

@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['Behaviour', 'FeatureKind', 'FeatureLayout', 'FeatureLocation', 'InterpenetrationError', 'NO_RETURN', 'ObjectInfo', 'ObjectSpec', 'Outcome', 'PhysicsConfig', 'Pose', 'RangeImage', 'ReliefFProgress', 'Robot', 'RobotDescription', 'RobotPart', 'RobotStart', 'RoundedPrism', 'ScanBackend', 'ScannerConfig', 'Shape', 'ShapeType', 'Shortcuts', 'SimulationError', 'SuccessCriterion', 'SweptFootprint', 'Twist', 'World', 'WorldFormatError', 'WorldSpec', 'Wrench', 'XmlLimits', 'behaviour_named', 'downscale_ranges', 'extract_features', 'extract_features_batch', 'extract_grid_features', 'load_world_xml', 'mix64', 'parse_world_xml', 'relieff_weights', 'relieff_weights_subsets', 'save_world_xml', 'scan', 'table_5_1', 'world_to_xml']
+__all__: list[str] = ['Behaviour', 'FeatureKind', 'FeatureLayout', 'FeatureLocation', 'InterpenetrationError', 'NO_RETURN', 'ObjectInfo', 'ObjectSpec', 'Outcome', 'PhysicsConfig', 'Pose', 'RangeImage', 'ReliefFProgress', 'Robot', 'RobotDescription', 'RobotPart', 'RobotStart', 'RoundedPrism', 'STAYED_PUT', 'ScanBackend', 'ScannerConfig', 'Shape', 'ShapeType', 'Shortcuts', 'SimulationError', 'SuccessCriterion', 'SweptFootprint', 'Twist', 'World', 'WorldFormatError', 'WorldSpec', 'WorldState', 'Wrench', 'XmlLimits', 'behaviour_named', 'downscale_ranges', 'extract_features', 'extract_features_batch', 'extract_grid_features', 'load_world_xml', 'mix64', 'parse_world_xml', 'relieff_weights', 'relieff_weights_subsets', 'save_world_xml', 'scan', 'table_5_1', 'world_to_xml']
 class WorldFormatError(ValueError):
     pass
 class InterpenetrationError(ValueError):
@@ -458,6 +458,11 @@ class Outcome:
     def behaviour(self) -> str:
         ...
     @property
+    def blocking_contact(self) -> bool:
+        """
+        Whether a touched object stayed put (moved less than STAYED_PUT m): decided by physics alone.
+        """
+    @property
     def duration(self) -> float:
         """
         s
@@ -512,6 +517,11 @@ class Outcome:
     def touched(self) -> list[str]:
         """
         Objects touched, in first-touch order.
+        """
+    @property
+    def touched_moved(self) -> list[float]:
+        """
+        m each touched object's centre of mass moved from its first touch to the end, in touched order.
         """
 class Shortcuts:
     """
@@ -959,6 +969,15 @@ class ObjectInfo:
     @property
     def velocity(self) -> Twist:
         ...
+class WorldState:
+    """
+    Everything that moves in a World at one instant (World.state); opaque, for restore_state.
+    """
+    @property
+    def time(self) -> float:
+        """
+        Simulated seconds of the world when the state was taken.
+        """
 class World:
     """
     An ODE world: ground plane at z = 0, objects, at most one robot, and the supervisor API. Use one World from one thread at a time.
@@ -998,6 +1017,10 @@ class World:
         """
         Robot and objects back to their home state, bit for bit.
         """
+    def restore_state(self, state: WorldState) -> None:
+        """
+        Puts a state of this world back bit for bit; ValueError for another world's or an empty state.
+        """
     def set_density(self, name: str, density: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     def set_dimensions(self, name: str, dims: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
@@ -1017,6 +1040,10 @@ class World:
     def spec(self) -> WorldSpec:
         """
         The world as data (home poses).
+        """
+    def state(self) -> WorldState:
+        """
+        Everything that moves now, for restore_state (try a behaviour, then undo it).
         """
     def step(self, control_steps: typing.SupportsInt | typing.SupportsIndex = 1) -> None:
         """
@@ -1506,3 +1533,4 @@ def world_to_xml(spec: WorldSpec) -> str:
     Fully resolved, exact XML of a world spec.
     """
 NO_RETURN: float
+STAYED_PUT: float = 0.01

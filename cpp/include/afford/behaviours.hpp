@@ -35,6 +35,11 @@ struct SuccessCriterion {
   bool met(double longitudinal, double lateral) const;
 };
 
+// An object the robot touched "stayed put" when its centre of mass moved less than this (m) between
+// the first touch and the behaviour's end: a box scraped or a cylinder met along its axis, not a
+// sphere pushed ahead.
+constexpr double kStayedPut = 0.01;
+
 // What performing a behaviour produced. Displacement of the robot frame's origin, in the robot's
 // start frame (x forward, y left); heading change in radians, counter-clockwise positive.
 struct Outcome {
@@ -46,7 +51,13 @@ struct Outcome {
   std::vector<Eigen::Vector3d>
       path;  // robot (x, y, yaw) in the world frame (m, rad) at the start and after each control step
   std::vector<std::string> touched;  // objects the robot touched, in first-touch order
-  bool success = false;              // judged from the displacement alone
+  // How far (m) the centre of mass of each touched object moved from the robot's first touch of it
+  // to the behaviour's end, in `touched` order (0 for fixed objects).
+  std::vector<double> touched_moved;
+  // Whether the robot touched an object that stayed put (moved less than kStayedPut): a contact
+  // that did not yield, decided by the physics alone; execution prefers behaviours without one.
+  bool blocking_contact = false;
+  bool success = false;  // judged from the displacement alone
   double duration = 0.0;             // seconds of the behaviour (its steps x the control step)
   int simulated_steps = 0;           // control steps actually simulated (fewer when a shortcut applied)
   std::string shortcut;  // "" (simulated to the end), "clear" (nothing simulated), "stalled" or "unreachable"

@@ -110,6 +110,7 @@ class Robot {
     double scanner_target = 0.0;
     bool recording = false;
     std::vector<int> touched;
+    std::vector<Eigen::Vector3d> touched_from;
   };
   Snapshot snapshot() const;
   void restore(const Snapshot& s);
@@ -159,7 +160,8 @@ class Robot {
   double scanner_target_ = 0.0;                            // rad
   double success_fraction_ = 0.8;
   bool recording_ = false;
-  std::vector<int> touched_slots_;  // object slots in first-touch order
+  std::vector<int> touched_slots_;             // object slots in first-touch order
+  std::vector<Eigen::Vector3d> touched_from_;  // each one's centre of mass at its first touch (world, m)
 };
 
 }  // namespace afford

@@ -104,6 +104,20 @@ struct ObjectInfo {
   double mass = 0.0;                                         // kg, as the body has it (World::mass)
 };
 
+struct WorldStateData;
+// Everything that moves in a World at one instant (World::state): opaque, restored by
+// World::restore_state into the world it came from.
+class WorldState {
+ public:
+  WorldState() = default;
+  // Simulated seconds of the world when the state was taken.
+  double time() const;
+
+ private:
+  friend class World;
+  std::shared_ptr<const WorldStateData> data_;
+};
+
 // An ODE world with a ground plane at z = 0, objects and at most one robot.
 // Not copyable. One thread at a time may use a World: a second thread calling any public method
 // while the first is inside one (step, reset, an edit, a query, a scan, a behaviour) gets
@@ -124,6 +138,13 @@ class World {
   // Restores the robot and every object to its home state (the state last set through this API),
   // clears contacts and the time; bit-identical to the state the world had when that home was set.
   void reset();
+  // Everything that moves now: every body's state (sleeping or not), the robot's motors, scanner
+  // servo and touches, the contact wrenches, the time and the solver's substep number. Restoring it
+  // makes the world step on exactly as it would have from here: a behaviour tried and undone.
+  WorldState state() const;
+  // Puts a state of this world back, bit for bit. Throws std::invalid_argument when the state is
+  // empty or the world's objects are no longer those it was taken with (an insert or remove since).
+  void restore_state(const WorldState& state);
   // Simulated seconds since construction or the last reset().
   double time() const { return time_; }
   const PhysicsConfig& physics() const { return physics_; }
@@ -201,6 +222,8 @@ class World {
   std::string owner_name(dGeomID geom) const;
   // Name of the object in a slot (GeomTag::index); "?" once it was removed.
   std::string slot_name(int slot) const;
+  // Centre of mass of the object in a slot now (world frame, m).
+  Eigen::Vector3d slot_position(int slot) const;
   // A tag owned by the world, stable for its lifetime.
   GeomTag* make_tag(GeomTag tag);
 
@@ -264,6 +287,7 @@ class World {
   mutable std::atomic<int> busy_{0};  // depth of the calling thread's nested entries; see WorldEntry
   mutable std::atomic<const void*> owner_{nullptr};
   friend class WorldEntry;
+  friend struct WorldStateData;
   std::string broken_reason_;
 };
 

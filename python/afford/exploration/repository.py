@@ -11,6 +11,7 @@ array                   shape, dtype        what
 ``lateral``             (n, b) f4           m, left positive
 ``heading_change``      (n, b) f4           rad
 ``touched``             (n, b) i2           objects the robot touched
+``blocking_contact``    (n, b) bool         a touched object stayed put (moved < STAYED_PUT m)
 ``simulated_steps``     (n, b) i2           control steps simulated (shortcuts simulate fewer)
 ``remaining_reach``     (n, b) f4           m the outcome could still differ from the full run's
 ``remaining_turn``      (n, b) f4           rad, likewise (0 and 0: simulated to the end)
@@ -69,8 +70,8 @@ COMMIT_LOG = "commits.log"
 MAX_TRIALS = 10_000_000
 MAX_CHUNK = 1024
 _PER_BEHAVIOUR = {"success": "bool", "longitudinal": "float32", "lateral": "float32", "heading_change": "float32",
-                  "touched": "int16", "simulated_steps": "int16", "remaining_reach": "float32",
-                  "remaining_turn": "float32"}
+                  "touched": "int16", "blocking_contact": "bool", "simulated_steps": "int16",
+                  "remaining_reach": "float32", "remaining_turn": "float32"}
 _ARRAYS = ("features", *_PER_BEHAVIOUR, "seeds", "environments", "categories", "range_images")
 
 
@@ -535,7 +536,8 @@ class Repository:
 
         put("features", np.stack([r.features for r in ordered]))
         for name in _PER_BEHAVIOUR:
-            put(name, np.stack([getattr(r, name) for r in ordered]))
+            if name in g:  # a store made before an outcome was recorded is extended without it
+                put(name, np.stack([getattr(r, name) for r in ordered]))
         put("seeds", np.array([r.seed for r in ordered], dtype=np.int64))
         put("environments", [r.environment_xml for r in ordered])
         put("categories", [",".join(r.categories) for r in ordered])

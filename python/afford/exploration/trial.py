@@ -106,6 +106,9 @@ class TrialResult:
     lateral: npt.NDArray[np.float32]                  # (behaviours,) m, left positive
     heading_change: npt.NDArray[np.float32]           # (behaviours,) rad
     touched: npt.NDArray[np.int16]                    # (behaviours,) objects touched
+    # (behaviours,) whether a touched object stayed put (Outcome.blocking_contact: it moved less
+    # than STAYED_PUT m); the thesis's success criterion does not look at it
+    blocking_contact: npt.NDArray[np.bool_]
     simulated_steps: npt.NDArray[np.int16]            # (behaviours,) control steps simulated
     # How far (m) and how much (rad) the outcome could still differ from the full simulation's: the
     # control steps a shortcut cut off (stalled or unreachable) at the top speed of the robot's
@@ -166,6 +169,7 @@ def run_trial(index: int, run_seed: int, config: TrialConfig, robot: RobotDescri
         lateral=np.array([o.lateral for o in rows], dtype=np.float32),
         heading_change=np.array([o.heading_change for o in rows], dtype=np.float32),
         touched=np.array([len(o.touched) for o in rows], dtype=np.int16),
+        blocking_contact=np.array([o.blocking_contact for o in rows], dtype=bool),
         simulated_steps=np.array([o.simulated_steps for o in rows], dtype=np.int16),
         remaining_reach=np.array([r[0] for r in reach], dtype=np.float32),
         remaining_turn=np.array([r[1] for r in reach], dtype=np.float32),
