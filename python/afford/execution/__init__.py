@@ -1,19 +1,33 @@
-"""Execution mode (thesis 5.4 and 6.5): a motivation, a policy that perceives what the surroundings
-afford (learned, or the obstacle-avoidance baseline) and a navigator that acts on it."""
+"""Execution mode (thesis 5.4 and 6.5): a motivation (a heading, or a patrol along a room), a
+policy that perceives what the surroundings afford (learned, the obstacle-avoidance baseline, or
+the oracle that asks the physics) and a navigator that acts on it; ``evaluation`` runs them over
+many rooms side by side."""
 
-from afford.execution.motivation import Motivation
+from afford.execution.motivation import Motivation, Patrol
 from afford.execution.navigator import BLOCKING_LABELS, PUSHABLE_LABELS, NavigationRun, Navigator, Step
-from afford.execution.policies import AffordancePolicy, Decision, ObstacleAvoidance, Policy
+from afford.execution.policies import (
+    AffordancePolicy,
+    Decision,
+    ExpectedProgress,
+    ObstacleAvoidance,
+    OraclePolicy,
+    Policy,
+    Preferences,
+)
 
 __all__ = [
     "AffordancePolicy",
     "BLOCKING_LABELS",
     "Decision",
+    "ExpectedProgress",
     "Motivation",
     "NavigationRun",
     "Navigator",
     "ObstacleAvoidance",
+    "OraclePolicy",
     "PUSHABLE_LABELS",
+    "Patrol",
     "Policy",
+    "Preferences",
     "Step",
 ]

@@ -1,10 +1,11 @@
 """Execution mode (thesis 5.4, Figure 5.12; 6.5, Figure 6.13): ask the policy which behaviour the
-surroundings afford, in the motivation's order; perform the first afforded one; stop and perceive
-again; turn on the spot by a random angle when nothing is afforded.
+surroundings afford, in the motivation's order; perform it; stop and perceive again; turn on the
+spot by a random angle when nothing is worth doing.
 
-Every step is recorded: the robot's path, what was asked and answered, what the robot touched and
-which objects moved, so the metrics of a run come from what the physics did, not from labels.
-Object labels (box, sphere, ...) appear only in the reports, never in a decision.
+Every step is recorded: the robot's path, the heading it was after, what was asked and answered,
+what the robot touched, which touched objects stayed put and which objects moved, so the metrics
+of a run come from what the physics did, not from labels. Object labels (box, sphere, ...) appear
+only in the reports, never in a decision or a metric.
 """
 
 from __future__ import annotations
@@ -19,15 +20,16 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from afford._core import Behaviour, Pose, World, table_5_1
-from afford.execution.motivation import Motivation
-from afford.execution.policies import Decision, Policy
+from afford._core import STAYED_PUT, Behaviour, Pose, Shortcuts, World, table_5_1
+from afford.execution.motivation import Motivation, Patrol, wrap
+from afford.execution.policies import RANDOM_TURN_DEG, Decision, Policy
 
-#: Labels whose objects the thesis's robot should drive around (Figure 6.13): touching them counts
-#: as a blocking contact in the reports. Physics never reads a label.
+#: Labels whose objects the thesis's robot should drive around (Figure 6.13), and those it may push
+#: out of its way: for the reports' contacts by label only. No decision and no metric reads a label
+#: (blocking contacts are touched objects that stayed put; pushed objects are those that moved).
 BLOCKING_LABELS = ("box", "upright-cylinder", "wall")
-#: Labels of objects it may push out of its way.
 PUSHABLE_LABELS = ("sphere", "lying-cylinder")
+PUSHED_M = 0.05  # m an object's end position lies from its start for it to count as pushed out of the way
 
 SPIN_SPEED = 0.15  # m/s at the wheel rims, opposite on the two sides, for the random turn on the spot
 BACK_SPEED = 0.15  # m/s at the wheel rims, both sides backwards, for backing off after a stall
@@ -47,6 +49,9 @@ class Step:
     moved: dict[str, float]          # objects that moved more than 1 cm in this step, by how much (m)
     object_poses: dict[str, Pose]    # every portable object's pose after the step
     learned: bool = False            # whether the policy learned from what the behaviour did
+    heading: float | None = None     # the motivation's world heading for this step (rad; None: straight on)
+    stayed: list[str] = field(default_factory=list)  # touched objects that stayed put (< STAYED_PUT m)
+    fixed_touched: list[str] = field(default_factory=list)  # touched objects fixed to the world (walls)
     # What the physics did at each control step, recorded by the core (Outcome.robot_poses and
     # object_poses): the robot frame's pose, and each object that moved in the step, as (n, 7)
     # rows of x, y, z, qw, qx, qy, qz from the step's start to its end.
@@ -60,6 +65,17 @@ class Step:
     @property
     def back_off(self) -> bool:
         return self.behaviour == "back-off"
+
+    @property
+    def turn_around(self) -> bool:
+        """A turn on the spot towards the motivation's heading, which the robot faced away from."""
+        return self.behaviour == "turn-around"
+
+    def along(self) -> float:
+        """Metres the step brought the robot along its heading (straight on: along its start yaw)."""
+        (x0, y0, yaw0), (x1, y1, _) = self.path[0], self.path[-1]
+        h = yaw0 if self.heading is None else self.heading
+        return float((x1 - x0) * math.cos(h) + (y1 - y0) * math.sin(h))
 
     @property
     def stalled(self) -> bool:
@@ -102,7 +118,7 @@ class NavigationRun:
             return float(np.hypot(*d))
         return float(d[0] * math.cos(self.heading) + d[1] * math.sin(self.heading))
 
-    def pushed(self, threshold: float = 0.05) -> dict[str, float]:
+    def pushed(self, threshold: float = PUSHED_M) -> dict[str, float]:
         """Objects whose end position lies more than ``threshold`` (m) from their start, and how far."""
         if not self.steps:
             return {}
@@ -113,6 +129,11 @@ class NavigationRun:
             if d > threshold:
                 out[name] = d
         return out
+
+    def along(self) -> float:
+        """Metres along the motivation's heading, step by step (each step along the heading it was
+        after: a patrol's runs back count as progress too)."""
+        return float(sum(s.along() for s in self.steps))
 
     def repeated_wrong(self, radius: float = 0.15, angle: float = math.radians(20)) -> int:
         """Wrong predictions (stalls) of a behaviour that began within ``radius`` (m) and ``angle``
@@ -168,21 +189,29 @@ class NavigationRun:
             total = sum(getattr(x, whole) for x in d)
             return None if total == 0 else 1.0 - sum(getattr(x, part) for x in d) / total
 
+        distance = self.distance()
+        blocking = sum(len(s.stayed) for s in self.steps)
         return {
             "policy": self.policy,
-            "distance_m": self.distance(),
+            "distance_m": distance,
             "progress_m": self.progress(),
+            "along_m": self.along(),
+            "along_per_step_m": self.along() / len(self.steps) if self.steps else 0.0,
             "steps": len(self.steps),
             "stalls": stalls,
             "wrong_predictions": stalls,
             "repeated_wrong_predictions": self.repeated_wrong(),
             "online_updates": sum(s.learned for s in self.steps),
             "random_turns": sum(s.random_turn for s in self.steps),
+            "turn_arounds": sum(s.turn_around for s in self.steps),
             "back_offs": sum(s.back_off for s in self.steps),
             "afforded_choices": sum(s.decision.behaviour is not None for s in self.steps),
-            "pushed": sum(label(n) in PUSHABLE_LABELS for n in pushed),
+            # Decided by physics alone: objects that moved PUSHED_M or more, touched objects that stayed put.
+            "pushed": len(pushed),
             "pushed_objects": {n: {"label": label(n, "unlabelled"), "moved_m": m} for n, m in sorted(pushed.items())},
-            "blocking_contacts": sum(c for lab, c in contacts.items() if lab in BLOCKING_LABELS),
+            "blocking_contacts": blocking,
+            "blocking_contacts_per_10m": 10.0 * blocking / distance if distance > 0 else 0.0,
+            "wall_contacts": sum(len(s.fixed_touched) for s in self.steps),
             "contacts_by_label": dict(sorted(contacts.items())),
             "behaviours": dict(Counter(s.behaviour for s in self.steps)),
             "stuck": self.stuck(),
@@ -214,6 +243,15 @@ class Navigator:
         Whether a behaviour that just stalled may be chosen again at the next step. The thesis's
         navigator would (it has no memory), and can then push against the same obstacle step after
         step; by default the navigator asks for the others first, once.
+    turn_around
+        When the motivation's heading changes (a Patrol at an end of its room), turn on the spot
+        towards the new heading before asking the policy anything: a step of its own,
+        "turn-around", counted apart from random turns. Off by default (the thesis's navigator
+        asks the policy whatever way it faces).
+    shortcuts
+        The physics shortcuts of every step's behaviour (default: none, every step simulated).
+        Only those that leave the world where the behaviour took it may be given: sleep_objects
+        and stop_when_stalled.
     back_off_m
         After a stalled behaviour, back straight off this far (m, in free space) before perceiving
         again: a robot pressed against an object sees a scene unlike any it learned from (every
@@ -221,9 +259,10 @@ class Navigator:
         thesis's navigator, which perceives from where it stalled. Backing off is a step of its own.
     """
 
-    def __init__(self, world: World, policy: Policy, motivation: Motivation | None = None, seed: int = 0,
-                 behaviours: Sequence[Behaviour] | None = None, turn_deg: tuple[float, float] = (60.0, 180.0),
-                 retry_after_stall: bool = False, back_off_m: float = BACK_OFF_M) -> None:
+    def __init__(self, world: World, policy: Policy, motivation: Motivation | Patrol | None = None, seed: int = 0,
+                 behaviours: Sequence[Behaviour] | None = None, turn_deg: tuple[float, float] = RANDOM_TURN_DEG,
+                 retry_after_stall: bool = False, back_off_m: float = BACK_OFF_M,
+                 turn_around: bool = False, shortcuts: Shortcuts | None = None) -> None:
         if not world.has_robot:
             raise ValueError("the world has no robot: add <robot> to its XML or a RobotStart to its spec")
         lo, hi = turn_deg
@@ -238,6 +277,11 @@ class Navigator:
         if not (math.isfinite(back_off_m) and 0.0 <= back_off_m <= 1.0):
             raise ValueError(f"back_off_m must be in [0, 1] m, got {back_off_m}")
         self.back_off_m = back_off_m
+        self.turn_around = turn_around
+        self.shortcuts = shortcuts if shortcuts is not None else Shortcuts()
+        if self.shortcuts.skip_clear_steps or self.shortcuts.stop_when_unreachable:
+            raise ValueError("a navigator's shortcuts may only sleep objects and stop stalled behaviours: skipping "
+                             "clear steps leaves the robot where it was, and stopping unreachable ones cuts a step short")
         self.seed = seed
         self.rng = random.Random(seed)
         spec = world.spec()
@@ -248,9 +292,17 @@ class Navigator:
         p = world.robot.pose()
         self.run.start = (float(p.position[0]), float(p.position[1]), p.yaw)
         self._portable = [o.name for o in portable]
+        self._fixed = {o.name for o in spec.objects if o.fixed}
+        self._heading = self.motivation.heading  # the heading the last decision was made for
         # The random turn on the spot: its rate from a free-space trial (rad per 80 ms control step).
         probe = Behaviour("random-turn", -SPIN_SPEED, SPIN_SPEED, 20)
         self._spin_rate = abs(world.robot.free_space_outcome(probe).heading_change) / 20
+
+    def _turn_on_spot(self, name: str, angle: float) -> Behaviour:
+        """A turn on the spot by ``angle`` (rad, counter-clockwise positive)."""
+        steps = max(1, round(abs(angle) / self._spin_rate))
+        v = SPIN_SPEED if angle > 0 else -SPIN_SPEED
+        return Behaviour(name, -v, v, steps)
 
     def _random_turn(self) -> Behaviour:
         angle = math.radians(self.rng.uniform(*self.turn_deg))
@@ -261,24 +313,30 @@ class Navigator:
     def step(self) -> Step:
         robot = self.world.robot
         index = len(self.run.steps)
+        heading = self.motivation.update(robot)
         before = {n: self.world.pose(n) for n in self._portable}
         last = self.run.steps[-1] if self.run.steps else None
         if last is not None and last.stalled and self.back_off_m > 0:
             decision = Decision(None)
             steps = max(1, round(self.back_off_m / BACK_SPEED / self.world.physics.control_step))
             behaviour = Behaviour("back-off", -BACK_SPEED, -BACK_SPEED, steps)
+        elif self.turn_around and heading is not None and self._heading is not None and heading != self._heading:
+            self._heading = heading
+            decision = Decision(None)
+            behaviour = self._turn_on_spot("turn-around", wrap(heading - robot.pose().yaw))
         else:
+            self._heading = heading
             ranked = self.motivation.rank(robot, self.behaviours)
             # The last decision's step (a back-off is none): if it stalled, its behaviour is not asked for first.
-            previous = next((s for s in reversed(self.run.steps) if not s.back_off), None)
+            previous = next((s for s in reversed(self.run.steps) if not (s.back_off or s.turn_around)), None)
             if not self.retry_after_stall and previous is not None and previous.stalled:
                 ranked = [b for b in ranked if b.name != previous.behaviour]
-            decision = self.policy.choose(robot, ranked, seed=self.seed * 1_000_003 + index)
+            decision = self.policy.choose(robot, ranked, seed=self.seed * 1_000_003 + index, heading=heading)
             if decision.behaviour is None:
                 behaviour = self._random_turn()
             else:
                 behaviour = next(b for b in self.behaviours if b.name == decision.behaviour)
-        outcome = robot.perform(behaviour, record=True)
+        outcome = robot.perform(behaviour, self.shortcuts, record=True)
         after = {n: self.world.pose(n) for n in self._portable}
         moved = {}
         for n in self._portable:
@@ -286,11 +344,15 @@ class Navigator:
             if d > 0.01:
                 moved[n] = d
         success = True if decision.behaviour is None else bool(outcome.success)
-        learned = decision.behaviour is not None and self.policy.learn(decision.behaviour, success)
+        learned = decision.behaviour is not None and self.policy.learn(decision.behaviour, success,
+                                                                        clean=not outcome.blocking_contact)
+        touched = list(outcome.touched)
         step = Step(index=index, decision=decision, behaviour=behaviour.name, success=success,
-                    path=np.array(outcome.path, dtype=np.float64), touched=list(outcome.touched), moved=moved,
+                    path=np.array(outcome.path, dtype=np.float64), touched=touched, moved=moved,
                     object_poses=after, learned=learned, robot_poses=pose_rows(outcome.robot_poses),
-                    object_trace={n: pose_rows(p) for n, p in outcome.object_poses.items()})
+                    object_trace={n: pose_rows(p) for n, p in outcome.object_poses.items()}, heading=heading,
+                    stayed=[n for n, m in zip(touched, outcome.touched_moved, strict=True) if m < STAYED_PUT],
+                    fixed_touched=[n for n in touched if n in self._fixed])
         self.run.steps.append(step)
         return step
 

@@ -1,7 +1,9 @@
 """The learned model of every behaviour's affordance and its file format: each behaviour's
 relevant features (ReliefF, tau), their standardisation, its linear SVM and the sigmoid that
 calibrates its decisions, saved as JSON + npz (no pickle) with a schema version and the feature
-layout it was learned on."""
+layout it was learned on. Beside each behaviour's success, a model may hold a second learned
+outcome of the same form: whether the behaviour stays *clean*, touching no object that stays put
+(``clean``; learned from a store's ``blocking_contact``)."""
 
 from __future__ import annotations
 
@@ -112,10 +114,17 @@ class AffordanceModel(Perception):
     """Every behaviour's learned perception, and the feature layout it reads."""
 
     def __init__(self, behaviours: dict[str, BehaviourModel], layout: FeatureLayout | None = None,
-                 info: dict[str, Any] | None = None) -> None:
+                 info: dict[str, Any] | None = None, clean: dict[str, BehaviourModel] | None = None) -> None:
         self.behaviours = behaviours
         self.layout = layout if layout is not None else FeatureLayout()
         self.info = info or {}
+        # Per behaviour (some or all of them), the learned chance that it touches nothing that
+        # stays put: afforded *and* clean is what execution prefers. Empty for a model learned from
+        # a store without blocking_contact.
+        self.clean: dict[str, BehaviourModel] = dict(clean or {})
+        unknown = sorted(set(self.clean) - set(self.behaviours))
+        if unknown:
+            raise ValueError(f"clean models for behaviours the model does not hold: {', '.join(unknown)}")
 
     #: The scanner fields that decide what a feature means (its seed and noise do not).
     SCANNER_GEOMETRY = ("alpha_min", "alpha_max", "beta_min", "beta_max", "rows", "cols", "max_range")
@@ -185,6 +194,12 @@ class AffordanceModel(Perception):
         F = self._vectors(features)
         return {name: m.probability(F) for name, m in self.behaviours.items()}
 
+    def clean_proba(self, features: npt.NDArray[Any]) -> dict[str, npt.NDArray[np.float64]]:
+        """The calibrated probability that each behaviour with a clean model touches nothing that
+        stays put, for feature vectors (n, d) or (d,). Raises as predict_proba."""
+        F = self._vectors(features)
+        return {name: m.probability(F) for name, m in self.clean.items()}
+
     # ------------------------------------------------------------------ files
 
     def save(self, folder: str | Path) -> Path:
@@ -197,17 +212,22 @@ class AffordanceModel(Perception):
         meta: dict[str, Any] = {"schema": SCHEMA, "schema_version": SCHEMA_VERSION,
                                 "afford_version": afford.__version__, "layout": layout_json(self.layout),
                                 "info": self.info, "behaviours": {}}
-        for k, (name, m) in enumerate(self.behaviours.items()):
-            meta["behaviours"][name] = {"index": k, "tau": m.tau, "intercept": m.intercept,
-                                        "n_relevant": int(m.relevant.size), "penalty": m.penalty, "C": m.C,
-                                        "calibration": list(m.calibration) if m.calibration else None,
-                                        "cv_curve": m.cv_curve}
-            for key in ("relevant", "mean", "scale", "coef", "weights"):
-                arrays[f"b{k}_{key}"] = getattr(m, key)
-            if m.corrections is not None and m.correction_weights is not None and len(m.corrections):
-                meta["behaviours"][name]["correction_radius"] = m.correction_radius
-                arrays[f"b{k}_corrections"] = m.corrections
-                arrays[f"b{k}_correction_weights"] = m.correction_weights
+        # Each learned outcome's models: success under "behaviours" (arrays b0_..), clean under
+        # "clean" (arrays c0_..), only when there are any (a model file without is as before).
+        sections = [("behaviours", "b", self.behaviours)] + ([("clean", "c", self.clean)] if self.clean else [])
+        for section, prefix, models in sections:
+            meta[section] = {}
+            for k, (name, m) in enumerate(models.items()):
+                meta[section][name] = {"index": k, "tau": m.tau, "intercept": m.intercept,
+                                       "n_relevant": int(m.relevant.size), "penalty": m.penalty, "C": m.C,
+                                       "calibration": list(m.calibration) if m.calibration else None,
+                                       "cv_curve": m.cv_curve}
+                for key in ("relevant", "mean", "scale", "coef", "weights"):
+                    arrays[f"{prefix}{k}_{key}"] = getattr(m, key)
+                if m.corrections is not None and m.correction_weights is not None and len(m.corrections):
+                    meta[section][name]["correction_radius"] = m.correction_radius
+                    arrays[f"{prefix}{k}_corrections"] = m.corrections
+                    arrays[f"{prefix}{k}_correction_weights"] = m.correction_weights
         (out / "model.json").write_text(json.dumps(meta, indent=1))
         plain: dict[str, Any] = arrays  # numbers only: load() reads with allow_pickle=False
         np.savez(out / "model.npz", **plain)
@@ -274,15 +294,12 @@ class AffordanceModel(Perception):
         if not isinstance(meta.get("behaviours"), dict) or not meta["behaviours"]:
             raise ValueError(f"{folder / 'model.json'}: expected 'behaviours', an object of one entry per behaviour, "
                              f"got {type(meta['behaviours']).__name__ if 'behaviours' in meta else 'none'}")
-        for name, b in meta["behaviours"].items():
-            fields = {"index": int, "n_relevant": int, "tau": float, "intercept": float}
-            bad = [k for k, kind in fields.items()
-                   if not isinstance(b, dict) or isinstance(b.get(k), bool)
-                   or not isinstance(b.get(k), (int, float) if kind is float else int)]
-            if bad:
-                raise ValueError(f"{folder / 'model.json'}: behaviour {name!r} needs {', '.join(bad)} as "
-                                 f"{'numbers' if len(bad) > 1 else 'a number'} (index and n_relevant integers), got "
-                                 + ", ".join(f"{k} {b.get(k)!r}" if isinstance(b, dict) else repr(b) for k in bad))
+        if "clean" in meta and not isinstance(meta["clean"], dict):
+            raise ValueError(f"{folder / 'model.json'}: expected 'clean', an object of one entry per behaviour, got "
+                             f"{type(meta['clean']).__name__}")
+        for section in ("behaviours", "clean"):
+            for name, b in meta.get(section, {}).items():
+                _check_entry(folder, section, name, b)
         layout = layout if layout is not None else FeatureLayout()
         if meta.get("layout") != layout_json(layout):
             raise ValueError(f"the model was learned on feature layout {meta.get('layout')}, not "
@@ -292,52 +309,76 @@ class AffordanceModel(Perception):
             npz = np.load(folder / "model.npz", allow_pickle=False)
         except Exception as e:
             raise ValueError(f"{folder / 'model.npz'} is not a numpy archive of plain arrays: {e}") from e
-        behaviours: dict[str, BehaviourModel] = {}
         with npz:
-            for name, b in meta["behaviours"].items():
-                k = b["index"]
-                try:
-                    arr = {key: npz[f"b{k}_{key}"] for key in ("relevant", "mean", "scale", "coef", "weights")}
-                except KeyError as e:
-                    raise ValueError(f"model.npz lacks {e} for behaviour {name!r}") from e
-                except ValueError as e:  # an object array: it would need pickle
-                    raise ValueError(f"{folder / 'model.npz'} is not a numpy archive of plain arrays "
-                                     f"(behaviour {name!r}: {e})") from e
-                rel = arr["relevant"]
-                n = rel.size
-                ok = (rel.dtype.kind in "iu" and rel.ndim == 1 and n >= 1 and rel.min() >= 0 and rel.max() < d
-                      and np.all(np.diff(rel) > 0) and n == b["n_relevant"]
-                      and all(arr[key].shape == (n,) for key in ("mean", "scale", "coef"))
-                      and arr["weights"].shape == (d,)
-                      and all(np.isfinite(arr[key]).all() for key in ("mean", "scale", "coef", "weights"))
-                      and np.all(arr["scale"] > 0) and np.isfinite(b["intercept"]) and np.isfinite(b["tau"]))
-                if not ok:
-                    raise ValueError(f"behaviour {name!r} in {folder}: the arrays do not form a model of {n} relevant "
-                                     f"features of {d} (indices ascending in range, finite values, positive scales)")
-                penalty, C, calibration = b.get("penalty", "l2"), b.get("C", 1.0), b.get("calibration")
-                if version >= 2 and not (penalty in ("l1", "l2") and isinstance(C, (int, float)) and np.isfinite(C)
-                                         and C > 0 and isinstance(calibration, list) and len(calibration) == 2
-                                         and all(isinstance(v, (int, float)) and np.isfinite(v)
-                                                 for v in calibration)):
-                    raise ValueError(f"behaviour {name!r} in {folder / 'model.json'}: expected penalty 'l1' or 'l2', "
-                                     f"a positive C and calibration [a, b] of two finite numbers, got penalty "
-                                     f"{penalty!r}, C {C!r}, calibration {calibration!r}")
-                behaviours[name] = BehaviourModel(
-                    behaviour=name, tau=float(b["tau"]), relevant=rel.astype(np.int64),
-                    mean=arr["mean"].astype(np.float64), scale=arr["scale"].astype(np.float64),
-                    coef=arr["coef"].astype(np.float64), intercept=float(b["intercept"]),
-                    weights=arr["weights"].astype(np.float64), cv_curve=list(b.get("cv_curve", [])),
-                    penalty=str(penalty), C=float(C),
-                    calibration=(float(calibration[0]), float(calibration[1])) if calibration else None)
-                if f"b{k}_corrections" in npz:  # experience from execution (BehaviourModel.update)
-                    corr, cw = npz[f"b{k}_corrections"], npz.get(f"b{k}_correction_weights")
-                    radius = b.get("correction_radius")
-                    if (cw is None or corr.ndim != 2 or corr.shape != (cw.size, n) or not np.isfinite(corr).all()
-                            or not np.isfinite(cw).all() or not isinstance(radius, (int, float)) or not radius > 0):
-                        raise ValueError(f"behaviour {name!r} in {folder}: expected corrections ({n} standardised "
-                                         "features each), one finite weight per correction and a positive "
-                                         "correction_radius")
-                    m = behaviours[name]
-                    m.corrections, m.correction_weights = corr.astype(np.float64), cw.astype(np.float64)
-                    m.correction_radius = float(radius)
-        return cls(behaviours, layout, meta.get("info", {}))
+            behaviours = {name: _read_model(folder, "behaviours", name, b, npz, "b", d, version)
+                          for name, b in meta["behaviours"].items()}
+            clean = {name: _read_model(folder, "clean", name, b, npz, "c", d, version)
+                     for name, b in meta.get("clean", {}).items()}
+        unknown = sorted(set(clean) - set(behaviours))
+        if unknown:
+            raise ValueError(f"{folder / 'model.json'}: 'clean' holds behaviours that 'behaviours' does not: "
+                             f"{', '.join(unknown)}")
+        return cls(behaviours, layout, meta.get("info", {}), clean)
+
+
+def _check_entry(folder: Path, section: str, name: str, b: Any) -> None:
+    """A model.json entry of one behaviour has its numbers (index and n_relevant integers)."""
+    fields = {"index": int, "n_relevant": int, "tau": float, "intercept": float}
+    bad = [k for k, kind in fields.items()
+           if not isinstance(b, dict) or isinstance(b.get(k), bool)
+           or not isinstance(b.get(k), (int, float) if kind is float else int)]
+    if bad:
+        where = "behaviour" if section == "behaviours" else "clean model of"
+        raise ValueError(f"{folder / 'model.json'}: {where} {name!r} needs {', '.join(bad)} as "
+                         f"{'numbers' if len(bad) > 1 else 'a number'} (index and n_relevant integers), got "
+                         + ", ".join(f"{k} {b.get(k)!r}" if isinstance(b, dict) else repr(b) for k in bad))
+
+
+def _read_model(folder: Path, section: str, name: str, b: dict[str, Any], npz: Any, prefix: str, d: int,
+                version: int) -> BehaviourModel:
+    """One behaviour's model of a section ("behaviours": success, arrays b<k>_..; "clean", arrays
+    c<k>_..) from model.json's entry and model.npz, checked completely."""
+    what = f"behaviour {name!r}" if section == "behaviours" else f"the clean model of {name!r}"
+    k = b["index"]
+    try:
+        arr = {key: npz[f"{prefix}{k}_{key}"] for key in ("relevant", "mean", "scale", "coef", "weights")}
+    except KeyError as e:
+        raise ValueError(f"model.npz lacks {e} for {what}") from e
+    except ValueError as e:  # an object array: it would need pickle
+        raise ValueError(f"{folder / 'model.npz'} is not a numpy archive of plain arrays ({what}: {e})") from e
+    rel = arr["relevant"]
+    n = rel.size
+    ok = (rel.dtype.kind in "iu" and rel.ndim == 1 and n >= 1 and rel.min() >= 0 and rel.max() < d
+          and np.all(np.diff(rel) > 0) and n == b["n_relevant"]
+          and all(arr[key].shape == (n,) for key in ("mean", "scale", "coef"))
+          and arr["weights"].shape == (d,)
+          and all(np.isfinite(arr[key]).all() for key in ("mean", "scale", "coef", "weights"))
+          and np.all(arr["scale"] > 0) and np.isfinite(b["intercept"]) and np.isfinite(b["tau"]))
+    if not ok:
+        raise ValueError(f"{what} in {folder}: the arrays do not form a model of {n} relevant "
+                         f"features of {d} (indices ascending in range, finite values, positive scales)")
+    penalty, C, calibration = b.get("penalty", "l2"), b.get("C", 1.0), b.get("calibration")
+    if version >= 2 and not (penalty in ("l1", "l2") and isinstance(C, (int, float)) and np.isfinite(C)
+                             and C > 0 and isinstance(calibration, list) and len(calibration) == 2
+                             and all(isinstance(v, (int, float)) and np.isfinite(v) for v in calibration)):
+        raise ValueError(f"{what} in {folder / 'model.json'}: expected penalty 'l1' or 'l2', "
+                         f"a positive C and calibration [a, b] of two finite numbers, got penalty "
+                         f"{penalty!r}, C {C!r}, calibration {calibration!r}")
+    m = BehaviourModel(
+        behaviour=name, tau=float(b["tau"]), relevant=rel.astype(np.int64),
+        mean=arr["mean"].astype(np.float64), scale=arr["scale"].astype(np.float64),
+        coef=arr["coef"].astype(np.float64), intercept=float(b["intercept"]),
+        weights=arr["weights"].astype(np.float64), cv_curve=list(b.get("cv_curve", [])),
+        penalty=str(penalty), C=float(C),
+        calibration=(float(calibration[0]), float(calibration[1])) if calibration else None)
+    if f"{prefix}{k}_corrections" in npz:  # experience from execution (BehaviourModel.update)
+        corr, cw = npz[f"{prefix}{k}_corrections"], npz.get(f"{prefix}{k}_correction_weights")
+        radius = b.get("correction_radius")
+        if (cw is None or corr.ndim != 2 or corr.shape != (cw.size, n) or not np.isfinite(corr).all()
+                or not np.isfinite(cw).all() or not isinstance(radius, (int, float)) or not radius > 0):
+            raise ValueError(f"{what} in {folder}: expected corrections ({n} standardised "
+                             "features each), one finite weight per correction and a positive "
+                             "correction_radius")
+        m.corrections, m.correction_weights = corr.astype(np.float64), cw.astype(np.float64)
+        m.correction_radius = float(radius)
+    return m

@@ -28,6 +28,7 @@ class Perception:
     ``behaviours`` (name -> BehaviourModel), ``layout`` and ``predict`` of the model."""
 
     behaviours: dict[str, BehaviourModel]
+    clean: dict[str, BehaviourModel]
     layout: FeatureLayout
 
     def predict(self, features: Any) -> dict[str, Any]:  # pragma: no cover - AffordanceModel's
@@ -38,11 +39,13 @@ class Perception:
         out = self.predict(np.asarray(extract_features(image, self.layout)))
         return {name: bool(v[0]) for name, v in out.items()}
 
-    def relevant_grids(self, behaviour: str) -> list[int]:
-        """Grids (grid_row * grid_cols + grid_col) holding a relevant feature of the behaviour."""
+    def relevant_grids(self, behaviour: str, clean: bool = False) -> list[int]:
+        """Grids (grid_row * grid_cols + grid_col) holding a relevant feature of the behaviour's
+        success model (with ``clean``, of its clean model too, where it has one)."""
         cols = self.layout.grid_cols
-        return sorted({(loc.grid_row * cols + loc.grid_col) for loc in
-                       (self.layout.locate(int(i)) for i in self.behaviours[behaviour].relevant)})
+        models = [self.behaviours[behaviour]] + ([self.clean[behaviour]] if clean and behaviour in self.clean else [])
+        return sorted({(loc.grid_row * cols + loc.grid_col) for m in models
+                       for loc in (self.layout.locate(int(i)) for i in m.relevant)})
 
     def relevant_kinds(self, behaviour: str) -> dict[str, int]:
         """How many relevant features are distances, phi bins and theta bins."""
@@ -70,15 +73,16 @@ class Perception:
             out[channel] = runs
         return out
 
-    def grids_needed(self, behaviours: list[str] | None = None) -> list[int]:
-        """The union of the behaviours' relevant grids (all behaviours by default)."""
+    def grids_needed(self, behaviours: list[str] | None = None, clean: bool = False) -> list[int]:
+        """The union of the behaviours' relevant grids (all behaviours by default; with ``clean``,
+        their clean models' too)."""
         names = behaviours if behaviours is not None else list(self.behaviours)
-        return sorted(set().union(*(self.relevant_grids(b) for b in names)))
+        return sorted(set().union(*(self.relevant_grids(b, clean) for b in names)))
 
-    def scan_band(self, behaviours: list[str] | None = None) -> tuple[int, int]:
+    def scan_band(self, behaviours: list[str] | None = None, clean: bool = False) -> tuple[int, int]:
         """The beam rows [begin, end) of a full scan that the behaviours' relevant grids need (each
         grid row spans layout.beams_per_grid beam rows): the scanner's vertical range (sensor level)."""
-        rows = [g // self.layout.grid_cols for g in self.grids_needed(behaviours)]
+        rows = [g // self.layout.grid_cols for g in self.grids_needed(behaviours, clean)]
         per = self.layout.beams_per_grid
         return min(rows) * per, (max(rows) + 1) * per
 
@@ -106,14 +110,15 @@ class Perception:
         return self.perceive_scan(robot, config, behaviours)[0]
 
     def perceive_scan(self, robot: Robot, config: ScannerConfig | None = None,
-                      behaviours: list[str] | None = None) -> tuple[dict[str, bool], Any]:
+                      behaviours: list[str] | None = None, clean: bool = False) -> tuple[dict[str, bool], Any]:
         """predict_scan's answers, and the feature vector they came from (full layout size; only
-        the behaviours' grids computed, the rest 0)."""
+        the behaviours' grids computed, the rest 0; with ``clean``, the grids of their clean models
+        too, so that the vector serves both)."""
         names = behaviours if behaviours is not None else list(self.behaviours)
         cfg = copy.copy(config) if config is not None else ScannerConfig()  # theirs is left as it was
-        begin, end = self.scan_band(names)
+        begin, end = self.scan_band(names, clean)
         cfg.row_begin, cfg.row_end = begin, end
-        grids = self.grids_needed(names)
+        grids = self.grids_needed(names, clean)
         image = robot.scan(cfg)
         values = np.asarray(extract_grid_features(image, grids, self.layout))
         per = self.layout.per_grid

@@ -36,7 +36,8 @@ def learn_repository(repo: Repository, behaviours: Sequence[str] | None = None, 
                      n_samples: int | None = None, max_share: float | None = MAX_SHARE,
                      split: tuple[np.ndarray, np.ndarray] | None = None, Cs: Sequence[float] = DEFAULT_CS,
                      penalties: Sequence[str] = DEFAULT_PENALTIES, curve: Sequence[float] = (),
-                     noise_trials: int = 0, mirror: bool = True) -> tuple[AffordanceModel, dict[str, Any]]:
+                     noise_trials: int = 0, mirror: bool = True,
+                     clean: bool = True) -> tuple[AffordanceModel, dict[str, Any]]:
     """Learns every (or the named) behaviour on a train split of the store and tests it on the rest;
     ``compare`` adds the classifier comparison (compare_classifiers, on at most COMPARE_MAX_TRAIN
     training trials) for every behaviour (True), none (False) or the named ones (by default
@@ -47,6 +48,9 @@ def learn_repository(repo: Repository, behaviours: Sequence[str] | None = None, 
     ``noise_trials`` N the noise ceiling over the first N test trials. With ``mirror`` (the
     default) every behaviour also learns from the training trials' mirror images
     (afford.learning.symmetry), reading its twin's outcomes from the store where it was not named.
+    With ``clean`` (the default) and a store that records ``blocking_contact``, every behaviour
+    also learns whether it stays clean (touches nothing that stays put), the same way (ReliefF, tau,
+    C and penalty on the same folds, calibrated), tested on the same trials: the model's ``clean``.
 
     Raises
     ------
@@ -118,6 +122,9 @@ def learn_repository(repo: Repository, behaviours: Sequence[str] | None = None, 
                 for name in compared), strict=True))
             results["comparison_s"] = time.perf_counter() - t
             results["comparison_train"] = few.stop
+    clean_models = learn_clean(repo, names, read, train, test, X, Xt, results, stages, symmetry,
+                               n_jobs=n_jobs, seed=seed, cv=cv, progress=progress, n_samples=n_samples,
+                               max_share=max_share, Cs=Cs, penalties=penalties) if clean else {}
     with stages("diagnostics"):
         diagnose(repo, names, models, Xt, yts, predictions, test, results)
     if curve and len(test):
@@ -143,7 +150,7 @@ def learn_repository(repo: Repository, behaviours: Sequence[str] | None = None, 
         with stages("noise_ceiling"):
             results["noise_ceiling"] = noise_of(repo, names, test[:noise_trials], n_jobs)
     attrs = repo.attrs
-    model = AffordanceModel(models, info={
+    model = AffordanceModel(models, clean=clean_models, info={
         "store": str(repo.path), "train": train.tolist(), "test": test.tolist(), "seed": seed,
         # Whether the training trials' mirror images were learned from too (afford.learning.symmetry).
         "mirror": symmetry is not None,
@@ -168,11 +175,45 @@ def learn_repository(repo: Repository, behaviours: Sequence[str] | None = None, 
                "calibration_error": r.get("diagnostics", {}).get("calibration_error"),
                "noise_ceiling": (noise.get("ceiling") or {}).get(name),
                "learning_curve": r.get("learning_curve")}
-        for name, r in results["behaviours"].items()}, "noise_trials": noise.get("trials", 0)}
+        for name, r in results["behaviours"].items()}, "noise_trials": noise.get("trials", 0),
+        "clean": results.get("clean")}
     results["stages"] = stages.as_json()
     results["peak_rss_mb"] = stages.peak_rss_mb()
     results["seconds"] = sum(r["seconds"] for r in results["stages"].values())
     return model, results
+
+
+def learn_clean(repo: Repository, names: Sequence[str], read: Sequence[str], train: np.ndarray, test: np.ndarray,
+                X: np.ndarray, Xt: np.ndarray, results: dict[str, Any], stages: Stages, symmetry: Mirror | None,
+                **options: Any) -> dict[str, Any]:
+    """The clean models: each behaviour's chance of touching nothing that stays put, learned from
+    the store's ``blocking_contact`` like success (learn_behaviours with ``options``, the same
+    mirror images) and tested on the test trials; results["clean"] says what was learned, or why
+    nothing was (a store without the outcome, or too few of one of its values)."""
+    if "blocking_contact" not in repo.array_names():
+        results["clean"] = {"learned": False, "why": f"{repo.path} records no blocking_contact (made before it was "
+                                                     "recorded): explore a new store for clean models"}
+        return {}
+    blocking, blocking_t = repo.read("blocking_contact", train), repo.read("blocking_contact", test)
+    ys = {n: ~blocking[:, repo.behaviour_index(n)] for n in read}
+    with stages("clean"):
+        t = time.perf_counter()
+        try:
+            learned = learn_behaviours(X, ys, mirror=symmetry, **options)
+        except ValueError as e:
+            results["clean"] = {"learned": False, "why": str(e)}
+            return {}
+    out: dict[str, Any] = {"learned": True, "seconds": time.perf_counter() - t, "behaviours": {}}
+    for n in names:
+        m, y = learned[n], ys[n]
+        yt = ~blocking_t[:, repo.behaviour_index(n)]
+        out["behaviours"][n] = {
+            "test_accuracy": float(np.mean(m.predict(Xt) == yt)) if len(test) else None,
+            "majority_baseline": float(np.mean(yt == bool(y.mean() >= 0.5))) if len(test) else None,
+            "train_clean_rate": float(y.mean()), "tau": m.tau, "C": m.C, "penalty": m.penalty,
+            "n_relevant": int(m.relevant.size)}
+    results["clean"] = out
+    return {n: learned[n] for n in names}
 
 
 def diagnose(repo: Repository, names: Sequence[str], models: dict[str, Any], Xt: np.ndarray,
