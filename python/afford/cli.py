@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 import tempfile
 from collections.abc import Sequence
@@ -19,7 +20,7 @@ def _write_json(path: str | None, payload: Any) -> None:
 
 #: Arguments that name a file afford writes, and commands whose --out is a folder it writes into.
 _FILE_OUTPUTS = ("json", "png", "picture", "footprint_png", "html", "references_json")
-_FOLDER_OUT = ("demo", "learn", "navigate", "experiment", "reproduce")
+_FOLDER_OUT = ("demo", "learn", "navigate", "evaluate", "experiment", "reproduce")
 
 
 def _check_outputs(args: argparse.Namespace) -> None:
@@ -235,7 +236,7 @@ def _navigate(args: argparse.Namespace) -> int:
         raise ValueError(f"--min-probability must be a number in (0, 1) or none, got {p!r}") from None
     options: dict[str, Any] = dict(heading_deg=heading, video=not args.no_video, progress=not args.quiet,
                                    online=not args.no_online, any_robot=args.any_robot,
-                                   min_probability=min_probability,
+                                   min_probability=min_probability, rule=args.rule,
                                    back_off_m=BACK_OFF_M if args.back_off is None else args.back_off)
     if args.seeds:
         from afford.execution.runner import navigate_seeds, seeds_table
@@ -257,6 +258,51 @@ def _navigate(args: argparse.Namespace) -> int:
               "--any-robot let it drive this one")
     print(format_results(results))
     print(f"trajectory picture, video and results written to {args.out}")
+    _write_json(args.json, results)
+    return 0
+
+
+def _seed_list(text: str, option: str) -> list[int]:
+    """Seeds as typed: comma-separated integers or ranges A-B (inclusive), e.g. 1001-1010,2001."""
+    seeds: list[int] = []
+    for part in text.split(","):
+        lo, sep, hi = part.strip().partition("-")
+        try:
+            seeds.extend(range(int(lo), int(hi) + 1) if sep else [int(lo)])
+        except ValueError:
+            raise ValueError(f"{option} must be comma-separated integers or ranges A-B, got {text!r}") from None
+    if not seeds or any(not 0 <= s < 2**31 for s in seeds):
+        raise ValueError(f"{option} must name seeds in 0 .. 2^31 - 1, got {text!r}")
+    return seeds
+
+
+def _evaluate(args: argparse.Namespace) -> int:
+    from afford.execution import evaluation
+    from afford.execution.evaluation_report import evaluation_table
+
+    if args.seeds and args.random:
+        raise ValueError("give --seeds or --random, not both")
+    if args.random is not None:
+        if not 1 <= args.random <= 1000:
+            raise ValueError(f"--random must be 1 .. 1000 rooms, got {args.random}")
+        seeds, label = evaluation.random_seeds(args.random), "drawn at run time"
+    elif args.seeds:
+        seeds, label = _seed_list(args.seeds, "--seeds"), "named"
+    else:
+        if not 1 <= args.rooms <= len(evaluation.EVALUATION_SEEDS):
+            raise ValueError(f"--rooms must be 1 .. {len(evaluation.EVALUATION_SEEDS)} (the committed rooms; --seeds or "
+                             f"--random for others), got {args.rooms}")
+        seeds, label = list(evaluation.EVALUATION_SEEDS[:args.rooms]), "committed"
+    policies = [p.strip() for p in args.policies.split(",")]
+    preferences = {k: v for k, v in (("reach", args.reach), ("failure_cost", args.failure_cost),
+                                     ("min_success", args.min_success)) if v is not None}
+    if args.workers is not None and not 1 <= args.workers <= 4 * (os.cpu_count() or 1):
+        raise ValueError(f"--workers must be 1 .. {4 * (os.cpu_count() or 1)} (four per core), got {args.workers}")
+    results = evaluation.evaluate(args.model, seeds, args.steps, args.out, policies=policies, workers=args.workers,
+                                  progress=not args.quiet, pictures=not args.no_pictures,
+                                  preferences=preferences or None, online=not args.no_online, label=label)
+    print(evaluation_table(results))
+    print(f"per-room results and pictures written to {args.out}")
     _write_json(args.json, results)
     return 0
 
@@ -518,9 +564,12 @@ def build_parser() -> argparse.ArgumentParser:
     # stays light); a test keeps these help texts equal to them.
     nav.add_argument("--seeds", metavar="LIST",
                      help="one run with the baseline per seed (comma-separated), and how they meet the goals")
+    nav.add_argument("--rule", choices=["expected", "gate"], default="expected",
+                     help="how the learned policy chooses: by expected progress along the heading (default), or "
+                          "the first behaviour in the heading's order it is sure enough of (--min-probability)")
     nav.add_argument("--min-probability", metavar="P|none",
-                     help="act on a behaviour from this calibrated probability of success (default 0.9; none: the "
-                          "SVM's sign, as the thesis)")
+                     help="with --rule gate: act on a behaviour from this calibrated probability of success (default "
+                          "0.9; none: the SVM's sign, as the thesis)")
     nav.add_argument("--back-off", type=float, metavar="M",
                      help="metres backed off after a failed behaviour (default 0.15; 0: as the thesis)")
     nav.add_argument("--any-robot", action="store_true",
@@ -530,6 +579,26 @@ def build_parser() -> argparse.ArgumentParser:
     nav.add_argument("--quiet", action="store_true", help="no progress bar")
     nav.add_argument("--json", metavar="PATH", help="also write the results as JSON")
     nav.set_defaults(func=_navigate)
+
+    ev = sub.add_parser("evaluate", help="a policy through many rooms on a patrol, beside the baseline and the oracle")
+    ev.add_argument("model", help="a model folder (afford learn --out DIR/model) or a shipped model: complex")
+    ev.add_argument("--rooms", type=int, default=20, help="how many of the committed rooms (default all 20)")
+    ev.add_argument("--seeds", metavar="LIST", help="room seeds instead, e.g. 2001-2010 (cluttered_room(seed))")
+    ev.add_argument("--random", type=int, metavar="N", help="N rooms of seeds drawn at run time instead")
+    ev.add_argument("--steps", type=int, default=200, help="steps per room and policy (default 200)")
+    ev.add_argument("--policies", default="learned,baseline,oracle",
+                    help="comma-separated: learned, baseline, oracle (default all three)")
+    ev.add_argument("--out", required=True, metavar="DIR", help="where results.json and room-SEED.png go")
+    ev.add_argument("--workers", type=int, help="worker processes (default: every core)")
+    ev.add_argument("--failure-cost", type=float, metavar="M",
+                    help="metres a failed or unclean behaviour costs the expected-progress rule")
+    ev.add_argument("--reach", type=float, metavar="M", help="metres facing the heading is worth to the rule")
+    ev.add_argument("--min-success", type=float, metavar="P", help="the least P(success) the rule considers")
+    ev.add_argument("--no-online", action="store_true", help="the learned policy does not learn from its mistakes")
+    ev.add_argument("--no-pictures", action="store_true", help="skip the per-room pictures")
+    ev.add_argument("--quiet", action="store_true", help="no progress bar")
+    ev.add_argument("--json", metavar="PATH", help="also write the results as JSON")
+    ev.set_defaults(func=_evaluate)
 
     exp = sub.add_parser("experiment", help="chapter 6's experiments: predicted beside simulated outcomes")
     exp.add_argument("name", choices=["systematic", "apertures", "generalisation", "body-scaling"],

@@ -264,24 +264,26 @@ def test_a_repeated_mistake_is_one_in_the_same_place() -> None:
 
 def test_the_learned_policy_learns_from_its_failures_on_its_own_copy(model: AffordanceModel) -> None:
     world = World(cluttered_room(0))
-    policy = AffordancePolicy(model, min_probability=None)  # the SVM's sign: it errs within 30 steps
+    policy = AffordancePolicy(model, min_probability=None, rule="gate")  # the SVM's sign: it errs within 30 steps
     run = Navigator(world, policy, Motivation.towards(0), seed=0).navigate(30)
     m = run.metrics()
     assert m["online_updates"] == policy.updates == m["wrong_predictions"] > 0
     corrected = {n: len(b.corrections) for n, b in policy.model.behaviours.items() if b.corrections is not None}
     assert sum(corrected.values()) == m["wrong_predictions"] and all(s.learned == s.stalled for s in run.steps)
     assert all(b.corrections is None for b in model.behaviours.values())  # the caller's model learned nothing
-    fixed = AffordancePolicy(model, online=False, min_probability=None)
+    fixed = AffordancePolicy(model, online=False, min_probability=None, rule="gate")
     Navigator(World(cluttered_room(0)), fixed, Motivation.towards(0), seed=0).navigate(5)
     assert fixed.updates == 0 and fixed.model is model
 
 
 def test_the_policy_acts_only_from_its_calibrated_probability(model: AffordanceModel) -> None:
     world = alone(afford.sphere("s", 0.25, 0.65, 0.0))
-    p = AffordancePolicy(model).choose(world.robot, [FORWARD], seed=1).probabilities["move-forward"]
+    p = AffordancePolicy(model, rule="gate").choose(world.robot, [FORWARD], seed=1).probabilities["move-forward"]
     assert 0.0 < p < 1.0
-    above = AffordancePolicy(model, min_probability=min(p + 1e-6, 0.999999)).choose(world.robot, [FORWARD], seed=1)
-    below = AffordancePolicy(model, min_probability=max(p - 1e-6, 1e-6)).choose(world.robot, [FORWARD], seed=1)
+    above = AffordancePolicy(model, min_probability=min(p + 1e-6, 0.999999), rule="gate").choose(world.robot,
+                                                                                                  [FORWARD], seed=1)
+    below = AffordancePolicy(model, min_probability=max(p - 1e-6, 1e-6), rule="gate").choose(world.robot, [FORWARD],
+                                                                                             seed=1)
     assert above.behaviour is None and below.behaviour == "move-forward"
     assert above.answers == {"move-forward": False} and below.answers == {"move-forward": True}
     with pytest.raises(ValueError, match=r"min_probability must be in \(0, 1\)"):
@@ -293,12 +295,12 @@ class _Always:
 
     name = "always"
 
-    def choose(self, robot, ranked, seed):  # type: ignore[no-untyped-def]
+    def choose(self, robot, ranked, seed, heading=None):  # type: ignore[no-untyped-def]
         from afford.execution.policies import Decision
 
         return Decision(ranked[0].name, answers={ranked[0].name: True})
 
-    def learn(self, behaviour: str, succeeded: bool) -> bool:
+    def learn(self, behaviour: str, succeeded: bool, clean: bool | None = None) -> bool:
         return False
 
 

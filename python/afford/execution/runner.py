@@ -106,7 +106,8 @@ def save_video(path: str | Path, objects: Sequence[ObjectSpec], run: NavigationR
 
 def _navigation_run(policy: str, model: str, world: str, steps: int, seed: int, heading_deg: float | None,
                     progress: bool, bar_position: int | None = None, online: bool = True,
-                    min_probability: float | None = MIN_PROBABILITY, back_off_m: float = BACK_OFF_M) -> NavigationRun:
+                    min_probability: float | None = MIN_PROBABILITY, back_off_m: float = BACK_OFF_M,
+                    rule: str = "expected") -> NavigationRun:
     """One run of navigate: the learned policy ("learned") or the baseline ("baseline")."""
     from afford._core import World
     from afford.execution.motivation import Motivation
@@ -116,8 +117,8 @@ def _navigation_run(policy: str, model: str, world: str, steps: int, seed: int, 
     from afford.worlds import load_world
 
     first = load_world(world)
-    chosen: Policy = (AffordancePolicy(AffordanceModel.load(model), online=online, min_probability=min_probability)
-                      if policy == "learned" else ObstacleAvoidance())
+    chosen: Policy = (AffordancePolicy(AffordanceModel.load(model), online=online, min_probability=min_probability,
+                                       rule=rule) if policy == "learned" else ObstacleAvoidance())
     motivation = Motivation.forward() if heading_deg is None else Motivation.towards(heading_deg)
     nav = Navigator(World(first.spec(), first.robot.description), chosen, motivation, seed=seed,
                     back_off_m=back_off_m if policy == "learned" else 0.0)
@@ -127,15 +128,16 @@ def _navigation_run(policy: str, model: str, world: str, steps: int, seed: int, 
 def navigate(model: str | Path, world: str | Path, steps: int, out: str | Path, baseline: bool = False,
              seed: int = 0, heading_deg: float | None = 0.0, video: bool = True, progress: bool = True,
              online: bool = True, any_robot: bool = False, min_probability: float | None = MIN_PROBABILITY,
-             back_off_m: float = BACK_OFF_M) -> dict[str, object]:
+             back_off_m: float = BACK_OFF_M, rule: str = "expected") -> dict[str, object]:
     """``afford navigate``: the learned policy (and, with ``baseline``, the obstacle-avoidance
     baseline from the same start) for ``steps`` steps in a world; writes trajectory.png,
     navigation.mp4 (and baseline.mp4), results.json and replay.json (what ``afford view`` shows);
     returns the results.
 
     ``heading_deg`` is the motivation's preferred world heading (None: straight on); ``online``
-    lets the learned policy learn from its failed choices; ``min_probability`` is the calibrated
-    probability it acts from (AffordancePolicy; None: the SVM's sign) and ``back_off_m`` how far it
+    lets the learned policy learn from its failed choices; ``rule`` is how it chooses (AffordancePolicy:
+    "expected" progress, or "gate", the first behaviour whose calibrated probability is at least
+    ``min_probability``; None: the SVM's sign) and ``back_off_m`` how far it
     backs off after a stall (Navigator; the baseline does not). A model learned with
     another robot or scanner than the world's is refused unless ``any_robot``; the results then
     name what differs (``robot_mismatch``)."""
@@ -154,7 +156,7 @@ def navigate(model: str | Path, world: str | Path, steps: int, out: str | Path, 
     folder.mkdir(parents=True, exist_ok=True)
     policies = ["learned", "baseline"] if baseline else ["learned"]
     jobs = [(p, str(model), str(world), steps, seed, heading_deg, progress, k if baseline else None, online,
-             min_probability, back_off_m) for k, p in enumerate(policies)]
+             min_probability, back_off_m, rule) for k, p in enumerate(policies)]
     if len(jobs) > 1 and (os.cpu_count() or 1) > 1:
         # The two runs share nothing: each on a process of its own.
         with ProcessPoolExecutor(max_workers=len(jobs)) as pool:
@@ -164,7 +166,7 @@ def navigate(model: str | Path, world: str | Path, steps: int, out: str | Path, 
     save_trajectories(folder / "trajectory.png", spec.objects, runs, robot)
     results: dict[str, object] = dict(runs[0].metrics())
     results.update({"model": str(model), "world": str(world), "seed": seed, "heading_deg": heading_deg,
-                    "min_probability": min_probability, "back_off_m": back_off_m,
+                    "rule": rule, "min_probability": min_probability, "back_off_m": back_off_m,
                     "robot_mismatch": mismatch})
     if video:
         save_video(folder / "navigation.mp4", spec.objects, runs[0], robot)

@@ -1,0 +1,249 @@
+"""An evaluation that no single room can flatter (``afford evaluate``): a policy driven through many
+rooms drawn by :func:`afford.execution.rooms.cluttered_room`, on a patrol along each room, side by
+side with the obstacle-avoidance baseline and with the oracle (the same rule given perfect
+perception), every run from the same start with the same seed.
+
+The runs are independent, so they go on worker processes (``workers``), each building its own
+world from the room's seed; a run returns plain data (metrics, its path, where the objects ended),
+which is what the results file and the pictures need. The per-room and pooled figures are ratios
+of physics-decided counts: metres along the heading per step, contacts with touched objects that
+stayed put per 10 m driven, wall contacts, stalls, random turns, objects pushed out of the way.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import secrets
+from collections.abc import Sequence
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+from afford._core import Shortcuts
+
+#: The rooms of the committed evaluation: cluttered_room(seed) for these seeds. None is the shipped
+#: room's (seed 0), none is used by a test, and none was used to choose the policy's preferences.
+EVALUATION_SEEDS: tuple[int, ...] = tuple(range(1001, 1021))
+#: The rooms the expected-progress rule's preferences were chosen on (afford evaluate --seeds 2001-2010).
+TUNING_SEEDS: tuple[int, ...] = tuple(range(2001, 2011))
+#: The policies an evaluation drives, in the order the reports show them.
+POLICIES: tuple[str, ...] = ("learned", "baseline", "oracle")
+#: What the evaluation's rooms are: cluttered_room's defaults (8 m x 5 m, 40 objects).
+ROOM_LENGTH_M = 8.0
+#: Where a patrol turns: this far (m) before each end wall.
+PATROL_MARGIN_M = 1.2
+
+
+def navigation_shortcuts() -> Shortcuts:
+    """The physics shortcuts of every evaluation step: objects at rest sleep until touched, and a
+    behaviour ends once the robot has stalled against something (both checked against the full
+    simulation by afford bench explore); nothing that would leave the robot elsewhere."""
+    s = Shortcuts()
+    s.sleep_objects = True
+    s.stop_when_stalled = True
+    return s
+
+
+def random_seeds(n: int) -> list[int]:
+    """``n`` distinct room seeds drawn now (from the operating system's randomness), in
+    [1,000,000, 2^31): rooms that neither the committed evaluation, the tuning nor a test used."""
+    out: set[int] = set()
+    while len(out) < n:
+        out.add(1_000_000 + secrets.randbelow(2**31 - 1_000_000))
+    return sorted(out)
+
+
+@dataclass
+class RoomRun:
+    """One policy's run through one room, as plain data (what crosses back from a worker)."""
+
+    seed: int
+    policy: str
+    metrics: dict[str, Any]
+    path: list[list[float]] = field(default_factory=list)      # (n, 3) x, y, yaw (m, rad), world frame
+    events: list[tuple[float, float, str]] = field(default_factory=list)  # (x, y, "stall" | "random-turn")
+    end_poses: dict[str, list[float]] = field(default_factory=dict)  # portable object -> x, y, z, qw, qx, qy, qz
+    seconds: float = 0.0
+
+
+def run_room(model: str, seed: int, policy: str, steps: int, nav_seed: int = 0,
+             preferences: dict[str, float] | None = None, online: bool = True) -> RoomRun:
+    """``policy`` ("learned", "baseline" or "oracle") for ``steps`` steps through cluttered_room(seed)
+    on a patrol; the learned policy and the oracle back off after a stall, the baseline never stalls."""
+    import time
+
+    from afford._core import World
+    from afford.execution.motivation import Patrol
+    from afford.execution.navigator import BACK_OFF_M, Navigator
+    from afford.execution.policies import AffordancePolicy, ObstacleAvoidance, OraclePolicy, Policy, Preferences
+    from afford.execution.rooms import cluttered_room
+    from afford.learning import AffordanceModel
+
+    if policy not in POLICIES:
+        raise ValueError(f"policy must be one of {', '.join(POLICIES)}, got {policy!r}")
+    t = time.perf_counter()
+    world = World(cluttered_room(seed))
+    pref = Preferences(**(preferences or {}))
+    chosen: Policy
+    if policy == "learned":
+        chosen = AffordancePolicy(AffordanceModel.load(model), online=online, preferences=pref)
+    elif policy == "oracle":
+        chosen = OraclePolicy(world, pref)
+    else:
+        chosen = ObstacleAvoidance()
+    nav = Navigator(world, chosen, Patrol.of_room(ROOM_LENGTH_M, PATROL_MARGIN_M), seed=nav_seed,
+                    back_off_m=0.0 if policy == "baseline" else BACK_OFF_M, turn_around=True,
+                    shortcuts=navigation_shortcuts())
+    run = nav.navigate(steps)
+    metrics = run.metrics()
+    metrics["reversals"] = nav.motivation.reversals if isinstance(nav.motivation, Patrol) else 0
+    metrics["clean_models"] = len(chosen.model.clean) if isinstance(chosen, AffordancePolicy) else None
+    events = [(float(s.path[0, 0]), float(s.path[0, 1]), "random-turn" if s.random_turn else "stall")
+              for s in run.steps if s.random_turn or s.stalled]
+    end = run.steps[-1].object_poses if run.steps else {}
+    return RoomRun(seed=seed, policy=policy, metrics=metrics, path=run.path().tolist(), events=events,
+                   end_poses={n: [*p.position, *p.orientation] for n, p in end.items()},
+                   seconds=time.perf_counter() - t)
+
+
+def pooled(runs: Sequence[RoomRun]) -> dict[str, Any]:
+    """One policy's runs pooled: sums over the rooms, then the ratios of the sums."""
+    steps = sum(r.metrics["steps"] for r in runs)
+    distance = sum(r.metrics["distance_m"] for r in runs)
+    total = {k: sum(r.metrics[k] for r in runs) for k in ("along_m", "stalls", "random_turns", "turn_arounds",
+                                                          "blocking_contacts", "wall_contacts", "pushed",
+                                                          "back_offs")}
+    return {"rooms": len(runs), "steps": steps, "distance_m": distance, **total,
+            "along_per_step_m": total["along_m"] / steps if steps else 0.0,
+            "blocking_contacts_per_10m": 10 * total["blocking_contacts"] / distance if distance else 0.0,
+            "stall_share": total["stalls"] / steps if steps else 0.0,
+            "random_turn_share": total["random_turns"] / steps if steps else 0.0,
+            "stuck": sum(bool(r.metrics["stuck"]) for r in runs)}
+
+
+#: The goals an evaluation is held to (the issue "Acting in rooms never seen").
+GOALS = {"max_stall_share": 0.02, "max_random_turn_share": 0.10, "min_oracle_share": 0.90,
+         "min_rooms_with_fewer_contacts": 17 / 20}
+
+
+def goals(per_room: dict[str, dict[str, RoomRun]], pool: dict[str, dict[str, Any]]) -> dict[str, Any]:
+    """How the learned policy meets the goals, beside the baseline and the oracle."""
+    learned, base, oracle = pool.get("learned"), pool.get("baseline"), pool.get("oracle")
+    out: dict[str, Any] = {}
+    if learned is None:
+        return out
+    rooms = [r for r in per_room.values() if "learned" in r]
+    out["never_stuck"] = learned["stuck"] == 0
+    out["max_room_stall_share"] = max(r["learned"].metrics["stalls"] / max(1, r["learned"].metrics["steps"])
+                                      for r in rooms)
+    out["stall_share"] = learned["stall_share"]
+    out["stalls_met"] = learned["stall_share"] <= GOALS["max_stall_share"]
+    out["random_turn_share"] = learned["random_turn_share"]
+    out["random_turns_met"] = learned["random_turn_share"] <= GOALS["max_random_turn_share"]
+    if base is not None:
+        fewer = sum(r["learned"].metrics["blocking_contacts_per_10m"] <= r["baseline"].metrics["blocking_contacts_per_10m"]
+                    for r in rooms if "baseline" in r)
+        out["rooms_with_contacts_at_most_baseline"] = fewer
+        out["contacts_met"] = (learned["blocking_contacts_per_10m"] <= base["blocking_contacts_per_10m"]
+                               and fewer >= math.ceil(GOALS["min_rooms_with_fewer_contacts"] * len(rooms))
+                               and learned["pushed"] > base["pushed"])
+        out["pushes_more"] = learned["pushed"] > base["pushed"]
+        out["beats_baseline_progress"] = learned["along_per_step_m"] > base["along_per_step_m"]
+    if oracle is not None and oracle["along_per_step_m"] > 0:
+        out["share_of_oracle_progress"] = learned["along_per_step_m"] / oracle["along_per_step_m"]
+        out["oracle_met"] = out["share_of_oracle_progress"] >= GOALS["min_oracle_share"]
+    return out
+
+
+def evaluate(model: str | Path, seeds: Sequence[int], steps: int, out: str | Path | None = None,
+             policies: Sequence[str] = POLICIES, workers: int | None = None, progress: bool = True,
+             pictures: bool = True, preferences: dict[str, float] | None = None, online: bool = True,
+             label: str = "committed") -> dict[str, Any]:
+    """``afford evaluate``: every policy through every room (``steps`` steps each) on ``workers``
+    processes (default: every core) with a progress bar; per room and pooled metrics, the goals,
+    and with ``out`` results.json and (with ``pictures``) room-SEED.png, the policies side by side.
+
+    Raises
+    ------
+    ValueError
+        For no seeds, repeated seeds, an unknown policy, or steps outside 1 .. 100,000.
+    """
+    import json
+    import time
+    from concurrent.futures import ProcessPoolExecutor, as_completed
+
+    from tqdm import tqdm
+
+    from afford.learning import AffordanceModel
+    from afford.resources import machine
+
+    seeds = [int(s) for s in seeds]
+    if not seeds or len(set(seeds)) != len(seeds):
+        raise ValueError(f"an evaluation needs distinct room seeds, got {seeds}")
+    unknown = [p for p in policies if p not in POLICIES]
+    if unknown or not policies:
+        raise ValueError(f"policies must be some of {', '.join(POLICIES)}, got {list(policies)}")
+    if not 1 <= steps <= 100_000:
+        raise ValueError(f"steps must be 1 .. 100,000, got {steps}")
+    resolved = str(AffordanceModel.resolve(model))
+    AffordanceModel.load(resolved)  # a bad model is named now, not inside a worker
+    _check_preferences(preferences)
+    jobs = [(resolved, seed, p, steps, 0, preferences, online) for seed in seeds for p in policies]
+    n_workers = max(1, min(workers or os.cpu_count() or 1, len(jobs)))
+    t = time.perf_counter()
+    runs: list[RoomRun] = []
+    bar = tqdm(total=len(jobs), desc=f"evaluate: {len(seeds)} rooms x {len(policies)} policies x {steps} steps",
+               unit="run", disable=not progress)
+    if n_workers == 1:
+        for job in jobs:
+            runs.append(run_room(*job))
+            bar.update(1)
+    else:
+        with ProcessPoolExecutor(max_workers=n_workers) as pool:
+            futures = [pool.submit(run_room, *job) for job in jobs]
+            for f in as_completed(futures):
+                runs.append(f.result())
+                bar.update(1)
+    bar.close()
+    seconds = time.perf_counter() - t
+    per_room: dict[str, dict[str, RoomRun]] = {}
+    for r in sorted(runs, key=lambda r: (seeds.index(r.seed), policies.index(r.policy))):
+        per_room.setdefault(str(r.seed), {})[r.policy] = r
+    pool_of = {p: pooled([r for r in runs if r.policy == p]) for p in policies}
+    results: dict[str, Any] = {
+        "schema": "afford.evaluation", "schema_version": 1, "label": label, "model": str(model), "steps": steps,
+        "seeds": seeds, "policies": list(policies), "room": {"generator": "afford.execution.rooms.cluttered_room",
+                                                            "length_m": ROOM_LENGTH_M,
+                                                            "patrol_margin_m": PATROL_MARGIN_M},
+        "preferences": _preferences_json(preferences), "online": online, "seconds": seconds, "workers": n_workers,
+        "machine": machine(), "goals_set": GOALS, "pooled": pool_of, "goals": goals(per_room, pool_of),
+        "rooms": {seed: {p: {**r.metrics, "seconds": r.seconds} for p, r in by.items()}
+                  for seed, by in per_room.items()}}
+    if out is not None:
+        folder = Path(out)
+        folder.mkdir(parents=True, exist_ok=True)
+        (folder / "results.json").write_text(json.dumps(results, indent=1) + "\n")
+        if pictures:
+            from afford.execution.evaluation_report import save_room
+
+            for seed, by in per_room.items():
+                save_room(folder / f"room-{seed}.png", int(seed), [by[p] for p in policies])
+    return results
+
+
+def _check_preferences(preferences: dict[str, float] | None) -> None:
+    """Refuses preferences the policy would refuse, before any worker starts."""
+    from afford.execution.policies import Preferences
+
+    try:
+        Preferences(**(preferences or {}))
+    except TypeError as e:
+        raise ValueError(f"preferences: {e}") from None
+
+
+def _preferences_json(preferences: dict[str, float] | None) -> dict[str, float]:
+    from afford.execution.policies import Preferences
+
+    return asdict(Preferences(**(preferences or {})))
+

@@ -1,0 +1,227 @@
+"""Acting in rooms never seen: blocking contacts decided by physics, World state restored bit for
+bit, the oracle equal to the physics on recorded trials, the patrol's reversals, the
+expected-progress rule, and the evaluation's figures against the runs they pool."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from afford import STAYED_PUT, box, sphere
+from afford.objects import wall
+from afford._core import RobotStart, World, WorldSpec, behaviour_named, parse_world_xml
+from afford.execution import Decision, ExpectedProgress, Navigator, ObstacleAvoidance, OraclePolicy, Patrol, Preferences
+from afford.execution.evaluation import POLICIES, RoomRun, evaluate, pooled, random_seeds
+from afford.execution.evaluation_report import evaluation_table
+from afford.execution.policies import expected_value, progress_gain, random_turn_gain
+from afford.execution.rooms import walls
+from afford.exploration.trial import TrialConfig, run_trial
+
+FORWARD = behaviour_named("move-forward")
+
+
+def world_with(*objects: object) -> World:
+    return World(WorldSpec(robot=RobotStart(), objects=list(objects)))
+
+
+# ---------------------------------------------------------------- blocking contact: physics alone
+
+
+def test_a_pushed_sphere_is_no_blocking_contact_and_a_fixed_box_is() -> None:
+    """The same behaviour against a 20 cm sphere (rolls ahead) and a fixed box of the same place:
+    only the box, which stays put, is a blocking contact; what decides is how far it moved."""
+    pushed = world_with(sphere("ball", 0.2, 0.6, 0.0)).robot.perform(FORWARD)
+    assert pushed.touched == ["ball"] and pushed.touched_moved[0] > 0.3
+    assert not pushed.blocking_contact and pushed.success
+    fixed = box("crate", (0.3, 0.3, 0.3), 0.6, 0.0)
+    fixed.fixed = True
+    held = world_with(fixed).robot.perform(FORWARD)
+    assert held.touched == ["crate"] and held.touched_moved == [0.0]
+    assert held.blocking_contact and not held.success
+    # A concrete box that is not fixed stays put too (the robot cannot move 27 kg): physics says so.
+    heavy = world_with(box("block", (0.3, 0.3, 0.3), 0.6, 0.0)).robot.perform(FORWARD)
+    assert heavy.touched == ["block"] and heavy.touched_moved[0] < STAYED_PUT and heavy.blocking_contact
+    clear = world_with(box("far", (0.3, 0.3, 0.3), 3.0, 0.0)).robot.perform(FORWARD)
+    assert clear.touched == [] and not clear.blocking_contact
+
+
+def test_navigation_counts_contacts_with_what_stayed_put_and_walls_apart() -> None:
+    """A navigator's step records the touched objects that stayed put, and the fixed ones."""
+    ahead = wall("wall-east", (0.1, 2.0, 0.5), 0.6, 0.0)
+    world = world_with(ahead, sphere("ball", 0.2, 0.3, 1.5))
+
+    class Forward:
+        name = "forward"
+
+        def choose(self, robot: object, ranked: object, seed: int, heading: float | None = None) -> Decision:
+            return Decision("move-forward")
+
+        def learn(self, behaviour: str, succeeded: bool, clean: bool | None = None) -> bool:
+            return False
+
+    nav = Navigator(world, Forward(), seed=0, back_off_m=0.0)
+    step = nav.step()
+    assert step.touched == ["wall-east"] and step.stayed == ["wall-east"] and step.fixed_touched == ["wall-east"]
+    m = nav.run.metrics()
+    assert m["blocking_contacts"] == 1 and m["wall_contacts"] == 1
+    assert m["blocking_contacts_per_10m"] == pytest.approx(10 / m["distance_m"])
+
+
+# ---------------------------------------------------------------- world state
+
+
+def test_a_restored_state_steps_on_exactly_as_the_one_it_was_taken_from() -> None:
+    from afford.execution.rooms import cluttered_room
+
+    spec = cluttered_room(3)
+    world = World(spec)
+    world.robot.perform(FORWARD)  # objects touched and moving, the robot not at rest
+    state = world.state()
+    tried = np.asarray(world.robot.perform(behaviour_named("turn-left")).path)
+    world.restore_state(state)
+    assert world.time == state.time
+    again = np.asarray(world.robot.perform(behaviour_named("turn-left")).path)
+    fresh = World(spec)
+    fresh.robot.perform(FORWARD)
+    never_saved = np.asarray(fresh.robot.perform(behaviour_named("turn-left")).path)
+    assert np.array_equal(tried, again) and np.array_equal(tried, never_saved)
+    with pytest.raises(ValueError, match="another world"):
+        world_with(sphere("ball", 0.2, 1.0, 0.0)).restore_state(state)
+    world.insert(sphere("new", 0.2, 3.9, 2.4))
+    with pytest.raises(ValueError, match="inserted or removed"):
+        world.restore_state(state)
+
+
+# ---------------------------------------------------------------- the oracle
+
+
+@pytest.mark.parametrize("index", [0, 1, 2, 3])
+def test_the_oracles_answers_are_the_physics_of_recorded_trials(index: int) -> None:
+    """On an exploration trial's world, the oracle answers every behaviour's success and clean
+    outcome as the trial recorded them, and leaves the world as it was."""
+    config = TrialConfig()
+    trial = run_trial(index, 77, config)
+    world = World(parse_world_xml(trial.environment_xml, f"trial {index}"))
+    oracle = OraclePolicy(world)
+    before = world.robot.pose()
+    for k, b in enumerate(config.tried()):
+        assert oracle.outcome(b) == (bool(trial.success[k]), not bool(trial.blocking_contact[k])), b.name
+    after = world.robot.pose()
+    assert np.array_equal(before.position, after.position) and np.array_equal(before.orientation, after.orientation)
+
+
+# ---------------------------------------------------------------- the patrol
+
+
+def test_the_patrol_reverses_at_the_walls() -> None:
+    """In an empty 8 m room the heading is +x until the robot passes x = 2.8 m, then -x until it
+    passes -2.8 m; the navigator turns around at each reversal and the run keeps traversing."""
+    patrol = Patrol.of_room(8.0, 1.2)
+    assert (patrol.x_min, patrol.x_max) == (-2.8, 2.8)
+    start = RobotStart()
+    start.x = -3.4
+    world = World(WorldSpec(robot=start, objects=walls(8.0, 5.0)))
+    nav = Navigator(world, ObstacleAvoidance(), patrol, seed=0, back_off_m=0.0, turn_around=True)
+    run = nav.navigate(40)
+    assert patrol.reversals >= 3
+    for before, step in zip(run.steps, run.steps[1:], strict=False):
+        x = before.path[-1, 0]
+        if before.heading == 0.0 and x >= 2.8:
+            assert step.heading == math.pi and step.turn_around
+        elif before.heading == math.pi and x <= -2.8:
+            assert step.heading == 0.0 and step.turn_around
+        else:
+            assert step.heading == before.heading
+    m = run.metrics()
+    assert m["turn_arounds"] == patrol.reversals
+    # Along the heading, step by step: a run back counts as progress too.
+    assert m["along_m"] > 10.0 and m["progress_m"] < 6.0
+    with pytest.raises(ValueError, match="x_min < x_max"):
+        Patrol(1.0, 1.0)
+
+
+# ---------------------------------------------------------------- the expected-progress rule
+
+
+class Scripted(ExpectedProgress):
+    """The rule with chances given per behaviour; counts its probes."""
+
+    def __init__(self, chances: dict[str, tuple[float, float]], preferences: Preferences | None = None) -> None:
+        self.chances, self.preferences, self.asked = chances, preferences or Preferences(), []
+
+    def probe(self, robot: object, behaviour: object, seed: int) -> tuple[float, float]:
+        self.asked.append(behaviour.name)  # type: ignore[attr-defined]
+        return self.chances.get(behaviour.name, (0.0, 1.0))  # type: ignore[attr-defined]
+
+
+def test_the_rule_values_progress_by_its_chances_and_stops_asking_when_nothing_can_beat_it() -> None:
+    world = world_with()
+    robot, ranked = world.robot, [behaviour_named(n) for n in ("move-forward", "turn-smooth-left", "turn-left",
+                                                               "turn-sharp-left")]
+    pref = Preferences()
+    gains = {b.name: progress_gain(robot, b, 0.0, pref.reach) for b in ranked}
+    # Facing the heading: move-forward gains its free-space travel, the turns less, in that order.
+    assert gains["move-forward"] == pytest.approx(robot.free_space_outcome(FORWARD).longitudinal, abs=0.02)
+    assert gains["move-forward"] > gains["turn-smooth-left"] > gains["turn-left"] > gains["turn-sharp-left"]
+    sure = Scripted({"move-forward": (1.0, 1.0)})
+    assert sure.choose_by_value(robot, ranked, 0, 0.0, Decision(None)).behaviour == "move-forward"
+    assert sure.asked == ["move-forward"]  # its value is its gain: nothing else can beat it
+    # Blocked ahead and a brush likely on the smooth turn: the turn-left, asked third, is chosen.
+    risky = Scripted({"move-forward": (0.1, 1.0), "turn-smooth-left": (0.9, 0.2), "turn-left": (0.95, 0.95)})
+    d = risky.choose_by_value(robot, ranked, 0, 0.0, Decision(None))
+    assert d.behaviour == "turn-left"
+    assert d.values["turn-left"] == pytest.approx(expected_value(gains["turn-left"], 0.95, 0.95, pref))
+    assert d.values["turn-smooth-left"] < d.values["turn-left"]
+    # Nothing worth more than a random turn: nothing is chosen (the navigator turns at random).
+    assert Scripted({}).choose_by_value(robot, ranked, 0, 0.0, Decision(None)).behaviour is None
+    # A random turn from facing the heading loses reach * (1 - E[cos]) of alignment, E[cos] over 60-180 degrees.
+    mean_cos = (math.sin(math.pi) - math.sin(math.pi / 3)) / (2 * math.pi / 3)
+    assert random_turn_gain(robot, 0.0, 0.8) == pytest.approx(0.8 * (mean_cos - 1))
+    assert random_turn_gain(robot, math.pi, 0.8) == pytest.approx(-0.8 * (mean_cos - 1))
+    with pytest.raises(ValueError, match="min_success"):
+        Preferences(min_success=1.0)
+
+
+# ---------------------------------------------------------------- the evaluation
+
+
+def test_an_evaluation_pools_its_rooms_and_its_table_says_what_they_did(tmp_path: object) -> None:
+    results = evaluate("complex", [1001], 6, tmp_path, workers=1, progress=False)  # type: ignore[arg-type]
+    saved = json.loads((tmp_path / "results.json").read_text())  # type: ignore[operator]
+    assert saved["seeds"] == [1001] and saved["policies"] == list(POLICIES)
+    assert (tmp_path / "room-1001.png").stat().st_size > 10_000  # type: ignore[operator]
+    for p in POLICIES:
+        room = results["rooms"]["1001"][p]
+        pool = results["pooled"][p]
+        assert pool["steps"] == room["steps"] == 6
+        assert pool["along_per_step_m"] == pytest.approx(room["along_m"] / 6)
+        assert pool["stall_share"] == pytest.approx(room["stalls"] / 6)
+    table = evaluation_table(results)
+    along = f"{results['pooled']['oracle']['along_per_step_m']:.3f}"
+    assert along in table.splitlines()[2]
+    with pytest.raises(ValueError, match="distinct room seeds"):
+        evaluate("complex", [3, 3], 5)
+    with pytest.raises(ValueError, match="policies must be"):
+        evaluate("complex", [3], 5, policies=["random"])
+
+
+def test_pooled_figures_are_ratios_of_sums() -> None:
+    runs = [RoomRun(1, "learned", {"steps": 100, "distance_m": 30.0, "along_m": 20.0, "stalls": 2, "random_turns": 5,
+                                   "turn_arounds": 2, "blocking_contacts": 3, "wall_contacts": 1, "pushed": 4,
+                                   "back_offs": 2, "stuck": False}),
+            RoomRun(2, "learned", {"steps": 300, "distance_m": 10.0, "along_m": 4.0, "stalls": 0, "random_turns": 35,
+                                   "turn_arounds": 1, "blocking_contacts": 1, "wall_contacts": 0, "pushed": 0,
+                                   "back_offs": 0, "stuck": True})]
+    p = pooled(runs)
+    assert p["along_per_step_m"] == pytest.approx(24 / 400) and p["random_turn_share"] == pytest.approx(0.1)
+    assert p["blocking_contacts_per_10m"] == pytest.approx(1.0) and p["stuck"] == 1
+
+
+def test_rooms_drawn_at_run_time_are_none_of_the_committed_ones() -> None:
+    from afford.execution.evaluation import EVALUATION_SEEDS, TUNING_SEEDS
+
+    drawn = random_seeds(30)
+    assert len(set(drawn)) == 30 and not set(drawn) & set(EVALUATION_SEEDS + TUNING_SEEDS + (0,))
