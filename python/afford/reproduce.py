@@ -8,8 +8,10 @@ Stages, each timed and each writing its own folder under ``out``:
 3. ``generalisation/``: Table 6.4 on the simple store;
 4. ``systematic/``: the sweeps of 6.4 (Figures 6.7-6.12), predicted beside simulated;
 5. ``navigation/``: the cluttered room with the baseline (Figure 6.13);
-6. ``apertures/``: gap widths (Figure 6.17);
-7. ``body_scaling/``: other widths learning from scratch (beyond the thesis).
+6. ``evaluation/``: the first committed rooms never seen, on a patrol, beside the baseline and the
+   oracle (afford evaluate, smaller; beyond the thesis);
+7. ``apertures/``: gap widths (Figure 6.17);
+8. ``body_scaling/``: other widths learning from scratch (beyond the thesis).
 
 Then ``report.md`` and ``report.html`` (figures embedded) with every table next to the thesis's
 numbers and how far afford's differ. Stores are resumed, so an interrupted run continues.
@@ -42,6 +44,9 @@ class Sizes:
     compare: tuple[str, ...] = ("move-forward",)  # behaviours of the learning report's classifier comparison
     systematic_size: int = 9
     navigation_steps: int = 60
+    # The evaluation over rooms never seen (afford evaluate), smaller: the first committed rooms.
+    evaluation_rooms: int = 2
+    evaluation_steps: int = 60
     video: bool = True
     curve: tuple[float, ...] = (0.25, 0.5)  # the learning curve: fractions of the training trials also learned on
     noise_trials: int = 20                  # the noise ceiling: held-out trials re-simulated under tiny nudges
@@ -55,7 +60,7 @@ class Sizes:
     @classmethod
     def quick(cls) -> Sizes:
         return cls(complex_trials=240, complex_train=160, simple_trials=160, cv=3, compare=(), systematic_size=3,
-                   navigation_steps=8, video=False, body_scales=(0.7, 1.4), body_trials=96, curve=(),
+                   navigation_steps=8, evaluation_rooms=1, evaluation_steps=6, video=False, body_scales=(0.7, 1.4), body_trials=96, curve=(),
                    noise_trials=2)
 
 
@@ -123,6 +128,12 @@ def run(out: str | Path, sizes: Sizes | None = None, workers: int | None = None,
     results["navigation"] = navigate(model_dir, "cluttered_room", sizes.navigation_steps, folder / "navigation",
                                      baseline=True, seed=seed, video=sizes.video, progress=progress)
     stage("navigation", t)
+    t = clock()
+    from afford.execution.evaluation import EVALUATION_SEEDS, evaluate
+
+    results["evaluation"] = evaluate(model_dir, EVALUATION_SEEDS[:sizes.evaluation_rooms], sizes.evaluation_steps,
+                                     folder / "evaluation", workers=workers, progress=progress)
+    stage("evaluation", t)
     t = clock()
     results["apertures"] = experiments.apertures(model_dir, folder / "apertures", progress=progress)
     stage("apertures", t)
@@ -286,6 +297,13 @@ def report_markdown(folder: str | Path, r: dict[str, Any]) -> str:
                        ("blocking_contacts", "contacts with boxes, upright cylinders, walls"), ("stuck", "stuck")):
         L.append(f"| {label} | {_number(nav.get(key))} | {_number(base.get(key))} |")
     L += ["", "![Navigation](navigation/trajectory.png)", ""]
+    if r.get("evaluation"):
+        from afford.execution.evaluation_report import evaluation_table
+
+        ev = r["evaluation"]
+        L += ["## Rooms never seen (beyond the thesis): a patrol beside the baseline and the oracle", "",
+              evaluation_table(ev), ""] + [f"![cluttered_room({s})](evaluation/room-{s}.png)" for s in ev["seeds"]]
+        L += [""]
     if r.get("views"):
         L += ["In 3-D (offline, any browser): [the navigation run under a time slider](" + r["views"]["navigation"] +
               ") and [the first exploration trial's seven behaviours](" + r["views"]["trial"] + ").", ""]
