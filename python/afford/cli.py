@@ -199,7 +199,8 @@ def _learn(args: argparse.Namespace) -> int:
         model, results = learn_repository(repo, behaviours, n_train=args.train, n_test=args.test, n_jobs=args.jobs,
                                           seed=args.seed, compare=compare, progress=progress,
                                           n_samples=args.samples, Cs=Cs, penalties=penalties, curve=curve,
-                                          noise_trials=args.noise_trials, mirror=not args.no_mirror)
+                                          noise_trials=args.noise_trials, mirror=not args.no_mirror,
+                                          clean=not args.no_clean)
     except KeyError as e:
         raise ValueError(str(e).strip("'\"")) from e
     model.info["command"] = results["command"] = " ".join(["afford", *args.argv])
@@ -214,6 +215,13 @@ def _learn(args: argparse.Namespace) -> int:
           + f"; peak memory {results['peak_rss_mb']:,.0f} MB")
     print("learned from the trials and their mirror images (--no-mirror: from the trials alone)" if results["mirror"]
           else "learned from the trials alone, without their mirror images")
+    clean = results.get("clean") or {}
+    if clean.get("learned"):
+        print("clean (touching nothing that stays put), held out: " + ", ".join(
+            f"{n} {c['test_accuracy']:.1%}" if c["test_accuracy"] is not None else f"{n} -"
+            for n, c in clean["behaviours"].items()))
+    elif clean:
+        print(f"no clean models: {clean['why']}")
     print(f"model, report and figure written to {out}")
     if args.json:
         _write_json(args.json, results)
@@ -290,8 +298,8 @@ def _evaluate(args: argparse.Namespace) -> int:
         seeds, label = _seed_list(args.seeds, "--seeds"), "named"
     else:
         if not 1 <= args.rooms <= len(evaluation.EVALUATION_SEEDS):
-            raise ValueError(f"--rooms must be 1 .. {len(evaluation.EVALUATION_SEEDS)} (the committed rooms; --seeds or "
-                             f"--random for others), got {args.rooms}")
+            raise ValueError(f"--rooms must be 1 .. {len(evaluation.EVALUATION_SEEDS)} (the committed rooms; "
+                             f"--seeds or --random for others), got {args.rooms}")
         seeds, label = list(evaluation.EVALUATION_SEEDS[:args.rooms]), "committed"
     policies = [p.strip() for p in args.policies.split(",")]
     preferences = {k: v for k, v in (("reach", args.reach), ("failure_cost", args.failure_cost),
@@ -539,6 +547,8 @@ def build_parser() -> argparse.ArgumentParser:
                        help="the SVM's C values the cross-validation tries (default: search.DEFAULT_CS)")
     learn.add_argument("--penalties", metavar="LIST",
                        help="the SVM's penalties it tries, l2 and/or l1 (default: search.DEFAULT_PENALTIES)")
+    learn.add_argument("--no-clean", action="store_true",
+                       help="learn success alone, not whether each behaviour touches nothing that stays put")
     learn.add_argument("--no-mirror", action="store_true",
                        help="learn from the trials alone, not also from their mirror images (the robot's left-right "
                             "symmetry: afford.learning.symmetry)")

@@ -13,7 +13,9 @@ block                   results                                              gen
 ``learning``            the shipped model ``python/afford/models/complex``     learning.runner.learning_table
 ``economy``             the same                                             learning.runner.economy_table
 ``diagnostics``         the same                                             learning.runner.diagnostics_table
-``navigation``          ``docs/results/navigation.json`` (``afford navigate --seeds``)  execution.runner.seeds_table
+``evaluation``          ``docs/results/evaluation.json`` (``afford evaluate``)  evaluation_report.evaluation_table
+``evaluation-random``   ``docs/results/evaluation-random.json`` (``--random 20``)  the same
+``evaluation-tuning``   ``docs/results/evaluation-tuning/*.json`` (``--seeds``)  evaluation_report.tuning_table
 ``systematic``          ``docs/reproduction/results.json`` (``afford reproduce``)  reproduce.systematic_table
 ``apertures``           the same                                             reproduce.apertures_sentence
 ``body-scaling``        the same                                             reproduce.body_scaling_table
@@ -90,10 +92,20 @@ def _behaviours(root: Path) -> str:
     return markdown_table(json.loads((root / "docs" / "results" / "behaviours.json").read_text())["behaviours"])
 
 
-def _navigation(root: Path) -> str:
-    from afford.execution.runner import seeds_table
+def _evaluation(name: str) -> Callable[[Path], str]:
+    def generate(root: Path) -> str:
+        from afford.execution.evaluation_report import evaluation_table
 
-    return seeds_table(json.loads((root / "docs" / "results" / "navigation.json").read_text()))
+        return evaluation_table(json.loads((root / "docs" / "results" / f"{name}.json").read_text()))
+
+    return generate
+
+
+def _evaluation_tuning(root: Path) -> str:
+    from afford.execution.evaluation_report import tuning_table
+
+    folder = root / "docs" / "results" / "evaluation-tuning"
+    return tuning_table([json.loads(p.read_text()) for p in sorted(folder.glob("*.json"))])
 
 
 def _reproduction(make: str) -> Callable[[Path], str]:
@@ -129,7 +141,9 @@ BLOCKS: dict[str, Callable[[Path], str]] = {"bench-view": _bench_view, "bench": 
                                             "bench-learn": _bench_learn,
                                             "bench-learn-references": _bench_learn_references,
                                             "learning": _learning, "economy": _economy,
-                                            "diagnostics": _diagnostics, "navigation": _navigation,
+                                            "diagnostics": _diagnostics, "evaluation": _evaluation("evaluation"),
+                                            "evaluation-random": _evaluation("evaluation-random"),
+                                            "evaluation-tuning": _evaluation_tuning,
                                             "systematic": _reproduction("systematic_table"),
                                             "apertures": _reproduction("apertures_sentence"),
                                             "body-scaling": _reproduction("body_scaling_table"),

@@ -60,7 +60,8 @@ class Sizes:
     @classmethod
     def quick(cls) -> Sizes:
         return cls(complex_trials=240, complex_train=160, simple_trials=160, cv=3, compare=(), systematic_size=3,
-                   navigation_steps=8, evaluation_rooms=1, evaluation_steps=6, video=False, body_scales=(0.7, 1.4), body_trials=96, curve=(),
+                   navigation_steps=8, evaluation_rooms=1, evaluation_steps=6, video=False, body_scales=(0.7, 1.4),
+                   body_trials=96, curve=(),
                    noise_trials=2)
 
 

@@ -181,8 +181,8 @@ def test_learn_command_on_an_exploration_store(tmp_path: Path, capsys) -> None: 
     # Each stage's seconds and peak memory: the learning stages at least hold the 44 training
     # trials' features (44 x 35,100 float32, 6 MB) beside the interpreter.
     stages = results["stages"]
-    assert list(stages) == ["read", "relieff", "search", "final_fit", "test", "comparison", "diagnostics", "curve",
-                            "noise_ceiling"]
+    assert list(stages) == ["read", "relieff", "search", "final_fit", "test", "comparison", "clean", "diagnostics",
+                            "curve", "noise_ceiling"]
     assert all(v["seconds"] > 0 and v["peak_rss_mb"] > 44 * D * 4 / 2**20 for v in stages.values())
     assert results["seconds"] == pytest.approx(sum(v["seconds"] for v in stages.values()))
     assert results["peak_rss_mb"] == max(v["peak_rss_mb"] for v in stages.values())
@@ -216,14 +216,25 @@ def test_learn_command_on_an_exploration_store(tmp_path: Path, capsys) -> None: 
     assert r["test_accuracy"] == pytest.approx(np.mean(predicted[test] == y[test]), abs=1e-12)
     # The baseline predicts the training trials' majority outcome for every held-out trial.
     assert r["majority_baseline"] == pytest.approx(np.mean(y[test] == (np.mean(y[train]) >= 0.5)), abs=1e-12)
+    # The clean model learned beside it: the store's blocking_contact, negated, recounted on the
+    # same held-out trials; saved and loaded with the model.
+    clean = results["clean"]["behaviours"]["move-forward"]
+    assert results["clean"]["learned"] and list(model.clean) == ["move-forward"]
+    stays_clean = ~repo.read("blocking_contact")[:, repo.behaviour_index("move-forward")]
+    said_clean = model.clean["move-forward"].predict(X)
+    assert clean["test_accuracy"] == pytest.approx(np.mean(said_clean[test] == stays_clean[test]), abs=1e-12)
+    assert 0 < clean["train_clean_rate"] < 1 and clean["test_accuracy"] >= clean["majority_baseline"] - 0.1
+    p_clean = model.clean_proba(X[test])["move-forward"]
+    assert p_clean.shape == (20,) and np.all((p_clean > 0) & (p_clean < 1))
     # Turning sharply succeeds in almost every simple trial: too few failures for k = 10.
     assert main(["learn", str(store), "--out", str(tmp_path / "m2"), "--behaviours", "turn-sharp-left"]) == 2
     assert "need at least 11 of each outcome" in capsys.readouterr().err
     assert main(["learn", str(store), "--out", str(tmp_path / "m3"), "--behaviours", "fly"]) == 2
     assert "no behaviour 'fly'" in capsys.readouterr().err
     assert main(["learn", str(store), "--out", str(tmp_path / "m5"), "--behaviours", "move-forward", "--train", "44",
-                 "--no-mirror", "--no-compare", "--curve", "none", "--noise-trials", "0",
+                 "--no-mirror", "--no-compare", "--curve", "none", "--noise-trials", "0", "--no-clean",
                  "--json", str(out_json)]) == 0
+    assert AffordanceModel.load(tmp_path / "m5" / "model").clean == {}
     assert json.loads(out_json.read_text())["mirror"] is False
     assert "learned from the trials alone, without their mirror images" in capsys.readouterr().out
     assert AffordanceModel.load(tmp_path / "m5" / "model").info["mirror"] is False
@@ -308,3 +319,57 @@ def test_the_search_scores_the_first_search_trials_and_the_model_learns_from_all
     assert same is not None and capped.relevant.tolist() == np.flatnonzero(every.weights >= capped.tau).tolist()
     with pytest.raises(ValueError, match="at least 6 trials for 3 folds"):
         learn_behaviour(X, y, "move-forward", cv=3, search_trials=4)
+
+
+def test_a_store_without_blocking_contact_learns_success_alone_and_says_why(tmp_path: Path, capsys) -> None:  # type: ignore[no-untyped-def]
+    """A store made before blocking_contact was recorded (its array gone) is learned from as
+    before: success models, no clean ones, and the results and the command say why."""
+    import shutil
+
+    store = tmp_path / "old.zarr"
+    run_trials(TrialConfig(EnvironmentConfig.simple()), 48, seed=2, out=store, workers=1, chunk=16, progress=False)
+    shutil.rmtree(store / "blocking_contact")
+    # What such a store's commit records held: digests of the arrays it had.
+    lines = [json.loads(line) for line in (store / "commits.log").read_text().splitlines()]
+    for line in lines:
+        del line["sums"]["blocking_contact"]
+    (store / "commits.log").write_text("".join(json.dumps(line, sort_keys=True, separators=(",", ":")) + "\n"
+                                               for line in lines))
+    repo = Repository.open(store)
+    assert "blocking_contact" not in repo.array_names() and repo.verify().sound
+    assert main(["learn", str(store), "--out", str(tmp_path / "m"), "--behaviours", "move-forward", "--train", "32",
+                 "--no-compare", "--curve", "none", "--noise-trials", "0", "--json", str(tmp_path / "r.json")]) == 0
+    assert "no clean models:" in capsys.readouterr().out
+    assert "records no blocking_contact" in json.loads((tmp_path / "r.json").read_text())["clean"]["why"]
+    model = AffordanceModel.load(tmp_path / "m" / "model")
+    assert model.clean == {} and list(model.behaviours) == ["move-forward"]
+    # Extending the old store keeps it as it was made: the new chunks have no blocking_contact either.
+    run_trials(TrialConfig(EnvironmentConfig.simple()), 64, seed=2, out=store, workers=1, chunk=16, progress=False)
+    again = Repository.open(store)
+    assert len(again) == 64 and "blocking_contact" not in again.array_names() and again.verify().sound
+
+
+def test_clean_models_round_trip_and_a_damaged_one_is_named(learned, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
+    import dataclasses
+
+    model, Xt, _ = learned
+    m = model.behaviours["move-forward"]
+    flipped = dataclasses.replace(m, coef=-m.coef, intercept=-m.intercept)
+    both = AffordanceModel(model.behaviours, model.layout, model.info, clean={"move-forward": flipped})
+    both.save(tmp_path / "m")
+    back = AffordanceModel.load(tmp_path / "m")
+    np.testing.assert_array_equal(back.clean["move-forward"].decision(Xt), flipped.decision(Xt))
+    np.testing.assert_array_equal(back.behaviours["move-forward"].decision(Xt), m.decision(Xt))
+    assert back.clean_proba(Xt)["move-forward"].shape == (len(Xt),)
+    with pytest.raises(ValueError, match="clean models for behaviours the model does not hold: turn-left"):
+        AffordanceModel(model.behaviours, clean={"turn-left": flipped})
+    arrays = dict(np.load(tmp_path / "m" / "model.npz"))
+    arrays["c0_scale"] = -arrays["c0_scale"]
+    np.savez(tmp_path / "m" / "model.npz", **arrays)
+    with pytest.raises(ValueError, match="the clean model of 'move-forward'.*do not form a model"):
+        AffordanceModel.load(tmp_path / "m")
+    meta = json.loads((tmp_path / "m" / "model.json").read_text())
+    meta["clean"] = ["move-forward"]
+    (tmp_path / "m" / "model.json").write_text(json.dumps(meta))
+    with pytest.raises(ValueError, match="expected 'clean', an object of one entry per behaviour, got list"):
+        AffordanceModel.load(tmp_path / "m")

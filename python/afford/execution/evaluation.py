@@ -142,8 +142,8 @@ def goals(per_room: dict[str, dict[str, RoomRun]], pool: dict[str, dict[str, Any
     out["random_turn_share"] = learned["random_turn_share"]
     out["random_turns_met"] = learned["random_turn_share"] <= GOALS["max_random_turn_share"]
     if base is not None:
-        fewer = sum(r["learned"].metrics["blocking_contacts_per_10m"] <= r["baseline"].metrics["blocking_contacts_per_10m"]
-                    for r in rooms if "baseline" in r)
+        per_10m = "blocking_contacts_per_10m"
+        fewer = sum(r["learned"].metrics[per_10m] <= r["baseline"].metrics[per_10m] for r in rooms if "baseline" in r)
         out["rooms_with_contacts_at_most_baseline"] = fewer
         out["contacts_met"] = (learned["blocking_contacts_per_10m"] <= base["blocking_contacts_per_10m"]
                                and fewer >= math.ceil(GOALS["min_rooms_with_fewer_contacts"] * len(rooms))

@@ -281,7 +281,8 @@ class Navigator:
         self.shortcuts = shortcuts if shortcuts is not None else Shortcuts()
         if self.shortcuts.skip_clear_steps or self.shortcuts.stop_when_unreachable:
             raise ValueError("a navigator's shortcuts may only sleep objects and stop stalled behaviours: skipping "
-                             "clear steps leaves the robot where it was, and stopping unreachable ones cuts a step short")
+                             "clear steps leaves the robot where it was, and stopping unreachable ones cuts a step "
+                             "short")
         self.seed = seed
         self.rng = random.Random(seed)
         spec = world.spec()

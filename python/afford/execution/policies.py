@@ -27,7 +27,6 @@ import numpy as np
 import numpy.typing as npt
 
 from afford._core import Behaviour, Robot, ScannerConfig, Shortcuts, SweptFootprint, World
-from afford.execution.motivation import wrap
 from afford.learning import AffordanceModel
 
 #: Range of the random turn's angle when nothing is worth doing (degrees; its side is random too).
@@ -126,7 +125,8 @@ class ExpectedProgress:
     The behaviours are asked about in order of their gain, and no further once the best expected
     value so far is at least the next gain (no chance can raise a value above its gain), so a clear
     path ahead costs one question. The best behaviour whose chance of success is at least
-    ``min_success`` is chosen when its value beats a random turn's; otherwise nothing is (the
+    ``min_success`` is chosen when its value beats a random turn's (and, facing away from the
+    heading, when it is positive: a blind spin is not progress); otherwise nothing is (the
     navigator then turns at random).
     """
 
@@ -144,7 +144,9 @@ class ExpectedProgress:
                         d: Decision, layout_size: tuple[int, int, int] | None = None) -> Decision:
         pref = self.preferences
         gains = {b.name: progress_gain(robot, b, heading, pref.reach) for b in ranked}
-        best, best_value = None, random_turn_gain(robot, heading, pref.reach, self.turn_deg)
+        # What a random turn would bring, but never counted as progress: from facing away, a
+        # behaviour that turns towards the heading is worth more than spinning blind.
+        best, best_value = None, min(0.0, random_turn_gain(robot, heading, pref.reach, self.turn_deg))
         for b in sorted(ranked, key=lambda b: -gains[b.name]):  # stable: ties keep the motivation's order
             if best_value >= gains[b.name]:  # nothing further can beat what is in hand
                 break
@@ -156,8 +158,9 @@ class ExpectedProgress:
             rows, grids, features = self.cost(b.name)
             d.rows, d.grids, d.features = d.rows + rows, d.grids + grids, d.features + features
             if layout_size is not None:
-                d.full_rows, d.full_grids, d.full_features = (d.full_rows + layout_size[0], d.full_grids + layout_size[1],
-                                                              d.full_features + layout_size[2])
+                d.full_rows += layout_size[0]
+                d.full_grids += layout_size[1]
+                d.full_features += layout_size[2]
             if p_success >= pref.min_success and value > best_value:
                 best, best_value = b.name, value
         d.behaviour = best
