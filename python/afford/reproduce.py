@@ -45,8 +45,8 @@ class Sizes:
     systematic_size: int = 9
     navigation_steps: int = 60
     # The evaluation over rooms never seen (afford evaluate), smaller: the first committed rooms.
-    evaluation_rooms: int = 2
-    evaluation_steps: int = 60
+    evaluation_rooms: int = 1
+    evaluation_steps: int = 50
     video: bool = True
     curve: tuple[float, ...] = (0.25, 0.5)  # the learning curve: fractions of the training trials also learned on
     noise_trials: int = 20                  # the noise ceiling: held-out trials re-simulated under tiny nudges

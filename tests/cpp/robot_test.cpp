@@ -169,4 +169,11 @@ TEST(Robot, PushesASphereAndIsStoppedByABox) {
   EXPECT_FALSE(box.success);
   EXPECT_LT(box.longitudinal, 0.35);  // stopped at the box: 0.625 - 0.15 - 0.225 = 0.25 m of free travel
   EXPECT_GT(box.longitudinal, 0.2);
+  // The pushed sphere yielded (rolled on ahead of the robot); the 65 kg box stayed put.
+  ASSERT_EQ(sphere.touched_moved.size(), 1u);
+  EXPECT_GT(sphere.touched_moved[0], 0.3);
+  EXPECT_FALSE(sphere.blocking_contact);
+  ASSERT_EQ(box.touched_moved.size(), 1u);
+  EXPECT_LT(box.touched_moved[0], kStayedPut);
+  EXPECT_TRUE(box.blocking_contact);
 }

@@ -248,6 +248,26 @@ TEST(World, ResetAndRebuildAreBitIdentical) {
   EXPECT_EQ(first, run(b));  // a fresh world from the same spec
 }
 
+TEST(World, ARestoredStateStepsOnExactlyAsTheOneItWasTakenFrom) {
+  WorldSpec spec;
+  spec.robot = RobotStart{};
+  spec.objects = {sphere_at("ball", 0.6, 0.05, 0.12), box_at("crate", 1.4, -0.3)};
+  World w(spec);
+  w.robot().perform(behaviour_named("move-forward"));  // the ball rolling, the robot not at rest
+  const WorldState state = w.state();
+  const Outcome tried = w.robot().perform(behaviour_named("turn-right"));
+  const Pose ball = w.pose("ball");
+  w.restore_state(state);
+  EXPECT_EQ(w.time(), state.time());
+  const Outcome again = w.robot().perform(behaviour_named("turn-right"));
+  ASSERT_EQ(tried.path.size(), again.path.size());
+  for (size_t k = 0; k < tried.path.size(); ++k) EXPECT_EQ(tried.path[k], again.path[k]) << "step " << k;
+  EXPECT_EQ(w.pose("ball").position, ball.position);
+  EXPECT_THROW(w.restore_state(WorldState{}), std::invalid_argument);
+  w.remove("crate");
+  EXPECT_THROW(w.restore_state(state), std::invalid_argument);
+}
+
 TEST(World, PhysicsConfigValidation) {
   WorldSpec spec;
   spec.physics.substeps = 0;

@@ -25,14 +25,15 @@ def reproduction(tmp_path_factory: pytest.TempPathFactory) -> Path:
 def test_every_stage_ran_and_was_timed(reproduction: Path) -> None:
     r = json.loads((reproduction / "results.json").read_text())
     stages = ["complex exploration", "simple exploration", "learning", "generalisation", "systematic analyses",
-              "navigation", "apertures", "body scaling", "3-D views"]
+              "navigation", "evaluation", "apertures", "body scaling", "3-D views"]
     assert list(r["seconds"]) == stages + ["total"]
     assert r["seconds"]["total"] == pytest.approx(sum(r["seconds"][s] for s in stages))
     assert json.loads((reproduction / "times.json").read_text())["seconds"] == r["seconds"]
     # The hypervisor's share of the CPU time beside each stage's seconds (Linux's /proc/stat).
     assert list(r["cpu_stolen"]) == stages + ["total"]
     assert all(v is None or 0.0 <= v <= 1.0 for v in r["cpu_stolen"].values())
-    for folder in ("learning/model", "generalisation", "systematic", "navigation", "apertures", "body_scaling"):
+    for folder in ("learning/model", "generalisation", "systematic", "navigation", "evaluation", "apertures",
+                   "body_scaling"):
         assert (reproduction / folder).is_dir(), folder
     # The 3-D views the report links: one offline file each, the run's slider over its control steps.
     assert r["views"] == {"navigation": "views/navigation.html", "trial": "views/trial-0.html"}
@@ -48,7 +49,9 @@ def test_the_report_stands_results_beside_the_thesis(reproduction: Path) -> None
     md = (reproduction / "report.md").read_text()
     for heading in ("Exploration (Tables 6.1 and 6.3)", "Learning (Figure 6.2, Table 6.2)",
                     "Generalisation (Table 6.4)", "Systematic analyses",
-                    "Navigation in the cluttered room (Figure 6.13)", "Apertures (Figure 6.17)", "Body scaling"):
+                    "Navigation in the cluttered room (Figure 6.13)",
+                    "Rooms never seen (beyond the thesis): a patrol beside the baseline and the oracle",
+                    "Apertures (Figure 6.17)", "Body scaling"):
         assert f"## {heading}" in md, heading
     # Table 6.3's rows hold the store's own rates beside the thesis's, with the difference.
     repo = Repository.open(reproduction / "explore" / "simple.zarr")

@@ -84,25 +84,27 @@ def evaluation_table(results: dict[str, Any]) -> str:
     return "\n".join(lines)
 
 
+def _rooms(seeds: Sequence[int]) -> str:
+    seeds = list(seeds)
+    return f"{seeds[0]}-{seeds[-1]}" if seeds == list(range(seeds[0], seeds[-1] + 1)) else ", ".join(map(str, seeds))
+
+
 def tuning_table(runs: Sequence[dict[str, Any]]) -> str:
-    """The README's tuning block: each evaluation on the tuning rooms, one row per policy and
-    preferences, pooled (the learned policy's preferences were chosen from these rows)."""
-    lines = ["| policy | failure cost (m) | least P(success) | m along the patrol per step | contacts with what stayed "
-             "put per 10 m | stalls | random turns | pushed |", "| --- | --- | --- | --- | --- | --- | --- | --- |"]
+    """The README's tuning block: each evaluation on tuning rooms, one row per policy and
+    preferences, pooled over its rooms (the learned policy's preferences were chosen from these)."""
+    lines = ["| rooms | policy | failure cost (m) | least P(success) | m along the patrol per step | contacts with "
+             "what stayed put per 10 m | stalls | random turns | pushed |",
+             "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
     rows = []
     for r in runs:
         pref = r["preferences"]
         for p in r["policies"]:
-            q = r["pooled"][p]
             learned = p == "learned"
-            rows.append((p != "learned", p, pref["failure_cost"] if learned else None,
-                         pref["min_success"] if learned else None, q))
-    for _, p, cost, least, q in sorted(rows, key=lambda t: (t[0], t[1], t[2] or 0, t[3] or 0)):
-        lines.append(f"| {TITLES.get(p, p)} | {_f(cost, 'g')} | {_f(least, 'g')} | {q['along_per_step_m']:.3f} | "
+            rows.append((r["seeds"], p != "learned", p, pref["failure_cost"] if learned else -1.0,
+                         pref["min_success"] if learned else -1.0, r["pooled"][p], r["steps"]))
+    for seeds, _, p, cost, least, q, steps in sorted(rows, key=lambda t: (t[0], t[1], t[2], t[3], t[4])):
+        lines.append(f"| {_rooms(seeds)} ({steps} steps) | {TITLES.get(p, p)} | {_f(cost if cost >= 0 else None, 'g')} "
+                     f"| {_f(least if least >= 0 else None, 'g')} | {q['along_per_step_m']:.3f} | "
                      f"{q['blocking_contacts_per_10m']:.2f} | {q['stall_share']:.1%} | {q['random_turn_share']:.1%} | "
                      f"{q['pushed']} |")
-    if runs:
-        seeds, steps = runs[0]["seeds"], runs[0]["steps"]
-        lines += ["", f"On the tuning rooms cluttered_room({seeds[0]}) to ({seeds[-1]}), {steps} steps each; none of "
-                      "them is an evaluation room."]
     return "\n".join(lines)
