@@ -341,6 +341,20 @@ def test_the_documented_defaults_are_the_code_defaults() -> None:
     readme = (Path(__file__).parents[2] / "README.md").read_text()
     assert f"`min_probability` ({MIN_PROBABILITY:g};" in readme
     assert f"backs straight off {BACK_OFF_M * 100:.0f} cm" in readme
+    # The evaluation's patrol, the rule's reach and the stayed-put distance, as the README names them.
+    from afford import STAYED_PUT
+    from afford.execution.evaluation import EVALUATION_SEEDS, PATROL_MARGIN_M, TUNING_SEEDS
+    from afford.execution.policies import Preferences
+
+    from afford.execution.navigator import PUSHED_M
+
+    text = " ".join(readme.split())  # line breaks as spaces
+    assert f"passes {PATROL_MARGIN_M:g} m before the far wall" in text
+    assert f"`reach` ({Preferences().reach:g} m, one move-forward)" in text
+    assert f"`afford.STAYED_PUT`, {STAYED_PUT * 100:g} cm" in text
+    assert f"seeds {EVALUATION_SEEDS[0]}–{EVALUATION_SEEDS[-1]}" in text
+    assert f"seeds {TUNING_SEEDS[0]}–{TUNING_SEEDS[-1]}, 100 steps each" in text
+    assert f"objects pushed more than {PUSHED_M * 100:g} cm out of the way" in text
 
 
 def test_navigate_over_seeds_checks_the_goals_on_each(tmp_path: Path, capsys) -> None:  # type: ignore[no-untyped-def]

@@ -75,6 +75,10 @@ def evaluation_table(results: dict[str, Any]) -> str:
     if "share_of_oracle_progress" in g:
         parts.append(f"progress {g['share_of_oracle_progress']:.0%} of the oracle's (goal at least "
                      f"{GOALS['min_oracle_share']:.0%})")
+    learned = [by["learned"] for by in results["rooms"].values() if "learned" in by]
+    if learned and not any(r.get("clean_models") for r in learned):
+        parts.append("the model holds no clean models (learned from a store without blocking_contact), so the rule "
+                     "counted every behaviour as clean")
     m = results.get("machine") or {}
     seeds = results["seeds"]
     where = (f"rooms cluttered_room({seeds[0]}) to ({seeds[-1]})" if seeds == list(range(seeds[0], seeds[-1] + 1))

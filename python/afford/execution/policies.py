@@ -77,10 +77,13 @@ class Preferences:
     away costs what a step towards the heading would have gained); ``failure_cost`` what a failed
     or unclean behaviour costs (the step lost, the back-off, a brush with what does not yield);
     ``min_success`` the chance of success below which a behaviour is not considered at all.
+    ``failure_cost`` and ``min_success`` were chosen on the tuning rooms
+    (afford.execution.evaluation.TUNING_SEEDS; the README's evaluation-tuning block shows each
+    candidate's figures there), never on the evaluation's rooms.
     """
 
     reach: float = 0.8
-    failure_cost: float = 0.5
+    failure_cost: float = 2.0
     min_success: float = 0.5
 
     def __post_init__(self) -> None:
