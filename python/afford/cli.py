@@ -238,6 +238,9 @@ def _navigate(args: argparse.Namespace) -> int:
     from afford.execution.policies import MIN_PROBABILITY
 
     p = args.min_probability
+    if p is not None and args.rule != "gate":
+        raise ValueError("--min-probability is the threshold of --rule gate; the default rule weighs the "
+                         "probabilities instead")
     try:
         min_probability = MIN_PROBABILITY if p is None else None if p.lower() == "none" else float(p)
     except ValueError:

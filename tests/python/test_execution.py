@@ -287,7 +287,12 @@ def test_the_policy_acts_only_from_its_calibrated_probability(model: AffordanceM
     assert above.behaviour is None and below.behaviour == "move-forward"
     assert above.answers == {"move-forward": False} and below.answers == {"move-forward": True}
     with pytest.raises(ValueError, match=r"min_probability must be in \(0, 1\)"):
-        AffordancePolicy(model, min_probability=1.0)
+        AffordancePolicy(model, min_probability=1.0, rule="gate")
+    # A threshold is the gate's: the default rule refuses one rather than ignore it.
+    with pytest.raises(ValueError, match="is the threshold of rule='gate'"):
+        AffordancePolicy(model, min_probability=0.95)
+    with pytest.raises(ValueError, match="rule must be 'expected' or 'gate'"):
+        AffordancePolicy(model, rule="first")
 
 
 class _Always:

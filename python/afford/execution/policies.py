@@ -210,8 +210,10 @@ class AffordancePolicy(ExpectedProgress):
                  preferences: Preferences | None = None) -> None:
         if rule not in ("expected", "gate"):
             raise ValueError(f"rule must be 'expected' or 'gate', got {rule!r}")
-        if rule == "expected" and min_probability is None:
-            min_probability = MIN_PROBABILITY  # unused by the rule; kept for the record
+        if rule == "expected" and min_probability != MIN_PROBABILITY:
+            raise ValueError(f"min_probability ({min_probability}) is the threshold of rule='gate'; the expected-"
+                             "progress rule weighs the probabilities instead (its least chance of success is "
+                             "preferences.min_success): pass rule='gate' to act from a threshold")
         if min_probability is not None:
             if not (math.isfinite(min_probability) and 0.0 < min_probability < 1.0):
                 raise ValueError(f"min_probability must be in (0, 1), got {min_probability}")
