@@ -349,9 +349,8 @@ def test_the_documented_defaults_are_the_code_defaults() -> None:
     # The evaluation's patrol, the rule's reach and the stayed-put distance, as the README names them.
     from afford import STAYED_PUT
     from afford.execution.evaluation import EVALUATION_SEEDS, PATROL_MARGIN_M, TUNING_SEEDS
-    from afford.execution.policies import Preferences
-
     from afford.execution.navigator import PUSHED_M
+    from afford.execution.policies import Preferences
 
     text = " ".join(readme.split())  # line breaks as spaces
     assert f"passes {PATROL_MARGIN_M:g} m before the far wall" in text
