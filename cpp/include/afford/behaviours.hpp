@@ -57,10 +57,10 @@ struct Outcome {
   // Whether the robot touched an object that stayed put (moved less than kStayedPut): a contact
   // that did not yield, decided by the physics alone; execution prefers behaviours without one.
   bool blocking_contact = false;
-  bool success = false;  // judged from the displacement alone
-  double duration = 0.0;             // seconds of the behaviour (its steps x the control step)
-  int simulated_steps = 0;           // control steps actually simulated (fewer when a shortcut applied)
-  std::string shortcut;  // "" (simulated to the end), "clear" (nothing simulated), "stalled" or "unreachable"
+  bool success = false;     // judged from the displacement alone
+  double duration = 0.0;    // seconds of the behaviour (its steps x the control step)
+  int simulated_steps = 0;  // control steps actually simulated (fewer when a shortcut applied)
+  std::string shortcut;     // "" (simulated to the end), "clear" (nothing simulated), "stalled" or "unreachable"
   // Recorded only when perform() is asked to (record = true), for replaying what the physics did:
   // the robot frame's pose (world frame) at the start and after each control step, and the poses of
   // every portable object that moved (more than 1 mm or 10 mrad), at the same instants. Steps a shortcut
