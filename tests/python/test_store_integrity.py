@@ -137,7 +137,7 @@ def test_a_torn_last_commit_line_is_no_commit_and_is_cut_off_on_resume(clean: Pa
 
 def test_verify_command_says_sound_or_lists_the_damage(clean: Path, tmp_path: Path, capsys) -> None:  # type: ignore[no-untyped-def]
     assert main(["verify", str(clean), "--quiet"]) == 0
-    assert capsys.readouterr().out.strip().endswith("sound: 3 committed chunks of 3 (12 trials), 12 arrays, "
+    assert capsys.readouterr().out.strip().endswith("sound: 3 committed chunks of 3 (12 trials), 13 arrays, "
                                                     "every digest matches")
     store = tmp_path / "d.zarr"
     shutil.copytree(clean, store)
