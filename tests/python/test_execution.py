@@ -88,9 +88,11 @@ def test_with_a_sphere_ahead_the_learned_robot_pushes_it_and_the_baseline_turns(
     m = learned.run.metrics()
     assert m["pushed"] == 1 and m["stalls"] == 0 and m["blocking_contacts"] == 0
     # Perception of one question: move-forward's band, grids and features only.
-    band = model.scan_band(["move-forward"])
+    band = model.scan_band(["move-forward"], clean=True)  # one scan serves both its outcomes' models
     assert step.decision.rows == band[1] - band[0] < 720
-    assert step.decision.features == model.behaviours["move-forward"].relevant.size
+    both = np.union1d(model.behaviours["move-forward"].relevant, model.clean["move-forward"].relevant)
+    assert step.decision.features == both.size < 2 * model.behaviours["move-forward"].relevant.size
+    assert step.decision.grids == len(model.relevant_grids("move-forward", clean=True))
     assert m["scan_rows_saved"] == pytest.approx(1 - (band[1] - band[0]) / 720)
 
     baseline = Navigator(alone(sphere), ObstacleAvoidance(), Motivation.forward(), seed=1)
@@ -267,10 +269,16 @@ def test_the_learned_policy_learns_from_its_failures_on_its_own_copy(model: Affo
     policy = AffordancePolicy(model, min_probability=None, rule="gate")  # the SVM's sign: it errs within 30 steps
     run = Navigator(world, policy, Motivation.towards(0), seed=0).navigate(30)
     m = run.metrics()
-    assert m["online_updates"] == policy.updates == m["wrong_predictions"] > 0
+    # A chosen behaviour that failed corrects its success model; one that touched something that
+    # stayed put, its clean model; a step that did either counts once.
+    assert m["online_updates"] == policy.updates >= m["wrong_predictions"] > 0
     corrected = {n: len(b.corrections) for n, b in policy.model.behaviours.items() if b.corrections is not None}
-    assert sum(corrected.values()) == m["wrong_predictions"] and all(s.learned == s.stalled for s in run.steps)
-    assert all(b.corrections is None for b in model.behaviours.values())  # the caller's model learned nothing
+    assert sum(corrected.values()) == m["wrong_predictions"]
+    brushed = [s for s in run.steps if s.decision.behaviour is not None and s.stayed]
+    cleaned = {n: len(b.corrections) for n, b in policy.model.clean.items() if b.corrections is not None}
+    assert sum(cleaned.values()) == len(brushed)
+    assert all(s.learned == (s.decision.behaviour is not None and (s.stalled or bool(s.stayed))) for s in run.steps)
+    assert all(b.corrections is None for b in [*model.behaviours.values(), *model.clean.values()])  # the caller's
     fixed = AffordancePolicy(model, online=False, min_probability=None, rule="gate")
     Navigator(World(cluttered_room(0)), fixed, Motivation.towards(0), seed=0).navigate(5)
     assert fixed.updates == 0 and fixed.model is model

@@ -240,8 +240,8 @@ class AffordancePolicy(ExpectedProgress):
         clean = rule == "expected"
         for name, m in model.behaviours.items():
             begin, end = model.scan_band([name], clean)
-            features = int(m.relevant.size) + (int(model.clean[name].relevant.size)
-                                               if clean and name in model.clean else 0)
+            read = np.union1d(m.relevant, model.clean[name].relevant) if clean and name in model.clean else m.relevant
+            features = int(read.size)  # a feature both models read is read once
             self._cost[name] = (end - begin, len(model.relevant_grids(name, clean)), features)
 
     def cost(self, behaviour: str) -> tuple[int, int, int]:
