@@ -225,3 +225,19 @@ def test_rooms_drawn_at_run_time_are_none_of_the_committed_ones() -> None:
 
     drawn = random_seeds(30)
     assert len(set(drawn)) == 30 and not set(drawn) & set(EVALUATION_SEEDS + TUNING_SEEDS + (0,))
+
+
+@pytest.mark.parametrize("args, says", [
+    (["--seeds", "x"], "--seeds must be comma-separated integers or ranges A-B"),
+    (["--rooms", "0"], "--rooms must be 1 .. 20"),
+    (["--seeds", "1,2", "--random", "3"], "give --seeds or --random, not both"),
+    (["--steps", "0"], "steps must be 1 .. 100,000"),
+    (["--policies", "learned,guess"], "policies must be some of learned, baseline, oracle"),
+    (["--failure-cost", "nan"], "reach and failure_cost must be finite metres"),
+])
+def test_the_evaluate_command_refuses_in_one_line(args: list[str], says: str, tmp_path: object, capsys) -> None:  # type: ignore[no-untyped-def]
+    from afford.cli import main
+
+    assert main(["evaluate", "complex", "--out", str(tmp_path), "--quiet", *args]) == 2
+    err = capsys.readouterr().err.strip()
+    assert says in err and len(err.splitlines()) == 1 and "Traceback" not in err
