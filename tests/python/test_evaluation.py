@@ -202,6 +202,9 @@ def test_an_evaluation_pools_its_rooms_and_its_table_says_what_they_did(tmp_path
     table = evaluation_table(results)
     along = f"{results['pooled']['oracle']['along_per_step_m']:.3f}"
     assert along in table.splitlines()[2]
+    # Rooms drawn at run time lie up to 2^31 apart: named one by one, no range is built.
+    results["seeds"] = [1001, 2**31 - 1]
+    assert "rooms of seeds 1001, 2147483647" in evaluation_table(results).lower()
     with pytest.raises(ValueError, match="distinct room seeds"):
         evaluate("complex", [3, 3], 5)
     with pytest.raises(ValueError, match="policies must be"):

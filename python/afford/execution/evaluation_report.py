@@ -41,6 +41,12 @@ def save_room(path: str | Path, seed: int, runs: Sequence[RoomRun]) -> Path:
     return save_figure(fig, path)
 
 
+def _consecutive(seeds: Sequence[int]) -> bool:
+    """Whether the seeds are a run a, a + 1, ..., b (without building the range: run-time seeds
+    lie up to 2^31 apart)."""
+    return all(b - a == 1 for a, b in zip(seeds, seeds[1:], strict=False))
+
+
 def _f(v: float | None, fmt: str) -> str:
     return "-" if v is None else format(v, fmt)
 
@@ -81,7 +87,7 @@ def evaluation_table(results: dict[str, Any]) -> str:
                      "counted every behaviour as clean")
     m = results.get("machine") or {}
     seeds = results["seeds"]
-    where = (f"rooms cluttered_room({seeds[0]}) to ({seeds[-1]})" if seeds == list(range(seeds[0], seeds[-1] + 1))
+    where = (f"rooms cluttered_room({seeds[0]}) to ({seeds[-1]})" if _consecutive(seeds)
              else f"rooms of seeds {', '.join(map(str, seeds))}")
     lines.append("; ".join(parts) + f". {where.capitalize()}; {results['seconds'] / 60:.1f} min on "
                  f"{results['workers']} worker processes" + (f" of an {m['cpu']} ({m['date']})." if m else "."))
@@ -89,8 +95,7 @@ def evaluation_table(results: dict[str, Any]) -> str:
 
 
 def _rooms(seeds: Sequence[int]) -> str:
-    seeds = list(seeds)
-    return f"{seeds[0]}-{seeds[-1]}" if seeds == list(range(seeds[0], seeds[-1] + 1)) else ", ".join(map(str, seeds))
+    return f"{seeds[0]}-{seeds[-1]}" if _consecutive(seeds) else ", ".join(map(str, seeds))
 
 
 def tuning_table(runs: Sequence[dict[str, Any]]) -> str:
