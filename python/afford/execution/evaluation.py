@@ -92,17 +92,16 @@ def run_room(model: str, seed: int, policy: str, steps: int, nav_seed: int = 0,
         chosen = OraclePolicy(world, pref)
     else:
         chosen = ObstacleAvoidance()
-    nav = Navigator(world, chosen, Patrol.of_room(ROOM_LENGTH_M, PATROL_MARGIN_M), seed=nav_seed,
+    patrol = Patrol.of_room(ROOM_LENGTH_M, PATROL_MARGIN_M)
+    nav = Navigator(world, chosen, patrol, seed=nav_seed,
                     back_off_m=0.0 if policy == "baseline" else BACK_OFF_M, turn_around=True,
                     shortcuts=navigation_shortcuts())
     run = nav.navigate(steps)
     metrics = run.metrics()
-    metrics["reversals"] = nav.motivation.reversals if isinstance(nav.motivation, Patrol) else 0
+    metrics["reversals"] = patrol.reversals
     metrics["clean_models"] = len(chosen.model.clean) if isinstance(chosen, AffordancePolicy) else None
-    events = [(float(s.path[0, 0]), float(s.path[0, 1]), "random-turn" if s.random_turn else "stall")
-              for s in run.steps if s.random_turn or s.stalled]
     end = run.steps[-1].object_poses if run.steps else {}
-    return RoomRun(seed=seed, policy=policy, metrics=metrics, path=run.path().tolist(), events=events,
+    return RoomRun(seed=seed, policy=policy, metrics=metrics, path=run.path().tolist(), events=run.events(),
                    end_poses={n: [*p.position, *p.orientation] for n, p in end.items()},
                    seconds=time.perf_counter() - t)
 
@@ -188,7 +187,7 @@ def evaluate(model: str | Path, seeds: Sequence[int], steps: int, out: str | Pat
         raise ValueError(f"steps must be 1 .. 100,000, got {steps}")
     resolved = str(AffordanceModel.resolve(model))
     AffordanceModel.load(resolved)  # a bad model is named now, not inside a worker
-    _check_preferences(preferences)
+    chosen_preferences = _preferences_json(preferences)  # refused now, not inside a worker
     jobs = [(resolved, seed, p, steps, 0, preferences, online) for seed in seeds for p in policies]
     n_workers = max(1, min(workers or os.cpu_count() or 1, len(jobs)))
     t = time.perf_counter()
@@ -216,7 +215,7 @@ def evaluate(model: str | Path, seeds: Sequence[int], steps: int, out: str | Pat
         "seeds": seeds, "policies": list(policies), "room": {"generator": "afford.execution.rooms.cluttered_room",
                                                             "length_m": ROOM_LENGTH_M,
                                                             "patrol_margin_m": PATROL_MARGIN_M},
-        "preferences": _preferences_json(preferences), "online": online, "seconds": seconds, "workers": n_workers,
+        "preferences": chosen_preferences, "online": online, "seconds": seconds, "workers": n_workers,
         "machine": machine(), "goals_set": GOALS, "pooled": pool_of, "goals": goals(per_room, pool_of),
         "rooms": {seed: {p: {**r.metrics, "seconds": r.seconds} for p, r in by.items()}
                   for seed, by in per_room.items()}}
@@ -232,18 +231,12 @@ def evaluate(model: str | Path, seeds: Sequence[int], steps: int, out: str | Pat
     return results
 
 
-def _check_preferences(preferences: dict[str, float] | None) -> None:
-    """Refuses preferences the policy would refuse, before any worker starts."""
+def _preferences_json(preferences: dict[str, float] | None) -> dict[str, float]:
+    """The preferences the policies will use, checked as they would check them (ValueError)."""
     from afford.execution.policies import Preferences
 
     try:
-        Preferences(**(preferences or {}))
+        return asdict(Preferences(**(preferences or {})))
     except TypeError as e:
         raise ValueError(f"preferences: {e}") from None
-
-
-def _preferences_json(preferences: dict[str, float] | None) -> dict[str, float]:
-    from afford.execution.policies import Preferences
-
-    return asdict(Preferences(**(preferences or {})))
 

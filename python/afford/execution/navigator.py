@@ -130,6 +130,18 @@ class NavigationRun:
                 out[name] = d
         return out
 
+    def events(self) -> list[tuple[float, float, str]]:
+        """Where (x, y, world frame) the robot turned at random ("random-turn") or a chosen
+        behaviour stalled ("stall"): what the top-down pictures mark."""
+        out = []
+        for s in self.steps:
+            x, y = (float(v) for v in s.path[0, :2])
+            if s.random_turn:
+                out.append((x, y, "random-turn"))
+            elif s.stalled:
+                out.append((x, y, "stall"))
+        return out
+
     def along(self) -> float:
         """Metres along the motivation's heading, step by step (each step along the heading it was
         after: a patrol's runs back count as progress too)."""
@@ -189,14 +201,14 @@ class NavigationRun:
             total = sum(getattr(x, whole) for x in d)
             return None if total == 0 else 1.0 - sum(getattr(x, part) for x in d) / total
 
-        distance = self.distance()
+        distance, along = self.distance(), self.along()
         blocking = sum(len(s.stayed) for s in self.steps)
         return {
             "policy": self.policy,
             "distance_m": distance,
             "progress_m": self.progress(),
-            "along_m": self.along(),
-            "along_per_step_m": self.along() / len(self.steps) if self.steps else 0.0,
+            "along_m": along,
+            "along_per_step_m": along / len(self.steps) if self.steps else 0.0,
             "steps": len(self.steps),
             "stalls": stalls,
             "wrong_predictions": stalls,

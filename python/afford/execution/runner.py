@@ -17,17 +17,6 @@ from afford.figures import save_figure, subplots
 from afford.topdown import draw_run, footprint, robot_outline, wheel_trails
 
 
-def _events(run: NavigationRun) -> list[tuple[float, float, str]]:
-    out = []
-    for s in run.steps:
-        x, y = (float(v) for v in s.path[0, :2])
-        if s.random_turn:
-            out.append((x, y, "random-turn"))
-        elif s.stalled:
-            out.append((x, y, "stall"))
-    return out
-
-
 def _end_poses(run: NavigationRun) -> dict[str, Pose]:
     return run.steps[-1].object_poses if run.steps else {}
 
@@ -42,7 +31,7 @@ def save_trajectories(path: str | Path, objects: Sequence[ObjectSpec], runs: Seq
         m = run.metrics()
         title = (f"{run.policy}: {m['distance_m']:.1f} m in {m['steps']} steps, {m['stalls']} stalls, "
                  f"{m['pushed']} pushed, {m['blocking_contacts']} blocking contacts")
-        draw_run(ax, objects, _end_poses(run), run.path(), robot, title, _events(run))
+        draw_run(ax, objects, _end_poses(run), run.path(), robot, title, run.events())
         ax.set_xlim(min(xs) - 0.3, max(xs) + 0.3)
         ax.set_ylim(min(ys) - 0.3, max(ys) + 0.3)
     fig.tight_layout()
