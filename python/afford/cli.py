@@ -172,8 +172,10 @@ def _learn(args: argparse.Namespace) -> int:
     from afford.learning.runner import learn_repository, write_report
 
     repo = Repository.open(args.store)
-    if (Path(args.out) / "model.json").exists() and not args.overwrite:
-        raise ValueError(f"{args.out} holds a model already: pass --overwrite to replace it, or choose another --out")
+    held = [p for p in (Path(args.out) / "model.json", Path(args.out) / "model" / "model.json") if p.exists()]
+    if held and not args.overwrite:
+        raise ValueError(f"{args.out} holds a model already ({held[0]}): pass --overwrite to replace it, or choose "
+                         "another --out")
     behaviours = [b.strip() for b in args.behaviours.split(",")] if args.behaviours else None
     compare: bool | list[str] = False if args.no_compare or args.compare == "none" else (
         True if args.compare == "all" else [b.strip() for b in args.compare.split(",")])
@@ -187,6 +189,22 @@ def _learn(args: argparse.Namespace) -> int:
     except ValueError as e:
         raise ValueError(f"--C must be comma-separated numbers, got {args.C!r}") from e
     penalties = tuple(p.strip() for p in args.penalties.split(",")) if args.penalties else DEFAULT_PENALTIES
+    from afford.learning.model import KERNELS
+    from afford.learning.search import DEFAULT_KERNEL, RBFGrid
+
+    args.kernel = args.kernel if args.kernel is not None else DEFAULT_KERNEL
+    if args.kernel not in KERNELS:
+        raise ValueError(f"--kernel must be one of {', '.join(KERNELS)}, got {args.kernel!r}")
+    grid = RBFGrid()
+    try:
+        grid = RBFGrid(Cs=tuple(float(v) for v in args.kernel_C.split(",")) if args.kernel_C else grid.Cs,
+                       gammas=tuple(float(v) for v in args.gammas.split(",")) if args.gammas else grid.gammas)
+    except ValueError as e:
+        what = "are not comma-separated numbers" if "could not convert" in str(e) else f"are refused: {e}"
+        raise ValueError(f"--kernel-C {args.kernel_C or '(default)'} / --gammas {args.gammas or '(default)'} {what}"
+                         ) from None
+    if (args.kernel_C or args.gammas) and args.kernel != "rbf":
+        raise ValueError("--kernel-C and --gammas set the RBF kernel's search: pass --kernel rbf with them")
     try:
         curve = tuple(float(v) for v in args.curve.split(",")) if args.curve and args.curve != "none" else ()
     except ValueError:
@@ -200,17 +218,21 @@ def _learn(args: argparse.Namespace) -> int:
                                           seed=args.seed, compare=compare, progress=progress,
                                           n_samples=args.samples, Cs=Cs, penalties=penalties, curve=curve,
                                           noise_trials=args.noise_trials, mirror=not args.no_mirror,
-                                          clean=not args.no_clean)
+                                          clean=not args.no_clean, kernel=args.kernel, rbf=grid)
     except KeyError as e:
         raise ValueError(str(e).strip("'\"")) from e
     model.info["command"] = results["command"] = " ".join(["afford", *args.argv])
     out = write_report(model, results, args.out)
-    print(f"{'behaviour':20s} {'test acc':>9s} {'majority':>9s} {'tau':>8s} {'SVM':>10s} {'relevant':>9s}")
+    beside = any("linear" in r for r in results["behaviours"].values())
+    print(f"{'behaviour':20s} {'test acc':>9s} {'majority':>9s} {'tau':>8s} {'SVM':>18s} {'relevant':>9s}"
+          + (f" {'linear SVM':>11s}" if beside else ""))
     for name, r in results["behaviours"].items():
         acc = f"{r['test_accuracy']:.1%}" if r["test_accuracy"] is not None else "-"
         base = f"{r['majority_baseline']:.1%}" if r["majority_baseline"] is not None else "-"
-        svm = f"{r['penalty'].upper()} C={r['C']:g}"
-        print(f"{name:20s} {acc:>9s} {base:>9s} {r['tau']:8.4g} {svm:>10s} {r['n_relevant']:9d}")
+        svm = (f"{r['penalty'].upper()} C={r['C']:g}" if r["kernel"] == "linear"
+               else f"RBF C={r['C']:g} g={r['gamma'] * r['n_relevant']:g}/n")
+        lin = f" {r['linear']['test_accuracy']:>11.1%}" if "linear" in r else ""
+        print(f"{name:20s} {acc:>9s} {base:>9s} {r['tau']:8.4g} {svm:>18s} {r['n_relevant']:9d}{lin}")
     print("stages: " + ", ".join(f"{k} {r['seconds']:.1f} s" for k, r in results["stages"].items())
           + f"; peak memory {results['peak_rss_mb']:,.0f} MB")
     print("learned from the trials and their mirror images (--no-mirror: from the trials alone)" if results["mirror"]
@@ -401,10 +423,13 @@ def _reproduce(args: argparse.Namespace) -> int:
 
 
 def _bench(args: argparse.Namespace) -> int:
-    from afford.bench import explore, features, learn, physics, relieff, scan, table, view
+    from afford.bench import explore, features, kernels, learn, physics, relieff, scan, table, view
 
     def one(suite: str) -> dict[str, Any]:
-        if suite == "learn":
+        if suite == "kernels":
+            result = kernels.run(progress=args.progress)
+            print(kernels.format_result(result))
+        elif suite == "learn":
             sizes = [int(v) for v in args.sizes.split(",")]
             result = learn.run(store=args.store, sizes=sizes, unscaled=[n for n in sizes if n <= 4000],
                                progress=args.progress)
@@ -440,7 +465,12 @@ def _bench(args: argparse.Namespace) -> int:
     references = learn.references_payload(payload) if args.suite == "learn" else None
     if references is not None:
         _write_json(args.references_json, references)
-    if args.readme and references is not None:
+    if args.readme and args.suite == "kernels":
+        from afford.docs import markers
+
+        table.replace_block(args.readme, *markers("bench-kernels"), kernels.markdown(payload))
+        print(f"the kernels' table in {args.readme} regenerated")
+    elif args.readme and references is not None:
         table.replace_block(args.readme, learn.BEGIN, learn.END, learn.markdown(payload))
         table.replace_block(args.readme, learn.REFERENCES_BEGIN, learn.REFERENCES_END,
                             learn.references_markdown(references))
@@ -550,6 +580,15 @@ def build_parser() -> argparse.ArgumentParser:
                        help="the SVM's C values the cross-validation tries (default: search.DEFAULT_CS)")
     learn.add_argument("--penalties", metavar="LIST",
                        help="the SVM's penalties it tries, l2 and/or l1 (default: search.DEFAULT_PENALTIES)")
+    learn.add_argument("--kernel", metavar="linear|rbf",
+                       help="the SVM's kernel: linear (the thesis's form) or rbf (a Gaussian kernel; its C and gamma "
+                            "searched with tau, the linear SVMs reported beside it) (default: "
+                            "afford.learning.search.DEFAULT_KERNEL, the one that won on held-out trials)")
+    learn.add_argument("--kernel-C", metavar="LIST",
+                       help="with --kernel rbf: the C values tried (default: search.RBFGrid's)")
+    learn.add_argument("--gammas", metavar="LIST",
+                       help="with --kernel rbf: the gammas tried, in units of 1/(relevant features) (default: "
+                            "search.RBFGrid's)")
     learn.add_argument("--no-clean", action="store_true",
                        help="learn success alone, not whether each behaviour touches nothing that stays put")
     learn.add_argument("--no-mirror", action="store_true",
@@ -667,7 +706,8 @@ def build_parser() -> argparse.ArgumentParser:
     rep.set_defaults(func=_reproduce)
 
     bench = sub.add_parser("bench", help="benchmarks against the anchors (prints, and writes JSON with --json)")
-    bench.add_argument("suite", choices=["all", "physics", "scan", "features", "explore", "relieff", "learn", "view"],
+    bench.add_argument("suite", choices=["all", "physics", "scan", "features", "explore", "relieff", "learn", "kernels",
+                                         "view"],
                        help="one suite, or all of them into one JSON")
     bench.add_argument("--readme", metavar="PATH",
                        help="regenerate the benchmark table between <!-- bench:begin --> and <!-- bench:end -->")

@@ -67,6 +67,12 @@ def _shipped(root: Path) -> Any:
     return AffordanceModel.load(root / "python" / "afford" / "models" / "complex")
 
 
+def _bench_kernels(root: Path) -> str:
+    from afford.bench.kernels import markdown
+
+    return markdown(json.loads((root / "bench" / "results" / "kernels.json").read_text()))
+
+
 def _learning(root: Path) -> str:
     from afford.learning.runner import learning_table
 
@@ -140,6 +146,7 @@ BLOCKS: dict[str, Callable[[Path], str]] = {"bench-view": _bench_view, "bench": 
                                             "bench-details": _bench_details,
                                             "bench-learn": _bench_learn,
                                             "bench-learn-references": _bench_learn_references,
+                                            "bench-kernels": _bench_kernels,
                                             "learning": _learning, "economy": _economy,
                                             "diagnostics": _diagnostics, "evaluation": _evaluation("evaluation"),
                                             "evaluation-random": _evaluation("evaluation-random"),

@@ -128,7 +128,7 @@ def test_a_model_of_schema_version_1_predicts_but_has_no_probabilities(tmp_path:
         old.predict_proba(X)
     meta["schema_version"] = "2"
     (tmp_path / "v1" / "model.json").write_text(json.dumps(meta))
-    with pytest.raises(ValueError, match="schema_version is the str '2'; this afford reads the integers 1 and 2"):
+    with pytest.raises(ValueError, match="schema_version is the str '2'; this afford reads the integers 1, 2 and 3"):
         AffordanceModel.load(tmp_path / "v1")
 
 

@@ -109,7 +109,7 @@ def test_model_round_trips_and_refuses_foreign_files(learned, tmp_path: Path) ->
     meta = json.loads((tmp_path / "m" / "model.json").read_text())
     meta["schema_version"] = 99
     (tmp_path / "m" / "model.json").write_text(json.dumps(meta))
-    with pytest.raises(ValueError, match="schema_version is 99; this afford reads the integers 1 and 2"):
+    with pytest.raises(ValueError, match="schema_version is 99; this afford reads the integers 1, 2 and 3"):
         AffordanceModel.load(tmp_path / "m")
     model.save(tmp_path / "m")
     # Damaged arrays: an index out of the layout; an object array (pickle) instead of numbers.
@@ -239,6 +239,28 @@ def test_learn_command_on_an_exploration_store(tmp_path: Path, capsys) -> None: 
     assert "learned from the trials alone, without their mirror images" in capsys.readouterr().out
     assert AffordanceModel.load(tmp_path / "m5" / "model").info["mirror"] is False
     assert model.info["mirror"] is True
+    # Learning again into a folder that holds a model (DIR/model/model.json) is refused, not a
+    # silent replacement; the RBF kernel learns with its linear SVMs tested beside it.
+    assert main(["learn", str(store), "--out", str(tmp_path / "m5"), "--behaviours", "move-forward"]) == 2
+    assert "holds a model already" in capsys.readouterr().err
+    for flags, message in [(["--kernel", "poly"], "--kernel must be one of linear, rbf, got 'poly'"),
+                           (["--kernel", "linear", "--gammas", "1"], "pass --kernel rbf with them"),
+                           (["--kernel", "rbf", "--gammas", "x"], "are not comma-separated numbers"),
+                           (["--kernel", "rbf", "--kernel-C", "-1"], "positive finite numbers")]:
+        assert main(["learn", str(store), "--out", str(tmp_path / "m7"), *flags]) == 2, flags
+        err = capsys.readouterr().err
+        assert message in err and len(err.strip().splitlines()) == 1, err
+    assert main(["learn", str(store), "--out", str(tmp_path / "m7"), "--behaviours", "move-forward", "--train", "44",
+                 "--kernel", "rbf", "--no-compare", "--curve", "none", "--noise-trials", "0", "--no-clean",
+                 "--json", str(out_json)]) == 0
+    rbf = json.loads(out_json.read_text())
+    assert rbf["kernel"] == "rbf" and list(rbf["stages"])[:6] == ["read", "relieff", "search", "kernel_search",
+                                                                  "final_fit", "kernel_final_fit"]
+    r = rbf["behaviours"]["move-forward"]
+    saved = AffordanceModel.load(tmp_path / "m7" / "model").behaviours["move-forward"]
+    assert saved.kernel == r["kernel"] == "rbf" and saved.n_support == r["n_support"] > 0
+    assert r["test_accuracy"] == pytest.approx(np.mean(saved.predict(X)[test] == y[test]), abs=1e-12)
+    assert 0 <= r["linear"]["test_accuracy"] <= 1 and "linear SVM" in capsys.readouterr().out
     # Learning from mirror images needs the twin's outcomes: turn-left's are stored, turn-right's not.
     lefts = tmp_path / "lefts.zarr"
     run_trials(TrialConfig(EnvironmentConfig.complex(), behaviours=("turn-left",)), 4, seed=1, out=lefts, workers=1,

@@ -89,7 +89,7 @@ def test_malformed_model_files_are_named(tmp_path: Path, capsys) -> None:  # typ
         (_variant(tmp_path, "nobeh", lambda m: m.pop("behaviours")), "expected 'behaviours', an object"),
         (_variant(tmp_path, "icpt", intercept), f"behaviour '{first}' needs intercept as a number"),
         (_variant(tmp_path, "v1str", lambda m: m.__setitem__("schema_version", "1")),
-         "schema_version is the str '1'; this afford reads the integers 1 and 2"),
+         "schema_version is the str '1'; this afford reads the integers 1, 2 and 3"),
     ]
     deep = tmp_path / "deep"
     shutil.copytree(AffordanceModel.resolve("complex"), deep)

@@ -1,9 +1,10 @@
 """The learned model of every behaviour's affordance and its file format: each behaviour's
-relevant features (ReliefF, tau), their standardisation, its linear SVM and the sigmoid that
-calibrates its decisions, saved as JSON + npz (no pickle) with a schema version and the feature
-layout it was learned on. Beside each behaviour's success, a model may hold a second learned
-outcome of the same form: whether the behaviour stays *clean*, touching no object that stays put
-(``clean``; learned from a store's ``blocking_contact``)."""
+relevant features (ReliefF, tau), their standardisation, its SVM (linear: a weight per feature;
+RBF kernel: support vectors and dual coefficients) and the sigmoid that calibrates its decisions,
+saved as JSON + npz (no pickle) with a schema version and the feature layout it was learned on.
+Beside each behaviour's success, a model may hold a second learned outcome of the same form:
+whether the behaviour stays *clean*, touching no object that stays put (``clean``; learned from a
+store's ``blocking_contact``)."""
 
 from __future__ import annotations
 
@@ -21,14 +22,22 @@ from afford.learning.classifier import sigmoid_probability
 from afford.learning.perception import Perception
 
 SCHEMA = "afford.affordance-model"
-SCHEMA_VERSION = 2
-#: Versions this afford reads: 1 lacks the SVM's penalty and C and the calibration.
-READS = (1, 2)
+SCHEMA_VERSION = 3
+#: Versions this afford reads: 1 lacks the SVM's penalty and C and the calibration; 2 lacks the
+#: kernel (every SVM linear).
+READS = (1, 2, 3)
+#: The SVM's kernels a model holds.
+KERNELS = ("linear", "rbf")
 
 
 @dataclass
 class BehaviourModel:
-    """One behaviour's learned perception: which features, and the linear SVM on them."""
+    """One behaviour's learned perception: which features, and the SVM on them.
+
+    A linear SVM decides by ``z @ coef + intercept`` on the standardised relevant features z; an
+    RBF-kernel SVM by ``sum_i dual[i] * exp(-gamma * |z - support[i]|^2) + intercept`` over its
+    support vectors (standardised too), and its ``coef`` is empty.
+    """
 
     behaviour: str
     tau: float
@@ -45,6 +54,10 @@ class BehaviourModel:
     # Platt's sigmoid of the decision, P(afforded) = 1 / (1 + exp(a f + b)), fitted on held-out
     # folds; None for a model of schema version 1, which predicts but has no probabilities.
     calibration: tuple[float, float] | None = None
+    kernel: str = "linear"
+    gamma: float | None = None                     # the RBF kernel's, per squared standardised unit
+    support: npt.NDArray[np.float64] | None = None  # (m, n_relevant) support vectors, standardised
+    dual: npt.NDArray[np.float64] | None = None     # (m,) their dual coefficients (label x alpha)
 
     # Experience from execution (update): scenes where the behaviour did otherwise than the SVM
     # said, as standardised relevant features (m, n), and each one's weight in the decision.
@@ -64,11 +77,23 @@ class BehaviourModel:
         """Signed distance to the SVM's hyperplane (> 0: afforded) for full feature vectors (n, d)
         or (d,), plus the corrections learned in execution near the scenes they came from."""
         X = self._standardised(features)
-        f = X @ self.coef + self.intercept
+        f = self._svm(X)
         if self.corrections is not None and self.correction_weights is not None and len(self.corrections):
             d2 = ((X[:, None, :] - self.corrections[None, :, :]) ** 2).sum(axis=2)
             f = f + np.exp(-d2 / (2 * self.correction_radius ** 2 * X.shape[1])) @ self.correction_weights
         return np.asarray(f)
+
+    def _svm(self, X: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
+        """The SVM's decision on standardised relevant features (n, n_relevant)."""
+        if self.kernel == "linear":
+            return np.asarray(X @ self.coef + self.intercept)
+        assert self.support is not None and self.dual is not None and self.gamma is not None
+        return np.asarray(rbf_kernel(X, self.support, self.gamma) @ self.dual + self.intercept)
+
+    @property
+    def n_support(self) -> int:
+        """The RBF SVM's support vectors (0 for a linear one)."""
+        return 0 if self.support is None else int(self.support.shape[0])
 
     def update(self, features: npt.NDArray[Any], afforded: bool) -> float:
         """Learns from one experience in execution: the features of the scan a behaviour was chosen
@@ -105,9 +130,27 @@ class BehaviourModel:
         return sigmoid_probability(self.decision(features), *self.calibration)
 
     def curve(self) -> list[dict[str, Any]]:
-        """The cross-validated accuracy against tau at the chosen penalty and C (Figures 6.3, 6.4)."""
-        return sorted((c for c in self.cv_curve if c.get("C", self.C) == self.C
-                       and c.get("penalty", self.penalty) == self.penalty), key=lambda c: c["tau"])
+        """The cross-validated accuracy of the linear SVM against tau (Figures 6.3, 6.4): at the
+        chosen penalty and C; for an RBF model, at the penalty and C of the best linear candidate
+        (the search scores the linear form over the whole tau grid first)."""
+        linear = [c for c in self.cv_curve if c.get("kernel", "linear") == "linear"]
+        C, penalty = self.C, self.penalty
+        if self.kernel != "linear" and linear:
+            best = max(linear, key=lambda c: c["cv_accuracy"])
+            C, penalty = best["C"], best.get("penalty", "l2")
+        return sorted((c for c in linear if c.get("C", C) == C and c.get("penalty", penalty) == penalty),
+                      key=lambda c: c["tau"])
+
+
+def squared_distances(A: npt.NDArray[np.float64], B: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
+    """|a_i - b_j|^2 of every row of A (n, d) and of B (m, d), as (n, m); never negative."""
+    d2 = (A * A).sum(axis=1)[:, None] + (B * B).sum(axis=1)[None, :] - 2.0 * (A @ B.T)
+    return np.asarray(np.maximum(d2, 0.0))
+
+
+def rbf_kernel(A: npt.NDArray[np.float64], B: npt.NDArray[np.float64], gamma: float) -> npt.NDArray[np.float64]:
+    """exp(-gamma |a_i - b_j|^2), (n, m): the RBF kernel scikit-learn's SVC(kernel="rbf") uses."""
+    return np.asarray(np.exp(-gamma * squared_distances(A, B)))
 
 
 class AffordanceModel(Perception):
@@ -219,10 +262,13 @@ class AffordanceModel(Perception):
             meta[section] = {}
             for k, (name, m) in enumerate(models.items()):
                 meta[section][name] = {"index": k, "tau": m.tau, "intercept": m.intercept,
-                                       "n_relevant": int(m.relevant.size), "penalty": m.penalty, "C": m.C,
-                                       "calibration": list(m.calibration) if m.calibration else None,
+                                       "n_relevant": int(m.relevant.size), "kernel": m.kernel, "penalty": m.penalty,
+                                       "C": m.C, "calibration": list(m.calibration) if m.calibration else None,
                                        "cv_curve": m.cv_curve}
-                for key in ("relevant", "mean", "scale", "coef", "weights"):
+                svm = ("coef",) if m.kernel == "linear" else ("support", "dual")
+                if m.kernel != "linear":
+                    meta[section][name]["gamma"] = m.gamma
+                for key in ("relevant", "mean", "scale", "weights") + svm:
                     arrays[f"{prefix}{k}_{key}"] = getattr(m, key)
                 if m.corrections is not None and m.correction_weights is not None and len(m.corrections):
                     meta[section][name]["correction_radius"] = m.correction_radius
@@ -290,7 +336,7 @@ class AffordanceModel(Perception):
         if not isinstance(version, int) or isinstance(version, bool) or version not in READS:
             what = f"the {type(version).__name__} {version!r}" if not isinstance(version, int) else f"{version}"
             raise ValueError(f"{folder / 'model.json'}: schema_version is {what}; this afford reads the integers "
-                             f"{' and '.join(map(str, READS))}")
+                             f"{', '.join(map(str, READS[:-1]))} and {READS[-1]}")
         if not isinstance(meta.get("behaviours"), dict) or not meta["behaviours"]:
             raise ValueError(f"{folder / 'model.json'}: expected 'behaviours', an object of one entry per behaviour, "
                              f"got {type(meta['behaviours']).__name__ if 'behaviours' in meta else 'none'}")
@@ -340,8 +386,13 @@ def _read_model(folder: Path, section: str, name: str, b: dict[str, Any], npz: A
     c<k>_..) from model.json's entry and model.npz, checked completely."""
     what = f"behaviour {name!r}" if section == "behaviours" else f"the clean model of {name!r}"
     k = b["index"]
+    kernel = b.get("kernel", "linear")
+    if version >= 3 and kernel not in KERNELS:
+        raise ValueError(f"{what} in {folder / 'model.json'}: expected kernel one of {', '.join(KERNELS)}, got "
+                         f"{kernel!r}")
+    svm = ("coef",) if kernel == "linear" else ("support", "dual")
     try:
-        arr = {key: npz[f"{prefix}{k}_{key}"] for key in ("relevant", "mean", "scale", "coef", "weights")}
+        arr = {key: npz[f"{prefix}{k}_{key}"] for key in ("relevant", "mean", "scale", "weights") + svm}
     except KeyError as e:
         raise ValueError(f"model.npz lacks {e} for {what}") from e
     except ValueError as e:  # an object array: it would need pickle
@@ -350,13 +401,25 @@ def _read_model(folder: Path, section: str, name: str, b: dict[str, Any], npz: A
     n = rel.size
     ok = (rel.dtype.kind in "iu" and rel.ndim == 1 and n >= 1 and rel.min() >= 0 and rel.max() < d
           and np.all(np.diff(rel) > 0) and n == b["n_relevant"]
-          and all(arr[key].shape == (n,) for key in ("mean", "scale", "coef"))
+          and all(arr[key].shape == (n,) for key in ("mean", "scale"))
           and arr["weights"].shape == (d,)
-          and all(np.isfinite(arr[key]).all() for key in ("mean", "scale", "coef", "weights"))
+          and all(np.isfinite(arr[key]).all() for key in ("mean", "scale", "weights") + svm)
           and np.all(arr["scale"] > 0) and np.isfinite(b["intercept"]) and np.isfinite(b["tau"]))
     if not ok:
         raise ValueError(f"{what} in {folder}: the arrays do not form a model of {n} relevant "
                          f"features of {d} (indices ascending in range, finite values, positive scales)")
+    gamma = b.get("gamma")
+    if kernel == "linear" and arr["coef"].shape != (n,):
+        raise ValueError(f"{what} in {folder}: a linear SVM needs one coefficient per relevant feature ({n}), "
+                         f"got coef of shape {arr['coef'].shape}")
+    if kernel != "linear":
+        S, dual = arr["support"], arr["dual"]
+        if not (S.ndim == 2 and S.shape[0] >= 1 and S.shape[1] == n and dual.shape == (S.shape[0],)
+                and isinstance(gamma, (int, float)) and not isinstance(gamma, bool) and np.isfinite(gamma)
+                and gamma > 0):
+            raise ValueError(f"{what} in {folder}: an RBF SVM needs support vectors (m, {n}), m dual coefficients "
+                             f"and a positive finite gamma; got support {S.shape}, dual {dual.shape}, gamma "
+                             f"{gamma!r}")
     penalty, C, calibration = b.get("penalty", "l2"), b.get("C", 1.0), b.get("calibration")
     if version >= 2 and not (penalty in ("l1", "l2") and isinstance(C, (int, float)) and np.isfinite(C)
                              and C > 0 and isinstance(calibration, list) and len(calibration) == 2
@@ -367,10 +430,13 @@ def _read_model(folder: Path, section: str, name: str, b: dict[str, Any], npz: A
     m = BehaviourModel(
         behaviour=name, tau=float(b["tau"]), relevant=rel.astype(np.int64),
         mean=arr["mean"].astype(np.float64), scale=arr["scale"].astype(np.float64),
-        coef=arr["coef"].astype(np.float64), intercept=float(b["intercept"]),
+        coef=arr["coef"].astype(np.float64) if kernel == "linear" else np.zeros(0), intercept=float(b["intercept"]),
         weights=arr["weights"].astype(np.float64), cv_curve=list(b.get("cv_curve", [])),
         penalty=str(penalty), C=float(C),
-        calibration=(float(calibration[0]), float(calibration[1])) if calibration else None)
+        calibration=(float(calibration[0]), float(calibration[1])) if calibration else None, kernel=str(kernel))
+    if kernel != "linear":
+        m.gamma = float(b["gamma"])  # checked above: a positive finite number
+        m.support, m.dual = arr["support"].astype(np.float64), arr["dual"].astype(np.float64)
     if f"{prefix}{k}_corrections" in npz:  # experience from execution (BehaviourModel.update)
         corr, cw = npz[f"{prefix}{k}_corrections"], npz.get(f"{prefix}{k}_correction_weights")
         radius = b.get("correction_radius")

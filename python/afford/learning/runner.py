@@ -20,7 +20,14 @@ from afford.feature_layout import layout_json
 from afford.figures import save_figure, subplots
 from afford.learning.classifier import MAX_SHARE
 from afford.learning.model import AffordanceModel
-from afford.learning.search import DEFAULT_CS, DEFAULT_PENALTIES, learn_behaviours, parallel_fits
+from afford.learning.search import (
+    DEFAULT_CS,
+    DEFAULT_PENALTIES,
+    DEFAULT_RBF,
+    RBFGrid,
+    learn_behaviours,
+    parallel_fits,
+)
 from afford.learning.symmetry import Mirror, mirror_behaviour
 from afford.resources import Stages
 
@@ -36,8 +43,9 @@ def learn_repository(repo: Repository, behaviours: Sequence[str] | None = None, 
                      n_samples: int | None = None, max_share: float | None = MAX_SHARE,
                      split: tuple[np.ndarray, np.ndarray] | None = None, Cs: Sequence[float] = DEFAULT_CS,
                      penalties: Sequence[str] = DEFAULT_PENALTIES, curve: Sequence[float] = (),
-                     noise_trials: int = 0, mirror: bool = True,
-                     clean: bool = True) -> tuple[AffordanceModel, dict[str, Any]]:
+                     noise_trials: int = 0, mirror: bool = True, clean: bool = True,
+                     kernel: str = "linear", rbf: RBFGrid = DEFAULT_RBF
+                     ) -> tuple[AffordanceModel, dict[str, Any]]:
     """Learns every (or the named) behaviour on a train split of the store and tests it on the rest;
     ``compare`` adds the classifier comparison (compare_classifiers, on at most COMPARE_MAX_TRAIN
     training trials) for every behaviour (True), none (False) or the named ones (by default
@@ -51,6 +59,8 @@ def learn_repository(repo: Repository, behaviours: Sequence[str] | None = None, 
     With ``clean`` (the default) and a store that records ``blocking_contact``, every behaviour
     also learns whether it stays clean (touches nothing that stays put), the same way (ReliefF, tau,
     C and penalty on the same folds, calibrated), tested on the same trials: the model's ``clean``.
+    ``kernel`` and ``rbf`` are learn_behaviours': with ``kernel="rbf"`` the linear SVMs of the same
+    search are tested too, and each behaviour's results hold them as ``linear`` (the thesis's form).
 
     Raises
     ------
@@ -90,13 +100,16 @@ def learn_repository(repo: Repository, behaviours: Sequence[str] | None = None, 
         X, ys = repo.datasets(read, train)
         Xt, yts = repo.datasets(names, test)
     t = time.perf_counter()
+    linear: dict[str, Any] = {}
     models = learn_behaviours(X, ys, n_jobs=n_jobs, seed=seed, cv=cv, progress=progress, n_samples=n_samples,
-                              max_share=max_share, stages=stages, Cs=Cs, penalties=penalties, mirror=symmetry)
+                              max_share=max_share, stages=stages, Cs=Cs, penalties=penalties, mirror=symmetry,
+                              kernel=kernel, rbf=rbf, linear_models=linear if kernel != "linear" else None)
     models = {name: models[name] for name in names}
     seconds = (time.perf_counter() - t) / len(names)  # learned together: the share of each
     results: dict[str, Any] = {"trials": total, "train": int(len(train)), "test": int(len(test)),
                                "learning_s": time.perf_counter() - t, "n_samples": n_samples,
-                               "max_share": max_share, "mirror": symmetry is not None, "behaviours": {}}
+                               "max_share": max_share, "mirror": symmetry is not None, "kernel": kernel,
+                               "behaviours": {}}
     with stages("test"):
         predictions = {name: models[name].predict(Xt) if len(test) else np.zeros(0, dtype=bool) for name in names}
     for name in names:
@@ -107,11 +120,18 @@ def learn_repository(repo: Repository, behaviours: Sequence[str] | None = None, 
             "test_accuracy": float(np.mean(pred == yt)) if len(test) else None,
             "majority_baseline": float(np.mean(yt == majority)) if len(test) else None,
             "tau": m.tau, "C": m.C, "penalty": m.penalty, "n_relevant": int(m.relevant.size),
+            "kernel": m.kernel, "gamma": m.gamma, "n_support": m.n_support,
             "share_of_features": float(m.relevant.size / X.shape[1]),
             "train_success_rate": float(y.mean()), "seconds": seconds,
             "thesis_tau": thesis.TABLE_6_2.get(name, (None, None))[0],
             "thesis_n_relevant": thesis.TABLE_6_2.get(name, (None, None))[1],
         }
+    if linear and len(test):
+        for name in names:
+            lm = linear[name]
+            results["behaviours"][name]["linear"] = {
+                "test_accuracy": float(np.mean(lm.predict(Xt) == yts[name])), "tau": lm.tau, "C": lm.C,
+                "n_relevant": int(lm.relevant.size)}
     compared = [n for n in names if n in compare] if not isinstance(compare, bool) else names if compare else []
     if compared and len(test):
         few = slice(0, min(len(train), COMPARE_MAX_TRAIN))
@@ -124,7 +144,8 @@ def learn_repository(repo: Repository, behaviours: Sequence[str] | None = None, 
             results["comparison_train"] = few.stop
     clean_models = learn_clean(repo, names, read, train, test, X, Xt, results, stages, symmetry,
                                n_jobs=n_jobs, seed=seed, cv=cv, progress=progress, n_samples=n_samples,
-                               max_share=max_share, Cs=Cs, penalties=penalties) if clean else {}
+                               max_share=max_share, Cs=Cs, penalties=penalties, kernel=kernel,
+                               rbf=rbf) if clean else {}
     with stages("diagnostics"):
         diagnose(repo, names, models, Xt, yts, predictions, test, results)
     if curve and len(test):
@@ -136,7 +157,7 @@ def learn_repository(repo: Repository, behaviours: Sequence[str] | None = None, 
                 try:
                     smaller = learn_behaviours(X[:k], {n: ys[n][:k] for n in read}, n_jobs=n_jobs, seed=seed,
                                                cv=cv, n_samples=n_samples, max_share=max_share, Cs=Cs,
-                                               penalties=penalties, mirror=symmetry)
+                                               penalties=penalties, mirror=symmetry, kernel=kernel, rbf=rbf)
                 except ValueError as e:  # too few of an outcome at this size: no point of the curve
                     results.setdefault("curve_skipped", []).append({"train": k, "why": str(e)})
                     continue
@@ -169,6 +190,8 @@ def learn_repository(repo: Repository, behaviours: Sequence[str] | None = None, 
     model.info["results"] = {"train": results["train"], "test": results["test"], "behaviours": {
         name: {**{k: r[k] for k in ("test_accuracy", "majority_baseline", "tau", "C", "penalty", "n_relevant",
                                     "share_of_features", "relevant_kinds", "perceptual_economy")},
+               **({k: r[k] for k in ("kernel", "gamma", "n_support")} if kernel != "linear" else {}),
+               **({"linear": r["linear"]} if "linear" in r else {}),
                # Why the accuracy is what it is (the README's diagnostics table).
                "borderline": r.get("diagnostics", {}).get("borderline"),
                "borderline_error_share": r.get("diagnostics", {}).get("borderline_error_share"),

@@ -1,6 +1,7 @@
 """Learning every behaviour's affordance at once (Algorithm 1's learning phase): for each, the
 AffordanceClassifier whose tau, C and penalty score best in cross-validation on the training
-trials, as GridSearchCV over them would choose, made fast.
+trials, as GridSearchCV over them would choose, made fast; or, with ``kernel="rbf"``, the SVM
+with a Gaussian (RBF) kernel, its C and gamma chosen jointly with tau on the same folds.
 
 What makes it fast sits here, behind that choice: the behaviours share their folds, one ReliefF
 distance pass serves all the trials, every fold and every behaviour (relieff_folds, no fold's
@@ -15,6 +16,7 @@ from __future__ import annotations
 
 import itertools
 from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -30,7 +32,7 @@ from afford.learning.classifier import (
     platt_scaling,
     svm_parts,
 )
-from afford.learning.model import BehaviourModel
+from afford.learning.model import KERNELS, BehaviourModel, squared_distances
 from afford.learning.symmetry import Mirror
 from afford.resources import Stages
 
@@ -43,6 +45,50 @@ DEFAULT_PENALTIES = ("l2",)
 #: trials (the SVM fits), while ReliefF's weights and the final SVM, which use every trial, are
 #: where more trials pay (bench learn: 8,000 trials with mirror images, this against all of them).
 SEARCH_TRIALS = 4000
+#: The kernel `afford learn`, the shipped model and the reproduction use: the one of KERNELS that
+#: won on held-out trials (docs/results/kernels.json).
+DEFAULT_KERNEL = "linear"
+#: Up to this many training rows (trials, and their mirror images), the RBF SVMs are fitted on a
+#: precomputed kernel matrix (rows^2 doubles: 1.15 GB at 12,000), which libsvm fits several times
+#: faster than computing the kernel itself; above, on the features.
+PRECOMPUTED_ROWS = 12_000
+
+
+@dataclass(frozen=True)
+class RBFGrid:
+    """The candidates of the RBF-kernel SVM: C, gamma and tau scored together on the search's folds.
+
+    The RBF kernel exp(-gamma |z - z'|^2) acts on the standardised relevant features z, so gamma
+    is given in units of 1 / n_relevant (``gammas`` 1 is scikit-learn's gamma="scale" there). Its
+    taus are the linear search's best tau and ``neighbours`` on each side of it in the tau grid:
+    the linear SVMs score the whole grid cheaply first, and the kernel's fits, each of which costs
+    more than a linear one, go where the relevant features are best.
+    """
+
+    # Scored on the training folds of the seed-7001 store (C 1-16, gamma 0.5-4 per 1/n): C = 1
+    # trailed everywhere, C above 4 and gamma 4 gained nothing.
+    Cs: tuple[float, ...] = (2.0, 4.0)
+    gammas: tuple[float, ...] = (1.0, 2.0)
+    neighbours: int = 1
+
+    def __post_init__(self) -> None:
+        if not self.Cs or not self.gammas:
+            raise ValueError("an RBF grid needs at least one C and one gamma")
+        for v, what in [(c, "C") for c in self.Cs] + [(g, "gamma") for g in self.gammas]:
+            if not (isinstance(v, (int, float)) and not isinstance(v, bool) and np.isfinite(v) and 0 < v <= 1e6):
+                raise ValueError(f"an RBF grid's {what} values must be positive finite numbers up to 1e6, got {v!r}")
+        if not isinstance(self.neighbours, int) or isinstance(self.neighbours, bool) or self.neighbours < 0:
+            raise ValueError(f"neighbours must be a non-negative int, got {self.neighbours!r}")
+
+    def candidates(self, taus: npt.NDArray[np.float64]) -> list[dict[str, Any]]:
+        """The kernel's candidates over these taus, in ParameterGrid's order of {"C", "gamma_scale",
+        "tau"} (C slowest): the first best is GridSearchCV's."""
+        return [{"kernel": "rbf", "C": float(C), "gamma_scale": float(g), "tau": float(t)}
+                for C, g, t in itertools.product(self.Cs, self.gammas, taus)]
+
+
+#: The RBF search's default candidates.
+DEFAULT_RBF = RBFGrid()
 
 
 def candidates(taus: npt.ArrayLike, Cs: Sequence[float], penalties: Sequence[str]) -> list[dict[str, Any]]:
@@ -69,6 +115,58 @@ def _fold_scores(A: npt.NDArray[Any], y: npt.NDArray[np.bool_], train: npt.NDArr
 
 def _final_fit(A: npt.NDArray[Any], y: npt.NDArray[np.bool_], C: float, penalty: str, seed: int) -> Any:
     return linear_svm(C, penalty, seed=seed).fit(A, y)
+
+
+def _kernel_fold_scores(A: npt.NDArray[Any], y: npt.NDArray[np.bool_], train: npt.NDArray[np.intp],
+                        test: npt.NDArray[np.intp], keeps: list[npt.NDArray[np.intp]], grid: list[dict[str, Any]],
+                        keep_of: list[int]) -> tuple[list[float], npt.NDArray[np.float64]]:
+    """One fold of the RBF search: the held-out accuracy and decisions of the kernel SVM of every
+    candidate, trained on the fold's training part. Each feature set's squared distances are
+    computed once (standardised on the training part) and serve every gamma and C."""
+    from sklearn.svm import SVC
+
+    scores, decisions = [0.0] * len(grid), np.empty((len(grid), test.size))
+    for j in sorted(set(keep_of)):
+        keep = keeps[j]
+        Z = np.asarray(A[:, keep], dtype=np.float64)
+        mean, scale = _standardisation(Z[train])
+        Ztr, Zte = (Z[train] - mean) / scale, (Z[test] - mean) / scale
+        D_tr, D_te = squared_distances(Ztr, Ztr), squared_distances(Zte, Ztr)
+        for k in (k for k, c in enumerate(grid) if keep_of[k] == j):
+            gamma = grid[k]["gamma_scale"] / keep.size
+            model = SVC(C=grid[k]["C"], kernel="precomputed", tol=SELECTION_TOL).fit(np.exp(-gamma * D_tr), y[train])
+            decisions[k] = model.decision_function(np.exp(-gamma * D_te))
+            scores[k] = float(np.mean((decisions[k] > 0) == y[test]))
+    return scores, decisions
+
+
+def _standardisation(Z: npt.NDArray[np.float64]) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
+    """StandardScaler's mean and scale of the columns of Z (a constant column scales by 1)."""
+    from sklearn.preprocessing import StandardScaler
+
+    scaler = StandardScaler().fit(Z)
+    return np.asarray(scaler.mean_, dtype=np.float64), np.asarray(scaler.scale_, dtype=np.float64)
+
+
+def _final_kernel_fit(A: npt.NDArray[Any], y: npt.NDArray[np.bool_], C: float, gamma_scale: float
+                      ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], float, npt.NDArray[np.float64],
+                                 npt.NDArray[np.float64], float]:
+    """The RBF SVM on all of A (standardised): (mean, scale, gamma, support vectors, dual
+    coefficients, intercept), its decision being dual @ exp(-gamma |z - support|^2) + intercept."""
+    from sklearn.svm import SVC
+
+    Z = np.asarray(A, dtype=np.float64)
+    mean, scale = _standardisation(Z)
+    Z = (Z - mean) / scale
+    gamma = gamma_scale / Z.shape[1]
+    if Z.shape[0] <= PRECOMPUTED_ROWS:
+        model = SVC(C=C, kernel="precomputed").fit(np.exp(-gamma * squared_distances(Z, Z)), y)
+        support = Z[model.support_]
+    else:
+        model = SVC(C=C, kernel="rbf", gamma=gamma, cache_size=1000).fit(Z, y)
+        support = np.asarray(model.support_vectors_, dtype=np.float64)
+    return (mean, scale, gamma, np.ascontiguousarray(support), np.asarray(model.dual_coef_[0], dtype=np.float64),
+            float(model.intercept_[0]))
 
 
 def _outcomes_needed(n_neighbors: int, cv: int) -> int:
@@ -104,12 +202,13 @@ def learn_behaviour(X: npt.NDArray[Any], y: npt.NDArray[Any], behaviour: str, n_
                     taus: npt.ArrayLike | None = None, cv: int = 5, Cs: Sequence[float] = DEFAULT_CS,
                     penalties: Sequence[str] = DEFAULT_PENALTIES, n_jobs: int = 1, seed: int = 0,
                     n_samples: int | None = None, max_share: float | None = MAX_SHARE,
-                    search_trials: int | None = SEARCH_TRIALS) -> BehaviourModel:
-    """Learns one behaviour from (X, y): ReliefF, tau, C and penalty by cross-validation, the
-    final SVM and its calibration. Raises as learn_behaviours."""
+                    search_trials: int | None = SEARCH_TRIALS, kernel: str = "linear",
+                    rbf: RBFGrid = DEFAULT_RBF) -> BehaviourModel:
+    """Learns one behaviour from (X, y): ReliefF, tau, C and penalty (with the RBF kernel also
+    gamma) by cross-validation, the final SVM and its calibration. Raises as learn_behaviours."""
     return learn_behaviours(X, {behaviour: y}, n_neighbors=n_neighbors, taus=taus, cv=cv, Cs=Cs, penalties=penalties,
                             n_jobs=n_jobs, seed=seed, n_samples=n_samples, max_share=max_share,
-                            search_trials=search_trials)[behaviour]
+                            search_trials=search_trials, kernel=kernel, rbf=rbf)[behaviour]
 
 
 def learn_behaviours(X: npt.NDArray[Any], outcomes: Mapping[str, npt.ArrayLike], n_neighbors: int = 10,
@@ -117,7 +216,9 @@ def learn_behaviours(X: npt.NDArray[Any], outcomes: Mapping[str, npt.ArrayLike],
                      penalties: Sequence[str] = DEFAULT_PENALTIES, n_jobs: int = 1, seed: int = 0,
                      progress: bool = False, n_samples: int | None = None, max_share: float | None = MAX_SHARE,
                      stages: Stages | None = None, mirror: Mirror | None = None,
-                     search_trials: int | None = SEARCH_TRIALS) -> dict[str, BehaviourModel]:
+                     search_trials: int | None = SEARCH_TRIALS, kernel: str = "linear",
+                     rbf: RBFGrid = DEFAULT_RBF, linear_models: dict[str, BehaviourModel] | None = None
+                     ) -> dict[str, BehaviourModel]:
     """Learns every behaviour whose outcomes on the trials X are given: the AffordanceClassifier
     whose (tau, C, penalty) scores best in cross-validation, as GridSearchCV over
     ``candidates(taus, Cs, penalties)`` with the same folds would choose (ties: the first, so the
@@ -153,9 +254,18 @@ def learn_behaviours(X: npt.NDArray[Any], outcomes: Mapping[str, npt.ArrayLike],
     search_trials
         The cross-validation runs on the first search_trials trials (None: all of them); ReliefF's
         weights on all trials and the final SVM use every one.
+    kernel
+        "linear" (the thesis's SVM) or "rbf": after the linear search, the RBF-kernel SVM's
+        candidates ``rbf`` (C, gamma and the taus around the linear best) are scored on the same
+        folds, and the best of them is the behaviour's model, calibrated on its held-out
+        decisions. The linear candidates stay in each model's cv_curve.
+    linear_models
+        With the RBF kernel, a dict to receive the linear SVMs of the same search too (each at its
+        best linear candidate, refitted and calibrated the same way): the thesis's form, beside.
     stages
-        Where to record the seconds and peak memory of the stages ``relieff``, ``search`` and
-        ``final_fit``.
+        Where to record the seconds and peak memory of the stages ``relieff``, ``search``,
+        ``final_fit`` (the linear SVMs) and, with the RBF kernel, ``kernel_search`` and
+        ``kernel_final_fit``: the linear pipeline's time is that of the others.
 
     Raises
     ------
@@ -173,6 +283,8 @@ def learn_behaviours(X: npt.NDArray[Any], outcomes: Mapping[str, npt.ArrayLike],
         raise ValueError("no behaviour to learn: outcomes is empty")
     if not Cs or not penalties:
         raise ValueError("Cs and penalties must name at least one value each")
+    if kernel not in KERNELS:
+        raise ValueError(f"kernel must be one of {', '.join(KERNELS)}, got {kernel!r}")
     for C in Cs:
         for p in penalties:
             check_svm(C, p)
@@ -216,7 +328,7 @@ def learn_behaviours(X: npt.NDArray[Any], outcomes: Mapping[str, npt.ArrayLike],
             group = [name] if mirror is None else list(dict.fromkeys([name, mirror.twins[name]]))
             models.update(learn_behaviours(X, {n: ys[n] for n in group}, n_neighbors, taus, cv, Cs, penalties,
                                            n_jobs, seed, progress, n_samples, max_share, stages, mirror,
-                                           search_trials))
+                                           search_trials, kernel, rbf, linear_models))
     if not shared:
         return {name: models[name] for name in names}
     Y = np.stack([ys[name] for name in shared])
@@ -283,22 +395,75 @@ def learn_behaviours(X: npt.NDArray[Any], outcomes: Mapping[str, npt.ArrayLike],
         c = grids[b][best]
         chosen.append((c, kept(weights[b], c["tau"]), platt_scaling(held_out[b][best][rows_scored],
                                                                    Y[b][rows_scored])))
+    curves = [[{**g, "n_relevant": float(s), "cv_accuracy": float(a)}
+               for g, s, a in zip(grids[b], sizes[b].mean(axis=0), scores[b].mean(axis=0), strict=True)]
+              for b in range(len(learned))]
+    linear_chosen = list(chosen)
+    if kernel == "rbf":
+        # The kernel's candidates at the linear best tau and its neighbours in the grid, on the same
+        # folds and columns; the best of them replaces the linear choice.
+        k_taus = []
+        for b, (c, _, _) in enumerate(chosen):
+            at = int(np.flatnonzero(tau_grids[b] == c["tau"])[0])
+            k_taus.append(tau_grids[b][max(0, at - rbf.neighbours):at + rbf.neighbours + 1])
+        k_grids = [rbf.candidates(t) for t in k_taus]
+        k_keep_of = [[int(np.flatnonzero(tau_grids[b] == c["tau"])[0]) for c in g] for b, g in enumerate(k_grids)]
+        with stages("kernel_search"):
+            bar = tqdm(total=len(tasks), desc=f"kernel search: {sum(len(k_grids[b]) for b, _ in tasks)} RBF SVM "
+                       "fits for tau, C and gamma", unit="fold", disable=not progress, leave=False)
+            k_results = []
+            for r in parallel_fits(n_jobs, len(tasks), return_as="generator")(
+                    delayed(_kernel_fold_scores)(_columns(X, columns[i], mirror), Y[b], folds[f][0], folds[f][1],
+                                                 [np.searchsorted(columns[i], k) for k in keeps[i]], k_grids[b],
+                                                 k_keep_of[b])
+                    for i, (b, f) in enumerate(tasks)):
+                k_results.append(r)
+                bar.update(1)
+            bar.close()
+        for b in range(len(learned)):
+            k_scores, k_sizes = np.zeros((cv, len(k_grids[b]))), np.zeros((cv, len(k_grids[b])))
+            k_held = np.zeros((len(k_grids[b]), Y.shape[1]))
+            for i, (bb, f) in enumerate(tasks):
+                if bb == b:
+                    k_scores[f], k_held[:, folds[f][1]] = k_results[i]
+                    k_sizes[f] = [keeps[i][k].size for k in k_keep_of[b]]
+            best = int(np.argmax(k_scores.mean(axis=0)))
+            c = k_grids[b][best]
+            chosen[b] = (c, kept(weights[b], c["tau"]), platt_scaling(k_held[best][rows_scored], Y[b][rows_scored]))
+            curves[b] += [{**g, "n_relevant": float(s), "cv_accuracy": float(a)}
+                          for g, s, a in zip(k_grids[b], k_sizes.mean(axis=0), k_scores.mean(axis=0), strict=True)]
     with stages("final_fit"):
-        finals = parallel_fits(n_jobs, len(chosen))(
+        linear = linear_chosen if kernel == "linear" or linear_models is not None else []
+        linear_finals = [svm_parts(f) for f in parallel_fits(n_jobs, len(linear))(
             delayed(_final_fit)(_columns(X, relevant, mirror), Y[b], c["C"], c["penalty"], seed)
-            for b, (c, relevant, _) in enumerate(chosen))
-    for b, name in enumerate(learned):
-        c, relevant, calibration = chosen[b]
-        mean, scale, coef, intercept = svm_parts(finals[b])
-        models[name] = BehaviourModel(
-            behaviour=name, tau=c["tau"], relevant=relevant.astype(np.int64), mean=mean, scale=scale, coef=coef,
-            intercept=intercept,
-            weights=np.asarray(weights[b], dtype=np.float64), penalty=c["penalty"], C=c["C"],
-            calibration=calibration,
-            cv_curve=[{**g, "n_relevant": float(s), "cv_accuracy": float(a)}
-                      for g, s, a in zip(grids[b], sizes[b].mean(axis=0), scores[b].mean(axis=0), strict=True)])
-        if mirror is not None and mirror.twins[name] != name:
-            models[mirror.twins[name]] = mirror.model(models[name])
+            for b, (c, relevant, _) in enumerate(linear))]
+    if kernel == "rbf":
+        with stages("kernel_final_fit"):
+            kernel_finals = parallel_fits(n_jobs, len(chosen))(
+                delayed(_final_kernel_fit)(_columns(X, relevant, mirror), Y[b], c["C"], c["gamma_scale"])
+                for b, (c, relevant, _) in enumerate(chosen))
+
+    def model(b: int, name: str, rbf_model: bool) -> BehaviourModel:
+        c, relevant, calibration = chosen[b] if rbf_model else linear_chosen[b]
+        common = dict(behaviour=name, tau=c["tau"], relevant=relevant.astype(np.int64),
+                      weights=np.asarray(weights[b], dtype=np.float64), C=c["C"], calibration=calibration,
+                      cv_curve=curves[b])
+        if rbf_model:
+            mean, scale, gamma, support, dual, intercept = kernel_finals[b]
+            return BehaviourModel(mean=mean, scale=scale, coef=np.zeros(0), intercept=intercept, kernel="rbf",
+                                  gamma=gamma, support=support, dual=dual, **common)
+        mean, scale, coef, intercept = linear_finals[b]
+        return BehaviourModel(mean=mean, scale=scale, coef=coef, intercept=intercept, penalty=c["penalty"],
+                              **common)
+
+    outputs = [(models, kernel == "rbf")]
+    if kernel == "rbf" and linear_models is not None:
+        outputs.append((linear_models, False))
+    for into, rbf_model in outputs:
+        for b, name in enumerate(learned):
+            into[name] = model(b, name, rbf_model)
+            if mirror is not None and mirror.twins[name] != name:
+                into[mirror.twins[name]] = mirror.model(into[name])
     return {name: models[name] for name in names}
 
 

@@ -152,5 +152,7 @@ class Mirror:
         order = np.argsort(moved)
         return BehaviourModel(
             behaviour=self.twins[m.behaviour], tau=m.tau, relevant=moved[order].astype(np.int64), mean=m.mean[order],
-            scale=m.scale[order], coef=m.coef[order], intercept=m.intercept, weights=m.weights[self.permutation],
-            cv_curve=[dict(c) for c in m.cv_curve], penalty=m.penalty, C=m.C, calibration=m.calibration)
+            scale=m.scale[order], coef=m.coef[order] if m.kernel == "linear" else m.coef, intercept=m.intercept,
+            weights=m.weights[self.permutation], cv_curve=[dict(c) for c in m.cv_curve], penalty=m.penalty, C=m.C,
+            calibration=m.calibration, kernel=m.kernel, gamma=m.gamma,
+            support=None if m.support is None else m.support[:, order], dual=m.dual)

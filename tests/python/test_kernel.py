@@ -1,0 +1,167 @@
+"""The SVM with its kernel (learn_behaviours(kernel="rbf")): the saved support vectors and dual
+coefficients decide as scikit-learn's SVC does, the search's folds score as SVC on the same folds
+does, a problem no hyperplane separates is learned, and a model file round-trips, mirrors and
+refuses damaged kernels by name."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from afford.learning import AffordanceModel, BehaviourModel, Mirror, learn_behaviours, search
+from afford.learning.model import rbf_kernel, squared_distances
+
+
+def ring(n: int, d: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
+    """Afforded inside a ring of two features (0 and 1; the others noise): no hyperplane
+    separates it, a Gaussian kernel does."""
+    rng = np.random.default_rng(seed)
+    X = rng.random((n, d))
+    y = (X[:, 0] - 0.5) ** 2 + (X[:, 1] - 0.5) ** 2 < 0.1
+    return X, y
+
+
+def test_support_vectors_decide_as_scikit_learns_svc_does() -> None:
+    from sklearn.pipeline import make_pipeline
+    from sklearn.preprocessing import StandardScaler
+    from sklearn.svm import SVC
+
+    X, y = ring(300, 6, 0)
+    Xt, _ = ring(50, 6, 1)
+    mean, scale, gamma, support, dual, intercept = search._final_kernel_fit(X, y, C=4.0, gamma_scale=1.0)
+    assert gamma == pytest.approx(1.0 / 6)  # 1/n_relevant: scikit-learn's "scale" on standardised features
+    m = BehaviourModel("b", 0.0, np.arange(6), mean, scale, np.zeros(0), intercept, np.zeros(6), kernel="rbf",
+                       gamma=gamma, support=support, dual=dual)
+    reference = make_pipeline(StandardScaler(), SVC(C=4.0, kernel="rbf", gamma=1.0 / 6)).fit(X, y)
+    np.testing.assert_allclose(m.decision(Xt), reference.decision_function(Xt), atol=1e-6)
+    assert m.n_support == reference[-1].n_support_.sum()
+    # The kernel matrix precomputed (below PRECOMPUTED_ROWS) and computed by libsvm agree.
+    np.testing.assert_allclose(rbf_kernel(support[:3], support, gamma),
+                               np.exp(-gamma * ((support[:3, None] - support[None]) ** 2).sum(-1)), atol=1e-12)
+    assert squared_distances(support, support).min() >= 0.0
+
+
+def test_the_fits_on_features_equal_the_precomputed_ones(monkeypatch: pytest.MonkeyPatch) -> None:
+    X, y = ring(200, 4, 2)
+    a = search._final_kernel_fit(X, y, C=1.0, gamma_scale=2.0)
+    monkeypatch.setattr(search, "PRECOMPUTED_ROWS", 0)
+    b = search._final_kernel_fit(X, y, C=1.0, gamma_scale=2.0)
+    Z = (X - a[0]) / a[1]
+    np.testing.assert_allclose(rbf_kernel(Z, a[3], a[2]) @ a[4] + a[5], rbf_kernel(Z, b[3], b[2]) @ b[4] + b[5],
+                               atol=1e-5)
+
+
+def test_a_fold_of_the_kernel_search_scores_as_svc_on_that_fold() -> None:
+    from sklearn.pipeline import make_pipeline
+    from sklearn.preprocessing import StandardScaler
+    from sklearn.svm import SVC
+
+    X, y = ring(240, 5, 3)
+    train, test = np.arange(180), np.arange(180, 240)
+    keeps = [np.array([0, 1]), np.array([0, 1, 2, 3, 4])]
+    grid = [{"C": C, "gamma_scale": g, "tau": t} for C in (1.0, 4.0) for g in (0.5, 2.0) for t in (0.2, 0.1)]
+    keep_of = [0 if c["tau"] == 0.2 else 1 for c in grid]
+    scores, decisions = search._kernel_fold_scores(X, y, train, test, keeps, grid, keep_of)
+    for k, c in enumerate(grid):
+        cols = keeps[keep_of[k]]
+        ref = make_pipeline(StandardScaler(), SVC(C=c["C"], gamma=c["gamma_scale"] / cols.size,
+                                                  tol=search.SELECTION_TOL)).fit(X[np.ix_(train, cols)], y[train])
+        np.testing.assert_allclose(decisions[k], ref.decision_function(X[np.ix_(test, cols)]), atol=1e-3)
+        assert scores[k] == pytest.approx(np.mean(ref.predict(X[np.ix_(test, cols)]) == y[test]), abs=1 / 60)
+
+
+@pytest.fixture(scope="module")
+def ring_models() -> tuple[dict[str, BehaviourModel], dict[str, BehaviourModel], np.ndarray, np.ndarray]:
+    X, y = ring(400, 40, 4)
+    linear: dict[str, BehaviourModel] = {}
+    models = learn_behaviours(X, {"move-forward": y}, cv=3, kernel="rbf", linear_models=linear, max_share=0.1,
+                              rbf=search.RBFGrid(Cs=(1.0, 4.0), gammas=(1.0,)))
+    return models, linear, *ring(400, 40, 5)
+
+
+def test_a_ring_no_hyperplane_separates_is_learned_with_the_kernel(ring_models) -> None:  # type: ignore[no-untyped-def]
+    models, linear, Xt, yt = ring_models
+    m, lin = models["move-forward"], linear["move-forward"]
+    assert m.kernel == "rbf" and lin.kernel == "linear" and m.n_support > 0
+    assert {0, 1} <= set(m.relevant.tolist())  # ReliefF finds the ring's features (it sees interactions)
+    majority = max(yt.mean(), 1 - yt.mean())
+    assert np.mean(m.predict(Xt) == yt) > 0.93 > majority + 0.1
+    assert np.mean(lin.predict(Xt) == yt) < majority + 0.05  # a hyperplane does no better than the majority
+    # Both kinds of candidate were scored on the same folds; the linear curve is the thesis's figure.
+    kinds = {c.get("kernel", "linear") for c in m.cv_curve}
+    assert kinds == {"linear", "rbf"} and all("gamma_scale" not in c for c in m.curve())
+    best = max((c for c in m.cv_curve if c.get("kernel") == "rbf"), key=lambda c: c["cv_accuracy"])
+    assert (m.C, m.tau) == (best["C"], best["tau"]) and m.gamma == pytest.approx(1.0 / m.relevant.size)
+    # Calibrated on held-out folds: afforded scenes get the higher probabilities.
+    p = m.probability(Xt)
+    assert p[yt].mean() > 0.7 > 0.3 > p[~yt].mean()
+
+
+def test_a_kernel_model_round_trips_and_a_damaged_one_is_named(ring_models, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
+    from afford._core import FeatureLayout
+
+    models, _, _, _ = ring_models
+    small = models["move-forward"]
+    # Embedded in the full layout (the model file checks indices against it).
+    d = FeatureLayout().size
+    cols = np.sort(np.random.default_rng(0).choice(d, small.relevant.size, replace=False))
+    weights = np.zeros(d)
+    weights[cols] = 1.0
+    m = BehaviourModel("move-forward", small.tau, cols, small.mean, small.scale, np.zeros(0), small.intercept,
+                       weights, calibration=small.calibration, C=small.C, kernel="rbf", gamma=small.gamma,
+                       support=small.support, dual=small.dual, cv_curve=small.cv_curve)
+    model = AffordanceModel({"move-forward": m})
+    F = np.random.default_rng(1).random((5, d))
+    model.save(tmp_path / "m")
+    back = AffordanceModel.load(tmp_path / "m")
+    np.testing.assert_array_equal(back.behaviours["move-forward"].decision(F), m.decision(F))
+    assert json.loads((tmp_path / "m" / "model.json").read_text())["behaviours"]["move-forward"]["kernel"] == "rbf"
+
+    def damaged(what: str, value: object, match: str) -> None:
+        model.save(tmp_path / "m")
+        meta = json.loads((tmp_path / "m" / "model.json").read_text())
+        if what.startswith("b0_"):
+            arrays = dict(np.load(tmp_path / "m" / "model.npz"))
+            arrays[what] = value
+            np.savez(tmp_path / "m" / "model.npz", **arrays)
+        else:
+            meta["behaviours"]["move-forward"][what] = value
+            (tmp_path / "m" / "model.json").write_text(json.dumps(meta))
+        with pytest.raises(ValueError, match=match):
+            AffordanceModel.load(tmp_path / "m")
+
+    damaged("kernel", "poly", "expected kernel one of linear, rbf, got 'poly'")
+    damaged("gamma", -1.0, "a positive finite gamma; .* gamma -1.0")
+    damaged("b0_support", m.support[:, :-1], r"support vectors \(m, \d+\)")
+    damaged("b0_dual", m.dual[:-1], "dual coefficients")
+    damaged("b0_support", np.full_like(m.support, np.nan), "finite values")
+
+
+def test_the_twin_of_a_kernel_model_decides_on_the_mirrored_scene(ring_models) -> None:  # type: ignore[no-untyped-def]
+    from afford._core import FeatureLayout
+
+    models, _, _, _ = ring_models
+    small = models["move-forward"]
+    d = FeatureLayout().size
+    mirror = Mirror.of(["turn-left", "turn-right"])
+    cols = np.sort(np.random.default_rng(2).choice(d, small.relevant.size, replace=False))
+    left = BehaviourModel("turn-left", small.tau, cols, small.mean, small.scale, np.zeros(0), small.intercept,
+                          np.random.default_rng(3).random(d), kernel="rbf", gamma=small.gamma, support=small.support,
+                          dual=small.dual)
+    right = mirror.model(left)
+    F = np.random.default_rng(4).random((6, d))
+    assert right.behaviour == "turn-right" and right.kernel == "rbf"
+    np.testing.assert_allclose(right.decision(mirror.features(F)), left.decision(F), atol=1e-12)
+
+
+def test_an_unknown_kernel_or_grid_is_refused() -> None:
+    X, y = ring(60, 5, 6)
+    with pytest.raises(ValueError, match="kernel must be one of linear, rbf, got 'poly'"):
+        learn_behaviours(X, {"move-forward": y}, cv=3, kernel="poly")
+    with pytest.raises(ValueError, match="positive finite numbers"):
+        search.RBFGrid(gammas=(float("nan"),))
+    with pytest.raises(ValueError, match="at least one C"):
+        search.RBFGrid(Cs=())
