@@ -7,6 +7,7 @@ import json
 import os
 import sys
 import tempfile
+import threading
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -23,9 +24,63 @@ _FILE_OUTPUTS = ("json", "png", "picture", "footprint_png", "html", "references_
 _FOLDER_OUT = ("demo", "learn", "navigate", "evaluate", "experiment", "reproduce")
 
 
+#: Seeds reach the core as unsigned 64-bit integers and numpy's generators; 0 .. 2^63 - 1 fits both.
+MAX_SEED = 2**63 - 1
+#: The most steps a navigation or evaluation run takes (each keeps its pose and decision).
+MAX_STEPS = 100_000
+#: systematic: the most configurations per side of each grid (size^2 simulations per sweep; the
+#: thesis's is 9).
+MAX_SYSTEMATIC_SIZE = 50
+#: body-scaling: the width scales of Kurt3D a robot may have (its wheels and scanner must still fit
+#: the worlds' geometry).
+BODY_SCALES = (0.25, 4.0)
+
+
+def _check_counts(args: argparse.Namespace) -> None:
+    """Every command's --workers (processes) and --jobs (threads or processes; -1 every core) in
+    1 .. MAX_WORKERS_PER_CORE x the cores, and its --seed in 0 .. MAX_SEED, checked before any work
+    starts."""
+    from afford.exploration.runner import check_workers
+
+    seed = getattr(args, "seed", None)
+    if seed is not None and not 0 <= seed <= MAX_SEED:
+        raise ValueError(f"--seed must be an integer 0 .. 2^63 - 1, got {seed}")
+    steps = getattr(args, "steps", None)
+    if steps is not None and not 1 <= steps <= MAX_STEPS:
+        raise ValueError(f"--steps must be an integer 1 .. {MAX_STEPS:,}, got {steps}")
+
+    if getattr(args, "workers", None) is not None:
+        check_workers(args.workers, "--workers")
+    jobs = getattr(args, "jobs", None)
+    if jobs is not None and jobs != -1:
+        check_workers(jobs, "--jobs (or -1: every core)")
+
+
+def _check_text(args: argparse.Namespace) -> None:
+    """Every string argument is UTF-8 and not empty: a file name of other bytes (which Python
+    carries as surrogates) would reach image writers and bindings that cannot take it, and an
+    empty value is not the default."""
+    for name, value in vars(args).items():
+        if not isinstance(value, str) or name in ("func", "command"):
+            continue
+        flag = "--" + name.replace("_", "-")
+        try:
+            value.encode("utf-8")
+        except UnicodeEncodeError:
+            shown = value.encode("utf-8", "surrogateescape").decode("utf-8", "backslashreplace")
+            raise ValueError(f"{flag if name not in _POSITIONAL else name} {shown!r} is not UTF-8: afford reads and "
+                             "writes file names and values as UTF-8; rename it") from None
+        if not value.strip():
+            raise ValueError(f"{flag if name not in _POSITIONAL else name} is empty: give a value, or leave the "
+                             "option out for its default")
+
+
+#: Arguments given without a flag (named as such in messages).
+_POSITIONAL = ("model", "name", "scan", "source", "store", "suite", "target")
+
+
 def _check_outputs(args: argparse.Namespace) -> None:
     """Every output path is checked before any work: an error after an hour of learning loses it."""
-    import os
 
     def writable(path: Path, flag: str, folder: bool) -> None:
         if folder and path.exists() and not path.is_dir():
@@ -110,8 +165,6 @@ def _explore(args: argparse.Namespace) -> int:
 
     if args.trials < 1:
         raise ValueError(f"--trials must be at least 1, got {args.trials}")
-    if args.workers is not None and args.workers < 1:
-        raise ValueError(f"--workers must be at least 1, got {args.workers}")
     if args.workers is not None and args.scheduler:
         raise ValueError("--workers is for local processes; a Dask cluster (--scheduler) has its own workers")
     categories = tuple(c.strip() for c in args.categories.split(",")) if args.categories is not None else None
@@ -253,8 +306,6 @@ def _learn(args: argparse.Namespace) -> int:
 def _navigate(args: argparse.Namespace) -> int:
     from afford.execution.runner import format_results, navigate
 
-    if args.steps < 1:
-        raise ValueError(f"--steps must be at least 1, got {args.steps}")
     heading = None if args.heading_deg.lower() == "none" else float(args.heading_deg)
     from afford.execution.navigator import BACK_OFF_M
     from afford.execution.policies import MIN_PROBABILITY
@@ -329,8 +380,6 @@ def _evaluate(args: argparse.Namespace) -> int:
     policies = [p.strip() for p in args.policies.split(",")]
     preferences = {k: v for k, v in (("reach", args.reach), ("failure_cost", args.failure_cost),
                                      ("min_success", args.min_success)) if v is not None}
-    if args.workers is not None and not 1 <= args.workers <= 4 * (os.cpu_count() or 1):
-        raise ValueError(f"--workers must be 1 .. {4 * (os.cpu_count() or 1)} (four per core), got {args.workers}")
     results = evaluation.evaluate(args.model, seeds, args.steps, args.out, policies=policies, workers=args.workers,
                                   progress=not args.quiet, pictures=not args.no_pictures,
                                   preferences=preferences or None, online=not args.no_online, label=label)
@@ -349,13 +398,20 @@ def _experiment(args: argparse.Namespace) -> int:
     if args.name == "body-scaling":
         from afford.experiments.body_scaling import format_table as body_table
 
-        scales = [float(v) for v in args.scales.split(",")]
+        try:
+            scales = [float(v) for v in args.scales.split(",")]
+        except ValueError:
+            raise ValueError(f"--scales must be comma-separated numbers, got {args.scales!r}") from None
+        lo, hi = BODY_SCALES
+        if any(not lo <= v <= hi for v in scales):  # NaN fails too
+            raise ValueError(f"--scales must each be {lo:g} .. {hi:g} (a width scale of Kurt3D), got {args.scales}")
         result = runner.body_scaling(args.out, scales, trials=args.trials, workers=args.workers, jobs=args.jobs,
                                      seed=args.seed, progress=not args.quiet)
         print(body_table(result))
     elif args.name == "systematic":
-        if args.size < 2:
-            raise ValueError(f"--size must be at least 2, got {args.size}")
+        if not 2 <= args.size <= MAX_SYSTEMATIC_SIZE:
+            raise ValueError(f"--size must be 2 .. {MAX_SYSTEMATIC_SIZE} (size^2 simulations per sweep), got "
+                             f"{args.size}")
         result = runner.systematic(args.source, args.out, size=args.size, progress=not args.quiet)
         print(runner.format_systematic(result))
     elif args.name == "apertures":
@@ -741,15 +797,26 @@ def main(argv: Sequence[str] | None = None) -> int:
     args.argv = list(argv) if argv is not None else sys.argv[1:]  # as typed: the models record it
     if getattr(args, "repeats", 1) is not None and getattr(args, "repeats", 1) < 1:
         parser.error("--repeats must be at least 1")
-    from afford._core import SimulationError
-
     # One line for the user, never a traceback: exit 2 for input afford or the file system refused
     # (the message names the file or value), 1 for a simulation that failed, 130 for Ctrl-C.
+    import signal
+
+    from afford._core import SimulationError
+
+    def terminated(signum: int, frame: Any) -> None:
+        raise KeyboardInterrupt  # SIGTERM (kill, a scheduler's stop) ends a command as Ctrl-C does
+
+    if threading.current_thread() is threading.main_thread():
+        signal.signal(signal.SIGTERM, terminated)
     try:
+        _check_text(args)
+        _check_counts(args)
         _check_outputs(args)
         code: int = args.func(args)
     except KeyboardInterrupt:
-        print(f"afford {args.command}: interrupted; rerun the same command to resume", file=sys.stderr)
+        # A run that writes a store resumes from its commits; the others start again.
+        again = "rerun the same command to resume" if args.command == "explore" else "nothing was kept"
+        print(f"afford {args.command}: interrupted; {again}", file=sys.stderr)
         return 130
     except (ValueError, KeyError, OSError) as exc:  # FileNotFoundError and PermissionError among them
         message = str(exc).strip("'\"") if isinstance(exc, KeyError) else str(exc)

@@ -122,3 +122,30 @@ def test_failures_are_one_line_with_the_right_exit_code(tmp_path: Path, capsys, 
     monkeypatch.setattr(cli, "_behaviours", exploded)
     assert main(["behaviours"]) == 1
     assert capsys.readouterr().err == "afford behaviours: error: the simulation failed: the solver diverged\n"
+
+
+def test_non_utf8_names_empty_values_and_seeds_out_of_range_are_refused_in_one_line(tmp_path: Path) -> None:
+    """A file name of other bytes used to segfault the image writer (scan --png, navigate --out) or
+    end in a pybind11 traceback (scan --world, view); an empty value silently meant the default;
+    --seed -1 or 2^64 ended in a TypeError."""
+    import os
+    import subprocess
+    import sys
+
+    bad = os.fsencode(tmp_path) + b"/caf\xe9.png"  # Latin-1, not UTF-8
+    cases = [[b"scan", b"--png", bad], [b"scan", b"--world", bad, b"--png", os.fsencode(tmp_path / "s.png")],
+             [b"navigate", b"complex", b"--out", os.fsencode(tmp_path) + b"/\xff\xfe"],
+             [b"view", bad, b"--out", os.fsencode(tmp_path / "v")],
+             [b"explore", b"--trials", b"3", b"--out", os.fsencode(tmp_path / "e.zarr"), b"--behaviours", b""],
+             [b"explore", b"--trials", b"3", b"--out", os.fsencode(tmp_path / "e.zarr"), b"--scheduler", b""],
+             [b"learn", os.fsencode(tmp_path / "s.zarr"), b"--out", os.fsencode(tmp_path / "m"), b"--penalties", b""],
+             [b"scan", b"--seed", b"-1", b"--png", os.fsencode(tmp_path / "s.png")],
+             [b"navigate", b"complex", b"--seed", str(2**64).encode(), b"--out", os.fsencode(tmp_path / "n")]]
+    for argv in cases:
+        done = subprocess.run([os.fsencode(sys.executable), b"-m", b"afford.cli", *argv], capture_output=True,
+                              timeout=120)
+        err = done.stderr.decode("utf-8", "replace").strip()
+        assert done.returncode == 2, (argv, done.returncode, err)
+        assert len(err.splitlines()) == 1 and "Traceback" not in err, (argv, err)
+        assert ("is not UTF-8" in err or "is empty" in err or "--seed must be an integer 0 .. 2^63 - 1" in err), err
+    assert not (tmp_path / "e.zarr").exists() and not (tmp_path / "n").exists()

@@ -369,3 +369,91 @@ def test_a_recorded_robot_is_rebuilt_from_its_fields() -> None:
     assert back is not None and _plain(back) == _plain(robot) != _plain(afford.RobotDescription.kurt3d())
     assert robot_from_plain({"wheel_radius": "wide"}) is None and robot_from_plain({"no_such_field": 1}) is None
     assert robot_from_plain(None) is None
+
+
+def _children(pid: int) -> list[int]:
+    """The processes whose parent is ``pid`` (from /proc)."""
+    out = []
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+        except OSError:
+            continue
+        if int(fields[1]) == pid:
+            out.append(int(stat.parent.name))
+    return out
+
+
+def _alive(pid: int) -> bool:
+    try:
+        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+    except OSError:
+        return False
+    return state != "Z"
+
+
+def test_a_store_has_one_writer_and_a_second_is_refused_naming_the_first(tmp_path: Path, capsys) -> None:  # type: ignore[no-untyped-def]
+    from afford.exploration.repository import WRITER_LOCK, writer_lock
+
+    out = tmp_path / "one.zarr"
+    args = ["explore", "--env", "simple", "--trials", "8", "--chunk", "4", "--workers", "1", "--quiet", "--out",
+            str(out)]
+    assert main(args[:4] + ["4"] + args[5:]) == 0  # 4 trials made
+    with writer_lock(out):  # another writer, here: explore must not touch the store
+        before = (out / COMMIT_LOG).read_bytes()
+        assert main(args) == 2
+        err = capsys.readouterr().err
+        assert f"is being written by process {os.getpid()}" in err and len(err.strip().splitlines()) == 1
+        assert (out / COMMIT_LOG).read_bytes() == before
+    assert main(args) == 0 and len(Repository.open(out)) == 8  # the lock released, the run goes on
+    assert (out / WRITER_LOCK).read_text().strip() == str(os.getpid())  # the last writer's id
+    # A writer in another process holds it for the whole run: a second explore is refused meanwhile.
+    proc = subprocess.Popen(_explore_cmd(tmp_path / "busy.zarr", trials=48), stderr=subprocess.PIPE)
+    try:
+        deadline = time.time() + 120
+        while not (tmp_path / "busy.zarr" / COMMIT_LOG).exists() and time.time() < deadline:
+            time.sleep(0.05)
+        second = subprocess.run(_explore_cmd(tmp_path / "busy.zarr", trials=48), capture_output=True, text=True,
+                                timeout=120)
+    finally:
+        proc.wait(timeout=300)
+    assert second.returncode == 2 and f"is being written by process {proc.pid}" in second.stderr
+    assert proc.returncode == 0 and Repository.open(tmp_path / "busy.zarr").verify().sound
+
+
+def test_workers_are_bounded_before_any_work(tmp_path: Path, capsys) -> None:  # type: ignore[no-untyped-def]
+    from afford.exploration.runner import MAX_WORKERS_PER_CORE, default_workers
+
+    limit = MAX_WORKERS_PER_CORE * default_workers()
+    for command in (["explore", "--trials", "3", "--out", str(tmp_path / "w.zarr"), "--workers", str(limit + 1)],
+                    ["explore", "--trials", "3", "--out", str(tmp_path / "w.zarr"), "--workers", "0"],
+                    ["learn", str(tmp_path / "none.zarr"), "--out", str(tmp_path / "m"), "--jobs", "100000"]):
+        assert main(command) == 2, command
+        err = capsys.readouterr().err
+        assert f"must be an integer 1 .. {limit}" in err and len(err.strip().splitlines()) == 1, err
+    assert not (tmp_path / "w.zarr").exists()
+    with pytest.raises(ValueError, match=f"workers must be an integer 1 .. {limit}"):
+        run_trials(TrialConfig(EnvironmentConfig.simple()), 3, workers=10**5)
+
+
+@pytest.mark.parametrize("how", ["SIGKILL", "SIGTERM"])
+def test_a_killed_explore_leaves_no_worker_and_sigterm_is_answered_like_ctrl_c(tmp_path: Path, how: str) -> None:
+    proc = subprocess.Popen(_explore_cmd(tmp_path / "k.zarr", trials=400), stderr=subprocess.PIPE, text=True)
+    deadline = time.time() + 120
+    while len(_children(proc.pid)) < 2 and time.time() < deadline:  # the pool's two workers (and its helpers)
+        time.sleep(0.05)
+    while not (tmp_path / "k.zarr" / COMMIT_LOG).exists() and time.time() < deadline:
+        time.sleep(0.05)
+    workers = _children(proc.pid)
+    assert workers
+    proc.send_signal(getattr(signal, how))
+    _, err = proc.communicate(timeout=120)
+    if how == "SIGTERM":
+        assert proc.returncode == 130 and err.strip() == ("afford explore: interrupted; rerun the same command to "
+                                                          "resume"), err
+    else:
+        assert proc.returncode == -signal.SIGKILL
+    deadline = time.time() + 20
+    while any(_alive(w) for w in workers) and time.time() < deadline:
+        time.sleep(0.1)
+    assert not any(_alive(w) for w in workers), "workers outlived their parent"

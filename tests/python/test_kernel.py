@@ -165,3 +165,20 @@ def test_an_unknown_kernel_or_grid_is_refused() -> None:
         search.RBFGrid(gammas=(float("nan"),))
     with pytest.raises(ValueError, match="at least one C"):
         search.RBFGrid(Cs=())
+
+
+def test_the_default_kernel_is_the_one_that_won_on_held_out_trials() -> None:
+    """afford bench kernels' committed results decide DEFAULT_KERNEL: the kernel of the higher mean
+    held-out accuracy over its stores, recounted from the per-behaviour figures, and among them a
+    store no choice was made on."""
+    from afford.bench import kernels
+
+    r = json.loads((Path(__file__).resolve().parents[2] / "bench" / "results" / "kernels.json").read_text())
+    means = {k: np.mean([np.mean([b[k] for b in s["behaviours"].values()]) for s in r["stores"]])
+             for k in ("rbf", "linear")}
+    assert r["winner"] == max(means, key=lambda k: means[k]) == search.DEFAULT_KERNEL
+    assert {s["run_seed"] for s in r["stores"]} == {seed for _, seed in kernels.DEFAULT_STORES}
+    for s in r["stores"]:
+        assert s["mean"]["rbf"] == pytest.approx(np.mean([b["rbf"] for b in s["behaviours"].values()]))
+        assert s["time_ratio"] == pytest.approx(s["seconds"]["rbf"] / s["seconds"]["linear"])
+        assert s["n_train"] == kernels.N_TRAIN and s["n_test"] == kernels.N_TEST

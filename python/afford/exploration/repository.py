@@ -50,7 +50,8 @@ from __future__ import annotations
 import hashlib
 import json
 import os
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Iterator, Sequence
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Literal
@@ -73,6 +74,42 @@ _PER_BEHAVIOUR = {"success": "bool", "longitudinal": "float32", "lateral": "floa
                   "touched": "int16", "blocking_contact": "bool", "simulated_steps": "int16",
                   "remaining_reach": "float32", "remaining_turn": "float32"}
 _ARRAYS = ("features", *_PER_BEHAVIOUR, "seeds", "environments", "categories", "range_images")
+
+
+#: The file in a store on which its one writer holds an advisory lock (fcntl.flock) for the whole
+#: run, and in which it writes its process id; readers take no lock.
+WRITER_LOCK = ".writer.lock"
+
+
+class StoreLockedError(ValueError):
+    """A store another process is writing."""
+
+
+@contextmanager
+def writer_lock(path: str | Path) -> Iterator[None]:
+    """Holds the store's writer lock while the block runs.
+
+    Raises
+    ------
+    StoreLockedError
+        At once (it does not wait), naming the process that holds it.
+    """
+    import fcntl
+
+    path = Path(path)
+    fd = os.open(path / WRITER_LOCK, os.O_RDWR | os.O_CREAT | os.O_CLOEXEC, 0o644)
+    try:
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            holder = os.pread(fd, 32, 0).decode("ascii", errors="replace").strip() or "unknown"
+            raise StoreLockedError(f"{path} is being written by process {holder} (afford explore): a store has one "
+                                   "writer; wait for it to finish or stop it") from None
+        os.ftruncate(fd, 0)
+        os.pwrite(fd, f"{os.getpid()}\n".encode(), 0)
+        yield
+    finally:
+        os.close(fd)  # releases the lock
 
 
 class StoreDamageError(ValueError):

@@ -14,6 +14,7 @@ import sys
 import time
 from collections.abc import Callable
 from concurrent.futures import FIRST_COMPLETED, Executor, Future, ProcessPoolExecutor, wait
+from contextlib import ExitStack
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -21,7 +22,7 @@ from typing import Any
 import numpy as np
 
 from afford._core import RobotDescription, table_5_1
-from afford.exploration.repository import Repository, StoreDamageError, check_size
+from afford.exploration.repository import Repository, StoreDamageError, check_size, writer_lock
 from afford.exploration.trial import TrialConfig, TrialResult, run_trial
 from afford.thesis import TABLE_6_3
 
@@ -74,6 +75,36 @@ def default_workers() -> int:
     return max(1, len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1))
 
 
+#: The most local worker processes a run may start per core: more only cost memory (each holds a
+#: simulator and its scans).
+MAX_WORKERS_PER_CORE = 4
+
+
+def check_workers(workers: Any, what: str = "workers") -> None:
+    """Raises ValueError unless ``workers`` is an int in 1 .. MAX_WORKERS_PER_CORE x the cores."""
+    cores = default_workers()
+    limit = MAX_WORKERS_PER_CORE * cores
+    if not isinstance(workers, int) or isinstance(workers, bool) or not 1 <= workers <= limit:
+        raise ValueError(f"{what} must be an integer 1 .. {limit} ({MAX_WORKERS_PER_CORE} per core of this machine's "
+                         f"{cores}), got {workers!r}")
+
+
+def die_with_parent(parent: int) -> None:
+    """A worker process's initializer: the kernel kills the worker when the process that started
+    it dies (Linux's PR_SET_PDEATHSIG), so that a killed run leaves no worker behind; elsewhere it
+    does nothing."""
+    import ctypes
+    import signal
+
+    try:
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(1, int(signal.SIGKILL))  # 1 = PR_SET_PDEATHSIG
+    except (OSError, AttributeError):
+        return
+    if os.getppid() != parent:  # the parent died before the request took hold
+        os._exit(1)
+
+
 def _progress(total: int, initial: int, enabled: bool) -> Any:
     if not enabled:
         return None
@@ -115,82 +146,90 @@ def run_trials(config: TrialConfig, n_trials: int, seed: int = 0, out: str | Pat
     check_size(n_trials, chunk)
     repo = None
     repaired: list[str] = []
-    if out is not None:
-        existed = Path(out).exists()
-        repo = Repository.resume(out, config, n_trials, seed, robot, chunk)
-        if existed:
-            repaired = repo.repair() if repair else []
-            damage = [] if repair else repo.verify(progress=progress).problems
-            if damage:
-                raise StoreDamageError(f"{out} is damaged: {damage[0]}"
-                                       + (f" (and {len(damage) - 1} more; afford verify lists them)"
-                                          if len(damage) > 1 else "")
-                                       + "; rerun with --repair to compute the damaged chunks again")
-    done_chunks = repo.committed_chunks() if repo is not None else set()
-    n_chunks = -(-n_trials // chunk)
-    todo = [c for c in range(n_chunks) if c not in done_chunks]
+    if executor is None and workers is not None:
+        check_workers(workers)
+    with ExitStack() as held:  # the store's writer lock, for the whole run
+        if out is not None:
+            existed = Path(out).exists()
+            if existed:
+                held.enter_context(writer_lock(out))
+            repo = Repository.resume(out, config, n_trials, seed, robot, chunk)
+            if not existed:
+                held.enter_context(writer_lock(out))
+            if existed:
+                repaired = repo.repair() if repair else []
+                damage = [] if repair else repo.verify(progress=progress).problems
+                if damage:
+                    raise StoreDamageError(f"{out} is damaged: {damage[0]}"
+                                           + (f" (and {len(damage) - 1} more; afford verify lists them)"
+                                              if len(damage) > 1 else "")
+                                           + "; rerun with --repair to compute the damaged chunks again")
+        done_chunks = repo.committed_chunks() if repo is not None else set()
+        n_chunks = -(-n_trials // chunk)
+        todo = [c for c in range(n_chunks) if c not in done_chunks]
 
-    def rows(c: int) -> range:
-        return range(c * chunk, min(n_trials, (c + 1) * chunk))
+        def rows(c: int) -> range:
+            return range(c * chunk, min(n_trials, (c + 1) * chunk))
 
-    skipped = n_trials - sum(len(rows(c)) for c in todo)
-    crash = os.environ.get(CRASH_HOOK)
-    crash_chunk, crash_array = (int(crash.split(":")[0]), crash.split(":")[1]) if crash else (-1, None)
+        skipped = n_trials - sum(len(rows(c)) for c in todo)
+        crash = os.environ.get(CRASH_HOOK)
+        crash_chunk, crash_array = (int(crash.split(":")[0]), crash.split(":")[1]) if crash else (-1, None)
 
-    # What every task carries must cross to the workers: fail here, naming it, rather than in a
-    # pool's feeder thread (which leaves the pool waiting).
-    try:
-        pickle.dumps((config, robot))
-    except Exception as e:
-        raise ValueError(f"the trial config and robot must be picklable to reach worker processes: {e}") from e
-    own = executor is None
-    n_workers = workers if workers is not None else (default_workers() if own else None)
-    pool: Executor = ProcessPoolExecutor(max_workers=n_workers) if own else executor  # type: ignore[assignment]
-    # Tasks are submitted a window at a time, in chunk order, so that memory stays bounded by the
-    # window (results wait only for the rest of their chunk), whatever the trial count.
-    window = max(4 * chunk, 8 * (n_workers or 8))
-    tasks = ((c, i) for c in todo for i in rows(c))
-    pending: dict[int, list[TrialResult]] = {}
-    t0 = time.perf_counter()
-    ran = 0
-    bar = None
-    try:
-        futures: dict[Future[TrialResult], int] = {}
+        # What every task carries must cross to the workers: fail here, naming it, rather than in a
+        # pool's feeder thread (which leaves the pool waiting).
+        try:
+            pickle.dumps((config, robot))
+        except Exception as e:
+            raise ValueError(f"the trial config and robot must be picklable to reach worker processes: {e}") from e
+        own = executor is None
+        n_workers = workers if workers is not None else (default_workers() if own else None)
+        pool: Executor = (ProcessPoolExecutor(max_workers=n_workers, initializer=die_with_parent,  # type: ignore[assignment]
+                                          initargs=(os.getpid(),)) if own else executor)
+        # Tasks are submitted a window at a time, in chunk order, so that memory stays bounded by the
+        # window (results wait only for the rest of their chunk), whatever the trial count.
+        window = max(4 * chunk, 8 * (n_workers or 8))
+        tasks = ((c, i) for c in todo for i in rows(c))
+        pending: dict[int, list[TrialResult]] = {}
+        t0 = time.perf_counter()
+        ran = 0
+        bar = None
+        try:
+            futures: dict[Future[TrialResult], int] = {}
 
-        def submit() -> None:
-            for c, i in tasks:
-                futures[pool.submit(run_trial, i, seed, config, robot)] = c
-                if len(futures) >= window:
-                    return
+            def submit() -> None:
+                for c, i in tasks:
+                    futures[pool.submit(run_trial, i, seed, config, robot)] = c
+                    if len(futures) >= window:
+                        return
 
-        submit()
-        bar = _progress(n_trials, skipped, progress)  # after the workers exist
-        while futures:
-            done, _ = wait(futures, return_when=FIRST_COMPLETED)
-            for fut in done:
-                c = futures.pop(fut)
-                result = fut.result()
-                ran += 1
-                if on_result is not None:
-                    on_result(result)
-                if repo is not None:
-                    pending.setdefault(c, []).append(result)
-                    if len(pending[c]) == len(rows(c)):
-                        repo.write_chunk(c, pending.pop(c), crash_array if c == crash_chunk else None)
-                if bar is not None:
-                    bar.update(1)
             submit()
-    finally:
-        if bar is not None:
-            bar.close()
-        if own:
-            pool.shutdown(wait=True, cancel_futures=True)
-    wall = time.perf_counter() - t0
-    summary = RunSummary(path=str(out) if out is not None else None, trials=len(repo) if repo else ran, ran=ran,
-                         skipped=skipped, wall_s=wall, workers=n_workers, success_rate={}, repaired=repaired)
-    if repo is not None:
-        summarise(repo, summary)
-    return summary
+            bar = _progress(n_trials, skipped, progress)  # after the workers exist
+            while futures:
+                done, _ = wait(futures, return_when=FIRST_COMPLETED)
+                for fut in done:
+                    c = futures.pop(fut)
+                    result = fut.result()
+                    ran += 1
+                    if on_result is not None:
+                        on_result(result)
+                    if repo is not None:
+                        pending.setdefault(c, []).append(result)
+                        if len(pending[c]) == len(rows(c)):
+                            repo.write_chunk(c, pending.pop(c), crash_array if c == crash_chunk else None)
+                    if bar is not None:
+                        bar.update(1)
+                submit()
+        finally:
+            if bar is not None:
+                bar.close()
+            if own:
+                pool.shutdown(wait=True, cancel_futures=True)
+        wall = time.perf_counter() - t0
+        summary = RunSummary(path=str(out) if out is not None else None, trials=len(repo) if repo else ran, ran=ran,
+                             skipped=skipped, wall_s=wall, workers=n_workers, success_rate={}, repaired=repaired)
+        if repo is not None:
+            summarise(repo, summary)
+        return summary
 
 
 def summarise(repo: Repository, summary: RunSummary) -> None:

@@ -347,6 +347,14 @@ def diagnostics_table(model: AffordanceModel) -> str:
     return "\n".join(lines)
 
 
+def svm_label(r: dict[str, Any]) -> str:
+    """A behaviour's SVM as the reports name it, from its results: "L2, C = 0.003" (linear) or
+    "RBF, C = 4, γ = 2/n" (gamma per 1/n, n its relevant features)."""
+    if r.get("kernel", "linear") == "linear":
+        return f"{r['penalty'].upper()}, C = {r['C']:g}"
+    return f"RBF, C = {r['C']:g}, γ = {r['gamma'] * r['n_relevant']:.3g}/n"
+
+
 def learning_table(model: AffordanceModel, alone: dict[str, Any] | None = None) -> str:
     """The README's learning table: each behaviour's held-out accuracy beside the majority class,
     its tau, SVM and relevant features beside Table 6.2, from the results a model keeps (those of
@@ -360,25 +368,31 @@ def learning_table(model: AffordanceModel, alone: dict[str, Any] | None = None) 
         raise ValueError("the results beside the model must be learned from the same split without mirror images")
     run = info.get("store_run", {})
     mirrored = bool(info.get("mirror"))
-    side = ["from the trials alone"] if alone is not None else []
+    linear = all("linear" in b for b in r["behaviours"].values())
+    side = (["linear SVM (the thesis's form)"] if linear else []) + (["from the trials alone"] if alone is not None
+                                                                      else [])
     lines = ["| " + " | ".join(["behaviour", "held-out accuracy", *side, "majority baseline", "τ", "SVM",
                                 "relevant features (thesis Table 6.2)", "share", "distance / φ / θ"]) + " |",
              "| " + " | ".join(["---"] * (8 + len(side))) + " |"]
     for name, b in r["behaviours"].items():
         k = b["relevant_kinds"]
-        beside = [f"{alone['behaviours'][name]['test_accuracy']:.1%}"] if alone is not None else []
+        beside = ([f"{b['linear']['test_accuracy']:.1%}"] if linear else []) + (
+            [f"{alone['behaviours'][name]['test_accuracy']:.1%}"] if alone is not None else [])
         lines.append("| " + " | ".join([
             name, f"{b['test_accuracy']:.1%}", *beside, f"{b['majority_baseline']:.1%}", f"{b['tau']:.3g}",
-            f"{b['penalty'].upper()}, C = {b['C']:g}",
+            svm_label(b),
             f"{b['n_relevant']} ({thesis.TABLE_6_2.get(name, (None, '-'))[1]})", f"{b['share_of_features']:.2%}",
             f"{k['distance']} / {k['phi']} / {k['theta']}"]) + " |")
     accs = [b["test_accuracy"] for b in r["behaviours"].values()]
+    linear_mean = np.mean([b["linear"]["test_accuracy"] for b in r["behaviours"].values()]) if linear else None
     made = (f"`afford explore --env {run.get('environment')} --trials {run.get('n_trials')} --seed "
             f"{run.get('run_seed')} --out {info.get('store')}`")
     how = "from the trials and their mirror images" if mirrored else "from the trials alone"
     lines += ["", f"*{r['train']:,} training and {r['test']:,} held-out trials of the {run.get('n_trials', 0):,}-trial "
               f"store {made}, learned {how}; mean held-out accuracy {np.mean(accs):.1%} (thesis: "
-              f"~{thesis.ACCURACY:.0%}); learned by `{info.get('command', 'afford learn')}`."
+              f"~{thesis.ACCURACY:.0%})"
+              + (f", the linear SVMs of the same run {linear_mean:.1%}" if linear_mean is not None else "")
+              + f"; learned by `{info.get('command', 'afford learn')}`."
               + (f" From the trials alone (`{alone.get('command', 'afford learn --no-mirror')}`): mean "
                  f"{np.mean([b['test_accuracy'] for b in alone['behaviours'].values()]):.1%}." if alone is not None
                  else "") + "*"]
@@ -524,7 +538,7 @@ def write_report(model: AffordanceModel, results: dict[str, Any], folder: str | 
         base = f"{r['majority_baseline']:.1%}" if r["majority_baseline"] is not None else "-"
         k = r["relevant_kinds"]
         lines.append(f"| {name} | {acc} | {base} | ~{thesis.ACCURACY:.0%} | {r['tau']:.4g} | {r['thesis_tau']} | "
-                     f"{r['penalty'].upper()}, C = {r['C']:g} | "
+                     f"{svm_label(r)} | "
                      f"{r['n_relevant']} | {r['thesis_n_relevant']} | {r['share_of_features']:.2%} | "
                      f"{k['distance']} / {k['phi']} / {k['theta']} |")
     lines += ["", "![relevant grids](relevant_grids.png)", "", "![tau curves](tau_curves.png)", "",
