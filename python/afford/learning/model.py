@@ -68,6 +68,7 @@ class BehaviourModel:
     # the same place turned 10 degrees by 0.66-1.19 (the shipped move-forward model, 386 features,
     # 10 poses in the cluttered room). At 0.45 a re-scan keeps 58% or more of the correction.
     correction_radius: float = 0.45
+    _support_norms: tuple[Any, npt.NDArray[np.float64]] | None = field(default=None, repr=False, compare=False)
 
     def _standardised(self, features: npt.NDArray[Any]) -> npt.NDArray[np.float64]:
         X = np.atleast_2d(np.asarray(features, dtype=np.float64))[:, self.relevant]
@@ -88,7 +89,11 @@ class BehaviourModel:
         if self.kernel == "linear":
             return np.asarray(X @ self.coef + self.intercept)
         assert self.support is not None and self.dual is not None and self.gamma is not None
-        return np.asarray(rbf_kernel(X, self.support, self.gamma) @ self.dual + self.intercept)
+        if self._support_norms is None or self._support_norms[0] is not self.support:
+            # |support_i|^2, once per support array: a scan's decision then costs one product.
+            self._support_norms = (self.support, (self.support * self.support).sum(axis=1))
+        d2 = (X * X).sum(axis=1)[:, None] + self._support_norms[1][None, :] - 2.0 * (X @ self.support.T)
+        return np.asarray(np.exp(-self.gamma * np.maximum(d2, 0.0)) @ self.dual + self.intercept)
 
     @property
     def n_support(self) -> int:

@@ -22,6 +22,7 @@ from afford.learning.classifier import MAX_SHARE
 from afford.learning.model import AffordanceModel
 from afford.learning.search import (
     DEFAULT_CS,
+    DEFAULT_KERNEL,
     DEFAULT_PENALTIES,
     DEFAULT_RBF,
     RBFGrid,
@@ -44,7 +45,7 @@ def learn_repository(repo: Repository, behaviours: Sequence[str] | None = None, 
                      split: tuple[np.ndarray, np.ndarray] | None = None, Cs: Sequence[float] = DEFAULT_CS,
                      penalties: Sequence[str] = DEFAULT_PENALTIES, curve: Sequence[float] = (),
                      noise_trials: int = 0, mirror: bool = True, clean: bool = True,
-                     kernel: str = "linear", rbf: RBFGrid = DEFAULT_RBF
+                     kernel: str = DEFAULT_KERNEL, rbf: RBFGrid = DEFAULT_RBF
                      ) -> tuple[AffordanceModel, dict[str, Any]]:
     """Learns every (or the named) behaviour on a train split of the store and tests it on the rest;
     ``compare`` adds the classifier comparison (compare_classifiers, on at most COMPARE_MAX_TRAIN
@@ -59,8 +60,9 @@ def learn_repository(repo: Repository, behaviours: Sequence[str] | None = None, 
     With ``clean`` (the default) and a store that records ``blocking_contact``, every behaviour
     also learns whether it stays clean (touches nothing that stays put), the same way (ReliefF, tau,
     C and penalty on the same folds, calibrated), tested on the same trials: the model's ``clean``.
-    ``kernel`` and ``rbf`` are learn_behaviours': with ``kernel="rbf"`` the linear SVMs of the same
-    search are tested too, and each behaviour's results hold them as ``linear`` (the thesis's form).
+    ``kernel`` (default DEFAULT_KERNEL, the one that won on held-out trials) and ``rbf`` are
+    learn_behaviours': with ``kernel="rbf"`` the linear SVMs of the same search are tested too, and
+    each behaviour's results hold them as ``linear`` (the thesis's form).
 
     Raises
     ------

@@ -46,8 +46,8 @@ DEFAULT_PENALTIES = ("l2",)
 #: where more trials pay (bench learn: 8,000 trials with mirror images, this against all of them).
 SEARCH_TRIALS = 4000
 #: The kernel `afford learn`, the shipped model and the reproduction use: the one of KERNELS that
-#: won on held-out trials (docs/results/kernels.json).
-DEFAULT_KERNEL = "linear"
+#: won on held-out trials (bench/results/kernels.json, afford bench kernels).
+DEFAULT_KERNEL = "rbf"
 #: Up to this many training rows (trials, and their mirror images), the RBF SVMs are fitted on a
 #: precomputed kernel matrix (rows^2 doubles: 1.15 GB at 12,000), which libsvm fits several times
 #: faster than computing the kernel itself; above, on the features.
