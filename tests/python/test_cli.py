@@ -118,7 +118,8 @@ def test_failures_are_one_line_with_the_right_exit_code(tmp_path: Path, capsys, 
 
     monkeypatch.setattr(cli, "_behaviours", interrupted)
     assert main(["behaviours"]) == 130
-    assert capsys.readouterr().err == "afford behaviours: interrupted; rerun the same command to resume\n"
+    # Only explore resumes from its commits; other commands say that nothing was kept.
+    assert capsys.readouterr().err == "afford behaviours: interrupted; nothing was kept\n"
     monkeypatch.setattr(cli, "_behaviours", exploded)
     assert main(["behaviours"]) == 1
     assert capsys.readouterr().err == "afford behaviours: error: the simulation failed: the solver diverged\n"
@@ -135,7 +136,7 @@ def test_non_utf8_names_empty_values_and_seeds_out_of_range_are_refused_in_one_l
     bad = os.fsencode(tmp_path) + b"/caf\xe9.png"  # Latin-1, not UTF-8
     cases = [[b"scan", b"--png", bad], [b"scan", b"--world", bad, b"--png", os.fsencode(tmp_path / "s.png")],
              [b"navigate", b"complex", b"--out", os.fsencode(tmp_path) + b"/\xff\xfe"],
-             [b"view", bad, b"--out", os.fsencode(tmp_path / "v")],
+             [b"view", bad, b"--html", os.fsencode(tmp_path / "v.html"), b"--no-open"],
              [b"explore", b"--trials", b"3", b"--out", os.fsencode(tmp_path / "e.zarr"), b"--behaviours", b""],
              [b"explore", b"--trials", b"3", b"--out", os.fsencode(tmp_path / "e.zarr"), b"--scheduler", b""],
              [b"learn", os.fsencode(tmp_path / "s.zarr"), b"--out", os.fsencode(tmp_path / "m"), b"--penalties", b""],
