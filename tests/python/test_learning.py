@@ -395,3 +395,36 @@ def test_clean_models_round_trip_and_a_damaged_one_is_named(learned, tmp_path: P
     (tmp_path / "m" / "model.json").write_text(json.dumps(meta))
     with pytest.raises(ValueError, match="expected 'clean', an object of one entry per behaviour, got list"):
         AffordanceModel.load(tmp_path / "m")
+
+
+def test_a_model_file_edited_or_damaged_in_any_byte_is_refused_in_one_message(learned, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
+    """Negated weights in model.npz used to load and flip every prediction; a flipped bit ended in
+    zipfile.BadZipFile; an 'info' that is no object in an AttributeError."""
+    import zipfile
+
+    model, Xt, _ = learned
+    folder = model.save(tmp_path / "m")
+    meta = json.loads((folder / "model.json").read_text())
+    assert len(meta["npz_sha256"]) == 64
+    arrays = dict(np.load(folder / "model.npz"))
+    arrays["b0_coef"] = -arrays["b0_coef"]  # of the right form: only the digest can tell
+    np.savez(folder / "model.npz", **arrays)
+    with pytest.raises(ValueError, match="is not the archive .*model.json was saved with"):
+        AffordanceModel.load(folder)
+    raw = bytearray((model.save(folder) / "model.npz").read_bytes())
+    with zipfile.ZipFile(folder / "model.npz") as z:  # a bit inside the first member's data
+        info = z.infolist()[0]
+        offset = info.header_offset + 30 + len(info.filename) + len(info.extra) + 8
+    for where in (offset, len(raw) // 2, len(raw) - 5):
+        flipped = bytearray(raw)
+        flipped[where] ^= 0x10
+        (folder / "model.npz").write_bytes(bytes(flipped))
+        with pytest.raises(ValueError) as caught:
+            AffordanceModel.load(folder)
+        assert "model.npz" in str(caught.value) and "\n" not in str(caught.value), where
+    model.save(folder)
+    meta = json.loads((folder / "model.json").read_text())
+    meta["info"] = [1, 2]
+    (folder / "model.json").write_text(json.dumps(meta))
+    with pytest.raises(ValueError, match="expected 'info', an object"):
+        AffordanceModel.load(folder)

@@ -9,6 +9,7 @@ store's ``blocking_contact``)."""
 from __future__ import annotations
 
 import json
+import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -279,9 +280,11 @@ class AffordanceModel(Perception):
                     meta[section][name]["correction_radius"] = m.correction_radius
                     arrays[f"{prefix}{k}_corrections"] = m.corrections
                     arrays[f"{prefix}{k}_correction_weights"] = m.correction_weights
-        (out / "model.json").write_text(json.dumps(meta, indent=1))
         plain: dict[str, Any] = arrays  # numbers only: load() reads with allow_pickle=False
         np.savez(out / "model.npz", **plain)
+        # The arrays' bytes are covered by model.json, so that no edit of one file passes unseen.
+        meta["npz_sha256"] = _sha256(out / "model.npz")
+        (out / "model.json").write_text(json.dumps(meta, indent=1))
         return out
 
     @staticmethod
@@ -351,6 +354,9 @@ class AffordanceModel(Perception):
         for section in ("behaviours", "clean"):
             for name, b in meta.get(section, {}).items():
                 _check_entry(folder, section, name, b)
+        if not isinstance(meta.get("info", {}), dict):
+            raise ValueError(f"{folder / 'model.json'}: expected 'info', an object of how the model was made, got "
+                             f"{type(meta['info']).__name__}")
         layout = layout if layout is not None else FeatureLayout()
         if meta.get("layout") != layout_json(layout):
             raise ValueError(f"the model was learned on feature layout {meta.get('layout')}, not "
@@ -360,16 +366,31 @@ class AffordanceModel(Perception):
             npz = np.load(folder / "model.npz", allow_pickle=False)
         except Exception as e:
             raise ValueError(f"{folder / 'model.npz'} is not a numpy archive of plain arrays: {e}") from e
-        with npz:
-            behaviours = {name: _read_model(folder, "behaviours", name, b, npz, "b", d, version)
-                          for name, b in meta["behaviours"].items()}
-            clean = {name: _read_model(folder, "clean", name, b, npz, "c", d, version)
-                     for name, b in meta.get("clean", {}).items()}
+        try:
+            with npz:
+                behaviours = {name: _read_model(folder, "behaviours", name, b, npz, "b", d, version)
+                              for name, b in meta["behaviours"].items()}
+                clean = {name: _read_model(folder, "clean", name, b, npz, "c", d, version)
+                         for name, b in meta.get("clean", {}).items()}
+        except (zipfile.BadZipFile, EOFError, OSError) as e:  # a damaged member (an older file: no digest)
+            raise ValueError(f"{folder / 'model.npz'} is damaged: {e}") from None
+        # Last, once each array is known to be of its form: arrays of the right form but other
+        # values (negated weights, another model's file) are not the ones model.json was saved with.
+        digest = meta.get("npz_sha256")
+        if version >= 3 and digest != _sha256(folder / "model.npz"):
+            raise ValueError(f"{folder / 'model.npz'} is not the archive {folder / 'model.json'} was saved with (its "
+                             f"SHA-256 differs from npz_sha256 {digest!r}): one of the two was changed or damaged")
         unknown = sorted(set(clean) - set(behaviours))
         if unknown:
             raise ValueError(f"{folder / 'model.json'}: 'clean' holds behaviours that 'behaviours' does not: "
                              f"{', '.join(unknown)}")
         return cls(behaviours, layout, meta.get("info", {}), clean)
+
+
+def _sha256(path: Path) -> str:
+    import hashlib
+
+    return hashlib.sha256(path.read_bytes()).hexdigest()
 
 
 def _check_entry(folder: Path, section: str, name: str, b: Any) -> None:
