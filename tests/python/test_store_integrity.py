@@ -188,3 +188,16 @@ def test_a_schema_1_store_is_read_without_digests_and_not_written(clean: Path, t
     (old / COMMIT_LOG).write_text("0\n-1\n")
     with pytest.raises(StoreDamageError, match="line 2: expected a chunk index, got '-1'"):
         Repository.open(old).committed()
+
+
+def test_a_schema_version_that_is_no_integer_is_named_as_such(clean: Path, tmp_path: Path) -> None:
+    """A string '2' used to read "has schema version '2'; this afford reads versions 1 and 2"."""
+    import zarr
+
+    odd = tmp_path / "odd.zarr"
+    shutil.copytree(clean, odd)
+    for value, shown in (("2", "the str '2'"), (2.0, "the float 2.0"), (True, "the bool True"), (7, "7")):
+        zarr.open_group(str(odd), mode="r+").attrs["schema_version"] = value
+        with pytest.raises(ValueError, match=f"zarr.json: schema_version is {shown}; this afford reads the integers "
+                                             "1 and 2"):
+            Repository.open(odd)

@@ -321,8 +321,10 @@ class Repository:
             raise ValueError(f"{path} is not an afford exploration store (schema {attrs.get('schema')!r}, "
                              f"expected {SCHEMA!r})")
         version = attrs.get("schema_version")
-        if version not in (1, SCHEMA_VERSION) or isinstance(version, bool):
-            raise ValueError(f"{path} has schema version {version!r}; this afford reads versions 1 and "
+        if not isinstance(version, int) or isinstance(version, bool) or version not in (1, SCHEMA_VERSION):
+            plain = isinstance(version, int) and not isinstance(version, bool)
+            what = f"{version}" if plain else f"the {type(version).__name__} {version!r}"
+            raise ValueError(f"{path}/zarr.json: schema_version is {what}; this afford reads the integers 1 and "
                              f"{SCHEMA_VERSION}")
         if mode != "r" and version != SCHEMA_VERSION:
             raise ValueError(f"{path} was written by an older afford (schema version {version}, commits without "

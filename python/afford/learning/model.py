@@ -342,7 +342,8 @@ class AffordanceModel(Perception):
             raise ValueError(f"{folder} does not hold an afford affordance model (schema {SCHEMA!r} expected)")
         version = meta.get("schema_version")
         if not isinstance(version, int) or isinstance(version, bool) or version not in READS:
-            what = f"the {type(version).__name__} {version!r}" if not isinstance(version, int) else f"{version}"
+            plain = isinstance(version, int) and not isinstance(version, bool)
+            what = f"{version}" if plain else f"the {type(version).__name__} {version!r}"
             raise ValueError(f"{folder / 'model.json'}: schema_version is {what}; this afford reads the integers "
                              f"{', '.join(map(str, READS[:-1]))} and {READS[-1]}")
         if not isinstance(meta.get("behaviours"), dict) or not meta["behaviours"]:
