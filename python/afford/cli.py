@@ -818,6 +818,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         again = "rerun the same command to resume" if args.command == "explore" else "nothing was kept"
         print(f"afford {args.command}: interrupted; {again}", file=sys.stderr)
         return 130
+    except BrokenPipeError:
+        # The reader of stdout left (afford ... | head): what it read was whole lines; nothing to say.
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        return 0
     except (ValueError, KeyError, OSError) as exc:  # FileNotFoundError and PermissionError among them
         message = str(exc).strip("'\"") if isinstance(exc, KeyError) else str(exc)
         print(f"afford {args.command}: error: {message}", file=sys.stderr)

@@ -163,3 +163,19 @@ def test_the_readme_states_the_bounds_the_command_line_checks() -> None:
     assert f"`experiment systematic --size` 2 to {cli.MAX_SYSTEMATIC_SIZE}" in text
     lo, hi = cli.BODY_SCALES
     assert f"`experiment body-scaling --scales` {lo:g} to {hi:g}" in text
+
+
+def test_a_reader_that_leaves_the_pipe_early_is_no_error() -> None:
+    """`afford ... | head` used to end "error: [Errno 32] Broken pipe" (exit 2). A command whose
+    output outgrows the pipe's buffer meets the reader's leaving on a write."""
+    import os
+    import subprocess
+    import sys
+
+    script = ("import sys\nfrom afford import cli\n"
+              "def chatty(args):\n    for i in range(200000):\n        print('line', i)\n    return 0\n"
+              "cli._behaviours = chatty\nsys.exit(cli.main(['behaviours']))\n")
+    done = subprocess.run(f"'{sys.executable}' -c \"$SCRIPT\" | head -c 5; echo \" rc=${{PIPESTATUS[0]}}\"",
+                          shell=True, executable="/bin/bash", capture_output=True, text=True, timeout=120,
+                          env={**os.environ, "SCRIPT": script})
+    assert done.stdout == "line  rc=0\n" and done.stderr == "", (done.stdout, done.stderr)
