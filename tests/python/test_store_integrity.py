@@ -201,3 +201,24 @@ def test_a_schema_version_that_is_no_integer_is_named_as_such(clean: Path, tmp_p
         with pytest.raises(ValueError, match=f"zarr.json: schema_version is {shown}; this afford reads the integers "
                                              "1 and 2"):
             Repository.open(odd)
+
+
+def test_an_array_without_its_metadata_is_named_and_nothing_is_discarded(clean: Path, tmp_path: Path,
+                                                                          capsys) -> None:  # type: ignore[no-untyped-def]
+    """success/zarr.json deleted used to make verify blame every commit line, and --repair emptied
+    commits.log (the trials lost for good) and ended in the bare "error: success"."""
+    from afford.cli import main
+
+    for name in ("success", "blocking_contact"):
+        damaged = tmp_path / f"{name}.zarr"
+        shutil.copytree(clean, damaged)
+        (damaged / name / "zarr.json").unlink()
+        log = (damaged / COMMIT_LOG).read_bytes()
+        assert main(["verify", str(damaged)]) == 2
+        err = capsys.readouterr().err
+        assert f"{name}/zarr.json is missing" in err and "restore the file" in err and len(err.splitlines()) == 1
+        with pytest.raises(StoreDamageError, match=f"{name}/zarr.json is missing"):
+            _run(damaged, 12, repair=True)
+        assert (damaged / COMMIT_LOG).read_bytes() == log  # nothing discarded
+        shutil.copy(clean / name / "zarr.json", damaged / name / "zarr.json")  # restored: whole again
+        assert Repository.open(damaged).verify().sound

@@ -74,6 +74,8 @@ _PER_BEHAVIOUR = {"success": "bool", "longitudinal": "float32", "lateral": "floa
                   "touched": "int16", "blocking_contact": "bool", "simulated_steps": "int16",
                   "remaining_reach": "float32", "remaining_turn": "float32"}
 _ARRAYS = ("features", *_PER_BEHAVIOUR, "seeds", "environments", "categories", "range_images")
+#: The arrays every store has had since schema 1 (the others came later, or are optional).
+_CORE_ARRAYS = ("features", "success", "seeds", "environments", "categories")
 
 
 #: The file in a store on which its one writer holds an advisory lock (fcntl.flock) for the whole
@@ -336,6 +338,14 @@ class Repository:
             if not isinstance(value, int) or isinstance(value, bool) or value < 1:
                 raise StoreDamageError(f"{path}/zarr.json: attribute {key!r} must be a positive integer, got "
                                        f"{value!r}")
+        # An array without its metadata cannot be read, nor recomputed: --repair needs it as much.
+        for name in _ARRAYS:
+            meta = path / name / "zarr.json"
+            if (name in _CORE_ARRAYS or (path / name).exists()) and not meta.is_file():
+                raise StoreDamageError(
+                    f"{meta} is missing: the store's {name!r} array has no metadata, so none of its trials can be "
+                    "read, and --repair cannot recompute it; restore the file from a copy of the store",
+                    what=f"{name}: metadata missing ({meta})")
         return cls(path, group)
 
     @classmethod
