@@ -329,17 +329,19 @@ def trial_figure(store: str | Path, index: int) -> Any:
 
     go = plotly_objects()
     repo = Repository.open(store)
-    if not 0 <= index < len(repo):
-        raise ValueError(f"{store}: trial {index} outside the store's trials 0..{len(repo) - 1}")
+    if not 0 <= index < repo.n_trials:
+        raise ValueError(f"{store}: trial {index} outside the store's trials 0..{repo.n_trials - 1}")
     if index not in set(repo.committed().tolist()):
-        raise ValueError(f"{store}: trial {index} is not committed yet (resume the exploration first)")
-    xml = str(np.asarray(repo.array("environments")[index]))
-    seed = int(np.asarray(repo.array("seeds")[index]))
+        raise ValueError(f"{store}: trial {index} is not committed yet (resume the exploration first); "
+                         f"{len(repo)} of its {repo.n_trials} trials are")
+    # Through the verifying path: every chunk read is checked against its commit's digest.
+    xml = str(repo.read("environments", [index])[0])
+    seed = int(repo.read("seeds", [index])[0])
     config = TrialConfig.from_json(repo.attrs["trial_config"])
     spec = parse_world_xml(xml, f"{store} trial {index}")
     spec.physics.seed = config.physics_seed
     world = World(spec, robot_from_plain(repo.attrs.get("robot")) or RobotDescription.kurt3d())  # the store's robot
-    stored = np.asarray(repo.array("success")[index])
+    stored = np.asarray(repo.read("success", [index])[0])
     traces = _world_traces(world)
     scanner = ScannerConfig()
     scanner.noise_sigma, scanner.seed = config.noise_sigma, seed

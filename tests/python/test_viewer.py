@@ -279,3 +279,31 @@ def test_a_trial_is_replayed_with_the_robot_that_explored_it(tmp_path: Path) -> 
                robot=wide, progress=False)
     robot = next(t for t in viewer.trial_figure(tmp_path / "wide.zarr", 0).data if t.name == "robot")
     assert float(np.ptp(np.asarray(robot.y))) == pytest.approx(wide.extent()[1], abs=1e-6)  # its own width
+
+
+def test_a_trial_is_viewed_only_through_the_verifying_path(tmp_path: Path) -> None:
+    """Chunk files swapped used to draw another trial's world labelled as trial N (rc 0); with a
+    gap in the committed chunks, the error named the wrong valid range."""
+    import shutil
+
+    from afford.exploration import EnvironmentConfig, StoreDamageError, TrialConfig, run_trials
+    from afford.exploration.repository import COMMIT_LOG
+
+    store = tmp_path / "s.zarr"
+    run_trials(TrialConfig(EnvironmentConfig.simple()), 8, seed=2, out=store, workers=1, chunk=4, progress=False)
+    swapped = tmp_path / "swapped.zarr"
+    shutil.copytree(store, swapped)
+    a, b = swapped / "environments" / "c" / "0", swapped / "environments" / "c" / "1"
+    a_bytes, b_bytes = a.read_bytes(), b.read_bytes()
+    a.write_bytes(b_bytes)
+    b.write_bytes(a_bytes)
+    with pytest.raises(StoreDamageError, match="array 'environments', chunk 0 .* differs from its commit record"):
+        viewer.trial_figure(swapped, 1)
+    gap = tmp_path / "gap.zarr"
+    shutil.copytree(store, gap)
+    lines = (gap / COMMIT_LOG).read_text().splitlines(keepends=True)
+    (gap / COMMIT_LOG).write_text(lines[1])  # only chunk 1 (trials 4..7) committed
+    with pytest.raises(ValueError, match=r"trial 1 is not committed yet .*; 4 of its 8 trials are"):
+        viewer.trial_figure(gap, 1)
+    with pytest.raises(ValueError, match=r"trial 9 outside the store's trials 0..7"):
+        viewer.trial_figure(gap, 9)

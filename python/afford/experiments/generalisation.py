@@ -37,7 +37,7 @@ def category_halves(repo: Repository, seed: int = 0) -> dict[str, tuple[npt.NDAr
         When a trial holds more or fewer than one object (not a simple environment).
     """
     trials = repo.committed()
-    cats = np.asarray(repo.array("categories")[:])[trials]
+    cats = np.asarray(repo.read("categories", trials))  # verified against the commits' digests
     if any("," in str(c) or not c for c in cats):
         raise ValueError(f"{repo.path} is not a simple-environment store: the generalisation experiment needs one "
                          f"object per trial (afford explore --env simple)")
