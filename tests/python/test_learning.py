@@ -273,6 +273,9 @@ def test_learn_command_on_an_exploration_store(tmp_path: Path, capsys) -> None: 
 
     group = zarr.open_group(str(store), mode="r+")
     group.attrs["feature_layout"] = {**group.attrs["feature_layout"], "grid_rows": 20}
+    from afford.exploration.repository import provenance_digest  # as if made so, not edited
+
+    group.attrs["provenance_digest"] = provenance_digest(dict(group.attrs))
     assert main(["learn", str(store), "--out", str(tmp_path / "m4"), "--behaviours", "move-forward"]) == 2
     assert "the store's features have layout" in capsys.readouterr().err
 

@@ -222,3 +222,28 @@ def test_an_array_without_its_metadata_is_named_and_nothing_is_discarded(clean: 
         assert (damaged / COMMIT_LOG).read_bytes() == log  # nothing discarded
         shutil.copy(clean / name / "zarr.json", damaged / name / "zarr.json")  # restored: whole again
         assert Repository.open(damaged).verify().sound
+
+
+def test_provenance_is_covered_by_its_digest(clean: Path, tmp_path: Path, capsys) -> None:  # type: ignore[no-untyped-def]
+    """Reordering the behaviours attribute used to pass verify, and dataset("turn-left") returned
+    turn-right's labels; a robot of "x" was checked nowhere."""
+    import zarr
+
+    from afford.cli import main
+
+    edits = {"behaviours": lambda v: v[::-1], "robot": lambda v: "x", "run_seed": lambda v: v + 1,
+             "scanner": lambda v: {**v, "max_range": 80.0}}
+    for key, edit in edits.items():
+        tampered = tmp_path / f"{key}.zarr"
+        shutil.copytree(clean, tampered)
+        group = zarr.open_group(str(tampered), mode="r+")
+        group.attrs[key] = edit(group.attrs[key])
+        with pytest.raises(StoreDamageError, match="provenance .* differs from its digest"):
+            Repository.open(tampered)
+        assert main(["verify", str(tampered)]) == 2
+        err = capsys.readouterr().err
+        assert "differs from its digest" in err and len(err.strip().splitlines()) == 1
+    # n_trials is not provenance: extending a store changes it, and the digest still holds.
+    _run(tmp_path / "grown.zarr", 8)
+    _run(tmp_path / "grown.zarr", 12)
+    assert Repository.open(tmp_path / "grown.zarr").verify().sound

@@ -212,6 +212,19 @@ def provenance(config: TrialConfig, robot: RobotDescription) -> dict[str, Any]:
     }
 
 
+#: The attributes a store's provenance digest covers: what its trials mean (n_trials is left out,
+#: since extending a store changes it and nothing else; the schema is checked on its own).
+PROVENANCE = ("run_seed", "chunk", "afford_version", "trial_config", "robot", "physics", "scanner", "feature_layout",
+              "behaviours")
+
+
+def provenance_digest(attrs: dict[str, Any]) -> str:
+    """BLAKE2b-128 of the PROVENANCE attributes as canonical JSON (sorted keys, order of lists kept:
+    the behaviours' order is what the outcome arrays' columns mean)."""
+    plain = json.dumps({k: attrs.get(k) for k in PROVENANCE}, sort_keys=True, separators=(",", ":"))
+    return hashlib.blake2b(plain.encode("utf-8"), digest_size=16).hexdigest()
+
+
 def check_size(n_trials: int, chunk: int) -> None:
     """Refuses a trial count or chunk size a store is not made for, before anything is allocated."""
     if not 1 <= n_trials <= MAX_TRIALS:
@@ -279,6 +292,7 @@ class Repository:
         group = zarr.open_group(str(path), mode="w-")
         meta = {"schema": SCHEMA, "schema_version": SCHEMA_VERSION, "n_trials": n_trials, "run_seed": run_seed,
                 "chunk": chunk, **provenance(config, robot)}
+        meta["provenance_digest"] = provenance_digest(meta)
         group.attrs.update(meta)
         zstd = ZstdCodec(level=3)
         n_b = len(meta["behaviours"])
@@ -338,6 +352,13 @@ class Repository:
             if not isinstance(value, int) or isinstance(value, bool) or value < 1:
                 raise StoreDamageError(f"{path}/zarr.json: attribute {key!r} must be a positive integer, got "
                                        f"{value!r}")
+        recorded = attrs.get("provenance_digest")
+        if recorded is not None and recorded != provenance_digest(attrs):
+            raise StoreDamageError(
+                f"{path}/zarr.json: the store's provenance (behaviours, robot, scanner, configuration, seed) differs "
+                "from its digest: an attribute was edited or damaged, and the outcome arrays' columns or the trials' "
+                "meaning can no longer be trusted; restore zarr.json from a copy of the store",
+                what=f"provenance differs from its digest ({path}/zarr.json)")
         # An array without its metadata cannot be read, nor recomputed: --repair needs it as much.
         for name in _ARRAYS:
             meta = path / name / "zarr.json"
