@@ -19,7 +19,7 @@ def ring(n: int, d: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
     """Afforded inside a ring of two features (0 and 1; the others noise): no hyperplane
     separates it, a Gaussian kernel does."""
     rng = np.random.default_rng(seed)
-    X = rng.random((n, d))
+    X = rng.random((n, d), dtype=np.float32).astype(np.float64)  # float32 values, as a store holds
     y = (X[:, 0] - 0.5) ** 2 + (X[:, 1] - 0.5) ** 2 < 0.1
     return X, y
 
@@ -182,3 +182,40 @@ def test_the_default_kernel_is_the_one_that_won_on_held_out_trials() -> None:
         assert s["mean"]["rbf"] == pytest.approx(np.mean([b["rbf"] for b in s["behaviours"].values()]))
         assert s["time_ratio"] == pytest.approx(s["seconds"]["rbf"] / s["seconds"]["linear"])
         assert s["n_train"] == kernels.N_TRAIN and s["n_test"] == kernels.N_TEST
+
+
+def test_a_twin_is_saved_as_the_mirror_image_it_is_and_loaded_as_one(ring_models, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
+    from afford._core import FeatureLayout
+
+    models, _, _, _ = ring_models
+    small = models["move-forward"]
+    d = FeatureLayout().size
+    mirror = Mirror.of(["turn-left", "turn-right"])
+    cols = np.sort(np.random.default_rng(5).choice(d, small.relevant.size, replace=False))
+    left = BehaviourModel("turn-left", small.tau, cols, small.mean, small.scale, np.zeros(0), small.intercept,
+                          np.random.default_rng(6).random(d), kernel="rbf", gamma=small.gamma, support=small.support,
+                          dual=small.dual, calibration=(-1.0, 0.0))
+    model = AffordanceModel({"turn-left": left, "turn-right": mirror.model(left)})
+    folder = model.save(tmp_path / "m")
+    meta = json.loads((folder / "model.json").read_text())
+    assert meta["behaviours"]["turn-right"]["mirror_of"] == "turn-left"
+    assert not any(k.startswith("b1_") for k in np.load(folder / "model.npz").files)  # no arrays of its own
+    back = AffordanceModel.load(folder)
+    F = np.random.default_rng(7).random((4, d))
+    np.testing.assert_array_equal(back.behaviours["turn-right"].decision(F), model.behaviours["turn-right"].decision(F))
+    # A twin with corrections of its own (online experience) keeps its arrays.
+    twin = model.behaviours["turn-right"]
+    twin.update(F[0], afforded=bool(twin.decision(F[0])[0] <= 0))  # the other answer: a correction
+    assert twin.corrections is not None
+    assert "mirror_of" not in json.loads((model.save(tmp_path / "c") / "model.json").read_text())["behaviours"][
+        "turn-right"]
+    model = AffordanceModel({"turn-left": left, "turn-right": mirror.model(left)})
+    model.save(folder)
+    for edit, match in [(lambda e: e.__setitem__("mirror_of", "turn-sharp-left"), "which the file does not hold"),
+                        (lambda e: e.__setitem__("intercept", e["intercept"] + 1), "does not match the mirror image")]:
+        entry = json.loads((folder / "model.json").read_text())
+        edit(entry["behaviours"]["turn-right"])
+        (folder / "model.json").write_text(json.dumps(entry))
+        with pytest.raises(ValueError, match=match):
+            AffordanceModel.load(folder)
+        model.save(folder)

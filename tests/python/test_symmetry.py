@@ -165,7 +165,9 @@ def test_the_learning_table_sets_beside_the_model_only_the_same_split_learned_fr
     alone = {"mirror": False, "train": r["train"], "test": r["test"], "command": "afford learn --no-mirror",
              "behaviours": {n: {"test_accuracy": 0.5} for n in r["behaviours"]}}
     table = learning_table(model, alone)
-    assert table.splitlines()[0].count("|") == 10 and "| 50.0% |" in table and "mean 50.0%" in table
+    # Nine columns, and with a kernel model a tenth: its linear SVMs of the same run beside it.
+    kernel = all("linear" in b for b in r["behaviours"].values())
+    assert table.splitlines()[0].count("|") == 10 + kernel and "| 50.0% |" in table and "mean 50.0%" in table
     for wrong in ({"mirror": True}, {"train": r["train"] + 1}):
         with pytest.raises(ValueError, match="same split without mirror images"):
             learning_table(model, {**alone, **wrong})

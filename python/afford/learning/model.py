@@ -69,6 +69,9 @@ class BehaviourModel:
     # the same place turned 10 degrees by 0.66-1.19 (the shipped move-forward model, 386 features,
     # 10 poses in the cluttered room). At 0.45 a re-scan keeps 58% or more of the correction.
     correction_radius: float = 0.45
+    # The behaviour whose model this is the mirror image of (Mirror.model), if it is one: the file
+    # then stores it as that reference, not as arrays of its own.
+    mirror_of: str | None = None
     _support_norms: tuple[Any, npt.NDArray[np.float64]] | None = field(default=None, repr=False, compare=False)
 
     def _standardised(self, features: npt.NDArray[Any]) -> npt.NDArray[np.float64]:
@@ -271,17 +274,26 @@ class AffordanceModel(Perception):
                                        "n_relevant": int(m.relevant.size), "kernel": m.kernel, "penalty": m.penalty,
                                        "C": m.C, "calibration": list(m.calibration) if m.calibration else None,
                                        "cv_curve": m.cv_curve}
+                if _stored_as_mirror(m, models):
+                    meta[section][name]["mirror_of"] = m.mirror_of  # loading reads it through the mirror
+                    continue
                 svm = ("coef",) if m.kernel == "linear" else ("support", "dual")
                 if m.kernel != "linear":
                     meta[section][name]["gamma"] = m.gamma
                 for key in ("relevant", "mean", "scale", "weights") + svm:
                     arrays[f"{prefix}{k}_{key}"] = getattr(m, key)
+                if m.kernel != "linear":
+                    # The support vectors as the features they are (float32, as a store holds them,
+                    # which compress well), not standardised: loading standardises them again, bit
+                    # for bit what the fit used when it was fitted on float32 features.
+                    assert m.support is not None
+                    arrays[f"{prefix}{k}_support"] = (m.support * m.scale + m.mean).astype(np.float32)
                 if m.corrections is not None and m.correction_weights is not None and len(m.corrections):
                     meta[section][name]["correction_radius"] = m.correction_radius
                     arrays[f"{prefix}{k}_corrections"] = m.corrections
                     arrays[f"{prefix}{k}_correction_weights"] = m.correction_weights
         plain: dict[str, Any] = arrays  # numbers only: load() reads with allow_pickle=False
-        np.savez(out / "model.npz", **plain)
+        np.savez_compressed(out / "model.npz", **plain)
         # The arrays' bytes are covered by model.json, so that no edit of one file passes unseen.
         meta["npz_sha256"] = _sha256(out / "model.npz")
         (out / "model.json").write_text(json.dumps(meta, indent=1))
@@ -370,9 +382,11 @@ class AffordanceModel(Perception):
         try:
             with npz:
                 behaviours = {name: _read_model(folder, "behaviours", name, b, npz, "b", d, version)
-                              for name, b in meta["behaviours"].items()}
+                              for name, b in meta["behaviours"].items() if "mirror_of" not in b}
                 clean = {name: _read_model(folder, "clean", name, b, npz, "c", d, version)
-                         for name, b in meta.get("clean", {}).items()}
+                         for name, b in meta.get("clean", {}).items() if "mirror_of" not in b}
+            behaviours = _mirrored(folder, "behaviours", meta["behaviours"], behaviours, layout)
+            clean = _mirrored(folder, "clean", meta.get("clean", {}), clean, layout)
         except (zipfile.BadZipFile, EOFError, OSError) as e:  # a damaged member (an older file: no digest)
             raise ValueError(f"{folder / 'model.npz'} is damaged: {e}") from None
         # Last, once each array is known to be of its form: arrays of the right form but other
@@ -386,6 +400,39 @@ class AffordanceModel(Perception):
             raise ValueError(f"{folder / 'model.json'}: 'clean' holds behaviours that 'behaviours' does not: "
                              f"{', '.join(unknown)}")
         return cls(behaviours, layout, meta.get("info", {}), clean)
+
+
+def _stored_as_mirror(m: BehaviourModel, models: dict[str, BehaviourModel]) -> bool:
+    """Whether ``m`` is saved as a reference to the model it mirrors: that model is saved beside it,
+    is no mirror image itself, and neither has corrections of its own (Mirror.model carries none)."""
+    leader = models.get(m.mirror_of) if m.mirror_of is not None else None
+    return (leader is not None and leader.mirror_of is None and m.corrections is None
+            and leader.corrections is None)
+
+
+def _mirrored(folder: Path, section: str, entries: dict[str, Any], read: dict[str, BehaviourModel],
+              layout: FeatureLayout) -> dict[str, BehaviourModel]:
+    """A section's models in the file's order, each entry with ``mirror_of`` made the mirror image
+    of the model it names (checked against the entry's tau, relevant count and intercept)."""
+    from afford.learning.symmetry import Mirror
+
+    out: dict[str, BehaviourModel] = {}
+    permutation = np.asarray(layout.mirror_permutation(), dtype=np.int64)
+    for name, b in entries.items():
+        leader = b.get("mirror_of")
+        if leader is None:
+            out[name] = read[name]
+            continue
+        if leader not in read:
+            raise ValueError(f"{folder / 'model.json'}: {section} {name!r} is the mirror image of {leader!r}, which "
+                             f"the file does not hold with arrays of its own")
+        m = Mirror(permutation, {leader: name}).model(read[leader])
+        if (m.tau, m.relevant.size, m.intercept) != (b["tau"], b["n_relevant"], b["intercept"]):
+            raise ValueError(f"{folder / 'model.json'}: {section} {name!r} does not match the mirror image of "
+                             f"{leader!r} (tau, n_relevant and intercept differ)")
+        m.cv_curve = list(b.get("cv_curve", m.cv_curve))
+        out[name] = m
+    return out
 
 
 def _sha256(path: Path) -> str:
@@ -463,7 +510,8 @@ def _read_model(folder: Path, section: str, name: str, b: dict[str, Any], npz: A
         calibration=(float(calibration[0]), float(calibration[1])) if calibration else None, kernel=str(kernel))
     if kernel != "linear":
         m.gamma = float(b["gamma"])  # checked above: a positive finite number
-        m.support, m.dual = arr["support"].astype(np.float64), arr["dual"].astype(np.float64)
+        m.support = (arr["support"].astype(np.float64) - m.mean) / m.scale  # saved as features: standardised
+        m.dual = arr["dual"].astype(np.float64)
     if f"{prefix}{k}_corrections" in npz:  # experience from execution (BehaviourModel.update)
         corr, cw = npz[f"{prefix}{k}_corrections"], npz.get(f"{prefix}{k}_correction_weights")
         radius = b.get("correction_radius")

@@ -155,4 +155,4 @@ class Mirror:
             scale=m.scale[order], coef=m.coef[order] if m.kernel == "linear" else m.coef, intercept=m.intercept,
             weights=m.weights[self.permutation], cv_curve=[dict(c) for c in m.cv_curve], penalty=m.penalty, C=m.C,
             calibration=m.calibration, kernel=m.kernel, gamma=m.gamma,
-            support=None if m.support is None else m.support[:, order], dual=m.dual)
+            support=None if m.support is None else m.support[:, order], dual=m.dual, mirror_of=m.behaviour)
