@@ -139,7 +139,7 @@ def test_the_shipped_model_is_what_the_current_code_learns_from_a_stated_store()
     text = (folder / "model.json").read_text()
     meta = json.loads(text)
     info = meta["info"]
-    assert meta["schema_version"] == 2
+    assert meta["schema_version"] == 3
     assert info["store_run"] == {"environment": "complex", "n_trials": 3000, "run_seed": 2026,
                                  "afford_version": meta["afford_version"]}
     assert info["command"] == ("afford learn data/complex-3000.zarr --out runs/complex-model --train 2000 "
@@ -147,6 +147,10 @@ def test_the_shipped_model_is_what_the_current_code_learns_from_a_stated_store()
     assert "/tmp" not in text and "/work" not in text and info["store"] == "data/complex-3000.zarr"
     assert len(info["train"]) == 2000 and len(info["test"]) == 1000 and not set(info["train"]) & set(info["test"])
     model = AffordanceModel.load("complex")
+    from afford.learning import DEFAULT_KERNEL
+
     for name, m in model.behaviours.items():
         assert m.calibration is not None and m.relevant.size <= thesis.MAX_SHARE * model.layout.size, name
         assert info["results"]["behaviours"][name]["n_relevant"] == m.relevant.size
+        # Learned with the default kernel, as its recorded command (no --kernel) says.
+        assert m.kernel == info["results"]["behaviours"][name]["kernel"] == DEFAULT_KERNEL, name
