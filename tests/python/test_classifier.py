@@ -29,7 +29,8 @@ def data(n: int, d: int, seed: int, flip: float = 0.1) -> tuple[np.ndarray, np.n
     return X, y ^ (rng.random(n) < flip)
 
 
-@parametrize_with_checks([AffordanceClassifier(n_neighbors=3, calibration_cv=2, max_share=0.5)])
+@parametrize_with_checks([AffordanceClassifier(n_neighbors=3, calibration_cv=2, max_share=0.5),
+                          AffordanceClassifier(n_neighbors=3, calibration_cv=2, max_share=0.5, kernel="rbf")])
 def test_scikit_learn_estimator_checks(estimator, check) -> None:  # type: ignore[no-untyped-def]
     check(estimator)
 

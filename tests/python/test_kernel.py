@@ -12,7 +12,8 @@ import numpy as np
 import pytest
 
 from afford.learning import AffordanceModel, BehaviourModel, Mirror, learn_behaviours, search
-from afford.learning.model import rbf_kernel, squared_distances
+from afford.learning import classifier
+from afford.learning.classifier import rbf_kernel, squared_distances
 
 
 def ring(n: int, d: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
@@ -31,7 +32,7 @@ def test_support_vectors_decide_as_scikit_learns_svc_does() -> None:
 
     X, y = ring(300, 6, 0)
     Xt, _ = ring(50, 6, 1)
-    mean, scale, gamma, support, dual, intercept = search._final_kernel_fit(X, y, C=4.0, gamma_scale=1.0)
+    mean, scale, gamma, support, dual, intercept = classifier.fit_rbf_svm(X, y, C=4.0, gamma_scale=1.0)
     assert gamma == pytest.approx(1.0 / 6)  # 1/n_relevant: scikit-learn's "scale" on standardised features
     m = BehaviourModel("b", 0.0, np.arange(6), mean, scale, np.zeros(0), intercept, np.zeros(6), kernel="rbf",
                        gamma=gamma, support=support, dual=dual)
@@ -46,9 +47,9 @@ def test_support_vectors_decide_as_scikit_learns_svc_does() -> None:
 
 def test_the_fits_on_features_equal_the_precomputed_ones(monkeypatch: pytest.MonkeyPatch) -> None:
     X, y = ring(200, 4, 2)
-    a = search._final_kernel_fit(X, y, C=1.0, gamma_scale=2.0)
-    monkeypatch.setattr(search, "PRECOMPUTED_ROWS", 0)
-    b = search._final_kernel_fit(X, y, C=1.0, gamma_scale=2.0)
+    a = classifier.fit_rbf_svm(X, y, C=1.0, gamma_scale=2.0)
+    monkeypatch.setattr(classifier, "PRECOMPUTED_ROWS", 0)
+    b = classifier.fit_rbf_svm(X, y, C=1.0, gamma_scale=2.0)
     Z = (X - a[0]) / a[1]
     np.testing.assert_allclose(rbf_kernel(Z, a[3], a[2]) @ a[4] + a[5], rbf_kernel(Z, b[3], b[2]) @ b[4] + b[5],
                                atol=1e-5)
@@ -219,3 +220,21 @@ def test_a_twin_is_saved_as_the_mirror_image_it_is_and_loaded_as_one(ring_models
         with pytest.raises(ValueError, match=match):
             AffordanceModel.load(folder)
         model.save(folder)
+
+
+def test_the_estimator_learns_the_ring_with_its_kernel_and_not_without() -> None:
+    from afford.learning import AffordanceClassifier
+
+    X, y = ring(400, 40, 8)
+    Xt, yt = ring(400, 40, 9)
+    rbf = AffordanceClassifier(tau=None, max_share=0.1, kernel="rbf", C=4.0).fit(X, y)
+    linear = AffordanceClassifier(tau=None, max_share=0.1, C=4.0).fit(X, y)
+    majority = max(yt.mean(), 1 - yt.mean())
+    assert rbf.score(Xt, yt) > 0.93 and linear.score(Xt, yt) < majority + 0.05
+    assert rbf.support_vectors_.shape[1] == rbf.relevant_.size and rbf.gamma_ == pytest.approx(1 / rbf.relevant_.size)
+    p = rbf.predict_proba(Xt)[:, 1]
+    assert p[yt].mean() > 0.7 > 0.3 > p[~yt].mean()
+    with pytest.raises(ValueError, match="kernel must be 'linear' or 'rbf'"):
+        AffordanceClassifier(kernel="poly").fit(X, y)
+    with pytest.raises(ValueError, match="gamma_scale must be a positive finite number"):
+        AffordanceClassifier(kernel="rbf", gamma_scale=0.0).fit(X, y)

@@ -1,6 +1,6 @@
 """The thesis's learner of one behaviour's affordance as a scikit-learn classifier (sections
-5.3.1-5.3.2): ReliefF weights, the features of weight >= tau, standardisation and a linear SVM,
-with calibrated probabilities (Platt scaling on held-out folds).
+5.3.1-5.3.2): ReliefF weights, the features of weight >= tau, standardisation and a linear SVM
+(or one with a Gaussian kernel), with calibrated probabilities (Platt scaling on held-out folds).
 
 :class:`AffordanceClassifier` has tau, the SVM's penalty (L1 or L2) and C as hyper-parameters, so
 that GridSearchCV, cross_val_score and CalibratedClassifierCV work on it as on any estimator.
@@ -67,6 +67,52 @@ def svm_parts(model: Any) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float
     scaler, svm = model.steps[0][1], model.steps[1][1]
     return (np.asarray(scaler.mean_, dtype=np.float64), np.asarray(scaler.scale_, dtype=np.float64),
             np.asarray(svm.coef_[0], dtype=np.float64), float(svm.intercept_[0]))
+
+
+def squared_distances(A: npt.NDArray[np.float64], B: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
+    """|a_i - b_j|^2 of every row of A (n, d) and of B (m, d), as (n, m); never negative."""
+    d2 = (A * A).sum(axis=1)[:, None] + (B * B).sum(axis=1)[None, :] - 2.0 * (A @ B.T)
+    return np.asarray(np.maximum(d2, 0.0))
+
+
+def rbf_kernel(A: npt.NDArray[np.float64], B: npt.NDArray[np.float64], gamma: float) -> npt.NDArray[np.float64]:
+    """exp(-gamma |a_i - b_j|^2), (n, m): the RBF kernel scikit-learn's SVC(kernel="rbf") uses."""
+    return np.asarray(np.exp(-gamma * squared_distances(A, B)))
+
+
+#: Up to this many training rows (trials, and their mirror images), the RBF SVMs are fitted on a
+#: precomputed kernel matrix (rows^2 doubles: 1.15 GB at 12,000), which libsvm fits several times
+#: faster than computing the kernel itself; above, on the features.
+PRECOMPUTED_ROWS = 12_000
+
+
+def standardisation(Z: npt.NDArray[np.float64]) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
+    """StandardScaler's mean and scale of the columns of Z (a constant column scales by 1)."""
+    from sklearn.preprocessing import StandardScaler
+
+    scaler = StandardScaler().fit(Z)
+    return np.asarray(scaler.mean_, dtype=np.float64), np.asarray(scaler.scale_, dtype=np.float64)
+
+
+def fit_rbf_svm(A: npt.NDArray[Any], y: npt.NDArray[np.bool_], C: float, gamma_scale: float
+                      ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], float, npt.NDArray[np.float64],
+                                 npt.NDArray[np.float64], float]:
+    """The RBF SVM on all of A (standardised): (mean, scale, gamma, support vectors, dual
+    coefficients, intercept), its decision being dual @ exp(-gamma |z - support|^2) + intercept."""
+    from sklearn.svm import SVC
+
+    Z = np.asarray(A, dtype=np.float64)
+    mean, scale = standardisation(Z)
+    Z = (Z - mean) / scale
+    gamma = gamma_scale / Z.shape[1]
+    if Z.shape[0] <= PRECOMPUTED_ROWS:
+        model = SVC(C=C, kernel="precomputed").fit(np.exp(-gamma * squared_distances(Z, Z)), y)
+        support = Z[model.support_]
+    else:
+        model = SVC(C=C, kernel="rbf", gamma=gamma, cache_size=1000).fit(Z, y)
+        support = np.asarray(model.support_vectors_, dtype=np.float64)
+    return (mean, scale, gamma, np.ascontiguousarray(support), np.asarray(model.dual_coef_[0], dtype=np.float64),
+            float(model.intercept_[0]))
 
 
 def default_taus(weights: npt.NDArray[np.float64], count: int = 12, max_features: int | None = None
@@ -149,6 +195,11 @@ class AffordanceClassifier(ClassifierMixin, BaseEstimator):  # type: ignore[misc
         ReliefF's threads (-1: every core).
     random_state : int, default 0
         Seeds ReliefF's sampling, the calibration folds and the SVM.
+    kernel : {"linear", "rbf"}, default "linear"
+        The SVM's kernel: the thesis's linear SVM (``penalty`` applies), or a Gaussian kernel
+        exp(-gamma |z - z'|^2) on the standardised kept features (hinge loss, L2).
+    gamma_scale : float, default 1.0
+        With the RBF kernel, gamma in units of 1 / (kept features): 1 is scikit-learn's "scale".
 
     Attributes
     ----------
@@ -161,17 +212,22 @@ class AffordanceClassifier(ClassifierMixin, BaseEstimator):  # type: ignore[misc
     mean_, scale_ : ndarray of shape (n_relevant,)
         Standardisation of the kept features.
     coef_ : ndarray of shape (n_relevant,)
-        The SVM's weights on the standardised kept features; ``intercept_`` its bias.
+        The linear SVM's weights on the standardised kept features; ``intercept_`` its bias.
+    support_vectors_, dual_coef_, gamma_ : ndarray of shape (m, n_relevant), (m,) and float
+        With the RBF kernel: the standardised support vectors, their dual coefficients and gamma.
     calibration_ : tuple (a, b)
         Platt's sigmoid: P(positive) = 1 / (1 + exp(a * decision + b)).
     """
 
     def __init__(self, tau: float | None = None, penalty: str = "l2", C: float = 1.0, n_neighbors: int = 10,
                  n_samples: int | None = None, max_share: float = MAX_SHARE, calibration_cv: int = 3,
-                 tol: float = 1e-4, n_jobs: int = 1, random_state: int = 0) -> None:
+                 tol: float = 1e-4, n_jobs: int = 1, random_state: int = 0, kernel: str = "linear",
+                 gamma_scale: float = 1.0) -> None:
         self.tau = tau
         self.penalty = penalty
         self.C = C
+        self.kernel = kernel
+        self.gamma_scale = gamma_scale
         self.n_neighbors = n_neighbors
         self.n_samples = n_samples
         self.max_share = max_share
@@ -213,6 +269,11 @@ class AffordanceClassifier(ClassifierMixin, BaseEstimator):  # type: ignore[misc
         if self.tau is None and not (0 < self.max_share <= 1):
             raise ValueError(f"max_share must be in (0, 1], got {self.max_share!r}")
         check_svm(self.C, self.penalty)
+        if self.kernel not in ("linear", "rbf"):
+            raise ValueError(f"kernel must be 'linear' or 'rbf', got {self.kernel!r}")
+        if self.kernel == "rbf" and not (isinstance(self.gamma_scale, (int, float)) and np.isfinite(self.gamma_scale)
+                                         and self.gamma_scale > 0):
+            raise ValueError(f"gamma_scale must be a positive finite number, got {self.gamma_scale!r}")
         labels = codes.astype(bool)
         folds = None
         if np.bincount(codes).min() >= self.calibration_cv:
@@ -223,26 +284,42 @@ class AffordanceClassifier(ClassifierMixin, BaseEstimator):  # type: ignore[misc
                                               self.n_neighbors, m, self.random_state, self.n_jobs)
         self.feature_importances_ = weights[0]
         self.relevant_ = self._keep(self.feature_importances_)
-        model = linear_svm(self.C, self.penalty, self.tol, self.random_state).fit(X[:, self.relevant_], labels)
-        self.mean_, self.scale_, self.coef_, self.intercept_ = svm_parts(model)
+        self._fit_svm(X[:, self.relevant_], labels)
         if folds:  # held-out decisions of models that never saw them
             decision = np.empty(X.shape[0])
             for (train, test), w in zip(folds, fold_weights, strict=True):
                 keep = self._keep(w[0])
-                inner = linear_svm(self.C, self.penalty, self.tol, self.random_state)
-                inner.fit(X[np.ix_(train, keep)], labels[train])
-                decision[test] = inner.decision_function(X[np.ix_(test, keep)])
+                inner = AffordanceClassifier(**self.get_params())
+                inner.relevant_ = np.arange(keep.size)
+                inner._fit_svm(X[np.ix_(train, keep)], labels[train])
+                decision[test] = inner._decide(np.asarray(X[np.ix_(test, keep)], dtype=np.float64))
         else:
             decision = self.decision_function(X)
         self.calibration_ = platt_scaling(decision, labels)
         return self
 
+    def _fit_svm(self, A: npt.NDArray[Any], labels: npt.NDArray[np.bool_]) -> None:
+        """The SVM on the kept features A: linear (coef_) or RBF (support_vectors_, dual_coef_,
+        gamma_, on the standardised features)."""
+        if self.kernel == "linear":
+            model = linear_svm(self.C, self.penalty, self.tol, self.random_state).fit(A, labels)
+            self.mean_, self.scale_, self.coef_, self.intercept_ = svm_parts(model)
+        else:
+            (self.mean_, self.scale_, self.gamma_, self.support_vectors_, self.dual_coef_,
+             self.intercept_) = fit_rbf_svm(A, labels, float(self.C), float(self.gamma_scale))
+
+    def _decide(self, A: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
+        Z = (A - self.mean_) / self.scale_
+        if self.kernel == "linear":
+            return np.asarray(Z @ self.coef_ + self.intercept_)
+        return np.asarray(rbf_kernel(Z, self.support_vectors_, self.gamma_) @ self.dual_coef_ + self.intercept_)
+
     def decision_function(self, X: Any) -> npt.NDArray[np.float64]:
-        """Signed distance to the SVM's hyperplane (> 0: the positive class, afforded)."""
-        check_is_fitted(self, "coef_")
+        """The SVM's signed decision (> 0: the positive class, afforded): the distance to the
+        hyperplane, or with the RBF kernel its kernel expansion."""
+        check_is_fitted(self, "intercept_")
         X = validate_data(self, X, dtype=[np.float64, np.float32], reset=False)
-        A = np.asarray(X[:, self.relevant_], dtype=np.float64)
-        return np.asarray(((A - self.mean_) / self.scale_) @ self.coef_ + self.intercept_)
+        return self._decide(np.asarray(X[:, self.relevant_], dtype=np.float64))
 
     def predict(self, X: Any) -> npt.NDArray[Any]:
         positive = self.decision_function(X) > 0

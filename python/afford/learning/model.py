@@ -151,17 +151,6 @@ class BehaviourModel:
                       key=lambda c: c["tau"])
 
 
-def squared_distances(A: npt.NDArray[np.float64], B: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
-    """|a_i - b_j|^2 of every row of A (n, d) and of B (m, d), as (n, m); never negative."""
-    d2 = (A * A).sum(axis=1)[:, None] + (B * B).sum(axis=1)[None, :] - 2.0 * (A @ B.T)
-    return np.asarray(np.maximum(d2, 0.0))
-
-
-def rbf_kernel(A: npt.NDArray[np.float64], B: npt.NDArray[np.float64], gamma: float) -> npt.NDArray[np.float64]:
-    """exp(-gamma |a_i - b_j|^2), (n, m): the RBF kernel scikit-learn's SVC(kernel="rbf") uses."""
-    return np.asarray(np.exp(-gamma * squared_distances(A, B)))
-
-
 class AffordanceModel(Perception):
     """Every behaviour's learned perception, and the feature layout it reads."""
 

@@ -27,12 +27,15 @@ from afford.learning.classifier import (
     SELECTION_TOL,
     check_svm,
     default_taus,
+    fit_rbf_svm,
     kept,
     linear_svm,
     platt_scaling,
+    squared_distances,
+    standardisation,
     svm_parts,
 )
-from afford.learning.model import KERNELS, BehaviourModel, squared_distances
+from afford.learning.model import KERNELS, BehaviourModel
 from afford.learning.symmetry import Mirror
 from afford.resources import Stages
 
@@ -48,10 +51,6 @@ SEARCH_TRIALS = 4000
 #: The kernel `afford learn`, the shipped model and the reproduction use: the one of KERNELS that
 #: won on held-out trials (bench/results/kernels.json, afford bench kernels).
 DEFAULT_KERNEL = "rbf"
-#: Up to this many training rows (trials, and their mirror images), the RBF SVMs are fitted on a
-#: precomputed kernel matrix (rows^2 doubles: 1.15 GB at 12,000), which libsvm fits several times
-#: faster than computing the kernel itself; above, on the features.
-PRECOMPUTED_ROWS = 12_000
 
 
 @dataclass(frozen=True)
@@ -129,7 +128,7 @@ def _kernel_fold_scores(A: npt.NDArray[Any], y: npt.NDArray[np.bool_], train: np
     for j in sorted(set(keep_of)):
         keep = keeps[j]
         Z = np.asarray(A[:, keep], dtype=np.float64)
-        mean, scale = _standardisation(Z[train])
+        mean, scale = standardisation(Z[train])
         Ztr, Zte = (Z[train] - mean) / scale, (Z[test] - mean) / scale
         D_tr, D_te = squared_distances(Ztr, Ztr), squared_distances(Zte, Ztr)
         for k in (k for k, c in enumerate(grid) if keep_of[k] == j):
@@ -138,35 +137,6 @@ def _kernel_fold_scores(A: npt.NDArray[Any], y: npt.NDArray[np.bool_], train: np
             decisions[k] = model.decision_function(np.exp(-gamma * D_te))
             scores[k] = float(np.mean((decisions[k] > 0) == y[test]))
     return scores, decisions
-
-
-def _standardisation(Z: npt.NDArray[np.float64]) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
-    """StandardScaler's mean and scale of the columns of Z (a constant column scales by 1)."""
-    from sklearn.preprocessing import StandardScaler
-
-    scaler = StandardScaler().fit(Z)
-    return np.asarray(scaler.mean_, dtype=np.float64), np.asarray(scaler.scale_, dtype=np.float64)
-
-
-def _final_kernel_fit(A: npt.NDArray[Any], y: npt.NDArray[np.bool_], C: float, gamma_scale: float
-                      ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], float, npt.NDArray[np.float64],
-                                 npt.NDArray[np.float64], float]:
-    """The RBF SVM on all of A (standardised): (mean, scale, gamma, support vectors, dual
-    coefficients, intercept), its decision being dual @ exp(-gamma |z - support|^2) + intercept."""
-    from sklearn.svm import SVC
-
-    Z = np.asarray(A, dtype=np.float64)
-    mean, scale = _standardisation(Z)
-    Z = (Z - mean) / scale
-    gamma = gamma_scale / Z.shape[1]
-    if Z.shape[0] <= PRECOMPUTED_ROWS:
-        model = SVC(C=C, kernel="precomputed").fit(np.exp(-gamma * squared_distances(Z, Z)), y)
-        support = Z[model.support_]
-    else:
-        model = SVC(C=C, kernel="rbf", gamma=gamma, cache_size=1000).fit(Z, y)
-        support = np.asarray(model.support_vectors_, dtype=np.float64)
-    return (mean, scale, gamma, np.ascontiguousarray(support), np.asarray(model.dual_coef_[0], dtype=np.float64),
-            float(model.intercept_[0]))
 
 
 def _outcomes_needed(n_neighbors: int, cv: int) -> int:
@@ -440,7 +410,7 @@ def learn_behaviours(X: npt.NDArray[Any], outcomes: Mapping[str, npt.ArrayLike],
     if kernel == "rbf":
         with stages("kernel_final_fit"):
             kernel_finals = parallel_fits(n_jobs, len(chosen))(
-                delayed(_final_kernel_fit)(_columns(X, relevant, mirror), Y[b], c["C"], c["gamma_scale"])
+                delayed(fit_rbf_svm)(_columns(X, relevant, mirror), Y[b], c["C"], c["gamma_scale"])
                 for b, (c, relevant, _) in enumerate(chosen))
 
     def model(b: int, name: str, rbf_model: bool) -> BehaviourModel:
