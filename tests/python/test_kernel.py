@@ -11,8 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from afford.learning import AffordanceModel, BehaviourModel, Mirror, learn_behaviours, search
-from afford.learning import classifier
+from afford.learning import AffordanceModel, BehaviourModel, Mirror, classifier, learn_behaviours, search
 from afford.learning.classifier import rbf_kernel, squared_distances
 
 
