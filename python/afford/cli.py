@@ -380,9 +380,16 @@ def _evaluate(args: argparse.Namespace) -> int:
     policies = [p.strip() for p in args.policies.split(",")]
     preferences = {k: v for k, v in (("reach", args.reach), ("failure_cost", args.failure_cost),
                                      ("min_success", args.min_success)) if v is not None}
+    reuse = None
+    if args.reuse:
+        try:
+            reuse = json.loads(Path(args.reuse).read_text(encoding="utf-8"))
+        except (json.JSONDecodeError, UnicodeDecodeError) as e:
+            raise ValueError(f"--reuse {args.reuse} is not UTF-8 JSON: {e}") from None
     results = evaluation.evaluate(args.model, seeds, args.steps, args.out, policies=policies, workers=args.workers,
                                   progress=not args.quiet, pictures=not args.no_pictures,
-                                  preferences=preferences or None, online=not args.no_online, label=label)
+                                  preferences=preferences or None, online=not args.no_online, label=label,
+                                  reuse=reuse)
     print(evaluation_table(results))
     print(f"per-room results and pictures written to {args.out}")
     _write_json(args.json, results)
@@ -703,6 +710,9 @@ def build_parser() -> argparse.ArgumentParser:
     ev.add_argument("--reach", type=float, metavar="M", help="metres facing the heading is worth to the rule")
     ev.add_argument("--min-success", type=float, metavar="P", help="the least P(success) the rule considers")
     ev.add_argument("--no-online", action="store_true", help="the learned policy does not learn from its mistakes")
+    ev.add_argument("--reuse", metavar="RESULTS",
+                    help="take the runs of the baseline and the oracle (which do not read the model) not named in "
+                         "--policies from an earlier results.json of the same rooms, steps and preferences")
     ev.add_argument("--no-pictures", action="store_true", help="skip the per-room pictures")
     ev.add_argument("--quiet", action="store_true", help="no progress bar")
     ev.add_argument("--json", metavar="PATH", help="also write the results as JSON")

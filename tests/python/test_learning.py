@@ -181,8 +181,8 @@ def test_learn_command_on_an_exploration_store(tmp_path: Path, capsys) -> None: 
     # Each stage's seconds and peak memory: the learning stages at least hold the 44 training
     # trials' features (44 x 35,100 float32, 6 MB) beside the interpreter.
     stages = results["stages"]
-    assert list(stages) == ["read", "relieff", "search", "final_fit", "test", "comparison", "clean", "diagnostics",
-                            "curve", "noise_ceiling"]
+    assert list(stages) == ["read", "relieff", "search", "kernel_search", "final_fit", "kernel_final_fit", "test",
+                            "comparison", "clean", "diagnostics", "curve", "noise_ceiling"]  # the RBF kernel's too
     assert all(v["seconds"] > 0 and v["peak_rss_mb"] > 44 * D * 4 / 2**20 for v in stages.values())
     assert results["seconds"] == pytest.approx(sum(v["seconds"] for v in stages.values()))
     assert results["peak_rss_mb"] == max(v["peak_rss_mb"] for v in stages.values())

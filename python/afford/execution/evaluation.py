@@ -158,15 +158,23 @@ def goals(per_room: dict[str, dict[str, RoomRun]], pool: dict[str, dict[str, Any
 def evaluate(model: str | Path, seeds: Sequence[int], steps: int, out: str | Path | None = None,
              policies: Sequence[str] = POLICIES, workers: int | None = None, progress: bool = True,
              pictures: bool = True, preferences: dict[str, float] | None = None, online: bool = True,
-             label: str = "committed") -> dict[str, Any]:
+             label: str = "committed", reuse: dict[str, Any] | None = None) -> dict[str, Any]:
     """``afford evaluate``: every policy through every room (``steps`` steps each) on ``workers``
     processes (default: every core) with a progress bar; per room and pooled metrics, the goals,
     and with ``out`` results.json and (with ``pictures``) room-SEED.png, the policies side by side.
 
+    ``reuse``: the results of an earlier evaluation of the same rooms, steps, preferences and
+    afford version, whose runs of the policies that do not read the model (the baseline, the
+    oracle) and are not in ``policies`` are taken as they are instead of being run again (they are
+    the same runs: every run is a function of its room, its seed and the code). Their pictures
+    are not redrawn (the results keep no paths); ``results["reused"]`` names where they came from.
+
     Raises
     ------
     ValueError
-        For no seeds, repeated seeds, an unknown policy, or steps outside 1 .. 100,000.
+        For no seeds, repeated seeds, an unknown policy, or steps outside 1 .. 100,000; for runs
+        to reuse of other rooms, steps, preferences, online learning or afford version, or of the
+        learned policy.
     """
     import json
     import time
@@ -174,6 +182,7 @@ def evaluate(model: str | Path, seeds: Sequence[int], steps: int, out: str | Pat
 
     from tqdm import tqdm
 
+    import afford
     from afford.learning import AffordanceModel
     from afford.resources import machine
 
@@ -188,6 +197,7 @@ def evaluate(model: str | Path, seeds: Sequence[int], steps: int, out: str | Pat
     resolved = str(AffordanceModel.resolve(model))
     AffordanceModel.load(resolved)  # a bad model is named now, not inside a worker
     chosen_preferences = _preferences_json(preferences)  # refused now, not inside a worker
+    reused = _reusable(reuse, seeds, steps, chosen_preferences, online, policies)
     jobs = [(resolved, seed, p, steps, 0, preferences, online) for seed in seeds for p in policies]
     n_workers = max(1, min(workers or os.cpu_count() or 1, len(jobs)))
     t = time.perf_counter()
@@ -199,26 +209,38 @@ def evaluate(model: str | Path, seeds: Sequence[int], steps: int, out: str | Pat
             runs.append(run_room(*job))
             bar.update(1)
     else:
-        with ProcessPoolExecutor(max_workers=n_workers) as pool:
+        from afford.exploration.runner import die_with_parent
+
+        with ProcessPoolExecutor(max_workers=n_workers, initializer=die_with_parent,
+                                 initargs=(os.getpid(),)) as pool:
             futures = [pool.submit(run_room, *job) for job in jobs]
-            for f in as_completed(futures):
-                runs.append(f.result())
-                bar.update(1)
+            try:
+                for f in as_completed(futures):
+                    runs.append(f.result())
+                    bar.update(1)
+            except BaseException:  # a failed run (or Ctrl-C) ends the evaluation now, not after the rest
+                pool.shutdown(wait=False, cancel_futures=True)
+                raise
     bar.close()
     seconds = time.perf_counter() - t
+    ran = list(policies)
+    policies = [p for p in POLICIES if p in ran or p in reused["policies"]]
+    runs += [RoomRun(seed, p, {k: v for k, v in reuse["rooms"][str(seed)][p].items() if k != "seconds"},
+                     seconds=reuse["rooms"][str(seed)][p].get("seconds", 0.0))
+             for seed in seeds for p in reused["policies"]] if reuse is not None else []
     per_room: dict[str, dict[str, RoomRun]] = {}
     for r in sorted(runs, key=lambda r: (seeds.index(r.seed), policies.index(r.policy))):
         per_room.setdefault(str(r.seed), {})[r.policy] = r
     pool_of = {p: pooled([r for r in runs if r.policy == p]) for p in policies}
     results: dict[str, Any] = {
         "schema": "afford.evaluation", "schema_version": 1, "label": label, "model": str(model), "steps": steps,
-        "seeds": seeds, "policies": list(policies), "room": {"generator": "afford.execution.rooms.cluttered_room",
-                                                            "length_m": ROOM_LENGTH_M,
-                                                            "patrol_margin_m": PATROL_MARGIN_M},
+        "afford_version": afford.__version__, "seeds": seeds, "policies": list(policies), "room": ROOM,
         "preferences": chosen_preferences, "online": online, "seconds": seconds, "workers": n_workers,
         "machine": machine(), "goals_set": GOALS, "pooled": pool_of, "goals": goals(per_room, pool_of),
         "rooms": {seed: {p: {**r.metrics, "seconds": r.seconds} for p, r in by.items()}
                   for seed, by in per_room.items()}}
+    if reused["policies"]:
+        results["reused"] = reused
     if out is not None:
         folder = Path(out)
         folder.mkdir(parents=True, exist_ok=True)
@@ -227,8 +249,42 @@ def evaluate(model: str | Path, seeds: Sequence[int], steps: int, out: str | Pat
             from afford.execution.evaluation_report import save_room
 
             for seed, by in per_room.items():
-                save_room(folder / f"room-{seed}.png", int(seed), [by[p] for p in policies])
+                save_room(folder / f"room-{seed}.png", int(seed), [by[p] for p in ran])
     return results
+
+
+#: The rooms an evaluation drives through, as its results record them.
+ROOM = {"generator": "afford.execution.rooms.cluttered_room", "length_m": ROOM_LENGTH_M,
+        "patrol_margin_m": PATROL_MARGIN_M}
+#: The policies whose runs do not read the model, and so may be reused from an earlier evaluation.
+MODEL_FREE = ("baseline", "oracle")
+
+
+def _reusable(reuse: dict[str, Any] | None, seeds: Sequence[int], steps: int, preferences: dict[str, float],
+              online: bool, policies: Sequence[str]) -> dict[str, Any]:
+    """What evaluate takes from ``reuse``: its runs of the model-free policies not run now, checked
+    to be of the same rooms, steps, preferences, online learning and afford version."""
+    import afford
+
+    if reuse is None:
+        return {"policies": []}
+    if not isinstance(reuse, dict) or reuse.get("schema") != "afford.evaluation":
+        raise ValueError("the runs to reuse must be an afford evaluate results.json (schema afford.evaluation)")
+    take = [p for p in reuse.get("policies", []) if p not in policies]
+    if any(p not in MODEL_FREE for p in take):
+        raise ValueError(f"only the runs of {', '.join(MODEL_FREE)} can be reused (they do not read the model); name "
+                         f"the others in the policies: {', '.join(p for p in take if p not in MODEL_FREE)}")
+    differ = [what for what, mine, theirs in [
+        ("steps", steps, reuse.get("steps")), ("preferences", preferences, reuse.get("preferences")),
+        ("online", online, reuse.get("online")), ("room", ROOM, reuse.get("room")),
+        ("afford version", afford.__version__, reuse.get("afford_version", afford.__version__))] if mine != theirs]
+    missing = [s for s in seeds if any(p not in (reuse.get("rooms") or {}).get(str(s), {}) for p in take)]
+    if differ or missing:
+        raise ValueError("the runs to reuse are not of this evaluation: "
+                         + ", ".join(differ + ([f"rooms {missing[:3]}{' ...' if len(missing) > 3 else ''} missing"]
+                                               if missing else [])) + " differ")
+    return {"policies": take, "label": reuse.get("label"), "seconds": reuse.get("seconds"),
+            "machine": reuse.get("machine"), "model": reuse.get("model")}
 
 
 def _preferences_json(preferences: dict[str, float] | None) -> dict[str, float]:

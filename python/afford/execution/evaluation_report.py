@@ -89,8 +89,14 @@ def evaluation_table(results: dict[str, Any]) -> str:
     seeds = results["seeds"]
     where = (f"rooms cluttered_room({seeds[0]}) to ({seeds[-1]})" if _consecutive(seeds)
              else f"rooms of seeds {', '.join(map(str, seeds))}")
-    lines.append("; ".join(parts) + f". {where.capitalize()}; {results['seconds'] / 60:.1f} min on "
-                 f"{results['workers']} worker processes" + (f" of an {m['cpu']} ({m['date']})." if m else "."))
+    reused = results.get("reused")
+    ran = [p for p in results["policies"] if not reused or p not in reused["policies"]]
+    lines.append("; ".join(parts) + f". {where.capitalize()}; {results['seconds'] / 60:.1f} min for "
+                 f"{', '.join(ran)} on {results['workers']} worker processes"
+                 + (f" of an {m['cpu']} ({m['date']})" if m else "")
+                 + (f"; the runs of {' and '.join(reused['policies'])}, which do not read the model, taken from the "
+                    f"evaluation of {(reused.get('machine') or {}).get('date', 'before')} "
+                    f"({reused['seconds'] / 60:.1f} min for all three then)" if reused else "") + ".")
     return "\n".join(lines)
 
 
