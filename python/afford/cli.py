@@ -386,6 +386,10 @@ def _evaluate(args: argparse.Namespace) -> int:
             reuse = json.loads(Path(args.reuse).read_text(encoding="utf-8"))
         except (json.JSONDecodeError, UnicodeDecodeError) as e:
             raise ValueError(f"--reuse {args.reuse} is not UTF-8 JSON: {e}") from None
+        if not args.seeds and args.random is None and isinstance(reuse, dict):
+            # The rooms of the evaluation reused, under its label (committed, or drawn at run time then).
+            seeds = _seed_list(",".join(map(str, reuse.get("seeds") or [])), "--reuse's seeds")
+            label = str(reuse.get("label", label))
     results = evaluation.evaluate(args.model, seeds, args.steps, args.out, policies=policies, workers=args.workers,
                                   progress=not args.quiet, pictures=not args.no_pictures,
                                   preferences=preferences or None, online=not args.no_online, label=label,
@@ -712,7 +716,8 @@ def build_parser() -> argparse.ArgumentParser:
     ev.add_argument("--no-online", action="store_true", help="the learned policy does not learn from its mistakes")
     ev.add_argument("--reuse", metavar="RESULTS",
                     help="take the runs of the baseline and the oracle (which do not read the model) not named in "
-                         "--policies from an earlier results.json of the same rooms, steps and preferences")
+                         "--policies from an earlier results.json of the same steps and preferences; without --seeds "
+                         "or --random, its rooms")
     ev.add_argument("--no-pictures", action="store_true", help="skip the per-room pictures")
     ev.add_argument("--quiet", action="store_true", help="no progress bar")
     ev.add_argument("--json", metavar="PATH", help="also write the results as JSON")

@@ -209,6 +209,21 @@ def test_an_evaluation_pools_its_rooms_and_its_table_says_what_they_did(tmp_path
         evaluate("complex", [3, 3], 5)
     with pytest.raises(ValueError, match="policies must be"):
         evaluate("complex", [3], 5, policies=["random"])
+    # The learned policy alone, the model-free runs taken from this evaluation: the same figures,
+    # because a run is a function of its room, seed and the code (the oracle run again agrees).
+    again = evaluate("complex", [1001], 6, policies=["learned", "oracle"], reuse=saved, workers=1, progress=False)
+    assert again["reused"]["policies"] == ["baseline"] and again["policies"] == list(POLICIES)
+    for p in POLICIES:
+        assert {k: v for k, v in again["rooms"]["1001"][p].items() if k != "seconds"} == {
+            k: v for k, v in saved["rooms"]["1001"][p].items() if k != "seconds"}, p
+    assert again["pooled"] == saved["pooled"] and "taken from the evaluation of" in evaluation_table(again)
+    for bad, seeds, says in [({**saved, "steps": 7}, [1001], "steps differ"),
+                             ({**saved, "preferences": {}}, [1001], "preferences differ"),
+                             (saved, [1002], r"rooms \[1002\] missing"), ({"schema": "x"}, [1001], "schema")]:
+        with pytest.raises(ValueError, match=says):
+            evaluate("complex", seeds, 6, policies=["learned"], reuse=bad, workers=1, progress=False)
+    with pytest.raises(ValueError, match="only the runs of baseline, oracle can be reused"):
+        evaluate("complex", [1001], 6, policies=["baseline"], reuse=saved, workers=1, progress=False)
 
 
 def test_pooled_figures_are_ratios_of_sums() -> None:
