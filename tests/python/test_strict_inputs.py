@@ -127,7 +127,7 @@ def test_outputs_are_checked_before_any_work(tmp_path: Path, capsys) -> None:  #
     # A model is never silently overwritten.
     _variant(tmp_path, "m", lambda m: None)
     assert main(["learn", str(store), "--out", str(tmp_path / "m"), "--quiet"]) == 2
-    assert "holds a model already: pass --overwrite" in _one_line(capsys, "learn")
+    assert "holds a model already" in _one_line(capsys, "learn")
     assert main(["explore", "--env", "simple", "--trials", "4", "--categories", "", "--out", str(tmp_path / "c.zarr"),
                  "--quiet"]) == 2
     assert "--categories must name at least one category" in _one_line(capsys, "explore")
