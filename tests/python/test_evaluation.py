@@ -249,7 +249,9 @@ def test_rooms_drawn_at_run_time_are_none_of_the_committed_ones() -> None:
     (["--seeds", "x"], "--seeds must be comma-separated integers or ranges A-B"),
     (["--rooms", "0"], "--rooms must be 1 .. 20"),
     (["--seeds", "1,2", "--random", "3"], "give --seeds or --random, not both"),
-    (["--steps", "0"], "steps must be 1 .. 100,000"),
+    (["--steps", "0"], "--steps must be an integer 1 .. 100,000"),
+    (["--reuse", "/nonexistent/results.json"], "No such file or directory"),
+    (["--reuse", "/etc/hostname", "--policies", "learned"], "--reuse /etc/hostname is not UTF-8 JSON"),
     (["--policies", "learned,guess"], "policies must be some of learned, baseline, oracle"),
     (["--failure-cost", "nan"], "reach and failure_cost must be finite metres"),
 ])
