@@ -130,6 +130,9 @@ def test_outputs_are_checked_before_any_work(tmp_path: Path, capsys) -> None:  #
     assert "holds a model already" in _one_line(capsys, "learn")
     assert main(["explore", "--env", "simple", "--trials", "4", "--categories", "", "--out", str(tmp_path / "c.zarr"),
                  "--quiet"]) == 2
+    assert "--categories is empty: give a value" in _one_line(capsys, "explore")
+    assert main(["explore", "--env", "simple", "--trials", "4", "--categories", " , ", "--out",
+                 str(tmp_path / "c.zarr"), "--quiet"]) == 2
     assert "--categories must name at least one category" in _one_line(capsys, "explore")
 
 
