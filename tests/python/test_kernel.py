@@ -73,6 +73,19 @@ def test_a_fold_of_the_kernel_search_scores_as_svc_on_that_fold() -> None:
         assert scores[k] == pytest.approx(np.mean(ref.predict(X[np.ix_(test, cols)]) == y[test]), abs=1 / 60)
 
 
+def embedded(small: BehaviourModel, name: str, seed: int, **extra: object) -> BehaviourModel:
+    """The ring's kernel model as behaviour ``name`` of the full feature layout: its relevant
+    features at random indices (the model file and the mirror check them against the layout)."""
+    from afford._core import FeatureLayout
+
+    d = FeatureLayout().size
+    rng = np.random.default_rng(seed)
+    cols = np.sort(rng.choice(d, small.relevant.size, replace=False))
+    return BehaviourModel(name, small.tau, cols, small.mean, small.scale, np.zeros(0), small.intercept, rng.random(d),
+                          kernel="rbf", gamma=small.gamma, support=small.support, dual=small.dual,
+                          C=small.C, **extra)  # type: ignore[arg-type]  # extra: BehaviourModel fields
+
+
 @pytest.fixture(scope="module")
 def ring_models() -> tuple[dict[str, BehaviourModel], dict[str, BehaviourModel], np.ndarray, np.ndarray]:
     X, y = ring(400, 40, 4)
@@ -105,14 +118,8 @@ def test_a_kernel_model_round_trips_and_a_damaged_one_is_named(ring_models, tmp_
 
     models, _, _, _ = ring_models
     small = models["move-forward"]
-    # Embedded in the full layout (the model file checks indices against it).
     d = FeatureLayout().size
-    cols = np.sort(np.random.default_rng(0).choice(d, small.relevant.size, replace=False))
-    weights = np.zeros(d)
-    weights[cols] = 1.0
-    m = BehaviourModel("move-forward", small.tau, cols, small.mean, small.scale, np.zeros(0), small.intercept,
-                       weights, calibration=small.calibration, C=small.C, kernel="rbf", gamma=small.gamma,
-                       support=small.support, dual=small.dual, cv_curve=small.cv_curve)
+    m = embedded(small, "move-forward", 0, calibration=small.calibration, cv_curve=small.cv_curve)
     model = AffordanceModel({"move-forward": m})
     F = np.random.default_rng(1).random((5, d))
     model.save(tmp_path / "m")
@@ -144,13 +151,9 @@ def test_the_twin_of_a_kernel_model_decides_on_the_mirrored_scene(ring_models) -
     from afford._core import FeatureLayout
 
     models, _, _, _ = ring_models
-    small = models["move-forward"]
     d = FeatureLayout().size
     mirror = Mirror.of(["turn-left", "turn-right"])
-    cols = np.sort(np.random.default_rng(2).choice(d, small.relevant.size, replace=False))
-    left = BehaviourModel("turn-left", small.tau, cols, small.mean, small.scale, np.zeros(0), small.intercept,
-                          np.random.default_rng(3).random(d), kernel="rbf", gamma=small.gamma, support=small.support,
-                          dual=small.dual)
+    left = embedded(models["move-forward"], "turn-left", 2)
     right = mirror.model(left)
     F = np.random.default_rng(4).random((6, d))
     assert right.behaviour == "turn-right" and right.kernel == "rbf"
@@ -188,13 +191,9 @@ def test_a_twin_is_saved_as_the_mirror_image_it_is_and_loaded_as_one(ring_models
     from afford._core import FeatureLayout
 
     models, _, _, _ = ring_models
-    small = models["move-forward"]
     d = FeatureLayout().size
     mirror = Mirror.of(["turn-left", "turn-right"])
-    cols = np.sort(np.random.default_rng(5).choice(d, small.relevant.size, replace=False))
-    left = BehaviourModel("turn-left", small.tau, cols, small.mean, small.scale, np.zeros(0), small.intercept,
-                          np.random.default_rng(6).random(d), kernel="rbf", gamma=small.gamma, support=small.support,
-                          dual=small.dual, calibration=(-1.0, 0.0))
+    left = embedded(models["move-forward"], "turn-left", 5, calibration=(-1.0, 0.0))
     model = AffordanceModel({"turn-left": left, "turn-right": mirror.model(left)})
     folder = model.save(tmp_path / "m")
     meta = json.loads((folder / "model.json").read_text())
