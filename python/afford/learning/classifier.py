@@ -69,15 +69,19 @@ def svm_parts(model: Any) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float
             np.asarray(svm.coef_[0], dtype=np.float64), float(svm.intercept_[0]))
 
 
-def squared_distances(A: npt.NDArray[np.float64], B: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
-    """|a_i - b_j|^2 of every row of A (n, d) and of B (m, d), as (n, m); never negative."""
-    d2 = (A * A).sum(axis=1)[:, None] + (B * B).sum(axis=1)[None, :] - 2.0 * (A @ B.T)
+def squared_distances(A: npt.NDArray[np.float64], B: npt.NDArray[np.float64],
+                      B_norms: npt.NDArray[np.float64] | None = None) -> npt.NDArray[np.float64]:
+    """|a_i - b_j|^2 of every row of A (n, d) and of B (m, d), as (n, m); never negative.
+    ``B_norms``: the rows' |b_j|^2, when the caller keeps them (a model's support vectors)."""
+    b2 = (B * B).sum(axis=1) if B_norms is None else B_norms
+    d2 = (A * A).sum(axis=1)[:, None] + b2[None, :] - 2.0 * (A @ B.T)
     return np.asarray(np.maximum(d2, 0.0))
 
 
-def rbf_kernel(A: npt.NDArray[np.float64], B: npt.NDArray[np.float64], gamma: float) -> npt.NDArray[np.float64]:
+def rbf_kernel(A: npt.NDArray[np.float64], B: npt.NDArray[np.float64], gamma: float,
+               B_norms: npt.NDArray[np.float64] | None = None) -> npt.NDArray[np.float64]:
     """exp(-gamma |a_i - b_j|^2), (n, m): the RBF kernel scikit-learn's SVC(kernel="rbf") uses."""
-    return np.asarray(np.exp(-gamma * squared_distances(A, B)))
+    return np.asarray(np.exp(-gamma * squared_distances(A, B, B_norms)))
 
 
 #: Up to this many training rows (trials, and their mirror images), the RBF SVMs are fitted on a

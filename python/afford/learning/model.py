@@ -19,7 +19,7 @@ import numpy.typing as npt
 
 from afford._core import FeatureLayout
 from afford.feature_layout import layout_json
-from afford.learning.classifier import sigmoid_probability
+from afford.learning.classifier import rbf_kernel, sigmoid_probability
 from afford.learning.perception import Perception
 
 SCHEMA = "afford.affordance-model"
@@ -96,8 +96,8 @@ class BehaviourModel:
         if self._support_norms is None or self._support_norms[0] is not self.support:
             # |support_i|^2, once per support array: a scan's decision then costs one product.
             self._support_norms = (self.support, (self.support * self.support).sum(axis=1))
-        d2 = (X * X).sum(axis=1)[:, None] + self._support_norms[1][None, :] - 2.0 * (X @ self.support.T)
-        return np.asarray(np.exp(-self.gamma * np.maximum(d2, 0.0)) @ self.dual + self.intercept)
+        return np.asarray(rbf_kernel(X, self.support, self.gamma, self._support_norms[1]) @ self.dual
+                          + self.intercept)
 
     @property
     def n_support(self) -> int:
