@@ -3,13 +3,15 @@
 #   ./setup.sh demo   install everything, then run `afford demo`
 #   ./setup.sh test   install everything, then run every test: clang-format's check, the C++ suite
 #                     under AddressSanitizer and UndefinedBehaviorSanitizer, the XML fuzzer for a
-#                     bounded time, and pytest (which also runs mypy and ruff)
+#                     bounded time, and pytest (which also runs mypy and ruff, and builds the
+#                     documentation site)
+#   ./setup.sh docs   install everything, then build the documentation site into build/docs/html
 # Run as root or a user with sudo, on Debian or Ubuntu. Running it again is cheap: installed system
 # packages are skipped and the package is rebuilt only when its sources changed.
 set -euo pipefail
 cd "$(dirname "$0")"
 job="${1:-}"
-case "$job" in demo|test) ;; *) echo "usage: $0 demo|test" >&2; exit 2 ;; esac
+case "$job" in demo|test|docs) ;; *) echo "usage: $0 demo|test|docs" >&2; exit 2 ;; esac
 
 as_root() { if [ "$(id -u)" -eq 0 ]; then "$@"; else sudo "$@"; fi; }
 
@@ -33,7 +35,7 @@ fi
 
 # --- the package and its Python dependencies, in .venv, rebuilt only when the sources changed
 [ -x .venv/bin/python ] || python3 -m venv .venv
-extras="[viewer]"; [ "$job" = test ] && extras="[viewer,test]"
+extras="[viewer]"; [ "$job" = test ] && extras="[viewer,test]"; [ "$job" = docs ] && extras="[viewer,docs]"
 stamp=".venv/.afford-installed${extras}"
 digest=$(find pyproject.toml CMakeLists.txt cpp bindings python worlds -type f -not -name '*.pyc' -print0 \
          | sort -z | xargs -0 sha256sum | sha256sum | cut -d' ' -f1)
@@ -46,6 +48,13 @@ fi
 
 if [ "$job" = demo ]; then
   exec .venv/bin/afford demo
+fi
+
+if [ "$job" = docs ]; then
+  # Warnings are errors, as in the tests: a broken link or a malformed docstring fails the build.
+  .venv/bin/python -m sphinx -W --keep-going -q -b html docs build/docs/html
+  echo "setup: the documentation site is in build/docs/html (open build/docs/html/index.html)"
+  exit 0
 fi
 
 # --- every test

@@ -23,7 +23,7 @@ void DeclareRobot(py::module_& m) {
   py::class_<SuccessCriterion>(
       m, "SuccessCriterion",
       "Required displacement in the start frame (m, y left): longitudinal >= "
-      "min_longitudinal and, if min_lateral != 0, lateral*sign(min_lateral) >= |min_lateral|.");
+      "min_longitudinal and, if min_lateral != 0, lateral*sign(min_lateral) >= abs(min_lateral).");
   py::class_<Outcome>(m, "Outcome", "What a behaviour produced; displacement in the start frame (x forward, y left).");
   py::class_<Shortcuts>(m, "Shortcuts",
                         "Ways to reach a behaviour's outcome with less simulation; all off by default. "
@@ -124,8 +124,8 @@ void BindRobot(py::module_& m) {
             for (size_t i = 0; i < o.path.size(); ++i) m.row(i) = o.path[i].transpose();
             return m;
           },
-          "Robot (x, y, yaw) in the world frame (m, rad): the start, then after each control step; shape (steps + 1, "
-          "3).")
+          "The robot's (x, y, yaw) in the world frame (m, rad) at the start, then after each control step; shape "
+          "(steps + 1, 3).")
       .def_readonly("touched", &Outcome::touched, "Objects touched, in first-touch order.")
       .def_readonly("touched_moved", &Outcome::touched_moved,
                     "m each touched object's centre of mass moved from its first touch to the end, in touched order.")

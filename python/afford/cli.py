@@ -532,19 +532,19 @@ def _bench(args: argparse.Namespace) -> int:
     references = learn.references_payload(payload) if args.suite == "learn" else None
     if references is not None:
         _write_json(args.references_json, references)
-    if args.readme and args.suite == "kernels":
-        from afford.docs import markers
+    if args.readme:
+        # The tables live on the documentation's pages (afford.docs.home finds each one's page).
+        from afford.docs import write_block
 
-        table.replace_block(args.readme, *markers("bench-kernels"), kernels.markdown(payload))
-        print(f"the kernels' table in {args.readme} regenerated")
-    elif args.readme and references is not None:
-        table.replace_block(args.readme, learn.BEGIN, learn.END, learn.markdown(payload))
-        table.replace_block(args.readme, learn.REFERENCES_BEGIN, learn.REFERENCES_END,
-                            learn.references_markdown(references))
-        print(f"learning's scaling and references tables in {args.readme} regenerated")
-    elif args.readme:
-        table.update_readme(args.readme, payload if args.suite == "all" else {args.suite: payload})
-        print(f"benchmark table in {args.readme} regenerated")
+        if args.suite == "kernels":
+            written = [write_block(args.readme, "bench-kernels", kernels.markdown(payload))]
+        elif references is not None:
+            written = [write_block(args.readme, "bench-learn", learn.markdown(payload)),
+                       write_block(args.readme, "bench-learn-references", learn.references_markdown(references))]
+        else:
+            written = [write_block(args.readme, "bench",
+                                   table.markdown(payload if args.suite == "all" else {args.suite: payload}))]
+        print(f"{args.suite}: regenerated the tables in {', '.join(sorted({str(p) for p in written}))}")
     return 0
 
 
@@ -781,7 +781,8 @@ def build_parser() -> argparse.ArgumentParser:
                                          "view"],
                        help="one suite, or all of them into one JSON")
     bench.add_argument("--readme", metavar="PATH",
-                       help="regenerate the benchmark table between <!-- bench:begin --> and <!-- bench:end -->")
+                       help="the README of a source checkout: regenerate the suite's table wherever in its "
+                            "documentation it lives (afford docs regenerates every table)")
     bench.add_argument("--json", metavar="PATH")
     bench.add_argument("--references-json", metavar="PATH",
                        help="learn: also write each size's accuracies beside the references' here")
@@ -798,7 +799,8 @@ def build_parser() -> argparse.ArgumentParser:
                        help="explore: also check the shortcuts' outcomes against the full simulation over N trials")
     bench.set_defaults(func=_bench)
 
-    doc = sub.add_parser("docs", help="regenerate the README's figures from the committed results they come from")
+    doc = sub.add_parser("docs", help="regenerate the generated tables of the README and the documentation site, "
+                                      "and its pictures, from the committed results they come from")
     doc.add_argument("--readme", default="README.md", help="the README of a source checkout (default %(default)s)")
     doc.add_argument("--check", action="store_true", help="only check: exit 1 if a block differs from its results")
     doc.set_defaults(func=_docs)

@@ -1,7 +1,7 @@
-"""The README's generated blocks: every figure in a block between ``<!-- NAME:begin -->`` and
-``<!-- NAME:end -->`` comes from a committed results file through the generator named here, so
-that ``afford docs`` rewrites them and ``afford docs --check`` (and the tests) fail when a block
-and its results disagree.
+"""The generated blocks of the README and the documentation site: every figure in a block
+between ``<!-- NAME:begin -->`` and ``<!-- NAME:end -->`` comes from a committed results file
+through the generator named here, so that ``afford docs`` rewrites them and ``afford docs
+--check`` (and the tests) fail when a block and its results disagree.
 
 ======================  ===================================================  ==========================
 block                   results                                              generator
@@ -24,10 +24,13 @@ block                   results                                              gen
 ``generalisation``      the same                                             reproduce.generalisation_sentence
 ``table-5-1``           ``docs/results/behaviours.json`` (``afford behaviours``)  demo.markdown_table
 ``bench-view``          ``bench/results/view.json`` (``afford bench view``)   bench.view.markdown
+``headline``            the shipped model, the reproduction, the evaluation  docs._headline
 ======================  ===================================================  ==========================
 
-``afford docs`` also draws the README's pictures of the shipped model (docs/images/): its relevant
-grids (Figure 6.5), its tau curves and move-forward's grids over a scan of the complex arena.
+Each block lives on one page (:func:`home` finds it): ``headline`` in the README, the others on
+the user guide's pages (docs/guide/). ``afford docs`` also draws the pipeline (PIPELINE) and the
+pictures of the shipped model (docs/images/): its relevant grids (Figure 6.5), its tau curves and
+move-forward's grids over a scan of the complex arena.
 """
 
 from __future__ import annotations
@@ -142,7 +145,53 @@ def _bench_view(root: Path) -> str:
     return view.markdown(json.loads((root / "bench" / "results" / "view.json").read_text()))
 
 
-BLOCKS: dict[str, Callable[[Path], str]] = {"bench-view": _bench_view, "bench": _bench_all,
+def _headline(root: Path) -> str:
+    """The README's one table of results: the shipped model's perception, its economy and the
+    evaluation's rooms, beside the thesis's figures (afford.thesis), from the committed results."""
+    import numpy as np
+
+    from afford import thesis
+
+    model = _shipped(root)
+    r = model.info["results"]["behaviours"]
+    accs = [b["test_accuracy"] for b in r.values()]
+    linear = [b["linear"]["test_accuracy"] for b in r.values() if "linear" in b]
+    shares = [b["share_of_features"] for b in r.values()]
+    e = model.perceptual_economy("move-forward")
+    repro = json.loads((root / "docs" / "reproduction" / "results.json").read_text())
+    lying = repro["simple_exploration"]["by_category"]["lying-cylinder"]["move_forward_success"]
+    ev = json.loads((root / "docs" / "results" / "evaluation.json").read_text())
+    pool = ev["pooled"]
+    n_rooms = len(ev["seeds"])
+
+    def trio(key: str, fmt: str) -> str:
+        return " / ".join(format(pool[p][key], fmt) for p in ("learned", "baseline", "oracle"))
+
+    rows = [
+        (f"held-out accuracy, mean of the seven behaviours ({model.info['results']['train']:,} training, "
+         f"{model.info['results']['test']:,} held-out trials)",
+         f"{np.mean(accs):.1%}" + (f" (linear SVM {np.mean(linear):.1%})" if linear else ""),
+         f"~{thesis.ACCURACY:.0%}"),
+        ("relevant features per behaviour, at most", f"{max(shares):.2%}", f"{thesis.MAX_SHARE:.1%}"),
+        ("move-forward's perception saved: scan rows / grids / features",
+         f"{e['scan_saved']:.1%} / {e['grids_saved']:.1%} / {e['features_saved']:.1%}",
+         " / ".join(f"{thesis.ECONOMY[k]:.1%}" for k in ("scan_saved", "grids_saved", "features_saved"))),
+        ("move-forward's success against a lying cylinder (Table 6.3)", f"{lying:.1%}",
+         f"{thesis.TABLE_6_3['lying-cylinder']:.0%}"),
+        (f"{n_rooms} rooms never seen, m along the patrol per step: learned / obstacle avoider / oracle",
+         trio("along_per_step_m", ".3f"), "one room (Figure 6.13)"),
+        ("contacts with what did not move, per 10 m: learned / obstacle avoider / oracle",
+         trio("blocking_contacts_per_10m", ".2f"), "-"),
+        ("random turns (nothing worth doing): learned / obstacle avoider / oracle",
+         " / ".join(f"{pool[p]['random_turn_share']:.1%}" for p in ("learned", "baseline", "oracle")), "-"),
+    ]
+    lines = ["| | afford | thesis |", "| --- | --- | --- |"] + [f"| {a} | {b} | {c} |" for a, b, c in rows]
+    return "\n".join(lines) + ("\n\n*From the shipped model `complex` (its learning results), "
+                               "`docs/reproduction/results.json` and `docs/results/evaluation.json`; "
+                               "the oracle is the learned policy given perfect perception.*")
+
+
+BLOCKS: dict[str, Callable[[Path], str]] = {"headline": _headline, "bench-view": _bench_view, "bench": _bench_all,
                                             "bench-details": _bench_details,
                                             "bench-learn": _bench_learn,
                                             "bench-learn-references": _bench_learn_references,
@@ -168,7 +217,7 @@ def draw_pictures(root: Path) -> list[Path]:
 
     model, images = _shipped(root), root / "docs" / "images"
     image = load_world("complex_arena").robot.scan(ScannerConfig())
-    return [save_relevant_grids(model, images / "relevant_grids_complex.png"),
+    return [draw_pipeline(images / "pipeline.png"), save_relevant_grids(model, images / "relevant_grids_complex.png"),
             save_tau_curves(model, images / "tau_curves_complex.png"),
             save_grid_overlay(image, model.relevant_grids("move-forward"), images / "grids_move_forward_learned.png")]
 
@@ -177,20 +226,93 @@ def markers(name: str) -> tuple[str, str]:
     return f"<!-- {name}:begin -->", f"<!-- {name}:end -->"
 
 
+def pages(root: str | Path) -> list[Path]:
+    """The pages of a source checkout that may hold generated blocks: README.md and the
+    documentation site's Markdown pages (docs/, docs/guide/; not the reproduction's own report,
+    which afford reproduce writes whole)."""
+    root = Path(root)
+    docs = root / "docs"
+    return [root / "README.md", *sorted(docs.glob("*.md")), *sorted((docs / "guide").glob("*.md"))]
+
+
+def home(root: str | Path, name: str) -> Path:
+    """The one page of the checkout that holds block ``name``.
+
+    Raises
+    ------
+    ValueError
+        When no page holds it, or more than one does.
+    """
+    begin, end = markers(name)
+    found = [p for p in pages(root) if p.exists() and begin in (text := p.read_text()) and end in text]
+    if len(found) != 1:
+        where = ", ".join(str(p) for p in found) or "no page"
+        raise ValueError(f"block {name!r} ({begin} ... {end}) must be on exactly one page of {root}: found {where}")
+    return found[0]
+
+
+def write_block(readme: str | Path, name: str, body: str) -> Path:
+    """Writes ``body`` into block ``name`` wherever in the checkout of ``readme`` it lives."""
+    return replace_block(home(Path(readme).parent, name), *markers(name), body)
+
+
 def stale(readme: str | Path = "README.md") -> list[str]:
-    """The blocks of the README (in a source checkout: its folder holds bench/ and python/) that
-    differ from what their results generate."""
-    path = Path(readme)
-    return [name for name, make in BLOCKS.items() if block(path, *markers(name)) != make(path.parent)]
+    """The blocks of the README and the documentation (in a source checkout: the README's folder
+    holds bench/, docs/ and python/) that differ from what their results generate."""
+    root = Path(readme).parent
+    return [name for name, make in BLOCKS.items() if block(home(root, name), *markers(name)) != make(root)]
 
 
 def regenerate(readme: str | Path = "README.md", pictures: bool = True) -> list[str]:
     """Rewrites every block from its results, and draws the pictures; returns the names of the
     blocks that changed."""
-    path = Path(readme)
-    changed = stale(path)
+    changed = stale(readme)
     for name in changed:
-        replace_block(path, *markers(name), BLOCKS[name](path.parent))
+        write_block(readme, name, BLOCKS[name](Path(readme).parent))
     if pictures:
-        draw_pictures(path.parent)
+        draw_pictures(Path(readme).parent)
     return changed
+
+#: The pipeline the README's picture draws: each stage, what it makes, and the modules it lives in
+#: (a test checks that each is there).
+PIPELINE: tuple[tuple[str, str, tuple[str, ...]], ...] = (
+    ("world", "ODE, Kurt3D, objects from XML", ("afford.worlds", "cpp/src/world.cpp", "cpp/src/robot.cpp")),
+    ("scan", "720 x 720 ranges by ray casting", ("afford._core.scan", "cpp/src/scanner.cpp")),
+    ("features", "35,100 per scan, 30 x 30 grids", ("afford._core.extract_features", "cpp/src/features.cpp")),
+    ("trials", "scan, then try all seven behaviours", ("afford.exploration.trial", "afford.exploration.runner")),
+    ("store", "Zarr, digests, crash-safe", ("afford.exploration.repository",)),
+    ("ReliefF + SVM", "relevant features, tau, C, kernel", ("afford.learning.relieff", "afford.learning.search")),
+    ("model", "JSON + npz, no pickle", ("afford.learning.model",)),
+    ("navigation", "afforded behaviours, the patrol", ("afford.execution.navigator", "afford.execution.policies")),
+)
+
+
+def draw_pipeline(path: str | Path) -> Path:
+    """The pipeline (PIPELINE) as a picture: one box per stage, in two rows of four, with the
+    modules each lives in."""
+    from matplotlib.patches import FancyArrowPatch, FancyBboxPatch
+
+    from afford.figures import save_figure, subplots
+
+    fig, ax = subplots(figsize=(12.0, 4.6), dpi=110)
+    ax.set_xlim(0, 4)
+    ax.set_ylim(0, 2)
+    ax.axis("off")
+    w, h = 0.86, 0.74  # box size in axis units (a column is 1 wide, a row 1 high)
+    centres = [(i + 0.5, 1.5) for i in range(4)] + [(3.5 - i, 0.5) for i in range(4)]  # a U: left to right, back
+    for (stage, what, homes), (x, y) in zip(PIPELINE, centres, strict=True):
+        ax.add_patch(FancyBboxPatch((x - w / 2, y - h / 2), w, h, boxstyle="round,pad=0.02",
+                                    facecolor="#e8f0fb", edgecolor="#2b5d9b", linewidth=1.4))
+        ax.text(x, y + 0.22, stage, ha="center", va="center", fontsize=13, weight="bold", color="#1b3a61")
+        ax.text(x, y + 0.05, what, ha="center", va="center", fontsize=8.5)
+        ax.text(x, y - 0.18, "\n".join(homes), ha="center", va="center", fontsize=7.5, family="monospace",
+                color="#444444")
+    for (x0, y0), (x1, y1) in zip(centres, centres[1:], strict=False):
+        if y0 == y1:  # along a row
+            step = 1 if x1 > x0 else -1
+            a, b = (x0 + step * w / 2, y0), (x1 - step * w / 2, y1)
+        else:  # down the right-hand side
+            a, b = (x0, y0 - h / 2), (x1, y1 + h / 2)
+        ax.add_patch(FancyArrowPatch(a, b, arrowstyle="-|>", mutation_scale=16, color="#2b5d9b", linewidth=1.4))
+    fig.tight_layout()
+    return save_figure(fig, path)

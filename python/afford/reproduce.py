@@ -306,8 +306,11 @@ def report_markdown(folder: str | Path, r: dict[str, Any]) -> str:
               evaluation_table(ev), ""] + [f"![cluttered_room({s})](evaluation/room-{s}.png)" for s in ev["seeds"]]
         L += [""]
     if r.get("views"):
-        L += ["In 3-D (offline, any browser): [the navigation run under a time slider](" + r["views"]["navigation"] +
-              ") and [the first exploration trial's seven behaviours](" + r["views"]["trial"] + ").", ""]
+        # Named, not linked: the views (5-11 MB each) stay in the run's folder, and a copy of the
+        # report (such as docs/reproduction/) is not left with links to files it does not hold.
+        L += ["In 3-D (offline, any browser), in the run's folder: `" + r["views"]["navigation"] +
+              "` (the navigation run under a time slider) and `" + r["views"]["trial"] +
+              "` (the first exploration trial's seven behaviours).", ""]
 
     ap = r["apertures"]
     cm = centimetres

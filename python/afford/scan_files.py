@@ -11,7 +11,8 @@ beta -82.8 to +82.8 deg, 8 m. No return is +inf.
 Readers:
 
 * :func:`from_array`: a (rows, cols) array of metres; NaN, +-inf, 0 and negative values are no
-  return (a range a little beyond ``max_range``, as range noise can give, is still a return).
+  return (a range a little beyond ``max_range``, as range noise can give, is still a return; one
+  more than MAX_RANGE_SLACK beyond it is no reading of this scanner, and the image is refused).
 * :func:`read_png_mm`: a 16-bit greyscale PNG of millimetres, 0 = no return.
 * :func:`read_pcd`: an organised PCD file (``WIDTH`` = cols, ``HEIGHT`` = rows, fields x y z in
   metres in the scanner frame, ``DATA ascii`` or ``binary``): ranges are the points' distances,
@@ -36,6 +37,12 @@ from afford._core import FeatureLayout, ScannerConfig, extract_features_batch
 #: sees the ground alone in 44% of its beams (more with anything around), so an image below this is
 #: not of this scanner's geometry, or is broken (all NaN, all zeros).
 MIN_RETURN_SHARE = 0.10
+#: How far beyond the scanner's max_range (as a share of it) a finite range may lie: range noise
+#: (Kurt3D's sigma is 0.25 cm) reaches a little beyond it, millimetres read as metres or a
+#: corrupted file much further.
+MAX_RANGE_SLACK = 0.10
+#: The largest range image read from a file, per side (beams): Kurt3D's is 720 x 720.
+MAX_SIDE = 4096
 
 
 @dataclass
@@ -96,6 +103,13 @@ def from_array(ranges: Any, config: ScannerConfig | None = None) -> ScanArray:
     r = a.astype(np.float64)
     with np.errstate(invalid="ignore"):
         none = ~np.isfinite(r) | (r <= 0)
+    limit = c.max_range * (1 + MAX_RANGE_SLACK)
+    far = ~none & (r > limit)
+    if far.any():
+        i, j = np.argwhere(far)[0]
+        raise ValueError(f"{int(far.sum()):,} ranges lie beyond {limit:g} m, the scanner's max_range {c.max_range:g} m "
+                         f"and {MAX_RANGE_SLACK:.0%}; the first at row {i}, column {j}: {r[i, j]:.6g} m. Expected "
+                         "metres (no return as inf, NaN or 0), as this scanner reads them")
     out = np.where(none, np.inf, r).astype(np.float32)
     return ScanArray(out, c)
 
@@ -197,8 +211,20 @@ def read_pcd(path: str | Path, config: ScannerConfig | None = None, tolerance_de
         if (t.upper(), size) not in kinds or count < 1:
             raise ValueError(f"{path}: field {f!r} has TYPE {t} SIZE {size} COUNT {count}; expected TYPE F (SIZE 4 "
                              f"or 8), U or I (SIZE 1, 2 or 4) and COUNT >= 1")
-    if width < 1 or height < 1 or width * height > 4096 * 4096:
-        raise ValueError(f"{path}: WIDTH {width} x HEIGHT {height}; expected 1 .. 4096 each")
+    if width < 1 or height < 1 or width > MAX_SIDE or height > MAX_SIDE:
+        raise ValueError(f"{path}: WIDTH {width} x HEIGHT {height}; expected 1 .. {MAX_SIDE} each")
+    for f, count in zip(fields, counts, strict=True):
+        if f in ("x", "y", "z") and count != 1:
+            raise ValueError(f"{path}: field {f!r} has COUNT {count}; expected COUNT 1 for x, y and z (one "
+                             "coordinate per point)")
+    if "POINTS" in header:
+        try:
+            points_n = int(header["POINTS"][0])
+        except (ValueError, IndexError) as e:
+            raise ValueError(f"{path}: POINTS {' '.join(header['POINTS'])!r} is not a count of points") from e
+        if points_n != width * height:
+            raise ValueError(f"{path}: POINTS {points_n} but WIDTH x HEIGHT is {width} x {height} = "
+                             f"{width * height}; an organised cloud has one point per beam")
     dtype = np.dtype([(f, kinds[(t.upper(), s)], (c,)) if c > 1 else (f, kinds[(t.upper(), s)])
                       for f, s, t, c in zip(fields, sizes, types, counts, strict=True)])
     n = width * height
@@ -257,6 +283,31 @@ def write_pcd(path: str | Path, scan: ScanArray) -> Path:
     return out
 
 
+def _read_npy(path: Path) -> npt.NDArray[Any]:
+    """A .npy range image, its header checked before any data is read: a 2-D real array of at most
+    MAX_SIDE x MAX_SIDE whose data the file holds in full."""
+    if not path.is_file():
+        raise FileNotFoundError(f"no range image file {path}")
+    fmt = np.lib.format
+    with open(path, "rb") as f:
+        try:
+            version = fmt.read_magic(f)
+            header = fmt.read_array_header_1_0 if version == (1, 0) else fmt.read_array_header_2_0
+            shape, fortran, dtype = header(f)
+        except (ValueError, OSError, EOFError) as e:  # empty, truncated or foreign: numpy says which
+            raise ValueError(f"{path}: not a .npy array ({e})") from e
+        data_at = f.tell()
+    if len(shape) != 2 or dtype.kind not in "fiu" or dtype.hasobject or not all(1 <= n <= MAX_SIDE for n in shape):
+        raise ValueError(f"{path}: a .npy of shape {shape} and dtype {dtype}; expected a 2-D array of real metres, "
+                         f"at most {MAX_SIDE} x {MAX_SIDE}")
+    need = data_at + int(np.prod(shape)) * dtype.itemsize
+    size = path.stat().st_size
+    if size < need:
+        raise ValueError(f"{path}: its header promises {shape[0]} x {shape[1]} {dtype} values ({need:,} bytes in "
+                         f"all) but the file holds {size:,} bytes")
+    return np.asarray(np.load(path, allow_pickle=False))
+
+
 def read_scan(path: str | Path, config: ScannerConfig | None = None) -> ScanArray:
     """A range image from a .npy (metres), .png (16-bit millimetres) or .pcd (organised) file.
 
@@ -268,9 +319,7 @@ def read_scan(path: str | Path, config: ScannerConfig | None = None) -> ScanArra
     path = Path(path)
     suffix = path.suffix.lower()
     if suffix == ".npy":
-        if not path.is_file():
-            raise FileNotFoundError(f"no range image file {path}")
-        return from_array(np.load(path, allow_pickle=False), config)
+        return from_array(_read_npy(path), config)
     if suffix == ".png":
         return read_png_mm(path, config)
     if suffix == ".pcd":

@@ -152,11 +152,11 @@ def test_non_utf8_names_empty_values_and_seeds_out_of_range_are_refused_in_one_l
     assert not (tmp_path / "e.zarr").exists() and not (tmp_path / "n").exists()
 
 
-def test_the_readme_states_the_bounds_the_command_line_checks() -> None:
+def test_the_command_line_page_states_the_bounds_the_command_line_checks() -> None:
     from afford import cli
     from afford.exploration.runner import MAX_WORKERS_PER_CORE
 
-    text = " ".join((Path(__file__).resolve().parents[2] / "README.md").read_text().split())
+    text = " ".join((Path(__file__).resolve().parents[2] / "docs" / "guide" / "cli.md").read_text().split())
     assert f"`--jobs` take 1 to {MAX_WORKERS_PER_CORE} per core" in text
     assert cli.MAX_SEED == 2**63 - 1 and "`--seed` 0 to 2^63 − 1" in text
     assert f"`--steps` 1 to {cli.MAX_STEPS:,}" in text

@@ -348,8 +348,8 @@ def test_after_a_stall_the_robot_backs_off_before_perceiving_again() -> None:
 
 
 def test_the_documented_defaults_are_the_code_defaults() -> None:
-    """The CLI's help and the README name the policy's probability threshold and the back-off
-    distance; both are the constants the code uses."""
+    """The CLI's help and the execution page of the user guide name the policy's probability
+    threshold and the back-off distance; both are the constants the code uses."""
     from afford.cli import build_parser
     from afford.execution.navigator import BACK_OFF_M
     from afford.execution.policies import MIN_PROBABILITY
@@ -357,10 +357,10 @@ def test_the_documented_defaults_are_the_code_defaults() -> None:
     helps = {a.dest: a.help for a in build_parser()._subparsers._group_actions[0].choices["navigate"]._actions}
     assert f"default {MIN_PROBABILITY:g};" in helps["min_probability"]
     assert f"default {BACK_OFF_M:g};" in helps["back_off"]
-    readme = (Path(__file__).parents[2] / "README.md").read_text()
+    readme = (Path(__file__).parents[2] / "docs" / "guide" / "execution.md").read_text()
     assert f"`min_probability` ({MIN_PROBABILITY:g};" in readme
     assert f"backs straight off {BACK_OFF_M * 100:.0f} cm" in readme
-    # The evaluation's patrol, the rule's reach and the stayed-put distance, as the README names them.
+    # The evaluation's patrol, the rule's reach and the stayed-put distance, as the page names them.
     from afford import STAYED_PUT
     from afford.execution.evaluation import EVALUATION_SEEDS, PATROL_MARGIN_M, TUNING_SEEDS
     from afford.execution.navigator import PUSHED_M

@@ -11,6 +11,7 @@ from pathlib import Path
 import pytest
 
 import afford
+from afford import docs
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -112,7 +113,7 @@ def test_the_readme_learning_scaling_table_is_generated_from_the_committed_bench
     from afford.bench.table import block
 
     results = json.loads((ROOT / "bench" / "results" / "learn.json").read_text())
-    assert block(ROOT / "README.md", learn.BEGIN, learn.END) == learn.markdown(results)
+    assert block(docs.home(ROOT, "bench-learn"), learn.BEGIN, learn.END) == learn.markdown(results)
     by_size = {s["n_train"]: s for s in results["sizes"]}
     assert set(by_size) == {2000, 4000, 8000} and all(s["n_test"] == 2000 for s in results["sizes"])
     big = by_size[8000]
@@ -136,7 +137,8 @@ def test_the_readme_references_table_is_generated_from_the_committed_references(
 
     refs = json.loads((ROOT / "bench" / "results" / "learn-references.json").read_text())
     timed = json.loads((ROOT / "bench" / "results" / "learn.json").read_text())
-    assert block(ROOT / "README.md", learn.REFERENCES_BEGIN, learn.REFERENCES_END) == learn.references_markdown(refs)
+    assert (block(docs.home(ROOT, "bench-learn-references"), learn.REFERENCES_BEGIN, learn.REFERENCES_END)
+            == learn.references_markdown(refs))
     for key in ("store_command", "split_seed", "n_test"):
         assert refs[key] == timed[key], key
     assert [s["n_train"] for s in refs["sizes"]] == [s["n_train"] for s in timed["sizes"]]
@@ -166,7 +168,7 @@ def test_the_readme_prose_states_no_measured_figure() -> None:
     allowed = {pct(thesis.ACCURACY), pct(thesis.MAX_SHARE), *map(pct, thesis.ECONOMY.values()),
                *map(pct, thesis.TABLE_6_3.values()), *map(pct, BORDERLINE_BANDS),
                pct(afford.World(afford.WorldSpec(robot=afford.RobotStart())).robot.success_fraction)}
-    for path in [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]:
+    for path in [*docs.pages(ROOT), ROOT / "docs" / "index.md"]:
         text = re.sub(r"<!-- ([\w-]+):begin -->.*?<!-- \1:end -->", "", path.read_text(), flags=re.S)
         text = re.sub(r"```.*?```", "", text, flags=re.S)
         prose = "\n".join(line for line in text.splitlines() if not line.startswith("|"))
@@ -177,13 +179,13 @@ def test_the_readme_prose_states_no_measured_figure() -> None:
         assert not timings, f"{path.name}: typed timings {timings}"
 
 
-def test_every_generated_readme_block_matches_its_results() -> None:
-    """afford docs --check: the README's learning, perceptual-economy and scaling tables are what
-    the shipped model's metadata and bench/results/learn.json generate."""
-    from afford import docs
+def test_every_generated_block_matches_its_results() -> None:
+    """afford docs --check: every generated block of the README and the user guide (the learning,
+    perceptual-economy, scaling and headline tables, ...) is what its results generate, and each
+    lives on one page, once."""
 
     assert docs.stale(ROOT / "README.md") == []
-    text = (ROOT / "README.md").read_text()
+    text = "".join(p.read_text() for p in docs.pages(ROOT))
     for name in docs.BLOCKS:
         begin, end = docs.markers(name)
-        assert text.count(begin) == 1 and text.count(end) == 1, name
+        assert text.count(begin) == 1 and text.count(end) == 1, name  # on one page, once

@@ -66,7 +66,7 @@ def test_the_report_stands_results_beside_the_thesis(reproduction: Path) -> None
     page = (reproduction / "report.html").read_text()
     assert page.count("data:image/png;base64,") == len(figures) and "missing figure" not in page
     assert "<table>" in page and "<h2>Body scaling (beyond the thesis)</h2>" in page
-    assert "[the navigation run under a time slider](views/navigation.html)" in md
+    assert "`views/navigation.html` (the navigation run under a time slider)" in md
 
 
 def test_the_demo_runs_the_quick_pipeline_and_summarises_it(reproduction: Path, capsys) -> None:  # type: ignore[no-untyped-def]

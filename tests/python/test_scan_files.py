@@ -87,3 +87,57 @@ def test_perceive_command_answers_like_the_model(image: afford.RangeImage, tmp_p
     answers = json.loads((tmp_path / "a.json").read_text())["afforded"]
     assert answers == AffordanceModel.load("complex").predict_image(image)
     assert "move-forward" in capsys.readouterr().out
+
+
+def test_ranges_no_scanner_reads_are_refused_not_judged(tmp_path: Path, capsys) -> None:  # type: ignore[no-untyped-def]
+    """1e30 m everywhere used to reach the model as ranges and be judged afforded everywhere. A
+    range up to 10% past max_range (noise) is a return; one further is no reading of this scanner."""
+    from afford.scan_files import MAX_RANGE_SLACK
+
+    a = np.full((720, 720), 2.0)
+    a[5, 7] = 8.0 * (1 + MAX_RANGE_SLACK) - 1e-6  # just inside the slack: kept
+    assert from_array(a).ranges[5, 7] == pytest.approx(8.8, abs=1e-5)
+    a[5, 7] = 8.0 * (1 + MAX_RANGE_SLACK) + 1e-3
+    with pytest.raises(ValueError, match=r"1 ranges lie beyond 8.8 m.*row 5, column 7: 8.801 m"):
+        from_array(a)
+    np.save(tmp_path / "huge.npy", np.full((720, 720), 1e30))
+    assert main(["perceive", "complex", str(tmp_path / "huge.npy")]) == 2
+    err = capsys.readouterr().err
+    assert "518,400 ranges lie beyond 8.8 m" in err and len(err.strip().splitlines()) == 1
+
+
+def test_npy_headers_are_checked_before_any_data_is_read(tmp_path: Path) -> None:
+    """An empty .npy used to raise EOFError, and one whose header claims 1e5 x 1e5 tried to
+    allocate 75 GB; each is now named before anything is read."""
+    empty = tmp_path / "empty.npy"
+    empty.write_bytes(b"")
+    with pytest.raises(ValueError, match="empty.npy: not a .npy array"):
+        read_scan(empty)
+    big = tmp_path / "big.npy"
+    with open(big, "wb") as f:
+        np.lib.format.write_array_header_1_0(f, {"descr": "<f8", "fortran_order": False, "shape": (100000, 100000)})
+    with pytest.raises(ValueError, match=r"shape \(100000, 100000\).*at most 4096 x 4096"):
+        read_scan(big)
+    short = tmp_path / "short.npy"
+    np.save(short, np.ones((720, 720)))
+    short.write_bytes(short.read_bytes()[:-8])  # one value torn off
+    with pytest.raises(ValueError, match=r"short.npy: its header promises 720 x 720 float64 values \(4,147,328 bytes"):
+        read_scan(short)
+    text = tmp_path / "strings.npy"
+    np.save(text, np.array([["a", "b"], ["c", "d"]]))
+    with pytest.raises(ValueError, match="expected a 2-D array of real metres"):
+        read_scan(text)
+
+
+def test_pcd_counts_and_points_must_match_an_organised_cloud(image: afford.RangeImage, tmp_path: Path) -> None:
+    path = write_scan(tmp_path / "scan.pcd", from_range_image(image))
+    head, body = path.read_bytes().split(b"DATA binary\n")
+    two = tmp_path / "count.pcd"
+    two.write_bytes(head.replace(b"COUNT 1 1 1", b"COUNT 1 2 1") + b"DATA binary\n" + body)
+    with pytest.raises(ValueError, match="field 'y' has COUNT 2; expected COUNT 1 for x, y and z"):
+        read_pcd(two)
+    fewer = tmp_path / "points.pcd"
+    fewer.write_bytes(head.replace(b"POINTS 518400", b"POINTS 1000") + b"DATA binary\n" + body)
+    with pytest.raises(ValueError, match="POINTS 1000 but WIDTH x HEIGHT is 720 x 720 = 518400"):
+        read_pcd(fewer)
+    assert read_pcd(path).ranges.shape == (720, 720)  # the untouched file still reads

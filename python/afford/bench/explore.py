@@ -39,7 +39,7 @@ def run(trials: int = 64, workers: int | None = None, agreement: int = 0, seed: 
         "ms_per_trial_in_a_worker": per_stage, "ms_per_trial_total": float(sum(per_stage.values())),
         "simulated_step_fraction": float(np.mean([r.simulated_steps.sum() for r in results])
                                          / sum(b.steps for b in table_5_1())),
-        "goal_trials_per_s": 40.0,  # issue 13: 10,000 trials in about 4 minutes
+        "goal_trials_per_s": 40.0,  # the goal: 10,000 trials in about 4 minutes
     }
     if agreement > 0:
         fast, _ = _collect(config, agreement, seed + 1, workers, progress)
@@ -55,7 +55,7 @@ def run(trials: int = 64, workers: int | None = None, agreement: int = 0, seed: 
             "full_vs_full_other_solver_seed": float(np.mean(s_other == s_full)),
             "shortcuts_vs_full_per_behaviour": {n: float(np.mean(s_fast[:, k] == s_full[:, k]))
                                                 for k, n in enumerate(names)},
-            "goal": 0.99,  # issue 13
+            "goal": 0.99,  # the shortcuts agree with the full simulation as often as a reseeded solver
         }
     return out
 

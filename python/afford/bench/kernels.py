@@ -123,7 +123,7 @@ def markdown(r: dict[str, Any]) -> str:
     lines += ["", f"*{N_TRAIN:,} training and {N_TEST:,} held-out trials of each 3,000-trial store "
               f"({commands}), both kernels learned in one run "
               f"of `afford bench kernels` on {r['machine']['cores']} cores ({r['machine']['cpu']}). {notes}. "
-              f"Goals (issue 26): every behaviour >= {g['every_accuracy']:.0%} and mean >= {g['mean_accuracy']:.0%}, "
+              f"Goals: every behaviour >= {g['every_accuracy']:.0%} and mean >= {g['mean_accuracy']:.0%}, "
               f"<= {g['time_ratio']:g}x, <= {g['decide_ms']:g} ms. Winner on held-out accuracy, and so "
               f"`afford learn`'s default: **{r['winner']}**.*"]
     return "\n".join(lines)

@@ -2,8 +2,8 @@
 complex store, every size tested on the same 2,000 held-out trials, with the seconds and peak
 memory of each stage; and, side by side at the smaller sizes, the unscaled computation.
 
-Beside each size's linear models, two references on the same trials (issue 13: how much of an
-accuracy goal is in reach at all): a non-linear learner (gradient-boosted trees) on each
+Beside each size's linear models, two references on the same trials (how much of an accuracy
+goal is in reach at all): a non-linear learner (gradient-boosted trees) on each
 behaviour's relevant features, and the same learner on the exact geometry of every trial's scene
 (afford.learning.diagnostics.scene_descriptors), which is what perfect perception would give it.
 
@@ -169,7 +169,7 @@ def markdown(r: dict[str, Any]) -> str:
               f"`afford learn` on the {r['store_trials']:,} trials of `{r['store_command']}`, every size "
               f"tested on the same {r['n_test']:,}; goals: {g['n_train']:,} training trials in {g['seconds']:.0f} s "
               f"and {g['peak_rss_mb'] / 1024:.0f} GB, within {g['accuracy_points']} points of the unscaled "
-              "computation. Results: [`bench/results/learn.json`](bench/results/learn.json).*"]
+              "computation. Results: `bench/results/learn.json`.*"]
     return "\n".join(lines)
 
 
@@ -206,5 +206,5 @@ def references_markdown(r: dict[str, Any]) -> str:
               "HistGradientBoostingClassifier) on the SVM's relevant features, and on the exact geometry of each "
               "trial's scene, every shape's kind, size, pose and mass (`afford.learning.diagnostics.scene_descriptors`"
               "): perfect perception, as a list of shapes in which the learner must find the spatial relations "
-              "itself. Results: [`bench/results/learn-references.json`](bench/results/learn-references.json).*"]
+              "itself. Results: `bench/results/learn-references.json`.*"]
     return "\n".join(lines)

@@ -177,11 +177,10 @@ def _scanner(base: ScannerConfig | None, seed: int) -> ScannerConfig:
     return cfg
 
 
-#: The calibrated probability of success from which AffordancePolicy acts on a behaviour. Chosen
-#: on navigation seeds 5-9 of the cluttered room (with the navigator backing off after a stall):
-#: failed afforded behaviours per 150 steps went from 6-31 at the SVM's sign to 4-14 at 0.8 and
-#: 1-5 at 0.9, while the progress along the room stayed 6.4-6.7 m; afford navigate's results on
-#: seeds 0-4 are the held-out check.
+#: The calibrated probability of success from which AffordancePolicy acts on a behaviour with
+#: rule="gate". Chosen on navigation seeds 5-9 of the cluttered room (with the navigator backing
+#: off after a stall), where it failed far fewer afforded behaviours than the SVM's sign or 0.8
+#: with the same progress; afford navigate's results on seeds 0-4 are the held-out check.
 MIN_PROBABILITY = 0.9
 
 

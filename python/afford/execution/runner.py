@@ -185,7 +185,7 @@ def write_replay(path: Path, world: Any, runs: Sequence[NavigationRun]) -> Path:
     return path
 
 
-#: The goals a navigation over several seeds is held to (issue 13): never stuck, at most this share
+#: The goals a navigation over several seeds is held to: never stuck, at most this share
 #: of its steps a failed afforded behaviour, and more progress than the baseline on every seed.
 MAX_STALL_SHARE = 0.10
 

@@ -19,6 +19,7 @@ from sklearn.utils.multiclass import check_classification_targets
 from sklearn.utils.validation import check_is_fitted, validate_data
 
 from afford import thesis
+from afford.learning.relieff import check_n_neighbors, relieff_folds
 
 #: The largest share of the features a behaviour's model keeps: the thesis's (thesis.MAX_SHARE).
 #: The tau grid stops there, which also bounds the cost of the fits that choose tau.
@@ -39,12 +40,6 @@ def check_svm(C: Any, penalty: Any) -> None:
         raise ValueError(f"penalty must be one of {PENALTIES}, got {penalty!r}")
     if not (isinstance(C, (int, float, np.floating)) and np.isfinite(C) and C > 0):
         raise ValueError(f"C must be a positive finite number, got {C!r}")
-
-
-def check_n_neighbors(k: Any) -> None:
-    """Raises ValueError unless ReliefF's k is a positive int."""
-    if not isinstance(k, (int, np.integer)) or k < 1:
-        raise ValueError(f"n_neighbors must be a positive int, got {k!r}")
 
 
 def linear_svm(C: float = 1.0, penalty: str = "l2", tol: float = 1e-4, seed: int = 0) -> Any:
@@ -201,7 +196,7 @@ class AffordanceClassifier(ClassifierMixin, BaseEstimator):  # type: ignore[misc
         Seeds ReliefF's sampling, the calibration folds and the SVM.
     kernel : {"linear", "rbf"}, default "linear"
         The SVM's kernel: the thesis's linear SVM (``penalty`` applies), or a Gaussian kernel
-        exp(-gamma |z - z'|^2) on the standardised kept features (hinge loss, L2).
+        ``exp(-gamma * |z - z'|**2)`` on the standardised kept features (hinge loss, L2).
     gamma_scale : float, default 1.0
         With the RBF kernel, gamma in units of 1 / (kept features): 1 is scikit-learn's "scale".
 
@@ -257,7 +252,6 @@ class AffordanceClassifier(ClassifierMixin, BaseEstimator):  # type: ignore[misc
         from sklearn.model_selection import StratifiedKFold
         from sklearn.utils.multiclass import type_of_target
 
-        from afford.learning.relieff import relieff_folds
 
         X, y = validate_data(self, X, y, dtype=[np.float64, np.float32], ensure_min_samples=2)
         check_classification_targets(y)
@@ -330,7 +324,7 @@ class AffordanceClassifier(ClassifierMixin, BaseEstimator):  # type: ignore[misc
         return np.asarray(self.classes_[positive.astype(int)])
 
     def predict_proba(self, X: Any) -> npt.NDArray[np.float64]:
-        """Calibrated probabilities of the two classes (columns in classes_ order)."""
+        """Calibrated probabilities of the two classes (columns in ``classes_`` order)."""
         p = sigmoid_probability(self.decision_function(X), *self.calibration_)
         return np.column_stack([1.0 - p, p])
 

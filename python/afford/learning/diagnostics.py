@@ -1,4 +1,4 @@
-"""Why a behaviour's held-out accuracy is what it is (issue 13): how many outcomes lie near the
+"""Why a behaviour's held-out accuracy is what it is: how many outcomes lie near the
 success threshold, how repeatable the outcomes are under tiny perturbations (the noise ceiling),
 where the errors fall (touched nothing / blocked / pushed through; near the threshold or not), how
 accuracy grows with experience (the learning curve), and whether the calibrated probabilities mean

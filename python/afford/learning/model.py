@@ -65,9 +65,10 @@ class BehaviourModel:
     corrections: npt.NDArray[np.float64] | None = None
     correction_weights: npt.NDArray[np.float64] | None = None
     # How near (RMS difference per standardised feature) a scene must be to a remembered one for
-    # its correction to count fully: a re-scan of the same place (other noise) differs by 0.41-0.47,
-    # the same place turned 10 degrees by 0.66-1.19 (the shipped move-forward model, 386 features,
-    # 10 poses in the cluttered room). At 0.45 a re-scan keeps 58% or more of the correction.
+    # its correction to count fully: chosen between what a re-scan of the same place (other
+    # noise) and the same place turned 10 degrees differ by, measured on the move-forward model
+    # in the cluttered room, so that a re-scan keeps most of the correction and a turned scene
+    # little of it.
     correction_radius: float = 0.45
     # The behaviour whose model this is the mirror image of (Mirror.model), if it is one: the file
     # then stores it as that reference, not as arrays of its own.

@@ -26,6 +26,12 @@ from sklearn.utils.validation import check_is_fitted, validate_data
 from afford._core import ReliefFProgress, relieff_weights, relieff_weights_subsets
 
 
+def check_n_neighbors(k: Any) -> None:
+    """Raises ValueError unless ReliefF's k is a positive int."""
+    if not isinstance(k, (int, np.integer)) or k < 1:
+        raise ValueError(f"n_neighbors must be a positive int, got {k!r}")
+
+
 def _threads(n_jobs: int | None) -> int:
     jobs = n_jobs if n_jobs is not None else 1
     return (os.cpu_count() or 1) if jobs < 0 else max(1, int(jobs))
@@ -145,8 +151,6 @@ class ReliefF(SelectorMixin, BaseEstimator):  # type: ignore[misc]
         """
         X, y = validate_data(self, X, y, dtype=[np.float64, np.float32], ensure_min_samples=2)
         check_classification_targets(y)
-        from afford.learning.classifier import check_n_neighbors
-
         check_n_neighbors(self.n_neighbors)
         self.classes_, codes = np.unique(y, return_inverse=True)
         if len(self.classes_) < 2:

@@ -57,7 +57,7 @@ DEFAULT_KERNEL = "rbf"
 class RBFGrid:
     """The candidates of the RBF-kernel SVM: C, gamma and tau scored together on the search's folds.
 
-    The RBF kernel exp(-gamma |z - z'|^2) acts on the standardised relevant features z, so gamma
+    The RBF kernel ``exp(-gamma * |z - z'|**2)`` acts on the standardised relevant features z, so gamma
     is given in units of 1 / n_relevant (``gammas`` 1 is scikit-learn's gamma="scale" there). Its
     taus are the linear search's best tau and ``neighbours`` on each side of it in the tau grid:
     the linear SVMs score the whole grid cheaply first, and the kernel's fits, each of which costs
