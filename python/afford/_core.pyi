@@ -430,7 +430,7 @@ class Behaviour:
         ...
 class SuccessCriterion:
     """
-    Required displacement in the start frame (m, y left): longitudinal >= min_longitudinal and, if min_lateral != 0, lateral*sign(min_lateral) >= |min_lateral|.
+    Required displacement in the start frame (m, y left): longitudinal >= min_longitudinal and, if min_lateral != 0, lateral*sign(min_lateral) >= abs(min_lateral).
     """
     def __init__(self, min_longitudinal: typing.SupportsFloat | typing.SupportsIndex, min_lateral: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
@@ -493,7 +493,7 @@ class Outcome:
     @property
     def path(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 3]"]:
         """
-        Robot (x, y, yaw) in the world frame (m, rad): the start, then after each control step; shape (steps + 1, 3).
+        The robot's (x, y, yaw) in the world frame (m, rad) at the start, then after each control step; shape (steps + 1, 3).
         """
     @property
     def robot_poses(self) -> list[Pose]:

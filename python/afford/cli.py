@@ -423,10 +423,11 @@ def _experiment(args: argparse.Namespace) -> int:
         if not 2 <= args.size <= MAX_SYSTEMATIC_SIZE:
             raise ValueError(f"--size must be 2 .. {MAX_SYSTEMATIC_SIZE} (size^2 simulations per sweep), got "
                              f"{args.size}")
-        result = runner.systematic(args.source, args.out, size=args.size, progress=not args.quiet)
+        result = runner.systematic(args.source, args.out, size=args.size, progress=not args.quiet,
+                                   any_robot=args.any_robot)
         print(runner.format_systematic(result))
     elif args.name == "apertures":
-        result = runner.apertures(args.source, args.out, progress=not args.quiet)
+        result = runner.apertures(args.source, args.out, progress=not args.quiet, any_robot=args.any_robot)
         print(runner.format_apertures(result))
     else:
         from afford.experiments.generalisation import format_table
@@ -560,7 +561,9 @@ def _docs(args: argparse.Namespace) -> int:
         print(f"{args.readme}: every generated block matches its results")
         return 0
     changed = docs.regenerate(args.readme)
-    print(f"{args.readme}: regenerated {', '.join(changed) if changed else 'nothing (all blocks current)'}")
+    root = Path(args.readme).parent
+    where = [f"{name} ({docs.home(root, name).relative_to(root)})" for name in changed]
+    print(f"regenerated {', '.join(where) if where else 'nothing (all blocks current)'}; pictures drawn")
     return 0
 
 
@@ -739,6 +742,8 @@ def build_parser() -> argparse.ArgumentParser:
     exp.add_argument("--trials", type=int, default=1000, help="body-scaling: complex trials each robot explores")
     exp.add_argument("--workers", type=int, help="body-scaling: exploration worker processes (default: every core)")
     exp.add_argument("--quiet", action="store_true", help="no progress bar")
+    exp.add_argument("--any-robot", action="store_true",
+                     help="systematic, apertures: use a model learned with another robot or scanner than Kurt3D's")
     exp.add_argument("--json", metavar="PATH", help="also write the results as JSON")
     exp.set_defaults(func=_experiment)
 

@@ -236,7 +236,9 @@ def pages(root: str | Path) -> list[Path]:
 
 
 def home(root: str | Path, name: str) -> Path:
-    """The one page of the checkout that holds block ``name``.
+    """The one page of the checkout that holds block ``name`` (its markers each on a line of their
+    own; a page that only names them, as docs/index.md's include of the README's headline does,
+    does not hold it).
 
     Raises
     ------
@@ -244,7 +246,7 @@ def home(root: str | Path, name: str) -> Path:
         When no page holds it, or more than one does.
     """
     begin, end = markers(name)
-    found = [p for p in pages(root) if p.exists() and begin in (text := p.read_text()) and end in text]
+    found = [p for p in pages(root) if p.exists() and {begin, end} <= set(p.read_text().splitlines())]
     if len(found) != 1:
         where = ", ".join(str(p) for p in found) or "no page"
         raise ValueError(f"block {name!r} ({begin} ... {end}) must be on exactly one page of {root}: found {where}")

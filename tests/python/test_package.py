@@ -185,7 +185,7 @@ def test_every_generated_block_matches_its_results() -> None:
     lives on one page, once."""
 
     assert docs.stale(ROOT / "README.md") == []
-    text = "".join(p.read_text() for p in docs.pages(ROOT))
+    lines = [line for p in docs.pages(ROOT) for line in p.read_text().splitlines()]
     for name in docs.BLOCKS:
         begin, end = docs.markers(name)
-        assert text.count(begin) == 1 and text.count(end) == 1, name  # on one page, once
+        assert lines.count(begin) == 1 and lines.count(end) == 1, name  # on one page, once

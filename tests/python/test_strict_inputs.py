@@ -90,6 +90,9 @@ def test_malformed_model_files_are_named(tmp_path: Path, capsys) -> None:  # typ
         (_variant(tmp_path, "icpt", intercept), f"behaviour '{first}' needs intercept as a number"),
         (_variant(tmp_path, "v1str", lambda m: m.__setitem__("schema_version", "1")),
          "schema_version is the str '1'; this afford reads the integers 1, 2 and 3"),
+        # A robot of [1, 2] used to skip the robot check altogether.
+        (_variant(tmp_path, "robotlist", lambda m: m["info"].__setitem__("robot", [1, 2])),
+         "expected 'info.robot', an object of the robot's fields the model was learned with, got list"),
     ]
     deep = tmp_path / "deep"
     shutil.copytree(AffordanceModel.resolve("complex"), deep)
@@ -98,6 +101,20 @@ def test_malformed_model_files_are_named(tmp_path: Path, capsys) -> None:  # typ
     for folder, message in cases:
         assert main(["perceive", str(folder), str(tmp_path / "scan.npy")]) == 2
         assert message in _one_line(capsys, "perceive"), message
+
+
+def test_the_sweeps_refuse_a_model_of_another_robot(tmp_path: Path, capsys) -> None:  # type: ignore[no-untyped-def]
+    """experiment systematic and apertures simulate Kurt3D; a model learned for a 0.7x-wide robot
+    used to be swept with it without a word (navigate refused it)."""
+    def narrow(m: dict) -> None:
+        m["info"]["robot"]["wheel_track"] *= 0.7
+
+    folder = _variant(tmp_path, "narrow", narrow)
+    for name in ("systematic", "apertures"):
+        assert main(["experiment", name, str(folder), "--out", str(tmp_path / name), "--size", "2", "--quiet"]) == 2
+        line = _one_line(capsys, "experiment")
+        assert "learned with another robot or scanner" in line and "robot.wheel_track" in line, line
+        assert not (tmp_path / name / "results.json").exists()
 
 
 def test_pcd_headers_that_do_not_add_up_are_named(tmp_path: Path) -> None:

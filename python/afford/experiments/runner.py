@@ -57,9 +57,21 @@ def save_aperture_picture(path: str | Path, result: SweepResult, robot_width: fl
     return save_figure(fig, path)
 
 
-def systematic(model: str | Path, out: str | Path, size: int = 9, progress: bool = True) -> dict[str, Any]:
-    """Every sweep of section 6.4 for move-forward: a picture each and results.json."""
+def _learned_for(model: str | Path, robot: RobotDescription, any_robot: bool) -> AffordanceModel:
+    """The model, refused (unless ``any_robot``) when it was learned with another robot or scanner
+    than the one the sweeps simulate: its features and outcomes would mean other things."""
+    from afford._core import ScannerConfig
+
     learned = AffordanceModel.load(model)
+    learned.check_robot(robot, ScannerConfig(), allow=any_robot)
+    return learned
+
+
+def systematic(model: str | Path, out: str | Path, size: int = 9, progress: bool = True,
+               any_robot: bool = False) -> dict[str, Any]:
+    """Every sweep of section 6.4 for move-forward, simulated with Kurt3D: a picture each and
+    results.json. A model of another robot is refused unless ``any_robot``."""
+    learned = _learned_for(model, RobotDescription.kurt3d(), any_robot)
     folder = Path(out)
     folder.mkdir(parents=True, exist_ok=True)
     results: dict[str, Any] = {"model": str(model), "sweeps": {}}
@@ -73,11 +85,12 @@ def systematic(model: str | Path, out: str | Path, size: int = 9, progress: bool
     return results
 
 
-def apertures(model: str | Path, out: str | Path, robot: RobotDescription | None = None, progress: bool = True
-              ) -> dict[str, Any]:
-    """The gap sweep: predicted and true critical widths against the robot's width."""
-    learned = AffordanceModel.load(model)
+def apertures(model: str | Path, out: str | Path, robot: RobotDescription | None = None, progress: bool = True,
+              any_robot: bool = False) -> dict[str, Any]:
+    """The gap sweep: predicted and true critical widths against the robot's width (default
+    Kurt3D). A model learned with another robot is refused unless ``any_robot``."""
     robot = robot if robot is not None else RobotDescription.kurt3d()
+    learned = _learned_for(model, robot, any_robot)
     folder = Path(out)
     folder.mkdir(parents=True, exist_ok=True)
     r = run_sweep(learned, aperture_sweep(), robot=robot, progress=progress)

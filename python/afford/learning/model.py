@@ -360,6 +360,10 @@ class AffordanceModel(Perception):
         if not isinstance(meta.get("info", {}), dict):
             raise ValueError(f"{folder / 'model.json'}: expected 'info', an object of how the model was made, got "
                              f"{type(meta['info']).__name__}")
+        for part in ("robot", "scanner"):  # what the robot checks compare: an object, or absent
+            if part in meta.get("info", {}) and not isinstance(meta["info"][part], dict):
+                raise ValueError(f"{folder / 'model.json'}: expected 'info.{part}', an object of the {part}'s fields "
+                                 f"the model was learned with, got {type(meta['info'][part]).__name__}")
         layout = layout if layout is not None else FeatureLayout()
         if meta.get("layout") != layout_json(layout):
             raise ValueError(f"the model was learned on feature layout {meta.get('layout')}, not "
