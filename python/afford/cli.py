@@ -242,6 +242,11 @@ def _learn(args: argparse.Namespace) -> int:
     except ValueError as e:
         raise ValueError(f"--C must be comma-separated numbers, got {args.C!r}") from e
     penalties = tuple(p.strip() for p in args.penalties.split(",")) if args.penalties else DEFAULT_PENALTIES
+    from afford.learning.classifier import check_svm
+
+    for C in Cs:  # before the store is read: C = 1e308 would run liblinear without end
+        for penalty in penalties:
+            check_svm(C, penalty)
     from afford.learning.model import KERNELS
     from afford.learning.search import DEFAULT_KERNEL, RBFGrid
 
@@ -469,10 +474,14 @@ def _perceive(args: argparse.Namespace) -> int:
 
     model = AffordanceModel.load(args.model)
     scan = read_scan(args.scan)
-    mismatch = model.check_robot(None, scan.config, allow=args.any_robot) if model.info.get("scanner") else []
-    if mismatch:
-        print(f"note: the model was learned with another scanner ({', '.join(mismatch)} differ)")
-    afforded = {name: bool(v[0]) for name, v in model.predict(scan.features(model.layout)).items()}
+    try:
+        mismatch = model.check_robot(None, scan.config, allow=args.any_robot) if model.info.get("scanner") else []
+        if mismatch:
+            print(f"note: the model was learned with another scanner ({', '.join(mismatch)} differ)")
+        features = scan.features(model.layout)
+    except ValueError as e:  # the image's geometry, shape or returns: name the file they are of
+        raise ValueError(f"{args.scan}: {e}") from e
+    afforded = {name: bool(v[0]) for name, v in model.predict(features).items()}
     for name, ok in afforded.items():
         print(f"{name:20s} {'afforded' if ok else 'not afforded'}")
     _write_json(args.json, {"scan": args.scan, "model": args.model, "afforded": afforded})

@@ -73,6 +73,11 @@ class _BehaviourEnv(gym.Env[Observation, np.int64]):
     def _world_and_behaviour(self, action: np.int64 | int) -> tuple[World, Behaviour]:
         if self._world is None:
             raise RuntimeError("call reset() before step()")
+        # An integer, not a float (3.7 used to become 3), a string ("2") or a bool (True).
+        integral = isinstance(action, (int, np.integer)) and not isinstance(action, (bool, np.bool_))
+        if not (integral or (isinstance(action, np.ndarray) and action.shape == () and action.dtype.kind in "iu")):
+            raise ValueError(f"action must be an integer behaviour index in [0, {len(self.behaviours)}), got "
+                             f"{action!r} ({type(action).__name__})")
         if not self.action_space.contains(np.int64(action)):
             raise ValueError(f"action must be a behaviour index in [0, {len(self.behaviours)}), got {action}")
         return self._world, self.behaviours[int(action)]

@@ -319,7 +319,11 @@ def read_scan(path: str | Path, config: ScannerConfig | None = None) -> ScanArra
     path = Path(path)
     suffix = path.suffix.lower()
     if suffix == ".npy":
-        return from_array(_read_npy(path), config)
+        array = _read_npy(path)
+        try:
+            return from_array(array, config)
+        except ValueError as e:  # what is wrong with the values: say which file holds them
+            raise ValueError(f"{path}: {e}") from e
     if suffix == ".png":
         return read_png_mm(path, config)
     if suffix == ".pcd":

@@ -42,3 +42,16 @@ def test_navigation_env_rewards_progress_along_the_heading() -> None:
     assert total == pytest.approx(info["progress_m"]) and info["progress_m"] > 0.5
     with pytest.raises(ValueError, match="max_steps"):
         NavigationEnv(max_steps=0)
+
+
+def test_actions_must_be_integer_behaviour_indices() -> None:
+    """Action 3.7 used to be truncated to 3, and "2" and True accepted."""
+    env = AffordanceDecisionEnv()
+    env.reset(seed=0)
+    for bad in (3.7, "2", True, np.float64(1.0), 7, -1):
+        with pytest.raises(ValueError, match="behaviour index in \\[0, 7\\)"):
+            env.step(bad)  # type: ignore[arg-type]
+    _, reward, terminated, _, info = env.step(np.int64(3))
+    assert info["behaviour"] == "move-forward" and terminated and reward in (0.0, 1.0)
+    env.reset(seed=0)
+    assert env.step(np.array(3))[4]["behaviour"] == "move-forward"  # a 0-d integer array, as samplers give

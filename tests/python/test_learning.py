@@ -246,7 +246,9 @@ def test_learn_command_on_an_exploration_store(tmp_path: Path, capsys) -> None: 
     for flags, message in [(["--kernel", "poly"], "--kernel must be one of linear, rbf, got 'poly'"),
                            (["--kernel", "linear", "--gammas", "1"], "pass --kernel rbf with them"),
                            (["--kernel", "rbf", "--gammas", "x"], "are not comma-separated numbers"),
-                           (["--kernel", "rbf", "--kernel-C", "-1"], "positive finite numbers")]:
+                           (["--kernel", "rbf", "--kernel-C", "-1"], "C must be a number in [1e-06, 10000], got -1.0"),
+                           # C = 1e308 ran liblinear for over ten minutes; now it is refused before any work.
+                           (["--C", "1e308"], "C must be a number in [1e-06, 10000], got 1e+308")]:
         assert main(["learn", str(store), "--out", str(tmp_path / "m7"), *flags]) == 2, flags
         err = capsys.readouterr().err
         assert message in err and len(err.strip().splitlines()) == 1, err

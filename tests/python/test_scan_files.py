@@ -103,7 +103,13 @@ def test_ranges_no_scanner_reads_are_refused_not_judged(tmp_path: Path, capsys) 
     np.save(tmp_path / "huge.npy", np.full((720, 720), 1e30))
     assert main(["perceive", "complex", str(tmp_path / "huge.npy")]) == 2
     err = capsys.readouterr().err
-    assert "518,400 ranges lie beyond 8.8 m" in err and len(err.strip().splitlines()) == 1
+    assert f"{tmp_path / 'huge.npy'}: 518,400 ranges lie beyond 8.8 m" in err and len(err.strip().splitlines()) == 1
+    # A range image of another shape is named by its file too (the error used to name no file).
+    np.save(tmp_path / "small.npy", np.full((100, 100), 2.0))
+    assert main(["perceive", "complex", str(tmp_path / "small.npy")]) == 2
+    assert f"{tmp_path / 'small.npy'}: the model was learned with another robot or scanner" in capsys.readouterr().err
+    assert main(["perceive", "complex", str(tmp_path / "small.npy"), "--any-robot"]) == 2
+    assert f"{tmp_path / 'small.npy'}: the feature layout needs a 720 x 720 range image" in capsys.readouterr().err
 
 
 def test_npy_headers_are_checked_before_any_data_is_read(tmp_path: Path) -> None:

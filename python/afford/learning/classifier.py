@@ -34,12 +34,24 @@ SELECTION_TOL = 1e-3
 PENALTIES = ("l2", "l1")
 
 
+#: The SVMs' C, linear or kernel, lies in [MIN_C, MAX_C]: beyond it an SVM barely regularises and
+#: liblinear and libsvm iterate for as long as they take (C = 1e308 ran for over ten minutes); the
+#: searches' grids lie well inside (afford.learning.search.DEFAULT_CS, RBFGrid).
+MIN_C, MAX_C = 1e-6, 1e4
+
+
 def check_svm(C: Any, penalty: Any) -> None:
-    """Raises ValueError naming a penalty other than PENALTIES or a C that is not positive and finite."""
+    """Raises ValueError naming a penalty other than PENALTIES or a C outside [MIN_C, MAX_C]."""
     if penalty not in PENALTIES:
         raise ValueError(f"penalty must be one of {PENALTIES}, got {penalty!r}")
-    if not (isinstance(C, (int, float, np.floating)) and np.isfinite(C) and C > 0):
-        raise ValueError(f"C must be a positive finite number, got {C!r}")
+    check_C(C)
+
+
+def check_C(C: Any) -> None:
+    """Raises ValueError unless C is a number in [MIN_C, MAX_C]."""
+    if not (isinstance(C, (int, float, np.integer, np.floating)) and not isinstance(C, bool) and np.isfinite(C)
+            and MIN_C <= C <= MAX_C):
+        raise ValueError(f"C must be a number in [{MIN_C:g}, {MAX_C:g}], got {C!r}")
 
 
 def linear_svm(C: float = 1.0, penalty: str = "l2", tol: float = 1e-4, seed: int = 0) -> Any:

@@ -25,6 +25,7 @@ import numpy.typing as npt
 from afford.learning.classifier import (
     MAX_SHARE,
     SELECTION_TOL,
+    check_C,
     check_svm,
     default_taus,
     fit_rbf_svm,
@@ -73,9 +74,11 @@ class RBFGrid:
     def __post_init__(self) -> None:
         if not self.Cs or not self.gammas:
             raise ValueError("an RBF grid needs at least one C and one gamma")
-        for v, what in [(c, "C") for c in self.Cs] + [(g, "gamma") for g in self.gammas]:
-            if not (isinstance(v, (int, float)) and not isinstance(v, bool) and np.isfinite(v) and 0 < v <= 1e6):
-                raise ValueError(f"an RBF grid's {what} values must be positive finite numbers up to 1e6, got {v!r}")
+        for C in self.Cs:
+            check_C(C)
+        for g in self.gammas:
+            if not (isinstance(g, (int, float)) and not isinstance(g, bool) and np.isfinite(g) and 0 < g <= 1e6):
+                raise ValueError(f"an RBF grid's gamma values must be positive finite numbers up to 1e6, got {g!r}")
         if not isinstance(self.neighbours, int) or isinstance(self.neighbours, bool) or self.neighbours < 0:
             raise ValueError(f"neighbours must be a non-negative int, got {self.neighbours!r}")
 
