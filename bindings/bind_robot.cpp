@@ -127,6 +127,9 @@ void BindRobot(py::module_& m) {
           "The robot's (x, y, yaw) in the world frame (m, rad) at the start, then after each control step; shape "
           "(steps + 1, 3).")
       .def_readonly("touched", &Outcome::touched, "Objects touched, in first-touch order.")
+      .def_readonly("touching_at_end", &Outcome::touching_at_end,
+                    "Objects touched in the behaviour's last simulated control step (in contact as it ended), in "
+                    "first-touch order; empty when nothing was simulated.")
       .def_readonly("touched_moved", &Outcome::touched_moved,
                     "m each touched object's centre of mass moved from its first touch to the end, in touched order.")
       .def_readonly("blocking_contact", &Outcome::blocking_contact,

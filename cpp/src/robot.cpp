@@ -316,6 +316,7 @@ void Robot::restore_home() {
   recording_ = false;
   touched_slots_.clear();
   touched_from_.clear();
+  step_touched_.clear();
 }
 
 Robot::Snapshot Robot::snapshot() const {
@@ -418,6 +419,7 @@ void Robot::before_substep() {
 
 void Robot::note_touch(int slot) {
   if (!recording_) return;
+  if (std::find(step_touched_.begin(), step_touched_.end(), slot) == step_touched_.end()) step_touched_.push_back(slot);
   if (std::find(touched_slots_.begin(), touched_slots_.end(), slot) != touched_slots_.end()) return;
   touched_slots_.push_back(slot);
   touched_from_.push_back(world_.slot_position(slot));
@@ -494,6 +496,7 @@ Outcome Robot::run(const Behaviour& b, const Shortcuts& shortcuts, int first_ste
   set_wheel_speeds(b.v_left, b.v_right);
   touched_slots_.clear();
   touched_from_.clear();
+  step_touched_.clear();
   recording_ = true;
   // The most the robot can travel in one control step: its free-space top speed, with a margin.
   double reach_per_step = 0;
@@ -511,6 +514,7 @@ Outcome Robot::run(const Behaviour& b, const Shortcuts& shortcuts, int first_ste
   if (shortcuts.sleep_objects) world_.sleep_objects_at_rest();
   try {
     for (int k = first_step; k < b.steps; ++k) {
+      step_touched_.clear();
       world_.step(1);
       ++o.simulated_steps;
       record();
@@ -562,6 +566,8 @@ Outcome Robot::run(const Behaviour& b, const Shortcuts& shortcuts, int first_ste
     o.touched.push_back(world_.slot_name(touched_slots_[i]));
     o.touched_moved.push_back((world_.slot_position(touched_slots_[i]) - touched_from_[i]).norm());
     o.blocking_contact = o.blocking_contact || o.touched_moved.back() < kStayedPut;
+    if (std::find(step_touched_.begin(), step_touched_.end(), touched_slots_[i]) != step_touched_.end())
+      o.touching_at_end.push_back(o.touched.back());
   }
   // Only the objects that moved: more than 1 mm or 10 mrad from their first recorded pose (objects at
   // rest settle on the ground by less).
@@ -658,6 +664,7 @@ Outcome Robot::free_space_from_here(const Behaviour& b) {
   free.final_pose = Pose::from_rpy({end.x(), end.y(), start.position.z()}, 0, 0, end.z());
   free.touched.clear();
   free.touched_moved.clear();
+  free.touching_at_end.clear();
   free.blocking_contact = false;
   free.simulated_steps = 0;
   free.shortcut = "clear";

@@ -537,10 +537,16 @@ void World::set_velocity(const std::string& name, const Twist& twist) {
   if (!obj.body) throw std::invalid_argument("object '" + name + "' is fixed: it has no velocity to set");
   if (!twist.linear.allFinite() || !twist.angular.allFinite())
     throw std::invalid_argument("velocity must be finite (m/s, rad/s)");
-  if (twist.linear.norm() > physics_.max_linear_speed || twist.angular.norm() > physics_.max_angular_speed)
-    throw std::invalid_argument("velocity of object '" + name + "' must be at most " +
-                                fmt_m(physics_.max_linear_speed) + " m/s and " + fmt_m(physics_.max_angular_speed) +
-                                " rad/s (physics max_linear_speed, max_angular_speed), got " +
+  // Half the speeds at which a step calls the world unstable: an object set at the limit itself
+  // (300 rad/s) crossed it by rounding on the next step, and every reset() then failed.
+  constexpr double kSettableShare = 0.5;
+  const double max_linear = kSettableShare * physics_.max_linear_speed;
+  const double max_angular = kSettableShare * physics_.max_angular_speed;
+  if (twist.linear.norm() > max_linear || twist.angular.norm() > max_angular)
+    throw std::invalid_argument("velocity of object '" + name + "' must be at most " + fmt_m(max_linear) + " m/s and " +
+                                fmt_m(max_angular) +
+                                " rad/s (half the physics max_linear_speed and max_angular_speed, at which a step is "
+                                "unstable), got " +
                                 fmt_m(twist.linear.norm()) + " m/s and " + fmt_m(twist.angular.norm()) + " rad/s");
   obj.home_twist = twist;
   dBodySetLinearVel(obj.body, twist.linear.x(), twist.linear.y(), twist.linear.z());

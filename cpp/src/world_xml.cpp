@@ -65,6 +65,14 @@ class Reader {
     check_utf8(text, path);
     if (doc.Parse(text.data(), text.size()) != tinyxml2::XML_SUCCESS)
       fail({path, doc.ErrorLineNum()}, std::string("not well-formed XML: ") + doc.ErrorStr());
+    // A document type declaration (<!DOCTYPE ...>, entities and all) has no place in a world file:
+    // tinyxml2 keeps it as an unknown node and leaves its entities unexpanded (&lol9; became a name).
+    for (const tinyxml2::XMLNode* n = doc.FirstChild(); n; n = n->NextSibling())
+      if (n->ToUnknown())
+        fail({path, n->GetLineNum()},
+             "a <!" + std::string(n->Value()).substr(0, 7) +
+                 "...> declaration: world files declare no document type or entities; expected <world> or "
+                 "<library> after the optional <?xml ...?> line and comments");
     const tinyxml2::XMLElement* top = doc.RootElement();
     if (!top) fail({path, 1}, "no root element: expected <world> or <library>");
     check_depth(top, path, 1);

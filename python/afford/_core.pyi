@@ -523,6 +523,11 @@ class Outcome:
         """
         m each touched object's centre of mass moved from its first touch to the end, in touched order.
         """
+    @property
+    def touching_at_end(self) -> list[str]:
+        """
+        Objects touched in the behaviour's last simulated control step (in contact as it ended), in first-touch order; empty when nothing was simulated.
+        """
 class Shortcuts:
     """
     Ways to reach a behaviour's outcome with less simulation; all off by default. Shortcuts.all() turns every one on.

@@ -145,14 +145,14 @@ TEST(World, ContactForceOfARestingBoxIsItsWeight) {
 
 TEST(World, ExplodingStateRaisesAndResetRecovers) {
   WorldSpec spec;
-  spec.physics.max_linear_speed = 5.0;  // m/s: a sphere falling at 4.9 m/s passes it within a step
+  spec.physics.max_linear_speed = 5.0;  // m/s: a sphere set falling at 2.5 m/s (half of it) passes it in 4 steps
   World w(spec);
   ObjectSpec s = sphere_at("s", 1, 0, 0.1);
   s.pose.position.z() = 2.0;
   w.insert(s);
-  w.set_velocity("s", Twist{{0, 0, -4.9}, {0, 0, 0}});
+  w.set_velocity("s", Twist{{0, 0, -2.5}, {0, 0, 0}});
   try {
-    w.step(1);
+    w.step(5);
     FAIL() << "an exploding state was not caught";
   } catch (const SimulationError& e) {
     EXPECT_NE(std::string(e.what()).find("'s'"), std::string::npos) << e.what();
@@ -177,6 +177,8 @@ TEST(World, AbsurdEditsAreRefusedAndLeaveTheWorldAsItWas) {
   EXPECT_THROW(w.set_density("ball", 1e308), std::invalid_argument);
   EXPECT_THROW(w.set_velocity("ball", Twist{{1e9, 0, 0}, {0, 0, 0}}), std::invalid_argument);
   EXPECT_THROW(w.set_velocity("ball", Twist{{0, 0, 0}, {0, 0, 1e4}}), std::invalid_argument);
+  // At the instability limit itself (300 rad/s): the next step would cross it by rounding.
+  EXPECT_THROW(w.set_velocity("ball", Twist{{0, 0, 0}, {0, 0, 300}}), std::invalid_argument);
   Pose far;
   far.position = {1e9, 0, 0.1};
   EXPECT_THROW(w.set_pose("ball", far), std::invalid_argument);

@@ -412,3 +412,35 @@ def test_only_the_last_decision_if_it_stalled_is_not_asked_for_first() -> None:
         nav.run.steps = list(history)
         chosen = nav.step()
         assert (chosen.behaviour == "move-forward") == first, [s.behaviour for s in history]
+
+
+def test_a_stall_and_its_back_off_are_one_encounter_and_a_second_approach_another() -> None:
+    """The physics says what is still in contact as a behaviour ends (Outcome.touching_at_end): a
+    stall pressed against a concrete box is; the back-off from it touches the box in its first
+    instant but ends clear of it. The per-step count sees three contacts in stall, back-off, stall;
+    once per encounter there are two (the back-off goes on from the first stall's contact)."""
+    from afford import Behaviour, Shortcuts
+    from afford.execution import Decision
+    from afford.execution.navigator import NavigationRun, Step
+
+    world = World(WorldSpec(robot=RobotStart(), objects=[afford.box("crate", (0.3, 0.3, 0.3), 0.55, 0.0)]))
+    stop = Shortcuts()
+    stop.stop_when_stalled = True
+    forward, back = afford.behaviour_named("move-forward"), Behaviour("back-off", -0.15, -0.15, 13)
+    outcomes = [world.robot.perform(b, stop) for b in (forward, back, forward)]
+    stalled, backed, again = outcomes
+    assert stalled.touched == ["crate"] and stalled.touching_at_end == ["crate"] and not stalled.success
+    assert backed.touched == ["crate"] and backed.touching_at_end == [] and backed.longitudinal < -0.14
+    assert again.touching_at_end == ["crate"]
+    free = World(WorldSpec(robot=RobotStart())).robot.perform(forward)
+    assert free.touched == [] and free.touching_at_end == []
+
+    steps = [Step(i, Decision(b.name), b.name, o.success, np.zeros((2, 3)), list(o.touched), {}, {},
+                  stayed=[n for n, m in zip(o.touched, o.touched_moved, strict=True) if m < afford.STAYED_PUT],
+                  touching_at_end=list(o.touching_at_end))
+             for i, (b, o) in enumerate(zip((forward, back, forward), outcomes, strict=True))]
+    run = NavigationRun("affordances", steps=steps)
+    assert sum(len(s.stayed) for s in steps) == 3
+    assert run.blocking_encounters() == 2
+    m = run.metrics()
+    assert m["blocking_contacts"] == 3 and m["blocking_encounters"] == 2

@@ -53,14 +53,14 @@ def test_errors_are_python_exceptions() -> None:
 
 def test_exploding_state_raises_and_reset_recovers() -> None:
     physics = afford.PhysicsConfig()
-    physics.max_linear_speed = 5.0  # m/s: a sphere falling at 4.9 m/s passes it within a control step
+    physics.max_linear_speed = 5.0  # m/s: a sphere set falling at 2.5 m/s (half of it) passes it in 4 steps
     world = World(WorldSpec(physics=physics))
     ball = afford.sphere("s", 0.3, 1.0, 0.0)
     ball.pose = Pose([1.0, 0.0, 2.0])
     world.insert(ball)
-    world.set_velocity("s", Twist([0, 0, -4.9], [0, 0, 0]))
+    world.set_velocity("s", Twist([0, 0, -2.5], [0, 0, 0]))
     with pytest.raises(SimulationError, match="unstable"):
-        world.step()
+        world.step(5)
     with pytest.raises(SimulationError, match="reset"):
         world.step()
     world.set_velocity("s", Twist())
@@ -198,7 +198,7 @@ def test_a_refused_edit_leaves_the_world_as_it_was() -> None:
     before = _state(world)
     for edit, message in [
         (lambda: world.set_dimensions("ball", [1e-300, 0, 0]), "from 1 mm to 1 km"),
-        (lambda: world.set_velocity("ball", Twist([1e9, 0, 0], [0, 0, 0])), "at most 30 m/s and 300 rad/s"),
+        (lambda: world.set_velocity("ball", Twist([1e9, 0, 0], [0, 0, 0])), "at most 15 m/s and 150 rad/s"),
         (lambda: world.set_mass("ball", 1e300), r"in \[0.001, 1e6\]"),
         (lambda: world.set_density("ball", 1e308), r"in \[0.1, 1e5\]"),
         (lambda: world.set_pose("ball", Pose([1e9, 0, 0.15])), "at most 1000 m"),
@@ -285,3 +285,17 @@ def test_supervisor_calls_apply_whole_or_not_at_all_and_reset_recovers(edits: li
         pass
     world.reset()
     assert _state(world) == home
+
+
+def test_a_velocity_at_the_instability_limit_is_refused_and_one_within_it_steps() -> None:
+    """set_velocity at exactly the 300 rad/s limit used to be accepted, and then every step and
+    every reset() ended "unstable"; half the limit is the most that may be set, and it steps."""
+    world = World(WorldSpec(objects=[afford.sphere("ball", 0.3, 1.0, 0.0)]))
+    limit = world.physics.max_angular_speed
+    with pytest.raises(ValueError, match="at most 15 m/s and 150 rad/s"):
+        world.set_velocity("ball", Twist([0, 0, 0], [0, 0, limit]))
+    world.set_velocity("ball", Twist([0, 0, 0], [0, 0, limit / 2]))
+    world.step(10)
+    world.reset()
+    world.step(10)
+    assert np.linalg.norm(world.velocity("ball").angular) == pytest.approx(limit / 2, rel=0.2)

@@ -90,3 +90,16 @@ def test_the_library_is_the_one_home_of_each_categorys_material_and_colour() -> 
             assert (list(o.color), o.density, o.friction, o.fixed) == (list(m.color), m.density, m.friction, m.fixed)
     assert objects.CONCRETE_DENSITY == 2400.0 and objects.OBJECT_FRICTION == 0.6  # the thesis's concrete
     assert objects.wall("w", (1.0, 0.1, 0.5), 0, 0).fixed and objects.COLOURS["wall"] == (0.75, 0.75, 0.75)
+
+
+def test_a_document_type_declaration_is_refused(tmp_path: Path) -> None:
+    """A DOCTYPE with entities used to be accepted, and its unexpanded entity became an object's
+    name ("&lol9;")."""
+    path = tmp_path / "lol.xml"
+    path.write_text('<?xml version="1.0"?>\n<!DOCTYPE world [<!ENTITY lol9 "lol">]>\n<world version="1">\n'
+                    '<object name="&lol9;" shape="sphere" radius="0.1" pos="1 0 0.1" density="100"/>\n</world>\n')
+    with pytest.raises(WorldFormatError, match="lol.xml:2: a <!DOCTYPE...> declaration: world files declare no "
+                                               "document type or entities"):
+        afford.load_world_xml(str(path))
+    path.write_text('<?xml version="1.0"?>\n<!-- a comment is fine -->\n<world version="1">\n</world>\n')
+    assert afford.load_world_xml(str(path)).objects == []

@@ -54,6 +54,9 @@ struct Outcome {
   // How far (m) the centre of mass of each touched object moved from the robot's first touch of it
   // to the behaviour's end, in `touched` order (0 for fixed objects).
   std::vector<double> touched_moved;
+  // Objects the robot touched in the behaviour's last simulated control step: in contact as it
+  // ended (a stall pressed against one), in first-touch order. Empty when nothing was simulated.
+  std::vector<std::string> touching_at_end;
   // Whether the robot touched an object that stayed put (moved less than kStayedPut): a contact
   // that did not yield, decided by the physics alone; execution prefers behaviours without one.
   bool blocking_contact = false;

@@ -162,6 +162,7 @@ class Robot {
   bool recording_ = false;
   std::vector<int> touched_slots_;             // object slots in first-touch order
   std::vector<Eigen::Vector3d> touched_from_;  // each one's centre of mass at its first touch (world, m)
+  std::vector<int> step_touched_;              // object slots touched in the current control step
 };
 
 }  // namespace afford

@@ -171,7 +171,8 @@ class World {
   void set_density(const std::string& name, double density);
   double mass(const std::string& name) const;
   // Sets an object's velocity (and makes it part of its home state). Fixed objects refuse, and so
-  // does a speed over physics().max_linear_speed or max_angular_speed (an exploding state).
+  // does a speed over half of physics().max_linear_speed or max_angular_speed (at which a step
+  // calls the state exploding: a speed set at the limit crossed it on the next step).
   void set_velocity(const std::string& name, const Twist& twist);
   Twist velocity(const std::string& name) const;
   // Contact force and torque on an object over the last control step.

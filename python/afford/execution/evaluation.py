@@ -113,6 +113,12 @@ def pooled(runs: Sequence[RoomRun]) -> dict[str, Any]:
     total = {k: sum(r.metrics[k] for r in runs) for k in ("along_m", "stalls", "random_turns", "turn_arounds",
                                                           "blocking_contacts", "wall_contacts", "pushed",
                                                           "back_offs")}
+    # Encounters (NavigationRun.blocking_encounters), in runs that count them (runs made before
+    # they were counted, and reused, do not).
+    if runs and all("blocking_encounters" in r.metrics for r in runs):
+        encounters = sum(r.metrics["blocking_encounters"] for r in runs)
+        total["blocking_encounters"] = encounters
+        total["blocking_encounters_per_10m"] = 10 * encounters / distance if distance else 0.0
     return {"rooms": len(runs), "steps": steps, "distance_m": distance, **total,
             "along_per_step_m": total["along_m"] / steps if steps else 0.0,
             "blocking_contacts_per_10m": 10 * total["blocking_contacts"] / distance if distance else 0.0,
@@ -148,6 +154,13 @@ def goals(per_room: dict[str, dict[str, RoomRun]], pool: dict[str, dict[str, Any
                                and fewer >= math.ceil(GOALS["min_rooms_with_fewer_contacts"] * len(rooms))
                                and learned["pushed"] > base["pushed"])
         out["pushes_more"] = learned["pushed"] > base["pushed"]
+        if "blocking_encounters_per_10m" in learned and "blocking_encounters_per_10m" in base:
+            per_10m = "blocking_encounters_per_10m"
+            fewer = sum(r["learned"].metrics[per_10m] <= r["baseline"].metrics[per_10m] for r in rooms
+                        if "baseline" in r)
+            out["rooms_with_encounters_at_most_baseline"] = fewer
+            out["encounters_met"] = (learned[per_10m] <= base[per_10m] and learned["pushed"] > base["pushed"]
+                                     and fewer >= math.ceil(GOALS["min_rooms_with_fewer_contacts"] * len(rooms)))
         out["beats_baseline_progress"] = learned["along_per_step_m"] > base["along_per_step_m"]
     if oracle is not None and oracle["along_per_step_m"] > 0:
         out["share_of_oracle_progress"] = learned["along_per_step_m"] / oracle["along_per_step_m"]

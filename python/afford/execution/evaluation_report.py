@@ -57,6 +57,8 @@ def evaluation_table(results: dict[str, Any]) -> str:
     names = [p for p in results["policies"] if p in pool]
     rows = [("metres along the patrol per step", "along_per_step_m", ".3f"),
             ("contacts with objects that stayed put, per 10 m", "blocking_contacts_per_10m", ".2f"),
+            ("the same once per encounter (a contact going on into the next step: once), per 10 m",
+             "blocking_encounters_per_10m", ".2f"),
             ("wall contacts", "wall_contacts", "d"),
             ("stalls (share of the steps)", "stall_share", ".1%"),
             ("random turns (share of the steps)", "random_turn_share", ".1%"),
@@ -67,6 +69,8 @@ def evaluation_table(results: dict[str, Any]) -> str:
              + " | ".join(TITLES.get(n, n) for n in names) + " |",
              "| --- |" + " --- |" * len(names)]
     for label, key, fmt in rows:
+        if not any(key in pool[n] for n in names):  # encounters: not in results made before they were counted
+            continue
         lines.append(f"| {label} | " + " | ".join(_f(pool[n].get(key), fmt) for n in names) + " |")
     g = results.get("goals", {})
     lines.append("")
@@ -76,8 +80,10 @@ def evaluation_table(results: dict[str, Any]) -> str:
              f"{GOALS['max_random_turn_share']:.0%})"]
     if "rooms_with_contacts_at_most_baseline" in g:
         parts.append(f"contacts per 10 m at most the baseline's in {g['rooms_with_contacts_at_most_baseline']} of "
-                     f"{len(results['seeds'])} rooms, pushing {'more' if g.get('pushes_more') else 'no more'} "
-                     "objects than it")
+                     f"{len(results['seeds'])} rooms"
+                     + (f" (once per encounter: in {g['rooms_with_encounters_at_most_baseline']})"
+                        if "rooms_with_encounters_at_most_baseline" in g else "")
+                     + f", pushing {'more' if g.get('pushes_more') else 'no more'} objects than it")
     if "share_of_oracle_progress" in g:
         parts.append(f"progress {g['share_of_oracle_progress']:.0%} of the oracle's (goal at least "
                      f"{GOALS['min_oracle_share']:.0%})")

@@ -52,6 +52,7 @@ class Step:
     heading: float | None = None     # the motivation's world heading for this step (rad; None: straight on)
     stayed: list[str] = field(default_factory=list)  # touched objects that stayed put (< STAYED_PUT m)
     fixed_touched: list[str] = field(default_factory=list)  # touched objects fixed to the world (walls)
+    touching_at_end: list[str] = field(default_factory=list)  # in contact as the step ended (Outcome's)
     # What the physics did at each control step, recorded by the core (Outcome.robot_poses and
     # object_poses): the robot frame's pose, and each object that moved in the step, as (n, 7)
     # rows of x, y, z, qw, qx, qy, qz from the step's start to its end.
@@ -189,8 +190,22 @@ class NavigationRun:
                            "objects": {n: rows(a) for n, a in sorted(st.object_trace.items())}}
                           for st in self.steps]}
 
+    def blocking_encounters(self) -> int:
+        """Contacts with objects that stayed put, counted once per encounter: an object in a step's
+        ``stayed`` that was not still in contact when the step before ended (the core's
+        Outcome.touching_at_end). A stall pressed against a box and the back-off from it, whose
+        first instant still touches the box, are one bump; driving into it again later is another."""
+        count, in_contact = 0, set()
+        for s in self.steps:
+            count += len(set(s.stayed) - in_contact)
+            in_contact = set(s.touching_at_end)
+        return count
+
     def metrics(self) -> dict[str, Any]:
-        """The run's figures: distance, steps, stalls, pushes and contacts, perception spent."""
+        """The run's figures: distance, steps, stalls, pushes and contacts, perception spent.
+        ``blocking_contacts`` counts, step by step, the touched objects that stayed put;
+        ``blocking_encounters`` the same once per encounter (a contact that goes on from one step
+        into the next counts once)."""
         label = self.labels.get
         contacts = Counter(label(n, "unlabelled") for s in self.steps for n in s.touched)
         pushed = self.pushed()
@@ -203,6 +218,7 @@ class NavigationRun:
 
         distance, along = self.distance(), self.along()
         blocking = sum(len(s.stayed) for s in self.steps)
+        encounters = self.blocking_encounters()
         return {
             "policy": self.policy,
             "distance_m": distance,
@@ -223,6 +239,8 @@ class NavigationRun:
             "pushed_objects": {n: {"label": label(n, "unlabelled"), "moved_m": m} for n, m in sorted(pushed.items())},
             "blocking_contacts": blocking,
             "blocking_contacts_per_10m": 10.0 * blocking / distance if distance > 0 else 0.0,
+            "blocking_encounters": encounters,
+            "blocking_encounters_per_10m": 10.0 * encounters / distance if distance > 0 else 0.0,
             "wall_contacts": sum(len(s.fixed_touched) for s in self.steps),
             "contacts_by_label": dict(sorted(contacts.items())),
             "behaviours": dict(Counter(s.behaviour for s in self.steps)),
@@ -365,7 +383,8 @@ class Navigator:
                     object_poses=after, learned=learned, robot_poses=pose_rows(outcome.robot_poses),
                     object_trace={n: pose_rows(p) for n, p in outcome.object_poses.items()}, heading=heading,
                     stayed=[n for n, m in zip(touched, outcome.touched_moved, strict=True) if m < STAYED_PUT],
-                    fixed_touched=[n for n in touched if n in self._fixed])
+                    fixed_touched=[n for n in touched if n in self._fixed],
+                    touching_at_end=list(outcome.touching_at_end))
         self.run.steps.append(step)
         return step
 
