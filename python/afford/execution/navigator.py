@@ -195,7 +195,7 @@ class NavigationRun:
         ``stayed`` that was not still in contact when the step before ended (the core's
         Outcome.touching_at_end). A stall pressed against a box and the back-off from it, whose
         first instant still touches the box, are one bump; driving into it again later is another."""
-        count, in_contact = 0, set()
+        count, in_contact = 0, set[str]()
         for s in self.steps:
             count += len(set(s.stayed) - in_contact)
             in_contact = set(s.touching_at_end)
