@@ -85,6 +85,25 @@ def _damages(clean: Path) -> dict[str, tuple[Callable[[Path], None], str]]:
     out["truncated features chunk"] = (
         lambda s: (s / "features/c/2/0").write_bytes((s / "features/c/2/0").read_bytes()[:100]),
         r"array 'features', chunk 2 \(trials 8 \.\. 11, file features/c/2/0\) cannot be decoded")
+    # A chunk file that is no regular file: read until memory ran out (/dev/zero), hung (a FIFO).
+    def replaced(kind: str) -> Callable[[Path], None]:
+        def damage(s: Path) -> None:
+            import os
+
+            f = s / "features" / "c" / "1" / "0"
+            f.unlink()
+            if kind == "symlink":
+                f.symlink_to("/dev/zero")
+            elif kind == "fifo":
+                os.mkfifo(f)
+            else:
+                f.mkdir()
+        return damage
+
+    for kind, called in (("symlink", "a symbolic link"), ("fifo", "a FIFO"), ("folder", "a directory")):
+        out[f"features chunk replaced by a {kind}"] = (
+            replaced(kind), rf"array 'features', chunk 1 \(trials 4 \.\. 7, file features/c/1/0\) is {called}, "
+                            "not a regular file")
     for name in repo.array_names():  # a flipped byte in one chunk of every array there is a file of
         chunk = next(c for c in range(3) if repo.chunk_file(name, c).is_file())
         rel = repo.chunk_file(name, chunk).relative_to(clean)

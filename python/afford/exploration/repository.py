@@ -666,12 +666,31 @@ class Repository:
             Naming the array, chunk, rows and file, when they cannot be decoded or differ.
         """
         array = self.array(name)
+        self._check_file_type(name, commit)
         try:
             values = array[commit.start:commit.stop]
         except Exception as e:  # a torn or flipped compressed chunk: the codec's own error
             raise StoreDamageError(f"{self._where(name, commit)}) cannot be decoded ({type(e).__name__}: {e})") from e
         self._check(name, commit, values)
         return values
+
+    def _check_file_type(self, name: str, commit: Commit) -> None:
+        """Raises StoreDamageError when a committed chunk's file is anything but a regular file (a
+        symlink to /dev/zero was read until memory ran out, a FIFO hung verify); a missing file is
+        left to the digest, which names it."""
+        import stat
+
+        file = self.chunk_file(name, commit.chunk)
+        try:
+            mode = os.lstat(file).st_mode
+        except FileNotFoundError:
+            return
+        if not stat.S_ISREG(mode):
+            kind = ("a symbolic link" if stat.S_ISLNK(mode) else "a directory" if stat.S_ISDIR(mode)
+                    else "a FIFO" if stat.S_ISFIFO(mode) else "a device" if stat.S_ISCHR(mode) or stat.S_ISBLK(mode)
+                    else "not a regular file")
+            what = f"{self._where(name, commit)}) is {kind}, not a regular file"
+            raise StoreDamageError(f"{what}: the store is damaged; afford explore --repair computes it again", what)
 
     def _where(self, name: str, commit: Commit) -> str:
         """The store, array, chunk, trials and file of a damage message (its closing parenthesis left open)."""
@@ -695,6 +714,8 @@ class Repository:
                 runs.append([c])
         out: dict[int, Any] = {}
         for run in runs:
+            for c in run:
+                self._check_file_type(name, c)
             try:
                 block = array[run[0].start:run[-1].stop]
             except Exception:  # a damaged chunk in the run: read each to name it
@@ -842,4 +863,20 @@ class Repository:
             damaged = {c for c in commits for name in self.array_names() if (name, c) not in self._checked
                        and commits[c].sums}
             self._rewrite_log(c for k, c in commits.items() if k not in damaged)
+            # A damaged chunk that is no regular file (a symlink, FIFO, device or folder in its place)
+            # goes, so that writing it again writes a file there, not through a link or into a pipe.
+            import shutil
+            import stat
+
+            for c in damaged:
+                for name in self.array_names():
+                    file = self.chunk_file(name, c)
+                    try:
+                        mode = os.lstat(file).st_mode
+                    except FileNotFoundError:
+                        continue
+                    if stat.S_ISDIR(mode):
+                        shutil.rmtree(file)
+                    elif not stat.S_ISREG(mode):
+                        file.unlink()
         return problems
