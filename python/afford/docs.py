@@ -164,6 +164,8 @@ def _headline(root: Path) -> str:
     pool = ev["pooled"]
     n_rooms = len(ev["seeds"])
 
+    encounters = all("blocking_encounters_per_10m" in pool[p] for p in ("learned", "baseline", "oracle"))
+
     def trio(key: str, fmt: str) -> str:
         return " / ".join(format(pool[p][key], fmt) for p in ("learned", "baseline", "oracle"))
 
@@ -180,8 +182,9 @@ def _headline(root: Path) -> str:
          f"{thesis.TABLE_6_3['lying-cylinder']:.0%}"),
         (f"{n_rooms} rooms never seen, m along the patrol per step: learned / obstacle avoider / oracle",
          trio("along_per_step_m", ".3f"), "one room (Figure 6.13)"),
-        ("contacts with what did not move, per 10 m: learned / obstacle avoider / oracle",
-         trio("blocking_contacts_per_10m", ".2f"), "-"),
+        ("contacts with what did not move, once per encounter, per 10 m: learned / obstacle avoider / oracle"
+         if encounters else "contacts with what did not move, per 10 m: learned / obstacle avoider / oracle",
+         trio("blocking_encounters_per_10m" if encounters else "blocking_contacts_per_10m", ".2f"), "-"),
         ("random turns (nothing worth doing): learned / obstacle avoider / oracle",
          " / ".join(f"{pool[p]['random_turn_share']:.1%}" for p in ("learned", "baseline", "oracle")), "-"),
     ]
