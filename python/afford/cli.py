@@ -242,11 +242,9 @@ def _learn(args: argparse.Namespace) -> int:
     except ValueError as e:
         raise ValueError(f"--C must be comma-separated numbers, got {args.C!r}") from e
     penalties = tuple(p.strip() for p in args.penalties.split(",")) if args.penalties else DEFAULT_PENALTIES
-    from afford.learning.classifier import check_svm
+    from afford.learning.classifier import check_svm_grid
 
-    for C in Cs:  # before the store is read: C = 1e308 would run liblinear without end
-        for penalty in penalties:
-            check_svm(C, penalty)
+    check_svm_grid(Cs, penalties)  # before the store is read
     from afford.learning.model import KERNELS
     from afford.learning.search import DEFAULT_KERNEL, RBFGrid
 

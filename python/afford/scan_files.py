@@ -296,16 +296,16 @@ def _read_npy(path: Path) -> npt.NDArray[Any]:
             shape, fortran, dtype = header(f)
         except (ValueError, OSError, EOFError) as e:  # empty, truncated or foreign: numpy says which
             raise ValueError(f"{path}: not a .npy array ({e})") from e
-        data_at = f.tell()
-    if len(shape) != 2 or dtype.kind not in "fiu" or dtype.hasobject or not all(1 <= n <= MAX_SIDE for n in shape):
-        raise ValueError(f"{path}: a .npy of shape {shape} and dtype {dtype}; expected a 2-D array of real metres, "
-                         f"at most {MAX_SIDE} x {MAX_SIDE}")
-    need = data_at + int(np.prod(shape)) * dtype.itemsize
-    size = path.stat().st_size
-    if size < need:
-        raise ValueError(f"{path}: its header promises {shape[0]} x {shape[1]} {dtype} values ({need:,} bytes in "
-                         f"all) but the file holds {size:,} bytes")
-    return np.asarray(np.load(path, allow_pickle=False))
+        if len(shape) != 2 or dtype.kind not in "fiu" or dtype.hasobject or not all(1 <= n <= MAX_SIDE for n in shape):
+            raise ValueError(f"{path}: a .npy of shape {shape} and dtype {dtype}; expected a 2-D array of real "
+                             f"metres, at most {MAX_SIDE} x {MAX_SIDE}")
+        count = int(np.prod(shape))
+        data = f.read(count * dtype.itemsize)  # the header is read once; the data follows it
+        if len(data) < count * dtype.itemsize:
+            need, size = f.tell() - len(data) + count * dtype.itemsize, path.stat().st_size
+            raise ValueError(f"{path}: its header promises {shape[0]} x {shape[1]} {dtype} values ({need:,} bytes "
+                             f"in all) but the file holds {size:,} bytes")
+    return np.frombuffer(data, dtype=dtype, count=count).reshape(shape, order="F" if fortran else "C")
 
 
 def read_scan(path: str | Path, config: ScannerConfig | None = None) -> ScanArray:

@@ -15,7 +15,7 @@ from urllib.parse import unquote, urlsplit
 
 import numpy as np
 import pytest
-from test_viewer import near, screenshot
+from browser import near, screenshot
 
 from afford import docs
 

@@ -147,3 +147,14 @@ def test_pcd_counts_and_points_must_match_an_organised_cloud(image: afford.Range
     with pytest.raises(ValueError, match="POINTS 1000 but WIDTH x HEIGHT is 720 x 720 = 518400"):
         read_pcd(fewer)
     assert read_pcd(path).ranges.shape == (720, 720)  # the untouched file still reads
+
+
+def test_npy_in_either_memory_order_reads_the_same_image(tmp_path: Path) -> None:
+    """_read_npy reads the data after the header it checked; a Fortran-ordered file (fortran_order
+    True) holds its values column by column and must come back as the same image."""
+    a = np.linspace(0.5, 7.5, 720 * 720, dtype=np.float32).reshape(720, 720)
+    np.save(tmp_path / "c.npy", a)
+    np.save(tmp_path / "f.npy", np.asfortranarray(a))
+    c, f = read_scan(tmp_path / "c.npy"), read_scan(tmp_path / "f.npy")
+    np.testing.assert_array_equal(np.asarray(c.ranges), a)
+    np.testing.assert_array_equal(np.asarray(f.ranges), a)

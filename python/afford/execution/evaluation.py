@@ -147,20 +147,20 @@ def goals(per_room: dict[str, dict[str, RoomRun]], pool: dict[str, dict[str, Any
     out["random_turn_share"] = learned["random_turn_share"]
     out["random_turns_met"] = learned["random_turn_share"] <= GOALS["max_random_turn_share"]
     if base is not None:
-        per_10m = "blocking_contacts_per_10m"
-        fewer = sum(r["learned"].metrics[per_10m] <= r["baseline"].metrics[per_10m] for r in rooms if "baseline" in r)
-        out["rooms_with_contacts_at_most_baseline"] = fewer
-        out["contacts_met"] = (learned["blocking_contacts_per_10m"] <= base["blocking_contacts_per_10m"]
-                               and fewer >= math.ceil(GOALS["min_rooms_with_fewer_contacts"] * len(rooms))
-                               and learned["pushed"] > base["pushed"])
-        out["pushes_more"] = learned["pushed"] > base["pushed"]
-        if "blocking_encounters_per_10m" in learned and "blocking_encounters_per_10m" in base:
-            per_10m = "blocking_encounters_per_10m"
+        def at_most_baseline(per_10m: str) -> tuple[int, bool]:
+            """Rooms where the learned policy's rate is at most the baseline's, and whether the goal
+            is met: pooled at most the baseline's, in enough rooms, pushing more."""
             fewer = sum(r["learned"].metrics[per_10m] <= r["baseline"].metrics[per_10m] for r in rooms
                         if "baseline" in r)
-            out["rooms_with_encounters_at_most_baseline"] = fewer
-            out["encounters_met"] = (learned[per_10m] <= base[per_10m] and learned["pushed"] > base["pushed"]
-                                     and fewer >= math.ceil(GOALS["min_rooms_with_fewer_contacts"] * len(rooms)))
+            return fewer, (learned[per_10m] <= base[per_10m] and learned["pushed"] > base["pushed"]
+                           and fewer >= math.ceil(GOALS["min_rooms_with_fewer_contacts"] * len(rooms)))
+
+        out["rooms_with_contacts_at_most_baseline"], out["contacts_met"] = at_most_baseline(
+            "blocking_contacts_per_10m")
+        out["pushes_more"] = learned["pushed"] > base["pushed"]
+        if "blocking_encounters_per_10m" in learned and "blocking_encounters_per_10m" in base:
+            out["rooms_with_encounters_at_most_baseline"], out["encounters_met"] = at_most_baseline(
+                "blocking_encounters_per_10m")
         out["beats_baseline_progress"] = learned["along_per_step_m"] > base["along_per_step_m"]
     if oracle is not None and oracle["along_per_step_m"] > 0:
         out["share_of_oracle_progress"] = learned["along_per_step_m"] / oracle["along_per_step_m"]

@@ -233,6 +233,22 @@ def check_size(n_trials: int, chunk: int) -> None:
         raise ValueError(f"the chunk size must be 1 .. {MAX_CHUNK:,} trials, got {chunk:,}")
 
 
+def _irregular(file: Path) -> str | None:
+    """What a chunk's file is when it is neither a regular file nor missing ("a symbolic link", "a
+    directory", "a FIFO", "a device", "not a regular file"); None otherwise."""
+    import stat
+
+    try:
+        mode = os.lstat(file).st_mode
+    except FileNotFoundError:
+        return None
+    if stat.S_ISREG(mode):
+        return None
+    return ("a symbolic link" if stat.S_ISLNK(mode) else "a directory" if stat.S_ISDIR(mode)
+            else "a FIFO" if stat.S_ISFIFO(mode) else "a device" if stat.S_ISCHR(mode) or stat.S_ISBLK(mode)
+            else "not a regular file")
+
+
 def _fsync(path: Path) -> None:
     fd = os.open(path, os.O_RDONLY)
     try:
@@ -665,8 +681,12 @@ class Repository:
         StoreDamageError
             Naming the array, chunk, rows and file, when they cannot be decoded or differ.
         """
-        array = self.array(name)
         self._check_file_type(name, commit)
+        return self._decode(name, commit)
+
+    def _decode(self, name: str, commit: Commit) -> Any:
+        """_chunk_values once the chunk's file is known to be a regular file (or missing)."""
+        array = self.array(name)
         try:
             values = array[commit.start:commit.stop]
         except Exception as e:  # a torn or flipped compressed chunk: the codec's own error
@@ -678,17 +698,8 @@ class Repository:
         """Raises StoreDamageError when a committed chunk's file is anything but a regular file (a
         symlink to /dev/zero was read until memory ran out, a FIFO hung verify); a missing file is
         left to the digest, which names it."""
-        import stat
-
-        file = self.chunk_file(name, commit.chunk)
-        try:
-            mode = os.lstat(file).st_mode
-        except FileNotFoundError:
-            return
-        if not stat.S_ISREG(mode):
-            kind = ("a symbolic link" if stat.S_ISLNK(mode) else "a directory" if stat.S_ISDIR(mode)
-                    else "a FIFO" if stat.S_ISFIFO(mode) else "a device" if stat.S_ISCHR(mode) or stat.S_ISBLK(mode)
-                    else "not a regular file")
+        kind = _irregular(self.chunk_file(name, commit.chunk))
+        if kind is not None:
             what = f"{self._where(name, commit)}) is {kind}, not a regular file"
             raise StoreDamageError(f"{what}: the store is damaged; afford explore --repair computes it again", what)
 
@@ -720,7 +731,7 @@ class Repository:
                 block = array[run[0].start:run[-1].stop]
             except Exception:  # a damaged chunk in the run: read each to name it
                 for c in run:
-                    out[c.chunk] = self._chunk_values(name, c)
+                    out[c.chunk] = self._decode(name, c)
                 continue
             for c in run:
                 values = block[c.start - run[0].start:c.stop - run[0].start]
@@ -866,17 +877,13 @@ class Repository:
             # A damaged chunk that is no regular file (a symlink, FIFO, device or folder in its place)
             # goes, so that writing it again writes a file there, not through a link or into a pipe.
             import shutil
-            import stat
 
             for c in damaged:
                 for name in self.array_names():
                     file = self.chunk_file(name, c)
-                    try:
-                        mode = os.lstat(file).st_mode
-                    except FileNotFoundError:
-                        continue
-                    if stat.S_ISDIR(mode):
+                    kind = _irregular(file)
+                    if kind == "a directory":
                         shutil.rmtree(file)
-                    elif not stat.S_ISREG(mode):
+                    elif kind is not None:
                         file.unlink()
         return problems

@@ -47,6 +47,16 @@ def check_svm(C: Any, penalty: Any) -> None:
     check_C(C)
 
 
+def check_svm_grid(Cs: Any, penalties: Any) -> None:
+    """Raises ValueError unless Cs and penalties each name at least one value and every pair passes
+    check_svm (a C of 1e308 would run liblinear without end: checked before any data is read)."""
+    if not Cs or not penalties:
+        raise ValueError("Cs and penalties must name at least one value each")
+    for C in Cs:
+        for penalty in penalties:
+            check_svm(C, penalty)
+
+
 def check_C(C: Any) -> None:
     """Raises ValueError unless C is a number in [MIN_C, MAX_C]."""
     if not (isinstance(C, (int, float, np.integer, np.floating)) and not isinstance(C, bool) and np.isfinite(C)

@@ -26,7 +26,7 @@ from afford.learning.classifier import (
     MAX_SHARE,
     SELECTION_TOL,
     check_C,
-    check_svm,
+    check_svm_grid,
     default_taus,
     fit_rbf_svm,
     kept,
@@ -254,13 +254,9 @@ def learn_behaviours(X: npt.NDArray[Any], outcomes: Mapping[str, npt.ArrayLike],
         raise ValueError(f"X must be 2-D (trials, features), got shape {X.shape}")
     if not outcomes:
         raise ValueError("no behaviour to learn: outcomes is empty")
-    if not Cs or not penalties:
-        raise ValueError("Cs and penalties must name at least one value each")
+    check_svm_grid(Cs, penalties)
     if kernel not in KERNELS:
         raise ValueError(f"kernel must be one of {', '.join(KERNELS)}, got {kernel!r}")
-    for C in Cs:
-        for p in penalties:
-            check_svm(C, p)
     names = list(outcomes)
     ys = {name: np.asarray(outcomes[name], dtype=bool) for name in names}
     for name, y in ys.items():
