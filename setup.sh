@@ -2,8 +2,8 @@
 # afford's whole set-up, then one job:
 #   ./setup.sh demo   install everything, then run `afford demo`
 #   ./setup.sh test   install everything, then run every test: clang-format's check, the C++ suite
-#                     under AddressSanitizer and UndefinedBehaviorSanitizer, the XML fuzzer for a
-#                     bounded time, and pytest (which also runs mypy and ruff, and builds the
+#                     under AddressSanitizer and UndefinedBehaviorSanitizer, the XML fuzzer and the
+#                     CLI fuzzer for a bounded time each, and pytest (which also runs mypy and ruff, and builds the
 #                     documentation site)
 #   ./setup.sh docs   install everything, then build the documentation site into build/docs/html
 # Run as root or a user with sudo, on Debian or Ubuntu. Running it again is cheap: installed system
@@ -80,6 +80,9 @@ if ! build/sanitize/tests/fuzz/world_xml_fuzzer -max_total_time="${AFFORD_FUZZ_S
   exit 1
 fi
 grep -E "^stat::number_of_executed_units|^Done" build/fuzz/log.txt || true
+
+echo "== CLI fuzzing (the corpus, then ${AFFORD_CLI_FUZZ_SECONDS:-60} s of drawn argument vectors)"
+.venv/bin/python tests/fuzz/cli_fuzz.py --seconds "${AFFORD_CLI_FUZZ_SECONDS:-60}"
 
 echo "== Python tests"
 set +e

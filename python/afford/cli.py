@@ -10,7 +10,7 @@ import tempfile
 import threading
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Any
+from typing import Any, NoReturn
 
 
 def _write_json(path: str | None, payload: Any) -> None:
@@ -21,6 +21,7 @@ def _write_json(path: str | None, payload: Any) -> None:
 
 #: Arguments that name a file afford writes, and commands whose --out is a folder it writes into.
 _FILE_OUTPUTS = ("json", "png", "picture", "footprint_png", "html", "references_json")
+_PNG_OUTPUTS = ("png", "picture", "footprint_png")
 _FOLDER_OUT = ("demo", "learn", "navigate", "evaluate", "experiment", "reproduce")
 
 
@@ -34,6 +35,8 @@ MAX_SYSTEMATIC_SIZE = 50
 #: body-scaling: the width scales of Kurt3D a robot may have (its wheels and scanner must still fit
 #: the worlds' geometry).
 BODY_SCALES = (0.25, 4.0)
+#: body-scaling: the most complex trials each robot explores (and learns from in memory).
+MAX_BODY_TRIALS = 50_000
 
 
 def _check_counts(args: argparse.Namespace) -> None:
@@ -97,7 +100,10 @@ def _check_outputs(args: argparse.Namespace) -> None:
 
     for name in _FILE_OUTPUTS:
         if getattr(args, name, None):
-            writable(Path(getattr(args, name)), "--" + name.replace("_", "-"), folder=False)
+            flag = "--" + name.replace("_", "-")
+            writable(Path(getattr(args, name)), flag, folder=False)
+            if name in _PNG_OUTPUTS and Path(getattr(args, name)).suffix.lower() != ".png":
+                raise ValueError(f"{flag} {getattr(args, name)} must end in .png: the picture is written as PNG")
     if args.command in _FOLDER_OUT and getattr(args, "out", None):
         writable(Path(args.out), "--out", folder=True)
 
@@ -409,23 +415,25 @@ def _experiment(args: argparse.Namespace) -> int:
     if args.name != "body-scaling" and args.source is None:
         raise ValueError(f"experiment {args.name} needs a source: "
                          f"{'a simple-environment store' if args.name == 'generalisation' else 'a model'}")
+    # Every option checked, whichever experiment it is for, before any simulation.
+    try:
+        scales = [float(v) for v in args.scales.split(",")]
+    except ValueError:
+        raise ValueError(f"--scales must be comma-separated numbers, got {args.scales!r}") from None
+    lo, hi = BODY_SCALES
+    if any(not lo <= v <= hi for v in scales):  # NaN fails too
+        raise ValueError(f"--scales must each be {lo:g} .. {hi:g} (a width scale of Kurt3D), got {args.scales}")
+    if not 2 <= args.size <= MAX_SYSTEMATIC_SIZE:
+        raise ValueError(f"--size must be 2 .. {MAX_SYSTEMATIC_SIZE} (size^2 simulations per sweep), got {args.size}")
+    if not 1 <= args.trials <= MAX_BODY_TRIALS:
+        raise ValueError(f"--trials must be 1 .. {MAX_BODY_TRIALS:,} trials per robot, got {args.trials}")
     if args.name == "body-scaling":
         from afford.experiments.body_scaling import format_table as body_table
 
-        try:
-            scales = [float(v) for v in args.scales.split(",")]
-        except ValueError:
-            raise ValueError(f"--scales must be comma-separated numbers, got {args.scales!r}") from None
-        lo, hi = BODY_SCALES
-        if any(not lo <= v <= hi for v in scales):  # NaN fails too
-            raise ValueError(f"--scales must each be {lo:g} .. {hi:g} (a width scale of Kurt3D), got {args.scales}")
         result = runner.body_scaling(args.out, scales, trials=args.trials, workers=args.workers, jobs=args.jobs,
                                      seed=args.seed, progress=not args.quiet)
         print(body_table(result))
     elif args.name == "systematic":
-        if not 2 <= args.size <= MAX_SYSTEMATIC_SIZE:
-            raise ValueError(f"--size must be 2 .. {MAX_SYSTEMATIC_SIZE} (size^2 simulations per sweep), got "
-                             f"{args.size}")
         result = runner.systematic(args.source, args.out, size=args.size, progress=not args.quiet,
                                    any_robot=args.any_robot)
         print(runner.format_systematic(result))
@@ -498,6 +506,23 @@ def _reproduce(args: argparse.Namespace) -> int:
 
 
 def _bench(args: argparse.Namespace) -> int:
+    # Every argument checked before any suite runs (a suite takes minutes).
+    if args.readme is not None and not Path(args.readme).is_file():
+        raise ValueError(f"--readme {args.readme}: no such file (expected the README.md of a source checkout)")
+    if args.anchors is not None and not Path(args.anchors).is_dir():
+        raise ValueError(f"--anchors {args.anchors}: no such folder (expected the anchors' programs)")
+    try:
+        sizes = [int(v) for v in args.sizes.split(",")]
+    except ValueError:
+        raise ValueError(f"--sizes must be comma-separated integers, got {args.sizes!r}") from None
+    if any(not 1 <= n <= 1_000_000 for n in sizes):
+        raise ValueError(f"--sizes must each be 1 .. 1,000,000 training trials, got {args.sizes!r}")
+    if not 1 <= args.trials <= 100_000:
+        raise ValueError(f"--trials must be 1 .. 100,000, got {args.trials}")
+    if not 0 <= args.agreement <= 100_000:
+        raise ValueError(f"--agreement must be 0 .. 100,000 trials, got {args.agreement}")
+    if not 1 <= args.repeats <= 1000:
+        raise ValueError(f"--repeats must be 1 .. 1000, got {args.repeats}")
     from afford.bench import explore, features, kernels, learn, physics, relieff, scan, table, view
 
     def one(suite: str) -> dict[str, Any]:
@@ -505,7 +530,6 @@ def _bench(args: argparse.Namespace) -> int:
             result = kernels.run(progress=args.progress)
             print(kernels.format_result(result))
         elif suite == "learn":
-            sizes = [int(v) for v in args.sizes.split(",")]
             result = learn.run(store=args.store, sizes=sizes, unscaled=[n for n in sizes if n <= 4000],
                                progress=args.progress)
             print(learn.format_result(result))
@@ -574,11 +598,18 @@ def _docs(args: argparse.Namespace) -> int:
     return 0
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse's parser, whose refusals are one line (the usage is what --help is for)."""
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
 def build_parser() -> argparse.ArgumentParser:
-    """The argument parser of every subcommand."""
+    """The argument parser of every subcommand (each a _Parser: add_subparsers takes its class)."""
     from afford import __version__
 
-    parser = argparse.ArgumentParser(prog="afford", description=__doc__)
+    parser = _Parser(prog="afford", description=__doc__)
     parser.add_argument("--version", action="version", version=f"afford {__version__}")
     sub = parser.add_subparsers(dest="command", required=True)
 
@@ -606,8 +637,9 @@ def build_parser() -> argparse.ArgumentParser:
     scan.set_defaults(func=_scan)
 
     explore = sub.add_parser("explore", help="exploration trials (scan, then try every behaviour) into a Zarr store")
-    explore.add_argument("--env", choices=["simple", "complex"], default="complex",
-                         help="Table 6.1's set-up (default: complex)")
+    explore.add_argument("--env", choices=["simple", "complex", "room"], default="complex",
+                         help="Table 6.1's set-up (default: complex), or room: cluttered rooms like those the robot "
+                              "drives through, the robot anywhere in them")
     explore.add_argument("--trials", type=int, required=True)
     explore.add_argument("--out", required=True, metavar="PATH", help="the Zarr store: created, or resumed")
     explore.add_argument("--seed", type=int, default=0, help="seed of the run (every trial's seed derives from it)")

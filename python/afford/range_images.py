@@ -44,10 +44,23 @@ def _write_png(picture: npt.NDArray[np.uint8], path: str | Path, what: str) -> P
     """Writes a picture with OpenCV, making its folder; OSError naming `what` and the path if it cannot."""
     import cv2
 
-    out = Path(path)
+    out = png_path(path, what)
     out.parent.mkdir(parents=True, exist_ok=True)
-    if not cv2.imwrite(str(out), picture):
+    try:
+        written = cv2.imwrite(str(out), picture)
+    except cv2.error as e:  # OpenCV's own refusal, e.g. a device file in the way
+        raise OSError(f"could not write the {what} to {out}: {str(e).strip().splitlines()[-1]}") from None
+    if not written:
         raise OSError(f"could not write the {what} to {out}")
+    return out
+
+
+def png_path(path: str | Path, what: str) -> Path:
+    """The path of a PNG to write; ValueError unless it ends in .png (OpenCV picks its encoder by
+    the suffix, and raised on any other)."""
+    out = Path(path)
+    if out.suffix.lower() != ".png":
+        raise ValueError(f"the {what} is written as PNG: its path must end in .png, got {str(out)!r}")
     return out
 
 

@@ -146,9 +146,15 @@ def write_png_mm(path: str | Path, ranges: npt.NDArray[Any]) -> Path:
     if np.any(r[finite] > 65.534) or np.any(r[finite] < 0):
         raise ValueError("a 16-bit PNG of millimetres holds ranges in [0, 65.534] m")
     mm = np.where(finite, np.round(r * 1000.0), 0).astype(np.uint16)
-    out = Path(path)
+    from afford.range_images import png_path
+
+    out = png_path(path, "range image")
     out.parent.mkdir(parents=True, exist_ok=True)
-    if not cv2.imwrite(str(out), mm):
+    try:
+        written = cv2.imwrite(str(out), mm)
+    except cv2.error as e:
+        raise OSError(f"could not write {out}: {str(e).strip().splitlines()[-1]}") from None
+    if not written:
         raise OSError(f"could not write {out}")
     return out
 

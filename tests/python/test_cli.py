@@ -162,7 +162,27 @@ def test_the_command_line_page_states_the_bounds_the_command_line_checks() -> No
     assert f"`--steps` 1 to {cli.MAX_STEPS:,}" in text
     assert f"`experiment systematic --size` 2 to {cli.MAX_SYSTEMATIC_SIZE}" in text
     lo, hi = cli.BODY_SCALES
-    assert f"`experiment body-scaling --scales` {lo:g} to {hi:g}" in text
+    assert f"`experiment body-scaling --scales` {lo:g} to {hi:g} and its `--trials` 1 to {cli.MAX_BODY_TRIALS:,}" \
+        in text
+
+
+def test_options_of_another_experiment_and_pictures_not_png_are_refused_before_work(tmp_path: Path, capsys) -> None:  # type: ignore[no-untyped-def]
+    """The CLI fuzzer's findings: `experiment systematic --scales 1e9` simulated (the option was
+    body-scaling's, checked only there), `scan --png x.json` ended in OpenCV's traceback ("could not
+    find a writer"), and `bench all --readme missing` ran its suites before failing."""
+    for argv, said in (
+            (["experiment", "systematic", "complex", "--out", str(tmp_path / "o"), "--scales", "1e9"],
+             "--scales must each be 0.25 .. 4"),
+            (["experiment", "apertures", "complex", "--out", str(tmp_path / "o"), "--trials", "0"],
+             "--trials must be 1 .. 50,000"),
+            (["scan", "--png", str(tmp_path / "x.json")], "must end in .png"),
+            (["scan", "--png", str(tmp_path / "x.png"), "--footprint-png", "/dev/zero"], "must end in .png"),
+            (["bench", "all", "--readme", str(tmp_path / "missing.md")], "--readme"),
+            (["bench", "learn", "--sizes", "8,x"], "--sizes must be comma-separated integers")):
+        assert main(argv) == 2, argv
+        err = capsys.readouterr().err
+        assert said in err and len(err.strip().splitlines()) == 1, (argv, err)
+    assert not (tmp_path / "o").exists() and not list(tmp_path.glob("*.png"))
 
 
 def test_a_reader_that_leaves_the_pipe_early_is_no_error() -> None:
