@@ -68,6 +68,56 @@ def test_complex_environment_follows_table_6_1_and_touches_nothing() -> None:
     assert seen == set(CATEGORIES)
 
 
+def test_room_environment_is_a_cluttered_room_seen_from_a_free_random_pose() -> None:
+    """The room set-up: cluttered_room of a seed at ROOM_SEED_BASE and up (no evaluation's), moved
+    rigidly into the start frame of a robot standing free anywhere in it, facing anywhere."""
+    from afford.execution.evaluation import EVALUATION_SEEDS, TUNING_SEEDS
+    from afford.exploration.environments import ROOM_SEED_BASE, cluttered_room
+
+    assert ROOM_SEED_BASE > max(*EVALUATION_SEEDS, *TUNING_SEEDS) and ROOM_SEED_BASE >= 2**31  # random_seeds < 2^31
+    config = EnvironmentConfig.room()
+    headings = []
+    for seed in range(12):
+        env = generate(config, seed)
+        assert len(env.objects) == 44 and sum(o.fixed for o in env.objects) == 4
+        walls = {o.name: np.asarray(o.pose.position) for o in env.objects if o.label == "wall"}
+        # A rigid motion keeps the walls 8.1 m and 5.1 m apart (centre to centre: the room plus a
+        # wall's thickness), and the robot (the origin) between each pair.
+        east_west, north_south = walls["wall-east"] - walls["wall-west"], walls["wall-north"] - walls["wall-south"]
+        assert np.linalg.norm(east_west[:2]) == pytest.approx(8.1)
+        assert np.linalg.norm(north_south[:2]) == pytest.approx(5.1)
+        for a, b in ((walls["wall-west"], east_west), (walls["wall-south"], north_south)):
+            t = float(np.dot(-a[:2], b[:2]) / np.dot(b[:2], b[:2]))
+            assert 0.0 < t < 1.0
+        assert all(o.pose.position[2] > 0 for o in env.objects)  # heights untouched
+        headings.append(math.atan2(east_west[1], east_west[0]))  # the room's x axis in the robot's frame
+        afford.World(env.world_spec())  # the core's overlap check: the robot touches nothing
+    assert np.ptp(np.unwrap(np.sort(headings))) > math.radians(180)  # facing every way, not along the room
+    # The room is cluttered_room's: the same objects, sizes and mutual distances as the room itself.
+    import random
+
+    room = cluttered_room(ROOM_SEED_BASE + random.Random(0).randrange(2**31))
+    env = generate(config, 0)
+    assert [o.name for o in room.objects] == [o.name for o in env.objects]
+    p = [np.asarray(o.pose.position) for o in room.objects]
+    q = [np.asarray(o.pose.position) for o in env.objects]
+    assert np.linalg.norm(p[10] - p[20]) == pytest.approx(np.linalg.norm(q[10] - q[20]))
+    assert generate(config, 5).to_xml() == generate(config, 5).to_xml() != generate(config, 6).to_xml()
+
+
+def test_room_trials_record_their_config_and_older_configs_keep_their_provenance() -> None:
+    room = TrialConfig.named("room")
+    assert room.behaviours == TrialConfig.named("complex").behaviours
+    assert TrialConfig.from_json(room.to_json()) == room
+    assert tuple(room.to_json()["environment"]["room_size"]) == (8.0, 5.0)
+    # room_size is left out of the other set-ups' JSON: stores explored before it existed resume.
+    assert "room_size" not in TrialConfig.named("complex").to_json()["environment"]
+    with pytest.raises(ValueError, match="room_size must be a length and a width of finite metres > 2"):
+        EnvironmentConfig(name="room", room_size=(1.0, 5.0))
+    r = run_trial(0, 11, room)
+    assert len(r.success) == 7 and "wall" in r.categories
+
+
 def test_environments_are_functions_of_their_seed() -> None:
     config = EnvironmentConfig.complex()
     a, b, c = generate(config, 3).to_xml(), generate(config, 3).to_xml(), generate(config, 4).to_xml()

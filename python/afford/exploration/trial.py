@@ -53,13 +53,15 @@ class TrialConfig:
             raise ValueError(f"behaviours must be distinct names of Table 5.1 ({', '.join(known)}), got {list(names)}")
 
     #: What each set-up of Table 6.1 tries by default: the thesis's simple environment tries
-    #: move-forward alone, the complex one all seven (section 6.1).
-    DEFAULT_BEHAVIOURS = {"simple": ("move-forward",), "complex": tuple(b.name for b in table_5_1())}
+    #: move-forward alone, the complex one all seven (section 6.1); the rooms all seven too.
+    DEFAULT_BEHAVIOURS = {"simple": ("move-forward",), "complex": tuple(b.name for b in table_5_1()),
+                          "room": tuple(b.name for b in table_5_1())}
 
     @classmethod
     def named(cls, environment: str, **kwargs: Any) -> TrialConfig:
-        """The trials of Table 6.1's "simple" or "complex" set-up, trying what the thesis tried
-        there (DEFAULT_BEHAVIOURS) unless ``behaviours`` is given; other fields as TrialConfig's."""
+        """The trials of Table 6.1's "simple" or "complex" set-up (or of the "room" set-up), trying
+        what the thesis tried there (DEFAULT_BEHAVIOURS) unless ``behaviours`` is given; other
+        fields as TrialConfig's."""
         categories = kwargs.pop("categories", None)
         env = EnvironmentConfig.named(environment, *(() if categories is None else (categories,)))
         kwargs.setdefault("behaviours", cls.DEFAULT_BEHAVIOURS[environment])
