@@ -11,10 +11,13 @@ block                   results                                              gen
 ``bench-learn``         ``bench/results/learn.json`` (``afford bench learn``)  afford.bench.learn.markdown
 ``bench-learn-references``  ``bench/results/learn-references.json`` (the same)  afford.bench.learn.references_markdown
 ``learning``            the shipped model ``python/afford/models/complex``     learning.runner.learning_table
+``learning-room``       ``docs/results/learn-room.json`` (a model's info)     learning.runner.info_learning_table
 ``economy``             the same                                             learning.runner.economy_table
 ``diagnostics``         the same                                             learning.runner.diagnostics_table
 ``evaluation``          ``docs/results/evaluation.json`` (``afford evaluate``)  evaluation_report.evaluation_table
 ``evaluation-random``   ``docs/results/evaluation-random.json`` (``--random 20``)  the same
+``evaluation-room``     ``docs/results/evaluation-room.json`` (model of rooms)  evaluation_report.evaluation_table
+``evaluation-random-room``  ``docs/results/evaluation-random-room.json``  the same
 ``evaluation-tuning``   ``docs/results/evaluation-tuning/*.json`` (``--seeds``)  evaluation_report.tuning_table
 ``systematic``          ``docs/reproduction/results.json`` (``afford reproduce``)  reproduce.systematic_table
 ``apertures``           the same                                             reproduce.apertures_sentence
@@ -81,6 +84,12 @@ def _learning(root: Path) -> str:
 
     alone = root / "docs" / "results" / "learn-no-mirror.json"
     return learning_table(_shipped(root), json.loads(alone.read_text()) if alone.exists() else None)
+
+
+def _learning_room(root: Path) -> str:
+    from afford.learning.runner import info_learning_table
+
+    return info_learning_table(json.loads((root / "docs" / "results" / "learn-room.json").read_text())["info"])
 
 
 def _economy(root: Path) -> str:
@@ -180,7 +189,8 @@ def _headline(root: Path) -> str:
          " / ".join(f"{thesis.ECONOMY[k]:.1%}" for k in ("scan_saved", "grids_saved", "features_saved"))),
         ("move-forward's success against a lying cylinder (Table 6.3)", f"{lying:.1%}",
          f"{thesis.TABLE_6_3['lying-cylinder']:.0%}"),
-        (f"{n_rooms} rooms never seen, m along the patrol per step: learned / obstacle avoider / oracle",
+        (f"{n_rooms} rooms never seen, m along the patrol per step: learned (model `{ev['model']}`) / obstacle "
+         "avoider / oracle",
          trio("along_per_step_m", ".3f"), "one room (Figure 6.13)"),
         ("contacts with what did not move, once per encounter, per 10 m: learned / obstacle avoider / oracle"
          if encounters else "contacts with what did not move, per 10 m: learned / obstacle avoider / oracle",
@@ -199,9 +209,12 @@ BLOCKS: dict[str, Callable[[Path], str]] = {"headline": _headline, "bench-view":
                                             "bench-learn": _bench_learn,
                                             "bench-learn-references": _bench_learn_references,
                                             "bench-kernels": _bench_kernels,
-                                            "learning": _learning, "economy": _economy,
+                                            "learning": _learning, "learning-room": _learning_room,
+                                            "economy": _economy,
                                             "diagnostics": _diagnostics, "evaluation": _evaluation("evaluation"),
                                             "evaluation-random": _evaluation("evaluation-random"),
+                                            "evaluation-room": _evaluation("evaluation-room"),
+                                            "evaluation-random-room": _evaluation("evaluation-random-room"),
                                             "evaluation-tuning": _evaluation_tuning,
                                             "systematic": _reproduction("systematic_table"),
                                             "apertures": _reproduction("apertures_sentence"),

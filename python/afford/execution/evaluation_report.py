@@ -97,7 +97,10 @@ def evaluation_table(results: dict[str, Any]) -> str:
              else f"rooms of seeds {', '.join(map(str, seeds))}")
     reused = results.get("reused")
     ran = [p for p in results["policies"] if not reused or p not in reused["policies"]]
-    lines.append("; ".join(parts) + f". {where.capitalize()}; {results['seconds'] / 60:.1f} min for "
+    model = results.get("model")
+    lines.append(("The learned policy drives with the model " + f"`{model}`. " if model else "")
+                 + "; ".join(parts)[:1].upper() + "; ".join(parts)[1:] + f". {where.capitalize()}; "
+                 f"{results['seconds'] / 60:.1f} min for "
                  f"{', '.join(ran)} on {results['workers']} worker processes"
                  + (f" of an {m['cpu']} ({m['date']})" if m else "")
                  + (f"; the runs of {' and '.join(reused['policies'])}, which do not read the model, taken from the "
@@ -111,21 +114,23 @@ def _rooms(seeds: Sequence[int]) -> str:
 
 
 def tuning_table(runs: Sequence[dict[str, Any]]) -> str:
-    """The README's tuning block: each evaluation on tuning rooms, one row per policy and
-    preferences, pooled over its rooms (the learned policy's preferences were chosen from these)."""
-    lines = ["| rooms | policy | failure cost (m) | least P(success) | m along the patrol per step | contacts with "
-             "what stayed put per 10 m | stalls | random turns | pushed |",
-             "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+    """The README's tuning block: each evaluation on tuning rooms, one row per model, policy and
+    preferences, pooled over its rooms (the learned policy's model and preferences were chosen from
+    these)."""
+    lines = ["| rooms | model | policy | failure cost (m) | least P(success) | m along the patrol per step | "
+             "contacts with what stayed put per 10 m | stalls | random turns | pushed | stuck |",
+             "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
     rows = []
     for r in runs:
         pref = r["preferences"]
         for p in r["policies"]:
             learned = p == "learned"
-            rows.append((r["seeds"], p != "learned", p, pref["failure_cost"] if learned else -1.0,
-                         pref["min_success"] if learned else -1.0, r["pooled"][p], r["steps"]))
-    for seeds, _, p, cost, least, q, steps in sorted(rows, key=lambda t: (t[0], t[1], t[2], t[3], t[4])):
-        lines.append(f"| {_rooms(seeds)} ({steps} steps) | {TITLES.get(p, p)} | {_f(cost if cost >= 0 else None, 'g')} "
-                     f"| {_f(least if least >= 0 else None, 'g')} | {q['along_per_step_m']:.3f} | "
-                     f"{q['blocking_contacts_per_10m']:.2f} | {q['stall_share']:.1%} | {q['random_turn_share']:.1%} | "
-                     f"{q['pushed']} |")
+            rows.append((r["seeds"], r["steps"], p != "learned", str(r.get("model", "")), p,
+                         pref["failure_cost"] if learned else -1.0, pref["min_success"] if learned else -1.0,
+                         r["pooled"][p]))
+    for seeds, steps, _, model, p, cost, least, q in sorted(rows, key=lambda t: t[:7]):
+        lines.append(f"| {_rooms(seeds)} ({steps} steps) | `{model}` | {TITLES.get(p, p)} | "
+                     f"{_f(cost if cost >= 0 else None, 'g')} | {_f(least if least >= 0 else None, 'g')} | "
+                     f"{q['along_per_step_m']:.3f} | {q['blocking_contacts_per_10m']:.2f} | {q['stall_share']:.1%} | "
+                     f"{q['random_turn_share']:.1%} | {q['pushed']} | {q['stuck']} |")
     return "\n".join(lines)

@@ -362,7 +362,12 @@ def learning_table(model: AffordanceModel, alone: dict[str, Any] | None = None) 
     its tau, SVM and relevant features beside Table 6.2, from the results a model keeps (those of
     learn_repository), and where the store came from. ``alone``: the results (afford learn
     --json) of learning from the same split without mirror images, shown beside."""
-    info = model.info
+    return info_learning_table(model.info, alone)
+
+
+def info_learning_table(info: dict[str, Any], alone: dict[str, Any] | None = None) -> str:
+    """learning_table from a model's info (AffordanceModel.info) alone: the table of a model that
+    is not shipped, from its info kept as a results file."""
     r = info.get("results")
     if not r:
         raise ValueError("the model keeps no learning results (learned before they were kept): relearn it")
