@@ -129,7 +129,7 @@ def test_a_model_of_schema_version_1_predicts_but_has_no_probabilities(tmp_path:
         old.predict_proba(X)
     meta["schema_version"] = "2"
     (tmp_path / "v1" / "model.json").write_text(json.dumps(meta))
-    with pytest.raises(ValueError, match="schema_version is the str '2'; this afford reads the integers 1, 2 and 3"):
+    with pytest.raises(ValueError, match="schema_version is the str '2'; this afford reads the integers 1, 2, 3 and 4"):
         AffordanceModel.load(tmp_path / "v1")
 
 
@@ -140,7 +140,7 @@ def test_the_shipped_model_is_what_the_current_code_learns_from_a_stated_store()
     text = (folder / "model.json").read_text()
     meta = json.loads(text)
     info = meta["info"]
-    assert meta["schema_version"] == 3
+    assert meta["schema_version"] == 4
     assert info["store_run"] == {"environment": "complex", "n_trials": 3000, "run_seed": 2026,
                                  "afford_version": meta["afford_version"]}
     assert info["command"] == ("afford learn data/complex-3000.zarr --out runs/complex-model --train 2000 "

@@ -109,7 +109,7 @@ def test_model_round_trips_and_refuses_foreign_files(learned, tmp_path: Path) ->
     meta = json.loads((tmp_path / "m" / "model.json").read_text())
     meta["schema_version"] = 99
     (tmp_path / "m" / "model.json").write_text(json.dumps(meta))
-    with pytest.raises(ValueError, match="schema_version is 99; this afford reads the integers 1, 2 and 3"):
+    with pytest.raises(ValueError, match="schema_version is 99; this afford reads the integers 1, 2, 3 and 4"):
         AffordanceModel.load(tmp_path / "m")
     model.save(tmp_path / "m")
     # Damaged arrays: an index out of the layout; an object array (pickle) instead of numbers.

@@ -69,11 +69,17 @@ def test_an_image_that_returned_almost_nothing_is_not_judged(tmp_path: Path, cap
         from_array(sparse).features()
 
 
-def _variant(tmp_path: Path, name: str, change) -> Path:  # type: ignore[no-untyped-def]
+def _variant(tmp_path: Path, name: str, change, sign: bool = True) -> Path:  # type: ignore[no-untyped-def]
+    """The shipped model with model.json changed; signed again (json_sha256) as a model saved so
+    would be, unless ``sign`` is False (an edit after saving)."""
+    from afford.learning.model import meta_digest
+
     folder = tmp_path / name
     shutil.copytree(AffordanceModel.resolve("complex"), folder)
     meta = json.loads((folder / "model.json").read_text())
     change(meta)
+    if sign:
+        meta["json_sha256"] = meta_digest(meta)
     (folder / "model.json").write_text(json.dumps(meta))
     return folder
 
@@ -89,11 +95,25 @@ def test_malformed_model_files_are_named(tmp_path: Path, capsys) -> None:  # typ
         (_variant(tmp_path, "nobeh", lambda m: m.pop("behaviours")), "expected 'behaviours', an object"),
         (_variant(tmp_path, "icpt", intercept), f"behaviour '{first}' needs intercept as a number"),
         (_variant(tmp_path, "v1str", lambda m: m.__setitem__("schema_version", "1")),
-         "schema_version is the str '1'; this afford reads the integers 1, 2 and 3"),
+         "schema_version is the str '1'; this afford reads the integers 1, 2, 3 and 4"),
         # A robot of [1, 2] used to skip the robot check altogether.
         (_variant(tmp_path, "robotlist", lambda m: m["info"].__setitem__("robot", [1, 2])),
          "expected 'info.robot', an object of the robot's fields the model was learned with, got list"),
     ]
+    # A number edited after saving, in the right form (a calibration, the robot's track, a reported
+    # accuracy), and the digest itself deleted: json_sha256 names each.
+    def calibration(m: dict) -> None:
+        m["behaviours"][first]["calibration"][0] *= 2
+
+    def accuracy(m: dict) -> None:
+        m["info"]["results"]["behaviours"][first]["test_accuracy"] = 0.99
+
+    def track(m: dict) -> None:
+        m["info"]["robot"]["wheel_track"] *= 0.7
+
+    for name, change in (("calibration", calibration), ("track", track), ("accuracy", accuracy),
+                         ("nodigest", lambda m: m.pop("json_sha256"))):
+        cases.append((_variant(tmp_path, name, change, sign=False), "model.json is not the file that was saved"))
     deep = tmp_path / "deep"
     shutil.copytree(AffordanceModel.resolve("complex"), deep)
     (deep / "model.json").write_text("[" * 100_000 + "]" * 100_000)

@@ -8,6 +8,7 @@ store's ``blocking_contact``)."""
 
 from __future__ import annotations
 
+import hashlib
 import json
 import zipfile
 from dataclasses import dataclass, field
@@ -23,10 +24,10 @@ from afford.learning.classifier import rbf_kernel, sigmoid_probability
 from afford.learning.perception import Perception
 
 SCHEMA = "afford.affordance-model"
-SCHEMA_VERSION = 3
+SCHEMA_VERSION = 4
 #: Versions this afford reads: 1 lacks the SVM's penalty and C and the calibration; 2 lacks the
 #: kernel (every SVM linear).
-READS = (1, 2, 3)
+READS = (1, 2, 3, 4)
 #: The SVM's kernels a model holds.
 KERNELS = ("linear", "rbf")
 
@@ -286,6 +287,8 @@ class AffordanceModel(Perception):
         np.savez_compressed(out / "model.npz", **plain)
         # The arrays' bytes are covered by model.json, so that no edit of one file passes unseen.
         meta["npz_sha256"] = _sha256(out / "model.npz")
+        # And model.json's own content (its numbers, its provenance, the npz digest) by json_sha256.
+        meta["json_sha256"] = meta_digest(meta)
         (out / "model.json").write_text(json.dumps(meta, indent=1))
         return out
 
@@ -389,11 +392,24 @@ class AffordanceModel(Perception):
         if version >= 3 and digest != _sha256(folder / "model.npz"):
             raise ValueError(f"{folder / 'model.npz'} is not the archive {folder / 'model.json'} was saved with (its "
                              f"SHA-256 differs from npz_sha256 {digest!r}): one of the two was changed or damaged")
+        # Last of all, model.json's own content: a number edited in it (a tau, a calibration, the
+        # robot it was learned for) has the right form too.
+        if version >= 4 and meta.get("json_sha256") != meta_digest(meta):
+            raise ValueError(f"{folder / 'model.json'} is not the file that was saved (the SHA-256 of its content "
+                             f"differs from its json_sha256 {meta.get('json_sha256')!r}): it was edited or damaged; "
+                             "relearn the model or restore the file")
         unknown = sorted(set(clean) - set(behaviours))
         if unknown:
             raise ValueError(f"{folder / 'model.json'}: 'clean' holds behaviours that 'behaviours' does not: "
                              f"{', '.join(unknown)}")
         return cls(behaviours, layout, meta.get("info", {}), clean)
+
+
+def meta_digest(meta: dict[str, Any]) -> str:
+    """The SHA-256 of a model.json's content but its json_sha256: its canonical JSON (sorted keys,
+    no spaces), which a file written with other whitespace or key order gives too."""
+    body = {k: v for k, v in meta.items() if k != "json_sha256"}
+    return hashlib.sha256(json.dumps(body, sort_keys=True, separators=(",", ":")).encode("utf-8")).hexdigest()
 
 
 def _stored_as_mirror(m: BehaviourModel, models: dict[str, BehaviourModel]) -> bool:
