@@ -185,14 +185,32 @@ def _explore(args: argparse.Namespace) -> int:
     executor = None
     client: Any = None
     if args.scheduler:
+        import logging
+
         client = dask_client(args.scheduler)
+        # Dask's client (and the tornado loop under it) logs each failed reconnection with a
+        # traceback; the command answers in one line when the cluster goes away (below), so only
+        # critical messages of those loggers (each configured on its own) are shown.
+        for name in ["tornado", "asyncio", *logging.root.manager.loggerDict]:
+            if name.split(".")[0] in ("distributed", "tornado", "asyncio"):
+                logging.getLogger(name).setLevel(logging.CRITICAL)
         executor = client.get_executor()
+    from concurrent.futures import CancelledError
+
     try:
         summary = run_trials(config, args.trials, seed=args.seed, out=out, executor=executor, workers=args.workers,
                              chunk=args.chunk, progress=not args.quiet, repair=args.repair)
+    except CancelledError:
+        # A Dask scheduler that went away cancels every trial it held.
+        raise ConnectionError(f"the Dask cluster at {args.scheduler} cancelled the trials (its scheduler or workers "
+                              f"went away); {out} keeps every chunk it committed: rerun the same command to resume"
+                              ) from None
     finally:
         if client is not None:
-            client.close()
+            try:
+                client.close()
+            except Exception:  # closing a client whose scheduler is gone may fail too; the run's error stands
+                pass
     print(format_summary(summary))
     if args.json:
         _write_json(args.json, summary.to_json())

@@ -507,3 +507,47 @@ def test_a_killed_explore_leaves_no_worker_and_sigterm_is_answered_like_ctrl_c(t
     while any(_alive(w) for w in workers) and time.time() < deadline:
         time.sleep(0.1)
     assert not any(_alive(w) for w in workers), "workers outlived their parent"
+
+
+def test_a_dask_scheduler_that_dies_mid_run_is_one_line_and_the_store_resumes(tmp_path: Path) -> None:
+    """A killed Dask scheduler ended `afford explore --scheduler` in CancelledError's traceback
+    (and Dask's own logged ones); it is one line now, and the store it leaves resumes locally to
+    the trials of an uninterrupted run."""
+    pytest.importorskip("distributed")
+    import socket
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    address = f"tcp://127.0.0.1:{port}"
+    quiet = {"stdout": subprocess.DEVNULL, "stderr": subprocess.DEVNULL}
+    scheduler = subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_scheduler", "--port", str(port),
+                                  "--no-dashboard"], **quiet)
+    worker = subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_worker", address, "--nthreads", "1",
+                               "--nworkers", "1", "--no-dashboard"], **quiet)
+    store = tmp_path / "dask.zarr"
+    try:
+        run = subprocess.Popen([sys.executable, "-m", "afford.cli", "explore", "--env", "simple", "--trials", "120",
+                                "--out", str(store), "--scheduler", address, "--chunk", "4", "--quiet"],
+                               stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+        deadline = time.monotonic() + 120
+        log = store / COMMIT_LOG
+        while time.monotonic() < deadline and not (log.exists() and len(log.read_text().splitlines()) >= 3):
+            time.sleep(0.2)
+        scheduler.kill()
+        _, err = run.communicate(timeout=180)
+    finally:
+        for p in (scheduler, worker):
+            p.kill()
+            p.wait()
+    assert run.returncode == 2, err
+    assert err.strip().splitlines() == [err.strip()] and "Traceback" not in err, err
+    assert f"the Dask cluster at {address} cancelled the trials" in err and "rerun the same command to resume" in err
+    committed = len((store / COMMIT_LOG).read_text().splitlines())
+    assert 3 <= committed < 30
+    summary = run_trials(TrialConfig.named("simple"), 120, seed=0, out=store, workers=2, chunk=4, progress=False)
+    assert summary.trials == 120
+    run_trials(TrialConfig.named("simple"), 40, seed=0, out=tmp_path / "local.zarr", workers=2, chunk=4, progress=False)
+    a, b = _arrays(store), _arrays(tmp_path / "local.zarr")
+    for name in b:
+        np.testing.assert_array_equal(a[name][:40], b[name], err_msg=name)
