@@ -12,6 +12,7 @@ block                   results                                              gen
 ``bench-learn-references``  ``bench/results/learn-references.json`` (the same)  afford.bench.learn.references_markdown
 ``learning``            the shipped model ``python/afford/models/complex``     learning.runner.learning_table
 ``learning-room``       ``docs/results/learn-room.json`` (a model's info)     learning.runner.info_learning_table
+``learning-10k``        ``docs/results/learn-10k-s7010.json`` (the same)      the same
 ``economy``             the same                                             learning.runner.economy_table
 ``diagnostics``         the same                                             learning.runner.diagnostics_table
 ``evaluation``          ``docs/results/evaluation.json`` (``afford evaluate``)  evaluation_report.evaluation_table
@@ -86,10 +87,14 @@ def _learning(root: Path) -> str:
     return learning_table(_shipped(root), json.loads(alone.read_text()) if alone.exists() else None)
 
 
-def _learning_room(root: Path) -> str:
-    from afford.learning.runner import info_learning_table
+def _learning_info(name: str) -> Callable[[Path], str]:
+    """The learning table of a model that is not shipped, from its info kept in docs/results/NAME.json."""
+    def generate(root: Path) -> str:
+        from afford.learning.runner import info_learning_table
 
-    return info_learning_table(json.loads((root / "docs" / "results" / "learn-room.json").read_text())["info"])
+        return info_learning_table(json.loads((root / "docs" / "results" / f"{name}.json").read_text())["info"])
+
+    return generate
 
 
 def _economy(root: Path) -> str:
@@ -209,7 +214,8 @@ BLOCKS: dict[str, Callable[[Path], str]] = {"headline": _headline, "bench-view":
                                             "bench-learn": _bench_learn,
                                             "bench-learn-references": _bench_learn_references,
                                             "bench-kernels": _bench_kernels,
-                                            "learning": _learning, "learning-room": _learning_room,
+                                            "learning": _learning, "learning-room": _learning_info("learn-room"),
+                                            "learning-10k": _learning_info("learn-10k-s7010"),
                                             "economy": _economy,
                                             "diagnostics": _diagnostics, "evaluation": _evaluation("evaluation"),
                                             "evaluation-random": _evaluation("evaluation-random"),
