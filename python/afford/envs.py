@@ -44,11 +44,13 @@ def _observe(world: World, kind: str, seed: int) -> Observation:
 
 
 def _space(kind: str) -> spaces.Box:
+    # The layout and the scanner are the core's own (FeatureLayout{}, ScannerConfig{}), not restated.
+    layout, max_range = FeatureLayout(), ScannerConfig().max_range
     if kind == "features":
-        # Ranges are at most 8 m (plus noise); histogram shares lie in [0, 1].
-        return spaces.Box(low=-1.0, high=16.0, shape=(FeatureLayout().size,), dtype=np.float32)
+        # Ranges are at most max_range (plus noise: twice it bounds them); histogram shares lie in [0, 1].
+        return spaces.Box(low=-1.0, high=2.0 * max_range, shape=(layout.size,), dtype=np.float32)
     if kind == "range_image":
-        return spaces.Box(low=0.0, high=8.0, shape=(360, 360), dtype=np.float32)
+        return spaces.Box(low=0.0, high=max_range, shape=(layout.image_rows, layout.image_cols), dtype=np.float32)
     raise ValueError(f"observation must be 'features' or 'range_image', got {kind!r}")
 
 
