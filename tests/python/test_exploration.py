@@ -133,7 +133,7 @@ def test_categories_can_be_restricted_and_bad_configs_are_named() -> None:
         EnvironmentConfig.complex(categories=("pyramid",))
     with pytest.raises(ValueError, match="size must be a range"):
         EnvironmentConfig(size=(0.4, 0.2))
-    with pytest.raises(ValueError, match="expected 'simple' or 'complex'"):
+    with pytest.raises(ValueError, match="expected 'simple', 'complex' or 'room'"):
         EnvironmentConfig.named("cluttered")
     with pytest.raises(RuntimeError, match="found no free place"):
         generate(EnvironmentConfig(n_objects=40, distance=(0.2, 0.3), max_attempts=50), 0)
