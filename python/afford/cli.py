@@ -102,8 +102,10 @@ def _check_outputs(args: argparse.Namespace) -> None:
         if getattr(args, name, None):
             flag = "--" + name.replace("_", "-")
             writable(Path(getattr(args, name)), flag, folder=False)
-            if name in _PNG_OUTPUTS and Path(getattr(args, name)).suffix.lower() != ".png":
-                raise ValueError(f"{flag} {getattr(args, name)} must end in .png: the picture is written as PNG")
+            if name in _PNG_OUTPUTS:
+                from afford.range_images import png_path
+
+                png_path(getattr(args, name), f"{flag} picture")  # the writers' own check, before any work
     if args.command in _FOLDER_OUT and getattr(args, "out", None):
         writable(Path(args.out), "--out", folder=True)
 

@@ -40,8 +40,9 @@ def to_colour(image: RangeImage) -> npt.NDArray[np.uint8]:
     return np.asarray(colour, dtype=np.uint8)
 
 
-def _write_png(picture: npt.NDArray[np.uint8], path: str | Path, what: str) -> Path:
-    """Writes a picture with OpenCV, making its folder; OSError naming `what` and the path if it cannot."""
+def write_png(picture: npt.NDArray[np.uint8] | npt.NDArray[np.uint16], path: str | Path, what: str) -> Path:
+    """Writes a picture (8-bit, or 16-bit grey) with OpenCV, making its folder; ValueError unless the
+    path ends in .png, OSError naming `what` and the path if it cannot be written."""
     import cv2
 
     out = png_path(path, what)
@@ -72,7 +73,7 @@ def save_range_image(image: RangeImage, path: str | Path, colour: bool = False) 
     OSError
         When OpenCV cannot write the file.
     """
-    return _write_png(to_colour(image) if colour else to_grey(image), path, "range image")
+    return write_png(to_colour(image) if colour else to_grey(image), path, "range image")
 
 
 def grid_overlay(image: RangeImage, grids: Iterable[int], layout: FeatureLayout | None = None,
@@ -123,7 +124,7 @@ def save_grid_overlay(image: RangeImage, grids: Iterable[int], path: str | Path,
     OSError
         When OpenCV cannot write the file.
     """
-    return _write_png(grid_overlay(image, grids, layout), path, "grid overlay")
+    return write_png(grid_overlay(image, grids, layout), path, "grid overlay")
 
 
 def footprint_grids(behaviour: Behaviour, robot: RobotDescription | None = None,

@@ -139,24 +139,14 @@ def read_png_mm(path: str | Path, config: ScannerConfig | None = None) -> ScanAr
 def write_png_mm(path: str | Path, ranges: npt.NDArray[Any]) -> Path:
     """Writes ranges (metres; no return as +inf) as a 16-bit PNG of millimetres (0 = no return);
     ranges beyond 65.534 m are refused."""
-    import cv2
+    from afford.range_images import write_png
 
     r = np.asarray(ranges, dtype=np.float64)
     finite = np.isfinite(r)
     if np.any(r[finite] > 65.534) or np.any(r[finite] < 0):
         raise ValueError("a 16-bit PNG of millimetres holds ranges in [0, 65.534] m")
     mm = np.where(finite, np.round(r * 1000.0), 0).astype(np.uint16)
-    from afford.range_images import png_path
-
-    out = png_path(path, "range image")
-    out.parent.mkdir(parents=True, exist_ok=True)
-    try:
-        written = cv2.imwrite(str(out), mm)
-    except cv2.error as e:
-        raise OSError(f"could not write {out}: {str(e).strip().splitlines()[-1]}") from None
-    if not written:
-        raise OSError(f"could not write {out}")
-    return out
+    return write_png(mm, path, "range image")
 
 
 def _numbers(tokens: list[str]) -> bool:

@@ -330,7 +330,6 @@ def argv_strategy(spec: dict[str, list[Option]]) -> Any:
         options = spec[name]
         argv = [name]
         chosen = [o for o in options if o.required or draw(st.integers(0, 3)) == 0]
-        given: set[str] = set()
         for o in chosen:
             if o.kind == "positional":
                 argv.append(value(o, draw))
@@ -341,7 +340,6 @@ def argv_strategy(spec: dict[str, list[Option]]) -> Any:
             if o.required and draw(st.integers(0, 9)) == 0:
                 continue  # a required option left out
             argv += [o.flags[0], value(o, draw)]
-            given.add(o.flags[0])
         if draw(st.integers(0, 9)) == 0:
             argv.append(draw(st.sampled_from(["--bogus", "-x", "extra", "--steps=", "--seed=-1"])))
         cheap = CHEAP.get(name, [])
@@ -349,7 +347,7 @@ def argv_strategy(spec: dict[str, list[Option]]) -> Any:
         while i < len(cheap):
             flag = cheap[i]
             takes = i + 1 < len(cheap) and not cheap[i + 1].startswith("--")
-            if flag not in given and flag not in argv:
+            if flag not in argv:  # a flag the vector drew keeps its drawn value
                 argv += cheap[i:i + 2] if takes else [flag]
             i += 2 if takes else 1
         if name in HEAVY:  # the last value of an option wins: this one must be refused before any work

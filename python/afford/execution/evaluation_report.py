@@ -98,9 +98,9 @@ def evaluation_table(results: dict[str, Any]) -> str:
     reused = results.get("reused")
     ran = [p for p in results["policies"] if not reused or p not in reused["policies"]]
     model = results.get("model")
-    lines.append(("The learned policy drives with the model " + f"`{model}`. " if model else "")
-                 + "; ".join(parts)[:1].upper() + "; ".join(parts)[1:] + f". {where.capitalize()}; "
-                 f"{results['seconds'] / 60:.1f} min for "
+    goals = "; ".join(parts)
+    lines.append((f"The learned policy drives with the model `{model}`. " if model else "")
+                 + goals[0].upper() + goals[1:] + f". {where.capitalize()}; {results['seconds'] / 60:.1f} min for "
                  f"{', '.join(ran)} on {results['workers']} worker processes"
                  + (f" of an {m['cpu']} ({m['date']})" if m else "")
                  + (f"; the runs of {' and '.join(reused['policies'])}, which do not read the model, taken from the "

@@ -446,8 +446,6 @@ def _mirrored(folder: Path, section: str, entries: dict[str, Any], read: dict[st
 
 
 def _sha256(path: Path) -> str:
-    import hashlib
-
     return hashlib.sha256(path.read_bytes()).hexdigest()
 
 
