@@ -96,8 +96,9 @@ def judge(o: Outcome, seconds: float = TIME_LIMIT_S) -> list[str]:
     return problems
 
 
-def _group_alive(pgid: int) -> list[int]:
-    """Processes of the group that are not zombies."""
+def _session_alive(sid: int) -> list[int]:
+    """Processes of the session that are not zombies (the command's supervisor, the command it
+    runs in a group of its own, and whatever those started)."""
     alive = []
     for entry in Path("/proc").iterdir():
         if not entry.name.isdigit():
@@ -106,7 +107,7 @@ def _group_alive(pgid: int) -> list[int]:
             fields = (entry / "stat").read_text().rsplit(")", 1)[1].split()
         except OSError:
             continue
-        if int(fields[2]) == pgid and fields[0] != "Z":
+        if int(fields[3]) == sid and fields[0] != "Z":
             alive.append(int(entry.name))
     return alive
 
@@ -118,10 +119,10 @@ def run_case(argv: Sequence[str], folder: Path, seconds: int = TIME_LIMIT_S, mem
     r, w = os.pipe()
     t = time.perf_counter()
     pid = os.fork()
-    if pid == 0:  # the child: its own group, its limits, stderr into the pipe
+    if pid == 0:  # the child: its own session, its limits, stderr into the pipe
         code = 97
         try:
-            os.setpgid(0, 0)
+            os.setsid()
             import faulthandler
 
             faulthandler.disable()  # a runner's fault handler writes elsewhere; a signal is what is judged
@@ -138,9 +139,12 @@ def run_case(argv: Sequence[str], folder: Path, seconds: int = TIME_LIMIT_S, mem
             resource.setrlimit(resource.RLIMIT_AS, (memory, memory))
             signal.signal(signal.SIGALRM, signal.SIG_DFL)
             signal.alarm(seconds)
-            if target is None:
-                from afford.cli import main as target
-            code = target(argv)
+            if target is None:  # the afford command itself: supervised (afford.cli.supervise)
+                from afford.cli import main
+
+                code = main(argv, supervise=True)
+            else:
+                code = target(argv)
             code = code if isinstance(code, int) else 96
         except SystemExit as e:
             code = e.code if isinstance(e.code, int) else (0 if e.code is None else 98)
@@ -178,13 +182,13 @@ def run_case(argv: Sequence[str], folder: Path, seconds: int = TIME_LIMIT_S, mem
     elapsed = time.perf_counter() - t
     leftovers: list[int] = []
     for _ in range(20):  # a worker may take a moment to see its parent gone
-        leftovers = _group_alive(pid)
+        leftovers = _session_alive(pid)
         if not leftovers:
             break
         time.sleep(0.1)
-    if leftovers:
+    for left in leftovers:
         try:
-            os.killpg(pid, signal.SIGKILL)
+            os.kill(left, signal.SIGKILL)
         except ProcessLookupError:
             pass
     o = Outcome(argv, os.waitstatus_to_exitcode(status) if os.WIFEXITED(status) else None,

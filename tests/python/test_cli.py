@@ -7,6 +7,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 import afford
 from afford.cli import main
 
@@ -100,7 +102,7 @@ def test_bench_features_json(tmp_path: Path) -> None:
 def test_failures_are_one_line_with_the_right_exit_code(tmp_path: Path, capsys, monkeypatch) -> None:  # type: ignore[no-untyped-def]
     """What the file system refuses is named (exit 2); a failed simulation is exit 1; Ctrl-C says
     how to resume (exit 130); never a traceback."""
-    import afford.cli as cli
+    import afford.cli.parser as parser  # where build_parser finds each command
     from afford._core import SimulationError
 
     blocker = tmp_path / "a-file"
@@ -116,11 +118,11 @@ def test_failures_are_one_line_with_the_right_exit_code(tmp_path: Path, capsys, 
     def exploded(args) -> int:  # type: ignore[no-untyped-def]
         raise SimulationError("the solver diverged")
 
-    monkeypatch.setattr(cli, "_behaviours", interrupted)
+    monkeypatch.setattr(parser, "cmd_behaviours", interrupted)
     assert main(["behaviours"]) == 130
     # Only explore resumes from its commits; other commands say that nothing was kept.
     assert capsys.readouterr().err == "afford behaviours: interrupted; nothing was kept\n"
-    monkeypatch.setattr(cli, "_behaviours", exploded)
+    monkeypatch.setattr(parser, "cmd_behaviours", exploded)
     assert main(["behaviours"]) == 1
     assert capsys.readouterr().err == "afford behaviours: error: the simulation failed: the solver diverged\n"
 
@@ -192,10 +194,83 @@ def test_a_reader_that_leaves_the_pipe_early_is_no_error() -> None:
     import subprocess
     import sys
 
-    script = ("import sys\nfrom afford import cli\n"
+    script = ("import sys\nfrom afford import cli\nimport afford.cli.parser as parser\n"
               "def chatty(args):\n    for i in range(200000):\n        print('line', i)\n    return 0\n"
-              "cli._behaviours = chatty\nsys.exit(cli.main(['behaviours']))\n")
+              "parser.cmd_behaviours = chatty\nsys.exit(cli.main(['behaviours'], supervise=True))\n")
     done = subprocess.run(f"'{sys.executable}' -c \"$SCRIPT\" | head -c 5; echo \" rc=${{PIPESTATUS[0]}}\"",
                           shell=True, executable="/bin/bash", capture_output=True, text=True, timeout=120,
                           env={**os.environ, "SCRIPT": script})
     assert done.stdout == "line  rc=0\n" and done.stderr == "", (done.stdout, done.stderr)
+
+
+def _supervised_run(body: str, signum: int, after_s: float) -> tuple[subprocess.CompletedProcess[str], float, list[int]]:
+    """``afford behaviours`` as the command runs it (supervised), its work replaced by ``body``
+    (Python, indented for a function of ``args``); ``signum`` sent to the command's process
+    ``after_s`` after ``body`` printed "started". Returns the run, the seconds from the signal to its
+    end, and the processes of its child's group still alive afterwards."""
+    import time
+
+    script = ("import sys\nfrom afford import cli\nimport afford.cli.parser as parser\n"
+              "def work(args):\n" + body +
+              "parser.cmd_behaviours = work\nsys.exit(cli.main(['behaviours'], supervise=True))\n")
+    proc = subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    assert proc.stdout is not None
+    assert proc.stdout.readline() == "started\n"
+    time.sleep(after_s)
+    children = [int(p) for p in Path(f"/proc/{proc.pid}/task/{proc.pid}/children").read_text().split()]
+    proc.send_signal(signum)
+    t = time.perf_counter()
+    try:
+        out, err = proc.communicate(timeout=30)
+    finally:
+        proc.kill()
+    waited = time.perf_counter() - t
+    left = []
+    for entry in Path("/proc").iterdir():
+        if entry.name.isdigit():
+            try:
+                fields = (entry / "stat").read_text().rsplit(")", 1)[1].split()
+            except OSError:
+                continue
+            if children and int(fields[2]) == children[0] and fields[0] != "Z":
+                left.append(int(entry.name))
+    return subprocess.CompletedProcess(proc.args, proc.returncode, out, err), waited, left
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="the supervisor is Linux's (PR_SET_PDEATHSIG)")
+def test_ctrl_c_ends_a_command_inside_a_fit_that_holds_the_gil() -> None:
+    """liblinear holds the GIL while it fits, so Python's SIGINT handler waited for the fit: `afford
+    learn --jobs 1` could not be interrupted. The supervised command passes the interrupt on and
+    kills its child GRACE_S later; here the fit would run for minutes."""
+    import signal
+
+    from afford.cli.supervise import GRACE_S
+
+    fit = ("    import numpy as np\n    from sklearn.svm import LinearSVC\n"
+           "    rng = np.random.default_rng(0)\n    X = rng.normal(size=(4000, 300))\n"
+           "    y = rng.integers(0, 2, 4000)\n    print('started', flush=True)\n"
+           "    LinearSVC(C=1e6, tol=1e-12, max_iter=10**9, dual=True).fit(X, y)\n    return 0\n")
+    for signum in (signal.SIGINT, signal.SIGTERM):
+        done, waited, left = _supervised_run(fit, signum, after_s=1.0)
+        assert done.returncode == 130, (done.returncode, done.stderr)
+        assert done.stderr == "afford behaviours: interrupted; nothing was kept\n", done.stderr
+        assert GRACE_S <= waited < GRACE_S + 5, waited  # killed after the grace period, not after the fit
+        assert left == [], left
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="the supervisor is Linux's (PR_SET_PDEATHSIG)")
+def test_a_supervised_command_that_can_answer_says_so_itself_and_a_crash_is_named() -> None:
+    """In Python code the child answers the interrupt itself at once (what it kept is its to say);
+    a child that died of a signal is one line and the shell's 128 + signal, never a silent 0."""
+    import signal
+
+    done, waited, _ = _supervised_run("    import time\n    print('started', flush=True)\n    time.sleep(60)\n    return 0\n", signal.SIGINT, 0.3)
+    assert done.returncode == 130 and done.stderr == "afford behaviours: interrupted; nothing was kept\n"
+    assert waited < 2.0, waited
+    crash = "    import os, signal\n    os.kill(os.getpid(), signal.SIGSEGV)\n    return 0\n"
+    script = ("import sys\nfrom afford import cli\nimport afford.cli.parser as parser\n"
+              "def work(args):\n" + crash + "parser.cmd_behaviours = work\n"
+              "sys.exit(cli.main(['behaviours'], supervise=True))\n")
+    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=60)
+    assert done.returncode == 128 + signal.SIGSEGV, done.returncode
+    assert done.stderr.startswith("afford behaviours: error: the run died of SIGSEGV") and done.stderr.count("\n") == 1

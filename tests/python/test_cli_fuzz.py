@@ -37,6 +37,14 @@ def _leaves_a_worker(argv: list[str]) -> int:
     return 0
 
 
+def _supervised(work: object) -> object:
+    """The fake command as the afford command runs it: in a child of the supervisor
+    (afford.cli.supervise), in a process group of its own."""
+    from afford.cli.supervise import supervised
+
+    return lambda argv: supervised(lambda: work(argv), "afford learn", lambda: None)  # type: ignore[operator]
+
+
 def _two_lines(argv: list[str]) -> int:
     print("afford learn: error: one\nand another", file=sys.stderr)
     return 2
@@ -58,6 +66,8 @@ def _allocates(argv: list[str]) -> int:
     (_segfaults, 10, "died of signal SIGSEGV"),
     (_sleeps, 1, "ran over the 1 s limit"),
     (_leaves_a_worker, 10, "left 1 processes of its group running"),
+    (_supervised(_segfaults), 10, "exit status 139, expected one of (0, 1, 2, 130)"),  # the supervisor names the signal, in one line
+    (_supervised(_leaves_a_worker), 10, "left 1 processes of its group running"),
     (_two_lines, 10, "failed with 2 lines on stderr, expected one"),
     (_allocates, 10, "printed a traceback"),
 ])

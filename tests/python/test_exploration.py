@@ -234,8 +234,12 @@ def test_sigkill_mid_write_then_resume_equals_an_uninterrupted_run(tmp_path: Pat
     # features, before its outcomes and its commit; or half-way through its commit line.
     crashed = tmp_path / "crashed.zarr"
     env = dict(os.environ, **{CRASH_HOOK: f"3:{moment}"})
-    proc = subprocess.run(_explore_cmd(crashed), env=env, timeout=300, start_new_session=True)
-    assert proc.returncode == -signal.SIGKILL
+    proc = subprocess.run(_explore_cmd(crashed), env=env, timeout=300, start_new_session=True, capture_output=True,
+                          text=True)
+    # The afford command outlives the run it supervises (afford.cli.supervise) and names its death.
+    assert proc.returncode == 128 + signal.SIGKILL, proc.stderr
+    assert proc.stderr.endswith("afford explore: error: the run was killed (SIGKILL: kill -9, or the kernel's "
+                                "out-of-memory killer)\n"), proc.stderr
     repo = Repository.open(crashed)
     committed = repo.committed_chunks()
     assert 3 not in committed and len(committed) >= 1  # readable, with every committed chunk
@@ -434,6 +438,16 @@ def _children(pid: int) -> list[int]:
     return out
 
 
+def _descendants(pid: int) -> list[int]:
+    """The processes ``pid`` started, and theirs (the afford command's supervised run, its workers)."""
+    out, todo = [], [pid]
+    while todo:
+        found = _children(todo.pop())
+        out += found
+        todo += found
+    return out
+
+
 def _alive(pid: int) -> bool:
     try:
         state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
@@ -463,11 +477,13 @@ def test_a_store_has_one_writer_and_a_second_is_refused_naming_the_first(tmp_pat
         deadline = time.time() + 120
         while not (tmp_path / "busy.zarr" / COMMIT_LOG).exists() and time.time() < deadline:
             time.sleep(0.05)
+        writer = _children(proc.pid)  # the afford command's supervised run (afford.cli.supervise) writes
         second = subprocess.run(_explore_cmd(tmp_path / "busy.zarr", trials=48), capture_output=True, text=True,
                                 timeout=120)
     finally:
         proc.wait(timeout=300)
-    assert second.returncode == 2 and f"is being written by process {proc.pid}" in second.stderr
+    assert len(writer) == 1, writer
+    assert second.returncode == 2 and f"is being written by process {writer[0]}" in second.stderr
     assert proc.returncode == 0 and Repository.open(tmp_path / "busy.zarr").verify().sound
 
 
@@ -490,11 +506,13 @@ def test_workers_are_bounded_before_any_work(tmp_path: Path, capsys) -> None:  #
 def test_a_killed_explore_leaves_no_worker_and_sigterm_is_answered_like_ctrl_c(tmp_path: Path, how: str) -> None:
     proc = subprocess.Popen(_explore_cmd(tmp_path / "k.zarr", trials=400), stderr=subprocess.PIPE, text=True)
     deadline = time.time() + 120
-    while len(_children(proc.pid)) < 2 and time.time() < deadline:  # the pool's two workers (and its helpers)
+    # The supervised run and the pool's two workers (and its helpers).
+    while len(_descendants(proc.pid)) < 3 and time.time() < deadline:
         time.sleep(0.05)
     while not (tmp_path / "k.zarr" / COMMIT_LOG).exists() and time.time() < deadline:
         time.sleep(0.05)
-    workers = _children(proc.pid)
+    workers = _descendants(proc.pid)
+    assert len(workers) >= 3, workers
     assert workers
     proc.send_signal(getattr(signal, how))
     _, err = proc.communicate(timeout=120)

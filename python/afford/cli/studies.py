@@ -1,0 +1,136 @@
+"""The commands that run studies: the experiments, the reproduction of chapter 6, the benchmarks."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+from typing import Any
+
+from afford.cli.checks import BODY_SCALES, MAX_BODY_TRIALS, MAX_SYSTEMATIC_SIZE, write_json
+
+
+def cmd_experiment(args: argparse.Namespace) -> int:
+    from afford.experiments import runner
+
+    if args.name != "body-scaling" and args.source is None:
+        raise ValueError(f"experiment {args.name} needs a source: "
+                         f"{'a simple-environment store' if args.name == 'generalisation' else 'a model'}")
+    # Every option checked, whichever experiment it is for, before any simulation.
+    try:
+        scales = [float(v) for v in args.scales.split(",")]
+    except ValueError:
+        raise ValueError(f"--scales must be comma-separated numbers, got {args.scales!r}") from None
+    lo, hi = BODY_SCALES
+    if any(not lo <= v <= hi for v in scales):  # NaN fails too
+        raise ValueError(f"--scales must each be {lo:g} .. {hi:g} (a width scale of Kurt3D), got {args.scales}")
+    if not 2 <= args.size <= MAX_SYSTEMATIC_SIZE:
+        raise ValueError(f"--size must be 2 .. {MAX_SYSTEMATIC_SIZE} (size^2 simulations per sweep), got {args.size}")
+    if not 1 <= args.trials <= MAX_BODY_TRIALS:
+        raise ValueError(f"--trials must be 1 .. {MAX_BODY_TRIALS:,} trials per robot, got {args.trials}")
+    if args.name == "body-scaling":
+        from afford.experiments.body_scaling import format_table as body_table
+
+        result = runner.body_scaling(args.out, scales, trials=args.trials, workers=args.workers, jobs=args.jobs,
+                                     seed=args.seed, progress=not args.quiet)
+        print(body_table(result))
+    elif args.name == "systematic":
+        result = runner.systematic(args.source, args.out, size=args.size, progress=not args.quiet,
+                                   any_robot=args.any_robot)
+        print(runner.format_systematic(result))
+    elif args.name == "apertures":
+        result = runner.apertures(args.source, args.out, progress=not args.quiet, any_robot=args.any_robot)
+        print(runner.format_apertures(result))
+    else:
+        from afford.experiments.generalisation import format_table
+
+        result = runner.generalisation(args.source, args.out, jobs=args.jobs, seed=args.seed, progress=not args.quiet)
+        print(format_table(result))
+    print(f"pictures and results written to {args.out}")
+    write_json(args.json, result)
+    return 0
+
+
+def cmd_reproduce(args: argparse.Namespace) -> int:
+    from afford.reproduce import Sizes, run
+
+    results = run(args.out, Sizes.quick() if args.quick else Sizes.full(), workers=args.workers, jobs=args.jobs,
+                  seed=args.seed, progress=not args.quiet)
+    print(f"chapter 6 reproduced in {results['seconds']['total'] / 60:.1f} min: {args.out}/report.md and "
+          f"{args.out}/report.html")
+    write_json(args.json, {key: results[key] for key in ("seconds", "cpu_stolen", "sizes")})
+    return 0
+
+
+def cmd_bench(args: argparse.Namespace) -> int:
+    # Every argument checked before any suite runs (a suite takes minutes).
+    if args.readme is not None and not Path(args.readme).is_file():
+        raise ValueError(f"--readme {args.readme}: no such file (expected the README.md of a source checkout)")
+    if args.anchors is not None and not Path(args.anchors).is_dir():
+        raise ValueError(f"--anchors {args.anchors}: no such folder (expected the anchors' programs)")
+    try:
+        sizes = [int(v) for v in args.sizes.split(",")]
+    except ValueError:
+        raise ValueError(f"--sizes must be comma-separated integers, got {args.sizes!r}") from None
+    if any(not 1 <= n <= 1_000_000 for n in sizes):
+        raise ValueError(f"--sizes must each be 1 .. 1,000,000 training trials, got {args.sizes!r}")
+    if not 1 <= args.trials <= 100_000:
+        raise ValueError(f"--trials must be 1 .. 100,000, got {args.trials}")
+    if not 0 <= args.agreement <= 100_000:
+        raise ValueError(f"--agreement must be 0 .. 100,000 trials, got {args.agreement}")
+    if not 1 <= args.repeats <= 1000:
+        raise ValueError(f"--repeats must be 1 .. 1000, got {args.repeats}")
+    from afford.bench import explore, features, kernels, learn, physics, relieff, scan, table, view
+
+    def one(suite: str) -> dict[str, Any]:
+        if suite == "kernels":
+            result = kernels.run(progress=args.progress)
+            print(kernels.format_result(result))
+        elif suite == "learn":
+            result = learn.run(store=args.store, sizes=sizes, unscaled=[n for n in sizes if n <= 4000],
+                               progress=args.progress)
+            print(learn.format_result(result))
+        elif suite == "relieff":
+            result = relieff.run()
+            print(relieff.format_result(result))
+        elif suite == "explore":
+            result = explore.run(trials=args.trials, workers=args.workers, agreement=args.agreement, progress=True)
+            print(explore.format_result(result))
+        elif suite == "physics":
+            result = physics.run(repeats=args.repeats, anchors=args.anchors)
+            print(physics.format_result(result))
+        elif suite == "scan":
+            result = scan.run(repeats=args.repeats, anchors=args.anchors)
+            print(scan.format_result(result))
+        elif suite == "view":
+            result = view.run(repeats=args.repeats)
+            print(view.format_result(result))
+        else:
+            result = features.run(repeats=args.repeats)
+            print(features.format_result(result))
+        return result
+
+    from afford.resources import machine
+
+    if args.suite == "all":
+        payload: dict[str, Any] = {s: one(s) for s in ("physics", "scan", "features", "explore", "relieff")}
+    else:
+        payload = one(args.suite)
+    payload.setdefault("machine", machine())  # committed results name what they were measured on
+    write_json(args.json, payload)
+    references = learn.references_payload(payload) if args.suite == "learn" else None
+    if references is not None:
+        write_json(args.references_json, references)
+    if args.readme:
+        # The tables live on the documentation's pages (afford.docs.home finds each one's page).
+        from afford.docs import write_block
+
+        if args.suite == "kernels":
+            written = [write_block(args.readme, "bench-kernels", kernels.markdown(payload))]
+        elif references is not None:
+            written = [write_block(args.readme, "bench-learn", learn.markdown(payload)),
+                       write_block(args.readme, "bench-learn-references", learn.references_markdown(references))]
+        else:
+            written = [write_block(args.readme, "bench",
+                                   table.markdown(payload if args.suite == "all" else {args.suite: payload}))]
+        print(f"{args.suite}: regenerated the tables in {', '.join(sorted({str(p) for p in written}))}")
+    return 0

@@ -1,0 +1,129 @@
+"""The ``afford`` command runs its work in a child process it supervises, so that Ctrl-C and
+SIGTERM always end it.
+
+A fit inside liblinear or libsvm holds the GIL for as long as it runs, and Python's signal handlers
+wait for the GIL: a process that fits cannot answer an interrupt until the fit ends. The supervisor
+is a process that only waits, so it always can: it passes the interrupt on to the child, and kills
+the child (with everything it started) when it has not ended GRACE_S later. Linux only (the child
+dies with the supervisor through PR_SET_PDEATHSIG); elsewhere the command runs in its own process.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import sys
+import threading
+import time
+import traceback
+from collections.abc import Callable
+from types import FrameType
+
+#: Seconds the child has to end by itself after an interrupt was passed on (it says what it kept);
+#: a child still running then is in native code that does not return soon, and is killed.
+GRACE_S = 3.0
+
+
+def can_supervise() -> bool:
+    """Whether this process can supervise a child: on Linux, from the main thread (which alone
+    receives signals)."""
+    return sys.platform.startswith("linux") and threading.current_thread() is threading.main_thread()
+
+
+def _raise_interrupt(signum: int, frame: FrameType | None) -> None:
+    raise KeyboardInterrupt
+
+
+def _signal_group(pid: int, signum: int) -> None:
+    try:
+        os.killpg(pid, signum)
+    except (ProcessLookupError, PermissionError):  # the group has ended
+        pass
+
+
+def supervised(work: Callable[[], int], name: str, interrupted: Callable[[], None]) -> int:
+    """``work()`` run in a forked child in a process group of its own; returns its exit code.
+
+    An interrupt of this process (SIGINT or SIGTERM) reaches the child as SIGINT, once, and the
+    child ends what it started itself; if the child has not ended GRACE_S later, its group is
+    killed and ``interrupted()`` says so in the child's stead: 130. Ctrl-Z stops the child
+    with this process, and ``fg`` continues both. A child that died of a signal is named in one
+    line (``name``: error: ...) and the exit code is the shell's 128 + the signal's number."""
+    sys.stdout.flush()
+    sys.stderr.flush()
+    parent = os.getpid()
+    pid = os.fork()
+    if pid == 0:  # the child: the command itself
+        code = 1
+        try:
+            os.setpgid(0, 0)
+            from afford.exploration.runner import die_with_parent
+
+            die_with_parent(parent)
+            code = work()
+        except SystemExit as e:
+            code = e.code if isinstance(e.code, int) else (0 if e.code is None else 1)
+        except BaseException:  # work answers every error in one line itself: this is a defect, shown whole
+            traceback.print_exc()
+        finally:
+            try:
+                sys.stdout.flush()
+                sys.stderr.flush()
+            finally:
+                os._exit(code)
+    try:
+        os.setpgid(pid, pid)  # the child does it too: whichever runs first
+    except (PermissionError, ProcessLookupError):
+        pass
+
+    def stop(signum: int, frame: FrameType | None) -> None:  # Ctrl-Z: the child stops with us
+        _signal_group(pid, signal.SIGSTOP)
+        signal.signal(signal.SIGTSTP, signal.SIG_DFL)
+        os.kill(os.getpid(), signal.SIGTSTP)
+
+    def resume(signum: int, frame: FrameType | None) -> None:  # fg / bg
+        signal.signal(signal.SIGTSTP, stop)
+        _signal_group(pid, signal.SIGCONT)
+
+    handlers = {signal.SIGTERM: _raise_interrupt, signal.SIGINT: _raise_interrupt, signal.SIGTSTP: stop,
+                signal.SIGCONT: resume}
+    previous = {s: signal.signal(s, h) for s, h in handlers.items()}
+    try:
+        status, killed = _wait(pid)
+    finally:
+        for s, h in previous.items():
+            signal.signal(s, h)
+    if killed:
+        interrupted()
+        return 130
+    if os.WIFSIGNALED(status):
+        sig = os.WTERMSIG(status)
+        why = ("was killed (SIGKILL: kill -9, or the kernel's out-of-memory killer)" if sig == signal.SIGKILL else
+               f"died of {signal.Signals(sig).name} (signal {sig}): a defect of afford or of a library it calls; "
+               "please report it with the command")
+        print(f"{name}: error: the run {why}", file=sys.stderr)
+        return 128 + sig
+    return os.waitstatus_to_exitcode(status)
+
+
+def _wait(pid: int) -> tuple[int, bool]:
+    """The child's wait status, and whether it had to be killed after an interrupt."""
+    deadline = None
+    while True:
+        try:
+            if deadline is None:
+                return os.waitpid(pid, 0)[1], False
+            done, status = os.waitpid(pid, os.WNOHANG)
+            if done:
+                return status, False
+            if time.monotonic() >= deadline:
+                _signal_group(pid, signal.SIGKILL)
+                return os.waitpid(pid, 0)[1], True
+            time.sleep(0.02)
+        except KeyboardInterrupt:
+            if deadline is None:  # the first interrupt is passed on; the grace period runs from it
+                try:  # to the child alone: it ends what it started (its workers) itself, in order
+                    os.kill(pid, signal.SIGINT)
+                except ProcessLookupError:
+                    pass
+                deadline = time.monotonic() + GRACE_S
