@@ -203,7 +203,8 @@ def test_a_reader_that_leaves_the_pipe_early_is_no_error() -> None:
     assert done.stdout == "line  rc=0\n" and done.stderr == "", (done.stdout, done.stderr)
 
 
-def _supervised_run(body: str, signum: int, after_s: float) -> tuple[subprocess.CompletedProcess[str], float, list[int]]:
+def _supervised_run(body: str, signum: int,
+                    after_s: float) -> tuple[subprocess.CompletedProcess[str], float, list[int]]:
     """``afford behaviours`` as the command runs it (supervised), its work replaced by ``body``
     (Python, indented for a function of ``args``); ``signum`` sent to the command's process
     ``after_s`` after ``body`` printed "started". Returns the run, the seconds from the signal to its
@@ -264,7 +265,8 @@ def test_a_supervised_command_that_can_answer_says_so_itself_and_a_crash_is_name
     a child that died of a signal is one line and the shell's 128 + signal, never a silent 0."""
     import signal
 
-    done, waited, _ = _supervised_run("    import time\n    print('started', flush=True)\n    time.sleep(60)\n    return 0\n", signal.SIGINT, 0.3)
+    sleeps = "    import time\n    print('started', flush=True)\n    time.sleep(60)\n    return 0\n"
+    done, waited, _ = _supervised_run(sleeps, signal.SIGINT, 0.3)
     assert done.returncode == 130 and done.stderr == "afford behaviours: interrupted; nothing was kept\n"
     assert waited < 2.0, waited
     crash = "    import os, signal\n    os.kill(os.getpid(), signal.SIGSEGV)\n    return 0\n"

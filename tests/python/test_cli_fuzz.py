@@ -66,7 +66,8 @@ def _allocates(argv: list[str]) -> int:
     (_segfaults, 10, "died of signal SIGSEGV"),
     (_sleeps, 1, "ran over the 1 s limit"),
     (_leaves_a_worker, 10, "left 1 processes of its group running"),
-    (_supervised(_segfaults), 10, "exit status 139, expected one of (0, 1, 2, 130)"),  # the supervisor names the signal, in one line
+    # The supervisor names the signal, in one line, and exits 128 + its number.
+    (_supervised(_segfaults), 10, "exit status 139, expected one of (0, 1, 2, 130)"),
     (_supervised(_leaves_a_worker), 10, "left 1 processes of its group running"),
     (_two_lines, 10, "failed with 2 lines on stderr, expected one"),
     (_allocates, 10, "printed a traceback"),
