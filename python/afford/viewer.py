@@ -325,7 +325,7 @@ def trial_figure(store: str | Path, index: int) -> Any:
     """An exploration trial: its world and scan, and each behaviour's path with its outcome (success
     or failure, what it touched, how far each object moved), each toggled from the legend."""
     from afford.exploration import Repository, TrialConfig
-    from afford.exploration.repository import robot_from_plain
+    from afford.exploration.provenance import robot_from_plain
 
     go = plotly_objects()
     repo = Repository.open(store)
@@ -397,7 +397,7 @@ def run_figure(run_dir: str | Path, max_frames: int = 200) -> Any:
     go = plotly_objects()
     from plotly.subplots import make_subplots
 
-    from afford.exploration.repository import robot_from_plain
+    from afford.exploration.provenance import robot_from_plain
 
     if max_frames < 1:
         raise ValueError(f"max_frames must be at least 1, got {max_frames}")

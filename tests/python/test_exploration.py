@@ -330,13 +330,13 @@ def test_trials_of_a_few_behaviours_record_what_the_full_trial_does(tmp_path: Pa
 def test_a_custom_robot_reaches_the_worker_processes_whole(tmp_path: Path) -> None:
     import pickle
 
-    from afford.exploration.repository import _plain
+    from afford.exploration.provenance import plain
 
     # Every field changed, so a field the pickle forgot would come back as Kurt3D's.
     robot = afford.RobotDescription.kurt3d().scaled(1.1, 0.8, 0.9)
     robot.name, robot.wheel_friction, robot.scanner_max_pitch = "narrow", 0.93, 1.2
     back = pickle.loads(pickle.dumps(robot))
-    assert _plain(back) == _plain(robot) and _plain(back) != _plain(afford.RobotDescription.kurt3d())
+    assert plain(back) == plain(robot) and plain(back) != plain(afford.RobotDescription.kurt3d())
     store = tmp_path / "narrow.zarr"
     run_trials(TrialConfig(EnvironmentConfig.simple()), 4, seed=2, out=store, workers=2, chunk=4, robot=robot,
                progress=False)
@@ -350,7 +350,7 @@ def test_one_field_table_serves_bindings_pickling_and_provenance() -> None:
     import pickle
 
     from afford._core import RoundedPrism
-    from afford.exploration.repository import _plain, robot_from_plain
+    from afford.exploration.provenance import plain, robot_from_plain
 
     for cls in (afford.RobotDescription, RoundedPrism):
         data = {n for n in dir(cls()) if not n.startswith("_") and n != "FIELDS" and not callable(getattr(cls(), n))}
@@ -376,10 +376,10 @@ def test_one_field_table_serves_bindings_pickling_and_provenance() -> None:
         else:
             setattr(robot, name, k)
     back = pickle.loads(pickle.dumps(robot))
-    plain = _plain(robot)
-    assert list(plain) == list(afford.RobotDescription.FIELDS) and plain["bulk"]["mass"] > plain["base"]["mass"] > 0
-    assert _plain(back) == plain
-    assert _plain(robot_from_plain(plain)) == plain
+    fields = plain(robot)
+    assert list(fields) == list(afford.RobotDescription.FIELDS) and fields["bulk"]["mass"] > fields["base"]["mass"] > 0
+    assert plain(back) == fields
+    assert plain(robot_from_plain(fields)) == fields
 
 
 def test_trial_seeds_are_the_cores_splitmix64_as_before() -> None:
@@ -415,12 +415,12 @@ def test_each_set_up_tries_what_the_thesis_tried_there() -> None:
 def test_a_recorded_robot_is_rebuilt_from_its_fields() -> None:
     """robot_from_plain gives back the RobotDescription a store or model recorded (every field,
     nested prisms included), and None for fields that make none."""
-    from afford.exploration.repository import _plain, robot_from_plain
+    from afford.exploration.provenance import plain, robot_from_plain
 
     robot = afford.RobotDescription.kurt3d().scaled(1.1, 0.7, 0.9)
     robot.name, robot.wheel_friction = "narrow", 0.93
-    back = robot_from_plain(_plain(robot))
-    assert back is not None and _plain(back) == _plain(robot) != _plain(afford.RobotDescription.kurt3d())
+    back = robot_from_plain(plain(robot))
+    assert back is not None and plain(back) == plain(robot) != plain(afford.RobotDescription.kurt3d())
     assert robot_from_plain({"wheel_radius": "wide"}) is None and robot_from_plain({"no_such_field": 1}) is None
     assert robot_from_plain(None) is None
 

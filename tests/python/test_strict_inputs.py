@@ -182,9 +182,9 @@ def test_a_model_knows_its_robot_and_refuses_another(tmp_path: Path, capsys) -> 
     assert differ and "wheel_track" in differ
     # A body-scaling model (learned for 0.7x Kurt3D) on the standard robot: refused, naming what differs.
     info = copy.deepcopy(model.info)
-    from afford.exploration.repository import _plain
+    from afford.exploration.provenance import plain
 
-    info["robot"] = _plain(narrow)
+    info["robot"] = plain(narrow)
     other = AffordanceModel(model.behaviours, model.layout, info)
     with pytest.raises(ValueError, match=r"another robot or scanner .*robot.wheel_track.* pass --any-robot"):
         other.check_robot(kurt, afford.ScannerConfig())

@@ -51,12 +51,16 @@ def supervised(work: Callable[[], int], name: str, interrupted: Callable[[], Non
     line (``name``: error: ...) and the exit code is the shell's 128 + the signal's number."""
     sys.stdout.flush()
     sys.stderr.flush()
+    # A background job of a non-interactive shell starts with SIGINT ignored: so does its supervisor.
+    ignores_int = signal.getsignal(signal.SIGINT) is signal.SIG_IGN
     parent = os.getpid()
     pid = os.fork()
     if pid == 0:  # the child: the command itself
         code = 1
         try:
             os.setpgid(0, 0)
+            # Only the supervisor sends it SIGINT (a terminal's reaches the supervisor's group alone).
+            signal.signal(signal.SIGINT, signal.default_int_handler)
             from afford.exploration.runner import die_with_parent
 
             die_with_parent(parent)
@@ -85,8 +89,9 @@ def supervised(work: Callable[[], int], name: str, interrupted: Callable[[], Non
         signal.signal(signal.SIGTSTP, stop)
         _signal_group(pid, signal.SIGCONT)
 
-    handlers = {signal.SIGTERM: _raise_interrupt, signal.SIGINT: _raise_interrupt, signal.SIGTSTP: stop,
-                signal.SIGCONT: resume}
+    handlers = {signal.SIGTERM: _raise_interrupt, signal.SIGTSTP: stop, signal.SIGCONT: resume}
+    if not ignores_int:
+        handlers[signal.SIGINT] = _raise_interrupt
     previous = {s: signal.signal(s, h) for s, h in handlers.items()}
     try:
         status, killed = _wait(pid)

@@ -177,10 +177,10 @@ def write_replay(path: Path, world: Any, runs: Sequence[NavigationRun]) -> Path:
     import json
 
     from afford._core import world_to_xml
-    from afford.exploration.repository import _plain
+    from afford.exploration.provenance import plain
 
     data = {"schema": REPLAY_SCHEMA, "schema_version": 1, "world_xml": str(world_to_xml(world.spec())),
-            "robot": _plain(world.robot.description), "runs": [r.replay() for r in runs]}
+            "robot": plain(world.robot.description), "runs": [r.replay() for r in runs]}
     path.write_text(json.dumps(data, separators=(",", ":")) + "\n")
     return path
 

@@ -25,21 +25,15 @@ The features are float32 because that is what they are: ranges in float32 metres
 fractions k/n computed in float32; any narrower type would change them. zstd compresses them (most
 histogram bins are 0).
 
-Integrity. A chunk of rows is written once, whole; its files are fsynced; only then is it committed
-by one line of ``commits.log``: ``{"chunk": c, "rows": [start, stop], "sums": {array: digest}}``
-with a BLAKE2b-128 digest of every array's values on those rows, ended by a newline and fsynced.
-So:
-
-- a kill at any moment leaves every committed chunk whole: a chunk being written is not committed
-  and is rewritten whole on resume; a commit line being written is torn (no newline) and is
-  discarded on resume;
-- a damaged store is never read as valid: every chunk read is checked against its digest (once per
-  open), and a deleted or altered chunk file, or a commit line that is malformed, negative,
-  repeated or of another chunk's rows, is an error naming the array, chunk, file or line;
-- :meth:`Repository.verify` (``afford verify STORE``) checks a whole store, and
-  :meth:`Repository.repair` (``afford explore ... --repair``) drops the damaged chunks' commits so
-  that the run computes them again, equal bit for bit to a clean run's (a trial is a pure function
-  of its index and the run's seed).
+Integrity (afford.exploration.commit_log, afford.exploration.chunks). A chunk of rows is written
+once, whole; its files are fsynced; only then is it committed by one line of ``commits.log`` with a
+digest of every array's values on its rows. So a kill at any moment leaves every committed chunk
+whole (a chunk being written is rewritten on resume; a torn commit line is discarded), and a damaged
+store is never read as valid: every chunk read is checked against its digest, once per open.
+:meth:`Repository.verify` (``afford verify STORE``) checks a whole store, and
+:meth:`Repository.repair` (``afford explore ... --repair``) drops the damaged chunks' commits so
+that the run computes them again, equal bit for bit to a clean run's (a trial is a pure function of
+its index and the run's seed). Its provenance (afford.exploration.provenance) has a digest too.
 
 A store can be extended: a run of more trials with the same configuration and seed keeps the
 committed trials and adds the rest (a partly filled last chunk is computed again, whole).
@@ -47,230 +41,45 @@ committed trials and adds the rest (a partly filled last chunk is computed again
 
 from __future__ import annotations
 
-import hashlib
 import json
 import os
-from collections.abc import Iterable, Iterator, Sequence
-from contextlib import contextmanager
-from dataclasses import dataclass
+from collections.abc import Iterable, Sequence
 from pathlib import Path
 from typing import Any, Literal
 
 import numpy as np
 import numpy.typing as npt
 
-from afford._core import FeatureLayout, PhysicsConfig, RobotDescription, ScannerConfig
+from afford._core import FeatureLayout, RobotDescription
+from afford.exploration.chunks import ChunkReader
+from afford.exploration.commit_log import (
+    COMMIT_LOG,
+    WRITER_LOCK,
+    Commit,
+    CommitLog,
+    StoreDamageError,
+    StoreLockedError,
+    digest,
+    fsync,
+    writer_lock,
+)
+from afford.exploration.integrity import Verification, check_attrs, repair, verify
+from afford.exploration.provenance import PROVENANCE, plain, provenance, provenance_digest, robot_from_plain
+from afford.exploration.store_layout import (
+    ARRAYS,
+    MAX_CHUNK,
+    MAX_TRIALS,
+    PER_BEHAVIOUR,
+    SCHEMA,
+    SCHEMA_VERSION,
+    check_size,
+)
 from afford.exploration.trial import TrialConfig, TrialResult
-from afford.feature_layout import layout_json
 
-SCHEMA = "afford.exploration"
-SCHEMA_VERSION = 2  # 2: commit records are JSON lines with digests; 1 (read only): a chunk index a line
-COMMIT_LOG = "commits.log"
-#: The largest run a store is made for (10 M trials: ~1.4 TB of features before compression), and
-#: the largest chunk (each chunk is held in memory whole before it is written: 1,024 rows ~ 144 MB).
-MAX_TRIALS = 10_000_000
-MAX_CHUNK = 1024
-_PER_BEHAVIOUR = {"success": "bool", "longitudinal": "float32", "lateral": "float32", "heading_change": "float32",
-                  "touched": "int16", "blocking_contact": "bool", "simulated_steps": "int16",
-                  "remaining_reach": "float32", "remaining_turn": "float32"}
-_ARRAYS = ("features", *_PER_BEHAVIOUR, "seeds", "environments", "categories", "range_images")
-#: The arrays every store has had since schema 1 (the others came later, or are optional).
-_CORE_ARRAYS = ("features", "success", "seeds", "environments", "categories")
-
-
-#: The file in a store on which its one writer holds an advisory lock (fcntl.flock) for the whole
-#: run, and in which it writes its process id; readers take no lock.
-WRITER_LOCK = ".writer.lock"
-
-
-class StoreLockedError(ValueError):
-    """A store another process is writing."""
-
-
-@contextmanager
-def writer_lock(path: str | Path) -> Iterator[None]:
-    """Holds the store's writer lock while the block runs.
-
-    Raises
-    ------
-    StoreLockedError
-        At once (it does not wait), naming the process that holds it.
-    """
-    import fcntl
-
-    path = Path(path)
-    fd = os.open(path / WRITER_LOCK, os.O_RDWR | os.O_CREAT | os.O_CLOEXEC, 0o644)
-    try:
-        try:
-            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except BlockingIOError:
-            holder = os.pread(fd, 32, 0).decode("ascii", errors="replace").strip() or "unknown"
-            raise StoreLockedError(f"{path} is being written by process {holder} (afford explore): a store has one "
-                                   "writer; wait for it to finish or stop it") from None
-        os.ftruncate(fd, 0)
-        os.pwrite(fd, f"{os.getpid()}\n".encode(), 0)
-        yield
-    finally:
-        os.close(fd)  # releases the lock
-
-
-class StoreDamageError(ValueError):
-    """A store whose files disagree with its commit records; the message names what is damaged and
-    how to mend it, ``what`` the damage alone (one line of afford verify's report)."""
-
-    def __init__(self, message: str, what: str | None = None) -> None:
-        super().__init__(message)
-        self.what = what if what is not None else message
-
-
-@dataclass(frozen=True)
-class Commit:
-    """One commit record: chunk ``chunk`` holds rows ``start`` .. ``stop - 1``, whose values in each
-    array have the digest ``sums[array]`` (no digests in a schema-1 store)."""
-
-    chunk: int
-    start: int
-    stop: int
-    sums: dict[str, str]
-
-    def line(self) -> str:
-        return json.dumps({"chunk": self.chunk, "rows": [self.start, self.stop], "sums": self.sums},
-                          sort_keys=True, separators=(",", ":")) + "\n"
-
-
-def digest(values: Any) -> str:
-    """BLAKE2b-128 of an array's values (dtype, shape and bytes; strings as UTF-8, length-prefixed)."""
-    a = np.asarray(values)
-    h = hashlib.blake2b(digest_size=16)
-    h.update(repr(a.shape).encode())
-    if a.dtype.kind in "OTU":
-        h.update(b"str")
-        for s in a.ravel().tolist():
-            b = str(s).encode("utf-8", "surrogatepass")
-            h.update(len(b).to_bytes(8, "little"))
-            h.update(b)
-    else:
-        h.update(a.dtype.str.encode())
-        h.update(np.ascontiguousarray(a).tobytes())
-    return h.hexdigest()
-
-
-def _plain(obj: Any) -> Any:
-    """A core config object's readable fields as JSON-able data (for provenance)."""
-    if isinstance(obj, (bool, int, float, str)) or obj is None:
-        return obj
-    if isinstance(obj, (list, tuple)):
-        return [_plain(v) for v in obj]
-    if isinstance(obj, np.ndarray):
-        return obj.tolist()
-    fields = getattr(type(obj), "FIELDS", None)  # the core's own field table, where it has one
-    if fields is not None:
-        return {name: _plain(getattr(obj, name)) for name in fields}
-    out = {}
-    for name in dir(obj):
-        if name.startswith("_"):
-            continue
-        value = getattr(obj, name)
-        if callable(value):
-            continue
-        out[name] = _plain(value)
-    return out
-
-
-def robot_from_plain(fields: Any) -> RobotDescription | None:
-    """The RobotDescription whose readable fields are ``fields`` (what _plain recorded in a store or
-    a model), or None when they do not make one (another layout of fields, a wrong type)."""
-    if not isinstance(fields, dict):
-        return None
-    robot = RobotDescription.kurt3d()
-    try:
-        for name, value in fields.items():
-            if isinstance(value, dict):  # a nested part (the body's prisms): its fields one by one
-                part = getattr(robot, name)
-                for k, v in value.items():
-                    setattr(part, k, v)
-                value = part
-            setattr(robot, name, value)
-    except (AttributeError, TypeError, ValueError):
-        return None
-    return robot if _plain(robot) == fields else None
-
-
-def provenance(config: TrialConfig, robot: RobotDescription) -> dict[str, Any]:
-    """Everything a trial's data depends on, besides its seed."""
-    import afford
-
-    return {
-        "afford_version": afford.__version__,
-        "trial_config": config.to_json(),
-        "robot": _plain(robot),
-        "physics": _plain(PhysicsConfig()),
-        "scanner": _plain(ScannerConfig()),
-        "feature_layout": layout_json(),
-        "behaviours": [{"name": b.name, "v_left": b.v_left, "v_right": b.v_right, "steps": b.steps}
-                       for b in config.tried()],
-    }
-
-
-#: The attributes a store's provenance digest covers: what its trials mean (n_trials is left out,
-#: since extending a store changes it and nothing else; the schema is checked on its own).
-PROVENANCE = ("run_seed", "chunk", "afford_version", "trial_config", "robot", "physics", "scanner", "feature_layout",
-              "behaviours")
-
-
-def provenance_digest(attrs: dict[str, Any]) -> str:
-    """BLAKE2b-128 of the PROVENANCE attributes as canonical JSON (sorted keys, order of lists kept:
-    the behaviours' order is what the outcome arrays' columns mean)."""
-    plain = json.dumps({k: attrs.get(k) for k in PROVENANCE}, sort_keys=True, separators=(",", ":"))
-    return hashlib.blake2b(plain.encode("utf-8"), digest_size=16).hexdigest()
-
-
-def check_size(n_trials: int, chunk: int) -> None:
-    """Refuses a trial count or chunk size a store is not made for, before anything is allocated."""
-    if not 1 <= n_trials <= MAX_TRIALS:
-        raise ValueError(f"the number of trials must be 1 .. {MAX_TRIALS:,}, got {n_trials:,}")
-    if not 1 <= chunk <= MAX_CHUNK:
-        raise ValueError(f"the chunk size must be 1 .. {MAX_CHUNK:,} trials, got {chunk:,}")
-
-
-def _irregular(file: Path) -> str | None:
-    """What a chunk's file is when it is neither a regular file nor missing ("a symbolic link", "a
-    directory", "a FIFO", "a device", "not a regular file"); None otherwise."""
-    import stat
-
-    try:
-        mode = os.lstat(file).st_mode
-    except FileNotFoundError:
-        return None
-    if stat.S_ISREG(mode):
-        return None
-    return ("a symbolic link" if stat.S_ISLNK(mode) else "a directory" if stat.S_ISDIR(mode)
-            else "a FIFO" if stat.S_ISFIFO(mode) else "a device" if stat.S_ISCHR(mode) or stat.S_ISBLK(mode)
-            else "not a regular file")
-
-
-def _fsync(path: Path) -> None:
-    fd = os.open(path, os.O_RDONLY)
-    try:
-        os.fsync(fd)
-    finally:
-        os.close(fd)
-
-
-@dataclass
-class Verification:
-    """What :meth:`Repository.verify` found."""
-
-    problems: list[str]   # one line each, naming the file and line, or the array, chunk and trials
-    committed: int        # chunks committed by well-formed records (each checked in every array)
-    chunks: int           # chunks of the store
-    digests: bool         # False for a schema-1 store: only its commit log could be checked
-    torn: bool            # the log ends in a torn line (a commit cut short: no commit, discarded on resume)
-
-    @property
-    def sound(self) -> bool:
-        return not self.problems
-
+# Kept importable from here, where they were: the store's names for its log, lock and provenance.
+__all__ = ["COMMIT_LOG", "MAX_CHUNK", "MAX_TRIALS", "PROVENANCE", "SCHEMA", "SCHEMA_VERSION", "WRITER_LOCK", "Commit",
+           "Repository", "StoreDamageError", "StoreLockedError", "Verification", "check_size", "digest", "plain",
+           "provenance", "provenance_digest", "robot_from_plain", "writer_lock"]
 
 class Repository:
     """An exploration store on disk. Open it with :meth:`create`, :meth:`open` or :meth:`resume`."""
@@ -278,10 +87,11 @@ class Repository:
     def __init__(self, path: Path, group: Any) -> None:
         self.path = path
         self._group = group
-        self._checked: set[tuple[str, int]] = set()  # (array, chunk) whose digest matched once
         # The attributes and arrays, read once (Zarr reads zarr.json from disk on every access).
         self._attrs: dict[str, Any] = dict(group.attrs)
-        self._arrays = sorted(name for name in _ARRAYS if name in group)
+        self._arrays = sorted(name for name in ARRAYS if name in group)
+        self.log = CommitLog(path, self)  # its lines checked against this store's chunks and arrays
+        self.chunks = ChunkReader(path, group, self.chunk)  # committed chunks' values, checked
 
     # ------------------------------------------------------------------ opening
 
@@ -315,7 +125,7 @@ class Repository:
         size = meta["feature_layout"]["size"]
         group.create_array("features", shape=(n_trials, size), chunks=(chunk, size), dtype="float32",
                            compressors=zstd, fill_value=np.nan)
-        for name, dtype in _PER_BEHAVIOUR.items():
+        for name, dtype in PER_BEHAVIOUR.items():
             group.create_array(name, shape=(n_trials, n_b), chunks=(chunk, n_b), dtype=dtype, compressors=zstd)
         group.create_array("seeds", shape=(n_trials,), chunks=(chunk,), dtype="int64", compressors=zstd)
         group.create_array("environments", shape=(n_trials,), chunks=(chunk,), dtype=str)
@@ -348,41 +158,7 @@ class Repository:
             group = zarr.open_group(str(path), mode=mode)
         except Exception as e:  # zarr raises several types for a folder that is not a group
             raise ValueError(f"{path} is not a Zarr store: {e}") from e
-        attrs = dict(group.attrs)
-        if attrs.get("schema") != SCHEMA:
-            raise ValueError(f"{path} is not an afford exploration store (schema {attrs.get('schema')!r}, "
-                             f"expected {SCHEMA!r})")
-        version = attrs.get("schema_version")
-        if not isinstance(version, int) or isinstance(version, bool) or version not in (1, SCHEMA_VERSION):
-            plain = isinstance(version, int) and not isinstance(version, bool)
-            what = f"{version}" if plain else f"the {type(version).__name__} {version!r}"
-            raise ValueError(f"{path}/zarr.json: schema_version is {what}; this afford reads the integers 1 and "
-                             f"{SCHEMA_VERSION}")
-        if mode != "r" and version != SCHEMA_VERSION:
-            raise ValueError(f"{path} was written by an older afford (schema version {version}, commits without "
-                             f"digests): it can be read, not written; explore into another path")
-        if not (path / COMMIT_LOG).is_file():
-            raise ValueError(f"{path} has no {COMMIT_LOG}: not an afford exploration store, or damaged")
-        for key in ("n_trials", "chunk"):
-            value = attrs.get(key)
-            if not isinstance(value, int) or isinstance(value, bool) or value < 1:
-                raise StoreDamageError(f"{path}/zarr.json: attribute {key!r} must be a positive integer, got "
-                                       f"{value!r}")
-        recorded = attrs.get("provenance_digest")
-        if recorded is not None and recorded != provenance_digest(attrs):
-            raise StoreDamageError(
-                f"{path}/zarr.json: the store's provenance (behaviours, robot, scanner, configuration, seed) differs "
-                "from its digest: an attribute was edited or damaged, and the outcome arrays' columns or the trials' "
-                "meaning can no longer be trusted; restore zarr.json from a copy of the store",
-                what=f"provenance differs from its digest ({path}/zarr.json)")
-        # An array without its metadata cannot be read, nor recomputed: --repair needs it as much.
-        for name in _ARRAYS:
-            meta = path / name / "zarr.json"
-            if (name in _CORE_ARRAYS or (path / name).exists()) and not meta.is_file():
-                raise StoreDamageError(
-                    f"{meta} is missing: the store's {name!r} array has no metadata, so none of its trials can be "
-                    "read, and --repair cannot recompute it; restore the file from a copy of the store",
-                    what=f"{name}: metadata missing ({meta})")
+        check_attrs(path, dict(group.attrs), mode)
         return cls(path, group)
 
     @classmethod
@@ -414,7 +190,7 @@ class Repository:
             raise ValueError(f"{path} holds a run of {repo.n_trials:,} trials, more than the {n_trials:,} asked for: "
                              f"ask for at least {repo.n_trials:,} (its first {n_trials:,} trials are the run's first "
                              f"{n_trials:,}; learn from them with afford learn --train/--test)")
-        repo._discard_torn_commit()
+        repo.log.discard_torn()
         if n_trials > repo.n_trials:
             repo._extend(n_trials)
         return repo
@@ -461,8 +237,8 @@ class Repository:
         return list(self._arrays)
 
     def chunk_file(self, name: str, c: int) -> Path:
-        """The file of an array's chunk c (Zarr v3's default chunk keys: a chunk spans every other axis)."""
-        return self.path / name / "c" / str(c) / Path(*(["0"] * (self._group[name].ndim - 1)))
+        """The file of an array's chunk c (ChunkReader.file)."""
+        return self.chunks.file(name, c)
 
     def chunk_rows(self, c: int) -> range:
         return range(c * self.chunk, min(self.n_trials, (c + 1) * self.chunk))
@@ -470,104 +246,13 @@ class Repository:
     def n_chunks(self) -> int:
         return -(-self.n_trials // self.chunk)
 
-    def _parse_line(self, raw: bytes) -> Commit:
-        """One complete commit line as a Commit; ValueError says what is wrong with it."""
-        try:
-            text = raw.decode("utf-8")
-        except UnicodeDecodeError as e:
-            raise ValueError(f"not UTF-8 ({e.reason} at byte {e.start})") from None
-        if self.schema_version == 1:
-            if not text.strip().isdigit():
-                raise ValueError(f"expected a chunk index, got {text[:60]!r}")
-            c = int(text)
-            rows = self.chunk_rows(c)
-            commit = Commit(c, rows.start, rows.stop, {})
-        else:
-            try:
-                rec = json.loads(text)
-            except ValueError:
-                raise ValueError(f"expected a JSON commit record, got {text[:60]!r}") from None
-            if not isinstance(rec, dict) or set(rec) != {"chunk", "rows", "sums"}:
-                raise ValueError(f"expected a record of chunk, rows and sums, got {text[:60]!r}")
-            c, rows_, sums = rec["chunk"], rec["rows"], rec["sums"]
-            if not isinstance(c, int) or isinstance(c, bool):
-                raise ValueError(f"chunk must be an integer, got {c!r}")
-            if (not isinstance(rows_, list) or len(rows_) != 2
-                    or not all(isinstance(v, int) and not isinstance(v, bool) for v in rows_)):
-                raise ValueError(f"rows must be [start, stop], got {rows_!r}")
-            if not isinstance(sums, dict) or not all(isinstance(v, str) for v in sums.values()):
-                raise ValueError("sums must map every array to its digest")
-            commit = Commit(c, rows_[0], rows_[1], dict(sums))
-        if not 0 <= commit.chunk < self.n_chunks():
-            raise ValueError(f"chunk {commit.chunk} is outside the store's chunks 0 .. {self.n_chunks() - 1}")
-        rows = self.chunk_rows(commit.chunk)
-        if (commit.start, commit.stop) != (rows.start, rows.stop):
-            raise ValueError(f"chunk {commit.chunk} holds rows {rows.start} .. {rows.stop - 1}, the record says "
-                             f"{commit.start} .. {commit.stop - 1}")
-        if self.schema_version != 1 and set(commit.sums) != set(self.array_names()):
-            raise ValueError(f"the record has digests of {sorted(commit.sums)}, the store's arrays are "
-                             f"{self.array_names()}")
-        return commit
-
-    def _log(self) -> tuple[dict[int, Commit], list[str], int]:
-        """(the commits by chunk, what is wrong with the log's lines, the byte length of its complete
-        lines). The part after the last newline is a torn write, not a commit, and not a problem."""
-        log = self.path / COMMIT_LOG
-        data = log.read_bytes()
-        complete = data.rfind(b"\n") + 1
-        commits: dict[int, Commit] = {}
-        first_line: dict[int, int] = {}
-        problems = []
-        for number, raw in enumerate(data[:complete].split(b"\n")[:-1], start=1):
-            try:
-                commit = self._parse_line(raw)
-            except ValueError as e:
-                problems.append(f"{log}: line {number}: {e}")
-                continue
-            if commit.chunk in commits:
-                problems.append(f"{log}: line {number}: chunk {commit.chunk} is committed again (first on line "
-                                f"{first_line[commit.chunk]})")
-                continue
-            commits[commit.chunk], first_line[commit.chunk] = commit, number
-        return commits, problems, complete
-
     def commits(self) -> dict[int, Commit]:
-        """The commit records by chunk.
-
-        Raises
-        ------
-        StoreDamageError
-            When a complete line of the log is malformed, out of range or repeated, naming the file
-            and line (a torn last line is no commit, and no error).
-        """
-        commits, problems, _ = self._log()
-        if problems:
-            raise StoreDamageError(problems[0] + (f" (and {len(problems) - 1} more)" if len(problems) > 1 else "")
-                                   + "; afford verify lists the damage, afford explore --repair mends it")
-        return commits
+        """The commit records by chunk (CommitLog.commits: raises StoreDamageError naming a damaged line)."""
+        return self.log.commits()
 
     def committed_chunks(self) -> set[int]:
         """Chunks named by complete lines of the commit log (raises as :meth:`commits` does)."""
         return set(self.commits())
-
-    def _discard_torn_commit(self) -> None:
-        """Cuts a torn last line off the log, so that the next commit starts on a line of its own."""
-        log = self.path / COMMIT_LOG
-        complete = self._log()[2]
-        if log.stat().st_size != complete:
-            os.truncate(log, complete)
-            _fsync(log)
-
-    def _rewrite_log(self, commits: Iterable[Commit]) -> None:
-        """Replaces the log by these records, atomically (a new file, fsynced, renamed over it)."""
-        log = self.path / COMMIT_LOG
-        tmp = log.with_name(COMMIT_LOG + ".new")
-        with open(tmp, "w") as f:
-            f.writelines(c.line() for c in sorted(commits, key=lambda c: c.chunk))
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, log)
-        _fsync(self.path)
 
     def _extend(self, n_trials: int) -> None:
         """Grows the store to n_trials rows: a partly filled last chunk is uncommitted first (it is
@@ -577,7 +262,7 @@ class Repository:
         keep = [c for c in commits.values()
                 if (c.start, c.stop) == (c.chunk * self.chunk, min(n_trials, (c.chunk + 1) * self.chunk))]
         if len(keep) != len(commits):
-            self._rewrite_log(keep)
+            self.log.rewrite(keep)
         for name in self.array_names():
             a = self._group[name]
             a.resize((n_trials, *a.shape[1:]))
@@ -621,7 +306,7 @@ class Repository:
                 crash()
 
         put("features", np.stack([r.features for r in ordered]))
-        for name in _PER_BEHAVIOUR:
+        for name in PER_BEHAVIOUR:
             if name in g:  # a store made before an outcome was recorded is extended without it
                 put(name, np.stack([getattr(r, name) for r in ordered]))
         put("seeds", np.array([r.seed for r in ordered], dtype=np.int64))
@@ -635,19 +320,11 @@ class Repository:
         for name in sums:  # the chunk's data reaches the disk before its commit does (a chunk of
             f = self.chunk_file(name, c)  # fill values only, e.g. no success, is not written at all)
             if f.is_file():
-                _fsync(f)
+                fsync(f)
             for d in f.relative_to(self.path / name).parents:
                 if (self.path / name / d).is_dir():
-                    _fsync(self.path / name / d)
-        line = Commit(c, rows.start, rows.stop, sums).line()
-        with open(self.path / COMMIT_LOG, "a") as log:
-            if crash_after == "commit":
-                log.write(line[: len(line) // 2])
-                log.flush()
-                crash()
-            log.write(line)
-            log.flush()
-            os.fsync(log.fileno())
+                    fsync(self.path / name / d)
+        self.log.append(Commit(c, rows.start, rows.stop, sums), crash if crash_after == "commit" else None)
 
     # ------------------------------------------------------------------ reading
 
@@ -671,81 +348,6 @@ class Repository:
         if name not in self._group:
             raise KeyError(f"no array {name!r} in {self.path}; it holds {self.array_names()}")
         return self._group[name]
-
-    def _chunk_values(self, name: str, commit: Commit) -> Any:
-        """An array's values on a committed chunk's rows, checked against the commit's digest (once
-        per open).
-
-        Raises
-        ------
-        StoreDamageError
-            Naming the array, chunk, rows and file, when they cannot be decoded or differ.
-        """
-        self._check_file_type(name, commit)
-        return self._decode(name, commit)
-
-    def _decode(self, name: str, commit: Commit) -> Any:
-        """_chunk_values once the chunk's file is known to be a regular file (or missing)."""
-        array = self.array(name)
-        try:
-            values = array[commit.start:commit.stop]
-        except Exception as e:  # a torn or flipped compressed chunk: the codec's own error
-            raise StoreDamageError(f"{self._where(name, commit)}) cannot be decoded ({type(e).__name__}: {e})") from e
-        self._check(name, commit, values)
-        return values
-
-    def _check_file_type(self, name: str, commit: Commit) -> None:
-        """Raises StoreDamageError when a committed chunk's file is anything but a regular file (a
-        symlink to /dev/zero was read until memory ran out, a FIFO hung verify); a missing file is
-        left to the digest, which names it."""
-        kind = _irregular(self.chunk_file(name, commit.chunk))
-        if kind is not None:
-            what = f"{self._where(name, commit)}) is {kind}, not a regular file"
-            raise StoreDamageError(f"{what}: the store is damaged; afford explore --repair computes it again", what)
-
-    def _where(self, name: str, commit: Commit) -> str:
-        """The store, array, chunk, trials and file of a damage message (its closing parenthesis left open)."""
-        file = self.chunk_file(name, commit.chunk)
-        return (f"{self.path}: array {name!r}, chunk {commit.chunk} (trials {commit.start} .. {commit.stop - 1}, "
-                f"file {file.relative_to(self.path)}" + ("" if file.exists() else ", missing"))
-
-    def _chunks_values(self, name: str, commits: Sequence[Commit]) -> dict[int, Any]:
-        """An array's values on each of these committed chunks, checked (as _chunk_values). Runs of
-        neighbouring chunks are read in one call of up to ~64 MB (Zarr's cost is mostly per call);
-        when a run cannot be decoded, its chunks are read one by one to name the damaged one."""
-        array = self._group[name]
-        row_bytes = max(1, int(np.prod(array.shape[1:], dtype=np.int64)) * max(1, array.dtype.itemsize))
-        per_read = max(1, (64 << 20) // (row_bytes * self.chunk))  # chunks per call
-        ordered = sorted(commits, key=lambda c: c.chunk)
-        runs: list[list[Commit]] = []
-        for c in ordered:
-            if runs and runs[-1][-1].chunk == c.chunk - 1 and len(runs[-1]) < per_read:
-                runs[-1].append(c)
-            else:
-                runs.append([c])
-        out: dict[int, Any] = {}
-        for run in runs:
-            for c in run:
-                self._check_file_type(name, c)
-            try:
-                block = array[run[0].start:run[-1].stop]
-            except Exception:  # a damaged chunk in the run: read each to name it
-                for c in run:
-                    out[c.chunk] = self._decode(name, c)
-                continue
-            for c in run:
-                values = block[c.start - run[0].start:c.stop - run[0].start]
-                self._check(name, c, values)
-                out[c.chunk] = values
-        return out
-
-    def _check(self, name: str, commit: Commit, values: Any) -> None:
-        """Raises StoreDamageError when values differ from the commit's digest (checked once per open)."""
-        if commit.sums and (name, commit.chunk) not in self._checked:
-            if digest(values) != commit.sums.get(name):
-                what = f"{self._where(name, commit)}) differs from its commit record"
-                raise StoreDamageError(f"{what}: the store is damaged; afford explore --repair computes it again", what)
-            self._checked.add((name, commit.chunk))
 
     def read(self, name: str, trials: Iterable[int] | None = None) -> Any:
         """An array's values on the given committed trials (all committed ones by default), in the
@@ -777,7 +379,7 @@ class Repository:
             chunks = idx // self.chunk
             order = np.argsort(chunks, kind="stable")
             wanted = np.unique(chunks)
-            blocks = self._chunks_values(name, [commits[int(c)] for c in wanted])
+            blocks = self.chunks.values(name, [commits[int(c)] for c in wanted])
             bounds = np.searchsorted(chunks[order], wanted, side="left").tolist() + [len(idx)]
             for k, c in enumerate(wanted.tolist()):
                 at = order[bounds[k]:bounds[k + 1]]
@@ -837,53 +439,10 @@ class Repository:
 
     def verify(self, progress: bool = False) -> Verification:
         """Everything wrong with the store: bad commit lines, and committed chunks of any array
-        that cannot be decoded or differ from their digests."""
-        commits, problems, complete = self._log()
-        torn = (self.path / COMMIT_LOG).stat().st_size != complete
-        self._checked.clear()
-        chunks = sorted(commits)
-        bar = None
-        if progress:
-            from tqdm import tqdm
-
-            bar = tqdm(total=len(chunks), unit="chunk", desc="verifying", leave=False)
-        step = 64  # chunks read per call, per array
-        for at in range(0, len(chunks), step):
-            block = [commits[c] for c in chunks[at:at + step]]
-            for name in self.array_names():
-                try:
-                    self._chunks_values(name, block)
-                except StoreDamageError:  # which of them: each on its own (the sound ones are cached)
-                    for commit in block:
-                        try:
-                            self._chunks_values(name, [commit])
-                        except StoreDamageError as e:
-                            problems.append(e.what)
-            if bar is not None:
-                bar.update(len(block))
-        if bar is not None:
-            bar.close()
-        return Verification(problems, len(chunks), self.n_chunks(), self.schema_version >= 2, torn)
+        that cannot be decoded or differ from their digests (afford.exploration.integrity.verify)."""
+        return verify(self, progress)
 
     def repair(self) -> list[str]:
         """Keeps only the commits that are well formed and whose chunks are sound, so that resuming
-        the run computes the rest again; returns what was wrong (as :meth:`verify`)."""
-        problems = self.verify().problems
-        if problems:
-            commits, _, _ = self._log()
-            damaged = {c for c in commits for name in self.array_names() if (name, c) not in self._checked
-                       and commits[c].sums}
-            self._rewrite_log(c for k, c in commits.items() if k not in damaged)
-            # A damaged chunk that is no regular file (a symlink, FIFO, device or folder in its place)
-            # goes, so that writing it again writes a file there, not through a link or into a pipe.
-            import shutil
-
-            for c in damaged:
-                for name in self.array_names():
-                    file = self.chunk_file(name, c)
-                    kind = _irregular(file)
-                    if kind == "a directory":
-                        shutil.rmtree(file)
-                    elif kind is not None:
-                        file.unlink()
-        return problems
+        the run computes the rest again; returns what was wrong (afford.exploration.integrity.repair)."""
+        return repair(self)

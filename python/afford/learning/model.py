@@ -175,12 +175,12 @@ class AffordanceModel(Perception):
     def robot_differences(self, robot: Any) -> list[str] | None:
         """The fields of a RobotDescription in which ``robot`` differs from the robot this model was
         learned with ([] for the same robot; None when the model does not record its robot)."""
-        from afford.exploration.repository import _plain
+        from afford.exploration.provenance import plain
 
         mine = self.info.get("robot")
         if not isinstance(mine, dict):
             return None
-        theirs = _plain(robot)
+        theirs = plain(robot)
         return sorted(k for k in set(mine) | set(theirs) if mine.get(k) != theirs.get(k))
 
     def scanner_differences(self, config: Any) -> list[str] | None:

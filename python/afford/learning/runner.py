@@ -15,7 +15,7 @@ from joblib import delayed
 
 from afford import thesis
 from afford.exploration import Repository
-from afford.exploration.repository import robot_from_plain
+from afford.exploration.provenance import robot_from_plain
 from afford.feature_layout import layout_json
 from afford.figures import save_figure, subplots
 from afford.learning.classifier import MAX_SHARE
