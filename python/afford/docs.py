@@ -10,22 +10,22 @@ block                   results                                              gen
 ``bench-details``       the same                                             each suite's format_result
 ``bench-learn``         ``bench/results/learn.json`` (``afford bench learn``)  afford.bench.learn.markdown
 ``bench-learn-references``  ``bench/results/learn-references.json`` (the same)  afford.bench.learn.references_markdown
-``learning``            the shipped model ``python/afford/models/complex``     learning.runner.learning_table
-``learning-room``       ``docs/results/learn-room.json`` (a model's info)     learning.runner.info_learning_table
+``learning``            the shipped model ``python/afford/models/complex``     report.learning.learning_table
+``learning-room``       ``docs/results/learn-room.json`` (a model's info)     report.learning.info_learning_table
 ``learning-10k``        ``docs/results/learn-10k-s7010.json`` (the same)      the same
-``economy``             the same                                             learning.runner.economy_table
-``diagnostics``         the same                                             learning.runner.diagnostics_table
-``evaluation``          ``docs/results/evaluation.json`` (``afford evaluate``)  evaluation_report.evaluation_table
+``economy``             the same                                             report.learning.economy_table
+``diagnostics``         the same                                             report.learning.diagnostics_table
+``evaluation``          ``docs/results/evaluation.json`` (``afford evaluate``)  report.evaluation.evaluation_table
 ``evaluation-random``   ``docs/results/evaluation-random.json`` (``--random 20``)  the same
-``evaluation-room``     ``docs/results/evaluation-room.json`` (model of rooms)  evaluation_report.evaluation_table
+``evaluation-room``     ``docs/results/evaluation-room.json`` (model of rooms)  report.evaluation.evaluation_table
 ``evaluation-random-room``  ``docs/results/evaluation-random-room.json``  the same
-``evaluation-tuning``   ``docs/results/evaluation-tuning/*.json`` (``--seeds``)  evaluation_report.tuning_table
-``systematic``          ``docs/reproduction/results.json`` (``afford reproduce``)  reproduce.systematic_table
-``apertures``           the same                                             reproduce.apertures_sentence
-``body-scaling``        the same                                             reproduce.body_scaling_table
-``reproduce-stages``    the same                                             reproduce.stages_table
-``table-6-3``           the same                                             reproduce.table_6_3
-``generalisation``      the same                                             reproduce.generalisation_sentence
+``evaluation-tuning``   ``docs/results/evaluation-tuning/*.json`` (``--seeds``)  report.evaluation.tuning_table
+``systematic``          ``docs/reproduction/results.json`` (``afford reproduce``)  report.reproduction.systematic_table
+``apertures``           the same                                             report.reproduction.apertures_sentence
+``body-scaling``        the same                                             report.reproduction.body_scaling_table
+``reproduce-stages``    the same                                             report.reproduction.stages_table
+``table-6-3``           the same                                             report.reproduction.table_6_3
+``generalisation``      the same                                             report.reproduction.generalisation_sentence
 ``table-5-1``           ``docs/results/behaviours.json`` (``afford behaviours``)  demo.markdown_table
 ``bench-view``          ``bench/results/view.json`` (``afford bench view``)   bench.view.markdown
 ``headline``            the shipped model, the reproduction, the evaluation  docs._headline
@@ -81,7 +81,7 @@ def _bench_kernels(root: Path) -> str:
 
 
 def _learning(root: Path) -> str:
-    from afford.learning.runner import learning_table
+    from afford.report.learning import learning_table
 
     alone = root / "docs" / "results" / "learn-no-mirror.json"
     return learning_table(_shipped(root), json.loads(alone.read_text()) if alone.exists() else None)
@@ -90,7 +90,7 @@ def _learning(root: Path) -> str:
 def _learning_info(name: str) -> Callable[[Path], str]:
     """The learning table of a model that is not shipped, from its info kept in docs/results/NAME.json."""
     def generate(root: Path) -> str:
-        from afford.learning.runner import info_learning_table
+        from afford.report.learning import info_learning_table
 
         return info_learning_table(json.loads((root / "docs" / "results" / f"{name}.json").read_text())["info"])
 
@@ -98,13 +98,13 @@ def _learning_info(name: str) -> Callable[[Path], str]:
 
 
 def _economy(root: Path) -> str:
-    from afford.learning.runner import economy_table
+    from afford.report.learning import economy_table
 
     return economy_table(_shipped(root))
 
 
 def _diagnostics(root: Path) -> str:
-    from afford.learning.runner import diagnostics_table
+    from afford.report.learning import diagnostics_table
 
     return diagnostics_table(_shipped(root))
 
@@ -117,7 +117,7 @@ def _behaviours(root: Path) -> str:
 
 def _evaluation(name: str) -> Callable[[Path], str]:
     def generate(root: Path) -> str:
-        from afford.execution.evaluation_report import evaluation_table
+        from afford.report.evaluation import evaluation_table
 
         return evaluation_table(json.loads((root / "docs" / "results" / f"{name}.json").read_text()))
 
@@ -125,7 +125,7 @@ def _evaluation(name: str) -> Callable[[Path], str]:
 
 
 def _evaluation_tuning(root: Path) -> str:
-    from afford.execution.evaluation_report import tuning_table
+    from afford.report.evaluation import tuning_table
 
     folder = root / "docs" / "results" / "evaluation-tuning"
     return tuning_table([json.loads(p.read_text()) for p in sorted(folder.glob("*.json"))])
@@ -133,10 +133,10 @@ def _evaluation_tuning(root: Path) -> str:
 
 def _reproduction(make: str) -> Callable[[Path], str]:
     def generate(root: Path) -> str:
-        from afford import reproduce
+        from afford.report import reproduction
 
         results = json.loads((root / "docs" / "reproduction" / "results.json").read_text())
-        text: str = getattr(reproduce, make)(results)
+        text: str = getattr(reproduction, make)(results)
         return text
 
     return generate
@@ -233,8 +233,8 @@ BLOCKS: dict[str, Callable[[Path], str]] = {"headline": _headline, "bench-view":
 def draw_pictures(root: Path) -> list[Path]:
     """The shipped model's pictures in root/docs/images."""
     from afford._core import ScannerConfig
-    from afford.learning.runner import save_relevant_grids, save_tau_curves
     from afford.range_images import save_grid_overlay
+    from afford.report.learning import save_relevant_grids, save_tau_curves
     from afford.worlds import load_world
 
     model, images = _shipped(root), root / "docs" / "images"

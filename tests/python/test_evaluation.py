@@ -14,11 +14,11 @@ from afford import STAYED_PUT, box, sphere
 from afford._core import RobotStart, World, WorldSpec, behaviour_named, parse_world_xml
 from afford.execution import Decision, ExpectedProgress, Navigator, ObstacleAvoidance, OraclePolicy, Patrol, Preferences
 from afford.execution.evaluation import POLICIES, RoomRun, evaluate, pooled, random_seeds
-from afford.execution.evaluation_report import evaluation_table
 from afford.execution.policies import expected_value, progress_gain, random_turn_gain
 from afford.execution.rooms import walls
 from afford.exploration.trial import TrialConfig, run_trial
 from afford.objects import wall
+from afford.report.evaluation import evaluation_table
 
 FORWARD = behaviour_named("move-forward")
 

@@ -17,8 +17,8 @@ from afford import RobotStart, World, WorldSpec
 from afford.cli import main
 from afford.execution import AffordancePolicy, Motivation, Navigator, ObstacleAvoidance
 from afford.execution.rooms import cluttered_room, room_xml
-from afford.execution.runner import save_trajectories, save_video
 from afford.learning import AffordanceModel
+from afford.report.navigation import save_trajectories, save_video
 
 FORWARD = afford.behaviour_named("move-forward")
 
@@ -376,7 +376,8 @@ def test_the_documented_defaults_are_the_code_defaults() -> None:
 
 
 def test_navigate_over_seeds_checks_the_goals_on_each(tmp_path: Path, capsys) -> None:  # type: ignore[no-untyped-def]
-    from afford.execution.runner import MAX_STALL_SHARE, seeds_table
+    from afford.execution.navigator import MAX_STALL_SHARE
+    from afford.report.navigation import seeds_table
 
     out = tmp_path / "nav"
     assert main(["navigate", "complex", "--steps", "3", "--seeds", "0,1", "--no-video", "--quiet", "--out", str(out),

@@ -189,3 +189,26 @@ def test_every_generated_block_matches_its_results() -> None:
     for name in docs.BLOCKS:
         begin, end = docs.markers(name)
         assert lines.count(begin) == 1 and lines.count(end) == 1, name  # on one page, once
+
+
+@pytest.mark.parametrize("old", ["afford.learning.runner", "afford.execution.runner", "afford.experiments.runner",
+                                 "afford.reproduce", "afford.execution.evaluation_report"])
+def test_names_that_moved_to_the_reports_still_import_with_a_warning(old: str) -> None:
+    """Reports moved out of the runners (afford.report); each moved public name is the same object
+    from its old module for one more release, with a DeprecationWarning naming its new home, and a
+    name that never was there is still an AttributeError."""
+    import importlib
+    import warnings
+
+    module = importlib.import_module(old)
+    moved = module._MOVED
+    assert moved
+    for name in moved:
+        with pytest.warns(DeprecationWarning, match=rf"{old}\.{name} has moved to afford\.report\.\w+\.{name}"):
+            obj = getattr(module, name)
+        home = importlib.import_module(str(obj.__module__)) if callable(obj) else None
+        assert home is None or home.__name__.startswith("afford.report.") and getattr(home, name) is obj
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        with pytest.raises(AttributeError, match="no attribute 'not_a_name'"):
+            module.not_a_name  # noqa: B018

@@ -158,7 +158,7 @@ def test_mirroring_refuses_what_is_not_symmetric() -> None:
 
 def test_the_learning_table_sets_beside_the_model_only_the_same_split_learned_from_the_trials_alone() -> None:
     from afford.learning import AffordanceModel
-    from afford.learning.runner import learning_table
+    from afford.report.learning import learning_table
 
     model = AffordanceModel.load("complex")
     r = model.info["results"]

@@ -52,7 +52,7 @@ def test_drawing_a_picture_leaves_the_callers_matplotlib_backend(tmp_path: Path)
     import matplotlib
 
     from afford.execution import NavigationRun
-    from afford.execution.runner import save_trajectories
+    from afford.report.navigation import save_trajectories
 
     before = matplotlib.get_backend()
     matplotlib.use("svg")  # as a notebook's inline backend would be set

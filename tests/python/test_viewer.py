@@ -186,7 +186,7 @@ def test_afford_view_writes_each_view_and_answers_bad_targets_in_one_line(run_di
     assert main(["view", str(run_dir), "--frames", "0", "--html", str(tmp_path / "x.html")]) == 2
     assert "max_frames must be at least 1, got 0" in capsys.readouterr().err
     # Without the viewer extra: one line naming it, for every view; the reproduction links no views.
-    from afford.reproduce import write_views
+    from afford.report.reproduction import write_views
 
     with no_plotly():
         for args in (["complex_arena"], ["complex_arena", "--behaviour", "turn-left"], [str(run_dir)]):

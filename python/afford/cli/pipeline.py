@@ -93,7 +93,8 @@ def cmd_verify(args: argparse.Namespace) -> int:
 
 def cmd_learn(args: argparse.Namespace) -> int:
     from afford.exploration import Repository
-    from afford.learning.runner import learn_repository, write_report
+    from afford.learning.runner import learn_repository
+    from afford.report.learning import write_report
 
     repo = Repository.open(args.store)
     held = [p for p in (Path(args.out) / "model.json", Path(args.out) / "model" / "model.json") if p.exists()]
@@ -178,7 +179,8 @@ def cmd_learn(args: argparse.Namespace) -> int:
 
 
 def cmd_navigate(args: argparse.Namespace) -> int:
-    from afford.execution.runner import format_results, navigate
+    from afford.execution.runner import navigate
+    from afford.report.navigation import format_results
 
     heading = None if args.heading_deg.lower() == "none" else float(args.heading_deg)
     from afford.execution.navigator import BACK_OFF_M
@@ -197,7 +199,8 @@ def cmd_navigate(args: argparse.Namespace) -> int:
                                    min_probability=min_probability, rule=args.rule,
                                    back_off_m=BACK_OFF_M if args.back_off is None else args.back_off)
     if args.seeds:
-        from afford.execution.runner import navigate_seeds, seeds_table
+        from afford.execution.runner import navigate_seeds
+        from afford.report.navigation import seeds_table
 
         try:
             seeds = [int(v) for v in args.seeds.split(",")]
@@ -222,7 +225,7 @@ def cmd_navigate(args: argparse.Namespace) -> int:
 
 def cmd_evaluate(args: argparse.Namespace) -> int:
     from afford.execution import evaluation
-    from afford.execution.evaluation_report import evaluation_table
+    from afford.report.evaluation import evaluation_table
 
     if args.seeds and args.random:
         raise ValueError("give --seeds or --random, not both")

@@ -11,6 +11,7 @@ from afford.cli.checks import BODY_SCALES, MAX_BODY_TRIALS, MAX_SYSTEMATIC_SIZE,
 
 def cmd_experiment(args: argparse.Namespace) -> int:
     from afford.experiments import runner
+    from afford.report.experiments import format_apertures, format_systematic
 
     if args.name != "body-scaling" and args.source is None:
         raise ValueError(f"experiment {args.name} needs a source: "
@@ -36,10 +37,10 @@ def cmd_experiment(args: argparse.Namespace) -> int:
     elif args.name == "systematic":
         result = runner.systematic(args.source, args.out, size=args.size, progress=not args.quiet,
                                    any_robot=args.any_robot)
-        print(runner.format_systematic(result))
+        print(format_systematic(result))
     elif args.name == "apertures":
         result = runner.apertures(args.source, args.out, progress=not args.quiet, any_robot=args.any_robot)
-        print(runner.format_apertures(result))
+        print(format_apertures(result))
     else:
         from afford.experiments.generalisation import format_table
 

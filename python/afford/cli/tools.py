@@ -18,7 +18,8 @@ def cmd_demo(args: argparse.Namespace) -> int:
     print(text)
     payload: dict[str, Any] = {"world": args.world, "behaviours": rows_as_json(rows)}
     if not args.only_behaviours:
-        from afford.reproduce import Sizes, run, summary
+        from afford.report.reproduction import summary
+        from afford.reproduce import Sizes, run
 
         print("\nNow the whole of chapter 6 at a small size: explore, learn, generalise, navigate, apertures ...",
               flush=True)

@@ -259,7 +259,7 @@ def evaluate(model: str | Path, seeds: Sequence[int], steps: int, out: str | Pat
         folder.mkdir(parents=True, exist_ok=True)
         (folder / "results.json").write_text(json.dumps(results, indent=1) + "\n")
         if pictures:
-            from afford.execution.evaluation_report import save_room
+            from afford.report.evaluation import save_room
 
             for seed, by in per_room.items():
                 save_room(folder / f"room-{seed}.png", int(seed), [by[p] for p in ran])

@@ -34,6 +34,9 @@ PUSHED_M = 0.05  # m an object's end position lies from its start for it to coun
 SPIN_SPEED = 0.15  # m/s at the wheel rims, opposite on the two sides, for the random turn on the spot
 BACK_SPEED = 0.15  # m/s at the wheel rims, both sides backwards, for backing off after a stall
 BACK_OFF_M = 0.15  # m backed off after a stall (see Navigator)
+#: The goals a navigation over several seeds is held to: never stuck, at most this share
+#: of its steps a failed afforded behaviour, and more progress than the baseline on every seed.
+MAX_STALL_SHARE = 0.10
 
 
 @dataclass

@@ -1,0 +1,23 @@
+"""Public names that moved to another module keep working from their old one for a release, with
+a DeprecationWarning naming the new home (a module's ``__getattr__``)."""
+
+from __future__ import annotations
+
+import importlib
+import warnings
+from collections.abc import Callable, Mapping
+from typing import Any
+
+
+def moved(old: str, homes: Mapping[str, str]) -> Callable[[str], Any]:
+    """The ``__getattr__`` of module ``old`` whose names ``homes`` maps to the modules they moved to."""
+
+    def __getattr__(name: str) -> Any:
+        home = homes.get(name)
+        if home is None:
+            raise AttributeError(f"module {old!r} has no attribute {name!r}")
+        warnings.warn(f"{old}.{name} has moved to {home}.{name}; the old name goes in the next release",
+                      DeprecationWarning, stacklevel=2)
+        return getattr(importlib.import_module(home), name)
+
+    return __getattr__

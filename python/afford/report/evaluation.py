@@ -1,0 +1,136 @@
+"""What an evaluation shows (afford.execution.evaluation's results): the README's table, pooled
+beside the goals, and a picture per room with the policies side by side from above."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from afford._core import Pose
+from afford.execution.evaluation import GOALS, RoomRun
+
+#: How the reports name the policies.
+TITLES = {"learned": "learned affordances", "baseline": "obstacle avoidance", "oracle": "oracle (the physics)"}
+
+
+def save_room(path: str | Path, seed: int, runs: Sequence[RoomRun]) -> Path:
+    """One panel per policy's run through cluttered_room(seed), titled with its figures."""
+    from afford._core import RobotDescription
+    from afford.execution.rooms import cluttered_room
+    from afford.figures import save_figure, subplots
+    from afford.topdown import draw_run
+
+    objects = list(cluttered_room(seed).objects)
+    robot = RobotDescription.kurt3d()
+    fig, axes = subplots(1, len(runs), figsize=(6.0 * len(runs), 4.3), dpi=110, squeeze=False)
+    for ax, run in zip(axes[0], runs, strict=True):
+        m = run.metrics
+        end = {n: Pose(np.asarray(v[:3]), np.asarray(v[3:])) for n, v in run.end_poses.items()}
+        title = (f"cluttered_room({seed}), {TITLES.get(run.policy, run.policy)}: {m['along_per_step_m']:.2f} m/step "
+                 "along the patrol\n"
+                 f"{m['stalls']} stalls, {m['random_turns']} random turns, {m['pushed']} pushed, "
+                 f"{m['blocking_contacts_per_10m']:.1f} contacts with what stayed put per 10 m")
+        draw_run(ax, objects, end, np.asarray(run.path), robot, title, run.events)
+        ax.set_xlim(-4.4, 4.4)
+        ax.set_ylim(-2.9, 2.9)
+        ax.title.set_fontsize(9)
+    fig.tight_layout()
+    return save_figure(fig, path)
+
+
+def _consecutive(seeds: Sequence[int]) -> bool:
+    """Whether the seeds are a run a, a + 1, ..., b (without building the range: run-time seeds
+    lie up to 2^31 apart)."""
+    return all(b - a == 1 for a, b in zip(seeds, seeds[1:], strict=False))
+
+
+def _f(v: float | None, fmt: str) -> str:
+    return "-" if v is None else format(v, fmt)
+
+
+def evaluation_table(results: dict[str, Any]) -> str:
+    """The README's evaluation block: the policies pooled over the rooms, then how the goals stand."""
+    pool = results["pooled"]
+    names = [p for p in results["policies"] if p in pool]
+    rows = [("metres along the patrol per step", "along_per_step_m", ".3f"),
+            ("contacts with objects that stayed put, per 10 m", "blocking_contacts_per_10m", ".2f"),
+            ("the same once per encounter (a contact going on into the next step: once), per 10 m",
+             "blocking_encounters_per_10m", ".2f"),
+            ("wall contacts", "wall_contacts", "d"),
+            ("stalls (share of the steps)", "stall_share", ".1%"),
+            ("random turns (share of the steps)", "random_turn_share", ".1%"),
+            ("objects pushed out of the way", "pushed", "d"),
+            ("rooms stuck in at the end", "stuck", "d"),
+            ("distance driven (m)", "distance_m", ".0f")]
+    lines = [f"| {len(results['seeds'])} rooms x {results['steps']} steps, pooled | "
+             + " | ".join(TITLES.get(n, n) for n in names) + " |",
+             "| --- |" + " --- |" * len(names)]
+    for label, key, fmt in rows:
+        if not any(key in pool[n] for n in names):  # encounters: not in results made before they were counted
+            continue
+        lines.append(f"| {label} | " + " | ".join(_f(pool[n].get(key), fmt) for n in names) + " |")
+    g = results.get("goals", {})
+    lines.append("")
+    parts = [f"never stuck: {'yes' if g.get('never_stuck') else 'no'}",
+             f"stalls {_f(g.get('stall_share'), '.1%')} of the steps (goal at most {GOALS['max_stall_share']:.0%})",
+             f"random turns {_f(g.get('random_turn_share'), '.1%')} (goal at most "
+             f"{GOALS['max_random_turn_share']:.0%})"]
+    if "rooms_with_contacts_at_most_baseline" in g:
+        parts.append(f"contacts per 10 m at most the baseline's in {g['rooms_with_contacts_at_most_baseline']} of "
+                     f"{len(results['seeds'])} rooms"
+                     + (f" (once per encounter: in {g['rooms_with_encounters_at_most_baseline']})"
+                        if "rooms_with_encounters_at_most_baseline" in g else "")
+                     + f", pushing {'more' if g.get('pushes_more') else 'no more'} objects than it")
+    if "share_of_oracle_progress" in g:
+        parts.append(f"progress {g['share_of_oracle_progress']:.0%} of the oracle's (goal at least "
+                     f"{GOALS['min_oracle_share']:.0%})")
+    learned = [by["learned"] for by in results["rooms"].values() if "learned" in by]
+    if learned and not any(r.get("clean_models") for r in learned):
+        parts.append("the model holds no clean models (learned from a store without blocking_contact), so the rule "
+                     "counted every behaviour as clean")
+    m = results.get("machine") or {}
+    seeds = results["seeds"]
+    where = (f"rooms cluttered_room({seeds[0]}) to ({seeds[-1]})" if _consecutive(seeds)
+             else f"rooms of seeds {', '.join(map(str, seeds))}")
+    reused = results.get("reused")
+    ran = [p for p in results["policies"] if not reused or p not in reused["policies"]]
+    model = results.get("model")
+    goals = "; ".join(parts)
+    lines.append((f"The learned policy drives with the model `{model}`. " if model else "")
+                 + goals[0].upper() + goals[1:] + f". {where.capitalize()}; {results['seconds'] / 60:.1f} min for "
+                 f"{', '.join(ran)} on {results['workers']} worker processes"
+                 + (f" of an {m['cpu']} ({m['date']})" if m else "")
+                 + (f"; the runs of {' and '.join(reused['policies'])}, which do not read the model, taken from the "
+                    f"evaluation of {(reused.get('machine') or {}).get('date', 'before')} "
+                    f"({reused['seconds'] / 60:.1f} min for all three then)" if reused else "") + ".")
+    return "\n".join(lines)
+
+
+def _rooms(seeds: Sequence[int]) -> str:
+    return f"{seeds[0]}-{seeds[-1]}" if _consecutive(seeds) else ", ".join(map(str, seeds))
+
+
+def tuning_table(runs: Sequence[dict[str, Any]]) -> str:
+    """The README's tuning block: each evaluation on tuning rooms, one row per model, policy and
+    preferences, pooled over its rooms (the learned policy's model and preferences were chosen from
+    these)."""
+    lines = ["| rooms | model | policy | failure cost (m) | least P(success) | m along the patrol per step | "
+             "contacts with what stayed put per 10 m | stalls | random turns | pushed | stuck |",
+             "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+    rows = []
+    for r in runs:
+        pref = r["preferences"]
+        for p in r["policies"]:
+            learned = p == "learned"
+            rows.append((r["seeds"], r["steps"], p != "learned", str(r.get("model", "")), p,
+                         pref["failure_cost"] if learned else -1.0, pref["min_success"] if learned else -1.0,
+                         r["pooled"][p]))
+    for seeds, steps, _, model, p, cost, least, q in sorted(rows, key=lambda t: t[:7]):
+        lines.append(f"| {_rooms(seeds)} ({steps} steps) | `{model}` | {TITLES.get(p, p)} | "
+                     f"{_f(cost if cost >= 0 else None, 'g')} | {_f(least if least >= 0 else None, 'g')} | "
+                     f"{q['along_per_step_m']:.3f} | {q['blocking_contacts_per_10m']:.2f} | {q['stall_share']:.1%} | "
+                     f"{q['random_turn_share']:.1%} | {q['pushed']} | {q['stuck']} |")
+    return "\n".join(lines)
