@@ -58,7 +58,14 @@ from afford._core import (
     world_to_xml,
 )
 from afford.objects import CONCRETE_DENSITY, OBJECT_FRICTION, box, cylinder, lying_cylinder, sphere
-from afford.range_images import footprint_grids, grid_overlay, save_grid_overlay, save_range_image, to_colour, to_grey
+from afford.perception.range_images import (
+    footprint_grids,
+    grid_overlay,
+    save_grid_overlay,
+    save_range_image,
+    to_colour,
+    to_grey,
+)
 from afford.worlds import load_world, world_path, worlds_dir
 
 try:

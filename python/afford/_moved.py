@@ -21,3 +21,14 @@ def moved(old: str, homes: Mapping[str, str]) -> Callable[[str], Any]:
         return getattr(importlib.import_module(home), name)
 
     return __getattr__
+
+
+def moved_module(old: str, new: str) -> None:
+    """Makes the module being imported as ``old`` the module ``new`` itself (every name, the same
+    objects), with a DeprecationWarning: the body of a moved module's old file."""
+    import sys
+
+    module = importlib.import_module(new)
+    warnings.warn(f"{old} has moved to {new}; the old name goes in the next release", DeprecationWarning,
+                  stacklevel=3)
+    sys.modules[old] = module

@@ -93,7 +93,7 @@ def run_demo(world_name: str = "complex_arena", picture: str | Path | None = Non
     outcomes = perform_all(world)
     rows = behaviour_rows(world, outcomes)
     if picture is not None:
-        from afford.topdown import save_behaviour_picture
+        from afford.pictures.topdown import save_behaviour_picture
 
         save_behaviour_picture(picture, outcomes[0], outcomes[1], world.spec().objects, world.robot.description,
                                path.name)

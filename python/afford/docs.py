@@ -233,7 +233,7 @@ BLOCKS: dict[str, Callable[[Path], str]] = {"headline": _headline, "bench-view":
 def draw_pictures(root: Path) -> list[Path]:
     """The shipped model's pictures in root/docs/images."""
     from afford._core import ScannerConfig
-    from afford.range_images import save_grid_overlay
+    from afford.perception.range_images import save_grid_overlay
     from afford.report.learning import save_relevant_grids, save_tau_curves
     from afford.worlds import load_world
 
@@ -316,7 +316,7 @@ def draw_pipeline(path: str | Path) -> Path:
     modules each lives in."""
     from matplotlib.patches import FancyArrowPatch, FancyBboxPatch
 
-    from afford.figures import save_figure, subplots
+    from afford.pictures.figures import save_figure, subplots
 
     fig, ax = subplots(figsize=(12.0, 4.6), dpi=110)
     ax.set_xlim(0, 4)

@@ -212,3 +212,23 @@ def test_names_that_moved_to_the_reports_still_import_with_a_warning(old: str) -
         warnings.simplefilter("error")
         with pytest.raises(AttributeError, match="no attribute 'not_a_name'"):
             module.not_a_name  # noqa: B018
+
+
+@pytest.mark.parametrize(("old", "new"), [
+    ("afford.scan_files", "afford.perception.scan_files"), ("afford.range_images", "afford.perception.range_images"),
+    ("afford.feature_layout", "afford.perception.feature_layout"), ("afford.figures", "afford.pictures.figures"),
+    ("afford.topdown", "afford.pictures.topdown"), ("afford.viewer", "afford.pictures.viewer")])
+def test_a_module_that_moved_is_its_new_home_under_its_old_name_with_a_warning(old: str, new: str) -> None:
+    """Scanning and features have a Python home (afford.perception), pictures another
+    (afford.pictures); the old top-level names are the same module objects for one release."""
+    import importlib
+    import subprocess
+    import sys
+
+    script = (f"import warnings\nwarnings.simplefilter('always')\nwith warnings.catch_warnings(record=True) as w:\n"
+              f"    import {old} as old\nimport {new} as new\nassert old is new, (old, new)\n"
+              f"assert any(issubclass(x.category, DeprecationWarning) and '{old} has moved to {new}' in str(x.message)"
+              f" for x in w), [str(x.message) for x in w]\n")
+    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert importlib.import_module(new).__name__ == new

@@ -13,7 +13,7 @@ import pytest
 import afford
 from afford._core import FeatureLayout, Pose, ScannerConfig
 from afford.cli import main
-from afford.range_images import footprint_grids, grid_overlay, save_grid_overlay
+from afford.perception.range_images import footprint_grids, grid_overlay, save_grid_overlay
 
 
 def test_beam_towards_inverts_the_beam_direction() -> None:

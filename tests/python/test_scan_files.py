@@ -12,7 +12,7 @@ import pytest
 
 import afford
 from afford.cli import main
-from afford.scan_files import from_array, from_range_image, read_pcd, read_png_mm, read_scan, write_scan
+from afford.perception.scan_files import from_array, from_range_image, read_pcd, read_png_mm, read_scan, write_scan
 
 
 @pytest.fixture(scope="module")
@@ -92,7 +92,7 @@ def test_perceive_command_answers_like_the_model(image: afford.RangeImage, tmp_p
 def test_ranges_no_scanner_reads_are_refused_not_judged(tmp_path: Path, capsys) -> None:  # type: ignore[no-untyped-def]
     """1e30 m everywhere used to reach the model as ranges and be judged afforded everywhere. A
     range up to 10% past max_range (noise) is a return; one further is no reading of this scanner."""
-    from afford.scan_files import MAX_RANGE_SLACK
+    from afford.perception.scan_files import MAX_RANGE_SLACK
 
     a = np.full((720, 720), 2.0)
     a[5, 7] = 8.0 * (1 + MAX_RANGE_SLACK) - 1e-6  # just inside the slack: kept

@@ -15,7 +15,7 @@ import pytest
 import afford
 from afford.cli import main
 from afford.learning import AffordanceModel
-from afford.scan_files import MIN_RETURN_SHARE, from_array
+from afford.perception.scan_files import MIN_RETURN_SHARE, from_array
 
 
 def _one_line(capsys, command: str) -> str:  # type: ignore[no-untyped-def]
@@ -138,7 +138,7 @@ def test_the_sweeps_refuse_a_model_of_another_robot(tmp_path: Path, capsys) -> N
 
 
 def test_pcd_headers_that_do_not_add_up_are_named(tmp_path: Path) -> None:
-    from afford.scan_files import read_pcd
+    from afford.perception.scan_files import read_pcd
 
     head = "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE {types}\nCOUNT {counts}\nWIDTH 2\nHEIGHT 2\nDATA ascii\n"
     body = "1 0 0\n" * 4

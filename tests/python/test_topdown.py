@@ -9,7 +9,7 @@ import numpy as np
 
 import afford
 from afford.cli import main
-from afford.topdown import footprint
+from afford.pictures.topdown import footprint
 
 
 def polygon_area(p: np.ndarray) -> float:

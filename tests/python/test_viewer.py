@@ -18,9 +18,9 @@ import pytest
 from browser import near, screenshot
 
 import afford
-from afford import viewer
 from afford.cli import main
 from afford.learning import AffordanceModel
+from afford.pictures import viewer
 
 #: With AFFORD_SCREENSHOTS=docs/images, the screenshots the README shows are written there.
 KEEP = os.environ.get("AFFORD_SCREENSHOTS")
@@ -196,7 +196,7 @@ def test_afford_view_writes_each_view_and_answers_bad_targets_in_one_line(run_di
 
 
 def test_one_entry_point_picks_the_view_of_what_it_is_given(run_dir: Path, tmp_path: Path) -> None:
-    """afford.viewer.figure (behind show, for notebooks): a World, its scan, a store's trial or a run."""
+    """afford.pictures.viewer.figure (behind show, for notebooks): a World, its scan, a store's trial or a run."""
     world = afford.load_world("complex_arena")
     assert viewer.figure(world).layout.title.text == "world"
     assert viewer.figure(world, scan=True, behaviour="turn-left").layout.title.text.startswith("scan: turn-left")

@@ -35,8 +35,8 @@ def run(steps: int = 150, repeats: int = 3, out: str | Path | None = None) -> di
     folder)."""
     import plotly.graph_objects as go
 
-    from afford import viewer
     from afford.execution.runner import navigate
+    from afford.pictures import viewer
     from afford.worlds import load_world
 
     chromium = shutil.which("chromium") or shutil.which("chromium-browser")

@@ -100,7 +100,7 @@ def check_outputs(args: argparse.Namespace) -> None:
             flag = "--" + name.replace("_", "-")
             writable(Path(getattr(args, name)), flag, folder=False)
             if name in _PNG_OUTPUTS:
-                from afford.range_images import png_path
+                from afford.perception.range_images import png_path
 
                 png_path(getattr(args, name), f"{flag} picture")  # the writers' own check, before any work
     if args.command in _FOLDER_OUT and getattr(args, "out", None):

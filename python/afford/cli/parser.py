@@ -217,7 +217,7 @@ def build_parser() -> argparse.ArgumentParser:
     per = sub.add_parser("perceive", help="which behaviours a range image from a file affords (real scans)")
     per.add_argument("model", help="a model folder or a shipped model: complex")
     per.add_argument("scan", help="a .npy of metres, a 16-bit .png of millimetres or an organised .pcd (720 x 720, "
-                                  "Kurt3D's geometry: see afford.scan_files)")
+                                  "Kurt3D's geometry: see afford.perception.scan_files)")
     per.add_argument("--any-robot", action="store_true", help="judge with a model learned for another scanner")
     per.add_argument("--json", metavar="PATH", help="also write the answers as JSON")
     per.set_defaults(func=cmd_perceive)

@@ -43,7 +43,7 @@ def cmd_behaviours(args: argparse.Namespace) -> int:
 
 def cmd_scan(args: argparse.Namespace) -> int:
     from afford._core import ScannerConfig
-    from afford.range_images import save_range_image
+    from afford.perception.range_images import save_range_image
     from afford.worlds import load_world
 
     world = load_world(args.world)
@@ -54,7 +54,7 @@ def cmd_scan(args: argparse.Namespace) -> int:
     print(f"scanned {args.world}: {image.rows} x {image.cols} beams, written to {out}")
     if args.footprint:
         from afford._core import table_5_1
-        from afford.range_images import footprint_grids, save_grid_overlay
+        from afford.perception.range_images import footprint_grids, save_grid_overlay
 
         behaviours = {b.name: b for b in table_5_1()}
         if args.footprint not in behaviours:
@@ -69,7 +69,7 @@ def cmd_scan(args: argparse.Namespace) -> int:
 
 
 def cmd_view(args: argparse.Namespace) -> int:
-    from afford import viewer
+    from afford.pictures import viewer
 
     model = None
     if args.model:
@@ -94,7 +94,7 @@ def cmd_view(args: argparse.Namespace) -> int:
 
 def cmd_perceive(args: argparse.Namespace) -> int:
     from afford.learning import AffordanceModel
-    from afford.scan_files import read_scan
+    from afford.perception.scan_files import read_scan
 
     model = AffordanceModel.load(args.model)
     scan = read_scan(args.scan)

@@ -109,7 +109,7 @@ def format_table(result: dict[str, Any]) -> str:
 
 def save_picture(path: str | Path, result: dict[str, Any]) -> Path:
     """Critical gap width against body width, predicted and true, beside the line width = body."""
-    from afford.figures import save_figure, subplots
+    from afford.pictures.figures import save_figure, subplots
 
     rows = result["robots"]
     body = np.array([r["body_width_m"] for r in rows]) * 100

@@ -109,7 +109,7 @@ def format_table(result: dict[str, Any]) -> str:
 
 def save_picture(path: Any, result: dict[str, Any]) -> Any:
     """The accuracy grid as a heat map beside the thesis's Table 6.4."""
-    from afford.figures import save_figure, subplots
+    from afford.pictures.figures import save_figure, subplots
 
     short = ["box", "sphere", "upright", "lying"]
     fig, axes = subplots(1, 2, figsize=(9, 6.2), dpi=120, sharey=True)

@@ -275,7 +275,7 @@ def cluttered_room(seed: int = 0, n_objects: int = 40, length: float = 8.0, widt
     RuntimeError
         When an object finds no free place in 2,000 draws (too many objects for the room).
     """
-    from afford.topdown import footprint
+    from afford.pictures.topdown import footprint
 
     if not (length > 2 and width > 2 and n_objects >= 0 and gap >= 0):
         raise ValueError(f"room: length and width must exceed 2 m, n_objects and gap be >= 0; got {length} x "

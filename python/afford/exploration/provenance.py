@@ -11,7 +11,7 @@ import numpy as np
 
 from afford._core import PhysicsConfig, RobotDescription, ScannerConfig
 from afford.exploration.trial import TrialConfig
-from afford.feature_layout import layout_json
+from afford.perception.feature_layout import layout_json
 
 
 def plain(obj: Any) -> Any:

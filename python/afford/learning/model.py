@@ -19,9 +19,9 @@ import numpy as np
 import numpy.typing as npt
 
 from afford._core import FeatureLayout
-from afford.feature_layout import layout_json
 from afford.learning.classifier import rbf_kernel, sigmoid_probability
 from afford.learning.perception import Perception
+from afford.perception.feature_layout import layout_json
 
 SCHEMA = "afford.affordance-model"
 SCHEMA_VERSION = 4

@@ -15,7 +15,6 @@ from afford import thesis
 from afford._moved import moved
 from afford.exploration import Repository
 from afford.exploration.provenance import robot_from_plain
-from afford.feature_layout import layout_json
 from afford.learning.classifier import MAX_SHARE
 from afford.learning.model import AffordanceModel
 from afford.learning.search import (
@@ -28,6 +27,7 @@ from afford.learning.search import (
     parallel_fits,
 )
 from afford.learning.symmetry import Mirror, mirror_behaviour
+from afford.perception.feature_layout import layout_json
 from afford.resources import Stages
 
 #: The classifier comparison trains on at most this many training trials (the lowest-numbered:

@@ -20,8 +20,8 @@ def save_room(path: str | Path, seed: int, runs: Sequence[RoomRun]) -> Path:
     """One panel per policy's run through cluttered_room(seed), titled with its figures."""
     from afford._core import RobotDescription
     from afford.execution.rooms import cluttered_room
-    from afford.figures import save_figure, subplots
-    from afford.topdown import draw_run
+    from afford.pictures.figures import save_figure, subplots
+    from afford.pictures.topdown import draw_run
 
     objects = list(cluttered_room(seed).objects)
     robot = RobotDescription.kurt3d()

@@ -11,7 +11,7 @@ from afford.experiments.sweeps import (
     SweepResult,
     centimetres,
 )
-from afford.figures import save_figure, subplots
+from afford.pictures.figures import save_figure, subplots
 
 
 def save_sweep_picture(path: str | Path, result: SweepResult) -> Path:

@@ -11,8 +11,8 @@ from typing import Any
 import numpy as np
 
 from afford import thesis
-from afford.figures import save_figure, subplots
 from afford.learning.model import AffordanceModel
+from afford.pictures.figures import save_figure, subplots
 
 
 def save_diagnostics(results: dict[str, Any], path: str | Path) -> Path | None:

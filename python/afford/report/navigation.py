@@ -11,8 +11,8 @@ import numpy as np
 
 from afford._core import ObjectSpec, Pose, RobotDescription
 from afford.execution.navigator import MAX_STALL_SHARE, NavigationRun
-from afford.figures import save_figure, subplots
-from afford.topdown import draw_run, footprint, robot_outline, wheel_trails
+from afford.pictures.figures import save_figure, subplots
+from afford.pictures.topdown import draw_run, footprint, robot_outline, wheel_trails
 
 
 def _end_poses(run: NavigationRun) -> dict[str, Pose]:

@@ -18,7 +18,7 @@ def write_views(folder: Path, store: Path) -> dict[str, str]:
     """views/navigation.html (the navigation run under a time slider) and views/trial-0.html (the
     first complex exploration trial's seven behaviours): offline 3-D views, paths relative to
     folder; none without the viewer extra."""
-    from afford import viewer
+    from afford.pictures import viewer
 
     try:
         viewer.plotly_objects()
