@@ -21,12 +21,8 @@ import numpy.typing as npt
 
 from afford._core import (
     FeatureLayout,
-    ObjectSpec,
-    Pose,
     RobotDescription,
     ScannerConfig,
-    Shape,
-    ShapeType,
     Shortcuts,
     World,
     behaviour_named,
@@ -34,116 +30,17 @@ from afford._core import (
     parse_world_xml,
 )
 
+# The views are saved and framed where they are made (afford.pictures.html's, re-exported).
+from afford.pictures.html import plotly_objects as plotly_objects
+from afford.pictures.html import save_html as save_html
+from afford.pictures.html import top_view as top_view
+from afford.pictures.meshes import Mesh, merge, object_mesh, placed, pose_of_row, robot_meshes
+
 #: Colours of what is not an object (objects keep their own spec colour).
 ROBOT_COLOURS = {"body": "#4d4d4d", "wheel": "#1a1a1a", "scanner": "#1f5fd6"}
 HIGHLIGHT = "#ff1a1a"     # points in the grids a behaviour reads
 SUCCESS, FAILURE = "#16a34a", "#dc2626"
 GROUND = "#e5e5e5"
-
-Mesh = tuple[npt.NDArray[np.float64], npt.NDArray[np.int64]]  # vertices (n, 3), triangles (m, 3)
-
-
-def plotly_objects() -> Any:
-    """plotly.graph_objects, or an ImportError naming the extra that brings it."""
-    try:
-        import plotly.graph_objects as go
-    except ImportError as e:  # the optional extra
-        raise ImportError("the 3-D viewer needs plotly: pip install 'afford[viewer]'") from e
-    return go
-
-
-# --- meshes ---------------------------------------------------------------------------------------
-
-def _ring(radius: float, z: float, n: int) -> npt.NDArray[np.float64]:
-    a = np.linspace(0, 2 * math.pi, n, endpoint=False)
-    return np.column_stack([radius * np.cos(a), radius * np.sin(a), np.full(n, z)])
-
-
-def _box(h: npt.NDArray[np.float64]) -> Mesh:
-    v = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)], dtype=np.float64) * h
-    f = np.array([[0, 1, 3], [0, 3, 2], [4, 6, 7], [4, 7, 5], [0, 4, 5], [0, 5, 1],
-                  [2, 3, 7], [2, 7, 6], [0, 2, 6], [0, 6, 4], [1, 5, 7], [1, 7, 3]])
-    return v, f
-
-
-def _revolved(profile: Sequence[tuple[float, float]], n: int, poles: tuple[float, float] | None = None) -> Mesh:
-    """A solid of revolution about local z from (radius, z) profile points, bottom to top, closed by
-    a vertex on the axis at each end (at ``poles``' heights, else flat at the end rings')."""
-    rings = [_ring(r, z, n) for r, z in profile]
-    low, high = poles if poles is not None else (profile[0][1], profile[-1][1])
-    v = np.vstack(rings + [np.array([[0, 0, low], [0, 0, high]])])
-    faces = []
-    for k in range(len(rings) - 1):
-        for i in range(n):
-            a, b = k * n + i, k * n + (i + 1) % n
-            faces += [[a, b, b + n], [a, b + n, a + n]]
-    bottom, top = len(rings) * n, len(rings) * n + 1
-    for i in range(n):
-        faces += [[bottom, (i + 1) % n, i], [top, (len(rings) - 1) * n + i, (len(rings) - 1) * n + (i + 1) % n]]
-    return v, np.array(faces)
-
-
-def shape_mesh(shape: Shape, pose: Pose, segments: int = 24) -> Mesh:
-    """Triangles of a primitive placed at ``pose`` (its offset already applied by the caller)."""
-    d = np.asarray(shape.dims, dtype=np.float64)
-    if shape.type == ShapeType.BOX:
-        v, f = _box(d / 2)
-    elif shape.type == ShapeType.SPHERE:
-        rows = max(4, segments // 2)
-        profile = [(d[0] * math.sin(math.pi * k / rows), -d[0] * math.cos(math.pi * k / rows))
-                   for k in range(1, rows)]
-        v, f = _revolved(profile, segments, (-d[0], d[0]))
-    elif shape.type == ShapeType.CYLINDER:
-        v, f = _revolved([(d[0], -d[1] / 2), (d[0], d[1] / 2)], segments)
-    else:  # capsule: a cylinder with hemispherical caps
-        q = max(2, segments // 6)
-        low = [(d[0] * math.sin(math.pi / 2 * k / q), -d[1] / 2 - d[0] * math.cos(math.pi / 2 * k / q))
-               for k in range(1, q + 1)]
-        high = [(r, -z) for r, z in reversed(low)]
-        v, f = _revolved(low + high, segments, (-d[1] / 2 - d[0], d[1] / 2 + d[0]))
-    return _moved(v, pose), f
-
-
-def _moved(v: npt.NDArray[np.float64], pose: Pose) -> npt.NDArray[np.float64]:
-    """Vertices of a frame carried into its parent by ``pose``."""
-    return np.asarray(v @ np.asarray(pose.rotation_matrix()).T + np.asarray(pose.position), dtype=np.float64)
-
-
-def _pose(row: Sequence[float]) -> Pose:
-    """A recorded pose row (x, y, z, qw, qx, qy, qz) as a Pose."""
-    return Pose(tuple(row[:3]), tuple(row[3:7]))
-
-
-def merge(meshes: Iterable[Mesh]) -> Mesh:
-    vs, fs, n = [], [], 0
-    for v, f in meshes:
-        vs.append(v)
-        fs.append(f + n)
-        n += len(v)
-    if not vs:
-        return np.zeros((0, 3)), np.zeros((0, 3), dtype=np.int64)
-    return np.vstack(vs), np.vstack(fs)
-
-
-def object_mesh(spec: ObjectSpec, pose: Pose | None = None) -> Mesh:
-    """An object's shapes as one mesh, at its spec's pose (or ``pose``)."""
-    at = pose if pose is not None else spec.pose
-    return merge(shape_mesh(s, at.compose(s.offset)) for s in spec.shapes)
-
-
-def robot_meshes(world: World, segments: int = 24) -> dict[str, Mesh]:
-    """The robot's solids by part ("body", "wheel", "scanner"), in the robot frame."""
-    to_robot = world.robot.pose().inverse()
-    parts: dict[str, list[Mesh]] = {}
-    for p in world.robot.parts():
-        parts.setdefault(p.part, []).append(shape_mesh(p.shape, to_robot.compose(p.shape.offset), segments))
-    return {k: merge(v) for k, v in parts.items()}
-
-
-def _placed(vertices: npt.NDArray[np.float64], row: Sequence[float]) -> npt.NDArray[np.float32]:
-    """Robot-frame vertices at a recorded pose row, as float32 (what a frame carries: plotly writes
-    numpy arrays as packed binary)."""
-    return np.asarray(_moved(vertices, _pose(row)), dtype=np.float32)
 
 
 def _hex(rgb: Sequence[float] | npt.NDArray[np.float64]) -> str:
@@ -223,7 +120,7 @@ def _robot_mesh(parts: dict[str, Mesh], row: Sequence[float]
                 ) -> tuple[npt.NDArray[np.float32], npt.NDArray[np.int64], list[str], list[str]]:
     """The robot's parts as one mesh at a pose row, with per-triangle colours and per-vertex labels."""
     (v, f), faces, labels = _coloured([(m, ROBOT_COLOURS[p], f"robot: {p}") for p, m in parts.items()])
-    return _placed(v, row), f, faces, labels
+    return placed(v, row), f, faces, labels
 
 
 def _layout(fig: Any, title: str, scenes: Sequence[str] = ("scene",)) -> Any:
@@ -446,10 +343,10 @@ def run_figure(run_dir: str | Path, max_frames: int = 200) -> Any:
         def frame(self, t: int) -> tuple[list[Any], str]:
             """The moved traces' data at control step t (the last one once the run is over), and a label."""
             step, row, objects = self.timeline[min(t, len(self.timeline) - 1)]
-            v = _placed(self.robot_vertices, row)
+            v = placed(self.robot_vertices, row)
             out = [go.Mesh3d(x=v[:, 0], y=v[:, 1], z=v[:, 2])]
             for n in self.names:
-                pose = _pose(objects[n]) if n in objects else specs[n].pose
+                pose = pose_of_row(objects[n]) if n in objects else specs[n].pose
                 w = np.asarray(object_mesh(specs[n], pose)[0], dtype=np.float32)
                 out.append(go.Mesh3d(x=w[:, 0], y=w[:, 1], z=w[:, 2]))
             st = self.run["steps"][step]
@@ -486,58 +383,6 @@ def run_figure(run_dir: str | Path, max_frames: int = 200) -> Any:
 
 
 # --- output ---------------------------------------------------------------------------------------
-
-#: Run in the page once plotly has drawn it. A time slider's frames wait in a JSON script element
-#: until the first frame is drawn, so that a long run opens as fast as a still scene; then
-#: "#step=N" moves the slider to control step N (the last frame at or before it). The title then
-#: reads "drawn A ready B": milliseconds from the start of loading to the first frame and to the
-#: frames being ready (what `afford bench view` reads).
-_POST_SCRIPT = """
-var gd = document.getElementById('{plot_id}');
-var first = Math.round(performance.now());
-var held = document.getElementById('afford-frames');
-var ready = held ? Plotly.addFrames(gd, JSON.parse(held.textContent)) : Promise.resolve();
-ready.then(function () {
-  var m = window.location.hash.match(/step=(\\d+)/);
-  var frames = (gd._transitionData && gd._transitionData._frames) || [];
-  if (m && frames.length) {
-    var want = +m[1], best = frames[0].name;
-    frames.forEach(function (f) { if (+f.name <= want) { best = f.name; } });
-    return Plotly.animate(gd, [best], {mode: 'immediate', frame: {duration: 0, redraw: true},
-                                      transition: {duration: 0}});
-  }
-}).then(function () { document.title = 'drawn ' + first + ' ready ' + Math.round(performance.now()); });
-"""
-
-
-def top_view(fig: Any) -> Any:
-    """Every scene of the figure seen straight from above (orthographic, x up the screen, y to the
-    left), as a map reads."""
-    for name in ("scene", "scene2"):
-        if name in fig.layout and fig.layout[name] is not None:
-            fig.layout[name].camera = {"eye": {"x": 0, "y": 0, "z": 2.5}, "up": {"x": 1, "y": 0, "z": 0},
-                                       "center": {"x": 0, "y": 0, "z": 0}, "projection": {"type": "orthographic"}}
-    return fig
-
-
-def save_html(fig: Any, path: str | Path) -> Path:
-    """One self-contained offline HTML file: plotly.js and every datum inside it (no server, no
-    network). Its address may end in #step=N (the time slider at control step N)."""
-    import plotly.io as pio
-
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    frames = list(fig.frames or [])
-    still = plotly_objects().Figure(fig)
-    still.frames = []
-    html = still.to_html(include_plotlyjs=True, full_html=True, post_script=_POST_SCRIPT,
-                         config={"displaylogo": False})
-    if frames:
-        held = pio.to_json(plotly_objects().Figure(frames=frames), validate=False)
-        text = json.dumps(json.loads(held)["frames"], separators=(",", ":")).replace("</", "<\\/")
-        html = html.replace("<body>", f'<body>\n<script type="application/json" id="afford-frames">{text}</script>', 1)
-    path.write_text(html, encoding="utf-8")
-    return path
 
 
 def figure(target: Any, scan: bool = False, behaviour: str | None = None, model: Any = None, seed: int = 0,
