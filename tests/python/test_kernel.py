@@ -59,16 +59,18 @@ def test_a_fold_of_the_kernel_search_scores_as_svc_on_that_fold() -> None:
     from sklearn.preprocessing import StandardScaler
     from sklearn.svm import SVC
 
+    from afford.learning.grid import kernel_fold_scores
+
     X, y = ring(240, 5, 3)
     train, test = np.arange(180), np.arange(180, 240)
     keeps = [np.array([0, 1]), np.array([0, 1, 2, 3, 4])]
     grid = [{"C": C, "gamma_scale": g, "tau": t} for C in (1.0, 4.0) for g in (0.5, 2.0) for t in (0.2, 0.1)]
     keep_of = [0 if c["tau"] == 0.2 else 1 for c in grid]
-    scores, decisions = search._kernel_fold_scores(X, y, train, test, keeps, grid, keep_of)
+    scores, decisions = kernel_fold_scores(X, y, train, test, keeps, grid, keep_of)
     for k, c in enumerate(grid):
         cols = keeps[keep_of[k]]
         ref = make_pipeline(StandardScaler(), SVC(C=c["C"], gamma=c["gamma_scale"] / cols.size,
-                                                  tol=search.SELECTION_TOL)).fit(X[np.ix_(train, cols)], y[train])
+                                                  tol=classifier.SELECTION_TOL)).fit(X[np.ix_(train, cols)], y[train])
         np.testing.assert_allclose(decisions[k], ref.decision_function(X[np.ix_(test, cols)]), atol=1e-3)
         assert scores[k] == pytest.approx(np.mean(ref.predict(X[np.ix_(test, cols)]) == y[test]), abs=1 / 60)
 

@@ -1,0 +1,128 @@
+"""What the search of afford.learning.search tries and how it scores one candidate: the default C
+values, penalties and kernel, the RBF kernel's grid, the candidates of tau, C and penalty, and the
+scores of one fold's SVM fits (linear and RBF) on the columns a candidate keeps."""
+
+from __future__ import annotations
+
+import itertools
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+from afford.learning.classifier import (
+    SELECTION_TOL,
+    check_C,
+    linear_svm,
+    squared_distances,
+    standardisation,
+)
+
+#: The SVM's C values the search tries by default, strongest regularisation first (ties go to it):
+#: C = 1 on standardised features over-fits the sharp turns (100% training accuracy).
+DEFAULT_CS = (0.003, 0.01, 0.03, 0.1)
+
+
+DEFAULT_PENALTIES = ("l2",)
+
+
+#: The cross-validation that chooses tau, C and the penalty scores them on at most this many of the
+#: training trials (the first ones; trials are independent draws). Its cost grows faster than the
+#: trials (the SVM fits), while ReliefF's weights and the final SVM, which use every trial, are
+#: where more trials pay (bench learn: 8,000 trials with mirror images, this against all of them).
+SEARCH_TRIALS = 4000
+
+
+#: The kernel `afford learn`, the shipped model and the reproduction use: the one of KERNELS that
+#: won on held-out trials (bench/results/kernels.json, afford bench kernels).
+DEFAULT_KERNEL = "rbf"
+
+
+@dataclass(frozen=True)
+class RBFGrid:
+    """The candidates of the RBF-kernel SVM: C, gamma and tau scored together on the search's folds.
+
+    The RBF kernel ``exp(-gamma * |z - z'|**2)`` acts on the standardised relevant features z, so gamma
+    is given in units of 1 / n_relevant (``gammas`` 1 is scikit-learn's gamma="scale" there). Its
+    taus are the linear search's best tau and ``neighbours`` on each side of it in the tau grid:
+    the linear SVMs score the whole grid cheaply first, and the kernel's fits, each of which costs
+    more than a linear one, go where the relevant features are best.
+    """
+
+    # Scored on the training folds of the seed-7001 store (C 1-16, gamma 0.5-4 per 1/n): C = 1
+    # trailed everywhere, C above 4 and gamma 4 gained nothing.
+    Cs: tuple[float, ...] = (2.0, 4.0)
+    gammas: tuple[float, ...] = (1.0, 2.0)
+    neighbours: int = 1
+
+    def __post_init__(self) -> None:
+        if not self.Cs or not self.gammas:
+            raise ValueError("an RBF grid needs at least one C and one gamma")
+        for C in self.Cs:
+            check_C(C)
+        for g in self.gammas:
+            if not (isinstance(g, (int, float)) and not isinstance(g, bool) and np.isfinite(g) and 0 < g <= 1e6):
+                raise ValueError(f"an RBF grid's gamma values must be positive finite numbers up to 1e6, got {g!r}")
+        if not isinstance(self.neighbours, int) or isinstance(self.neighbours, bool) or self.neighbours < 0:
+            raise ValueError(f"neighbours must be a non-negative int, got {self.neighbours!r}")
+
+    def candidates(self, taus: npt.NDArray[np.float64]) -> list[dict[str, Any]]:
+        """The kernel's candidates over these taus, in ParameterGrid's order of {"C", "gamma_scale",
+        "tau"} (C slowest): the first best is GridSearchCV's."""
+        return [{"kernel": "rbf", "C": float(C), "gamma_scale": float(g), "tau": float(t)}
+                for C, g, t in itertools.product(self.Cs, self.gammas, taus)]
+
+
+#: The RBF search's default candidates.
+DEFAULT_RBF = RBFGrid()
+
+
+def candidates(taus: npt.ArrayLike, Cs: Sequence[float], penalties: Sequence[str]) -> list[dict[str, Any]]:
+    """The hyper-parameters scored, in the order of scikit-learn's ParameterGrid over {"C": Cs,
+    "penalty": penalties, "tau": taus} (so that the first best is GridSearchCV's best_params_):
+    C slowest, then the penalty, then tau, as given (descending: the fewest features first)."""
+    return [{"C": float(C), "penalty": str(p), "tau": float(t)}
+            for C, p, t in itertools.product(Cs, penalties, np.asarray(taus, dtype=np.float64))]
+
+
+def fold_scores(A: npt.NDArray[Any], y: npt.NDArray[np.bool_], train: npt.NDArray[np.intp],
+                 test: npt.NDArray[np.intp], keeps: list[npt.NDArray[np.intp]], grid: list[dict[str, Any]],
+                 keep_of: list[int], seed: int) -> tuple[list[float], npt.NDArray[np.float64]]:
+    """One fold: the held-out accuracy and decisions of the SVM of every candidate, trained on the
+    fold's training part; candidate k keeps the columns keeps[keep_of[k]] of A."""
+    scores, decisions = [], np.empty((len(grid), test.size))
+    for k, c in enumerate(grid):
+        keep = keeps[keep_of[k]]
+        model = linear_svm(c["C"], c["penalty"], SELECTION_TOL, seed).fit(A[np.ix_(train, keep)], y[train])
+        decisions[k] = model.decision_function(A[np.ix_(test, keep)])
+        scores.append(float(np.mean((decisions[k] > 0) == y[test])))
+    return scores, decisions
+
+
+def final_fit(A: npt.NDArray[Any], y: npt.NDArray[np.bool_], C: float, penalty: str, seed: int) -> Any:
+    return linear_svm(C, penalty, seed=seed).fit(A, y)
+
+
+def kernel_fold_scores(A: npt.NDArray[Any], y: npt.NDArray[np.bool_], train: npt.NDArray[np.intp],
+                        test: npt.NDArray[np.intp], keeps: list[npt.NDArray[np.intp]], grid: list[dict[str, Any]],
+                        keep_of: list[int]) -> tuple[list[float], npt.NDArray[np.float64]]:
+    """One fold of the RBF search: the held-out accuracy and decisions of the kernel SVM of every
+    candidate, trained on the fold's training part. Each feature set's squared distances are
+    computed once (standardised on the training part) and serve every gamma and C."""
+    from sklearn.svm import SVC
+
+    scores, decisions = [0.0] * len(grid), np.empty((len(grid), test.size))
+    for j in sorted(set(keep_of)):
+        keep = keeps[j]
+        Z = np.asarray(A[:, keep], dtype=np.float64)
+        mean, scale = standardisation(Z[train])
+        Ztr, Zte = (Z[train] - mean) / scale, (Z[test] - mean) / scale
+        D_tr, D_te = squared_distances(Ztr, Ztr), squared_distances(Zte, Ztr)
+        for k in (k for k, c in enumerate(grid) if keep_of[k] == j):
+            gamma = grid[k]["gamma_scale"] / keep.size
+            model = SVC(C=grid[k]["C"], kernel="precomputed", tol=SELECTION_TOL).fit(np.exp(-gamma * D_tr), y[train])
+            decisions[k] = model.decision_function(np.exp(-gamma * D_te))
+            scores[k] = float(np.mean((decisions[k] > 0) == y[test]))
+    return scores, decisions
