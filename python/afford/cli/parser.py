@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import argparse
-from typing import NoReturn
+from typing import Any, NoReturn
 
 from afford.cli.pipeline import cmd_evaluate, cmd_explore, cmd_learn, cmd_navigate, cmd_verify
 from afford.cli.studies import cmd_bench, cmd_experiment, cmd_reproduce
@@ -24,7 +24,25 @@ def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="afford", description="The ``afford`` command line.")
     parser.add_argument("--version", action="version", version=f"afford {__version__}")
     sub = parser.add_subparsers(dest="command", required=True)
+    _add_demo(sub)
+    _add_behaviours(sub)
+    _add_scan(sub)
+    _add_explore(sub)
+    _add_verify(sub)
+    _add_learn(sub)
+    _add_navigate(sub)
+    _add_evaluate(sub)
+    _add_experiment(sub)
+    _add_view(sub)
+    _add_perceive(sub)
+    _add_reproduce(sub)
+    _add_bench(sub)
+    _add_docs(sub)
+    return parser
 
+
+def _add_demo(sub: Any) -> None:
+    """The options of ``afford demo``."""
     demo = sub.add_parser("demo", help="the seven behaviours in a world, then chapter 6 at a small size, summarised")
     demo.add_argument("--world", default="complex_arena", help="a shipped world's name or an XML file")
     demo.add_argument("--json", metavar="PATH", help="also write the table as JSON")
@@ -34,10 +52,16 @@ def build_parser() -> argparse.ArgumentParser:
                       help="only the seven behaviours (seconds), not the small reproduction (about two minutes)")
     demo.set_defaults(func=cmd_demo)
 
+
+def _add_behaviours(sub: Any) -> None:
+    """The options of ``afford behaviours``."""
     beh = sub.add_parser("behaviours", help="free-space displacement of each behaviour next to Table 5.1")
     beh.add_argument("--json", metavar="PATH")
     beh.set_defaults(func=cmd_behaviours)
 
+
+def _add_scan(sub: Any) -> None:
+    """The options of ``afford scan``."""
     scan = sub.add_parser("scan", help="a 720 x 720 laser scan of a world, written as a PNG range image")
     scan.add_argument("--world", default="complex_arena", help="a shipped world's name or an XML file")
     scan.add_argument("--png", required=True, metavar="PATH")
@@ -48,6 +72,9 @@ def build_parser() -> argparse.ArgumentParser:
     scan.add_argument("--footprint-png", metavar="PATH", help="where the overlay goes (default: beside --png)")
     scan.set_defaults(func=cmd_scan)
 
+
+def _add_explore(sub: Any) -> None:
+    """The options of ``afford explore``."""
     explore = sub.add_parser("explore", help="exploration trials (scan, then try every behaviour) into a Zarr store")
     explore.add_argument("--env", choices=["simple", "complex", "room"], default="complex",
                          help="Table 6.1's set-up (default: complex), or room: cluttered rooms like those the robot "
@@ -71,13 +98,19 @@ def build_parser() -> argparse.ArgumentParser:
     explore.add_argument("--json", metavar="PATH", help="also write the summary as JSON")
     explore.set_defaults(func=cmd_explore)
 
+
+def _add_verify(sub: Any) -> None:
+    """The options of ``afford verify``."""
     verify = sub.add_parser("verify", help="check every committed chunk of an exploration store against its digests")
     verify.add_argument("store", help="an exploration store (afford explore --out)")
     verify.add_argument("--quiet", action="store_true", help="no progress bar")
     verify.add_argument("--json", metavar="PATH", help="also write the findings as JSON")
     verify.set_defaults(func=cmd_verify)
 
-    learn = sub.add_parser("learn", help="ReliefF, tau and a linear SVM per behaviour from an exploration store")
+
+def _add_learn(sub: Any) -> None:
+    """The options of ``afford learn``."""
+    learn = sub.add_parser("learn", help="ReliefF, tau and an RBF-kernel or linear SVM per behaviour from a store")
     learn.add_argument("store", help="an exploration store (afford explore --out)")
     learn.add_argument("--out", required=True, metavar="DIR", help="where the model, report and figures go")
     learn.add_argument("--overwrite", action="store_true", help="replace a model already in --out")
@@ -123,6 +156,9 @@ def build_parser() -> argparse.ArgumentParser:
     learn.add_argument("--json", metavar="PATH", help="also write the results as JSON")
     learn.set_defaults(func=cmd_learn)
 
+
+def _add_navigate(sub: Any) -> None:
+    """The options of ``afford navigate``."""
     nav = sub.add_parser("navigate", help="execution mode: drive through a world choosing afforded behaviours")
     nav.add_argument("model", help="a model folder (afford learn --out DIR/model) or a shipped model: complex")
     nav.add_argument("--world", default="cluttered_room", help="a shipped world's name or an XML file")
@@ -153,6 +189,9 @@ def build_parser() -> argparse.ArgumentParser:
     nav.add_argument("--json", metavar="PATH", help="also write the results as JSON")
     nav.set_defaults(func=cmd_navigate)
 
+
+def _add_evaluate(sub: Any) -> None:
+    """The options of ``afford evaluate``."""
     ev = sub.add_parser("evaluate", help="a policy through many rooms on a patrol, beside the baseline and the oracle")
     ev.add_argument("model", help="a model folder (afford learn --out DIR/model) or a shipped model: complex")
     ev.add_argument("--rooms", type=int, default=20, help="how many of the committed rooms (default all 20)")
@@ -177,6 +216,9 @@ def build_parser() -> argparse.ArgumentParser:
     ev.add_argument("--json", metavar="PATH", help="also write the results as JSON")
     ev.set_defaults(func=cmd_evaluate)
 
+
+def _add_experiment(sub: Any) -> None:
+    """The options of ``afford experiment``."""
     exp = sub.add_parser("experiment", help="chapter 6's experiments: predicted beside simulated outcomes")
     exp.add_argument("name", choices=["systematic", "apertures", "generalisation", "body-scaling"],
                      help="systematic: the sweeps of 6.4 (Figures 6.7-6.12); apertures: gap widths (Figure 6.17); "
@@ -198,6 +240,9 @@ def build_parser() -> argparse.ArgumentParser:
     exp.add_argument("--json", metavar="PATH", help="also write the results as JSON")
     exp.set_defaults(func=cmd_experiment)
 
+
+def _add_view(sub: Any) -> None:
+    """The options of ``afford view``."""
     view = sub.add_parser("view", help="a 3-D view of a world, its scan, an exploration trial or a navigation run")
     view.add_argument("target", help="a shipped world name or XML file, an exploration store (with --trial) or "
                                      "the folder afford navigate --out wrote")
@@ -214,6 +259,9 @@ def build_parser() -> argparse.ArgumentParser:
     view.add_argument("--no-open", action="store_true", help="do not open the view in a browser")
     view.set_defaults(func=cmd_view)
 
+
+def _add_perceive(sub: Any) -> None:
+    """The options of ``afford perceive``."""
     per = sub.add_parser("perceive", help="which behaviours a range image from a file affords (real scans)")
     per.add_argument("model", help="a model folder or a shipped model: complex")
     per.add_argument("scan", help="a .npy of metres, a 16-bit .png of millimetres or an organised .pcd (720 x 720, "
@@ -222,6 +270,9 @@ def build_parser() -> argparse.ArgumentParser:
     per.add_argument("--json", metavar="PATH", help="also write the answers as JSON")
     per.set_defaults(func=cmd_perceive)
 
+
+def _add_reproduce(sub: Any) -> None:
+    """The options of ``afford reproduce``."""
     rep = sub.add_parser("reproduce", help="chapter 6 end to end: every table and figure beside the thesis's")
     rep.add_argument("--out", default="reproduction", metavar="DIR", help="where every stage and the report go")
     rep.add_argument("--quick", action="store_true", help="the same pipeline at small sizes (a few minutes)")
@@ -232,6 +283,9 @@ def build_parser() -> argparse.ArgumentParser:
     rep.add_argument("--json", metavar="PATH", help="also write the stage times as JSON")
     rep.set_defaults(func=cmd_reproduce)
 
+
+def _add_bench(sub: Any) -> None:
+    """The options of ``afford bench``."""
     bench = sub.add_parser("bench", help="benchmarks against the anchors (prints, and writes JSON with --json)")
     bench.add_argument("suite", choices=["all", "physics", "scan", "features", "explore", "relieff", "learn", "kernels",
                                          "view"],
@@ -255,9 +309,12 @@ def build_parser() -> argparse.ArgumentParser:
                        help="explore: also check the shortcuts' outcomes against the full simulation over N trials")
     bench.set_defaults(func=cmd_bench)
 
+
+def _add_docs(sub: Any) -> None:
+    """The options of ``afford docs``."""
     doc = sub.add_parser("docs", help="regenerate the generated tables of the README and the documentation site, "
                                       "and its pictures, from the committed results they come from")
     doc.add_argument("--readme", default="README.md", help="the README of a source checkout (default %(default)s)")
     doc.add_argument("--check", action="store_true", help="only check: exit 1 if a block differs from its results")
     doc.set_defaults(func=cmd_docs)
-    return parser
+
