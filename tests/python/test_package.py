@@ -232,3 +232,42 @@ def test_a_module_that_moved_is_its_new_home_under_its_old_name_with_a_warning(o
     done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=120)
     assert done.returncode == 0, done.stderr
     assert importlib.import_module(new).__name__ == new
+
+
+def test_no_module_of_the_package_imports_itself_round_a_circle() -> None:
+    """Every import of one afford module by another, at the top or inside a function (or under
+    TYPE_CHECKING), taken as an edge: the graph has no cycle. The two circles of the issue (the
+    classifier and ReliefF, the model and perception) and the ones splits could make are gone."""
+    import ast
+
+    root = Path(afford.__file__).resolve().parent.parent
+    modules = {}
+    for path in (root / "afford").rglob("*.py"):
+        name = ".".join(path.relative_to(root).with_suffix("").parts).removesuffix(".__init__")
+        modules[name] = path
+    graph: dict[str, set[str]] = {name: set() for name in modules}
+    for name, path in modules.items():
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            if isinstance(node, ast.ImportFrom) and node.module and node.module.startswith("afford"):
+                graph[name].add(node.module)
+                graph[name].update(f"{node.module}.{a.name}" for a in node.names
+                                   if f"{node.module}.{a.name}" in modules)
+            elif isinstance(node, ast.Import):
+                graph[name].update(a.name for a in node.names if a.name.startswith("afford"))
+    # Depth-first search for a back edge: a module reached again while it is on the path.
+    state: dict[str, int] = {}  # 1: on the path, 2: done
+    circles: list[list[str]] = []
+
+    def visit(name: str, path: list[str]) -> None:
+        state[name] = 1
+        for nxt in sorted(graph[name] & modules.keys()):
+            if state.get(nxt) == 1:
+                circles.append(path[path.index(nxt):] + [nxt])
+            elif nxt not in state:
+                visit(nxt, path + [nxt])
+        state[name] = 2
+
+    for name in sorted(modules):
+        if name not in state:
+            visit(name, [name])
+    assert len(modules) > 80 and not circles, circles

@@ -16,11 +16,13 @@ import math
 import os
 import secrets
 from collections.abc import Sequence
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict
 from pathlib import Path
 from typing import Any
 
 from afford._core import Shortcuts
+from afford.execution.room_run import GOALS as GOALS
+from afford.execution.room_run import RoomRun as RoomRun
 
 #: The rooms of the committed evaluation: cluttered_room(seed) for these seeds. None is the shipped
 #: room's (seed 0), none is used by a test, and none was used to choose the policy's preferences.
@@ -52,19 +54,6 @@ def random_seeds(n: int) -> list[int]:
     while len(out) < n:
         out.add(1_000_000 + secrets.randbelow(2**31 - 1_000_000))
     return sorted(out)
-
-
-@dataclass
-class RoomRun:
-    """One policy's run through one room, as plain data (what crosses back from a worker)."""
-
-    seed: int
-    policy: str
-    metrics: dict[str, Any]
-    path: list[list[float]] = field(default_factory=list)      # (n, 3) x, y, yaw (m, rad), world frame
-    events: list[tuple[float, float, str]] = field(default_factory=list)  # (x, y, "stall" | "random-turn")
-    end_poses: dict[str, list[float]] = field(default_factory=dict)  # portable object -> x, y, z, qw, qx, qy, qz
-    seconds: float = 0.0
 
 
 def run_room(model: str, seed: int, policy: str, steps: int, nav_seed: int = 0,
@@ -125,11 +114,6 @@ def pooled(runs: Sequence[RoomRun]) -> dict[str, Any]:
             "stall_share": total["stalls"] / steps if steps else 0.0,
             "random_turn_share": total["random_turns"] / steps if steps else 0.0,
             "stuck": sum(bool(r.metrics["stuck"]) for r in runs)}
-
-
-#: The goals an evaluation is held to (the issue "Acting in rooms never seen").
-GOALS = {"max_stall_share": 0.02, "max_random_turn_share": 0.10, "min_oracle_share": 0.90,
-         "min_rooms_with_fewer_contacts": 17 / 20}
 
 
 def goals(per_room: dict[str, dict[str, RoomRun]], pool: dict[str, dict[str, Any]]) -> dict[str, Any]:

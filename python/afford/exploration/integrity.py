@@ -5,15 +5,28 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import Any, Protocol
 
-from afford.exploration.chunks import irregular
-from afford.exploration.commit_log import COMMIT_LOG, StoreDamageError
+from afford.exploration.chunks import ChunkReader, irregular
+from afford.exploration.commit_log import COMMIT_LOG, CommitLog, StoreDamageError
 from afford.exploration.provenance import provenance_digest
 from afford.exploration.store_layout import ARRAYS, CORE_ARRAYS, SCHEMA, SCHEMA_VERSION
 
-if TYPE_CHECKING:
-    from afford.exploration.repository import Repository
+
+class Store(Protocol):
+    """What verify and repair read of a store (a Repository)."""
+
+    log: CommitLog
+    chunks: ChunkReader
+
+    @property
+    def schema_version(self) -> int: ...
+
+    def array_names(self) -> list[str]: ...
+
+    def n_chunks(self) -> int: ...
+
+    def chunk_file(self, name: str, c: int) -> Path: ...
 
 
 @dataclass
@@ -78,7 +91,7 @@ def check_attrs(path: Path, attrs: dict[str, Any], mode: str) -> None:
                 what=f"{name}: metadata missing ({meta})")
 
 
-def verify(repo: Repository, progress: bool = False) -> Verification:
+def verify(repo: Store, progress: bool = False) -> Verification:
     """Everything wrong with the store ``repo``: bad commit lines, and committed chunks of any array
     that cannot be decoded or differ from their digests."""
     commits, problems, complete = repo.log.read()
@@ -109,10 +122,10 @@ def verify(repo: Repository, progress: bool = False) -> Verification:
     return Verification(problems, len(chunks), repo.n_chunks(), repo.schema_version >= 2, torn)
 
 
-def repair(repo: Repository) -> list[str]:
+def repair(repo: Store) -> list[str]:
     """Keeps only the commits of ``repo`` that are well formed and whose chunks are sound, so that
     resuming the run computes the rest again; returns what was wrong (as verify)."""
-    problems = repo.verify().problems
+    problems = verify(repo).problems
     if problems:
         commits, _, _ = repo.log.read()
         damaged = {c for c in commits for name in repo.array_names() if (name, c) not in repo.chunks.checked

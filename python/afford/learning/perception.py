@@ -20,7 +20,7 @@ from afford._core import (
 )
 
 if TYPE_CHECKING:
-    from afford.learning.model import BehaviourModel
+    from afford.learning.behaviour_model import BehaviourModel
 
 
 class Perception:

@@ -28,7 +28,7 @@ import numpy as np
 import numpy.typing as npt
 
 from afford._core import FeatureLayout, Pose, RobotStart, WorldSpec, table_5_1
-from afford.learning.model import BehaviourModel
+from afford.learning.behaviour_model import BehaviourModel
 
 #: How far (rad) alpha_min + alpha_max may be from pi for a scan to count as symmetric about
 #: straight ahead (a stored scanner is exact; this only absorbs printing).

@@ -10,7 +10,7 @@ from typing import Any
 import numpy as np
 
 from afford._core import Pose
-from afford.execution.evaluation import GOALS, RoomRun
+from afford.execution.room_run import GOALS, RoomRun
 
 #: How the reports name the policies.
 TITLES = {"learned": "learned affordances", "baseline": "obstacle avoidance", "oracle": "oracle (the physics)"}

@@ -1,0 +1,26 @@
+"""What one policy's run through one room of an evaluation records (plain data, what crosses back
+from a worker process), and the goals an evaluation is held to: shared by afford.execution.evaluation,
+which runs them, and afford.report.evaluation, which reports them."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+
+@dataclass
+class RoomRun:
+    """One policy's run through one room, as plain data (what crosses back from a worker)."""
+
+    seed: int
+    policy: str
+    metrics: dict[str, Any]
+    path: list[list[float]] = field(default_factory=list)      # (n, 3) x, y, yaw (m, rad), world frame
+    events: list[tuple[float, float, str]] = field(default_factory=list)  # (x, y, "stall" | "random-turn")
+    end_poses: dict[str, list[float]] = field(default_factory=dict)  # portable object -> x, y, z, qw, qx, qy, qz
+    seconds: float = 0.0
+
+
+#: The goals an evaluation is held to (the issue "Acting in rooms never seen").
+GOALS = {"max_stall_share": 0.02, "max_random_turn_share": 0.10, "min_oracle_share": 0.90,
+         "min_rooms_with_fewer_contacts": 17 / 20}
