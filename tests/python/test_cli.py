@@ -203,18 +203,23 @@ def test_a_reader_that_leaves_the_pipe_early_is_no_error() -> None:
     assert done.stdout == "line  rc=0\n" and done.stderr == "", (done.stdout, done.stderr)
 
 
-def _supervised_run(body: str, signum: int,
-                    after_s: float) -> tuple[subprocess.CompletedProcess[str], float, list[int]]:
+def _supervised_run(body: str, signum: int, after_s: float, sigint: object = None
+                    ) -> tuple[subprocess.CompletedProcess[str], float, list[int]]:
     """``afford behaviours`` as the command runs it (supervised), its work replaced by ``body``
-    (Python, indented for a function of ``args``); ``signum`` sent to the command's process
-    ``after_s`` after ``body`` printed "started". Returns the run, the seconds from the signal to its
-    end, and the processes of its child's group still alive afterwards."""
+    (Python, indented for a function of ``args``), started with SIGINT's disposition ``sigint``
+    (default SIG_DFL, as from a terminal; whatever the test runner's is, e.g. ignored in a
+    background job); ``signum`` sent to the command's process ``after_s`` after ``body`` printed
+    "started". Returns the run, the seconds from the signal to its end, and the processes of its
+    child's group still alive afterwards."""
+    import signal
     import time
 
     script = ("import sys\nfrom afford import cli\nimport afford.cli.parser as parser\n"
               "def work(args):\n" + body +
               "parser.cmd_behaviours = work\nsys.exit(cli.main(['behaviours'], supervise=True))\n")
-    proc = subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    disposition = signal.SIG_DFL if sigint is None else sigint
+    proc = subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, disposition))  # type: ignore[arg-type]
     assert proc.stdout is not None
     assert proc.stdout.readline() == "started\n"
     time.sleep(after_s)
@@ -269,6 +274,25 @@ def test_a_supervised_command_that_can_answer_says_so_itself_and_a_crash_is_name
     done, waited, _ = _supervised_run(sleeps, signal.SIGINT, 0.3)
     assert done.returncode == 130 and done.stderr == "afford behaviours: interrupted; nothing was kept\n"
     assert waited < 2.0, waited
+    # Started with SIGINT ignored (a background job of a script), the command ignores it as any
+    # program would, and SIGTERM still ends it.
+    script = ("import sys\nfrom afford import cli\nimport afford.cli.parser as parser\n"
+              "def work(args):\n" + sleeps + "parser.cmd_behaviours = work\n"
+              "sys.exit(cli.main(['behaviours'], supervise=True))\n")
+    import time
+
+    proc = subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_IGN))
+    try:
+        assert proc.stdout is not None and proc.stdout.readline() == "started\n"
+        proc.send_signal(signal.SIGINT)
+        time.sleep(1.0)
+        assert proc.poll() is None, "an ignored SIGINT ended the command"
+        proc.send_signal(signal.SIGTERM)
+        _, err = proc.communicate(timeout=30)
+    finally:
+        proc.kill()
+    assert proc.returncode == 130 and err == "afford behaviours: interrupted; nothing was kept\n", err
     crash = "    import os, signal\n    os.kill(os.getpid(), signal.SIGSEGV)\n    return 0\n"
     script = ("import sys\nfrom afford import cli\nimport afford.cli.parser as parser\n"
               "def work(args):\n" + crash + "parser.cmd_behaviours = work\n"
