@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import json
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -19,6 +20,8 @@ from afford.execution.rooms import walls
 from afford.exploration.trial import TrialConfig, run_trial
 from afford.objects import wall
 from afford.report.evaluation import evaluation_table
+
+ROOT = Path(__file__).resolve().parents[2]
 
 FORWARD = behaviour_named("move-forward")
 
@@ -236,6 +239,32 @@ def test_pooled_figures_are_ratios_of_sums() -> None:
     p = pooled(runs)
     assert p["along_per_step_m"] == pytest.approx(24 / 400) and p["random_turn_share"] == pytest.approx(0.1)
     assert p["blocking_contacts_per_10m"] == pytest.approx(1.0) and p["stuck"] == 1
+
+
+def test_the_pooled_figures_carry_their_standard_error_over_the_rooms() -> None:
+    """With equal steps per room the pooled figure per step is the rooms' mean, and its standard
+    error the rooms' sample deviation over sqrt(n); a ratio over unequal distances has the ratio
+    estimator's (checked here against the jackknife's, which it approaches). The committed
+    evaluation's table shows them."""
+    from afford.report.evaluation import standard_error
+
+    along = np.array([60.0, 90.0, 40.0, 75.0])
+    rooms = [{"steps": 200, "along_m": a, "stalls": s, "distance_m": d, "blocking_contacts": c}
+             for a, s, d, c in zip(along, (2, 8, 0, 5), (70.0, 95.0, 55.0, 88.0), (3, 1, 6, 2), strict=True)]
+    assert standard_error(rooms, "along_per_step_m") == pytest.approx(np.std(along / 200, ddof=1) / 2)
+    assert standard_error(rooms, "stall_share") == pytest.approx(np.std(np.array([2, 8, 0, 5]) / 200, ddof=1) / 2)
+    d, c = np.array([70.0, 95.0, 55.0, 88.0]), np.array([3.0, 1.0, 6.0, 2.0])
+    jack = np.array([10 * np.delete(c, i).sum() / np.delete(d, i).sum() for i in range(4)])
+    jackknife = math.sqrt(3 / 4 * np.sum((jack - jack.mean()) ** 2))
+    se = standard_error(rooms, "blocking_contacts_per_10m")
+    assert se is not None and 0.6 * jackknife < se < 1.1 * jackknife, (se, jackknife)
+    assert standard_error(rooms[:1], "along_per_step_m") is None  # one room: no spread to measure
+    assert standard_error([{"steps": 200}, {"steps": 200}], "along_per_step_m") is None
+    results = json.loads((ROOT / "docs" / "results" / "evaluation.json").read_text())
+    learned = [by["learned"] for by in results["rooms"].values()]
+    se = standard_error(learned, "along_per_step_m")
+    assert se is not None and f"{results['pooled']['learned']['along_per_step_m']:.3f} ± {se:.3f}" in \
+        evaluation_table(results)
 
 
 def test_rooms_drawn_at_run_time_are_none_of_the_committed_ones() -> None:

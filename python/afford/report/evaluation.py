@@ -51,6 +51,36 @@ def _f(v: float | None, fmt: str) -> str:
     return "-" if v is None else format(v, fmt)
 
 
+#: Each pooled figure that is a ratio over the rooms: (numerator, denominator, scale) of a room's
+#: metrics, the pooled figure being scale * sum(numerators) / sum(denominators).
+RATIOS = {"along_per_step_m": ("along_m", "steps", 1.0),
+          "blocking_contacts_per_10m": ("blocking_contacts", "distance_m", 10.0),
+          "blocking_encounters_per_10m": ("blocking_encounters", "distance_m", 10.0),
+          "stall_share": ("stalls", "steps", 1.0),
+          "random_turn_share": ("random_turns", "steps", 1.0)}
+
+
+def standard_error(rooms: Sequence[dict[str, Any]], key: str) -> float | None:
+    """The standard error over the rooms of the pooled figure ``key`` (one of RATIOS), each room's
+    metrics in ``rooms``: the ratio estimator's, sqrt(sum (y_i - R x_i)^2 / (n (n - 1))) / mean(x)
+    for R = sum(y) / sum(x) (with equal denominators, the sample deviation of the rooms' own
+    figures over sqrt(n)). None with fewer than two rooms, or rooms without the metric."""
+    num, den, scale = RATIOS[key]
+    if len(rooms) < 2 or any(num not in r or den not in r for r in rooms):
+        return None
+    y = np.array([float(r[num]) for r in rooms]) * scale
+    x = np.array([float(r[den]) for r in rooms])
+    if x.sum() <= 0:
+        return None
+    ratio = y.sum() / x.sum()
+    n = len(rooms)
+    return float(np.sqrt(np.sum((y - ratio * x) ** 2) / (n * (n - 1))) / x.mean())
+
+
+def _with_error(value: float | None, se: float | None, fmt: str) -> str:
+    return _f(value, fmt) + ("" if se is None or value is None else f" ± {format(se, fmt)}")
+
+
 def evaluation_table(results: dict[str, Any]) -> str:
     """The README's evaluation block: the policies pooled over the rooms, then how the goals stand."""
     pool = results["pooled"]
@@ -68,10 +98,13 @@ def evaluation_table(results: dict[str, Any]) -> str:
     lines = [f"| {len(results['seeds'])} rooms x {results['steps']} steps, pooled | "
              + " | ".join(TITLES.get(n, n) for n in names) + " |",
              "| --- |" + " --- |" * len(names)]
+    per_room = {n: [by[n] for by in results["rooms"].values() if n in by] for n in names}
     for label, key, fmt in rows:
         if not any(key in pool[n] for n in names):  # encounters: not in results made before they were counted
             continue
-        lines.append(f"| {label} | " + " | ".join(_f(pool[n].get(key), fmt) for n in names) + " |")
+        cells = [_with_error(pool[n].get(key), standard_error(per_room[n], key) if key in RATIOS else None, fmt)
+                 for n in names]
+        lines.append(f"| {label} | " + " | ".join(cells) + " |")
     g = results.get("goals", {})
     lines.append("")
     parts = [f"never stuck: {'yes' if g.get('never_stuck') else 'no'}",
@@ -99,6 +132,9 @@ def evaluation_table(results: dict[str, Any]) -> str:
     ran = [p for p in results["policies"] if not reused or p not in reused["policies"]]
     model = results.get("model")
     goals = "; ".join(parts)
+    lines.append("± one standard error over the rooms (the rooms are the sample, each a run of its own): two "
+                 "figures less than about two standard errors apart are not told apart by these rooms.")
+    lines.append("")
     lines.append((f"The learned policy drives with the model `{model}`. " if model else "")
                  + goals[0].upper() + goals[1:] + f". {where.capitalize()}; {results['seconds'] / 60:.1f} min for "
                  f"{', '.join(ran)} on {results['workers']} worker processes"
