@@ -6,6 +6,9 @@ processes): this process's own high-water mark since the stage began (Linux's Vm
 each stage through /proc/self/clear_refs), plus the largest resident size its child processes
 reached together, sampled every 50 ms. Pages the children share with one another or with this
 process (joblib's memory-mapped arrays) count once per process, so the figure errs high, never low.
+
+The processes a run starts die with the process that started them (die_with_parent): worker
+pools, and the command's supervised child (afford.cli.supervise).
 """
 
 from __future__ import annotations
@@ -137,3 +140,19 @@ def machine() -> dict[str, Any]:
 
     return {"cores": default_workers(), "cpu": model, "python": platform.python_version(),
             "date": datetime.date.today().isoformat()}
+
+
+def die_with_parent(parent: int) -> None:
+    """A worker process's initializer: the kernel kills the worker when the process that started
+    it dies (Linux's PR_SET_PDEATHSIG), so that a killed run leaves no worker behind; elsewhere it
+    does nothing."""
+    import ctypes
+    import signal
+
+    try:
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(1, int(signal.SIGKILL))  # 1 = PR_SET_PDEATHSIG
+    except (OSError, AttributeError):
+        return
+    if os.getppid() != parent:  # the parent died before the request took hold
+        os._exit(1)

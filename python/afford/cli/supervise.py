@@ -34,10 +34,14 @@ def _raise_interrupt(signum: int, frame: FrameType | None) -> None:
     raise KeyboardInterrupt
 
 
-def _signal_group(pid: int, signum: int) -> None:
+def _signal(pid: int, signum: int, group: bool = True) -> None:
+    """Sends ``signum`` to the child's process group (or the child alone), if it is still there."""
     try:
-        os.killpg(pid, signum)
-    except (ProcessLookupError, PermissionError):  # the group has ended
+        if group:
+            os.killpg(pid, signum)
+        else:
+            os.kill(pid, signum)
+    except (ProcessLookupError, PermissionError):  # it has ended
         pass
 
 
@@ -61,7 +65,7 @@ def supervised(work: Callable[[], int], name: str, interrupted: Callable[[], Non
             os.setpgid(0, 0)
             # Only the supervisor sends it SIGINT (a terminal's reaches the supervisor's group alone).
             signal.signal(signal.SIGINT, signal.default_int_handler)
-            from afford.exploration.runner import die_with_parent
+            from afford.resources import die_with_parent
 
             die_with_parent(parent)
             code = work()
@@ -81,13 +85,13 @@ def supervised(work: Callable[[], int], name: str, interrupted: Callable[[], Non
         pass
 
     def stop(signum: int, frame: FrameType | None) -> None:  # Ctrl-Z: the child stops with us
-        _signal_group(pid, signal.SIGSTOP)
+        _signal(pid, signal.SIGSTOP)
         signal.signal(signal.SIGTSTP, signal.SIG_DFL)
         os.kill(os.getpid(), signal.SIGTSTP)
 
     def resume(signum: int, frame: FrameType | None) -> None:  # fg / bg
         signal.signal(signal.SIGTSTP, stop)
-        _signal_group(pid, signal.SIGCONT)
+        _signal(pid, signal.SIGCONT)
 
     handlers = {signal.SIGTERM: _raise_interrupt, signal.SIGTSTP: stop, signal.SIGCONT: resume}
     if not ignores_int:
@@ -122,13 +126,11 @@ def _wait(pid: int) -> tuple[int, bool]:
             if done:
                 return status, False
             if time.monotonic() >= deadline:
-                _signal_group(pid, signal.SIGKILL)
+                _signal(pid, signal.SIGKILL)
                 return os.waitpid(pid, 0)[1], True
             time.sleep(0.02)
         except KeyboardInterrupt:
             if deadline is None:  # the first interrupt is passed on; the grace period runs from it
-                try:  # to the child alone: it ends what it started (its workers) itself, in order
-                    os.kill(pid, signal.SIGINT)
-                except ProcessLookupError:
-                    pass
+                # To the child alone: it ends what it started (its workers) itself, in order.
+                _signal(pid, signal.SIGINT, group=False)
                 deadline = time.monotonic() + GRACE_S

@@ -206,7 +206,7 @@ def evaluate(model: str | Path, seeds: Sequence[int], steps: int, out: str | Pat
             runs.append(run_room(*job))
             bar.update(1)
     else:
-        from afford.exploration.runner import die_with_parent
+        from afford.resources import die_with_parent
 
         with ProcessPoolExecutor(max_workers=n_workers, initializer=die_with_parent,
                                  initargs=(os.getpid(),)) as pool:

@@ -24,6 +24,7 @@ import numpy as np
 from afford._core import RobotDescription, table_5_1
 from afford.exploration.repository import Repository, StoreDamageError, check_size, writer_lock
 from afford.exploration.trial import TrialConfig, TrialResult, run_trial
+from afford.resources import die_with_parent
 from afford.thesis import TABLE_6_3
 
 #: Environment variable of the crash tests: "CHUNK:ARRAY" makes the writer kill its process group
@@ -87,22 +88,6 @@ def check_workers(workers: Any, what: str = "workers") -> None:
     if not isinstance(workers, int) or isinstance(workers, bool) or not 1 <= workers <= limit:
         raise ValueError(f"{what} must be an integer 1 .. {limit} ({MAX_WORKERS_PER_CORE} per core of this machine's "
                          f"{cores}), got {workers!r}")
-
-
-def die_with_parent(parent: int) -> None:
-    """A worker process's initializer: the kernel kills the worker when the process that started
-    it dies (Linux's PR_SET_PDEATHSIG), so that a killed run leaves no worker behind; elsewhere it
-    does nothing."""
-    import ctypes
-    import signal
-
-    try:
-        libc = ctypes.CDLL(None, use_errno=True)
-        libc.prctl(1, int(signal.SIGKILL))  # 1 = PR_SET_PDEATHSIG
-    except (OSError, AttributeError):
-        return
-    if os.getppid() != parent:  # the parent died before the request took hold
-        os._exit(1)
 
 
 def _progress(total: int, initial: int, enabled: bool) -> Any:
