@@ -187,6 +187,14 @@ def test_options_of_another_experiment_and_pictures_not_png_are_refused_before_w
     assert not (tmp_path / "o").exists() and not list(tmp_path.glob("*.png"))
 
 
+def _command_script(body: str) -> str:
+    """Python that runs ``afford behaviours`` as the command does (supervised), its work replaced by
+    ``body`` (indented for a function of ``args``)."""
+    return ("import sys\nfrom afford import cli\nimport afford.cli.parser as parser\n"
+            "def work(args):\n" + body +
+            "parser.cmd_behaviours = work\nsys.exit(cli.main(['behaviours'], supervise=True))\n")
+
+
 def test_a_reader_that_leaves_the_pipe_early_is_no_error() -> None:
     """`afford ... | head` used to end "error: [Errno 32] Broken pipe" (exit 2). A command whose
     output outgrows the pipe's buffer meets the reader's leaving on a write."""
@@ -194,32 +202,25 @@ def test_a_reader_that_leaves_the_pipe_early_is_no_error() -> None:
     import subprocess
     import sys
 
-    script = ("import sys\nfrom afford import cli\nimport afford.cli.parser as parser\n"
-              "def chatty(args):\n    for i in range(200000):\n        print('line', i)\n    return 0\n"
-              "parser.cmd_behaviours = chatty\nsys.exit(cli.main(['behaviours'], supervise=True))\n")
+    script = _command_script("    for i in range(200000):\n        print('line', i)\n    return 0\n")
     done = subprocess.run(f"'{sys.executable}' -c \"$SCRIPT\" | head -c 5; echo \" rc=${{PIPESTATUS[0]}}\"",
                           shell=True, executable="/bin/bash", capture_output=True, text=True, timeout=120,
                           env={**os.environ, "SCRIPT": script})
     assert done.stdout == "line  rc=0\n" and done.stderr == "", (done.stdout, done.stderr)
 
 
-def _supervised_run(body: str, signum: int, after_s: float, sigint: object = None
-                    ) -> tuple[subprocess.CompletedProcess[str], float, list[int]]:
-    """``afford behaviours`` as the command runs it (supervised), its work replaced by ``body``
-    (Python, indented for a function of ``args``), started with SIGINT's disposition ``sigint``
-    (default SIG_DFL, as from a terminal; whatever the test runner's is, e.g. ignored in a
-    background job); ``signum`` sent to the command's process ``after_s`` after ``body`` printed
-    "started". Returns the run, the seconds from the signal to its end, and the processes of its
-    child's group still alive afterwards."""
+def _supervised_run(body: str, signum: int,
+                    after_s: float) -> tuple[subprocess.CompletedProcess[str], float, list[int]]:
+    """``_command_script(body)`` started with SIGINT's default disposition (as from a terminal,
+    whatever the test runner's is: a background job's is ignored); ``signum`` sent to the
+    command's process ``after_s`` after ``body`` printed "started". Returns the run, the seconds
+    from the signal to its end, and the processes of its child's group still alive afterwards."""
     import signal
     import time
 
-    script = ("import sys\nfrom afford import cli\nimport afford.cli.parser as parser\n"
-              "def work(args):\n" + body +
-              "parser.cmd_behaviours = work\nsys.exit(cli.main(['behaviours'], supervise=True))\n")
-    disposition = signal.SIG_DFL if sigint is None else sigint
-    proc = subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                            preexec_fn=lambda: signal.signal(signal.SIGINT, disposition))  # type: ignore[arg-type]
+    proc = subprocess.Popen([sys.executable, "-c", _command_script(body)], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     assert proc.stdout is not None
     assert proc.stdout.readline() == "started\n"
     time.sleep(after_s)
@@ -276,12 +277,10 @@ def test_a_supervised_command_that_can_answer_says_so_itself_and_a_crash_is_name
     assert waited < 2.0, waited
     # Started with SIGINT ignored (a background job of a script), the command ignores it as any
     # program would, and SIGTERM still ends it.
-    script = ("import sys\nfrom afford import cli\nimport afford.cli.parser as parser\n"
-              "def work(args):\n" + sleeps + "parser.cmd_behaviours = work\n"
-              "sys.exit(cli.main(['behaviours'], supervise=True))\n")
     import time
 
-    proc = subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+    proc = subprocess.Popen([sys.executable, "-c", _command_script(sleeps)], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True,
                             preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_IGN))
     try:
         assert proc.stdout is not None and proc.stdout.readline() == "started\n"
@@ -294,9 +293,6 @@ def test_a_supervised_command_that_can_answer_says_so_itself_and_a_crash_is_name
         proc.kill()
     assert proc.returncode == 130 and err == "afford behaviours: interrupted; nothing was kept\n", err
     crash = "    import os, signal\n    os.kill(os.getpid(), signal.SIGSEGV)\n    return 0\n"
-    script = ("import sys\nfrom afford import cli\nimport afford.cli.parser as parser\n"
-              "def work(args):\n" + crash + "parser.cmd_behaviours = work\n"
-              "sys.exit(cli.main(['behaviours'], supervise=True))\n")
-    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=60)
+    done = subprocess.run([sys.executable, "-c", _command_script(crash)], capture_output=True, text=True, timeout=60)
     assert done.returncode == 128 + signal.SIGSEGV, done.returncode
     assert done.stderr.startswith("afford behaviours: error: the run died of SIGSEGV") and done.stderr.count("\n") == 1
