@@ -136,8 +136,6 @@ def machine() -> dict[str, Any]:
                 break
     except OSError:
         pass
-    from afford.exploration.runner import default_workers
-
     return {"cores": default_workers(), "cpu": model, "python": platform.python_version(),
             "date": datetime.date.today().isoformat()}
 
@@ -156,3 +154,9 @@ def die_with_parent(parent: int) -> None:
         return
     if os.getppid() != parent:  # the parent died before the request took hold
         os._exit(1)
+
+
+def default_workers() -> int:
+    """The cores this process may run on (its CPU affinity; elsewhere every core): the default
+    number of worker processes, and the unit of the bounds on --workers and --jobs."""
+    return max(1, len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1))

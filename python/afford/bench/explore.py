@@ -14,7 +14,7 @@ import numpy as np
 
 from afford._core import table_5_1
 from afford.exploration import TrialConfig, TrialResult, run_trials
-from afford.exploration.runner import default_workers
+from afford.resources import default_workers
 
 
 def _collect(config: TrialConfig, n: int, seed: int, workers: int, progress: bool) -> tuple[list[TrialResult], Any]:

@@ -24,6 +24,7 @@ import numpy as np
 from afford._core import RobotDescription, table_5_1
 from afford.exploration.repository import Repository, StoreDamageError, check_size, writer_lock
 from afford.exploration.trial import TrialConfig, TrialResult, run_trial
+from afford.resources import default_workers as default_workers  # its home; importable from here as before
 from afford.resources import die_with_parent
 from afford.thesis import TABLE_6_3
 
@@ -70,10 +71,6 @@ def dask_client(address: str) -> Any:
         return client_type(address)
     except OSError as e:  # TimeoutError among them
         raise OSError(f"cannot reach the Dask scheduler at {address}: {e}") from e
-
-
-def default_workers() -> int:
-    return max(1, len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1))
 
 
 #: The most local worker processes a run may start per core: more only cost memory (each holds a

@@ -281,7 +281,7 @@ def noise_of(repo: Repository, names: Sequence[str], trials: np.ndarray, n_jobs:
         return {"trials": 0, "why": "the store's robot fields do not make a RobotDescription of this afford"}
     envs = [str(e) for e in repo.read("environments", trials)]
     seed = int(repo.attrs["trial_config"].get("physics_seed", 0))
-    from afford.exploration.runner import default_workers
+    from afford.resources import default_workers
 
     k = default_workers() if n_jobs < 1 else n_jobs  # processes, each re-simulating every k-th trial
     parts = [envs[i::k] for i in range(k) if envs[i::k]]
