@@ -15,8 +15,8 @@ from sklearn.utils.estimator_checks import parametrize_with_checks
 from afford import thesis
 from afford._core import FeatureLayout
 from afford.learning import AffordanceClassifier, AffordanceModel, learn_behaviours
-from afford.learning.classifier import SELECTION_TOL, platt_scaling, sigmoid_probability
 from afford.learning.search import candidates
+from afford.learning.svm import SELECTION_TOL, platt_scaling, sigmoid_probability
 
 
 def data(n: int, d: int, seed: int, flip: float = 0.1) -> tuple[np.ndarray, np.ndarray]:
@@ -49,12 +49,12 @@ def test_the_fast_search_makes_the_grid_searchs_choice() -> None:
                         {"tau": list(taus), "C": list(Cs), "penalty": list(penalties)}, cv=folds).fit(X, y)
     order = candidates(np.sort(taus)[::-1], Cs, penalties)
     assert [dict(p) for p in grid.cv_results_["params"]] == order  # ParameterGrid's order is ours
-    np.testing.assert_array_equal([c["cv_accuracy"] for c in fast.cv_curve], grid.cv_results_["mean_test_score"])
+    np.testing.assert_array_equal([c["cv_accuracy"] for c in fast.cv_curve_], grid.cv_results_["mean_test_score"])
     assert grid.best_params_ == {"C": fast.C, "penalty": fast.penalty, "tau": fast.tau}
-    assert len({round(c["cv_accuracy"], 6) for c in fast.cv_curve}) > 3  # the candidates do differ
+    assert len({round(c["cv_accuracy"], 6) for c in fast.cv_curve_}) > 3  # the candidates do differ
     # The refitted best estimator is the fast path's final model.
     best = grid.best_estimator_
-    np.testing.assert_array_equal(best.relevant_, fast.relevant)
+    np.testing.assert_array_equal(best.relevant_, fast.relevant_)
 
 
 def test_grid_search_and_cross_validation_work_on_it() -> None:
@@ -89,8 +89,8 @@ def test_learned_probabilities_are_calibrated_and_saved(tmp_path: Path) -> None:
     X, y = data(900, layout.size, 3, flip=0.25)
     Xt, yt = data(4000, layout.size, 4, flip=0.25)
     m = learn_behaviours(X, {"move-forward": y}, cv=3, n_jobs=2)["move-forward"]
-    assert m.calibration is not None and m.C in (0.003, 0.01, 0.03, 0.1, 1.0) and m.penalty == "l2"
-    p = m.probability(Xt)
+    assert m.calibration_ is not None and m.C in (0.003, 0.01, 0.03, 0.1, 1.0) and m.penalty == "l2"
+    p = m.predict_proba(Xt)[:, 1]
     # Reliability: in each fifth of the predicted probabilities, the share afforded is near the
     # mean predicted probability.
     for part in np.array_split(np.argsort(p), 5):
@@ -99,10 +99,10 @@ def test_learned_probabilities_are_calibrated_and_saved(tmp_path: Path) -> None:
     model = AffordanceModel({"move-forward": m}, layout=layout)
     model.save(tmp_path / "m")
     back = AffordanceModel.load(tmp_path / "m", layout)
-    np.testing.assert_array_equal(back.predict_proba(Xt)["move-forward"], p)
+    np.testing.assert_array_equal(back.afforded_proba(Xt)["move-forward"], p)
     meta = json.loads((tmp_path / "m" / "model.json").read_text())
     entry = meta["behaviours"]["move-forward"]
-    assert entry["C"] == m.C and entry["penalty"] == "l2" and entry["calibration"] == list(m.calibration)
+    assert entry["C"] == m.C and entry["penalty"] == "l2" and entry["calibration"] == list(m.calibration_)
     # A damaged calibration is named.
     entry["calibration"] = ["x", 1]
     (tmp_path / "m" / "model.json").write_text(json.dumps(meta))
@@ -124,7 +124,7 @@ def test_a_model_of_schema_version_1_predicts_but_has_no_probabilities(tmp_path:
     old = AffordanceModel.load(tmp_path / "v1")
     X = np.random.default_rng(0).random((3, model.layout.size), dtype=np.float32)
     assert {k: v.tolist() for k, v in old.predict(X).items()} == {k: v.tolist() for k, v in model.predict(X).items()}
-    assert all(0 <= p.min() and p.max() <= 1 for p in model.predict_proba(X).values())
+    assert all(0 <= p.min() and p.max() <= 1 for p in model.afforded_proba(X).values())
     with pytest.raises(ValueError, match="schema version 1"):
         old.predict_proba(X)
     meta["schema_version"] = "2"
@@ -151,7 +151,7 @@ def test_the_shipped_model_is_what_the_current_code_learns_from_a_stated_store()
     from afford.learning import DEFAULT_KERNEL
 
     for name, m in model.behaviours.items():
-        assert m.calibration is not None and m.relevant.size <= thesis.MAX_SHARE * model.layout.size, name
-        assert info["results"]["behaviours"][name]["n_relevant"] == m.relevant.size
+        assert m.calibration_ is not None and m.relevant_.size <= thesis.MAX_SHARE * model.layout.size, name
+        assert info["results"]["behaviours"][name]["n_relevant"] == m.relevant_.size
         # Learned with the default kernel, as its recorded command (no --kernel) says.
         assert m.kernel == info["results"]["behaviours"][name]["kernel"] == DEFAULT_KERNEL, name

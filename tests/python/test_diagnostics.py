@@ -125,7 +125,7 @@ def test_scene_descriptors_refuse_what_has_no_scene() -> None:
 def test_the_reference_learner_finds_what_a_linear_svm_cannot() -> None:
     # Afforded exactly when the first feature lies within 0.5 of 0: no hyperplane separates it,
     # trees do; the second feature is noise, and the reference reads only the columns given.
-    from afford.learning.classifier import linear_svm
+    from afford.learning.svm import linear_svm
 
     rng = np.random.default_rng(0)
     X, Xt = rng.uniform(-1, 1, (800, 2)), rng.uniform(-1, 1, (400, 2))

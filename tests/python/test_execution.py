@@ -4,7 +4,7 @@ pictures and video, and `afford navigate`."""
 
 from __future__ import annotations
 
-import dataclasses
+import copy
 import json
 import math
 from pathlib import Path
@@ -90,8 +90,8 @@ def test_with_a_sphere_ahead_the_learned_robot_pushes_it_and_the_baseline_turns(
     # Perception of one question: move-forward's band, grids and features only.
     band = model.scan_band(["move-forward"], clean=True)  # one scan serves both its outcomes' models
     assert step.decision.rows == band[1] - band[0] < 720
-    both = np.union1d(model.behaviours["move-forward"].relevant, model.clean["move-forward"].relevant)
-    assert step.decision.features == both.size < 2 * model.behaviours["move-forward"].relevant.size
+    both = np.union1d(model.behaviours["move-forward"].relevant_, model.clean["move-forward"].relevant_)
+    assert step.decision.features == both.size < 2 * model.behaviours["move-forward"].relevant_.size
     assert step.decision.grids == len(model.relevant_grids("move-forward", clean=True))
     assert m["scan_rows_saved"] == pytest.approx(1 - (band[1] - band[0]) / 720)
 
@@ -211,33 +211,34 @@ def test_the_online_update_changes_the_answer_where_the_robot_failed_and_little_
     X, P = np.stack(scenes), np.array(poses)
     before = m.predict(X)
     failed = int(np.flatnonzero(before)[0])  # a scene called afforded: say that it failed there
-    updated = dataclasses.replace(m)
+    updated = copy.copy(m)
     assert updated.update(X[failed], afforded=False) == pytest.approx(-1.0)
-    assert not updated.predict(X[failed])[0] and m.predict(X[failed])[0]  # the caller's model is left as it was
+    scene = X[failed:failed + 1]
+    assert not updated.predict(scene)[0] and m.predict(scene)[0]  # the caller's model is left as it was
     # The same place scanned again (other noise) is not afforded any more either.
     spec = cluttered_room(0)
     spec.robot = RobotStart(*P[failed])
     again = ScannerConfig()
     again.seed = 7
-    assert not updated.predict(model.perceive_scan(World(spec).robot, again, ["move-forward"])[1])[0]
+    assert not updated.predict(model.perceive_scan(World(spec).robot, again, ["move-forward"])[1][None])[0]
     # Elsewhere in what the robot perceives (scenes whose standardised relevant features differ
     # from the failed one's by twice the correction radius or more, RMS): each decision moves by
     # at most exp(-2) of the correction's weight, so only an answer that close to the boundary can
     # change, and few do. (Open floor looks alike wherever it is: nearness is in the percept, not
     # in the room.)
-    Z = (X[:, m.relevant] - m.mean) / m.scale
+    Z = (X[:, m.relevant_] - m.mean_) / m.scale_
     rms = np.sqrt(np.mean((Z - Z[failed]) ** 2, axis=1))
     elsewhere = rms >= 2 * updated.correction_radius
     assert elsewhere.sum() >= 30
-    assert updated.correction_weights is not None
-    shift = np.abs(updated.decision(X[elsewhere]) - m.decision(X[elsewhere]))
-    assert np.all(shift <= np.exp(-2) * abs(updated.correction_weights[0]) + 1e-12)
+    assert updated.correction_weights_ is not None
+    shift = np.abs(updated.decision_function(X[elsewhere]) - m.decision_function(X[elsewhere]))
+    assert np.all(shift <= np.exp(-2) * abs(updated.correction_weights_[0]) + 1e-12)
     changed = updated.predict(X[elsewhere]) != before[elsewhere]
-    bound = np.exp(-2) * abs(updated.correction_weights[0])
-    assert np.all(np.abs(m.decision(X[elsewhere][changed])) <= bound + 1e-12)
+    bound = np.exp(-2) * abs(updated.correction_weights_[0])
+    assert np.all(np.abs(m.decision_function(X[elsewhere][changed])) <= bound + 1e-12)
     assert np.mean(changed) <= 0.1
     assert updated.update(X[failed], afforded=False) == pytest.approx(-1.0)  # already right: nothing added
-    assert updated.corrections is not None and len(updated.corrections) == 1
+    assert updated.corrections_ is not None and len(updated.corrections_) == 1
     # Saved with its correction, it answers the same after loading.
     import tempfile
 
@@ -276,15 +277,15 @@ def test_the_learned_policy_learns_from_its_failures_on_its_own_copy(model: Affo
     # A chosen behaviour that failed corrects its success model; one that touched something that
     # stayed put, its clean model; a step that did either counts once.
     assert m["online_updates"] == policy.updates >= m["wrong_predictions"] > 0
-    corrected = {n: len(b.corrections) for n, b in policy.model.behaviours.items() if b.corrections is not None}
+    corrected = {n: len(b.corrections_) for n, b in policy.model.behaviours.items() if b.corrections_ is not None}
     assert sum(corrected.values()) == m["wrong_predictions"]
     brushed = [s for s in run.steps if s.decision.behaviour is not None and s.stayed]
-    cleaned = {n: len(b.corrections) for n, b in policy.model.clean.items() if b.corrections is not None}
+    cleaned = {n: len(b.corrections_) for n, b in policy.model.clean.items() if b.corrections_ is not None}
     # (A brushed step whose clean model already said "not clean" by a margin of 1 adds nothing:
     # BehaviourModel.update corrects only what was not already right by that margin.)
     assert 0 < sum(cleaned.values()) <= len(brushed)
     assert all(s.learned == (s.decision.behaviour is not None and (s.stalled or bool(s.stayed))) for s in run.steps)
-    assert all(b.corrections is None for b in [*model.behaviours.values(), *model.clean.values()])  # the caller's
+    assert all(b.corrections_ is None for b in [*model.behaviours.values(), *model.clean.values()])  # the caller's
     fixed = AffordancePolicy(model, online=False, min_probability=None, rule="gate")
     Navigator(World(cluttered_room(0)), fixed, Motivation.towards(0), seed=0).navigate(5)
     assert fixed.updates == 0 and fixed.model is model

@@ -159,7 +159,7 @@ def test_body_scaling_command_learns_from_scratch(tmp_path: Path) -> None:
     # It knows its robot: the standard Kurt3D is refused, its own 0.7x robot is not.
     assert "wheel_track" in model.robot_differences(afford.RobotDescription.kurt3d())
     assert model.robot_differences(body_scaling.robot_of_width(0.7)) == []
-    assert row["n_relevant"] == model.behaviours["move-forward"].relevant.size
+    assert row["n_relevant"] == model.behaviours["move-forward"].relevant_.size
     assert row["body_width_m"] == pytest.approx(0.7 * ROBOT.extent()[1])
     assert row["ratio_true"] == pytest.approx(row["critical_width_true_m"] / row["body_width_m"])
     from afford.experiments.body_scaling import WIDTHS

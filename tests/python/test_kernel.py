@@ -11,8 +11,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from afford.learning import AffordanceModel, BehaviourModel, Mirror, classifier, learn_behaviours, search
-from afford.learning.classifier import rbf_kernel, squared_distances
+from afford.learning import AffordanceClassifier, AffordanceModel, Mirror, learn_behaviours, search, svm
+from afford.learning.svm import rbf_kernel, squared_distances
 
 
 def ring(n: int, d: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
@@ -31,13 +31,15 @@ def test_support_vectors_decide_as_scikit_learns_svc_does() -> None:
 
     X, y = ring(300, 6, 0)
     Xt, _ = ring(50, 6, 1)
-    mean, scale, gamma, support, dual, intercept = classifier.fit_rbf_svm(X, y, C=4.0, gamma_scale=1.0)
+    mean, scale, gamma, support, dual, intercept = svm.fit_rbf_svm(X, y, C=4.0, gamma_scale=1.0)
     assert gamma == pytest.approx(1.0 / 6)  # 1/n_relevant: scikit-learn's "scale" on standardised features
-    m = BehaviourModel("b", 0.0, np.arange(6), mean, scale, np.zeros(0), intercept, np.zeros(6), kernel="rbf",
-                       gamma=gamma, support=support, dual=dual)
+    m = AffordanceClassifier.fitted_from({"behaviour": "b", "tau": 0.0, "kernel": "rbf"}, relevant_=np.arange(6),
+                                         mean_=mean, scale_=scale, coef_=np.zeros(0), intercept_=intercept,
+                                         feature_importances_=np.zeros(6), gamma_=gamma, support_vectors_=support,
+                                         dual_coef_=dual)
     reference = make_pipeline(StandardScaler(), SVC(C=4.0, kernel="rbf", gamma=1.0 / 6)).fit(X, y)
-    np.testing.assert_allclose(m.decision(Xt), reference.decision_function(Xt), atol=1e-6)
-    assert m.n_support == reference[-1].n_support_.sum()
+    np.testing.assert_allclose(m.decision_function(Xt), reference.decision_function(Xt), atol=1e-6)
+    assert m.n_support_ == reference[-1].n_support_.sum()
     # The kernel matrix precomputed (below PRECOMPUTED_ROWS) and computed by libsvm agree.
     np.testing.assert_allclose(rbf_kernel(support[:3], support, gamma),
                                np.exp(-gamma * ((support[:3, None] - support[None]) ** 2).sum(-1)), atol=1e-12)
@@ -46,9 +48,9 @@ def test_support_vectors_decide_as_scikit_learns_svc_does() -> None:
 
 def test_the_fits_on_features_equal_the_precomputed_ones(monkeypatch: pytest.MonkeyPatch) -> None:
     X, y = ring(200, 4, 2)
-    a = classifier.fit_rbf_svm(X, y, C=1.0, gamma_scale=2.0)
-    monkeypatch.setattr(classifier, "PRECOMPUTED_ROWS", 0)
-    b = classifier.fit_rbf_svm(X, y, C=1.0, gamma_scale=2.0)
+    a = svm.fit_rbf_svm(X, y, C=1.0, gamma_scale=2.0)
+    monkeypatch.setattr(svm, "PRECOMPUTED_ROWS", 0)
+    b = svm.fit_rbf_svm(X, y, C=1.0, gamma_scale=2.0)
     Z = (X - a[0]) / a[1]
     np.testing.assert_allclose(rbf_kernel(Z, a[3], a[2]) @ a[4] + a[5], rbf_kernel(Z, b[3], b[2]) @ b[4] + b[5],
                                atol=1e-5)
@@ -70,28 +72,29 @@ def test_a_fold_of_the_kernel_search_scores_as_svc_on_that_fold() -> None:
     for k, c in enumerate(grid):
         cols = keeps[keep_of[k]]
         ref = make_pipeline(StandardScaler(), SVC(C=c["C"], gamma=c["gamma_scale"] / cols.size,
-                                                  tol=classifier.SELECTION_TOL)).fit(X[np.ix_(train, cols)], y[train])
+                                                  tol=svm.SELECTION_TOL)).fit(X[np.ix_(train, cols)], y[train])
         np.testing.assert_allclose(decisions[k], ref.decision_function(X[np.ix_(test, cols)]), atol=1e-3)
         assert scores[k] == pytest.approx(np.mean(ref.predict(X[np.ix_(test, cols)]) == y[test]), abs=1 / 60)
 
 
-def embedded(small: BehaviourModel, name: str, seed: int, **extra: object) -> BehaviourModel:
+def embedded(small: AffordanceClassifier, name: str, seed: int, **extra: object) -> AffordanceClassifier:
     """The ring's kernel model as behaviour ``name`` of the full feature layout: its relevant
     features at random indices (the model file and the mirror check them against the layout)."""
     from afford._core import FeatureLayout
 
     d = FeatureLayout().size
     rng = np.random.default_rng(seed)
-    cols = np.sort(rng.choice(d, small.relevant.size, replace=False))
-    return BehaviourModel(name, small.tau, cols, small.mean, small.scale, np.zeros(0), small.intercept, rng.random(d),
-                          kernel="rbf", gamma=small.gamma, support=small.support, dual=small.dual,
-                          C=small.C, **extra)  # type: ignore[arg-type]  # extra: BehaviourModel fields
+    cols = np.sort(rng.choice(d, small.relevant_.size, replace=False))
+    return AffordanceClassifier.fitted_from(
+        {"behaviour": name, "tau": small.tau, "kernel": "rbf", "C": small.C}, relevant_=cols, mean_=small.mean_,
+        scale_=small.scale_, coef_=np.zeros(0), intercept_=small.intercept_, feature_importances_=rng.random(d),
+        gamma_=small.gamma_, support_vectors_=small.support_vectors_, dual_coef_=small.dual_coef_, **extra)
 
 
 @pytest.fixture(scope="module")
-def ring_models() -> tuple[dict[str, BehaviourModel], dict[str, BehaviourModel], np.ndarray, np.ndarray]:
+def ring_models() -> tuple[dict[str, AffordanceClassifier], dict[str, AffordanceClassifier], np.ndarray, np.ndarray]:
     X, y = ring(400, 40, 4)
-    linear: dict[str, BehaviourModel] = {}
+    linear: dict[str, AffordanceClassifier] = {}
     models = learn_behaviours(X, {"move-forward": y}, cv=3, kernel="rbf", linear_models=linear, max_share=0.1,
                               rbf=search.RBFGrid(Cs=(1.0, 4.0), gammas=(1.0,)))
     return models, linear, *ring(400, 40, 5)
@@ -100,18 +103,18 @@ def ring_models() -> tuple[dict[str, BehaviourModel], dict[str, BehaviourModel],
 def test_a_ring_no_hyperplane_separates_is_learned_with_the_kernel(ring_models) -> None:  # type: ignore[no-untyped-def]
     models, linear, Xt, yt = ring_models
     m, lin = models["move-forward"], linear["move-forward"]
-    assert m.kernel == "rbf" and lin.kernel == "linear" and m.n_support > 0
-    assert {0, 1} <= set(m.relevant.tolist())  # ReliefF finds the ring's features (it sees interactions)
+    assert m.kernel == "rbf" and lin.kernel == "linear" and m.n_support_ > 0
+    assert {0, 1} <= set(m.relevant_.tolist())  # ReliefF finds the ring's features (it sees interactions)
     majority = max(yt.mean(), 1 - yt.mean())
     assert np.mean(m.predict(Xt) == yt) > 0.93 > majority + 0.1
     assert np.mean(lin.predict(Xt) == yt) < majority + 0.05  # a hyperplane does no better than the majority
     # Both kinds of candidate were scored on the same folds; the linear curve is the thesis's figure.
-    kinds = {c.get("kernel", "linear") for c in m.cv_curve}
+    kinds = {c.get("kernel", "linear") for c in m.cv_curve_}
     assert kinds == {"linear", "rbf"} and all("gamma_scale" not in c for c in m.curve())
-    best = max((c for c in m.cv_curve if c.get("kernel") == "rbf"), key=lambda c: c["cv_accuracy"])
-    assert (m.C, m.tau) == (best["C"], best["tau"]) and m.gamma == pytest.approx(1.0 / m.relevant.size)
+    best = max((c for c in m.cv_curve_ if c.get("kernel") == "rbf"), key=lambda c: c["cv_accuracy"])
+    assert (m.C, m.tau) == (best["C"], best["tau"]) and m.gamma_ == pytest.approx(1.0 / m.relevant_.size)
     # Calibrated on held-out folds: afforded scenes get the higher probabilities.
-    p = m.probability(Xt)
+    p = m.predict_proba(Xt)[:, 1]
     assert p[yt].mean() > 0.7 > 0.3 > p[~yt].mean()
 
 
@@ -121,12 +124,12 @@ def test_a_kernel_model_round_trips_and_a_damaged_one_is_named(ring_models, tmp_
     models, _, _, _ = ring_models
     small = models["move-forward"]
     d = FeatureLayout().size
-    m = embedded(small, "move-forward", 0, calibration=small.calibration, cv_curve=small.cv_curve)
+    m = embedded(small, "move-forward", 0, calibration_=small.calibration_, cv_curve_=small.cv_curve_)
     model = AffordanceModel({"move-forward": m})
     F = np.random.default_rng(1).random((5, d))
     model.save(tmp_path / "m")
     back = AffordanceModel.load(tmp_path / "m")
-    np.testing.assert_array_equal(back.behaviours["move-forward"].decision(F), m.decision(F))
+    np.testing.assert_array_equal(back.behaviours["move-forward"].decision_function(F), m.decision_function(F))
     assert json.loads((tmp_path / "m" / "model.json").read_text())["behaviours"]["move-forward"]["kernel"] == "rbf"
 
     def damaged(what: str, value: object, match: str) -> None:
@@ -144,9 +147,9 @@ def test_a_kernel_model_round_trips_and_a_damaged_one_is_named(ring_models, tmp_
 
     damaged("kernel", "poly", "expected kernel one of linear, rbf, got 'poly'")
     damaged("gamma", -1.0, "a positive finite gamma; .* gamma -1.0")
-    damaged("b0_support", m.support[:, :-1], r"support vectors \(m, \d+\)")
-    damaged("b0_dual", m.dual[:-1], "dual coefficients")
-    damaged("b0_support", np.full_like(m.support, np.nan), "finite values")
+    damaged("b0_support", m.support_vectors_[:, :-1], r"support vectors \(m, \d+\)")
+    damaged("b0_dual", m.dual_coef_[:-1], "dual coefficients")
+    damaged("b0_support", np.full_like(m.support_vectors_, np.nan), "finite values")
 
 
 def test_the_twin_of_a_kernel_model_decides_on_the_mirrored_scene(ring_models) -> None:  # type: ignore[no-untyped-def]
@@ -159,7 +162,7 @@ def test_the_twin_of_a_kernel_model_decides_on_the_mirrored_scene(ring_models) -
     right = mirror.model(left)
     F = np.random.default_rng(4).random((6, d))
     assert right.behaviour == "turn-right" and right.kernel == "rbf"
-    np.testing.assert_allclose(right.decision(mirror.features(F)), left.decision(F), atol=1e-12)
+    np.testing.assert_allclose(right.decision_function(mirror.features(F)), left.decision_function(F), atol=1e-12)
 
 
 def test_an_unknown_kernel_or_grid_is_refused() -> None:
@@ -195,7 +198,7 @@ def test_a_twin_is_saved_as_the_mirror_image_it_is_and_loaded_as_one(ring_models
     models, _, _, _ = ring_models
     d = FeatureLayout().size
     mirror = Mirror.of(["turn-left", "turn-right"])
-    left = embedded(models["move-forward"], "turn-left", 5, calibration=(-1.0, 0.0))
+    left = embedded(models["move-forward"], "turn-left", 5, calibration_=(-1.0, 0.0))
     model = AffordanceModel({"turn-left": left, "turn-right": mirror.model(left)})
     folder = model.save(tmp_path / "m")
     meta = json.loads((folder / "model.json").read_text())
@@ -203,11 +206,12 @@ def test_a_twin_is_saved_as_the_mirror_image_it_is_and_loaded_as_one(ring_models
     assert not any(k.startswith("b1_") for k in np.load(folder / "model.npz").files)  # no arrays of its own
     back = AffordanceModel.load(folder)
     F = np.random.default_rng(7).random((4, d))
-    np.testing.assert_array_equal(back.behaviours["turn-right"].decision(F), model.behaviours["turn-right"].decision(F))
+    np.testing.assert_array_equal(back.behaviours["turn-right"].decision_function(F),
+                                  model.behaviours["turn-right"].decision_function(F))
     # A twin with corrections of its own (online experience) keeps its arrays.
     twin = model.behaviours["turn-right"]
-    twin.update(F[0], afforded=bool(twin.decision(F[0])[0] <= 0))  # the other answer: a correction
-    assert twin.corrections is not None
+    twin.update(F[0], afforded=bool(twin.decision_function(F[:1])[0] <= 0))  # the other answer: corrected
+    assert twin.corrections_ is not None
     assert "mirror_of" not in json.loads((model.save(tmp_path / "c") / "model.json").read_text())["behaviours"][
         "turn-right"]
     model = AffordanceModel({"turn-left": left, "turn-right": mirror.model(left)})

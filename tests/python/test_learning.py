@@ -13,7 +13,14 @@ import pytest
 from afford._core import FeatureKind, FeatureLayout, FeatureLocation
 from afford.cli import main
 from afford.exploration import EnvironmentConfig, Repository, TrialConfig, run_trials
-from afford.learning import AffordanceModel, BehaviourModel, ReliefF, learn_behaviour, learn_behaviours, relieff_many
+from afford.learning import (
+    AffordanceClassifier,
+    AffordanceModel,
+    ReliefF,
+    learn_behaviour,
+    learn_behaviours,
+    relieff_many,
+)
 
 
 def afford_location(row: int, col: int, kind: str, b: int) -> FeatureLocation:
@@ -44,18 +51,18 @@ def learned() -> tuple[AffordanceModel, np.ndarray, np.ndarray]:
 def test_tau_keeps_the_deciding_features_and_predicts(learned) -> None:  # type: ignore[no-untyped-def]
     model, Xt, yt = learned
     m = model.behaviours["move-forward"]
-    assert set(np.argsort(-m.weights)[:8].tolist()) == set(INFORMATIVE)  # ReliefF ranks them first
+    assert set(np.argsort(-m.feature_importances_)[:8].tolist()) == set(INFORMATIVE)  # ReliefF ranks them first
     # tau keeps few features, mostly the informative ones (ties in accuracy go to the larger tau).
-    assert len(set(INFORMATIVE) & set(m.relevant.tolist())) >= 4 and m.relevant.size <= 50
-    assert len(m.cv_curve) >= 3 and max(c["cv_accuracy"] for c in m.cv_curve) > 0.8
+    assert len(set(INFORMATIVE) & set(m.relevant_.tolist())) >= 4 and m.relevant_.size <= 50
+    assert len(m.cv_curve_) >= 3 and max(c["cv_accuracy"] for c in m.cv_curve_) > 0.8
     assert np.mean(model.predict(Xt)["move-forward"] == yt) > 0.9
     g = model.relevant_grids("move-forward")
     assert FeatureLayout().locate(100).grid_row * 30 + FeatureLayout().locate(100).grid_col in g
 
 
-def same_model(a: BehaviourModel, b: BehaviourModel) -> bool:
-    return (a.tau == b.tau and np.array_equal(a.relevant, b.relevant) and np.array_equal(a.coef, b.coef)
-            and a.intercept == b.intercept and np.array_equal(a.weights, b.weights))
+def same_model(a: AffordanceClassifier, b: AffordanceClassifier) -> bool:
+    return (a.tau == b.tau and np.array_equal(a.relevant_, b.relevant_) and np.array_equal(a.coef_, b.coef_)
+            and a.intercept_ == b.intercept_ and np.array_equal(a.feature_importances_, b.feature_importances_))
 
 
 def test_behaviours_learned_together_share_folds_and_distances() -> None:
@@ -79,15 +86,15 @@ def test_behaviours_learned_together_share_folds_and_distances() -> None:
     for k, (name, labels) in enumerate(outcomes.items()):
         alone = ReliefF(n_jobs=1).fit(X, labels).feature_importances_
         np.testing.assert_array_equal(W[k], alone)
-        np.testing.assert_array_equal(together[name].weights, alone)
+        np.testing.assert_array_equal(together[name].feature_importances_, alone)
     # The rarest behaviour's folds are its own stratified ones, and the lopsided one is learned
     # alone: both equal learn_behaviour's models exactly.
     for name in ("turn-left", "turn-right"):
         assert same_model(together[name], learn_behaviour(X, outcomes[name], name, cv=3)), name
-    assert 7 in together["turn-left"].relevant
+    assert 7 in together["turn-left"].relevant_
     # The other shares the rarest's folds: its curve is measured on them, with the same taus.
     mf = learn_behaviour(X, y, "move-forward", cv=3)
-    assert [c["tau"] for c in together["move-forward"].cv_curve] == [c["tau"] for c in mf.cv_curve]
+    assert [c["tau"] for c in together["move-forward"].cv_curve_] == [c["tau"] for c in mf.cv_curve_]
     with pytest.raises(ValueError, match="turn-left: outcomes must be one per trial"):
         learn_behaviours(X, {"turn-left": rare[:50]})
     with pytest.raises(ValueError, match="turn-right: every training trial failed"):
@@ -100,8 +107,8 @@ def test_model_round_trips_and_refuses_foreign_files(learned, tmp_path: Path) ->
     model, Xt, _ = learned
     model.save(tmp_path / "m")
     back = AffordanceModel.load(tmp_path / "m")
-    np.testing.assert_array_equal(back.behaviours["move-forward"].decision(Xt),
-                                  model.behaviours["move-forward"].decision(Xt))
+    np.testing.assert_array_equal(back.behaviours["move-forward"].decision_function(Xt),
+                                  model.behaviours["move-forward"].decision_function(Xt))
     with pytest.raises(ValueError, match="learned on feature layout"):
         AffordanceModel.load(tmp_path / "m", FeatureLayout(grid_rows=20))
     with pytest.raises(FileNotFoundError, match="no model.json"):
@@ -138,20 +145,22 @@ def test_perceiving_only_the_relevant_part_gives_the_full_answer(learned) -> Non
     assert fast == full
     band = model.scan_band()
     m = model.behaviours["move-forward"]
-    rows = {int(i) // 39 // 30 for i in m.relevant}
+    rows = {int(i) // 39 // 30 for i in m.relevant_}
     assert band == (min(rows) * 24, (max(rows) + 1) * 24)
     e = model.perceptual_economy("move-forward")
     assert e["scan_saved"] == pytest.approx(1 - (band[1] - band[0]) / 720)
     grids = len(model.relevant_grids("move-forward"))
-    assert e["features_saved"] == pytest.approx(1 - m.relevant.size / (grids * 39))
+    assert e["features_saved"] == pytest.approx(1 - m.relevant_.size / (grids * 39))
 
 
 def test_relevant_angles_merge_adjacent_bins() -> None:
     layout = FeatureLayout()
     phi = [layout.index(afford_location(0, 0, "PHI", b)) for b in (8, 9, 10, 17)]
     theta = [layout.index(afford_location(0, 0, "THETA", b)) for b in (8, 9)]
-    m = BehaviourModel("b", 0.1, np.array(sorted(phi + theta + [0]), dtype=np.int64), np.zeros(7), np.ones(7),
-                       np.zeros(7), 0.0, np.zeros(D))
+    m = AffordanceClassifier.fitted_from({"behaviour": "b", "tau": 0.1},
+                                         relevant_=np.array(sorted(phi + theta + [0]), dtype=np.int64),
+                                         mean_=np.zeros(7), scale_=np.ones(7), coef_=np.zeros(7), intercept_=0.0,
+                                         feature_importances_=np.zeros(D))
     angles = AffordanceModel({"b": m}).relevant_angles("b")
     assert angles == {"phi": [[80.0, 110.0], [170.0, 180.0]], "theta": [[-20.0, 20.0]]}
 
@@ -260,7 +269,7 @@ def test_learn_command_on_an_exploration_store(tmp_path: Path, capsys) -> None: 
                                                                   "final_fit", "kernel_final_fit"]
     r = rbf["behaviours"]["move-forward"]
     saved = AffordanceModel.load(tmp_path / "m7" / "model").behaviours["move-forward"]
-    assert saved.kernel == r["kernel"] == "rbf" and saved.n_support == r["n_support"] > 0
+    assert saved.kernel == r["kernel"] == "rbf" and saved.n_support_ == r["n_support"] > 0
     assert r["test_accuracy"] == pytest.approx(np.mean(saved.predict(X)[test] == y[test]), abs=1e-12)
     assert 0 <= r["linear"]["test_accuracy"] <= 1 and "linear SVM" in capsys.readouterr().out
     # Learning from mirror images needs the twin's outcomes: turn-left's are stored, turn-right's not.
@@ -321,7 +330,7 @@ def test_sampled_relieff_with_every_trial_equals_the_full_one_and_float32_agrees
 
 
 def test_tau_never_keeps_more_than_the_thesis_share() -> None:
-    from afford.learning.classifier import MAX_SHARE, default_taus
+    from afford.learning.svm import MAX_SHARE, default_taus
 
     w = np.random.default_rng(0).random(D)
     cap = int(MAX_SHARE * D)
@@ -339,11 +348,12 @@ def test_the_search_scores_the_first_search_trials_and_the_model_learns_from_all
     capped = learn_behaviour(X, y, "move-forward", cv=3, taus=taus, search_trials=90)
     first = learn_behaviour(X[:90], y[:90], "move-forward", cv=3, taus=taus, search_trials=None)
     every = learn_behaviour(X, y, "move-forward", cv=3, taus=taus, search_trials=None)
-    assert [c["cv_accuracy"] for c in capped.cv_curve] == pytest.approx([c["cv_accuracy"] for c in first.cv_curve],
+    assert [c["cv_accuracy"] for c in capped.cv_curve_] == pytest.approx([c["cv_accuracy"] for c in first.cv_curve_],
                                                                          abs=1e-12)
-    np.testing.assert_array_equal(capped.weights, every.weights)
-    same = next(c for c in every.cv_curve if c["tau"] == capped.tau and c["C"] == capped.C)
-    assert same is not None and capped.relevant.tolist() == np.flatnonzero(every.weights >= capped.tau).tolist()
+    np.testing.assert_array_equal(capped.feature_importances_, every.feature_importances_)
+    same = next(c for c in every.cv_curve_ if c["tau"] == capped.tau and c["C"] == capped.C)
+    kept = np.flatnonzero(every.feature_importances_ >= capped.tau)
+    assert same is not None and capped.relevant_.tolist() == kept.tolist()
     with pytest.raises(ValueError, match="at least 6 trials for 3 folds"):
         learn_behaviour(X, y, "move-forward", cv=3, search_trials=4)
 
@@ -377,16 +387,14 @@ def test_a_store_without_blocking_contact_learns_success_alone_and_says_why(tmp_
 
 
 def test_clean_models_round_trip_and_a_damaged_one_is_named(learned, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
-    import dataclasses
-
     model, Xt, _ = learned
     m = model.behaviours["move-forward"]
-    flipped = dataclasses.replace(m, coef=-m.coef, intercept=-m.intercept)
+    flipped = m.with_state(coef_=-m.coef_, intercept_=-m.intercept_)
     both = AffordanceModel(model.behaviours, model.layout, model.info, clean={"move-forward": flipped})
     both.save(tmp_path / "m")
     back = AffordanceModel.load(tmp_path / "m")
-    np.testing.assert_array_equal(back.clean["move-forward"].decision(Xt), flipped.decision(Xt))
-    np.testing.assert_array_equal(back.behaviours["move-forward"].decision(Xt), m.decision(Xt))
+    np.testing.assert_array_equal(back.clean["move-forward"].decision_function(Xt), flipped.decision_function(Xt))
+    np.testing.assert_array_equal(back.behaviours["move-forward"].decision_function(Xt), m.decision_function(Xt))
     assert back.clean_proba(Xt)["move-forward"].shape == (len(Xt),)
     with pytest.raises(ValueError, match="clean models for behaviours the model does not hold: turn-left"):
         AffordanceModel(model.behaviours, clean={"turn-left": flipped})

@@ -78,14 +78,18 @@ def test_threshold_or_count_selects_the_features() -> None:
     assert r.transform(X).shape == (150, 3)
     np.testing.assert_array_equal(np.flatnonzero(r.get_support()), np.sort(r.top_features_[:3]))
     tau = float(np.sort(r.feature_importances_)[-5])
-    r.set_params(threshold=tau)
+    r.set_params(tau=tau)
     assert r.get_support().sum() == 5 and r.get_support()[0]
+    # Its name in afford 0.2, threshold, selects the same for a release, with a warning.
+    r.set_params(tau=None, threshold=tau)
+    with pytest.warns(DeprecationWarning, match=r"ReliefF\(threshold=\.\.\.\) is ReliefF\(tau=\.\.\.\) now"):
+        np.testing.assert_array_equal(r.get_support(), ReliefF(tau=tau).fit(X, y).get_support())
 
 
 def test_pipeline_and_grid_search_over_tau() -> None:
     X, y = data(160, 25, 5)
     pipe = Pipeline([("relieff", ReliefF()), ("scale", StandardScaler()), ("svm", LinearSVC())])
-    search = GridSearchCV(pipe, {"relieff__threshold": [0.0, 0.01, 0.05]}, cv=3).fit(X, y)
+    search = GridSearchCV(pipe, {"relieff__tau": [0.0, 0.01, 0.05]}, cv=3).fit(X, y)
     assert search.best_score_ > 0.8
     assert search.best_estimator_.named_steps["relieff"].get_support()[0]
 

@@ -118,13 +118,14 @@ def test_twins_models_are_mirror_images_and_share_weights() -> None:
     models = learn_behaviours(X, ys, cv=3, mirror=mirror)
     left, right = models["turn-left"], models["turn-right"]
     P = mirror.permutation
-    np.testing.assert_allclose(right.decision(X), left.decision(X[:, P]), rtol=1e-9, atol=1e-9)
-    np.testing.assert_array_equal(right.relevant, np.sort(P[left.relevant]))
-    assert (right.tau, right.C, right.calibration) == (left.tau, left.C, left.calibration)
+    np.testing.assert_allclose(right.decision_function(X), left.decision_function(X[:, P]), rtol=1e-9, atol=1e-9)
+    np.testing.assert_array_equal(right.relevant_, np.sort(P[left.relevant_]))
+    assert (right.tau, right.C, right.calibration_) == (left.tau, left.C, left.calibration_)
     # The weights are the mean of each one's own ReliefF weights and its twin's mirrored.
     w = {n: np.asarray(relieff_weights(X, ys[n].astype(np.uint8), 10, -1, 0, 1)) for n in ys}
-    np.testing.assert_allclose(left.weights, 0.5 * (w["turn-left"] + w["turn-right"][P]), rtol=1e-6, atol=1e-9)
-    np.testing.assert_allclose(right.weights, left.weights[P], rtol=1e-12)
+    np.testing.assert_allclose(left.feature_importances_, 0.5 * (w["turn-left"] + w["turn-right"][P]), rtol=1e-6,
+                               atol=1e-9)
+    np.testing.assert_allclose(right.feature_importances_, left.feature_importances_[P], rtol=1e-12)
     # Both learned the one feature that decides: the left grid's for turn-left, its mirror for turn-right.
     assert np.mean(left.predict(X) == ys["turn-left"]) > 0.95
     assert np.mean(right.predict(X) == ys["turn-right"]) > 0.95
@@ -139,7 +140,7 @@ def test_a_trial_and_its_mirror_image_share_a_fold() -> None:
     X = 0.5 * (X + X[:, mirror.permutation])
     y = rng.random(120) < 0.5
     m = learn_behaviours(X, {"move-forward": y}, cv=5, mirror=mirror, Cs=(0.01, 0.1, 1.0))["move-forward"]
-    assert max(c["cv_accuracy"] for c in m.cv_curve) < 0.7
+    assert max(c["cv_accuracy"] for c in m.cv_curve_) < 0.7
 
 
 def test_mirroring_refuses_what_is_not_symmetric() -> None:

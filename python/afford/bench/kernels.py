@@ -52,7 +52,7 @@ def decide_ms(model: Any, features: np.ndarray, name: str) -> float:
     times = []
     for x in features:
         t = time.perf_counter()
-        m.probability(x)
+        m.predict_proba(x[None])
         times.append(time.perf_counter() - t)
     return float(np.median(times) * 1e3)
 

@@ -56,7 +56,7 @@ def _one(repo: Any, train: np.ndarray, test: np.ndarray, jobs: int, max_share: f
     return ({"n_train": int(len(train)), "n_test": int(len(test)), "seconds": r["seconds"],
              "peak_rss_mb": r["peak_rss_mb"], "mean_test_accuracy": float(np.mean(list(acc.values()))),
              "test_accuracy": acc, "n_relevant": {name: b["n_relevant"] for name, b in r["behaviours"].items()},
-             "stages": r["stages"]}, {name: model.behaviours[name].relevant for name in acc})
+             "stages": r["stages"]}, {name: model.behaviours[name].relevant_ for name in acc})
 
 
 def references(repo: Any, sizes: list[dict[str, Any]], trials: np.ndarray, test: np.ndarray,
@@ -90,7 +90,7 @@ def run(store: str | Path = DEFAULT_STORE, sizes: Sequence[int] = (2000, 4000, 8
     """Every size learned and tested on one split of the store's trials: a seeded permutation,
     the last n_test of it held out, the first n_train of the rest for training; with
     ``with_references``, each size's references (see references)."""
-    from afford.learning.classifier import MAX_SHARE
+    from afford.learning.svm import MAX_SHARE
 
     repo = _store(store, progress)
     trials = np.random.default_rng(seed).permutation(repo.committed())

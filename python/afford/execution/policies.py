@@ -17,7 +17,6 @@
 from __future__ import annotations
 
 import copy
-import dataclasses
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -196,7 +195,7 @@ class AffordancePolicy(ExpectedProgress):
 
     With ``online`` (the default), a behaviour it called afforded that then failed is experience:
     its model gains a correction centred on the features of the scan it acted on
-    (BehaviourModel.update), so that scenes like it are no longer called afforded and others keep
+    (AffordanceClassifier.update), so that scenes like it are no longer called afforded and others keep
     their answers; a behaviour that touched something that stayed put corrects its clean model the
     same way. The policy learns on its own copy of the model; the thesis's execution mode did not
     learn (its future work).
@@ -217,7 +216,7 @@ class AffordancePolicy(ExpectedProgress):
             if not (math.isfinite(min_probability) and 0.0 < min_probability < 1.0):
                 raise ValueError(f"min_probability must be in (0, 1), got {min_probability}")
         if rule == "expected" or min_probability is not None:
-            missing = [n for n, m in model.behaviours.items() if m.calibration is None]
+            missing = [n for n, m in model.behaviours.items() if m.calibration_ is None]
             if missing:
                 raise ValueError(f"calibrated probabilities are needed; {', '.join(missing)} have none "
                                  "(learned before schema version 2): relearn them")
@@ -226,8 +225,8 @@ class AffordancePolicy(ExpectedProgress):
         self.min_probability = min_probability
         # Learning replaces a behaviour model's corrections (never writes into them), so copies of
         # the behaviour models keep the caller's model as it was.
-        self.model = AffordanceModel({n: dataclasses.replace(m) for n, m in model.behaviours.items()}, model.layout,
-                                     model.info, {n: dataclasses.replace(m) for n, m in model.clean.items()}
+        self.model = AffordanceModel({n: copy.copy(m) for n, m in model.behaviours.items()}, model.layout,
+                                     model.info, {n: copy.copy(m) for n, m in model.clean.items()}
                                      ) if online else model
         self.scanner = scanner
         self.online = online
@@ -239,7 +238,8 @@ class AffordancePolicy(ExpectedProgress):
         clean = rule == "expected"
         for name, m in model.behaviours.items():
             begin, end = model.scan_band([name], clean)
-            read = np.union1d(m.relevant, model.clean[name].relevant) if clean and name in model.clean else m.relevant
+            both = clean and name in model.clean
+            read = np.union1d(m.relevant_, model.clean[name].relevant_) if both else m.relevant_
             features = int(read.size)  # a feature both models read is read once
             self._cost[name] = (end - begin, len(model.relevant_grids(name, clean)), features)
 
@@ -250,9 +250,9 @@ class AffordancePolicy(ExpectedProgress):
         """P(success) and P(clean) of the behaviour, from one scan of its band and its grids."""
         _, seen = self.model.perceive_scan(robot, _scanner(self.scanner, seed), [behaviour.name], clean=True)
         self._seen[behaviour.name] = seen
-        p_success = float(self.model.behaviours[behaviour.name].probability(seen)[0])
+        p_success = float(self.model.behaviours[behaviour.name].predict_proba(seen[None])[0, 1])
         clean = self.model.clean.get(behaviour.name)
-        return p_success, 1.0 if clean is None else float(clean.probability(seen)[0])
+        return p_success, 1.0 if clean is None else float(clean.predict_proba(seen[None])[0, 1])
 
     def choose(self, robot: Robot, ranked: Sequence[Behaviour], seed: int, heading: float | None = None) -> Decision:
         ranked = [b for b in ranked if b.name in self.model.behaviours]
@@ -268,7 +268,7 @@ class AffordancePolicy(ExpectedProgress):
             answers, seen = self.model.perceive_scan(robot, _scanner(self.scanner, seed), [b.name])
             afforded = answers[b.name]
             if self.min_probability is not None:
-                p = float(self.model.behaviours[b.name].probability(seen)[0])
+                p = float(self.model.behaviours[b.name].predict_proba(seen[None])[0, 1])
                 d.probabilities[b.name] = p
                 afforded = p >= self.min_probability
             d.answers[b.name] = afforded

@@ -86,7 +86,7 @@ def run(out: str | Path, scales: Sequence[float] = (0.7, 1.0, 1.4), trials: int 
                      "critical_width_true_m": true, "agreement": r.agreement,
                      "ratio_predicted": None if pred is None else pred / width,
                      "ratio_true": None if true is None else true / width,
-                     "n_relevant": int(m.relevant.size), "train_success_rate": float(np.mean(y)),
+                     "n_relevant": int(m.relevant_.size), "train_success_rate": float(np.mean(y)),
                      "trials_from": source,
                      "predicted": r.predicted[0].astype(int).tolist(), "true": r.true[0].astype(int).tolist()})
     result = {"widths_m": WIDTHS, "trials": trials, "robots": rows}

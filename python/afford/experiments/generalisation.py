@@ -76,7 +76,7 @@ def run(repo: Repository, behaviour: str = "move-forward", seed: int = 0, cv: in
                 entry["model"] = f"not learned: {e}"
                 acc = {c: None for c in CATEGORIES}
             else:
-                entry["model"] = f"linear SVM on {m.relevant.size} features (tau {m.tau:.3g})"
+                entry["model"] = f"linear SVM on {m.relevant_.size} features (tau {m.tau:.3g})"
                 acc = {c: float(np.mean(m.predict(X[test[c]]) == y[test[c]])) for c in CATEGORIES}
         entry["accuracy"] = acc
         cases.append(entry)

@@ -1,15 +1,19 @@
-"""The thesis's learner of one behaviour's affordance as a scikit-learn classifier (sections
-5.3.1-5.3.2): ReliefF weights, the features of weight >= tau, standardisation and a linear SVM
-(or one with a Gaussian kernel), with calibrated probabilities (Platt scaling on held-out folds).
+"""One behaviour's learned affordance, the one type of it (sections 5.3.1-5.3.2 and 5.4): a
+scikit-learn classifier of ReliefF selection, standardisation and an SVM (the thesis's linear one,
+or one with a Gaussian kernel), with probabilities calibrated on held-out folds (Platt scaling),
+and the corrections execution adds to it.
 
-:class:`AffordanceClassifier` has tau, the SVM's penalty (L1 or L2) and C as hyper-parameters, so
-that GridSearchCV, cross_val_score and CalibratedClassifierCV work on it as on any estimator.
-learn_behaviours (search.py) makes the same choice as a grid search over them, faster: one
-ReliefF distance pass for every fold and behaviour.
+:class:`AffordanceClassifier` has tau, the SVM's penalty (L1 or L2), C and its kernel as
+hyper-parameters, so that GridSearchCV, cross_val_score and CalibratedClassifierCV work on it as
+on any estimator. :class:`~afford.learning.learner.AffordanceLearner` makes the same choice for
+every behaviour at once, as a grid search over them would, faster; its results are fitted
+AffordanceClassifiers, which :class:`~afford.learning.model.AffordanceModel` saves and loads.
 """
 
 from __future__ import annotations
 
+import warnings
+from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
@@ -18,178 +22,54 @@ from sklearn.base import BaseEstimator, ClassifierMixin
 from sklearn.utils.multiclass import check_classification_targets
 from sklearn.utils.validation import check_is_fitted, validate_data
 
-from afford import thesis
+from afford._moved import moved
 from afford.learning.relieff import check_n_neighbors, relieff_folds
+from afford.learning.svm import (
+    KERNELS,
+    MAX_SHARE,
+    check_svm,
+    fit_rbf_svm,
+    kept,
+    linear_svm,
+    platt_scaling,
+    rbf_kernel,
+    sigmoid_probability,
+    svm_parts,
+)
 
-#: The largest share of the features a behaviour's model keeps: the thesis's (thesis.MAX_SHARE).
-#: The tau grid stops there, which also bounds the cost of the fits that choose tau.
-MAX_SHARE = thesis.MAX_SHARE
+#: How near (RMS difference per standardised feature) a scene must be to a remembered one for its
+#: correction (AffordanceClassifier.update) to count fully: chosen between what a re-scan of the
+#: same place (other noise) and the same place turned 10 degrees differ by, on the move-forward
+#: model in the cluttered room, so that a re-scan keeps most of the correction and a turned scene
+#: little of it.
+CORRECTION_RADIUS = 0.45
 
-#: Stopping tolerance of the SVMs that only score a candidate on a fold (LinearSVC's default,
-#: 1e-4, for the final model): their accuracies pick the hyper-parameters, and a tenth of the
-#: precision halves their time while leaving the accuracies as they were (a checked fold: the same
-#: to 0.25 points at 214, 548 and 900 features).
-SELECTION_TOL = 1e-3
+#: What a fitted classifier holds (fitted_from sets these; fit computes them). The RBF ones only
+#: with kernel "rbf"; cv_curve_ is what a search scored, empty after a plain fit.
+STATE = ("relevant_", "mean_", "scale_", "coef_", "intercept_", "feature_importances_", "calibration_",
+         "cv_curve_", "support_vectors_", "dual_coef_", "gamma_", "mirror_of_", "corrections_",
+         "correction_weights_")
 
-PENALTIES = ("l2", "l1")
+#: The names of the BehaviourModel this type replaced, and their new ones (read with a warning
+#: for one release).
+LEGACY_NAMES = {"relevant": "relevant_", "mean": "mean_", "scale": "scale_", "coef": "coef_",
+                "intercept": "intercept_", "weights": "feature_importances_", "calibration": "calibration_",
+                "cv_curve": "cv_curve_", "support": "support_vectors_", "dual": "dual_coef_", "gamma": "gamma_",
+                "mirror_of": "mirror_of_", "corrections": "corrections_", "correction_weights": "correction_weights_",
+                "n_support": "n_support_", "decision": "decision_function"}
 
-
-#: The SVMs' C, linear or kernel, lies in [MIN_C, MAX_C]: beyond it an SVM barely regularises and
-#: liblinear and libsvm iterate for as long as they take (C = 1e308 ran for over ten minutes); the
-#: searches' grids lie well inside (afford.learning.search.DEFAULT_CS, RBFGrid).
-MIN_C, MAX_C = 1e-6, 1e4
-
-
-def check_svm(C: Any, penalty: Any) -> None:
-    """Raises ValueError naming a penalty other than PENALTIES or a C outside [MIN_C, MAX_C]."""
-    if penalty not in PENALTIES:
-        raise ValueError(f"penalty must be one of {PENALTIES}, got {penalty!r}")
-    check_C(C)
-
-
-def check_svm_grid(Cs: Any, penalties: Any) -> None:
-    """Raises ValueError unless Cs and penalties each name at least one value and every pair passes
-    check_svm (a C of 1e308 would run liblinear without end: checked before any data is read)."""
-    if not Cs or not penalties:
-        raise ValueError("Cs and penalties must name at least one value each")
-    for C in Cs:
-        for penalty in penalties:
-            check_svm(C, penalty)
-
-
-def check_C(C: Any) -> None:
-    """Raises ValueError unless C is a number in [MIN_C, MAX_C]."""
-    if not (isinstance(C, (int, float, np.integer, np.floating)) and not isinstance(C, bool) and np.isfinite(C)
-            and MIN_C <= C <= MAX_C):
-        raise ValueError(f"C must be a number in [{MIN_C:g}, {MAX_C:g}], got {C!r}")
-
-
-def linear_svm(C: float = 1.0, penalty: str = "l2", tol: float = 1e-4, seed: int = 0) -> Any:
-    """Standardisation and a linear SVM (squared hinge loss; L1 or L2 penalty), as one pipeline.
-    L1 is solved in the primal (liblinear's coordinate descent), L2 in whichever of primal and
-    dual is cheaper for the data's shape."""
-    from sklearn.pipeline import make_pipeline
-    from sklearn.preprocessing import StandardScaler
-    from sklearn.svm import LinearSVC
-
-    check_svm(C, penalty)
-    dual: Any = False if penalty == "l1" else "auto"
-    return make_pipeline(StandardScaler(), LinearSVC(C=float(C), penalty=penalty, dual=dual, tol=tol, max_iter=20000,
-                                                     random_state=seed))
-
-
-def svm_parts(model: Any) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.float64], float]:
-    """A fitted linear_svm pipeline as (mean, scale, coef, intercept): its standardisation, and
-    the SVM on the standardised features."""
-    scaler, svm = model.steps[0][1], model.steps[1][1]
-    return (np.asarray(scaler.mean_, dtype=np.float64), np.asarray(scaler.scale_, dtype=np.float64),
-            np.asarray(svm.coef_[0], dtype=np.float64), float(svm.intercept_[0]))
-
-
-def squared_distances(A: npt.NDArray[np.float64], B: npt.NDArray[np.float64],
-                      B_norms: npt.NDArray[np.float64] | None = None) -> npt.NDArray[np.float64]:
-    """|a_i - b_j|^2 of every row of A (n, d) and of B (m, d), as (n, m); never negative.
-    ``B_norms``: the rows' |b_j|^2, when the caller keeps them (a model's support vectors)."""
-    b2 = (B * B).sum(axis=1) if B_norms is None else B_norms
-    d2 = (A * A).sum(axis=1)[:, None] + b2[None, :] - 2.0 * (A @ B.T)
-    return np.asarray(np.maximum(d2, 0.0))
-
-
-def rbf_kernel(A: npt.NDArray[np.float64], B: npt.NDArray[np.float64], gamma: float,
-               B_norms: npt.NDArray[np.float64] | None = None) -> npt.NDArray[np.float64]:
-    """exp(-gamma |a_i - b_j|^2), (n, m): the RBF kernel scikit-learn's SVC(kernel="rbf") uses."""
-    return np.asarray(np.exp(-gamma * squared_distances(A, B, B_norms)))
-
-
-#: Up to this many training rows (trials, and their mirror images), the RBF SVMs are fitted on a
-#: precomputed kernel matrix (rows^2 doubles: 1.15 GB at 12,000), which libsvm fits several times
-#: faster than computing the kernel itself; above, on the features.
-PRECOMPUTED_ROWS = 12_000
-
-
-def standardisation(Z: npt.NDArray[np.float64]) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
-    """StandardScaler's mean and scale of the columns of Z (a constant column scales by 1)."""
-    from sklearn.preprocessing import StandardScaler
-
-    scaler = StandardScaler().fit(Z)
-    return np.asarray(scaler.mean_, dtype=np.float64), np.asarray(scaler.scale_, dtype=np.float64)
-
-
-def fit_rbf_svm(A: npt.NDArray[Any], y: npt.NDArray[np.bool_], C: float, gamma_scale: float
-                      ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], float, npt.NDArray[np.float64],
-                                 npt.NDArray[np.float64], float]:
-    """The RBF SVM on all of A (standardised): (mean, scale, gamma, support vectors, dual
-    coefficients, intercept), its decision being dual @ exp(-gamma |z - support|^2) + intercept."""
-    from sklearn.svm import SVC
-
-    Z = np.asarray(A, dtype=np.float64)
-    mean, scale = standardisation(Z)
-    Z = (Z - mean) / scale
-    gamma = gamma_scale / Z.shape[1]
-    if Z.shape[0] <= PRECOMPUTED_ROWS:
-        model = SVC(C=C, kernel="precomputed").fit(np.exp(-gamma * squared_distances(Z, Z)), y)
-        support = Z[model.support_]
-    else:
-        model = SVC(C=C, kernel="rbf", gamma=gamma, cache_size=1000).fit(Z, y)
-        support = np.asarray(model.support_vectors_, dtype=np.float64)
-    return (mean, scale, gamma, np.ascontiguousarray(support), np.asarray(model.dual_coef_[0], dtype=np.float64),
-            float(model.intercept_[0]))
-
-
-def default_taus(weights: npt.NDArray[np.float64], count: int = 12, max_features: int | None = None
-                 ) -> npt.NDArray[np.float64]:
-    """Thresholds from keeping the top ~5 features to the top 10% of those with positive weight,
-    and to no more than max_features of them; descending (the fewest features first)."""
-    positive = np.sort(weights[weights > 0])[::-1]
-    if positive.size == 0:
-        return np.array([float(np.max(weights))])
-    top = max(1, positive.size // 10 or positive.size)
-    if max_features is not None:
-        top = max(1, min(top, int(max_features)))
-    keep = np.unique(np.geomspace(min(5, top), top, count).round().astype(int))
-    return np.asarray([positive[min(k, positive.size) - 1] for k in keep], dtype=np.float64)
-
-
-def kept(weights: npt.NDArray[np.float64], tau: float) -> npt.NDArray[np.intp]:
-    """The features of weight >= tau; the best one alone when none is."""
-    keep = np.flatnonzero(weights >= tau)
-    return keep if keep.size else np.array([int(np.argmax(weights))])
-
-
-def platt_scaling(decision: npt.ArrayLike, y: npt.ArrayLike) -> tuple[float, float]:
-    """Platt's sigmoid P(y = 1 | f) = 1 / (1 + exp(a f + b)) fitted to decision values f of
-    held-out data (Platt 1999, with its smoothed targets (N+ + 1) / (N+ + 2) and 1 / (N- + 2), so
-    that separable data does not give an infinite slope)."""
-    from scipy.optimize import minimize
-
-    f = np.asarray(decision, dtype=np.float64).ravel()
-    t = np.asarray(y, dtype=bool).ravel()
-    pos, neg = int(t.sum()), int((~t).sum())
-    target = np.where(t, (pos + 1.0) / (pos + 2.0), 1.0 / (neg + 2.0))
-
-    def loss(p: npt.NDArray[np.float64]) -> tuple[float, npt.NDArray[np.float64]]:
-        # The cross-entropy of the targets with q = 1 / (1 + exp(z)): -log q = log(1 + exp(z)),
-        # -log(1 - q) = log(1 + exp(z)) - z, written stably; its derivative in z is target - q.
-        z = p[0] * f + p[1]
-        log1pexp = np.logaddexp(0.0, z)
-        value = float(np.sum(target * log1pexp + (1.0 - target) * (log1pexp - z)))
-        g = target - 1.0 / (1.0 + np.exp(np.clip(z, -500, 500)))
-        return value, np.array([float(np.sum(g * f)), float(np.sum(g))])
-
-    start = np.array([0.0, float(np.log((neg + 1.0) / (pos + 1.0)))])
-    res = minimize(loss, start, jac=True, method="BFGS")
-    return float(res.x[0]), float(res.x[1])
-
-
-def sigmoid_probability(decision: npt.ArrayLike, a: float, b: float) -> npt.NDArray[np.float64]:
-    """P(afforded) of decision values under Platt's sigmoid (a, b)."""
-    z = a * np.asarray(decision, dtype=np.float64) + b
-    return np.asarray(1.0 / (1.0 + np.exp(np.clip(z, -500, 500))))
+# The SVM helpers lived here before afford.learning.svm.
+__getattr__ = moved(__name__, {name: "afford.learning.svm" for name in (
+    "SELECTION_TOL", "PENALTIES", "MIN_C", "MAX_C", "check_svm_grid", "check_C", "squared_distances",
+    "PRECOMPUTED_ROWS", "standardisation", "default_taus")})
 
 
 class AffordanceClassifier(ClassifierMixin, BaseEstimator):  # type: ignore[misc]
     """One behaviour's affordance from range-image features: ReliefF selection, standardisation
-    and a linear SVM, with probabilities calibrated on held-out folds.
+    and an SVM, with probabilities calibrated on held-out folds.
+
+    Its fourteen parameters are its hyper-parameters, as scikit-learn's estimators take them (so
+    that get_params, clone and a grid search see each one).
 
     Parameters
     ----------
@@ -197,7 +77,7 @@ class AffordanceClassifier(ClassifierMixin, BaseEstimator):  # type: ignore[misc
         Keep the features of ReliefF weight >= tau (the best one when none is). None: the
         ``max_share`` best.
     penalty : {"l2", "l1"}, default "l2"
-        The SVM's penalty; L1 sets the coefficients of some kept features to zero.
+        The linear SVM's penalty; L1 sets the coefficients of some kept features to zero.
     C : float, default 1.0
         The SVM's inverse regularisation strength.
     n_neighbors : int, default 10
@@ -221,6 +101,10 @@ class AffordanceClassifier(ClassifierMixin, BaseEstimator):  # type: ignore[misc
         ``exp(-gamma * |z - z'|**2)`` on the standardised kept features (hinge loss, L2).
     gamma_scale : float, default 1.0
         With the RBF kernel, gamma in units of 1 / (kept features): 1 is scikit-learn's "scale".
+    behaviour : str or None, default None
+        The behaviour whose affordance this is (Table 5.1's name), for messages and model files.
+    correction_radius : float, default CORRECTION_RADIUS
+        How far a correction learned in execution reaches (see update).
 
     Attributes
     ----------
@@ -233,17 +117,58 @@ class AffordanceClassifier(ClassifierMixin, BaseEstimator):  # type: ignore[misc
     mean_, scale_ : ndarray of shape (n_relevant,)
         Standardisation of the kept features.
     coef_ : ndarray of shape (n_relevant,)
-        The linear SVM's weights on the standardised kept features; ``intercept_`` its bias.
+        The linear SVM's weights on the standardised kept features (empty with the RBF kernel);
+        ``intercept_`` the SVM's bias.
     support_vectors_, dual_coef_, gamma_ : ndarray of shape (m, n_relevant), (m,) and float
         With the RBF kernel: the standardised support vectors, their dual coefficients and gamma.
-    calibration_ : tuple (a, b)
-        Platt's sigmoid: P(positive) = 1 / (1 + exp(a * decision + b)).
+    calibration_ : tuple (a, b) or None
+        Platt's sigmoid: P(positive) = 1 / (1 + exp(a * decision + b)); None for a model of schema
+        version 1, which predicts but has no probabilities.
+    cv_curve_ : list of dict
+        Every candidate a search scored (tau, C, penalty or gamma_scale, n_relevant, cv_accuracy);
+        empty after a plain fit.
+    corrections_, correction_weights_ : ndarray of shape (k, n_relevant) and (k,), or None
+        Scenes where the behaviour did otherwise than the SVM said (update), standardised, and each
+        one's weight in the decision.
+    mirror_of_ : str or None
+        The behaviour whose model this is the mirror image of (Mirror.model), if it is one.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from afford.learning import AffordanceClassifier
+    >>> rng = np.random.default_rng(0)
+    >>> X = rng.random((120, 40))
+    >>> y = X[:, 3] + 0.1 * rng.standard_normal(120) > 0.5    # feature 3 decides, with noise
+    >>> clf = AffordanceClassifier(max_share=0.05, C=0.1).fit(X, y)
+    >>> clf.relevant_.size, 3 in clf.relevant_                 # the two best by ReliefF: 3 among them
+    (2, True)
+    >>> clf.predict_proba(X[:2]).shape                         # scikit-learn's (n, 2)
+    (2, 2)
     """
+
+    # The fitted state (STATE), set by fit or fitted_from: annotations only, no class attributes.
+    classes_: npt.NDArray[Any]
+    relevant_: npt.NDArray[np.intp]
+    mean_: npt.NDArray[np.float64]
+    scale_: npt.NDArray[np.float64]
+    coef_: npt.NDArray[np.float64]
+    intercept_: float
+    feature_importances_: npt.NDArray[np.float64]
+    calibration_: tuple[float, float] | None
+    cv_curve_: list[dict[str, Any]]
+    support_vectors_: npt.NDArray[np.float64]
+    dual_coef_: npt.NDArray[np.float64]
+    gamma_: float
+    mirror_of_: str | None
+    corrections_: npt.NDArray[np.float64] | None
+    correction_weights_: npt.NDArray[np.float64] | None
 
     def __init__(self, tau: float | None = None, penalty: str = "l2", C: float = 1.0, n_neighbors: int = 10,
                  n_samples: int | None = None, max_share: float = MAX_SHARE, calibration_cv: int = 3,
                  tol: float = 1e-4, n_jobs: int = 1, random_state: int = 0, kernel: str = "linear",
-                 gamma_scale: float = 1.0) -> None:
+                 gamma_scale: float = 1.0, behaviour: str | None = None,
+                 correction_radius: float = CORRECTION_RADIUS) -> None:
         self.tau = tau
         self.penalty = penalty
         self.C = C
@@ -256,12 +181,64 @@ class AffordanceClassifier(ClassifierMixin, BaseEstimator):  # type: ignore[misc
         self.tol = tol
         self.n_jobs = n_jobs
         self.random_state = random_state
+        self.behaviour = behaviour
+        self.correction_radius = correction_radius
+
+    # ------------------------------------------------------------------ made from its parts
+
+    @classmethod
+    def fitted_from(cls, params: Mapping[str, Any], **state: Any) -> AffordanceClassifier:
+        """A fitted classifier of these hyper-parameters and this fitted state (names of STATE),
+        as a search or a model file has it: classes False and True, its features those of
+        ``feature_importances_``. What ``state`` leaves out is empty (no corrections, no cv curve,
+        no mirror).
+
+        Raises
+        ------
+        TypeError
+            For a state name not in STATE.
+        """
+        unknown = sorted(set(state) - set(STATE))
+        if unknown:
+            raise TypeError(f"fitted_from: unknown state {', '.join(unknown)}; expected names of {', '.join(STATE)}")
+        clf = cls(**params)
+        clf.classes_ = np.array([False, True])
+        clf.cv_curve_, clf.mirror_of_, clf.corrections_, clf.correction_weights_ = [], None, None, None
+        clf.calibration_ = None
+        for name, value in state.items():
+            setattr(clf, name, value)
+        clf.n_features_in_ = int(np.asarray(clf.feature_importances_).size)
+        clf._keep_norms()
+        return clf
+
+    def with_state(self, **state: Any) -> AffordanceClassifier:
+        """A copy of this fitted classifier with some of its state replaced (names of STATE); the
+        arrays it does not replace are shared, as copy.copy shares them."""
+        return type(self).fitted_from(self.get_params(), **{**self._state(), **state})
+
+    def _state(self) -> dict[str, Any]:
+        return {name: getattr(self, name) for name in STATE if name in vars(self)}
+
+    # ------------------------------------------------------------------ fitting
 
     def _keep(self, weights: npt.NDArray[np.float64]) -> npt.NDArray[np.intp]:
         if self.tau is not None:
             return kept(weights, float(self.tau))
         count = max(1, int(self.max_share * weights.size))
         return np.sort(np.argsort(-weights, kind="stable")[:count])
+
+    def _check_params(self) -> None:
+        check_n_neighbors(self.n_neighbors)
+        if not isinstance(self.calibration_cv, (int, np.integer)) or self.calibration_cv < 2:
+            raise ValueError(f"calibration_cv must be an int >= 2, got {self.calibration_cv!r}")
+        if self.tau is None and not (0 < self.max_share <= 1):
+            raise ValueError(f"max_share must be in (0, 1], got {self.max_share!r}")
+        check_svm(self.C, self.penalty)
+        if self.kernel not in KERNELS:
+            raise ValueError(f"kernel must be 'linear' or 'rbf', got {self.kernel!r}")
+        if self.kernel == "rbf" and not (isinstance(self.gamma_scale, (int, float)) and np.isfinite(self.gamma_scale)
+                                         and self.gamma_scale > 0):
+            raise ValueError(f"gamma_scale must be a positive finite number, got {self.gamma_scale!r}")
 
     def fit(self, X: Any, y: Any) -> AffordanceClassifier:
         """ReliefF on (X, y), the kept features, the SVM and the calibration.
@@ -274,7 +251,6 @@ class AffordanceClassifier(ClassifierMixin, BaseEstimator):  # type: ignore[misc
         from sklearn.model_selection import StratifiedKFold
         from sklearn.utils.multiclass import type_of_target
 
-
         X, y = validate_data(self, X, y, dtype=[np.float64, np.float32], ensure_min_samples=2)
         check_classification_targets(y)
         self.classes_, codes = np.unique(y, return_inverse=True)
@@ -283,17 +259,7 @@ class AffordanceClassifier(ClassifierMixin, BaseEstimator):  # type: ignore[misc
             raise ValueError(f"Only binary classification is supported (afforded or not). The type of the target is "
                              f"{kind}: y holds {len(self.classes_)} class{'es' if len(self.classes_) != 1 else ''}, "
                              "expected 2")
-        check_n_neighbors(self.n_neighbors)
-        if not isinstance(self.calibration_cv, (int, np.integer)) or self.calibration_cv < 2:
-            raise ValueError(f"calibration_cv must be an int >= 2, got {self.calibration_cv!r}")
-        if self.tau is None and not (0 < self.max_share <= 1):
-            raise ValueError(f"max_share must be in (0, 1], got {self.max_share!r}")
-        check_svm(self.C, self.penalty)
-        if self.kernel not in ("linear", "rbf"):
-            raise ValueError(f"kernel must be 'linear' or 'rbf', got {self.kernel!r}")
-        if self.kernel == "rbf" and not (isinstance(self.gamma_scale, (int, float)) and np.isfinite(self.gamma_scale)
-                                         and self.gamma_scale > 0):
-            raise ValueError(f"gamma_scale must be a positive finite number, got {self.gamma_scale!r}")
+        self._check_params()
         labels = codes.astype(bool)
         folds = None
         if np.bincount(codes).min() >= self.calibration_cv:
@@ -304,6 +270,7 @@ class AffordanceClassifier(ClassifierMixin, BaseEstimator):  # type: ignore[misc
                                               self.n_neighbors, m, self.random_state, self.n_jobs)
         self.feature_importances_ = weights[0]
         self.relevant_ = self._keep(self.feature_importances_)
+        self.cv_curve_, self.mirror_of_, self.corrections_, self.correction_weights_ = [], None, None, None
         self._fit_svm(X[:, self.relevant_], labels)
         if folds:  # held-out decisions of models that never saw them
             decision = np.empty(X.shape[0])
@@ -312,7 +279,7 @@ class AffordanceClassifier(ClassifierMixin, BaseEstimator):  # type: ignore[misc
                 inner = AffordanceClassifier(**self.get_params())
                 inner.relevant_ = np.arange(keep.size)
                 inner._fit_svm(X[np.ix_(train, keep)], labels[train])
-                decision[test] = inner._decide(np.asarray(X[np.ix_(test, keep)], dtype=np.float64))
+                decision[test] = inner._svm(inner._standardise(np.asarray(X[np.ix_(test, keep)], dtype=np.float64)))
         else:
             decision = self.decision_function(X)
         self.calibration_ = platt_scaling(decision, labels)
@@ -327,30 +294,124 @@ class AffordanceClassifier(ClassifierMixin, BaseEstimator):  # type: ignore[misc
         else:
             (self.mean_, self.scale_, self.gamma_, self.support_vectors_, self.dual_coef_,
              self.intercept_) = fit_rbf_svm(A, labels, float(self.C), float(self.gamma_scale))
+            self.coef_ = np.zeros(0)
+            self._keep_norms()
 
-    def _decide(self, A: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
-        Z = (A - self.mean_) / self.scale_
+    # ------------------------------------------------------------------ deciding
+
+    def _standardise(self, A: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
+        return np.asarray((A - self.mean_) / self.scale_)
+
+    def _svm(self, Z: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
+        """The SVM's decision on standardised relevant features (n, n_relevant)."""
         if self.kernel == "linear":
             return np.asarray(Z @ self.coef_ + self.intercept_)
-        return np.asarray(rbf_kernel(Z, self.support_vectors_, self.gamma_) @ self.dual_coef_ + self.intercept_)
+        support = self.support_vectors_
+        norms = vars(self).get("_support_norms")  # kept when the support vectors were set
+        b2 = norms[1] if norms is not None and norms[0] is support else None
+        return np.asarray(rbf_kernel(Z, support, self.gamma_, b2) @ self.dual_coef_ + self.intercept_)
+
+    def _keep_norms(self) -> None:
+        """|support_i|^2, once per support array: a scan's decision then costs one product."""
+        if self.kernel != "linear":
+            support = self.support_vectors_
+            self._support_norms = (support, (support * support).sum(axis=1))
+
+    def _decide(self, Z: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
+        """The SVM's decision, plus the corrections learned in execution near the scenes they came
+        from, on standardised relevant features."""
+        f = self._svm(Z)
+        corrections, weights = self.corrections_, self.correction_weights_
+        if corrections is not None and weights is not None and len(corrections):
+            d2 = ((Z[:, None, :] - corrections[None, :, :]) ** 2).sum(axis=2)
+            f = f + np.exp(-d2 / (2 * self.correction_radius ** 2 * Z.shape[1])) @ weights
+        return np.asarray(f)
 
     def decision_function(self, X: Any) -> npt.NDArray[np.float64]:
-        """The SVM's signed decision (> 0: the positive class, afforded): the distance to the
-        hyperplane, or with the RBF kernel its kernel expansion."""
+        """The signed decision (> 0: the positive class, afforded) for feature vectors (n, d): the
+        SVM's distance to its hyperplane, or with the RBF kernel its kernel expansion, plus the
+        corrections learned in execution."""
         check_is_fitted(self, "intercept_")
         X = validate_data(self, X, dtype=[np.float64, np.float32], reset=False)
-        return self._decide(np.asarray(X[:, self.relevant_], dtype=np.float64))
+        return self._decide(self._standardise(np.asarray(X[:, self.relevant_], dtype=np.float64)))
 
     def predict(self, X: Any) -> npt.NDArray[Any]:
+        """The label of each feature vector (n, d): ``classes_[1]`` where afforded."""
         positive = self.decision_function(X) > 0
         return np.asarray(self.classes_[positive.astype(int)])
 
     def predict_proba(self, X: Any) -> npt.NDArray[np.float64]:
-        """Calibrated probabilities of the two classes (columns in ``classes_`` order)."""
-        p = sigmoid_probability(self.decision_function(X), *self.calibration_)
+        """Calibrated probabilities of the two classes (columns in ``classes_`` order: the second is
+        P(afforded)).
+
+        Raises
+        ------
+        ValueError
+            For a model without calibration (learned by an afford before schema version 2).
+        """
+        f = self.decision_function(X)
+        if self.calibration_ is None:
+            raise ValueError(f"{self.behaviour or 'the model'}: the model holds no calibration (schema version 1): "
+                             "relearn it for probabilities")
+        p = sigmoid_probability(f, *self.calibration_)
         return np.column_stack([1.0 - p, p])
+
+    @property
+    def n_support_(self) -> int:
+        """The RBF SVM's support vectors (0 for a linear one)."""
+        check_is_fitted(self, "intercept_")
+        return 0 if self.kernel == "linear" else int(self.support_vectors_.shape[0])
+
+    # ------------------------------------------------------------------ experience
+
+    def update(self, features: npt.ArrayLike, afforded: bool) -> float:
+        """Learns from one experience in execution: the features (d,) or (1, d) of the scan the
+        behaviour was chosen on, and whether it then succeeded. Where the decision there was not
+        already a margin of 1 on the right side, a correction centred on this scene is added whose
+        weight brings it to exactly that margin; it fades with the distance from the scene (a
+        Gaussian of width correction_radius per standardised feature), so that the same mistake in
+        the same place is not made again while the answers elsewhere stay what they were. The SVM
+        itself is left as it was, and the arrays of corrections are replaced, never written into
+        (so a copy.copy of the classifier learns apart from it). Returns the new decision here.
+        """
+        x = np.atleast_2d(np.asarray(features, dtype=np.float64))
+        z = self._standardise(x[:, self.relevant_])
+        y = 1.0 if afforded else -1.0
+        f = float(self.decision_function(x)[0])
+        if y * f < 1.0 - 1e-9:  # a margin short of 1 (not by rounding alone)
+            self.corrections_ = z if self.corrections_ is None else np.vstack([self.corrections_, z])
+            prior = self.correction_weights_ if self.correction_weights_ is not None else np.zeros(0)
+            self.correction_weights_ = np.append(prior, y - f)
+        return float(self.decision_function(x)[0])
+
+    def curve(self) -> list[dict[str, Any]]:
+        """The cross-validated accuracy of the linear SVM against tau (Figures 6.3, 6.4): at the
+        chosen penalty and C; for an RBF model, at the penalty and C of the best linear candidate
+        (the search scores the linear form over the whole tau grid first)."""
+        linear = [c for c in self.cv_curve_ if c.get("kernel", "linear") == "linear"]
+        C, penalty = self.C, self.penalty
+        if self.kernel != "linear" and linear:
+            best = max(linear, key=lambda c: c["cv_accuracy"])
+            C, penalty = best["C"], best.get("penalty", "l2")
+        return sorted((c for c in linear if c.get("C", C) == C and c.get("penalty", penalty) == penalty),
+                      key=lambda c: c["tau"])
+
+    def __getattr__(self, name: str) -> Any:
+        # BehaviourModel's names, for one release (only reached when normal lookup fails).
+        new = LEGACY_NAMES.get(name)
+        if new is None and name != "probability":
+            raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
+        warnings.warn(f"BehaviourModel.{name} is AffordanceClassifier."
+                      f"{new or 'predict_proba(X)[:, 1]'} now; the old name goes in the next release",
+                      DeprecationWarning, stacklevel=2)
+        if name == "probability":
+            return lambda X: self.predict_proba(np.atleast_2d(X))[:, 1]
+        if name == "decision":
+            return lambda X: self.decision_function(np.atleast_2d(X))
+        return getattr(self, str(new))
 
     def __sklearn_tags__(self) -> Any:
         tags = super().__sklearn_tags__()
         tags.classifier_tags.multi_class = False
         return tags
+

@@ -1,24 +1,32 @@
-"""What the search of afford.learning.search tries and how it scores one candidate: the default C
-values, penalties and kernel, the RBF kernel's grid, the candidates of tau, C and penalty, and the
-scores of one fold's SVM fits (linear and RBF) on the columns a candidate keeps."""
+"""What the search of afford.learning.search tries and how it scores one candidate: its settings
+(SearchConfig), the default C values, penalties and kernel, the RBF kernel's grid, the candidates
+of tau, C and penalty, and the scores of one fold's SVM fits (linear and RBF) on the columns a
+candidate keeps."""
 
 from __future__ import annotations
 
 import itertools
 from collections.abc import Sequence
-from dataclasses import dataclass
-from typing import Any
+from dataclasses import dataclass, fields
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import numpy.typing as npt
 
-from afford.learning.classifier import (
+from afford.learning.relieff import check_n_neighbors
+from afford.learning.svm import (
+    KERNELS,
+    MAX_SHARE,
     SELECTION_TOL,
     check_C,
+    check_svm_grid,
     linear_svm,
     squared_distances,
     standardisation,
 )
+
+if TYPE_CHECKING:
+    from afford.learning.symmetry import Mirror
 
 #: The SVM's C values the search tries by default, strongest regularisation first (ties go to it):
 #: C = 1 on standardised features over-fits the sharp turns (100% training accuracy).
@@ -77,6 +85,75 @@ class RBFGrid:
 
 #: The RBF search's default candidates.
 DEFAULT_RBF = RBFGrid()
+
+
+@dataclass(frozen=True, eq=False)
+class SearchConfig:
+    """How the search chooses each behaviour's classifier (learn_behaviours, AffordanceLearner):
+    the settings of one learning, checked when made.
+
+    Attributes
+    ----------
+    n_neighbors
+        ReliefF's k.
+    taus
+        The thresholds tried (None: default_taus of each behaviour's weights on all the trials, up
+        to max_share of the features).
+    cv
+        The folds of the cross-validation.
+    Cs, penalties
+        The linear SVM's C values and penalties tried.
+    n_samples
+        Algorithm 2's m, the trials ReliefF samples (None: all of them, each once); each fold
+        samples those it holds.
+    max_share
+        The largest share of the features tau may keep (default the thesis's 1.1%; None: the
+        top 10% of the positively weighted ones).
+    search_trials
+        The cross-validation runs on the first search_trials trials (None: all of them); ReliefF's
+        weights on all trials and the final SVM use every one.
+    kernel
+        "linear" (the thesis's SVM) or "rbf": after the linear search, the RBF-kernel SVM's
+        candidates ``rbf`` (C, gamma and the taus around the linear best) are scored on the same
+        folds, and the best of them is the behaviour's model.
+    rbf
+        The RBF kernel's candidates.
+    mirror
+        Learn from each trial's mirror image too (afford.learning.symmetry), or None.
+    n_jobs
+        ReliefF's threads and the SVM fits' processes (-1: every core).
+    seed
+        Seeds the folds, ReliefF's sampling and the SVMs.
+    """
+
+    n_neighbors: int = 10
+    taus: npt.ArrayLike | None = None
+    cv: int = 5
+    Cs: Sequence[float] = DEFAULT_CS
+    penalties: Sequence[str] = DEFAULT_PENALTIES
+    n_samples: int | None = None
+    max_share: float | None = MAX_SHARE
+    search_trials: int | None = SEARCH_TRIALS
+    kernel: str = "linear"
+    rbf: RBFGrid = DEFAULT_RBF
+    mirror: Mirror | None = None
+    n_jobs: int = 1
+    seed: int = 0
+
+    def __post_init__(self) -> None:
+        check_n_neighbors(self.n_neighbors)
+        if not isinstance(self.cv, int) or isinstance(self.cv, bool) or self.cv < 2:
+            raise ValueError(f"cv must be an int >= 2, got {self.cv!r}")
+        check_svm_grid(self.Cs, self.penalties)
+        if self.kernel not in KERNELS:
+            raise ValueError(f"kernel must be one of {', '.join(KERNELS)}, got {self.kernel!r}")
+        if not isinstance(self.rbf, RBFGrid):
+            raise ValueError(f"rbf must be an RBFGrid, got {type(self.rbf).__name__}")
+
+    @classmethod
+    def names(cls) -> tuple[str, ...]:
+        """The settings' names."""
+        return tuple(f.name for f in fields(cls))
 
 
 def candidates(taus: npt.ArrayLike, Cs: Sequence[float], penalties: Sequence[str]) -> list[dict[str, Any]]:

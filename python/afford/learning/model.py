@@ -17,13 +17,15 @@ import numpy as np
 import numpy.typing as npt
 
 from afford._core import FeatureLayout
-
-# One behaviour's model, and the file format's readers (re-exported: this module is the model's home).
-from afford.learning.behaviour_model import KERNELS as KERNELS
-from afford.learning.behaviour_model import BehaviourModel as BehaviourModel
+from afford._moved import moved
+from afford.learning.classifier import AffordanceClassifier
 from afford.learning.model_format import check_entry, meta_digest, mirrored, read_model, sha256, stored_as_mirror
 from afford.learning.perception import Perception
 from afford.perception.feature_layout import layout_json
+
+# One behaviour's model was a BehaviourModel, and KERNELS were named here (one release).
+__getattr__ = moved(__name__, {"BehaviourModel": "afford.learning.behaviour_model",
+                                "KERNELS": "afford.learning.svm"})
 
 SCHEMA = "afford.affordance-model"
 SCHEMA_VERSION = 4
@@ -32,18 +34,72 @@ SCHEMA_VERSION = 4
 READS = (1, 2, 3, 4)
 
 
-class AffordanceModel(Perception):
-    """Every behaviour's learned perception, and the feature layout it reads."""
+class ByBehaviour(list):  # type: ignore[type-arg]
+    """AffordanceModel.predict_proba's list of (n, 2) arrays, one per behaviour. Indexed by a
+    behaviour's name, that behaviour's P(afforded), and keys, values and items as of a dict of
+    them, with a DeprecationWarning: the dict predict_proba returned in afford 0.2."""
 
-    def __init__(self, behaviours: dict[str, BehaviourModel], layout: FeatureLayout | None = None,
-                 info: dict[str, Any] | None = None, clean: dict[str, BehaviourModel] | None = None) -> None:
+    def __init__(self, probabilities: list[npt.NDArray[np.float64]], names: list[str]) -> None:
+        super().__init__(probabilities)
+        self.names = names
+
+    def __getitem__(self, key: Any) -> Any:
+        if isinstance(key, str):
+            _old_form()
+            if key not in self.names:
+                raise KeyError(f"no behaviour {key!r}; the model holds {', '.join(self.names)}")
+            return super().__getitem__(self.names.index(key))[:, 1]
+        return super().__getitem__(key)
+
+    # The dict afford 0.2 returned: its keys, P(afforded) values and items, with the warning.
+    def keys(self) -> list[str]:
+        _old_form()
+        return list(self.names)
+
+    def values(self) -> list[npt.NDArray[np.float64]]:
+        _old_form()
+        return [p[:, 1] for p in self]
+
+    def items(self) -> list[tuple[str, npt.NDArray[np.float64]]]:
+        _old_form()
+        return [(n, p[:, 1]) for n, p in zip(self.names, self, strict=True)]
+
+
+def _old_form() -> None:
+    import warnings
+
+    warnings.warn("AffordanceModel.predict_proba(X) indexed by name is afforded_proba(X) now: predict_proba returns "
+                  "scikit-learn's list of (n, 2) arrays; the old indexing goes in the next release",
+                  DeprecationWarning, stacklevel=3)
+
+
+class AffordanceModel(Perception):
+    """Every behaviour's learned perception (a fitted AffordanceClassifier per behaviour, and per
+    behaviour that has one its clean model), and the feature layout it reads.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from afford.learning import AffordanceModel
+    >>> model = AffordanceModel.load("complex")               # the shipped model
+    >>> list(model.behaviours)[:3]
+    ['turn-sharp-left', 'turn-left', 'turn-smooth-left']
+    >>> scans = np.zeros((2, model.layout.size), dtype=np.float32)
+    >>> [p.shape for p in model.predict_proba(scans)][:2]     # scikit-learn's (n, 2) per behaviour
+    [(2, 2), (2, 2)]
+    >>> sorted(model.afforded_proba(scans))[0]                # or P(afforded) by name
+    'move-forward'
+    """
+
+    def __init__(self, behaviours: dict[str, AffordanceClassifier], layout: FeatureLayout | None = None,
+                 info: dict[str, Any] | None = None, clean: dict[str, AffordanceClassifier] | None = None) -> None:
         self.behaviours = behaviours
         self.layout = layout if layout is not None else FeatureLayout()
         self.info = info or {}
         # Per behaviour (some or all of them), the learned chance that it touches nothing that
         # stays put: afforded *and* clean is what execution prefers. Empty for a model learned from
         # a store without blocking_contact.
-        self.clean: dict[str, BehaviourModel] = dict(clean or {})
+        self.clean: dict[str, AffordanceClassifier] = dict(clean or {})
         unknown = sorted(set(self.clean) - set(self.behaviours))
         if unknown:
             raise ValueError(f"clean models for behaviours the model does not hold: {', '.join(unknown)}")
@@ -110,17 +166,28 @@ class AffordanceModel(Perception):
         F = self._vectors(features)
         return {name: m.predict(F) for name, m in self.behaviours.items()}
 
-    def predict_proba(self, features: npt.NDArray[Any]) -> dict[str, npt.NDArray[np.float64]]:
-        """The calibrated probability that each behaviour is afforded, for feature vectors (n, d)
-        or (d,). Raises as predict, and for a model without calibration."""
+    def predict_proba(self, features: npt.NDArray[Any]) -> ByBehaviour:
+        """scikit-learn's probabilities of every behaviour, as a multi-output classifier gives them
+        (MultiOutputClassifier): a list of one (n, 2) array per behaviour, in the order of
+        ``behaviours``, whose columns are P(not afforded) and P(afforded), for feature vectors
+        (n, d) or (d,). Raises as predict, and for a model without calibration.
+
+        Indexing the list by a behaviour's name gives that behaviour's P(afforded), as this method
+        did in afford 0.2, with a DeprecationWarning: use afforded_proba for that."""
         F = self._vectors(features)
-        return {name: m.probability(F) for name, m in self.behaviours.items()}
+        return ByBehaviour([m.predict_proba(F) for m in self.behaviours.values()], list(self.behaviours))
+
+    def afforded_proba(self, features: npt.NDArray[Any]) -> dict[str, npt.NDArray[np.float64]]:
+        """The calibrated probability that each behaviour is afforded, by name, for feature vectors
+        (n, d) or (d,): each an (n,) array. Raises as predict_proba."""
+        F = self._vectors(features)
+        return {name: m.predict_proba(F)[:, 1] for name, m in self.behaviours.items()}
 
     def clean_proba(self, features: npt.NDArray[Any]) -> dict[str, npt.NDArray[np.float64]]:
         """The calibrated probability that each behaviour with a clean model touches nothing that
         stays put, for feature vectors (n, d) or (d,). Raises as predict_proba."""
         F = self._vectors(features)
-        return {name: m.probability(F) for name, m in self.clean.items()}
+        return {name: m.predict_proba(F)[:, 1] for name, m in self.clean.items()}
 
     # ------------------------------------------------------------------ files
 
@@ -140,28 +207,31 @@ class AffordanceModel(Perception):
         for section, prefix, models in sections:
             meta[section] = {}
             for k, (name, m) in enumerate(models.items()):
-                meta[section][name] = {"index": k, "tau": m.tau, "intercept": m.intercept,
-                                       "n_relevant": int(m.relevant.size), "kernel": m.kernel, "penalty": m.penalty,
-                                       "C": m.C, "calibration": list(m.calibration) if m.calibration else None,
-                                       "cv_curve": m.cv_curve}
+                meta[section][name] = {"index": k, "tau": m.tau, "intercept": m.intercept_,
+                                       "n_relevant": int(m.relevant_.size), "kernel": m.kernel, "penalty": m.penalty,
+                                       "C": m.C, "calibration": list(m.calibration_) if m.calibration_ else None,
+                                       "cv_curve": m.cv_curve_}
                 if stored_as_mirror(m, models):
-                    meta[section][name]["mirror_of"] = m.mirror_of  # loading reads it through the mirror
+                    meta[section][name]["mirror_of"] = m.mirror_of_  # loading reads it through the mirror
                     continue
-                svm = ("coef",) if m.kernel == "linear" else ("support", "dual")
                 if m.kernel != "linear":
-                    meta[section][name]["gamma"] = m.gamma
-                for key in ("relevant", "mean", "scale", "weights") + svm:
-                    arrays[f"{prefix}{k}_{key}"] = getattr(m, key)
-                if m.kernel != "linear":
+                    meta[section][name]["gamma"] = m.gamma_
+                # The file's arrays, in the order they have always been written (the npz is then
+                # byte for byte what an earlier afford wrote).
+                arrays.update({f"{prefix}{k}_relevant": m.relevant_, f"{prefix}{k}_mean": m.mean_,
+                               f"{prefix}{k}_scale": m.scale_, f"{prefix}{k}_weights": m.feature_importances_})
+                if m.kernel == "linear":
+                    arrays[f"{prefix}{k}_coef"] = m.coef_
+                else:
                     # The support vectors as the features they are (float32, as a store holds them,
                     # which compress well), not standardised: loading standardises them again, bit
                     # for bit what the fit used when it was fitted on float32 features.
-                    assert m.support is not None
-                    arrays[f"{prefix}{k}_support"] = (m.support * m.scale + m.mean).astype(np.float32)
-                if m.corrections is not None and m.correction_weights is not None and len(m.corrections):
+                    arrays[f"{prefix}{k}_support"] = (m.support_vectors_ * m.scale_ + m.mean_).astype(np.float32)
+                    arrays[f"{prefix}{k}_dual"] = m.dual_coef_
+                if m.corrections_ is not None and m.correction_weights_ is not None and len(m.corrections_):
                     meta[section][name]["correction_radius"] = m.correction_radius
-                    arrays[f"{prefix}{k}_corrections"] = m.corrections
-                    arrays[f"{prefix}{k}_correction_weights"] = m.correction_weights
+                    arrays[f"{prefix}{k}_corrections"] = m.corrections_
+                    arrays[f"{prefix}{k}_correction_weights"] = m.correction_weights_
         plain: dict[str, Any] = arrays  # numbers only: load() reads with allow_pickle=False
         np.savez_compressed(out / "model.npz", **plain)
         # The arrays' bytes are covered by model.json, so that no edit of one file passes unseen.

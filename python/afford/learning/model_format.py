@@ -12,7 +12,8 @@ from typing import Any
 import numpy as np
 
 from afford._core import FeatureLayout
-from afford.learning.behaviour_model import KERNELS, BehaviourModel
+from afford.learning.classifier import AffordanceClassifier
+from afford.learning.svm import KERNELS
 
 
 def meta_digest(meta: dict[str, Any]) -> str:
@@ -22,21 +23,21 @@ def meta_digest(meta: dict[str, Any]) -> str:
     return hashlib.sha256(json.dumps(body, sort_keys=True, separators=(",", ":")).encode("utf-8")).hexdigest()
 
 
-def stored_as_mirror(m: BehaviourModel, models: dict[str, BehaviourModel]) -> bool:
+def stored_as_mirror(m: AffordanceClassifier, models: dict[str, AffordanceClassifier]) -> bool:
     """Whether ``m`` is saved as a reference to the model it mirrors: that model is saved beside it,
     is no mirror image itself, and neither has corrections of its own (Mirror.model carries none)."""
-    leader = models.get(m.mirror_of) if m.mirror_of is not None else None
-    return (leader is not None and leader.mirror_of is None and m.corrections is None
-            and leader.corrections is None)
+    leader = models.get(m.mirror_of_) if m.mirror_of_ is not None else None
+    return (leader is not None and leader.mirror_of_ is None and m.corrections_ is None
+            and leader.corrections_ is None)
 
 
-def mirrored(folder: Path, section: str, entries: dict[str, Any], read: dict[str, BehaviourModel],
-              layout: FeatureLayout) -> dict[str, BehaviourModel]:
+def mirrored(folder: Path, section: str, entries: dict[str, Any], read: dict[str, AffordanceClassifier],
+              layout: FeatureLayout) -> dict[str, AffordanceClassifier]:
     """A section's models in the file's order, each entry with ``mirror_of`` made the mirror image
     of the model it names (checked against the entry's tau, relevant count and intercept)."""
     from afford.learning.symmetry import Mirror
 
-    out: dict[str, BehaviourModel] = {}
+    out: dict[str, AffordanceClassifier] = {}
     permutation = np.asarray(layout.mirror_permutation(), dtype=np.int64)
     for name, b in entries.items():
         leader = b.get("mirror_of")
@@ -47,10 +48,10 @@ def mirrored(folder: Path, section: str, entries: dict[str, Any], read: dict[str
             raise ValueError(f"{folder / 'model.json'}: {section} {name!r} is the mirror image of {leader!r}, which "
                              f"the file does not hold with arrays of its own")
         m = Mirror(permutation, {leader: name}).model(read[leader])
-        if (m.tau, m.relevant.size, m.intercept) != (b["tau"], b["n_relevant"], b["intercept"]):
+        if (m.tau, m.relevant_.size, m.intercept_) != (b["tau"], b["n_relevant"], b["intercept"]):
             raise ValueError(f"{folder / 'model.json'}: {section} {name!r} does not match the mirror image of "
                              f"{leader!r} (tau, n_relevant and intercept differ)")
-        m.cv_curve = list(b.get("cv_curve", m.cv_curve))
+        m.cv_curve_ = list(b.get("cv_curve", m.cv_curve_))
         out[name] = m
     return out
 
@@ -73,7 +74,7 @@ def check_entry(folder: Path, section: str, name: str, b: Any) -> None:
 
 
 def read_model(folder: Path, section: str, name: str, b: dict[str, Any], npz: Any, prefix: str, d: int,
-                version: int) -> BehaviourModel:
+                version: int) -> AffordanceClassifier:
     """One behaviour's model of a section ("behaviours": success, arrays b<k>_..; "clean", arrays
     c<k>_..) from model.json's entry and model.npz, checked completely."""
     what = f"behaviour {name!r}" if section == "behaviours" else f"the clean model of {name!r}"
@@ -119,18 +120,19 @@ def read_model(folder: Path, section: str, name: str, b: dict[str, Any], npz: An
         raise ValueError(f"{what} in {folder / 'model.json'}: expected penalty 'l1' or 'l2', "
                          f"a positive C and calibration [a, b] of two finite numbers, got penalty "
                          f"{penalty!r}, C {C!r}, calibration {calibration!r}")
-    m = BehaviourModel(
-        behaviour=name, tau=float(b["tau"]), relevant=rel.astype(np.int64),
-        mean=arr["mean"].astype(np.float64), scale=arr["scale"].astype(np.float64),
-        coef=arr["coef"].astype(np.float64) if kernel == "linear" else np.zeros(0), intercept=float(b["intercept"]),
-        weights=arr["weights"].astype(np.float64), cv_curve=list(b.get("cv_curve", [])),
-        penalty=str(penalty), C=float(C),
-        calibration=(float(calibration[0]), float(calibration[1])) if calibration else None, kernel=str(kernel))
+    params: dict[str, Any] = {"behaviour": name, "tau": float(b["tau"]), "penalty": str(penalty), "C": float(C),
+                              "kernel": str(kernel)}
+    mean, scale = arr["mean"].astype(np.float64), arr["scale"].astype(np.float64)
+    state: dict[str, Any] = dict(
+        relevant_=rel.astype(np.int64), mean_=mean, scale_=scale,
+        coef_=arr["coef"].astype(np.float64) if kernel == "linear" else np.zeros(0), intercept_=float(b["intercept"]),
+        feature_importances_=arr["weights"].astype(np.float64), cv_curve_=list(b.get("cv_curve", [])),
+        calibration_=(float(calibration[0]), float(calibration[1])) if calibration else None)
     if kernel != "linear":
-        m.gamma = float(b["gamma"])  # checked above: a positive finite number
-        m.support = (arr["support"].astype(np.float64) - m.mean) / m.scale  # saved as features: standardised
-        m.dual = arr["dual"].astype(np.float64)
-    if f"{prefix}{k}_corrections" in npz:  # experience from execution (BehaviourModel.update)
+        params["gamma_scale"] = float(b["gamma"]) * n  # checked above: a positive finite number
+        state.update(gamma_=float(b["gamma"]), dual_coef_=arr["dual"].astype(np.float64),
+                     support_vectors_=(arr["support"].astype(np.float64) - mean) / scale)  # saved as features
+    if f"{prefix}{k}_corrections" in npz:  # experience from execution (AffordanceClassifier.update)
         corr, cw = npz[f"{prefix}{k}_corrections"], npz.get(f"{prefix}{k}_correction_weights")
         radius = b.get("correction_radius")
         if (cw is None or corr.ndim != 2 or corr.shape != (cw.size, n) or not np.isfinite(corr).all()
@@ -138,6 +140,6 @@ def read_model(folder: Path, section: str, name: str, b: dict[str, Any], npz: An
             raise ValueError(f"{what} in {folder}: expected corrections ({n} standardised "
                              "features each), one finite weight per correction and a positive "
                              "correction_radius")
-        m.corrections, m.correction_weights = corr.astype(np.float64), cw.astype(np.float64)
-        m.correction_radius = float(radius)
-    return m
+        state.update(corrections_=corr.astype(np.float64), correction_weights_=cw.astype(np.float64))
+        params["correction_radius"] = float(radius)
+    return AffordanceClassifier.fitted_from(params, **state)

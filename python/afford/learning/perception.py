@@ -20,15 +20,15 @@ from afford._core import (
 )
 
 if TYPE_CHECKING:
-    from afford.learning.behaviour_model import BehaviourModel
+    from afford.learning.classifier import AffordanceClassifier
 
 
 class Perception:
     """What a model of several behaviours perceives; AffordanceModel's perceiving half. Needs
-    ``behaviours`` (name -> BehaviourModel), ``layout`` and ``predict`` of the model."""
+    ``behaviours`` (name -> AffordanceClassifier), ``layout`` and ``predict`` of the model."""
 
-    behaviours: dict[str, BehaviourModel]
-    clean: dict[str, BehaviourModel]
+    behaviours: dict[str, AffordanceClassifier]
+    clean: dict[str, AffordanceClassifier]
     layout: FeatureLayout
 
     def predict(self, features: Any) -> dict[str, Any]:  # pragma: no cover - AffordanceModel's
@@ -45,12 +45,12 @@ class Perception:
         cols = self.layout.grid_cols
         models = [self.behaviours[behaviour]] + ([self.clean[behaviour]] if clean and behaviour in self.clean else [])
         return sorted({(loc.grid_row * cols + loc.grid_col) for m in models
-                       for loc in (self.layout.locate(int(i)) for i in m.relevant)})
+                       for loc in (self.layout.locate(int(i)) for i in m.relevant_)})
 
     def relevant_kinds(self, behaviour: str) -> dict[str, int]:
         """How many relevant features are distances, phi bins and theta bins."""
         kinds = {"distance": 0, "phi": 0, "theta": 0}
-        for i in self.behaviours[behaviour].relevant:
+        for i in self.behaviours[behaviour].relevant_:
             k = self.layout.locate(int(i)).kind
             kinds["phi" if k == FeatureKind.PHI else "theta" if k == FeatureKind.THETA else "distance"] += 1
         return kinds
@@ -61,7 +61,7 @@ class Perception:
         out: dict[str, list[list[float]]] = {}
         for channel, kind, span in (("phi", FeatureKind.PHI, 180.0), ("theta", FeatureKind.THETA, 360.0)):
             width = span / self.layout.bins
-            bins = sorted({loc.bin for loc in (self.layout.locate(int(i)) for i in self.behaviours[behaviour].relevant)
+            bins = sorted({loc.bin for loc in (self.layout.locate(int(i)) for i in self.behaviours[behaviour].relevant_)
                            if loc.kind == kind})
             runs: list[list[float]] = []
             for b in bins:
@@ -96,7 +96,7 @@ class Perception:
         band_grids = (end - begin) // per * self.layout.grid_cols
         grids = len(self.relevant_grids(behaviour))
         on_grids = grids * self.layout.per_grid
-        n = int(self.behaviours[behaviour].relevant.size)
+        n = int(self.behaviours[behaviour].relevant_.size)
         return {"scan_rows": end - begin, "scan_saved": 1 - (end - begin) / total_rows,
                 "grids": grids, "band_grids": band_grids, "grids_saved": 1 - grids / band_grids,
                 "features": n, "features_on_grids": on_grids, "features_saved": 1 - n / on_grids}
@@ -125,4 +125,4 @@ class Perception:
         full = np.zeros(self.layout.size, dtype=np.float32)  # only the computed grids are filled
         for k, g in enumerate(grids):
             full[self.layout.grid_slice(g)] = values[k * per:(k + 1) * per]
-        return {name: bool(self.behaviours[name].predict(full)[0]) for name in names}, full
+        return {name: bool(self.behaviours[name].predict(full[None])[0]) for name in names}, full

@@ -6,8 +6,8 @@ range-normalised features, and each feature's weight rises with its difference t
 falls with its difference to the hits. With more classes, the misses of each other class C count
 with weight P(C) / (1 - P(class)), as in Kononenko (1994); skrebate weighs them by their share of
 the neighbour set instead, so the two agree exactly on two classes only. Parameter names follow skrebate's ``ReliefF``
-(``n_neighbors``, ``n_features_to_select``, ``n_jobs``); ``threshold`` is the thesis's tau and
-``n_samples`` its m.
+(``n_neighbors``, ``n_features_to_select``, ``n_jobs``); ``tau`` is the thesis's threshold (as
+in AffordanceClassifier; skrebate has none) and ``n_samples`` its m.
 """
 
 from __future__ import annotations
@@ -112,15 +112,18 @@ class ReliefF(SelectorMixin, BaseEstimator):  # type: ignore[misc]
     n_neighbors : int, default 10
         k, the nearest hits and nearest misses of each sampled instance.
     n_features_to_select : int, default 10
-        How many of the highest-weighted features to keep, when ``threshold`` is None.
-    threshold : float or None, default None
-        The thesis's tau: keep every feature whose weight is at least tau (instead of a count).
+        How many of the highest-weighted features to keep, when ``tau`` is None.
+    tau : float or None, default None
+        The thesis's threshold: keep every feature whose weight is at least tau (instead of a
+        count), as AffordanceClassifier's ``tau`` does.
     n_samples : int or None, default None
         m, the instances sampled (None: every instance once).
     n_jobs : int, default 1
         Threads of the kernel (-1: every core); the weights do not depend on it.
     random_state : int, default 0
         Which m instances are sampled when m < n.
+    threshold : deprecated
+        ``tau``'s name in afford 0.2; it goes in the next release.
 
     Attributes
     ----------
@@ -130,12 +133,25 @@ class ReliefF(SelectorMixin, BaseEstimator):  # type: ignore[misc]
         Feature indices by decreasing weight.
     classes_ : ndarray of shape (n_classes,)
         The labels, sorted.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from afford.learning import ReliefF
+    >>> rng = np.random.default_rng(0)
+    >>> X = rng.random((100, 8))
+    >>> y = X[:, 2] > 0.5                              # only feature 2 tells the classes apart
+    >>> relief = ReliefF(n_neighbors=5, n_features_to_select=1).fit(X, y)
+    >>> int(relief.top_features_[0]), relief.transform(X).shape
+    (2, (100, 1))
     """
 
-    def __init__(self, n_neighbors: int = 10, n_features_to_select: int = 10, threshold: float | None = None,
-                 n_samples: int | None = None, n_jobs: int = 1, random_state: int = 0) -> None:
+    def __init__(self, n_neighbors: int = 10, n_features_to_select: int = 10, tau: float | None = None,
+                 n_samples: int | None = None, n_jobs: int = 1, random_state: int = 0,
+                 threshold: float | None | str = "deprecated") -> None:
         self.n_neighbors = n_neighbors
         self.n_features_to_select = n_features_to_select
+        self.tau = tau
         self.threshold = threshold
         self.n_samples = n_samples
         self.n_jobs = n_jobs
@@ -168,8 +184,15 @@ class ReliefF(SelectorMixin, BaseEstimator):  # type: ignore[misc]
     def _get_support_mask(self) -> npt.NDArray[np.bool_]:
         check_is_fitted(self, "feature_importances_")
         w = self.feature_importances_
-        if self.threshold is not None:
-            return np.asarray(w >= self.threshold)
+        tau: Any = self.tau
+        if not (isinstance(self.threshold, str) and self.threshold == "deprecated"):
+            import warnings
+
+            warnings.warn("ReliefF(threshold=...) is ReliefF(tau=...) now, as AffordanceClassifier names it; the old "
+                          "name goes in the next release", DeprecationWarning, stacklevel=2)
+            tau = self.threshold if tau is None else tau
+        if tau is not None:
+            return np.asarray(w >= tau)
         n = int(self.n_features_to_select)
         if n < 1:
             raise ValueError(f"n_features_to_select must be >= 1, got {n}")

@@ -15,7 +15,6 @@ from afford import thesis
 from afford._moved import moved
 from afford.exploration import Repository
 from afford.exploration.provenance import robot_from_plain
-from afford.learning.classifier import MAX_SHARE
 from afford.learning.model import AffordanceModel
 from afford.learning.search import (
     DEFAULT_CS,
@@ -26,6 +25,7 @@ from afford.learning.search import (
     learn_behaviours,
     parallel_fits,
 )
+from afford.learning.svm import MAX_SHARE
 from afford.learning.symmetry import Mirror, mirror_behaviour
 from afford.perception.feature_layout import layout_json
 from afford.resources import Stages
@@ -119,9 +119,9 @@ def learn_repository(repo: Repository, behaviours: Sequence[str] | None = None, 
         results["behaviours"][name] = {
             "test_accuracy": float(np.mean(pred == yt)) if len(test) else None,
             "majority_baseline": float(np.mean(yt == majority)) if len(test) else None,
-            "tau": m.tau, "C": m.C, "penalty": m.penalty, "n_relevant": int(m.relevant.size),
-            "kernel": m.kernel, "gamma": m.gamma, "n_support": m.n_support,
-            "share_of_features": float(m.relevant.size / X.shape[1]),
+            "tau": m.tau, "C": m.C, "penalty": m.penalty, "n_relevant": int(m.relevant_.size),
+            "kernel": m.kernel, "gamma": getattr(m, "gamma_", None), "n_support": m.n_support_,
+            "share_of_features": float(m.relevant_.size / X.shape[1]),
             "train_success_rate": float(y.mean()), "seconds": seconds,
             "thesis_tau": thesis.TABLE_6_2.get(name, (None, None))[0],
             "thesis_n_relevant": thesis.TABLE_6_2.get(name, (None, None))[1],
@@ -131,14 +131,14 @@ def learn_repository(repo: Repository, behaviours: Sequence[str] | None = None, 
             lm = linear[name]
             results["behaviours"][name]["linear"] = {
                 "test_accuracy": float(np.mean(lm.predict(Xt) == yts[name])), "tau": lm.tau, "C": lm.C,
-                "n_relevant": int(lm.relevant.size)}
+                "n_relevant": int(lm.relevant_.size)}
     compared = [n for n in names if n in compare] if not isinstance(compare, bool) else names if compare else []
     if compared and len(test):
         few = slice(0, min(len(train), COMPARE_MAX_TRAIN))
         with stages("comparison"):
             t = time.perf_counter()
             results["svm_comparison"] = dict(zip(compared, parallel_fits(n_jobs, len(compared))(
-                delayed(compare_classifiers)(X[few], ys[name][few], Xt, yts[name], models[name].relevant, seed)
+                delayed(compare_classifiers)(X[few], ys[name][few], Xt, yts[name], models[name].relevant_, seed)
                 for name in compared), strict=True))
             results["comparison_s"] = time.perf_counter() - t
             results["comparison_train"] = few.stop
@@ -234,7 +234,7 @@ def learn_clean(repo: Repository, names: Sequence[str], read: Sequence[str], tra
             "test_accuracy": float(np.mean(m.predict(Xt) == yt)) if len(test) else None,
             "majority_baseline": float(np.mean(yt == bool(y.mean() >= 0.5))) if len(test) else None,
             "train_clean_rate": float(y.mean()), "tau": m.tau, "C": m.C, "penalty": m.penalty,
-            "n_relevant": int(m.relevant.size)}
+            "n_relevant": int(m.relevant_.size)}
     results["clean"] = out
     return {n: learned[n] for n in names}
 
@@ -265,8 +265,8 @@ def diagnose(repo: Repository, names: Sequence[str], models: dict[str, Any], Xt:
             errors = sum(v["errors"] for v in anatomy.values())  # the kinds partition the trials
             out["borderline_error_share"] = (sum(v["errors_near_threshold"] for v in anatomy.values()) / errors
                                              if errors else 0.0)
-        if models[name].calibration is not None:
-            points = dg.reliability(models[name].probability(Xt), y)
+        if models[name].calibration_ is not None:
+            points = dg.reliability(models[name].predict_proba(Xt)[:, 1], y)
             out["reliability"] = points
             out["calibration_error"] = dg.expected_calibration_error(points)
         results["behaviours"][name]["diagnostics"] = out

@@ -28,7 +28,7 @@ import numpy as np
 import numpy.typing as npt
 
 from afford._core import FeatureLayout, Pose, RobotStart, WorldSpec, table_5_1
-from afford.learning.behaviour_model import BehaviourModel
+from afford.learning.classifier import AffordanceClassifier
 
 #: How far (rad) alpha_min + alpha_max may be from pi for a scan to count as symmetric about
 #: straight ahead (a stored scanner is exact; this only absorbs printing).
@@ -145,14 +145,16 @@ class Mirror:
         permutation of the features, so the latter are its weights on the mirrored trials)."""
         return np.asarray(0.5 * (w[name] + w[self.twins[name]][self.permutation]))
 
-    def model(self, m: BehaviourModel) -> BehaviourModel:
+    def model(self, m: AffordanceClassifier) -> AffordanceClassifier:
         """The twin's model: ``m`` read through the mirror, so that its decision on a scene is
         ``m``'s on the mirrored scene (what fitting the twin on the same mirrored trials gives)."""
-        moved = self.permutation[m.relevant]
+        moved = self.permutation[m.relevant_]
         order = np.argsort(moved)
-        return BehaviourModel(
-            behaviour=self.twins[m.behaviour], tau=m.tau, relevant=moved[order].astype(np.int64), mean=m.mean[order],
-            scale=m.scale[order], coef=m.coef[order] if m.kernel == "linear" else m.coef, intercept=m.intercept,
-            weights=m.weights[self.permutation], cv_curve=[dict(c) for c in m.cv_curve], penalty=m.penalty, C=m.C,
-            calibration=m.calibration, kernel=m.kernel, gamma=m.gamma,
-            support=None if m.support is None else m.support[:, order], dual=m.dual, mirror_of=m.behaviour)
+        state: dict[str, Any] = dict(
+            relevant_=moved[order].astype(np.int64), mean_=m.mean_[order], scale_=m.scale_[order],
+            coef_=m.coef_[order] if m.kernel == "linear" else m.coef_, intercept_=m.intercept_,
+            feature_importances_=m.feature_importances_[self.permutation], cv_curve_=[dict(c) for c in m.cv_curve_],
+            calibration_=m.calibration_, mirror_of_=m.behaviour)
+        if m.kernel != "linear":
+            state.update(gamma_=m.gamma_, support_vectors_=m.support_vectors_[:, order], dual_coef_=m.dual_coef_)
+        return AffordanceClassifier.fitted_from({**m.get_params(), "behaviour": self.twins[str(m.behaviour)]}, **state)

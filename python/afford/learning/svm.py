@@ -1,0 +1,182 @@
+"""The SVMs behind every learned behaviour and what surrounds them (section 5.3.2): the linear SVM
+(standardisation and liblinear) and the one with a Gaussian kernel (libsvm), their checked
+settings, the thresholds tau of ReliefF's weights, and Platt's sigmoid that calibrates their
+decisions into probabilities."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+from afford import thesis
+
+#: The largest share of the features a behaviour's model keeps: the thesis's (thesis.MAX_SHARE).
+#: The tau grid stops there, which also bounds the cost of the fits that choose tau.
+MAX_SHARE = thesis.MAX_SHARE
+
+#: Stopping tolerance of the SVMs that only score a candidate on a fold (LinearSVC's default,
+#: 1e-4, for the final model): their accuracies pick the hyper-parameters, and a tenth of the
+#: precision halves their time while leaving the accuracies as they were (a checked fold: the same
+#: to 0.25 points at 214, 548 and 900 features).
+SELECTION_TOL = 1e-3
+
+#: The linear SVM's penalties.
+PENALTIES = ("l2", "l1")
+
+#: The SVM's kernels: the thesis's linear SVM, or a Gaussian (RBF) kernel.
+KERNELS = ("linear", "rbf")
+
+
+#: The SVMs' C, linear or kernel, lies in [MIN_C, MAX_C]: beyond it an SVM barely regularises and
+#: liblinear and libsvm iterate for as long as they take (C = 1e308 ran for over ten minutes); the
+#: searches' grids lie well inside (afford.learning.search.DEFAULT_CS, RBFGrid).
+MIN_C, MAX_C = 1e-6, 1e4
+
+
+def check_svm(C: Any, penalty: Any) -> None:
+    """Raises ValueError naming a penalty other than PENALTIES or a C outside [MIN_C, MAX_C]."""
+    if penalty not in PENALTIES:
+        raise ValueError(f"penalty must be one of {PENALTIES}, got {penalty!r}")
+    check_C(C)
+
+
+def check_svm_grid(Cs: Any, penalties: Any) -> None:
+    """Raises ValueError unless Cs and penalties each name at least one value and every pair passes
+    check_svm (a C of 1e308 would run liblinear without end: checked before any data is read)."""
+    if not Cs or not penalties:
+        raise ValueError("Cs and penalties must name at least one value each")
+    for C in Cs:
+        for penalty in penalties:
+            check_svm(C, penalty)
+
+
+def check_C(C: Any) -> None:
+    """Raises ValueError unless C is a number in [MIN_C, MAX_C]."""
+    if not (isinstance(C, (int, float, np.integer, np.floating)) and not isinstance(C, bool) and np.isfinite(C)
+            and MIN_C <= C <= MAX_C):
+        raise ValueError(f"C must be a number in [{MIN_C:g}, {MAX_C:g}], got {C!r}")
+
+
+def linear_svm(C: float = 1.0, penalty: str = "l2", tol: float = 1e-4, seed: int = 0) -> Any:
+    """Standardisation and a linear SVM (squared hinge loss; L1 or L2 penalty), as one pipeline.
+    L1 is solved in the primal (liblinear's coordinate descent), L2 in whichever of primal and
+    dual is cheaper for the data's shape."""
+    from sklearn.pipeline import make_pipeline
+    from sklearn.preprocessing import StandardScaler
+    from sklearn.svm import LinearSVC
+
+    check_svm(C, penalty)
+    dual: Any = False if penalty == "l1" else "auto"
+    return make_pipeline(StandardScaler(), LinearSVC(C=float(C), penalty=penalty, dual=dual, tol=tol, max_iter=20000,
+                                                     random_state=seed))
+
+
+def svm_parts(model: Any) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.float64], float]:
+    """A fitted linear_svm pipeline as (mean, scale, coef, intercept): its standardisation, and
+    the SVM on the standardised features."""
+    scaler, svm = model.steps[0][1], model.steps[1][1]
+    return (np.asarray(scaler.mean_, dtype=np.float64), np.asarray(scaler.scale_, dtype=np.float64),
+            np.asarray(svm.coef_[0], dtype=np.float64), float(svm.intercept_[0]))
+
+
+def squared_distances(A: npt.NDArray[np.float64], B: npt.NDArray[np.float64],
+                      B_norms: npt.NDArray[np.float64] | None = None) -> npt.NDArray[np.float64]:
+    """|a_i - b_j|^2 of every row of A (n, d) and of B (m, d), as (n, m); never negative.
+    ``B_norms``: the rows' |b_j|^2, when the caller keeps them (a model's support vectors)."""
+    b2 = (B * B).sum(axis=1) if B_norms is None else B_norms
+    d2 = (A * A).sum(axis=1)[:, None] + b2[None, :] - 2.0 * (A @ B.T)
+    return np.asarray(np.maximum(d2, 0.0))
+
+
+def rbf_kernel(A: npt.NDArray[np.float64], B: npt.NDArray[np.float64], gamma: float,
+               B_norms: npt.NDArray[np.float64] | None = None) -> npt.NDArray[np.float64]:
+    """exp(-gamma |a_i - b_j|^2), (n, m): the RBF kernel scikit-learn's SVC(kernel="rbf") uses."""
+    return np.asarray(np.exp(-gamma * squared_distances(A, B, B_norms)))
+
+
+#: Up to this many training rows (trials, and their mirror images), the RBF SVMs are fitted on a
+#: precomputed kernel matrix (rows^2 doubles: 1.15 GB at 12,000), which libsvm fits several times
+#: faster than computing the kernel itself; above, on the features.
+PRECOMPUTED_ROWS = 12_000
+
+
+def standardisation(Z: npt.NDArray[np.float64]) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
+    """StandardScaler's mean and scale of the columns of Z (a constant column scales by 1)."""
+    from sklearn.preprocessing import StandardScaler
+
+    scaler = StandardScaler().fit(Z)
+    return np.asarray(scaler.mean_, dtype=np.float64), np.asarray(scaler.scale_, dtype=np.float64)
+
+
+def fit_rbf_svm(A: npt.NDArray[Any], y: npt.NDArray[np.bool_], C: float, gamma_scale: float
+                      ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], float, npt.NDArray[np.float64],
+                                 npt.NDArray[np.float64], float]:
+    """The RBF SVM on all of A (standardised): (mean, scale, gamma, support vectors, dual
+    coefficients, intercept), its decision being dual @ exp(-gamma |z - support|^2) + intercept."""
+    from sklearn.svm import SVC
+
+    Z = np.asarray(A, dtype=np.float64)
+    mean, scale = standardisation(Z)
+    Z = (Z - mean) / scale
+    gamma = gamma_scale / Z.shape[1]
+    if Z.shape[0] <= PRECOMPUTED_ROWS:
+        model = SVC(C=C, kernel="precomputed").fit(np.exp(-gamma * squared_distances(Z, Z)), y)
+        support = Z[model.support_]
+    else:
+        model = SVC(C=C, kernel="rbf", gamma=gamma, cache_size=1000).fit(Z, y)
+        support = np.asarray(model.support_vectors_, dtype=np.float64)
+    return (mean, scale, gamma, np.ascontiguousarray(support), np.asarray(model.dual_coef_[0], dtype=np.float64),
+            float(model.intercept_[0]))
+
+
+def default_taus(weights: npt.NDArray[np.float64], count: int = 12, max_features: int | None = None
+                 ) -> npt.NDArray[np.float64]:
+    """Thresholds from keeping the top ~5 features to the top 10% of those with positive weight,
+    and to no more than max_features of them; descending (the fewest features first)."""
+    positive = np.sort(weights[weights > 0])[::-1]
+    if positive.size == 0:
+        return np.array([float(np.max(weights))])
+    top = max(1, positive.size // 10 or positive.size)
+    if max_features is not None:
+        top = max(1, min(top, int(max_features)))
+    keep = np.unique(np.geomspace(min(5, top), top, count).round().astype(int))
+    return np.asarray([positive[min(k, positive.size) - 1] for k in keep], dtype=np.float64)
+
+
+def kept(weights: npt.NDArray[np.float64], tau: float) -> npt.NDArray[np.intp]:
+    """The features of weight >= tau; the best one alone when none is."""
+    keep = np.flatnonzero(weights >= tau)
+    return keep if keep.size else np.array([int(np.argmax(weights))])
+
+
+def platt_scaling(decision: npt.ArrayLike, y: npt.ArrayLike) -> tuple[float, float]:
+    """Platt's sigmoid P(y = 1 | f) = 1 / (1 + exp(a f + b)) fitted to decision values f of
+    held-out data (Platt 1999, with its smoothed targets (N+ + 1) / (N+ + 2) and 1 / (N- + 2), so
+    that separable data does not give an infinite slope)."""
+    from scipy.optimize import minimize
+
+    f = np.asarray(decision, dtype=np.float64).ravel()
+    t = np.asarray(y, dtype=bool).ravel()
+    pos, neg = int(t.sum()), int((~t).sum())
+    target = np.where(t, (pos + 1.0) / (pos + 2.0), 1.0 / (neg + 2.0))
+
+    def loss(p: npt.NDArray[np.float64]) -> tuple[float, npt.NDArray[np.float64]]:
+        # The cross-entropy of the targets with q = 1 / (1 + exp(z)): -log q = log(1 + exp(z)),
+        # -log(1 - q) = log(1 + exp(z)) - z, written stably; its derivative in z is target - q.
+        z = p[0] * f + p[1]
+        log1pexp = np.logaddexp(0.0, z)
+        value = float(np.sum(target * log1pexp + (1.0 - target) * (log1pexp - z)))
+        g = target - 1.0 / (1.0 + np.exp(np.clip(z, -500, 500)))
+        return value, np.array([float(np.sum(g * f)), float(np.sum(g))])
+
+    start = np.array([0.0, float(np.log((neg + 1.0) / (pos + 1.0)))])
+    res = minimize(loss, start, jac=True, method="BFGS")
+    return float(res.x[0]), float(res.x[1])
+
+
+def sigmoid_probability(decision: npt.ArrayLike, a: float, b: float) -> npt.NDArray[np.float64]:
+    """P(afforded) of decision values under Platt's sigmoid (a, b)."""
+    z = a * np.asarray(decision, dtype=np.float64) + b
+    return np.asarray(1.0 / (1.0 + np.exp(np.clip(z, -500, 500))))
