@@ -102,27 +102,39 @@ def cmd_learn(args: argparse.Namespace) -> int:
         raise ValueError(f"{args.out} holds a model already ({held[0]}): pass --overwrite to replace it, or choose "
                          "another --out")
     behaviours = [b.strip() for b in args.behaviours.split(",")] if args.behaviours else None
+    try:
+        model, results = learn_repository(repo, behaviours, n_train=args.train, n_test=args.test,
+                                          mirror=not args.no_mirror, clean=not args.no_clean,
+                                          progress=not args.quiet and (args.progress or sys.stderr.isatty()),
+                                          **_learn_options(args))
+    except KeyError as e:
+        raise ValueError(str(e).strip("'\"")) from e
+    model.info["command"] = results["command"] = " ".join(["afford", *args.argv])
+    _print_learned(results, write_report(model, results, args.out))
+    if args.json:
+        write_json(args.json, results)
+    return 0
+
+
+def _learn_options(args: argparse.Namespace) -> dict[str, Any]:
+    """afford learn's search settings and checks (learn_repository's options), each checked before
+    the store is read."""
+    from afford.learning.search import DEFAULT_CS, DEFAULT_KERNEL, DEFAULT_PENALTIES, RBFGrid
+    from afford.learning.svm import KERNELS, check_svm_grid
+
     compare: bool | list[str] = False if args.no_compare or args.compare == "none" else (
         True if args.compare == "all" else [b.strip() for b in args.compare.split(",")])
     if args.samples is not None and args.samples < 1:
         raise ValueError(f"--samples must be at least 1, got {args.samples}")
-    progress = not args.quiet and (args.progress or sys.stderr.isatty())
-    from afford.learning.search import DEFAULT_CS, DEFAULT_PENALTIES
-
     try:
         Cs = tuple(float(v) for v in args.C.split(",")) if args.C else DEFAULT_CS
     except ValueError as e:
         raise ValueError(f"--C must be comma-separated numbers, got {args.C!r}") from e
     penalties = tuple(p.strip() for p in args.penalties.split(",")) if args.penalties else DEFAULT_PENALTIES
-    from afford.learning.classifier import check_svm_grid
-
-    check_svm_grid(Cs, penalties)  # before the store is read
-    from afford.learning.model import KERNELS
-    from afford.learning.search import DEFAULT_KERNEL, RBFGrid
-
-    args.kernel = args.kernel if args.kernel is not None else DEFAULT_KERNEL
-    if args.kernel not in KERNELS:
-        raise ValueError(f"--kernel must be one of {', '.join(KERNELS)}, got {args.kernel!r}")
+    check_svm_grid(Cs, penalties)
+    kernel = args.kernel if args.kernel is not None else DEFAULT_KERNEL
+    if kernel not in KERNELS:
+        raise ValueError(f"--kernel must be one of {', '.join(KERNELS)}, got {kernel!r}")
     grid = RBFGrid()
     try:
         grid = RBFGrid(Cs=tuple(float(v) for v in args.kernel_C.split(",")) if args.kernel_C else grid.Cs,
@@ -131,7 +143,7 @@ def cmd_learn(args: argparse.Namespace) -> int:
         what = "are not comma-separated numbers" if "could not convert" in str(e) else f"are refused: {e}"
         raise ValueError(f"--kernel-C {args.kernel_C or '(default)'} / --gammas {args.gammas or '(default)'} {what}"
                          ) from None
-    if (args.kernel_C or args.gammas) and args.kernel != "rbf":
+    if (args.kernel_C or args.gammas) and kernel != "rbf":
         raise ValueError("--kernel-C and --gammas set the RBF kernel's search: pass --kernel rbf with them")
     try:
         curve = tuple(float(v) for v in args.curve.split(",")) if args.curve and args.curve != "none" else ()
@@ -141,16 +153,13 @@ def cmd_learn(args: argparse.Namespace) -> int:
         raise ValueError(f"--curve must be fractions in (0, 1) of the training trials, got {args.curve!r}")
     if args.noise_trials < 0:
         raise ValueError(f"--noise-trials must be >= 0, got {args.noise_trials}")
-    try:
-        model, results = learn_repository(repo, behaviours, n_train=args.train, n_test=args.test, n_jobs=args.jobs,
-                                          seed=args.seed, compare=compare, progress=progress,
-                                          n_samples=args.samples, Cs=Cs, penalties=penalties, curve=curve,
-                                          noise_trials=args.noise_trials, mirror=not args.no_mirror,
-                                          clean=not args.no_clean, kernel=args.kernel, rbf=grid)
-    except KeyError as e:
-        raise ValueError(str(e).strip("'\"")) from e
-    model.info["command"] = results["command"] = " ".join(["afford", *args.argv])
-    out = write_report(model, results, args.out)
+    return {"n_jobs": args.jobs, "seed": args.seed, "compare": compare, "n_samples": args.samples, "Cs": Cs,
+            "penalties": penalties, "curve": curve, "noise_trials": args.noise_trials, "kernel": kernel, "rbf": grid}
+
+
+def _print_learned(results: dict[str, Any], out: Path) -> None:
+    """afford learn's summary: each behaviour's held-out accuracy and choices, the stages, and
+    where the model went."""
     beside = any("linear" in r for r in results["behaviours"].values())
     print(f"{'behaviour':20s} {'test acc':>9s} {'majority':>9s} {'tau':>8s} {'SVM':>18s} {'relevant':>9s}"
           + (f" {'linear SVM':>11s}" if beside else ""))
@@ -173,9 +182,6 @@ def cmd_learn(args: argparse.Namespace) -> int:
     elif clean:
         print(f"no clean models: {clean['why']}")
     print(f"model, report and figure written to {out}")
-    if args.json:
-        write_json(args.json, results)
-    return 0
 
 
 def cmd_navigate(args: argparse.Namespace) -> int:

@@ -4,9 +4,10 @@ next to the majority baseline, tau and relevant features, relevant grids as an i
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from collections.abc import Sequence
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 from joblib import delayed
@@ -16,16 +17,7 @@ from afford._moved import moved
 from afford.exploration import Repository
 from afford.exploration.provenance import robot_from_plain
 from afford.learning.model import AffordanceModel
-from afford.learning.search import (
-    DEFAULT_CS,
-    DEFAULT_KERNEL,
-    DEFAULT_PENALTIES,
-    DEFAULT_RBF,
-    RBFGrid,
-    learn_behaviours,
-    parallel_fits,
-)
-from afford.learning.svm import MAX_SHARE
+from afford.learning.search import DEFAULT_KERNEL, SearchConfig, learn_behaviours, parallel_fits
 from afford.learning.symmetry import Mirror, mirror_behaviour
 from afford.perception.feature_layout import layout_json
 from afford.resources import Stages
@@ -35,32 +27,62 @@ from afford.resources import Stages
 #: than n^2, and the thesis learned from 2,000.
 COMPARE_MAX_TRAIN = 2000
 
+#: What learn_repository also asks of the held-out trials, and by default: the classifier
+#: comparison (for these behaviours; True all, False none), the learning curve (fractions of the
+#: training trials) and the noise ceiling (over the first N test trials).
+CHECKS: dict[str, Any] = {"compare": ("move-forward",), "curve": (), "noise_trials": 0}
 
-def learn_repository(repo: Repository, behaviours: Sequence[str] | None = None, n_train: int | None = None,
-                     n_test: int | None = None, n_jobs: int = 1, seed: int = 0, cv: int = 5,
-                     compare: bool | Sequence[str] = ("move-forward",), progress: bool = False,
-                     n_samples: int | None = None, max_share: float | None = MAX_SHARE,
-                     split: tuple[np.ndarray, np.ndarray] | None = None, Cs: Sequence[float] = DEFAULT_CS,
-                     penalties: Sequence[str] = DEFAULT_PENALTIES, curve: Sequence[float] = (),
-                     noise_trials: int = 0, mirror: bool = True, clean: bool = True,
-                     kernel: str = DEFAULT_KERNEL, rbf: RBFGrid = DEFAULT_RBF
+
+class Trials(NamedTuple):
+    """The trials of one learning: the behaviours named and those read (with their twins, when
+    learning from mirror images), the train and test trials, their features and outcomes."""
+
+    names: list[str]
+    read: list[str]
+    train: np.ndarray
+    test: np.ndarray
+    X: np.ndarray
+    ys: dict[str, np.ndarray]
+    Xt: np.ndarray
+    yts: dict[str, np.ndarray]
+
+
+def learn_repository(repo: Repository, behaviours: Sequence[str] | None = None, *, n_train: int | None = None,
+                     n_test: int | None = None, split: tuple[np.ndarray, np.ndarray] | None = None,
+                     mirror: bool = True, clean: bool = True, progress: bool = False, **options: Any
                      ) -> tuple[AffordanceModel, dict[str, Any]]:
-    """Learns every (or the named) behaviour on a train split of the store and tests it on the rest;
-    ``compare`` adds the classifier comparison (compare_classifiers, on at most COMPARE_MAX_TRAIN
-    training trials) for every behaviour (True), none (False) or the named ones (by default
-    move-forward). ``n_samples``, ``max_share``, ``Cs`` and ``penalties`` are learn_behaviours'. The results hold the
-    seconds and peak memory of each stage (``stages``), and per behaviour its diagnostics
-    (afford.learning.diagnostics): borderline shares, error anatomy and reliability on the test
-    trials; with ``curve`` (fractions of the training trials) the learning curve; with
-    ``noise_trials`` N the noise ceiling over the first N test trials. With ``mirror`` (the
-    default) every behaviour also learns from the training trials' mirror images
-    (afford.learning.symmetry), reading its twin's outcomes from the store where it was not named.
-    With ``clean`` (the default) and a store that records ``blocking_contact``, every behaviour
-    also learns whether it stays clean (touches nothing that stays put), the same way (ReliefF, tau,
-    C and penalty on the same folds, calibrated), tested on the same trials: the model's ``clean``.
-    ``kernel`` (default DEFAULT_KERNEL, the one that won on held-out trials) and ``rbf`` are
-    learn_behaviours': with ``kernel="rbf"`` the linear SVMs of the same search are tested too, and
-    each behaviour's results hold them as ``linear`` (the thesis's form).
+    """Learns every (or the named) behaviour on a train split of the store and tests it on the rest.
+
+    Parameters
+    ----------
+    n_train, n_test, split
+        The train and test trials: ``split`` as two arrays of trial indices, or drawn by
+        Repository.split (default two thirds to train, the rest to test).
+    mirror
+        Every behaviour also learns from the training trials' mirror images
+        (afford.learning.symmetry), reading its twin's outcomes from the store where it was not
+        named.
+    clean
+        With a store that records ``blocking_contact``, every behaviour also learns whether it
+        stays clean (touches nothing that stays put), the same way (ReliefF, tau, C and penalty on
+        the same folds, calibrated), tested on the same trials: the model's ``clean``.
+    options
+        The search's settings, SearchConfig's fields by name (``cv``, ``Cs``, ``penalties``,
+        ``n_samples``, ``max_share``, ``kernel``, ``rbf``, ``n_jobs``, ``seed``, ...; ``kernel``
+        defaults to DEFAULT_KERNEL, the one that won on held-out trials, and with ``kernel="rbf"``
+        the linear SVMs of the same search are tested too, each behaviour's results holding them
+        as ``linear``); ``seed`` also draws the split. And what the held-out trials are also asked
+        (CHECKS): ``compare``, the classifier comparison (compare_classifiers, on at most
+        COMPARE_MAX_TRAIN training trials) for every behaviour (True), none (False) or the named
+        ones (by default move-forward); ``curve``, fractions of the training trials to learn on
+        too, for the learning curve; ``noise_trials`` N, the noise ceiling over the first N test
+        trials.
+
+    Returns
+    -------
+    The model, and the results: per behaviour its held-out accuracy, its choices and its
+    diagnostics (afford.learning.diagnostics: borderline shares, error anatomy and reliability on
+    the test trials), and the seconds and peak memory of each stage (``stages``).
 
     Raises
     ------
@@ -68,52 +90,98 @@ def learn_repository(repo: Repository, behaviours: Sequence[str] | None = None, 
         When the store's feature layout is not this afford's, a behaviour is unknown, or a split
         or a behaviour's outcomes cannot be learned from (see learn_behaviours); with ``mirror``,
         when the store's scanner is not symmetric or a twin was not stored (Mirror.of).
+    TypeError
+        For an option that is neither a search setting nor one of CHECKS.
     """
+    checks = {**CHECKS, **{k: options.pop(k) for k in list(options) if k in CHECKS}}
+    if "mirror" in options:
+        raise TypeError("mirror is learn_repository's own (True or False), not a search setting")
+    config = SearchConfig(**{"kernel": DEFAULT_KERNEL, **options})
     stored, want = repo.attrs.get("feature_layout"), layout_json()
     if stored != want:
         raise ValueError(f"the store's features have layout {stored}, this afford learns on {want}")
     names = list(behaviours) if behaviours else repo.behaviour_names
     for b in names:
         repo.behaviour_index(b)  # KeyError naming the known ones
-    total = len(repo)
+    train, test = _split(repo, n_train, n_test, split, config.seed)
+    config = dataclasses.replace(config, mirror=_mirror(repo, names) if mirror else None)
+    read = list(config.mirror.twins) if config.mirror is not None else names
+    stages = Stages()
+    with stages("read"):
+        trials = Trials(names, read, train, test, *repo.datasets(read, train), *repo.datasets(names, test))
+    t = time.perf_counter()
+    linear: dict[str, Any] = {}
+    models = learn_behaviours(trials.X, trials.ys, config, progress=progress, stages=stages,
+                              linear_models=linear if config.kernel != "linear" else None)
+    models = {name: models[name] for name in names}
+    seconds = (time.perf_counter() - t) / len(names)  # learned together: the share of each
+    results: dict[str, Any] = {"trials": len(repo), "train": int(len(train)), "test": int(len(test)),
+                               "learning_s": time.perf_counter() - t, "n_samples": config.n_samples,
+                               "max_share": config.max_share, "mirror": config.mirror is not None,
+                               "kernel": config.kernel, "behaviours": {}}
+    with stages("test"):
+        predictions = {name: models[name].predict(trials.Xt) if len(test) else np.zeros(0, dtype=bool)
+                       for name in names}
+    held_out(results, trials, models, linear, predictions, seconds)
+    compared = checks["compare"]
+    compared = [n for n in names if n in compared] if not isinstance(compared, bool) else names if compared else []
+    if compared and len(test):
+        with stages("comparison"):
+            compare(results, trials, models, compared, config)
+    clean_models = learn_clean(repo, trials, results, stages, config, progress) if clean else {}
+    with stages("diagnostics"):
+        diagnose(repo, trials, models, predictions, results)
+    if checks["curve"] and len(test):
+        with stages("curve"):
+            learning_curve(results, trials, checks["curve"], config)
+    if checks["noise_trials"] > 0 and len(test):
+        with stages("noise_ceiling"):
+            results["noise_ceiling"] = noise_of(repo, names, test[:checks["noise_trials"]], config.n_jobs)
+    model = AffordanceModel(models, clean=clean_models, info=model_info(repo, train, test, config))
+    for name in names:
+        results["behaviours"][name].update(relevant_kinds=model.relevant_kinds(name),
+                                           relevant_grids=len(model.relevant_grids(name)),
+                                           perceptual_economy=model.perceptual_economy(name),
+                                           relevant_angles_deg=model.relevant_angles(name))
+    model.info["results"] = results_kept(results, config.kernel)
+    results["stages"] = stages.as_json()
+    results["peak_rss_mb"] = stages.peak_rss_mb()
+    results["seconds"] = sum(r["seconds"] for r in results["stages"].values())
+    return model, results
+
+
+def _split(repo: Repository, n_train: int | None, n_test: int | None, split: tuple[np.ndarray, np.ndarray] | None,
+           seed: int) -> tuple[np.ndarray, np.ndarray]:
+    """The train and test trials: the given split (checked not to overlap), or Repository.split's."""
     if split is not None:
         train, test = (np.asarray(s, dtype=np.int64) for s in split)
         if np.intersect1d(train, test).size:
             raise ValueError("the train and test trials overlap")
-    else:
-        train, test = repo.split(n_train if n_train is not None else int(round(total * 2 / 3)), n_test, seed=seed)
-    symmetry = None
-    if mirror:
-        stored = repo.behaviour_names
-        twins = [mirror_behaviour(b) for b in names]
-        absent = sorted({t for t in twins if t not in stored})
-        if absent:
-            raise ValueError(f"learning from mirror images needs the twins' outcomes, and {repo.path} stores none "
-                             f"for {', '.join(absent)}: pass --no-mirror to learn from the trials alone")
-        try:
-            symmetry = Mirror.of(dict.fromkeys([*names, *twins]), scanner=repo.attrs.get("scanner"))
-        except ValueError as e:
-            raise ValueError(f"{repo.path}: {e}; pass --no-mirror to learn from the trials alone") from None
-    read = list(symmetry.twins) if symmetry is not None else names
-    stages = Stages()
-    with stages("read"):
-        X, ys = repo.datasets(read, train)
-        Xt, yts = repo.datasets(names, test)
-    t = time.perf_counter()
-    linear: dict[str, Any] = {}
-    models = learn_behaviours(X, ys, n_jobs=n_jobs, seed=seed, cv=cv, progress=progress, n_samples=n_samples,
-                              max_share=max_share, stages=stages, Cs=Cs, penalties=penalties, mirror=symmetry,
-                              kernel=kernel, rbf=rbf, linear_models=linear if kernel != "linear" else None)
-    models = {name: models[name] for name in names}
-    seconds = (time.perf_counter() - t) / len(names)  # learned together: the share of each
-    results: dict[str, Any] = {"trials": total, "train": int(len(train)), "test": int(len(test)),
-                               "learning_s": time.perf_counter() - t, "n_samples": n_samples,
-                               "max_share": max_share, "mirror": symmetry is not None, "kernel": kernel,
-                               "behaviours": {}}
-    with stages("test"):
-        predictions = {name: models[name].predict(Xt) if len(test) else np.zeros(0, dtype=bool) for name in names}
-    for name in names:
-        m, y, yt = models[name], ys[name], yts[name]
+        return train, test
+    return repo.split(n_train if n_train is not None else int(round(len(repo) * 2 / 3)), n_test, seed=seed)
+
+
+def _mirror(repo: Repository, names: Sequence[str]) -> Mirror:
+    """The mirror of the store's trials for these behaviours and their twins (which it must store)."""
+    stored = repo.behaviour_names
+    twins = [mirror_behaviour(b) for b in names]
+    absent = sorted({t for t in twins if t not in stored})
+    if absent:
+        raise ValueError(f"learning from mirror images needs the twins' outcomes, and {repo.path} stores none "
+                         f"for {', '.join(absent)}: pass --no-mirror to learn from the trials alone")
+    try:
+        return Mirror.of(dict.fromkeys([*names, *twins]), scanner=repo.attrs.get("scanner"))
+    except ValueError as e:
+        raise ValueError(f"{repo.path}: {e}; pass --no-mirror to learn from the trials alone") from None
+
+
+def held_out(results: dict[str, Any], trials: Trials, models: dict[str, Any], linear: dict[str, Any],
+             predictions: dict[str, np.ndarray], seconds: float) -> None:
+    """Each behaviour's held-out accuracy beside the majority baseline and the thesis's choice,
+    its own choices, and with the RBF kernel its linear SVM's accuracy, into results["behaviours"]."""
+    X, test = trials.X, trials.test
+    for name in trials.names:
+        m, y, yt = models[name], trials.ys[name], trials.yts[name]
         pred = predictions[name]
         majority = bool(y.mean() >= 0.5)
         results["behaviours"][name] = {
@@ -127,67 +195,67 @@ def learn_repository(repo: Repository, behaviours: Sequence[str] | None = None, 
             "thesis_n_relevant": thesis.TABLE_6_2.get(name, (None, None))[1],
         }
     if linear and len(test):
-        for name in names:
+        for name in trials.names:
             lm = linear[name]
             results["behaviours"][name]["linear"] = {
-                "test_accuracy": float(np.mean(lm.predict(Xt) == yts[name])), "tau": lm.tau, "C": lm.C,
-                "n_relevant": int(lm.relevant_.size)}
-    compared = [n for n in names if n in compare] if not isinstance(compare, bool) else names if compare else []
-    if compared and len(test):
-        few = slice(0, min(len(train), COMPARE_MAX_TRAIN))
-        with stages("comparison"):
-            t = time.perf_counter()
-            results["svm_comparison"] = dict(zip(compared, parallel_fits(n_jobs, len(compared))(
-                delayed(compare_classifiers)(X[few], ys[name][few], Xt, yts[name], models[name].relevant_, seed)
-                for name in compared), strict=True))
-            results["comparison_s"] = time.perf_counter() - t
-            results["comparison_train"] = few.stop
-    clean_models = learn_clean(repo, names, read, train, test, X, Xt, results, stages, symmetry,
-                               n_jobs=n_jobs, seed=seed, cv=cv, progress=progress, n_samples=n_samples,
-                               max_share=max_share, Cs=Cs, penalties=penalties, kernel=kernel,
-                               rbf=rbf) if clean else {}
-    with stages("diagnostics"):
-        diagnose(repo, names, models, Xt, yts, predictions, test, results)
-    if curve and len(test):
-        with stages("curve"):
-            for fraction in curve:
-                k = max(2 * cv, int(round(len(train) * fraction)))
-                if k >= len(train):
-                    continue
-                try:
-                    smaller = learn_behaviours(X[:k], {n: ys[n][:k] for n in read}, n_jobs=n_jobs, seed=seed,
-                                               cv=cv, n_samples=n_samples, max_share=max_share, Cs=Cs,
-                                               penalties=penalties, mirror=symmetry, kernel=kernel, rbf=rbf)
-                except ValueError as e:  # too few of an outcome at this size: no point of the curve
-                    results.setdefault("curve_skipped", []).append({"train": k, "why": str(e)})
-                    continue
-                for name in names:
-                    results["behaviours"][name].setdefault("learning_curve", []).append(
-                        {"train": k, "test_accuracy": float(np.mean(smaller[name].predict(Xt) == yts[name]))})
-            for name in names:
-                results["behaviours"][name].setdefault("learning_curve", []).append(
-                    {"train": int(len(train)), "test_accuracy": results["behaviours"][name]["test_accuracy"]})
-    if noise_trials > 0 and len(test):
-        with stages("noise_ceiling"):
-            results["noise_ceiling"] = noise_of(repo, names, test[:noise_trials], n_jobs)
+                "test_accuracy": float(np.mean(lm.predict(trials.Xt) == trials.yts[name])), "tau": lm.tau,
+                "C": lm.C, "n_relevant": int(lm.relevant_.size)}
+
+
+def compare(results: dict[str, Any], trials: Trials, models: dict[str, Any], compared: list[str],
+            config: SearchConfig) -> None:
+    """The classifier comparison of these behaviours (compare_classifiers on their relevant
+    features, at most COMPARE_MAX_TRAIN training trials), into results["svm_comparison"]."""
+    few = slice(0, min(len(trials.train), COMPARE_MAX_TRAIN))
+    t = time.perf_counter()
+    results["svm_comparison"] = dict(zip(compared, parallel_fits(config.n_jobs, len(compared))(
+        delayed(compare_classifiers)(trials.X[few], trials.ys[name][few], trials.Xt, trials.yts[name],
+                                     models[name].relevant_, config.seed)
+        for name in compared), strict=True))
+    results["comparison_s"] = time.perf_counter() - t
+    results["comparison_train"] = few.stop
+
+
+def learning_curve(results: dict[str, Any], trials: Trials, fractions: Sequence[float], config: SearchConfig) -> None:
+    """Each behaviour's held-out accuracy learned on these fractions of the training trials (the
+    first ones) and on all of them, into results["behaviours"][name]["learning_curve"]; a size
+    with too few of an outcome is skipped, saying why (results["curve_skipped"])."""
+    names, train = trials.names, trials.train
+    for fraction in fractions:
+        k = max(2 * config.cv, int(round(len(train) * fraction)))
+        if k >= len(train):
+            continue
+        try:
+            smaller = learn_behaviours(trials.X[:k], {n: trials.ys[n][:k] for n in trials.read}, config)
+        except ValueError as e:  # too few of an outcome at this size: no point of the curve
+            results.setdefault("curve_skipped", []).append({"train": k, "why": str(e)})
+            continue
+        for name in names:
+            results["behaviours"][name].setdefault("learning_curve", []).append(
+                {"train": k, "test_accuracy": float(np.mean(smaller[name].predict(trials.Xt) == trials.yts[name]))})
+    for name in names:
+        results["behaviours"][name].setdefault("learning_curve", []).append(
+            {"train": int(len(train)), "test_accuracy": results["behaviours"][name]["test_accuracy"]})
+
+
+def model_info(repo: Repository, train: np.ndarray, test: np.ndarray, config: SearchConfig) -> dict[str, Any]:
+    """How the model was made, kept with it: the store, the split, its run and robot."""
     attrs = repo.attrs
-    model = AffordanceModel(models, clean=clean_models, info={
-        "store": str(repo.path), "train": train.tolist(), "test": test.tolist(), "seed": seed,
+    return {
+        "store": str(repo.path), "train": train.tolist(), "test": test.tolist(), "seed": config.seed,
         # Whether the training trials' mirror images were learned from too (afford.learning.symmetry).
-        "mirror": symmetry is not None,
+        "mirror": config.mirror is not None,
         # The store's run, enough to make it again (afford explore --env ENV --trials N --seed S).
         "store_run": {"environment": attrs["trial_config"]["environment"].get("name"), "n_trials": attrs["n_trials"],
                       "run_seed": attrs["run_seed"], "afford_version": attrs.get("afford_version")},
         # The robot and scanner the trials were made with: a model refuses to drive or perceive for others.
-        "robot": attrs.get("robot"), "scanner": attrs.get("scanner")})
-    for name in names:
-        results["behaviours"][name]["relevant_kinds"] = model.relevant_kinds(name)
-        results["behaviours"][name]["relevant_grids"] = len(model.relevant_grids(name))
-        results["behaviours"][name]["perceptual_economy"] = model.perceptual_economy(name)
-        results["behaviours"][name]["relevant_angles_deg"] = model.relevant_angles(name)
-    # What the held-out trials said of the model, kept with it (the README's learning table).
+        "robot": attrs.get("robot"), "scanner": attrs.get("scanner")}
+
+
+def results_kept(results: dict[str, Any], kernel: str) -> dict[str, Any]:
+    """What the held-out trials said of the model, kept with it (the README's learning table)."""
     noise = results.get("noise_ceiling") or {}
-    model.info["results"] = {"train": results["train"], "test": results["test"], "behaviours": {
+    return {"train": results["train"], "test": results["test"], "behaviours": {
         name: {**{k: r[k] for k in ("test_accuracy", "majority_baseline", "tau", "C", "penalty", "n_relevant",
                                     "share_of_features", "relevant_kinds", "perceptual_economy")},
                **({k: r[k] for k in ("kernel", "gamma", "n_support")} if kernel != "linear" else {}),
@@ -200,29 +268,25 @@ def learn_repository(repo: Repository, behaviours: Sequence[str] | None = None, 
                "learning_curve": r.get("learning_curve")}
         for name, r in results["behaviours"].items()}, "noise_trials": noise.get("trials", 0),
         "clean": results.get("clean")}
-    results["stages"] = stages.as_json()
-    results["peak_rss_mb"] = stages.peak_rss_mb()
-    results["seconds"] = sum(r["seconds"] for r in results["stages"].values())
-    return model, results
 
 
-def learn_clean(repo: Repository, names: Sequence[str], read: Sequence[str], train: np.ndarray, test: np.ndarray,
-                X: np.ndarray, Xt: np.ndarray, results: dict[str, Any], stages: Stages, symmetry: Mirror | None,
-                **options: Any) -> dict[str, Any]:
+def learn_clean(repo: Repository, trials: Trials, results: dict[str, Any], stages: Stages, config: SearchConfig,
+                progress: bool) -> dict[str, Any]:
     """The clean models: each behaviour's chance of touching nothing that stays put, learned from
-    the store's ``blocking_contact`` like success (learn_behaviours with ``options``, the same
+    the store's ``blocking_contact`` like success (learn_behaviours with the same settings and
     mirror images) and tested on the test trials; results["clean"] says what was learned, or why
     nothing was (a store without the outcome, or too few of one of its values)."""
     if "blocking_contact" not in repo.array_names():
         results["clean"] = {"learned": False, "why": f"{repo.path} records no blocking_contact (made before it was "
                                                      "recorded): explore a new store for clean models"}
         return {}
-    blocking, blocking_t = repo.read("blocking_contact", train), repo.read("blocking_contact", test)
-    ys = {n: ~blocking[:, repo.behaviour_index(n)] for n in read}
+    names, test, Xt = trials.names, trials.test, trials.Xt
+    blocking, blocking_t = repo.read("blocking_contact", trials.train), repo.read("blocking_contact", test)
+    ys = {n: ~blocking[:, repo.behaviour_index(n)] for n in trials.read}
     with stages("clean"):
         t = time.perf_counter()
         try:
-            learned = learn_behaviours(X, ys, mirror=symmetry, **options)
+            learned = learn_behaviours(trials.X, ys, config, progress=progress)
         except ValueError as e:
             results["clean"] = {"learned": False, "why": str(e)}
             return {}
@@ -239,13 +303,13 @@ def learn_clean(repo: Repository, names: Sequence[str], read: Sequence[str], tra
     return {n: learned[n] for n in names}
 
 
-def diagnose(repo: Repository, names: Sequence[str], models: dict[str, Any], Xt: np.ndarray,
-             yts: dict[str, np.ndarray], predictions: dict[str, np.ndarray], test: np.ndarray,
+def diagnose(repo: Repository, trials: Trials, models: dict[str, Any], predictions: dict[str, np.ndarray],
              results: dict[str, Any]) -> None:
     """Each behaviour's borderline shares, error anatomy and reliability on the test trials (whose
     predictions are given), into results["behaviours"][name]["diagnostics"]."""
     from afford.learning import diagnostics as dg
 
+    names, Xt, yts, test = trials.names, trials.Xt, trials.yts, trials.test
     if not len(test):
         return
     robot = robot_from_plain(repo.attrs.get("robot"))
