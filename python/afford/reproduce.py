@@ -21,6 +21,8 @@ from __future__ import annotations
 
 import json
 import time
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
@@ -66,89 +68,110 @@ def run(out: str | Path, sizes: Sizes | None = None, workers: int | None = None,
     """Every stage into ``out``; returns the collected results (also written to results.json)."""
     import os
 
-    from afford.bench.timing import cpu_counters, stolen_share
-    from afford.execution.runner import navigate
-    from afford.experiments import runner as experiments
-    from afford.exploration import EnvironmentConfig, Repository, TrialConfig, run_trials
-    from afford.learning.runner import learn_repository
-    from afford.report.learning import write_report
+    from afford.bench.timing import stolen_share
 
     sizes = sizes if sizes is not None else Sizes.full()
-    threads = (os.cpu_count() or 1) if jobs == -1 else jobs
     folder = Path(out)
     folder.mkdir(parents=True, exist_ok=True)
-    from afford.resources import machine
-
-    results: dict[str, Any] = {"sizes": asdict(sizes), "machine": machine(), "seconds": {}, "cpu_stolen": {}}
-    clock = time.perf_counter
-    # On a virtual machine the hypervisor may run others on its cores: the share of CPU time it
-    # took during each stage says how far the stage's seconds are this machine's own.
-    counters = [cpu_counters()]
-
-    def stage(name: str, t0: float) -> None:
-        results["seconds"][name] = clock() - t0
-        counters.append(cpu_counters())
-        results["cpu_stolen"][name] = stolen_share(counters[-2], counters[-1])
-        if progress:
-            print(f"[reproduce] {name}: {results['seconds'][name]:.0f} s", flush=True)
-
-    t = clock()
-    complex_store, simple_store = folder / "explore" / "complex.zarr", folder / "explore" / "simple.zarr"
-    results["complex_exploration"] = run_trials(TrialConfig(EnvironmentConfig.complex()), sizes.complex_trials,
-                                                seed=seed, out=complex_store, workers=workers,
-                                                progress=progress).to_json()
-    stage("complex exploration", t)
-    t = clock()
-    results["simple_exploration"] = run_trials(TrialConfig.named("simple"),
-                                               sizes.simple_trials,
-                                               seed=seed, out=simple_store, workers=workers,
-                                               progress=progress).to_json()
-    stage("simple exploration", t)
-
-    t = clock()
-    model, learning = learn_repository(Repository.open(complex_store), n_train=sizes.complex_train, n_jobs=threads,
-                                       seed=seed, cv=sizes.cv, compare=sizes.compare, progress=progress,
-                                       curve=sizes.curve, noise_trials=sizes.noise_trials)
-    write_report(model, learning, folder / "learning")
-    results["learning"] = learning
-    stage("learning", t)
-    model_dir = folder / "learning" / "model"
-
-    t = clock()
-    results["generalisation"] = experiments.generalisation(simple_store, folder / "generalisation", jobs=threads,
-                                                           seed=seed, progress=progress)
-    stage("generalisation", t)
-    t = clock()
-    results["systematic"] = experiments.systematic(model_dir, folder / "systematic", size=sizes.systematic_size,
-                                                   progress=progress)
-    stage("systematic analyses", t)
-    t = clock()
-    results["navigation"] = navigate(model_dir, "cluttered_room", sizes.navigation_steps, folder / "navigation",
-                                     baseline=True, seed=seed, video=sizes.video, progress=progress)
-    stage("navigation", t)
-    t = clock()
-    from afford.execution.evaluation import EVALUATION_SEEDS, evaluate
-
-    results["evaluation"] = evaluate(model_dir, EVALUATION_SEEDS[:sizes.evaluation_rooms], sizes.evaluation_steps,
-                                     folder / "evaluation", workers=workers, progress=progress)
-    stage("evaluation", t)
-    t = clock()
-    results["apertures"] = experiments.apertures(model_dir, folder / "apertures", progress=progress)
-    stage("apertures", t)
-    t = clock()
-    results["body_scaling"] = experiments.body_scaling(folder / "body_scaling", list(sizes.body_scales),
-                                                       trials=sizes.body_trials, workers=workers, jobs=threads,
-                                                       seed=seed, progress=progress,
-                                                       stores={1.0: complex_store})  # Kurt3D's own trials
-    stage("body scaling", t)
-    t = clock()
-    results["views"] = report.write_views(folder, complex_store)
-    stage("3-D views", t)
+    r = _Reproduction(folder, sizes, workers, (os.cpu_count() or 1) if jobs == -1 else jobs, seed, progress)
+    r.explore()
+    r.learn()
+    r.experiments()
+    results = r.results
     results["seconds"]["total"] = sum(results["seconds"].values())
-    results["cpu_stolen"]["total"] = stolen_share(counters[0], counters[-1])
+    results["cpu_stolen"]["total"] = stolen_share(r.counters[0], r.counters[-1])
     (folder / "results.json").write_text(json.dumps(results, indent=1, default=str) + "\n")
     report.write_reproduction_report(folder, results)
     return results
+
+
+class _Reproduction:
+    """One reproduction's stages, in order, each timed into ``results``."""
+
+    def __init__(self, folder: Path, sizes: Sizes, workers: int | None, threads: int, seed: int,
+                 progress: bool) -> None:
+        from afford.bench.timing import cpu_counters
+        from afford.resources import machine
+
+        self.folder, self.sizes, self.workers, self.threads, self.seed = folder, sizes, workers, threads, seed
+        self.progress = progress
+        self.results: dict[str, Any] = {"sizes": asdict(sizes), "machine": machine(), "seconds": {},
+                                        "cpu_stolen": {}}
+        # On a virtual machine the hypervisor may run others on its cores: the share of CPU time it
+        # took during each stage says how far the stage's seconds are this machine's own.
+        self.counters = [cpu_counters()]
+        self.complex_store = folder / "explore" / "complex.zarr"
+        self.simple_store = folder / "explore" / "simple.zarr"
+        self.model_dir = folder / "learning" / "model"
+
+    @contextmanager
+    def stage(self, name: str) -> Iterator[None]:
+        from afford.bench.timing import cpu_counters, stolen_share
+
+        t0 = time.perf_counter()
+        yield
+        self.results["seconds"][name] = time.perf_counter() - t0
+        self.counters.append(cpu_counters())
+        self.results["cpu_stolen"][name] = stolen_share(self.counters[-2], self.counters[-1])
+        if self.progress:
+            print(f"[reproduce] {name}: {self.results['seconds'][name]:.0f} s", flush=True)
+
+    def explore(self) -> None:
+        from afford.exploration import EnvironmentConfig, TrialConfig, run_trials
+
+        sizes, results = self.sizes, self.results
+        with self.stage("complex exploration"):
+            results["complex_exploration"] = run_trials(
+                TrialConfig(EnvironmentConfig.complex()), sizes.complex_trials, seed=self.seed, out=self.complex_store,
+                workers=self.workers, progress=self.progress).to_json()
+        with self.stage("simple exploration"):
+            results["simple_exploration"] = run_trials(
+                TrialConfig.named("simple"), sizes.simple_trials, seed=self.seed, out=self.simple_store,
+                workers=self.workers, progress=self.progress).to_json()
+
+    def learn(self) -> None:
+        from afford.exploration import Repository
+        from afford.learning.runner import learn_repository
+        from afford.report.learning import write_report
+
+        sizes = self.sizes
+        with self.stage("learning"):
+            model, learning = learn_repository(Repository.open(self.complex_store), n_train=sizes.complex_train,
+                                               n_jobs=self.threads, seed=self.seed, cv=sizes.cv,
+                                               compare=sizes.compare, progress=self.progress, curve=sizes.curve,
+                                               noise_trials=sizes.noise_trials)
+            write_report(model, learning, self.folder / "learning")
+            self.results["learning"] = learning
+
+    def experiments(self) -> None:
+        from afford.execution.evaluation import EVALUATION_SEEDS, evaluate
+        from afford.execution.runner import navigate
+        from afford.experiments import runner as experiments
+
+        sizes, results, folder, model_dir = self.sizes, self.results, self.folder, self.model_dir
+        progress, seed, threads = self.progress, self.seed, self.threads
+        with self.stage("generalisation"):
+            results["generalisation"] = experiments.generalisation(self.simple_store, folder / "generalisation",
+                                                                   jobs=threads, seed=seed, progress=progress)
+        with self.stage("systematic analyses"):
+            results["systematic"] = experiments.systematic(model_dir, folder / "systematic",
+                                                           size=sizes.systematic_size, progress=progress)
+        with self.stage("navigation"):
+            results["navigation"] = navigate(model_dir, "cluttered_room", sizes.navigation_steps,
+                                             folder / "navigation", baseline=True, seed=seed, video=sizes.video,
+                                             progress=progress)
+        with self.stage("evaluation"):
+            results["evaluation"] = evaluate(model_dir, EVALUATION_SEEDS[:sizes.evaluation_rooms],
+                                             sizes.evaluation_steps, folder / "evaluation", workers=self.workers,
+                                             progress=progress)
+        with self.stage("apertures"):
+            results["apertures"] = experiments.apertures(model_dir, folder / "apertures", progress=progress)
+        with self.stage("body scaling"):
+            results["body_scaling"] = experiments.body_scaling(
+                folder / "body_scaling", list(sizes.body_scales), trials=sizes.body_trials, workers=self.workers,
+                jobs=threads, seed=seed, progress=progress, stores={1.0: self.complex_store})  # Kurt3D's own trials
+        with self.stage("3-D views"):
+            results["views"] = report.write_views(folder, self.complex_store)
 
 
 #: The names moved to afford.report.reproduction (reports report; this module runs), importable from here

@@ -176,12 +176,12 @@ def test_navigate_command(tmp_path: Path, capsys) -> None:  # type: ignore[no-un
     assert r["steps"] == 4 and (out / "trajectory.png").is_file() and (out / "results.json").is_file()
     assert "obstacle avoidance" in capsys.readouterr().out
     # The two runs went to processes of their own: they are the runs this process makes.
-    from afford.execution.runner import _navigation_run
+    from afford.execution.runner import _Job, _navigation_run
 
+    alone = _navigation_run(_Job("learned", "complex", "cluttered_room", 4, 0, 0.0, False)).metrics()
     assert {k: r[k] for k in ("distance_m", "progress_m", "stalls", "random_turns", "questions")} == {
-        k: v for k, v in _navigation_run("learned", "complex", "cluttered_room", 4, 0, 0.0, False).metrics().items()
-        if k in ("distance_m", "progress_m", "stalls", "random_turns", "questions")}
-    base = _navigation_run("baseline", "complex", "cluttered_room", 4, 0, 0.0, False).metrics()
+        k: v for k, v in alone.items() if k in ("distance_m", "progress_m", "stalls", "random_turns", "questions")}
+    base = _navigation_run(_Job("baseline", "complex", "cluttered_room", 4, 0, 0.0, False)).metrics()
     assert r["baseline"]["distance_m"] == base["distance_m"] and r["baseline"]["random_turns"] == base["random_turns"]
     assert main(["navigate", str(tmp_path / "nothing"), "--steps", "2", "--out", str(out)]) == 2
     assert "shipped models: complex" in capsys.readouterr().err
@@ -246,7 +246,7 @@ def test_the_online_update_changes_the_answer_where_the_robot_failed_and_little_
         saved = AffordanceModel({"move-forward": updated}, model.layout)
         saved.save(folder)
         back = AffordanceModel.load(folder).behaviours["move-forward"]
-    np.testing.assert_array_equal(back.decision(X), updated.decision(X))
+    np.testing.assert_array_equal(back.decision_function(X), updated.decision_function(X))
 
 
 def test_a_repeated_mistake_is_one_in_the_same_place() -> None:

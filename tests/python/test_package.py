@@ -271,3 +271,45 @@ def test_no_module_of_the_package_imports_itself_round_a_circle() -> None:
         if name not in state:
             visit(name, [name])
     assert len(modules) > 80 and not circles, circles
+
+
+#: A function longer than this (its docstring not counted) or with more parameters than
+#: MAX_PARAMETERS (self, cls, *args and **kwargs not counted) says why in its docstring (for
+#: __init__, its class's), in a sentence beginning "Why so long:" or "Why so many parameters:".
+MAX_LINES, MAX_PARAMETERS = 80, 8
+
+
+def _function_sizes() -> list[tuple[str, int, int, str]]:
+    """Every function of the package: (where, lines, parameters, its docstring or its class's)."""
+    import ast
+
+    out = []
+    for path in sorted((ROOT / "python" / "afford").rglob("*.py")):
+        tree = ast.parse(path.read_text(encoding="utf-8"))
+        classes = {id(f): c for c in ast.walk(tree) if isinstance(c, ast.ClassDef) for f in c.body}
+        for node in ast.walk(tree):
+            if not isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                continue
+            a = node.args
+            params = [x.arg for x in a.posonlyargs + a.args + a.kwonlyargs if x.arg not in ("self", "cls")]
+            lines = node.end_lineno - node.lineno + 1  # type: ignore[operator]
+            doc = ast.get_docstring(node) or ""
+            if doc:
+                first = node.body[0]
+                lines -= first.end_lineno - first.lineno + 1  # type: ignore[operator]
+            if node.name == "__init__" and id(node) in classes:
+                doc += "\n" + (ast.get_docstring(classes[id(node)]) or "")
+            out.append((f"{path.relative_to(ROOT)}:{node.lineno} {node.name}", lines, len(params), doc))
+    return out
+
+
+def test_no_function_is_longer_or_wider_than_the_limits_without_saying_why() -> None:
+    sizes = _function_sizes()
+    assert len(sizes) > 500  # every module was read
+    long = [f"{w} ({n} lines)" for w, n, _, doc in sizes if n > MAX_LINES and "Why so long:" not in doc]
+    wide = [f"{w} ({p} parameters)" for w, _, p, doc in sizes
+            if p > MAX_PARAMETERS and "Why so many parameters:" not in doc]
+    assert not long and not wide, "\n".join(long + wide)
+    # The reasons given are few: a limit that every function escapes limits nothing.
+    excused = [w for w, n, p, doc in sizes if n > MAX_LINES or p > MAX_PARAMETERS]
+    assert len(excused) <= 10, excused

@@ -166,6 +166,9 @@ def evaluate(model: str | Path, seeds: Sequence[int], steps: int, out: str | Pat
     the same runs: every run is a function of its room, its seed and the code). Their pictures
     are not redrawn (the results keep no paths); ``results["reused"]`` names where they came from.
 
+    Why so many parameters: each is an option of ``afford evaluate`` with a default, independent of
+    the others, given by name (a notebook sets the two or three it changes).
+
     Raises
     ------
     ValueError

@@ -258,6 +258,9 @@ class NavigationRun:
 class Navigator:
     """Drives the world's robot by a policy and a motivation.
 
+    Why so many parameters: the world, the policy and the motivation, then the navigator's own
+    settings below, each independent with a default (the thesis's navigator is the first three).
+
     Parameters
     ----------
     world

@@ -5,6 +5,7 @@ wheel trails, side by side, and an MP4 of a run."""
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -15,11 +16,28 @@ from afford.execution.policies import MIN_PROBABILITY
 from afford.report import navigation as report  # the pictures and tables of what runs here
 
 
-def _navigation_run(policy: str, model: str, world: str, steps: int, seed: int, heading_deg: float | None,
-                    progress: bool, bar_position: int | None = None, online: bool = True,
-                    min_probability: float | None = MIN_PROBABILITY, back_off_m: float = BACK_OFF_M,
-                    rule: str = "expected") -> NavigationRun:
-    """One run of navigate: the learned policy ("learned") or the baseline ("baseline")."""
+@dataclass(frozen=True)
+class _Job:
+    """One run of navigate: the learned policy ("learned") or the baseline ("baseline"), and
+    navigate's settings of it."""
+
+    policy: str
+    model: str
+    world: str
+    steps: int
+    seed: int
+    heading_deg: float | None
+    progress: bool
+    bar_position: int | None = None
+    online: bool = True
+    min_probability: float | None = MIN_PROBABILITY
+    back_off_m: float = BACK_OFF_M
+    rule: str = "expected"
+
+
+def _navigation_run(job: _Job) -> NavigationRun:
+    """One run of navigate (on a process of its own when two run)."""
+    policy, seed, back_off_m = job.policy, job.seed, job.back_off_m
     from afford._core import World
     from afford.execution.motivation import Motivation
     from afford.execution.navigator import Navigator
@@ -27,13 +45,14 @@ def _navigation_run(policy: str, model: str, world: str, steps: int, seed: int, 
     from afford.learning import AffordanceModel
     from afford.worlds import load_world
 
-    first = load_world(world)
-    chosen: Policy = (AffordancePolicy(AffordanceModel.load(model), online=online, min_probability=min_probability,
-                                       rule=rule) if policy == "learned" else ObstacleAvoidance())
-    motivation = Motivation.forward() if heading_deg is None else Motivation.towards(heading_deg)
+    first = load_world(job.world)
+    chosen: Policy = (AffordancePolicy(AffordanceModel.load(job.model), online=job.online,
+                                       min_probability=job.min_probability, rule=job.rule)
+                      if policy == "learned" else ObstacleAvoidance())
+    motivation = Motivation.forward() if job.heading_deg is None else Motivation.towards(job.heading_deg)
     nav = Navigator(World(first.spec(), first.robot.description), chosen, motivation, seed=seed,
                     back_off_m=back_off_m if policy == "learned" else 0.0)
-    return nav.navigate(steps, progress=progress, bar_position=bar_position)
+    return nav.navigate(job.steps, progress=job.progress, bar_position=job.bar_position)
 
 
 def navigate(model: str | Path, world: str | Path, steps: int, out: str | Path, baseline: bool = False,
@@ -51,7 +70,10 @@ def navigate(model: str | Path, world: str | Path, steps: int, out: str | Path, 
     ``min_probability``; None: the SVM's sign) and ``back_off_m`` how far it
     backs off after a stall (Navigator; the baseline does not). A model learned with
     another robot or scanner than the world's is refused unless ``any_robot``; the results then
-    name what differs (``robot_mismatch``)."""
+    name what differs (``robot_mismatch``).
+
+    Why so many parameters: each is an option of ``afford navigate`` with a default, independent
+    of the others, given by name."""
     import json
     import os
     from concurrent.futures import ProcessPoolExecutor
@@ -66,14 +88,14 @@ def navigate(model: str | Path, world: str | Path, steps: int, out: str | Path, 
     folder = Path(out)
     folder.mkdir(parents=True, exist_ok=True)
     policies = ["learned", "baseline"] if baseline else ["learned"]
-    jobs = [(p, str(model), str(world), steps, seed, heading_deg, progress, k if baseline else None, online,
-             min_probability, back_off_m, rule) for k, p in enumerate(policies)]
+    jobs = [_Job(p, str(model), str(world), steps, seed, heading_deg, progress, k if baseline else None, online,
+                 min_probability, back_off_m, rule) for k, p in enumerate(policies)]
     if len(jobs) > 1 and (os.cpu_count() or 1) > 1:
         # The two runs share nothing: each on a process of its own.
         with ProcessPoolExecutor(max_workers=len(jobs)) as pool:
-            runs = list(pool.map(_navigation_run, *zip(*jobs, strict=True)))
+            runs = list(pool.map(_navigation_run, jobs))
     else:
-        runs = [_navigation_run(*job) for job in jobs]
+        runs = [_navigation_run(job) for job in jobs]
     report.save_trajectories(folder / "trajectory.png", spec.objects, runs, robot)
     results: dict[str, object] = dict(runs[0].metrics())
     results.update({"model": str(model), "world": str(world), "seed": seed, "heading_deg": heading_deg,

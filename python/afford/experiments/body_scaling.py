@@ -57,6 +57,10 @@ def run(out: str | Path, scales: Sequence[float] = (0.7, 1.0, 1.4), trials: int 
     ``stores`` offers existing exploration stores by scale (the complex run of ``afford reproduce``
     for 1.0, say): one that holds this experiment's trials (see reusable) is learned from instead
     of exploring them again.
+
+    Why so many parameters: the experiment's sizes (scales, trials, cv) and the run's own settings
+    (seed, workers, jobs, progress, stores), each a keyword with a default, as ``afford
+    experiment body-scaling`` passes them.
     """
     folder = Path(out)
     folder.mkdir(parents=True, exist_ok=True)

@@ -104,6 +104,11 @@ def run_trials(config: TrialConfig, n_trials: int, seed: int = 0, out: str | Pat
                on_result: Callable[[TrialResult], None] | None = None, repair: bool = False) -> RunSummary:
     """Runs trials 0 .. n_trials - 1 of the run seeded `seed`.
 
+    Why so many parameters: what the trials are (config, n_trials, seed, robot), where they go
+    (out, chunk, repair), where they run (executor, workers) and who watches (progress,
+    on_result): each independent, all but the first two with defaults, as ``afford explore`` and
+    a Dask script pass them.
+
     Parameters
     ----------
     out
@@ -126,84 +131,29 @@ def run_trials(config: TrialConfig, n_trials: int, seed: int = 0, out: str | Pat
         When the store at `out` is damaged and `repair` is not set, with what is wrong.
     """
     check_size(n_trials, chunk)
-    repo = None
-    repaired: list[str] = []
     if executor is None and workers is not None:
         check_workers(workers)
+    # What every task carries must cross to the workers: fail here, naming it, rather than in a
+    # pool's feeder thread (which leaves the pool waiting).
+    try:
+        pickle.dumps((config, robot))
+    except Exception as e:
+        raise ValueError(f"the trial config and robot must be picklable to reach worker processes: {e}") from e
+    run = _Run(config, n_trials, seed, robot, chunk)
     with ExitStack() as held:  # the store's writer lock, for the whole run
-        if out is not None:
-            existed = Path(out).exists()
-            if existed:
-                held.enter_context(writer_lock(out))
-            repo = Repository.resume(out, config, n_trials, seed, robot, chunk)
-            if not existed:
-                held.enter_context(writer_lock(out))
-            if existed:
-                repaired = repo.repair() if repair else []
-                damage = [] if repair else repo.verify(progress=progress).problems
-                if damage:
-                    raise StoreDamageError(f"{out} is damaged: {damage[0]}"
-                                           + (f" (and {len(damage) - 1} more; afford verify lists them)"
-                                              if len(damage) > 1 else "")
-                                           + "; rerun with --repair to compute the damaged chunks again")
+        repo, repaired = _open_store(held, out, run, repair, progress) if out is not None else (None, [])
         done_chunks = repo.committed_chunks() if repo is not None else set()
-        n_chunks = -(-n_trials // chunk)
-        todo = [c for c in range(n_chunks) if c not in done_chunks]
-
-        def rows(c: int) -> range:
-            return range(c * chunk, min(n_trials, (c + 1) * chunk))
-
-        skipped = n_trials - sum(len(rows(c)) for c in todo)
-        crash = os.environ.get(CRASH_HOOK)
-        crash_chunk, crash_array = (int(crash.split(":")[0]), crash.split(":")[1]) if crash else (-1, None)
-
-        # What every task carries must cross to the workers: fail here, naming it, rather than in a
-        # pool's feeder thread (which leaves the pool waiting).
-        try:
-            pickle.dumps((config, robot))
-        except Exception as e:
-            raise ValueError(f"the trial config and robot must be picklable to reach worker processes: {e}") from e
+        todo = [c for c in range(-(-n_trials // chunk)) if c not in done_chunks]
+        skipped = n_trials - sum(len(run.rows(c)) for c in todo)
         own = executor is None
         n_workers = workers if workers is not None else (default_workers() if own else None)
         pool: Executor = (ProcessPoolExecutor(max_workers=n_workers, initializer=die_with_parent,  # type: ignore[assignment]
                                           initargs=(os.getpid(),)) if own else executor)
-        # Tasks are submitted a window at a time, in chunk order, so that memory stays bounded by the
-        # window (results wait only for the rest of their chunk), whatever the trial count.
-        window = max(4 * chunk, 8 * (n_workers or 8))
-        tasks = ((c, i) for c in todo for i in rows(c))
-        pending: dict[int, list[TrialResult]] = {}
         t0 = time.perf_counter()
-        ran = 0
-        bar = None
         try:
-            futures: dict[Future[TrialResult], int] = {}
-
-            def submit() -> None:
-                for c, i in tasks:
-                    futures[pool.submit(run_trial, i, seed, config, robot)] = c
-                    if len(futures) >= window:
-                        return
-
-            submit()
-            bar = _progress(n_trials, skipped, progress)  # after the workers exist
-            while futures:
-                done, _ = wait(futures, return_when=FIRST_COMPLETED)
-                for fut in done:
-                    c = futures.pop(fut)
-                    result = fut.result()
-                    ran += 1
-                    if on_result is not None:
-                        on_result(result)
-                    if repo is not None:
-                        pending.setdefault(c, []).append(result)
-                        if len(pending[c]) == len(rows(c)):
-                            repo.write_chunk(c, pending.pop(c), crash_array if c == crash_chunk else None)
-                    if bar is not None:
-                        bar.update(1)
-                submit()
+            ran = _dispatch(pool, run, todo, repo, max(4 * chunk, 8 * (n_workers or 8)),
+                            lambda: _progress(n_trials, skipped, progress), on_result)
         finally:
-            if bar is not None:
-                bar.close()
             if own:
                 pool.shutdown(wait=True, cancel_futures=True)
         wall = time.perf_counter() - t0
@@ -212,6 +162,85 @@ def run_trials(config: TrialConfig, n_trials: int, seed: int = 0, out: str | Pat
         if repo is not None:
             summarise(repo, summary)
         return summary
+
+
+@dataclass(frozen=True)
+class _Run:
+    """What one run's trials are: its configuration, count, seed, robot and chunk size."""
+
+    config: TrialConfig
+    n_trials: int
+    seed: int
+    robot: RobotDescription | None
+    chunk: int
+
+    def rows(self, c: int) -> range:
+        """The trials of chunk c."""
+        return range(c * self.chunk, min(self.n_trials, (c + 1) * self.chunk))
+
+
+def _open_store(held: ExitStack, out: str | Path, run: _Run, repair: bool, progress: bool
+                ) -> tuple[Repository, list[str]]:
+    """The store at ``out`` for this run, its writer lock held by ``held``: created, or resumed and
+    verified (or repaired, with ``repair``: the chunks recomputed are returned)."""
+    existed = Path(out).exists()
+    if existed:
+        held.enter_context(writer_lock(out))
+    repo = Repository.resume(out, run.config, run.n_trials, run.seed, run.robot, run.chunk)
+    if not existed:
+        held.enter_context(writer_lock(out))
+        return repo, []
+    repaired = repo.repair() if repair else []
+    damage = [] if repair else repo.verify(progress=progress).problems
+    if damage:
+        raise StoreDamageError(f"{out} is damaged: {damage[0]}"
+                               + (f" (and {len(damage) - 1} more; afford verify lists them)" if len(damage) > 1
+                                  else "")
+                               + "; rerun with --repair to compute the damaged chunks again")
+    return repo, repaired
+
+
+def _dispatch(pool: Executor, run: _Run, todo: list[int], repo: Repository | None, window: int,
+              bar_of: Callable[[], Any], on_result: Callable[[TrialResult], None] | None) -> int:
+    """Runs the trials of the chunks ``todo`` on the pool, writing each chunk to the store once all
+    its trials are back; returns how many ran. Tasks are submitted a window at a time, in chunk
+    order, so that memory stays bounded by the window (results wait only for the rest of their
+    chunk), whatever the trial count. The progress bar (``bar_of()``) starts once the workers do."""
+    crash = os.environ.get(CRASH_HOOK)
+    crash_chunk, crash_array = (int(crash.split(":")[0]), crash.split(":")[1]) if crash else (-1, None)
+    tasks = ((c, i) for c in todo for i in run.rows(c))
+    pending: dict[int, list[TrialResult]] = {}
+    futures: dict[Future[TrialResult], int] = {}
+    ran = 0
+
+    def submit() -> None:
+        for c, i in tasks:
+            futures[pool.submit(run_trial, i, run.seed, run.config, run.robot)] = c
+            if len(futures) >= window:
+                return
+
+    submit()
+    bar = bar_of()  # after the workers exist
+    try:
+        while futures:
+            done, _ = wait(futures, return_when=FIRST_COMPLETED)
+            for fut in done:
+                c = futures.pop(fut)
+                result = fut.result()
+                ran += 1
+                if on_result is not None:
+                    on_result(result)
+                if repo is not None:
+                    pending.setdefault(c, []).append(result)
+                    if len(pending[c]) == len(run.rows(c)):
+                        repo.write_chunk(c, pending.pop(c), crash_array if c == crash_chunk else None)
+                if bar is not None:
+                    bar.update(1)
+            submit()
+    finally:
+        if bar is not None:
+            bar.close()
+    return ran
 
 
 def summarise(repo: Repository, summary: RunSummary) -> None:

@@ -68,8 +68,8 @@ class AffordanceClassifier(ClassifierMixin, BaseEstimator):  # type: ignore[misc
     """One behaviour's affordance from range-image features: ReliefF selection, standardisation
     and an SVM, with probabilities calibrated on held-out folds.
 
-    Its fourteen parameters are its hyper-parameters, as scikit-learn's estimators take them (so
-    that get_params, clone and a grid search see each one).
+    Why so many parameters: they are its hyper-parameters, each a keyword with a default, as
+    scikit-learn's estimators take them (so that get_params, clone and a grid search see each).
 
     Parameters
     ----------

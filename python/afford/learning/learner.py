@@ -33,9 +33,10 @@ class AffordanceLearner(MultiOutputMixin, ClassifierMixin, BaseEstimator):  # ty
     the RBF kernel C and gamma) would choose on shared folds, refitted on every trial and
     calibrated on the folds' held-out decisions.
 
-    Its parameters are SearchConfig's settings, one per hyper-parameter of the search as
-    scikit-learn's estimators take them (so that get_params and clone see each), with
-    ``random_state`` for SearchConfig's ``seed``, and ``progress``.
+    Why so many parameters: they are SearchConfig's settings, one per hyper-parameter of the
+    search, each a keyword with a default, as scikit-learn's estimators take them (so that
+    get_params and clone see each), with ``random_state`` for SearchConfig's ``seed``, and
+    ``progress``.
 
     Parameters
     ----------

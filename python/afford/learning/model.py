@@ -283,70 +283,12 @@ class AffordanceModel(Perception):
             or arrays of the wrong shape, type or values.
         """
         folder = cls.resolve(folder)
-        for f in ("model.json", "model.npz"):
-            if not (folder / f).is_file():
-                raise FileNotFoundError(f"no {f} in {folder}: expected a folder written by AffordanceModel.save")
-        try:
-            meta = json.loads((folder / "model.json").read_text(encoding="utf-8"))
-        except (json.JSONDecodeError, UnicodeDecodeError) as e:
-            raise ValueError(f"{folder / 'model.json'} is not UTF-8 JSON: {e}") from e
-        except RecursionError:
-            raise ValueError(f"{folder / 'model.json'} nests deeper than any afford model does: not a model") from None
-        if not isinstance(meta, dict) or meta.get("schema") != SCHEMA:
-            raise ValueError(f"{folder} does not hold an afford affordance model (schema {SCHEMA!r} expected)")
-        version = meta.get("schema_version")
-        if not isinstance(version, int) or isinstance(version, bool) or version not in READS:
-            plain = isinstance(version, int) and not isinstance(version, bool)
-            what = f"{version}" if plain else f"the {type(version).__name__} {version!r}"
-            raise ValueError(f"{folder / 'model.json'}: schema_version is {what}; this afford reads the integers "
-                             f"{', '.join(map(str, READS[:-1]))} and {READS[-1]}")
-        if not isinstance(meta.get("behaviours"), dict) or not meta["behaviours"]:
-            raise ValueError(f"{folder / 'model.json'}: expected 'behaviours', an object of one entry per behaviour, "
-                             f"got {type(meta['behaviours']).__name__ if 'behaviours' in meta else 'none'}")
-        if "clean" in meta and not isinstance(meta["clean"], dict):
-            raise ValueError(f"{folder / 'model.json'}: expected 'clean', an object of one entry per behaviour, got "
-                             f"{type(meta['clean']).__name__}")
-        for section in ("behaviours", "clean"):
-            for name, b in meta.get(section, {}).items():
-                check_entry(folder, section, name, b)
-        if not isinstance(meta.get("info", {}), dict):
-            raise ValueError(f"{folder / 'model.json'}: expected 'info', an object of how the model was made, got "
-                             f"{type(meta['info']).__name__}")
-        for part in ("robot", "scanner"):  # what the robot checks compare: an object, or absent
-            if part in meta.get("info", {}) and not isinstance(meta["info"][part], dict):
-                raise ValueError(f"{folder / 'model.json'}: expected 'info.{part}', an object of the {part}'s fields "
-                                 f"the model was learned with, got {type(meta['info'][part]).__name__}")
+        meta, version = _read_meta(folder)
         layout = layout if layout is not None else FeatureLayout()
         if meta.get("layout") != layout_json(layout):
             raise ValueError(f"the model was learned on feature layout {meta.get('layout')}, not "
                              f"{layout_json(layout)}: its feature indices would mean other features")
-        d = layout.size
-        try:
-            npz = np.load(folder / "model.npz", allow_pickle=False)
-        except Exception as e:
-            raise ValueError(f"{folder / 'model.npz'} is not a numpy archive of plain arrays: {e}") from e
-        try:
-            with npz:
-                behaviours = {name: read_model(folder, "behaviours", name, b, npz, "b", d, version)
-                              for name, b in meta["behaviours"].items() if "mirror_of" not in b}
-                clean = {name: read_model(folder, "clean", name, b, npz, "c", d, version)
-                         for name, b in meta.get("clean", {}).items() if "mirror_of" not in b}
-            behaviours = mirrored(folder, "behaviours", meta["behaviours"], behaviours, layout)
-            clean = mirrored(folder, "clean", meta.get("clean", {}), clean, layout)
-        except (zipfile.BadZipFile, EOFError, OSError) as e:  # a damaged member (an older file: no digest)
-            raise ValueError(f"{folder / 'model.npz'} is damaged: {e}") from None
-        # Last, once each array is known to be of its form: arrays of the right form but other
-        # values (negated weights, another model's file) are not the ones model.json was saved with.
-        digest = meta.get("npz_sha256")
-        if version >= 3 and digest != sha256(folder / "model.npz"):
-            raise ValueError(f"{folder / 'model.npz'} is not the archive {folder / 'model.json'} was saved with (its "
-                             f"SHA-256 differs from npz_sha256 {digest!r}): one of the two was changed or damaged")
-        # Last of all, model.json's own content: a number edited in it (a tau, a calibration, the
-        # robot it was learned for) has the right form too.
-        if version >= 4 and meta.get("json_sha256") != meta_digest(meta):
-            raise ValueError(f"{folder / 'model.json'} is not the file that was saved (the SHA-256 of its content "
-                             f"differs from its json_sha256 {meta.get('json_sha256')!r}): it was edited or damaged; "
-                             "relearn the model or restore the file")
+        behaviours, clean = _read_arrays(folder, meta, version, layout)
         unknown = sorted(set(clean) - set(behaviours))
         if unknown:
             raise ValueError(f"{folder / 'model.json'}: 'clean' holds behaviours that 'behaviours' does not: "
@@ -354,3 +296,74 @@ class AffordanceModel(Perception):
         return cls(behaviours, layout, meta.get("info", {}), clean)
 
 
+def _read_meta(folder: Path) -> tuple[dict[str, Any], int]:
+    """A model folder's model.json and its schema version, its form checked (its digest, which
+    covers the npz too, is checked once the arrays are read)."""
+    for f in ("model.json", "model.npz"):
+        if not (folder / f).is_file():
+            raise FileNotFoundError(f"no {f} in {folder}: expected a folder written by AffordanceModel.save")
+    try:
+        meta = json.loads((folder / "model.json").read_text(encoding="utf-8"))
+    except (json.JSONDecodeError, UnicodeDecodeError) as e:
+        raise ValueError(f"{folder / 'model.json'} is not UTF-8 JSON: {e}") from e
+    except RecursionError:
+        raise ValueError(f"{folder / 'model.json'} nests deeper than any afford model does: not a model") from None
+    if not isinstance(meta, dict) or meta.get("schema") != SCHEMA:
+        raise ValueError(f"{folder} does not hold an afford affordance model (schema {SCHEMA!r} expected)")
+    version = meta.get("schema_version")
+    if not isinstance(version, int) or isinstance(version, bool) or version not in READS:
+        plain = isinstance(version, int) and not isinstance(version, bool)
+        what = f"{version}" if plain else f"the {type(version).__name__} {version!r}"
+        raise ValueError(f"{folder / 'model.json'}: schema_version is {what}; this afford reads the integers "
+                         f"{', '.join(map(str, READS[:-1]))} and {READS[-1]}")
+    if not isinstance(meta.get("behaviours"), dict) or not meta["behaviours"]:
+        raise ValueError(f"{folder / 'model.json'}: expected 'behaviours', an object of one entry per behaviour, "
+                         f"got {type(meta['behaviours']).__name__ if 'behaviours' in meta else 'none'}")
+    if "clean" in meta and not isinstance(meta["clean"], dict):
+        raise ValueError(f"{folder / 'model.json'}: expected 'clean', an object of one entry per behaviour, got "
+                         f"{type(meta['clean']).__name__}")
+    for section in ("behaviours", "clean"):
+        for name, b in meta.get(section, {}).items():
+            check_entry(folder, section, name, b)
+    if not isinstance(meta.get("info", {}), dict):
+        raise ValueError(f"{folder / 'model.json'}: expected 'info', an object of how the model was made, got "
+                         f"{type(meta['info']).__name__}")
+    for part in ("robot", "scanner"):  # what the robot checks compare: an object, or absent
+        if part in meta.get("info", {}) and not isinstance(meta["info"][part], dict):
+            raise ValueError(f"{folder / 'model.json'}: expected 'info.{part}', an object of the {part}'s fields "
+                             f"the model was learned with, got {type(meta['info'][part]).__name__}")
+    return meta, version
+
+
+def _read_arrays(folder: Path, meta: dict[str, Any], version: int, layout: FeatureLayout
+                 ) -> tuple[dict[str, AffordanceClassifier], dict[str, AffordanceClassifier]]:
+    """Every section's classifiers from model.npz, checked completely, and the digests of both
+    files last (arrays of the right form but other values are not the ones saved)."""
+    d = layout.size
+    try:
+        npz = np.load(folder / "model.npz", allow_pickle=False)
+    except Exception as e:
+        raise ValueError(f"{folder / 'model.npz'} is not a numpy archive of plain arrays: {e}") from e
+    try:
+        with npz:
+            behaviours = {name: read_model(folder, "behaviours", name, b, npz, "b", d, version)
+                          for name, b in meta["behaviours"].items() if "mirror_of" not in b}
+            clean = {name: read_model(folder, "clean", name, b, npz, "c", d, version)
+                     for name, b in meta.get("clean", {}).items() if "mirror_of" not in b}
+        behaviours = mirrored(folder, "behaviours", meta["behaviours"], behaviours, layout)
+        clean = mirrored(folder, "clean", meta.get("clean", {}), clean, layout)
+    except (zipfile.BadZipFile, EOFError, OSError) as e:  # a damaged member (an older file: no digest)
+        raise ValueError(f"{folder / 'model.npz'} is damaged: {e}") from None
+    # Last, once each array is known to be of its form: arrays of the right form but other
+    # values (negated weights, another model's file) are not the ones model.json was saved with.
+    digest = meta.get("npz_sha256")
+    if version >= 3 and digest != sha256(folder / "model.npz"):
+        raise ValueError(f"{folder / 'model.npz'} is not the archive {folder / 'model.json'} was saved with (its "
+                         f"SHA-256 differs from npz_sha256 {digest!r}): one of the two was changed or damaged")
+    # Last of all, model.json's own content: a number edited in it (a tau, a calibration, the
+    # robot it was learned for) has the right form too.
+    if version >= 4 and meta.get("json_sha256") != meta_digest(meta):
+        raise ValueError(f"{folder / 'model.json'} is not the file that was saved (the SHA-256 of its content "
+                         f"differs from its json_sha256 {meta.get('json_sha256')!r}): it was edited or damaged; "
+                         "relearn the model or restore the file")
+    return behaviours, clean

@@ -80,9 +80,8 @@ def learn_repository(repo: Repository, behaviours: Sequence[str] | None = None, 
 
     Returns
     -------
-    The model, and the results: per behaviour its held-out accuracy, its choices and its
-    diagnostics (afford.learning.diagnostics: borderline shares, error anatomy and reliability on
-    the test trials), and the seconds and peak memory of each stage (``stages``).
+    The model, and the results: per behaviour its held-out accuracy, choices and diagnostics
+    (afford.learning.diagnostics), and each stage's seconds and peak memory (``stages``).
 
     Raises
     ------
@@ -93,16 +92,8 @@ def learn_repository(repo: Repository, behaviours: Sequence[str] | None = None, 
     TypeError
         For an option that is neither a search setting nor one of CHECKS.
     """
-    checks = {**CHECKS, **{k: options.pop(k) for k in list(options) if k in CHECKS}}
-    if "mirror" in options:
-        raise TypeError("mirror is learn_repository's own (True or False), not a search setting")
-    config = SearchConfig(**{"kernel": DEFAULT_KERNEL, **options})
-    stored, want = repo.attrs.get("feature_layout"), layout_json()
-    if stored != want:
-        raise ValueError(f"the store's features have layout {stored}, this afford learns on {want}")
-    names = list(behaviours) if behaviours else repo.behaviour_names
-    for b in names:
-        repo.behaviour_index(b)  # KeyError naming the known ones
+    checks, config = _settings(options)
+    names = _names(repo, behaviours)
     train, test = _split(repo, n_train, n_test, split, config.seed)
     config = dataclasses.replace(config, mirror=_mirror(repo, names) if mirror else None)
     read = list(config.mirror.twins) if config.mirror is not None else names
@@ -138,7 +129,7 @@ def learn_repository(repo: Repository, behaviours: Sequence[str] | None = None, 
         with stages("noise_ceiling"):
             results["noise_ceiling"] = noise_of(repo, names, test[:checks["noise_trials"]], config.n_jobs)
     model = AffordanceModel(models, clean=clean_models, info=model_info(repo, train, test, config))
-    for name in names:
+    for name in names:  # what each behaviour perceives
         results["behaviours"][name].update(relevant_kinds=model.relevant_kinds(name),
                                            relevant_grids=len(model.relevant_grids(name)),
                                            perceptual_economy=model.perceptual_economy(name),
@@ -148,6 +139,26 @@ def learn_repository(repo: Repository, behaviours: Sequence[str] | None = None, 
     results["peak_rss_mb"] = stages.peak_rss_mb()
     results["seconds"] = sum(r["seconds"] for r in results["stages"].values())
     return model, results
+
+
+def _settings(options: dict[str, Any]) -> tuple[dict[str, Any], SearchConfig]:
+    """learn_repository's options as the checks of the held-out trials and the search's settings."""
+    checks = {**CHECKS, **{k: options.pop(k) for k in list(options) if k in CHECKS}}
+    if "mirror" in options:
+        raise TypeError("mirror is learn_repository's own (True or False), not a search setting")
+    return checks, SearchConfig(**{"kernel": DEFAULT_KERNEL, **options})
+
+
+def _names(repo: Repository, behaviours: Sequence[str] | None) -> list[str]:
+    """The behaviours to learn (default every one the store holds), checked against the store and
+    its feature layout against this afford's."""
+    stored, want = repo.attrs.get("feature_layout"), layout_json()
+    if stored != want:
+        raise ValueError(f"the store's features have layout {stored}, this afford learns on {want}")
+    names = list(behaviours) if behaviours else repo.behaviour_names
+    for b in names:
+        repo.behaviour_index(b)  # KeyError naming the known ones
+    return names
 
 
 def _split(repo: Repository, n_train: int | None, n_test: int | None, split: tuple[np.ndarray, np.ndarray] | None,

@@ -170,6 +170,29 @@ def read_pcd(path: str | Path, config: ScannerConfig | None = None, tolerance_de
     if not path.is_file():
         raise FileNotFoundError(f"no PCD file {path}")
     raw = path.read_bytes()
+    header, offset = _pcd_header(path, raw)
+    fields, dtype, width, height = _pcd_layout(path, header)
+    xyz = _pcd_points(path, raw[offset:], header["DATA"][0].lower(), fields, dtype, width * height)
+    xyz = xyz.reshape(height, width, 3)
+    r = np.linalg.norm(xyz, axis=-1)
+    scan = from_array(np.where(np.isfinite(r), r, np.inf), config)
+    # Every return must lie along its own beam: the file follows this scanner's geometry.
+    c = scan.config
+    ok = np.isfinite(scan.ranges)
+    if ok.any():
+        d = np.asarray(c.directions())
+        cosang = np.sum(d[ok] * xyz[ok], -1) / r[ok]
+        worst = math.degrees(float(np.arccos(np.clip(cosang.min(), -1.0, 1.0))))
+        if worst > tolerance_deg:
+            raise ValueError(f"{path}: a point lies {worst:.1f} deg off its beam; expected row 0 at beta "
+                             f"{math.degrees(c.beta_min):.1f} deg (up), column 0 at alpha "
+                             f"{math.degrees(c.alpha_min):.1f} deg (left), points in the scanner frame "
+                             f"(x forward, y left, z up)")
+    return scan
+
+
+def _pcd_header(path: Path, raw: bytes) -> tuple[dict[str, list[str]], int]:
+    """A PCD file's header lines by key (upper case), up to its DATA line, and where the body begins."""
     header: dict[str, list[str]] = {}
     offset = 0
     while True:
@@ -184,6 +207,12 @@ def read_pcd(path: str | Path, config: ScannerConfig | None = None, tolerance_de
         header[key.upper()] = values
         if key.upper() == "DATA":
             break
+    return header, offset
+
+
+def _pcd_layout(path: Path, header: dict[str, list[str]]) -> tuple[list[str], np.dtype[Any], int, int]:
+    """The fields, the numpy dtype of one point, and the cloud's WIDTH and HEIGHT, checked: an
+    organised cloud with x, y and z among its fields, one point per beam."""
     try:
         fields = header["FIELDS"]
         sizes = [int(v) for v in header["SIZE"]]
@@ -223,17 +252,21 @@ def read_pcd(path: str | Path, config: ScannerConfig | None = None, tolerance_de
                              f"{width * height}; an organised cloud has one point per beam")
     dtype = np.dtype([(f, kinds[(t.upper(), s)], (c,)) if c > 1 else (f, kinds[(t.upper(), s)])
                       for f, s, t, c in zip(fields, sizes, types, counts, strict=True)])
-    n = width * height
-    fmt = header["DATA"][0].lower()
+    return fields, dtype, width, height
+
+
+def _pcd_points(path: Path, body: bytes, fmt: str, fields: list[str], dtype: np.dtype[Any], n: int
+                ) -> npt.NDArray[np.float64]:
+    """The n points' x, y and z (n, 3) from a PCD body in ascii or binary."""
     if fmt == "binary":
-        body = raw[offset:offset + n * dtype.itemsize]
+        body = body[:n * dtype.itemsize]
         if len(body) < n * dtype.itemsize:
             raise ValueError(f"{path}: the binary body holds {len(body)} bytes, {n * dtype.itemsize} expected "
                              f"({n} points)")
         points = np.frombuffer(body, dtype=dtype)
         xyz = np.stack([points[f].astype(np.float64) for f in ("x", "y", "z")], -1)
     elif fmt == "ascii":
-        lines = raw[offset:].decode("ascii", errors="replace").split("\n")
+        lines = body.decode("ascii", errors="replace").split("\n")
         tokens = [line.split() for line in lines if line.strip()]
         if len(tokens) < n:
             raise ValueError(f"{path}: {len(tokens)} ascii points, {n} expected")
@@ -247,22 +280,7 @@ def read_pcd(path: str | Path, config: ScannerConfig | None = None, tolerance_de
         xyz = table[:, [cols["x"], cols["y"], cols["z"]]]
     else:
         raise ValueError(f"{path}: DATA {fmt}; expected ascii or binary (binary_compressed is not read)")
-    xyz = xyz.reshape(height, width, 3)
-    r = np.linalg.norm(xyz, axis=-1)
-    scan = from_array(np.where(np.isfinite(r), r, np.inf), config)
-    # Every return must lie along its own beam: the file follows this scanner's geometry.
-    c = scan.config
-    ok = np.isfinite(scan.ranges)
-    if ok.any():
-        d = np.asarray(c.directions())
-        cosang = np.sum(d[ok] * xyz[ok], -1) / r[ok]
-        worst = math.degrees(float(np.arccos(np.clip(cosang.min(), -1.0, 1.0))))
-        if worst > tolerance_deg:
-            raise ValueError(f"{path}: a point lies {worst:.1f} deg off its beam; expected row 0 at beta "
-                             f"{math.degrees(c.beta_min):.1f} deg (up), column 0 at alpha "
-                             f"{math.degrees(c.alpha_min):.1f} deg (left), points in the scanner frame "
-                             f"(x forward, y left, z up)")
-    return scan
+    return xyz
 
 
 def write_pcd(path: str | Path, scan: ScanArray) -> Path:

@@ -50,14 +50,19 @@ def _hex(rgb: Sequence[float] | npt.NDArray[np.float64]) -> str:
 # --- traces ---------------------------------------------------------------------------------------
 
 def _mesh_trace(v: npt.NDArray[Any], f: npt.NDArray[np.int64], colour: str | Sequence[str], name: str,
-                group: str | None = None, legend: bool = False, opacity: float = 1.0,
-                hover: str | Sequence[str] | None = None, scene: str = "scene") -> Any:
-    """One Mesh3d: a colour for all of it, or one per triangle; a hover text, or one per vertex."""
+                **style: Any) -> Any:
+    """One Mesh3d: a colour for all of it, or one per triangle; ``style`` its legend ``group``
+    (default the name), ``legend`` (shown or not), ``opacity``, ``hover`` text (one, or one per
+    vertex; default the name) and ``scene``."""
+    unknown = set(style) - {"group", "legend", "opacity", "hover", "scene"}
+    if unknown:
+        raise TypeError(f"_mesh_trace: unknown style {', '.join(sorted(unknown))}")
     go = plotly_objects()
     colours = {"color": colour} if isinstance(colour, str) else {"facecolor": list(colour)}
     return go.Mesh3d(x=v[:, 0], y=v[:, 1], z=v[:, 2], i=f[:, 0], j=f[:, 1], k=f[:, 2], **colours,
-                     flatshading=True, opacity=opacity, name=name, legendgroup=group or name, showlegend=legend,
-                     hovertext=hover or name, hoverinfo="text", scene=scene,
+                     flatshading=True, opacity=style.get("opacity", 1.0), name=name,
+                     legendgroup=style.get("group") or name, showlegend=style.get("legend", False),
+                     hovertext=style.get("hover") or name, hoverinfo="text", scene=style.get("scene", "scene"),
                      lighting={"ambient": 0.55, "diffuse": 0.7, "specular": 0.05, "facenormalsepsilon": 0},
                      lightposition={"x": 100, "y": 200, "z": 1000})
 
@@ -305,58 +310,7 @@ def run_figure(run_dir: str | Path, max_frames: int = 200) -> Any:
     scenes = ["scene", "scene2"][:len(runs)]
     fig = make_subplots(rows=1, cols=len(runs), specs=[[{"type": "scene"}] * len(runs)],
                         subplot_titles=[r["policy"] for r in runs], horizontal_spacing=0.01)
-    specs = {o.name: o for o in spec.objects}
-
-    class Track:  # one run's timeline and the traces its frames move
-        def __init__(self, run: dict[str, Any], scene: str, col: int) -> None:
-            world = World(spec, robot)
-            self.run, self.parts = run, robot_meshes(world, segments=10)  # every frame carries these: few vertices
-            self.robot_vertices = merge(self.parts.values())[0]  # in _robot_mesh's order
-            self.names = sorted({n for st in run["steps"] for n in st["objects"]})
-            # Every control step: (step index, robot row, the moving objects' rows so far).
-            self.timeline: list[tuple[int, list[float], dict[str, list[float]]]] = []
-            last: dict[str, list[float]] = {}
-            for st in run["steps"]:
-                for j, row in enumerate(st["robot"]):
-                    last.update({n: rows[j] for n, rows in st["objects"].items()})
-                    self.timeline.append((st["index"], row, dict(last)))
-            static = _world_traces(world, scene=scene, skip=self.names, robot=False)
-            for t in static:
-                fig.add_trace(t, row=1, col=col)
-            pose = world.robot.pose()
-            first = self.timeline[0][1] if self.timeline else [*pose.position, *pose.orientation]
-            self.traces = []
-            v, f, faces, labels = _robot_mesh(self.parts, first)
-            fig.add_trace(_mesh_trace(v, f, faces, f"{run['policy']}: robot", legend=True, hover=labels,
-                                      scene=scene), row=1, col=col)
-            self.traces.append(len(fig.data) - 1)
-            for n in self.names:
-                ov, of = object_mesh(specs[n])
-                fig.add_trace(_mesh_trace(ov, of, _hex(specs[n].color), n, hover=f"{n} ({specs[n].label})",
-                                          scene=scene), row=1, col=col)
-                self.traces.append(len(fig.data) - 1)
-            path = np.array([r for _, r, _ in self.timeline]) if self.timeline else np.array([first])
-            fig.add_trace(go.Scatter3d(x=path[:, 0], y=path[:, 1], z=np.full(len(path), 0.01), mode="lines",
-                                       line={"color": "#2563eb", "width": 3}, name=f"{run['policy']}: path",
-                                       hoverinfo="skip", scene=scene), row=1, col=col)
-
-        def frame(self, t: int) -> tuple[list[Any], str]:
-            """The moved traces' data at control step t (the last one once the run is over), and a label."""
-            step, row, objects = self.timeline[min(t, len(self.timeline) - 1)]
-            v = placed(self.robot_vertices, row)
-            out = [go.Mesh3d(x=v[:, 0], y=v[:, 1], z=v[:, 2])]
-            for n in self.names:
-                pose = pose_of_row(objects[n]) if n in objects else specs[n].pose
-                w = np.asarray(object_mesh(specs[n], pose)[0], dtype=np.float32)
-                out.append(go.Mesh3d(x=w[:, 0], y=w[:, 1], z=w[:, 2]))
-            st = self.run["steps"][step]
-            mark = (" STALLED" if st["stalled"] else " (random turn)" if st["random_turn"] else
-                    " (back-off)" if st["back_off"] else "")
-            asked = ", ".join(f"{b} {'yes' if a else 'no'}" for b, a in st["answers"].items())
-            label = f"{self.run['policy']}: step {step} {st['behaviour']}{mark}"
-            return out, label + (f"; asked {asked}" if asked else "")
-
-    tracks = [Track(run, scenes[c], c + 1) for c, run in enumerate(runs) if run["steps"]]
+    tracks = [_Track(fig, spec, robot, run, scenes[c], c + 1) for c, run in enumerate(runs) if run["steps"]]
     n = max((len(tr.timeline) for tr in tracks), default=0)
     stride = max(1, math.ceil(n / max_frames))
     ticks = sorted(set(range(0, n, stride)) | ({n - 1} if n else set()))
@@ -367,6 +321,68 @@ def run_figure(run_dir: str | Path, max_frames: int = 200) -> Any:
                                name=str(t)))
         labels.append(" | ".join(label for _, label in parts))
     fig.frames = frames
+    _time_slider(fig, ticks, labels)
+    return _layout(fig, f"navigation run {Path(run_dir).name}: the time slider replays the physics", scenes)
+
+
+class _Track:
+    """One run's timeline in run_figure, and the traces of ``fig`` its frames move."""
+
+    def __init__(self, fig: Any, spec: Any, robot: RobotDescription, run: dict[str, Any], scene: str, col: int
+                 ) -> None:
+        go = plotly_objects()
+        specs = self.specs = {o.name: o for o in spec.objects}
+        world = World(spec, robot)
+        self.run, self.parts = run, robot_meshes(world, segments=10)  # every frame carries these: few vertices
+        self.robot_vertices = merge(self.parts.values())[0]  # in _robot_mesh's order
+        self.names = sorted({n for st in run["steps"] for n in st["objects"]})
+        # Every control step: (step index, robot row, the moving objects' rows so far).
+        self.timeline: list[tuple[int, list[float], dict[str, list[float]]]] = []
+        last: dict[str, list[float]] = {}
+        for st in run["steps"]:
+            for j, row in enumerate(st["robot"]):
+                last.update({n: rows[j] for n, rows in st["objects"].items()})
+                self.timeline.append((st["index"], row, dict(last)))
+        static = _world_traces(world, scene=scene, skip=self.names, robot=False)
+        for t in static:
+            fig.add_trace(t, row=1, col=col)
+        pose = world.robot.pose()
+        first = self.timeline[0][1] if self.timeline else [*pose.position, *pose.orientation]
+        self.traces = []
+        v, f, faces, labels = _robot_mesh(self.parts, first)
+        fig.add_trace(_mesh_trace(v, f, faces, f"{run['policy']}: robot", legend=True, hover=labels,
+                                  scene=scene), row=1, col=col)
+        self.traces.append(len(fig.data) - 1)
+        for n in self.names:
+            ov, of = object_mesh(specs[n])
+            fig.add_trace(_mesh_trace(ov, of, _hex(specs[n].color), n, hover=f"{n} ({specs[n].label})",
+                                      scene=scene), row=1, col=col)
+            self.traces.append(len(fig.data) - 1)
+        path = np.array([r for _, r, _ in self.timeline]) if self.timeline else np.array([first])
+        fig.add_trace(go.Scatter3d(x=path[:, 0], y=path[:, 1], z=np.full(len(path), 0.01), mode="lines",
+                                   line={"color": "#2563eb", "width": 3}, name=f"{run['policy']}: path",
+                                   hoverinfo="skip", scene=scene), row=1, col=col)
+
+    def frame(self, t: int) -> tuple[list[Any], str]:
+        """The moved traces' data at control step t (the last one once the run is over), and a label."""
+        go, specs = plotly_objects(), self.specs
+        step, row, objects = self.timeline[min(t, len(self.timeline) - 1)]
+        v = placed(self.robot_vertices, row)
+        out = [go.Mesh3d(x=v[:, 0], y=v[:, 1], z=v[:, 2])]
+        for n in self.names:
+            pose = pose_of_row(objects[n]) if n in objects else specs[n].pose
+            w = np.asarray(object_mesh(specs[n], pose)[0], dtype=np.float32)
+            out.append(go.Mesh3d(x=w[:, 0], y=w[:, 1], z=w[:, 2]))
+        st = self.run["steps"][step]
+        mark = (" STALLED" if st["stalled"] else " (random turn)" if st["random_turn"] else
+                " (back-off)" if st["back_off"] else "")
+        asked = ", ".join(f"{b} {'yes' if a else 'no'}" for b, a in st["answers"].items())
+        label = f"{self.run['policy']}: step {step} {st['behaviour']}{mark}"
+        return out, label + (f"; asked {asked}" if asked else "")
+
+
+def _time_slider(fig: Any, ticks: list[int], labels: list[str]) -> None:
+    """run_figure's slider over the frames (labelled with what happened) and its play and pause."""
     animate = {"mode": "immediate", "frame": {"duration": 0, "redraw": True}, "transition": {"duration": 0}}
     fig.update_layout(
         sliders=[{"active": 0, "x": 0.08, "len": 0.9, "pad": {"t": 30}, "font": {"color": "rgba(0,0,0,0)"},
@@ -379,7 +395,6 @@ def run_figure(run_dir: str | Path, max_frames: int = 200) -> Any:
                                    "args": [None, {"frame": {"duration": 60, "redraw": True}, "fromcurrent": True}]},
                                   {"label": "pause", "method": "animate",
                                    "args": [[None], {"mode": "immediate", "frame": {"duration": 0}}]}]}])
-    return _layout(fig, f"navigation run {Path(run_dir).name}: the time slider replays the physics", scenes)
 
 
 # --- output ---------------------------------------------------------------------------------------

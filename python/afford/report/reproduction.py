@@ -83,14 +83,21 @@ def _points(ours: float | None, theirs: float | None) -> str:
 
 def report_markdown(folder: str | Path, r: dict[str, Any]) -> str:
     """The report of a reproduction's results (figures referred to by paths relative to folder)."""
-    from afford import thesis
-    from afford.experiments.generalisation import accuracy_grid
-
     sizes = r["sizes"]
     L: list[str] = ["# afford: chapter 6 of Uğur (2006), reproduced", ""]
     if sizes["complex_trials"] < 3000:
         L += ["*A quick run: smaller than the thesis's experiments, so its figures are not the thesis's.*", ""]
     L += [stages_table(r)]
+    for section in (_exploration, _learning, _generalisation, _systematic, _navigation, _beyond):
+        L += section(r)
+    return "\n".join(L)
+
+
+def _exploration(r: dict[str, Any]) -> list[str]:
+    """Tables 6.1 and 6.3: what exploring found."""
+    from afford import thesis
+
+    L: list[str] = []
     L += ["", "## Exploration (Tables 6.1 and 6.3)", "",
           "Move-forward success per category in the simple environment:", "",
           "| category | afford | thesis (Table 6.3) | difference |", "| --- | --- | --- | --- |"]
@@ -100,7 +107,14 @@ def report_markdown(folder: str | Path, r: dict[str, Any]) -> str:
         L.append(f"| {cat} | {_pct(ours)} | {_pct(theirs)} | {_points(ours, theirs)} |")
     L += ["", "Success rate per behaviour in the complex environment: " + ", ".join(
         f"{k} {_pct(v)}" for k, v in r["complex_exploration"]["success_rate"].items()), ""]
+    return L
 
+
+def _learning(r: dict[str, Any]) -> list[str]:
+    """Figure 6.2, Table 6.2, section 6.2: what was learned, and its diagnostics."""
+    from afford import thesis
+
+    L: list[str] = []
     learning = r["learning"]
     L += [f"## Learning (Figure 6.2, Table 6.2): {learning['train']} train, {learning['test']} test trials", "",
           f"| behaviour | test accuracy | thesis (~{thesis.ACCURACY:.0%}) | difference | majority baseline | "
@@ -119,13 +133,21 @@ def report_markdown(folder: str | Path, r: dict[str, Any]) -> str:
                 f"{_points(e[key], thesis.ECONOMY[key])} |"
                 for label, key in (("scanning", "scan_saved"), ("grids", "grids_saved"),
                                    ("features", "features_saved")))]
-    from afford.learning.runner import diagnostics_lines
+    from afford.report.learning import diagnostics_lines
 
     L += [""] + [line.replace("](diagnostics.png)", "](learning/diagnostics.png)")
                  for line in diagnostics_lines(learning)]
     L += ["", "![Relevant grids per behaviour (Figure 6.5)](learning/relevant_grids.png)", "",
           "![Cross-validated accuracy against tau (Figures 6.3, 6.4)](learning/tau_curves.png)", ""]
+    return L
 
+
+def _generalisation(r: dict[str, Any]) -> list[str]:
+    """Table 6.4: learning from some categories, tested on the others."""
+    from afford import thesis
+    from afford.experiments.generalisation import accuracy_grid
+
+    L: list[str] = []
     g = r["generalisation"]
     grid = accuracy_grid(g)
     thesis_grid = np.asarray(thesis.TABLE_6_4, dtype=float)
@@ -141,13 +163,23 @@ def report_markdown(folder: str | Path, r: dict[str, Any]) -> str:
                            for j in range(4))
         L.append(f"| {k + 1} | {', '.join(case['train']) or '(nothing)'} | {cells} |")
     L += ["", "![Generalisation](generalisation/generalisation.png)", ""]
+    return L
 
+
+def _systematic(r: dict[str, Any]) -> list[str]:
+    """Figures 6.7-6.12: move-forward predicted beside simulated."""
+    L: list[str] = []
     sy = r["systematic"]
     L += ["## Systematic analyses (Figures 6.7-6.12), move-forward predicted beside simulated", "",
           f"Agreement over every configuration: {_pct(sy['agreement'])} (the thesis shows predictions only).", "",
           systematic_table(r)]
     L += [""] + [f"![{name}](systematic/{name}.png)" for name in sy["sweeps"]] + [""]
+    return L
 
+
+def _navigation(r: dict[str, Any]) -> list[str]:
+    """Figure 6.13 and the rooms never seen (beyond the thesis), and the 3-D views."""
+    L: list[str] = []
     nav = r["navigation"]
     base = nav.get("baseline", {})
     L += ["## Navigation in the cluttered room (Figure 6.13)", "",
@@ -171,7 +203,12 @@ def report_markdown(folder: str | Path, r: dict[str, Any]) -> str:
         L += ["In 3-D (offline, any browser), in the run's folder: `" + r["views"]["navigation"] +
               "` (the navigation run under a time slider) and `" + r["views"]["trial"] +
               "` (the first exploration trial's seven behaviours).", ""]
+    return L
 
+
+def _beyond(r: dict[str, Any]) -> list[str]:
+    """Figure 6.17 (apertures) and body scaling (beyond the thesis)."""
+    L: list[str] = []
     ap = r["apertures"]
     cm = centimetres
     L += ["## Apertures (Figure 6.17)", "",
@@ -181,7 +218,7 @@ def report_markdown(folder: str | Path, r: dict[str, Any]) -> str:
           "![Apertures](apertures/apertures.png)", ""]
     L += ["## Body scaling (beyond the thesis)", "", body_scaling_table(r)]
     L += ["", "![Body scaling](body_scaling/body_scaling.png)", ""]
-    return "\n".join(L)
+    return L
 
 
 def markdown_to_html(text: str, folder: Path) -> str:
