@@ -1,6 +1,7 @@
 #include <pybind11/numpy.h>
 
 #include "afford/features.hpp"
+#include "afford/scanner.hpp"
 #include "bindings.hpp"
 
 namespace afford::bindings {
@@ -39,9 +40,11 @@ void BindFeatures(py::module_& m) {
       .def_readonly("bin", &FeatureLocation::bin);
   def_equality(location);
 
+  const FeatureLayout layout_defaults;  // the core's defaults, not restated
   declared<FeatureLayout>(m, "FeatureLayout")
-      .def(py::init<int, int, int, int>(), py::arg("grid_rows") = 30, py::arg("grid_cols") = 30, py::arg("bins") = 18,
-           py::arg("pixels_per_grid") = 12)
+      .def(py::init<int, int, int, int>(), py::arg("grid_rows") = layout_defaults.grid_rows(),
+           py::arg("grid_cols") = layout_defaults.grid_cols(), py::arg("bins") = layout_defaults.bins(),
+           py::arg("pixels_per_grid") = layout_defaults.pixels_per_grid())
       .def_property_readonly("grid_rows", &FeatureLayout::grid_rows)
       .def_property_readonly("grid_cols", &FeatureLayout::grid_cols)
       .def_property_readonly("bins", &FeatureLayout::bins)
@@ -150,7 +153,7 @@ void BindFeatures(py::module_& m) {
         }
         return out;
       },
-      py::arg("ranges"), py::arg("alphas"), py::arg("betas"), py::arg("max_range") = 8.0,
+      py::arg("ranges"), py::arg("alphas"), py::arg("betas"), py::arg("max_range") = ScannerConfig{}.max_range,
       py::arg_v("layout", FeatureLayout{}, "FeatureLayout()"),
       "Features of many range images (n x rows x cols float32, sharing their angles): (n, 35100) float32.");
 }

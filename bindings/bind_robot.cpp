@@ -63,6 +63,8 @@ void BindRobot(py::module_& m) {
       .def("validate", &RobotDescription::validate)
       .def("total_mass", &RobotDescription::total_mass)
       .def("extent", &RobotDescription::extent, "Length, width, height in metres.")
+      .def("footprint", &RobotDescription::footprint,
+           "Length and width (m) of the ground rectangle the robot covers, centred on its frame's origin.")
       .def("side_torque_at", &RobotDescription::side_torque_at, py::arg("rim_speed"))
       .def_property_readonly_static(
           "FIELDS", [](const py::object&) { return field_names<RobotDescription>(); },
@@ -195,7 +197,8 @@ void BindRobot(py::module_& m) {
       .def("parts", &Robot::parts,
            "The robot's collision solids as they are now: 'body', 'wheel' or 'scanner', each a Shape whose offset is "
            "its world pose.")
-      .def("clear_steps", &Robot::clear_steps, py::arg("behaviour"), py::arg("clearance") = 0.03, release(),
+      .def("clear_steps", &Robot::clear_steps, py::arg("behaviour"), py::arg("clearance") = Shortcuts{}.clearance,
+           release(),
            "How many leading control steps of the behaviour's free-space sweep from here keep `clearance` (m) from "
            "every object (all of them when the whole sweep is clear).")
       .def("criterion", &Robot::criterion, py::arg("behaviour"), release())

@@ -1,6 +1,7 @@
 #include <pybind11/numpy.h>
 
 #include <cmath>
+#include <iomanip>
 #include <sstream>
 
 #include "afford/footprint.hpp"
@@ -12,9 +13,9 @@ namespace afford::bindings {
 
 namespace {
 Eigen::Quaterniond quaternion_from(const Eigen::Vector4d& wxyz) {
-  if (!wxyz.allFinite() || std::abs(wxyz.norm() - 1.0) > 1e-6) {
+  if (!is_unit_quaternion(wxyz[0], wxyz[1], wxyz[2], wxyz[3])) {
     std::ostringstream s;
-    s << "orientation must be a unit quaternion (w, x, y, z), got norm " << wxyz.norm();
+    s << "orientation must be a unit quaternion (w, x, y, z), got norm " << std::setprecision(10) << wxyz.norm();
     throw std::invalid_argument(s.str());
   }
   return Eigen::Quaterniond(wxyz[0], wxyz[1], wxyz[2], wxyz[3]);
@@ -120,6 +121,22 @@ void BindShapes(py::module_& m) {
              return SweptFootprint(length, width, std::move(p), margin);
            }),
            py::arg("length"), py::arg("width"), py::arg("poses"), py::arg("margin") = 0.0)
+      .def_static(
+          "of",
+          [](const RobotDescription& robot, const py::array& poses, double margin) {
+            return SweptFootprint::of(robot, rows_of<3>(poses, "poses", "(x, y, yaw)"), margin);
+          },
+          py::arg("robot"), py::arg("poses"), py::arg("margin") = 0.0,
+          "The robot's own footprint (RobotDescription.footprint) along an (n, 3) path of (x, y, yaw).")
+      .def(
+          "corners",
+          [](const SweptFootprint& f, size_t k) {
+            const auto c = f.corners(k);
+            Points2 out(4, 2);
+            for (int i = 0; i < 4; ++i) out.row(i) = c[i].transpose();
+            return out;
+          },
+          py::arg("k"), "(4, 2) corners of pose k's rectangle: front left, rear left, rear right, front right (m).")
       .def_property_readonly("length", &SweptFootprint::length, "m")
       .def_property_readonly("width", &SweptFootprint::width, "m")
       .def_property_readonly("margin", &SweptFootprint::margin, "m, on every side")

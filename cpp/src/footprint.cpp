@@ -26,6 +26,18 @@ double SweptFootprint::step() const {
   return step;
 }
 
+std::array<Eigen::Vector2d, 4> SweptFootprint::corners(size_t k) const {
+  if (k >= poses_.size())
+    throw std::out_of_range("footprint: pose " + std::to_string(k) + " of " + std::to_string(poses_.size()));
+  const Eigen::Vector3d& q = poses_[k];
+  const double hx = length_ / 2 + margin_, hy = width_ / 2 + margin_, c = std::cos(q.z()), s = std::sin(q.z());
+  std::array<Eigen::Vector2d, 4> out;
+  const double local[4][2] = {{hx, hy}, {-hx, hy}, {-hx, -hy}, {hx, -hy}};
+  for (int i = 0; i < 4; ++i)
+    out[i] = {q.x() + c * local[i][0] - s * local[i][1], q.y() + s * local[i][0] + c * local[i][1]};
+  return out;
+}
+
 size_t SweptFootprint::first_holding(const Eigen::Vector2d& point) const {
   const double hx = length_ / 2 + margin_, hy = width_ / 2 + margin_;
   for (size_t k = 0; k < poses_.size(); ++k) {

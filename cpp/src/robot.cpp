@@ -712,8 +712,7 @@ int Robot::clear_steps(const Behaviour& b, double clearance) {
 
 int Robot::swept_clear_steps(const Behaviour& b, double clearance) {
   const Outcome free = free_space_from_here(b);
-  const Eigen::Vector3d size = description_.extent();
-  const SweptFootprint sweep(size.x(), size.y(), free.path);
+  const SweptFootprint sweep = SweptFootprint::of(description_, free.path);
   // Checked at the path's poses: the margin holds one step's travel of a footprint corner besides.
   const double margin = clearance + sweep.step();
   size_t first_in_reach = free.path.size();  // the first path pose within reach of an object

@@ -75,8 +75,7 @@ void Shape::validate() const {
                                   ", metres), got dims[" + std::to_string(i) + "] = " + got);
     }
   }
-  if (!offset.position.allFinite() || !offset.orientation.coeffs().allFinite() ||
-      std::abs(offset.orientation.norm() - 1.0) > 1e-6 ||
+  if (!offset.position.allFinite() || !is_unit_quaternion(offset.orientation) ||
       offset.position.cwiseAbs().maxCoeff() > PhysicalBounds::max_length) {
     throw std::invalid_argument("shape offset must be a position within 1 km and a unit quaternion");
   }

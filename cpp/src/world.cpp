@@ -125,8 +125,7 @@ void ObjectSpec::validate() const {
       throw std::invalid_argument(who + e.what());
     }
   }
-  if (!pose.position.allFinite() || !pose.orientation.coeffs().allFinite() ||
-      std::abs(pose.orientation.norm() - 1.0) > 1e-6)
+  if (!pose.position.allFinite() || !is_unit_quaternion(pose.orientation))
     throw std::invalid_argument(who + "pose must be a finite position and a unit quaternion");
   if (pose.position.cwiseAbs().maxCoeff() > PhysicalBounds::max_length)
     throw std::invalid_argument(who + "position " + fmt_m(pose.position.cwiseAbs().maxCoeff()) +

@@ -316,9 +316,10 @@ class Reader {
       p = Pose::from_rpy(p.position, 0, 0, numbers(it2->second, "yaw_deg", 1, "degrees")[0] * kDeg);
     } else if (auto it3 = n.attrs.find("quat"); it3 != n.attrs.end()) {
       const auto v = numbers(it3->second, "quat", 4, "w x y z, a unit quaternion");
-      const double norm = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2] + v[3] * v[3]);
-      if (std::abs(norm - 1.0) > 1e-6)
+      if (!is_unit_quaternion(v[0], v[1], v[2], v[3])) {
+        const double norm = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2] + v[3] * v[3]);
         fail(it3->second.origin, "'quat' must be a unit quaternion (w x y z), its norm is " + std::to_string(norm));
+      }
       p.orientation = Eigen::Quaterniond(v[0], v[1], v[2], v[3]);
     }
     return p;

@@ -154,8 +154,17 @@ class SweptFootprint:
     """
     The ground a length x width footprint sweeps along a path of (x, y, yaw) poses (m, rad), grown by a margin (m): the one swept-area query of the shortcuts, the baseline and the footprint grids.
     """
+    @staticmethod
+    def of(robot: RobotDescription, poses: numpy.ndarray[typing.Any, numpy.dtype[typing.Any]], margin: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> SweptFootprint:
+        """
+        The robot's own footprint (RobotDescription.footprint) along an (n, 3) path of (x, y, yaw).
+        """
     def __init__(self, length: typing.SupportsFloat | typing.SupportsIndex, width: typing.SupportsFloat | typing.SupportsIndex, poses: numpy.ndarray[typing.Any, numpy.dtype[typing.Any]], margin: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> None:
         ...
+    def corners(self, k: typing.SupportsInt | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 2]"]:
+        """
+        (4, 2) corners of pose k's rectangle: front left, rear left, rear right, front right (m).
+        """
     def first_holding(self, point: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"]) -> int:
         """
         Index of the first pose whose rectangle holds (x, y); len(poses) if none.
@@ -269,6 +278,10 @@ class RobotDescription:
     def extent(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
         """
         Length, width, height in metres.
+        """
+    def footprint(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
+        """
+        Length and width (m) of the ground rectangle the robot covers, centred on its frame's origin.
         """
     def scaled(self, sx: typing.SupportsFloat | typing.SupportsIndex, sy: typing.SupportsFloat | typing.SupportsIndex, sz: typing.SupportsFloat | typing.SupportsIndex) -> RobotDescription:
         ...

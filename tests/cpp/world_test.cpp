@@ -9,6 +9,7 @@
 #include <thread>
 
 #include "afford/error.hpp"
+#include "afford/footprint.hpp"
 #include "afford/robot.hpp"
 #include "afford/scanner.hpp"
 #include "afford/world_xml.hpp"
@@ -355,4 +356,34 @@ TEST(World, ScansAndQueriesAreRefusedWhileAnotherThreadPerforms) {
   performer.join();
   EXPECT_GT(refused.load(), 0);
   EXPECT_EQ(scan(w.robot(), small).ranges.size(), 3600u);  // free again once the behaviour ended
+}
+
+TEST(Shapes, OneQuaternionCheckForEveryEntryPoint) {
+  // Norm within PhysicalBounds::quaternion_tolerance of 1: accepted; beyond, or not finite: refused,
+  // by the check itself, a shape's offset and an object's pose alike.
+  EXPECT_TRUE(afford::is_unit_quaternion(1 + 5e-7, 0, 0, 0));
+  EXPECT_FALSE(afford::is_unit_quaternion(1 + 2e-6, 0, 0, 0));
+  EXPECT_FALSE(afford::is_unit_quaternion(std::nan(""), 0, 0, 0));
+  EXPECT_FALSE(afford::is_unit_quaternion(INFINITY, 0, 0, 0));
+  afford::Shape s{afford::ShapeType::Box, {0.2, 0.2, 0.2}, {}};
+  s.offset.orientation = Eigen::Quaterniond(1 + 2e-6, 0, 0, 0);
+  EXPECT_THROW(s.validate(), std::invalid_argument);
+  s.offset.orientation = Eigen::Quaterniond(1 + 5e-7, 0, 0, 0);
+  EXPECT_NO_THROW(s.validate());
+}
+
+TEST(Footprint, TheRobotsRectangleAndItsCorners) {
+  const afford::RobotDescription kurt = afford::RobotDescription::kurt3d();
+  const Eigen::Vector3d extent = kurt.extent();
+  EXPECT_EQ(kurt.footprint(), extent.head<2>());
+  const afford::SweptFootprint f = afford::SweptFootprint::of(kurt, {{1.0, 2.0, M_PI / 2}}, 0.1);
+  EXPECT_EQ(f.length(), extent.x());
+  EXPECT_EQ(f.width(), extent.y());
+  // Turned a quarter: the front left corner lies forward along +y and to the left along -x.
+  const auto c = f.corners(0);
+  EXPECT_NEAR(c[0].x(), 1.0 - (extent.y() / 2 + 0.1), 1e-12);
+  EXPECT_NEAR(c[0].y(), 2.0 + (extent.x() / 2 + 0.1), 1e-12);
+  EXPECT_NEAR(c[2].x(), 1.0 + (extent.y() / 2 + 0.1), 1e-12);
+  EXPECT_NEAR(c[2].y(), 2.0 - (extent.x() / 2 + 0.1), 1e-12);
+  EXPECT_THROW(f.corners(1), std::out_of_range);
 }

@@ -147,3 +147,23 @@ def test_the_grid_of_a_beam_is_the_layouts_and_clamps_at_the_edge() -> None:
     assert features[layout.grid_slice(31)].tolist() == list(range(31 * layout.per_grid, 32 * layout.per_grid))
     with pytest.raises(IndexError, match=r"grid 900 outside \[0, 900\)"):
         layout.grid_slice(900)
+
+
+def test_the_robots_footprint_has_one_home_and_its_corners_are_the_rectangle_turned() -> None:
+    """SweptFootprint.of makes the rectangle from RobotDescription.footprint (its extent's length
+    and width), for Kurt3D and a scaled body alike; each pose's corners are the rectangle (grown by
+    the margin) turned by the yaw and moved to the pose, front left first."""
+    for robot in (RobotDescription.kurt3d(), RobotDescription.kurt3d().scaled(1.4, 0.7, 1.0)):
+        length, width, _ = robot.extent()
+        assert robot.footprint().tolist() == [length, width]
+        x, y, yaw, margin = 1.5, -0.4, 2.2, 0.05
+        f = SweptFootprint.of(robot, np.array([[x, y, yaw], [0.0, 0.0, 0.0]]), margin)
+        assert (f.length, f.width, f.margin) == (length, width, margin)
+        hx, hy = length / 2 + margin, width / 2 + margin
+        c, s = math.cos(yaw), math.sin(yaw)
+        expected = [[x + c * a - s * b, y + s * a + c * b] for a, b in ((hx, hy), (-hx, hy), (-hx, -hy), (hx, -hy))]
+        np.testing.assert_allclose(f.corners(0), expected, atol=1e-12)
+        assert f.holds(f.corners(0) * 0.999 + 0.001 * np.array([x, y])).all()  # just inside each corner
+        np.testing.assert_allclose(f.corners(1), [[hx, hy], [-hx, hy], [-hx, -hy], [hx, -hy]], atol=1e-12)
+    with pytest.raises(IndexError, match="footprint: pose 2 of 2"):
+        f.corners(2)

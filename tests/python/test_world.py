@@ -299,3 +299,28 @@ def test_a_velocity_at_the_instability_limit_is_refused_and_one_within_it_steps(
     world.reset()
     world.step(10)
     assert np.linalg.norm(world.velocity("ball").angular) == pytest.approx(limit / 2, rel=0.2)
+
+
+def test_every_entry_point_holds_a_quaternion_to_one_tolerance() -> None:
+    """The Python Pose, a shape's offset, an object's pose in a world and the XML's quat: each
+    accepts a norm within 1e-6 of 1 and refuses one beyond, or a NaN (the one check,
+    afford::is_unit_quaternion)."""
+    from afford._core import ObjectSpec, Pose, Shape, ShapeType, parse_world_xml
+
+    near, far = (1 + 5e-7, 0.0, 0.0, 0.0), (1 + 2e-6, 0.0, 0.0, 0.0)
+    assert Pose((0, 0, 0), near).orientation[0] == near[0]
+    for bad, norm in ((far, "1.000002"), ((float("nan"), 0.0, 0.0, 0.0), "nan")):
+        with pytest.raises(ValueError, match=f"orientation must be a unit quaternion .* got norm {norm}"):
+            Pose((0, 0, 0), bad)
+    xml = ('<world><object name="b" label="box" shape="box" size="0.2 0.2 0.2" pos="1 0 0.1" quat="{}" '
+           'density="100"/></world>')
+    assert parse_world_xml(xml.format("1 0 0 0.0000005"), "q.xml").objects[0].name == "b"
+    with pytest.raises(Exception, match=r"q.xml:1: 'quat' must be a unit quaternion \(w x y z\), its norm is 1.00005"):
+        parse_world_xml(xml.format("1 0 0 0.01"), "q.xml")
+    # Through the bindings every Pose is checked already; the C++ checks of a shape's offset and
+    # an object's pose take the same tolerance, so a Pose that passes is an offset and a pose that do.
+    shape = Shape(ShapeType.BOX, (0.2, 0.2, 0.2), Pose((0, 0, 0), near))
+    shape.validate()
+    obj = ObjectSpec()
+    obj.name, obj.shapes, obj.pose, obj.density = "b", [shape], Pose((1, 0, 0.1), near), 100.0
+    obj.validate()

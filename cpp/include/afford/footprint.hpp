@@ -2,8 +2,10 @@
 // The ground a robot's footprint sweeps along a path: the one swept-area query behind the physics
 // shortcuts (Robot::clear_steps), the obstacle-avoidance baseline and the footprint grids.
 #include <Eigen/Core>
+#include <array>
 #include <vector>
 
+#include "afford/robot_description.hpp"
 #include "afford/shapes.hpp"
 
 namespace afford {
@@ -16,6 +18,12 @@ class SweptFootprint {
   // Throws std::invalid_argument for a size or margin that is not finite and positive (margin >= 0)
   // or a pose that is not finite.
   SweptFootprint(double length, double width, std::vector<Eigen::Vector3d> poses, double margin = 0.0);
+  // The robot's own footprint (RobotDescription::footprint) along the path: the one place its
+  // rectangle is made from its description.
+  static SweptFootprint of(const RobotDescription& robot, std::vector<Eigen::Vector3d> poses, double margin = 0.0) {
+    const Eigen::Vector2d size = robot.footprint();
+    return {size.x(), size.y(), std::move(poses), margin};
+  }
 
   const std::vector<Eigen::Vector3d>& poses() const { return poses_; }
   double length() const { return length_; }
@@ -27,6 +35,9 @@ class SweptFootprint {
   // The same path with another margin.
   SweptFootprint grown(double margin) const { return {length_, width_, poses_, margin}; }
 
+  // The corners of pose k's rectangle (margin included): front left, rear left, rear right, front
+  // right. Throws std::out_of_range for k >= poses().size().
+  std::array<Eigen::Vector2d, 4> corners(size_t k) const;
   // The index of the first pose whose rectangle holds the point (x, y); poses().size() if none does.
   size_t first_holding(const Eigen::Vector2d& point) const;
   // Whether some pose's rectangle holds the point.

@@ -76,6 +76,9 @@ struct RobotDescription {
   double total_mass() const;
   // Overall extent in metres: length (x), width (y, wheels included), height (z, scanner included).
   Eigen::Vector3d extent() const;
+  // The ground the robot covers: a rectangle of its extent's length x width (m) centred on the robot
+  // frame's origin, x forward. SweptFootprint::of places it along a path.
+  Eigen::Vector2d footprint() const { return extent().head<2>(); }
   // Torque limit (N m, summed over a side) at a commanded wheel-rim speed (m/s): the stall torque,
   // capped so that torque times wheel angular speed never exceeds the motor power.
   double side_torque_at(double rim_speed) const;

@@ -1,6 +1,7 @@
 #pragma once
 // Geometric primitives and poses: the vocabulary shared by objects, the robot and the XML format.
 #include <Eigen/Geometry>
+#include <cmath>
 #include <string>
 
 namespace afford {
@@ -8,16 +9,25 @@ namespace afford {
 // What a world may hold: beyond these, a value is refused as physically absurd (ODE's own checks
 // would end in an assertion, or a state that explodes). worlds/README.md documents them.
 struct PhysicalBounds {
-  static constexpr double min_length = 1e-3;     // m: every dimension of a shape
-  static constexpr double max_length = 1000.0;   // m: every dimension, and |coordinate| of a position
-  static constexpr double min_mass = 1e-3;       // kg: an object's given mass
-  static constexpr double max_mass = 1e6;        // kg
-  static constexpr double min_density = 0.1;     // kg/m^3: an object's given density
-  static constexpr double max_density = 1e5;     // kg/m^3 (osmium: 22,590)
-  static constexpr double max_friction = 100.0;  // Coulomb mu
-  static constexpr double max_gravity = 100.0;   // m/s^2: |gravity|
-  static constexpr int max_shapes = 64;          // primitives of one composite object
+  static constexpr double min_length = 1e-3;            // m: every dimension of a shape
+  static constexpr double max_length = 1000.0;          // m: every dimension, and |coordinate| of a position
+  static constexpr double min_mass = 1e-3;              // kg: an object's given mass
+  static constexpr double max_mass = 1e6;               // kg
+  static constexpr double min_density = 0.1;            // kg/m^3: an object's given density
+  static constexpr double max_density = 1e5;            // kg/m^3 (osmium: 22,590)
+  static constexpr double max_friction = 100.0;         // Coulomb mu
+  static constexpr double max_gravity = 100.0;          // m/s^2: |gravity|
+  static constexpr int max_shapes = 64;                 // primitives of one composite object
+  static constexpr double quaternion_tolerance = 1e-6;  // how far |q| may be from 1 for an orientation
 };
+
+// Whether (w, x, y, z) is an orientation: finite, of norm 1 within PhysicalBounds::quaternion_tolerance.
+// The one check every entry point (shapes, objects, XML, bindings) makes of a quaternion.
+inline bool is_unit_quaternion(double w, double x, double y, double z) {
+  const double n2 = w * w + x * x + y * y + z * z;
+  return std::isfinite(n2) && std::abs(std::sqrt(n2) - 1.0) <= PhysicalBounds::quaternion_tolerance;
+}
+inline bool is_unit_quaternion(const Eigen::Quaterniond& q) { return is_unit_quaternion(q.w(), q.x(), q.y(), q.z()); }
 
 // A rigid transform. In the world frame: x forward (robot start), y left, z up; metres.
 struct Pose {

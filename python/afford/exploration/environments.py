@@ -193,7 +193,7 @@ def generate(config: EnvironmentConfig, seed: int, robot: RobotDescription | Non
         return room_environment(config, seed, robot)
     rng = random.Random(seed)
     robot = robot if robot is not None else RobotDescription.kurt3d()
-    length, width, _ = robot.extent()
+    length, width = robot.footprint()
     world = World(WorldSpec(robot=RobotStart()), robot)
     objects: list[ObjectSpec] = []
     for i in range(config.n_objects):
@@ -234,7 +234,7 @@ def room_environment(config: EnvironmentConfig, seed: int, robot: RobotDescripti
     length, width = config.room_size
     room = cluttered_room(ROOM_SEED_BASE + rng.randrange(2**31), n_objects=config.n_objects, length=length,
                           width=width, size=config.size, categories=config.categories, robot=robot)
-    reach = math.hypot(*robot.extent()[:2]) / 2  # the body's half-diagonal, m: no pose through a wall
+    reach = math.hypot(*robot.footprint()) / 2  # the body's half-diagonal, m: no pose through a wall
     for _ in range(config.max_attempts):
         x = rng.uniform(-length / 2 + reach, length / 2 - reach)
         y = rng.uniform(-width / 2 + reach, width / 2 - reach)
@@ -269,6 +269,9 @@ def cluttered_room(seed: int = 0, n_objects: int = 40, length: float = 8.0, widt
     ``categories``), size (``size``, m), place and yaw, at least ``gap`` m apart (so most can be
     driven between) and none within ``start_clearance`` m of the robot, which starts 0.6 m from the
     west wall facing +x. The cluttered room of section 6.5 (Figure 6.13) is ``cluttered_room(0)``.
+
+    Why so many parameters: each is one independent property of the generated rooms, with a
+    default, given by name (``cluttered_room(seed)`` is the common call).
 
     Raises
     ------

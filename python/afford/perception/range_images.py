@@ -143,10 +143,9 @@ def footprint_grids(behaviour: Behaviour, robot: RobotDescription | None = None,
     world = World(WorldSpec(robot=RobotStart()), robot)
     to_scanner = world.robot.scanner_frame().inverse()
     path = np.asarray(world.robot.perform(behaviour).path)
-    length, width, _ = robot.extent()
-    ground = SweptFootprint(length, width, path).samples(spacing)
+    ground = SweptFootprint.of(robot, path).samples(spacing)
     # Under the robot at the start: hidden by its own body.
-    ground = ground[~SweptFootprint(length, width, path[:1]).holds(ground)]
+    ground = ground[~SweptFootprint.of(robot, path[:1]).holds(ground)]
     grids: set[int] = set()
     for gx, gy in ground:
         beam = config.beam_towards(to_scanner.apply((gx, gy, 0.0)))

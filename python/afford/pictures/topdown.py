@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import numpy.typing as npt
 
-from afford._core import ObjectSpec, Outcome, Pose, RobotDescription, Shape, ShapeType
+from afford._core import ObjectSpec, Outcome, Pose, RobotDescription, Shape, ShapeType, SweptFootprint
 from afford.pictures.figures import save_figure, subplots
 
 FloatArray = npt.NDArray[np.float64]
@@ -61,12 +61,8 @@ def footprint(shape: Shape, owner: Pose) -> FloatArray:
 
 
 def robot_outline(x: float, y: float, yaw: float, robot: RobotDescription) -> FloatArray:
-    """The robot's bounding rectangle at (x, y, yaw)."""
-    length, width, _ = robot.extent()
-    corners = np.array([[length / 2, width / 2], [-length / 2, width / 2], [-length / 2, -width / 2],
-                        [length / 2, -width / 2]])
-    c, s = math.cos(yaw), math.sin(yaw)
-    return np.asarray(corners @ np.array([[c, s], [-s, c]]) + [x, y], dtype=np.float64)
+    """The robot's footprint rectangle at (x, y, yaw): (4, 2) corners, front left first."""
+    return np.asarray(SweptFootprint.of(robot, np.array([[x, y, yaw]])).corners(0), dtype=np.float64)
 
 
 def draw_paths(ax: object, objects: Sequence[ObjectSpec], outcomes: Sequence[Outcome], robot: RobotDescription,
