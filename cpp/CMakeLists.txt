@@ -5,6 +5,8 @@ add_library(afford_core STATIC
   src/footprint.cpp
   src/world.cpp
   src/robot.cpp
+  src/robot_behaviours.cpp
+  src/robot_description.cpp
   src/behaviours.cpp
   src/world_xml.cpp
   src/raycast.cpp
