@@ -60,7 +60,7 @@ fi
 # --- every test
 export PATH="$PWD/.venv/bin:$PATH"
 echo "== C++ formatting (clang-format, .clang-format)"
-clang-format --dry-run --Werror cpp/include/afford/*.hpp cpp/src/*.cpp bindings/*.cpp bindings/*.hpp \
+clang-format --dry-run --Werror cpp/include/afford/*.hpp cpp/src/*.hpp cpp/src/*.cpp bindings/*.cpp bindings/*.hpp \
   tests/cpp/*.cpp tests/fuzz/*.cpp
 
 echo "== C++ tests under AddressSanitizer + UndefinedBehaviorSanitizer"

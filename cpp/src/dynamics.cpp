@@ -1,7 +1,7 @@
-#include "afford/dynamics.hpp"
-
 #include <algorithm>
 #include <cmath>
+
+#include "ode_bodies.hpp"
 
 namespace afford {
 

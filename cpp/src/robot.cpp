@@ -7,6 +7,9 @@
 
 #include "afford/error.hpp"
 #include "afford/world.hpp"
+#include "ode_bodies.hpp"
+#include "robot_ode.hpp"
+#include "world_ode.hpp"
 
 namespace afford {
 
@@ -15,7 +18,7 @@ const Eigen::Quaterniond kWheelFrame(Eigen::AngleAxisd(-M_PI / 2, Eigen::Vector3
 }
 
 Robot::Robot(World& world, const RobotDescription& description, const RobotStart& start)
-    : world_(world), description_(description) {
+    : world_(world), description_(description), ode_(std::make_unique<Ode>()) {
   description_.validate();
   build();
   place(start);
@@ -23,7 +26,8 @@ Robot::Robot(World& world, const RobotDescription& description, const RobotStart
 
 Robot::~Robot() = default;  // bodies, joints and geoms belong to the World's ODE world and space
 
-void Robot::add_prism(const RoundedPrism& p, dMass& total, std::vector<std::pair<dGeomID, Eigen::Vector3d>>& placed) {
+void Robot::Ode::add_prism(World& world, const RobotDescription& d, const RoundedPrism& p, dMass& total,
+                           std::vector<std::pair<dGeomID, Eigen::Vector3d>>& placed) {
   // Two crossed boxes and four corner cylinders (thesis Figure 4.2), mass shared by volume.
   const double r = p.corner_radius, L = p.length, W = p.width, H = p.height, zc = p.bottom + H / 2;
   struct Part {
@@ -38,16 +42,16 @@ void Robot::add_prism(const RoundedPrism& p, dMass& total, std::vector<std::pair
   double volume = 0;
   for (const Part& part : parts) volume += Shape{part.type, part.dims, {}}.volume();
   const double density = p.mass / volume;
-  auto* tag = world_.make_tag({World::GeomTag::Robot, 0, false, description_.body_friction});
+  auto* tag = world.make_tag({World::GeomTag::Robot, 0, false, d.body_friction});
   for (const Part& part : parts) {
     dMass m;
     dGeomID g;
     if (part.type == ShapeType::Box) {
       dMassSetBox(&m, density, part.dims.x(), part.dims.y(), part.dims.z());
-      g = dCreateBox(world_.robot_space(), part.dims.x(), part.dims.y(), part.dims.z());
+      g = dCreateBox(world.ode().robot_space, part.dims.x(), part.dims.y(), part.dims.z());
     } else {
       dMassSetCylinder(&m, density, 3, part.dims.x(), part.dims.y());
-      g = dCreateCylinder(world_.robot_space(), part.dims.x(), part.dims.y());
+      g = dCreateCylinder(world.ode().robot_space, part.dims.x(), part.dims.y());
     }
     dMassTranslate(&m, part.at.x(), part.at.y(), part.at.z());
     dMassAdd(&total, &m);
@@ -58,14 +62,14 @@ void Robot::add_prism(const RoundedPrism& p, dMass& total, std::vector<std::pair
 
 void Robot::build() {
   const RobotDescription& d = description_;
-  dWorldID w = world_.ode_world();
+  dWorldID w = world_.ode().world;
 
   // Chassis: base, bulk and scanner mount as one rigid body (the thesis's fixed joint, exactly rigid).
   dMass total;
   dMassSetZero(&total);
   std::vector<std::pair<dGeomID, Eigen::Vector3d>> placed;  // geom, centre in the robot frame
-  add_prism(d.base, total, placed);
-  add_prism(d.bulk, total, placed);
+  ode_->add_prism(world_, d, d.base, total, placed);
+  ode_->add_prism(world_, d, d.bulk, total, placed);
   {
     const Eigen::Vector3d& s = d.scanner_mount_size;
     const Eigen::Vector3d at(d.scanner_x, 0, d.bulk.bottom + d.bulk.height + s.z() / 2);
@@ -73,22 +77,22 @@ void Robot::build() {
     dMassSetBoxTotal(&m, d.scanner_mount_mass, s.x(), s.y(), s.z());
     dMassTranslate(&m, at.x(), at.y(), at.z());
     dMassAdd(&total, &m);
-    dGeomID g = dCreateBox(world_.robot_space(), s.x(), s.y(), s.z());
+    dGeomID g = dCreateBox(world_.ode().robot_space, s.x(), s.y(), s.z());
     dGeomSetData(g, world_.make_tag({World::GeomTag::Robot, 0, false, d.body_friction}));
     placed.emplace_back(g, at);
   }
   chassis_com_ = Eigen::Vector3d(total.c[0], total.c[1], total.c[2]);
   dMassTranslate(&total, -total.c[0], -total.c[1], -total.c[2]);
-  chassis_ = dBodyCreate(w);
-  dBodySetMass(chassis_, &total);
-  dBodySetPosition(chassis_, chassis_com_.x(), chassis_com_.y(), chassis_com_.z());
+  ode_->chassis = dBodyCreate(w);
+  dBodySetMass(ode_->chassis, &total);
+  dBodySetPosition(ode_->chassis, chassis_com_.x(), chassis_com_.y(), chassis_com_.z());
   for (auto& [g, at] : placed) {
-    dGeomSetBody(g, chassis_);
+    dGeomSetBody(g, ode_->chassis);
     const Eigen::Vector3d off = at - chassis_com_;
     dGeomSetOffsetPosition(g, off.x(), off.y(), off.z());
-    geoms_.push_back(g);
+    ode_->geoms.push_back(g);
   }
-  bodies_.push_back(chassis_);
+  ode_->bodies.push_back(ode_->chassis);
 
   // Wheels on hinges about y; body1 = wheel so that the hinge rate is the wheel's spin.
   auto* wheel_tag = world_.make_tag({World::GeomTag::Robot, 1, true, d.wheel_friction});
@@ -102,44 +106,44 @@ void Robot::build() {
       dBodySetPosition(wb, at.x(), at.y(), at.z());
       dQuaternion q = {kWheelFrame.w(), kWheelFrame.x(), kWheelFrame.y(), kWheelFrame.z()};
       dBodySetQuaternion(wb, q);
-      dGeomID g = dCreateCylinder(world_.robot_space(), d.wheel_radius, d.wheel_width);
+      dGeomID g = dCreateCylinder(world_.ode().robot_space, d.wheel_radius, d.wheel_width);
       dGeomSetData(g, wheel_tag);
       dGeomSetBody(g, wb);
-      geoms_.push_back(g);
+      ode_->geoms.push_back(g);
       dJointID h = dJointCreateHinge(w, nullptr);
-      dJointAttach(h, wb, chassis_);
+      dJointAttach(h, wb, ode_->chassis);
       dJointSetHingeAnchor(h, at.x(), at.y(), at.z());
       dJointSetHingeAxis(h, 0, 1, 0);
-      (side > 0 ? wheels_left_ : wheels_right_).push_back(wb);
-      (side > 0 ? hinges_left_ : hinges_right_).push_back(h);
-      bodies_.push_back(wb);
+      (side > 0 ? ode_->wheels_left : ode_->wheels_right).push_back(wb);
+      (side > 0 ? ode_->hinges_left : ode_->hinges_right).push_back(h);
+      ode_->bodies.push_back(wb);
     }
   }
 
   // Scanner: a box centred on its hinge; axis -y so that a positive angle pitches the nose up.
-  scanner_ = dBodyCreate(w);
+  ode_->scanner = dBodyCreate(w);
   dMass sm;
   dMassSetBoxTotal(&sm, d.scanner_mass, d.scanner_size.x(), d.scanner_size.y(), d.scanner_size.z());
-  dBodySetMass(scanner_, &sm);
+  dBodySetMass(ode_->scanner, &sm);
   scanner_com_ = Eigen::Vector3d(d.scanner_x, 0, d.scanner_z);
-  dBodySetPosition(scanner_, scanner_com_.x(), scanner_com_.y(), scanner_com_.z());
-  dGeomID sg = dCreateBox(world_.robot_space(), d.scanner_size.x(), d.scanner_size.y(), d.scanner_size.z());
+  dBodySetPosition(ode_->scanner, scanner_com_.x(), scanner_com_.y(), scanner_com_.z());
+  dGeomID sg = dCreateBox(world_.ode().robot_space, d.scanner_size.x(), d.scanner_size.y(), d.scanner_size.z());
   dGeomSetData(sg, world_.make_tag({World::GeomTag::Robot, 2, false, d.body_friction}));
-  dGeomSetBody(sg, scanner_);
-  geoms_.push_back(sg);
-  scanner_geom_ = sg;
-  scanner_hinge_ = dJointCreateHinge(w, nullptr);
-  dJointAttach(scanner_hinge_, scanner_, chassis_);
-  dJointSetHingeAnchor(scanner_hinge_, scanner_com_.x(), scanner_com_.y(), scanner_com_.z());
-  dJointSetHingeAxis(scanner_hinge_, 0, -1, 0);
-  dJointSetHingeParam(scanner_hinge_, dParamLoStop, d.scanner_min_pitch);
-  dJointSetHingeParam(scanner_hinge_, dParamHiStop, d.scanner_max_pitch);
-  dJointSetHingeParam(scanner_hinge_, dParamFMax, d.scanner_motor_torque);
-  bodies_.push_back(scanner_);
+  dGeomSetBody(sg, ode_->scanner);
+  ode_->geoms.push_back(sg);
+  ode_->scanner_geom = sg;
+  ode_->scanner_hinge = dJointCreateHinge(w, nullptr);
+  dJointAttach(ode_->scanner_hinge, ode_->scanner, ode_->chassis);
+  dJointSetHingeAnchor(ode_->scanner_hinge, scanner_com_.x(), scanner_com_.y(), scanner_com_.z());
+  dJointSetHingeAxis(ode_->scanner_hinge, 0, -1, 0);
+  dJointSetHingeParam(ode_->scanner_hinge, dParamLoStop, d.scanner_min_pitch);
+  dJointSetHingeParam(ode_->scanner_hinge, dParamHiStop, d.scanner_max_pitch);
+  dJointSetHingeParam(ode_->scanner_hinge, dParamFMax, d.scanner_motor_torque);
+  ode_->bodies.push_back(ode_->scanner);
 
   // Home poses at the origin; place() moves them to the start.
-  for (dBodyID b : bodies_) {
-    BodyHome h{b, {}, {}};
+  for (dBodyID b : ode_->bodies) {
+    BodyHome h{{}, {}};
     const dReal* p = dBodyGetPosition(b);
     const dReal* q = dBodyGetQuaternion(b);
     std::copy(p, p + 3, h.position);
@@ -172,18 +176,20 @@ void Robot::place(const RobotStart& start) {
 }
 
 void Robot::restore_home() {
-  for (const BodyHome& h : home_) {
-    dBodySetPosition(h.body, h.position[0], h.position[1], h.position[2]);
-    dBodySetQuaternion(h.body, h.quaternion);
-    dBodySetLinearVel(h.body, 0, 0, 0);
-    dBodySetAngularVel(h.body, 0, 0, 0);
-    dBodySetForce(h.body, 0, 0, 0);
-    dBodySetTorque(h.body, 0, 0, 0);
-    dBodyEnable(h.body);
+  for (size_t i = 0; i < home_.size(); ++i) {
+    const BodyHome& h = home_[i];
+    dBodyID body = ode_->bodies[i];  // home_ is in the order the bodies were built
+    dBodySetPosition(body, h.position[0], h.position[1], h.position[2]);
+    dBodySetQuaternion(body, h.quaternion);
+    dBodySetLinearVel(body, 0, 0, 0);
+    dBodySetAngularVel(body, 0, 0, 0);
+    dBodySetForce(body, 0, 0, 0);
+    dBodySetTorque(body, 0, 0, 0);
+    dBodyEnable(body);
   }
   set_wheel_speeds(0, 0);
   scanner_target_ = 0.0;
-  dJointSetHingeParam(scanner_hinge_, dParamVel, 0.0);
+  dJointSetHingeParam(ode_->scanner_hinge, dParamVel, 0.0);
   recording_ = false;
   touched_slots_.clear();
   touched_from_.clear();
@@ -192,11 +198,11 @@ void Robot::restore_home() {
 
 Robot::Snapshot Robot::snapshot() const {
   Snapshot s;
-  for (dBodyID b : bodies_) {
+  for (dBodyID b : ode_->bodies) {
     s.bodies.push_back(body_dynamics(b));
     s.enabled.push_back(dBodyIsEnabled(b));
   }
-  for (const auto* hinges : {&hinges_left_, &hinges_right_})
+  for (const auto* hinges : {&ode_->hinges_left, &ode_->hinges_right})
     for (dJointID h : *hinges)
       s.motors.push_back({dJointGetHingeParam(h, dParamVel), dJointGetHingeParam(h, dParamFMax)});
   s.home = home_;
@@ -208,15 +214,15 @@ Robot::Snapshot Robot::snapshot() const {
 }
 
 void Robot::restore(const Snapshot& s) {
-  for (size_t i = 0; i < bodies_.size(); ++i) {
-    set_body_dynamics(bodies_[i], s.bodies[i]);
+  for (size_t i = 0; i < ode_->bodies.size(); ++i) {
+    set_body_dynamics(ode_->bodies[i], s.bodies[i]);
     if (s.enabled[i])
-      dBodyEnable(bodies_[i]);
+      dBodyEnable(ode_->bodies[i]);
     else
-      dBodyDisable(bodies_[i]);
+      dBodyDisable(ode_->bodies[i]);
   }
   size_t k = 0;
-  for (const auto* hinges : {&hinges_left_, &hinges_right_})
+  for (const auto* hinges : {&ode_->hinges_left, &ode_->hinges_right})
     for (dJointID h : *hinges) {
       dJointSetHingeParam(h, dParamVel, s.motors[k][0]);
       dJointSetHingeParam(h, dParamFMax, s.motors[k][1]);
@@ -231,8 +237,8 @@ void Robot::restore(const Snapshot& s) {
 
 Pose Robot::pose() const {
   WorldEntry entry(world_);
-  const dReal* p = dBodyGetPosition(chassis_);
-  const dReal* q = dBodyGetQuaternion(chassis_);
+  const dReal* p = dBodyGetPosition(ode_->chassis);
+  const dReal* q = dBodyGetQuaternion(ode_->chassis);
   Pose out;
   out.orientation = Eigen::Quaterniond(q[0], q[1], q[2], q[3]);
   out.position = Eigen::Vector3d(p[0], p[1], p[2]) - out.orientation * chassis_com_;
@@ -240,8 +246,8 @@ Pose Robot::pose() const {
 }
 
 Twist Robot::velocity() const {
-  const dReal* l = dBodyGetLinearVel(chassis_);
-  const dReal* a = dBodyGetAngularVel(chassis_);
+  const dReal* l = dBodyGetLinearVel(ode_->chassis);
+  const dReal* a = dBodyGetAngularVel(ode_->chassis);
   return {Eigen::Vector3d(l[0], l[1], l[2]), Eigen::Vector3d(a[0], a[1], a[2])};
 }
 
@@ -257,8 +263,8 @@ void Robot::set_wheel_speeds(double left, double right) {
       dJointSetHingeParam(h, dParamFMax, torque);
     }
   };
-  drive(hinges_left_, left);
-  drive(hinges_right_, right);
+  drive(ode_->hinges_left, left);
+  drive(ode_->hinges_right, right);
 }
 
 void Robot::set_scanner_pitch(double pitch) {
@@ -269,11 +275,11 @@ void Robot::set_scanner_pitch(double pitch) {
   scanner_target_ = pitch;
 }
 
-double Robot::scanner_pitch() const { return dJointGetHingeAngle(scanner_hinge_); }
+double Robot::scanner_pitch() const { return dJointGetHingeAngle(ode_->scanner_hinge); }
 
 Pose Robot::scanner_pose() const {
-  const dReal* p = dBodyGetPosition(scanner_);
-  const dReal* q = dBodyGetQuaternion(scanner_);
+  const dReal* p = dBodyGetPosition(ode_->scanner);
+  const dReal* q = dBodyGetQuaternion(ode_->scanner);
   return {Eigen::Vector3d(p[0], p[1], p[2]), Eigen::Quaterniond(q[0], q[1], q[2], q[3])};
 }
 
@@ -284,8 +290,8 @@ Pose Robot::scanner_frame() const {
 
 void Robot::before_substep() {
   // Position servo of the scanner hinge: rate proportional to the error, limited to 3 rad/s.
-  const double error = scanner_target_ - dJointGetHingeAngle(scanner_hinge_);
-  dJointSetHingeParam(scanner_hinge_, dParamVel, std::clamp(20.0 * error, -3.0, 3.0));
+  const double error = scanner_target_ - dJointGetHingeAngle(ode_->scanner_hinge);
+  dJointSetHingeParam(ode_->scanner_hinge, dParamVel, std::clamp(20.0 * error, -3.0, 3.0));
 }
 
 void Robot::note_touch(int slot) {
@@ -299,10 +305,10 @@ void Robot::note_touch(int slot) {
 std::vector<Robot::Part> Robot::parts() const {
   WorldEntry entry(world_);
   std::vector<Part> out;
-  for (dGeomID g : geoms_) {
+  for (dGeomID g : ode_->geoms) {
     const auto* tag = static_cast<const World::GeomTag*>(dGeomGetData(g));
     Part p;
-    p.part = tag->wheel ? "wheel" : (g == scanner_geom_ ? "scanner" : "body");
+    p.part = tag->wheel ? "wheel" : (g == ode_->scanner_geom ? "scanner" : "body");
     if (dGeomGetClass(g) == dBoxClass) {
       dVector3 l;
       dGeomBoxGetLengths(g, l);

@@ -12,6 +12,9 @@
 #include "afford/footprint.hpp"
 #include "afford/robot.hpp"
 #include "afford/world.hpp"
+#include "ode_bodies.hpp"
+#include "robot_ode.hpp"
+#include "world_ode.hpp"
 
 namespace afford {
 
@@ -57,7 +60,7 @@ Outcome Robot::run(const Behaviour& b, const Shortcuts& shortcuts, int first_ste
   auto record = [&] {
     if (!states) return;
     states->emplace_back();
-    for (dBodyID body : bodies_) states->back().push_back(state_of(body));
+    for (dBodyID body : ode_->bodies) states->back().push_back(state_of(body));
   };
   record();
   // With `trace`: every portable object's name, and its pose at each recorded instant.
@@ -79,8 +82,8 @@ Outcome Robot::run(const Behaviour& b, const Shortcuts& shortcuts, int first_ste
     for (int k = 1; k <= first_step; ++k)
       record_poses(Pose::from_rpy({o.path[k].x(), o.path[k].y(), start.position.z()}, 0, 0, o.path[k].z()));
     const std::vector<BodyState>& then = calibration(b).states[first_step];
-    for (size_t i = 0; i < bodies_.size(); ++i) {
-      set_state(bodies_[i], from_calibration(then[i], start));
+    for (size_t i = 0; i < ode_->bodies.size(); ++i) {
+      set_state(ode_->bodies[i], from_calibration(then[i], start));
     }
   }
   set_wheel_speeds(b.v_left, b.v_right);
@@ -226,7 +229,7 @@ const Robot::Calibration& Robot::calibration(const Behaviour& b) {
   empty.robot = RobotStart{};
   World free(empty, description_);
   Calibration c;
-  const std::vector<dBodyID>& bodies = free.robot().bodies_;
+  const std::vector<dBodyID>& bodies = free.robot().ode_->bodies;
   free.set_substep_observer([&] {
     c.substates.emplace_back();
     for (dBodyID body : bodies) c.substates.back().push_back(state_of(body));
@@ -265,8 +268,8 @@ bool Robot::free_space_applies(const Behaviour& b) {
   // The free-space run applies only from rest at the start it was calibrated from.
   const std::vector<BodyState>& initial = calibration(b).states.front();
   const Pose here = pose();
-  for (size_t i = 0; i < bodies_.size(); ++i) {
-    const BodyState expected = from_calibration(initial[i], here), now = state_of(bodies_[i]);
+  for (size_t i = 0; i < ode_->bodies.size(); ++i) {
+    const BodyState expected = from_calibration(initial[i], here), now = state_of(ode_->bodies[i]);
     if ((expected.position - now.position).norm() > 1e-9 || now.linear.norm() > 1e-9 || now.angular.norm() > 1e-9 ||
         expected.orientation.angularDistance(now.orientation) > 1e-9)
       return false;
@@ -287,7 +290,7 @@ int Robot::first_touching_step(const Behaviour& b, int from) {
     // The contact test of substep j sees the state that substep j - 1 ended in.
     for (int j = 0; j < per && !touched; ++j) {
       const std::vector<BodyState>& s = j == 0 ? cal.states[k] : cal.substates[static_cast<size_t>(k * per + j - 1)];
-      for (size_t i = 0; i < bodies_.size(); ++i) set_state(bodies_[i], from_calibration(s[i], start));
+      for (size_t i = 0; i < ode_->bodies.size(); ++i) set_state(ode_->bodies[i], from_calibration(s[i], start));
       touched = world_.robot_touches_objects();
     }
     if (touched) break;

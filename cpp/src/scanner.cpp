@@ -11,6 +11,8 @@
 #include "afford/random.hpp"
 #include "afford/robot.hpp"
 #include "afford/world.hpp"
+#include "robot_ode.hpp"
+#include "world_ode.hpp"
 
 namespace afford {
 
@@ -353,7 +355,7 @@ void cast_ode(const World& world, dGeomID skip, const Pose& frame, const Scanner
       const Eigen::Vector3d d = R * c.direction(img.alphas[j], img.betas[i]);
       dGeomRaySet(ray, frame.position.x(), frame.position.y(), frame.position.z(), d.x(), d.y(), d.z());
       OdeRayHit hit{skip, kNoHit};
-      dSpaceCollide2(ray, reinterpret_cast<dGeomID>(world.top_space()), &hit, &ode_ray_callback);
+      dSpaceCollide2(ray, reinterpret_cast<dGeomID>(world.ode().top_space), &hit, &ode_ray_callback);
       img.ranges[static_cast<size_t>(i) * c.cols + j] = hit.best == kNoHit ? kNoReturn : static_cast<float>(hit.best);
     }
   }
@@ -386,11 +388,11 @@ RangeImage scan(const World& world, const Pose& scanner, const ScannerConfig& co
   for (int j = 0; j < config.cols; ++j) img.alphas[j] = config.alpha(j);
   for (int i = 0; i < config.rows; ++i) img.betas[i] = config.beta(i);
 
-  dGeomID housing = world.has_robot() ? world.robot().scanner_housing() : nullptr;
+  dGeomID housing = world.has_robot() ? world.robot().ode().scanner_geom : nullptr;
   if (backend == ScanBackend::Analytic) {
     std::vector<Primitive> prims;
-    collect(world.robot_space(), housing, prims);
-    collect(world.object_space(), housing, prims);
+    collect(world.ode().robot_space, housing, prims);
+    collect(world.ode().object_space, housing, prims);
     cast_analytic(std::move(prims), scanner, config, img);
   } else {
     cast_ode(world, housing, scanner, config, img);

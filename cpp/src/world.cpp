@@ -9,6 +9,9 @@
 #include "afford/error.hpp"
 #include "afford/random.hpp"
 #include "afford/robot.hpp"
+#include "ode_bodies.hpp"
+#include "robot_ode.hpp"
+#include "world_ode.hpp"
 
 namespace afford {
 namespace {
@@ -163,28 +166,29 @@ struct World::Object {
   Wrench accumulated;
 };
 
-World::World(const WorldSpec& spec, const RobotDescription& robot) : physics_(spec.physics) {
+World::World(const WorldSpec& spec, const RobotDescription& robot)
+    : physics_(spec.physics), ode_(std::make_unique<Ode>()) {
   ensure_ode_ready();
   physics_.validate();
-  world_ = dWorldCreate();
-  dWorldSetGravity(world_, physics_.gravity.x(), physics_.gravity.y(), physics_.gravity.z());
-  dWorldSetERP(world_, physics_.erp);
-  dWorldSetCFM(world_, physics_.cfm);
-  dWorldSetQuickStepNumIterations(world_, physics_.solver_iterations);
-  dWorldSetAutoDisableFlag(world_, 0);
-  top_space_ = dSimpleSpaceCreate(nullptr);
-  robot_space_ = dSimpleSpaceCreate(top_space_);
-  object_space_ = dHashSpaceCreate(top_space_);
-  contact_group_ = dJointGroupCreate(0);
-  ground_ = dCreatePlane(top_space_, 0, 0, 1, 0);
-  dGeomSetData(ground_, make_tag({GeomTag::Ground, -1, false, physics_.ground_friction}));
+  ode_->world = dWorldCreate();
+  dWorldSetGravity(ode_->world, physics_.gravity.x(), physics_.gravity.y(), physics_.gravity.z());
+  dWorldSetERP(ode_->world, physics_.erp);
+  dWorldSetCFM(ode_->world, physics_.cfm);
+  dWorldSetQuickStepNumIterations(ode_->world, physics_.solver_iterations);
+  dWorldSetAutoDisableFlag(ode_->world, 0);
+  ode_->top_space = dSimpleSpaceCreate(nullptr);
+  ode_->robot_space = dSimpleSpaceCreate(ode_->top_space);
+  ode_->object_space = dHashSpaceCreate(ode_->top_space);
+  ode_->contact_group = dJointGroupCreate(0);
+  ode_->ground = dCreatePlane(ode_->top_space, 0, 0, 1, 0);
+  dGeomSetData(ode_->ground, make_tag({GeomTag::Ground, -1, false, physics_.ground_friction}));
   try {
     for (const ObjectSpec& o : spec.objects) insert(o);
     if (spec.robot) {
       robot.validate();
       robot_start_ = *spec.robot;
       robot_ = std::make_unique<Robot>(*this, robot, robot_start_);
-      check_clear(robot_->geoms(), "robot");
+      ode_->check_clear(*this, robot_->ode().geoms, "robot");
     }
   } catch (...) {
     destroy();
@@ -196,9 +200,9 @@ World::~World() { destroy(); }
 
 void World::destroy() {
   robot_.reset();
-  dJointGroupDestroy(contact_group_);
-  dSpaceDestroy(top_space_);  // destroys the nested spaces and every geom
-  dWorldDestroy(world_);      // destroys every body and joint
+  dJointGroupDestroy(ode_->contact_group);
+  dSpaceDestroy(ode_->top_space);  // destroys the nested spaces and every geom
+  dWorldDestroy(ode_->world);      // destroys every body and joint
 }
 
 World::GeomTag* World::make_tag(GeomTag tag) {
@@ -206,11 +210,11 @@ World::GeomTag* World::make_tag(GeomTag tag) {
   return &tags_.back();
 }
 
-std::string World::owner_name(dGeomID geom) const {
+std::string World::Ode::owner_name(const World& w, dGeomID geom) {
   const auto* tag = static_cast<const GeomTag*>(dGeomGetData(geom));
   if (!tag || tag->kind == GeomTag::Ground) return "ground";
   if (tag->kind == GeomTag::Robot) return "robot";
-  return slot_name(tag->index);
+  return w.slot_name(tag->index);
 }
 
 std::string World::slot_name(int slot) const {
@@ -266,11 +270,11 @@ void World::build_object(Object& obj) {
   const GeomTag tag{GeomTag::Object, obj.slot, false, s.friction};
   GeomTag* t = make_tag(tag);
   if (!s.fixed) {
-    obj.body = dBodyCreate(world_);
+    obj.body = dBodyCreate(ode_->world);
     dBodySetMass(obj.body, &total);
   }
   for (const Shape& sh : s.shapes) {
-    dGeomID g = create_geom(object_space_, sh);
+    dGeomID g = create_geom(ode_->object_space, sh);
     dGeomSetData(g, t);
     if (obj.body) {
       dGeomSetBody(g, obj.body);
@@ -347,16 +351,17 @@ void clear_callback(void* data, dGeomID a, dGeomID b) {
 }
 }  // namespace
 
-void World::check_clear(const std::vector<dGeomID>& geoms, const std::string& what) const {
+void World::Ode::check_clear(const World& w, const std::vector<dGeomID>& geoms, const std::string& what) const {
   ensure_ode_ready();
-  ClearCheck check{&geoms, physics_.max_contacts};
-  for (dGeomID g : geoms) dSpaceCollide2(g, reinterpret_cast<dGeomID>(top_space_), &check, &clear_callback);
-  if (check.worst > physics_.penetration_tolerance) {
+  ClearCheck check{&geoms, w.physics_.max_contacts};
+  for (dGeomID g : geoms) dSpaceCollide2(g, reinterpret_cast<dGeomID>(top_space), &check, &clear_callback);
+  if (check.worst > w.physics_.penetration_tolerance) {
     throw InterpenetrationError(what + " would interpenetrate " +
-                                (owner_name(check.worst_geom) == "ground" ? std::string("the ground")
-                                                                          : "'" + owner_name(check.worst_geom) + "'") +
+                                (owner_name(w, check.worst_geom) == "ground"
+                                     ? std::string("the ground")
+                                     : "'" + owner_name(w, check.worst_geom) + "'") +
                                 " by " + fmt_m(check.worst * 1000.0) + " mm (tolerance " +
-                                fmt_m(physics_.penetration_tolerance * 1000.0) + " mm): refused");
+                                fmt_m(w.physics_.penetration_tolerance * 1000.0) + " mm): refused");
   }
 }
 
@@ -371,7 +376,7 @@ void World::insert(const ObjectSpec& spec) {
   build_object(*obj);
   place_object(*obj);
   try {
-    check_clear(obj->geoms, "object '" + spec.name + "'");
+    ode_->check_clear(*this, obj->geoms, "object '" + spec.name + "'");
   } catch (...) {
     destroy_object(*obj);
     throw;
@@ -434,7 +439,7 @@ void World::set_pose(const std::string& name, const Pose& pose) {
   obj.spec.pose = pose;
   place_object(obj);
   try {
-    check_clear(obj.geoms, "moving object '" + name + "'");
+    ode_->check_clear(*this, obj.geoms, "moving object '" + name + "'");
   } catch (...) {
     obj.spec.pose = old;
     place_object(obj);
@@ -467,7 +472,7 @@ void World::rebuild(Object& obj, const ObjectSpec& next, const std::string& what
     obj.spec = next;
     build_object(obj);
     place_object(obj);
-    check_clear(obj.geoms, what);
+    ode_->check_clear(*this, obj.geoms, what);
   } catch (...) {
     destroy_object(obj);
     obj.spec = old;
@@ -588,7 +593,7 @@ void World::set_robot_start(const RobotStart& start) {
   const Robot::Snapshot now = r.snapshot();
   r.place(start);
   try {
-    check_clear(r.geoms(), "robot");
+    ode_->check_clear(*this, r.ode().geoms, "robot");
   } catch (...) {
     r.restore(now);
     throw;
@@ -608,31 +613,33 @@ WorldSpec World::spec() const {
 
 // ---------------------------------------------------------------- stepping
 
-void World::near_callback(void* data, dGeomID a, dGeomID b) {
+void World::Ode::near_callback(void* data, dGeomID a, dGeomID b) {
   if (dGeomIsSpace(a) || dGeomIsSpace(b)) {
-    dSpaceCollide2(a, b, data, &near_callback);
+    dSpaceCollide2(a, b, data, &Ode::near_callback);
     return;
   }
-  static_cast<World*>(data)->collide_pair(a, b);
+  World& w = *static_cast<World*>(data);
+  w.ode_->collide_pair(w, a, b);
 }
 
-void World::static_callback(void* data, dGeomID a, dGeomID b) {
+void World::Ode::static_callback(void* data, dGeomID a, dGeomID b) {
   if (dGeomIsSpace(a) || dGeomIsSpace(b)) {
-    dSpaceCollide2(a, b, data, &static_callback);
+    dSpaceCollide2(a, b, data, &Ode::static_callback);
     return;
   }
   if (dGeomGetBody(a) && dGeomGetBody(b)) return;  // only the static partners of a woken body
-  static_cast<World*>(data)->collide_pair(a, b);
+  World& w = *static_cast<World*>(data);
+  w.ode_->collide_pair(w, a, b);
 }
 
-void World::collide_pair(dGeomID a, dGeomID b) {
+void World::Ode::collide_pair(World& w, dGeomID a, dGeomID b) {
   dBodyID ba = dGeomGetBody(a), bb = dGeomGetBody(b);
   if (!ba && !bb) return;  // static against static
   if (ba == bb) return;    // parts of one composite
   const bool awake_a = ba && dBodyIsEnabled(ba), awake_b = bb && dBodyIsEnabled(bb);
   if (!awake_a && !awake_b) return;  // sleeping against sleeping or static: nothing moves
   for (dBodyID sleeper : {awake_a ? nullptr : ba, awake_b ? nullptr : bb})
-    if (sleeper && std::find(woken_.begin(), woken_.end(), sleeper) == woken_.end()) woken_.push_back(sleeper);
+    if (sleeper && std::find(woken.begin(), woken.end(), sleeper) == woken.end()) woken.push_back(sleeper);
   if (!ba) {  // keep the moving body first so body1 is never null
     std::swap(a, b);
     std::swap(ba, bb);
@@ -642,7 +649,7 @@ void World::collide_pair(dGeomID a, dGeomID b) {
   if (ta->kind == GeomTag::Robot && tb->kind == GeomTag::Robot) return;
 
   dContact contact[64];
-  const int n = dCollide(a, b, physics_.max_contacts, &contact[0].geom, sizeof(dContact));
+  const int n = dCollide(a, b, w.physics_.max_contacts, &contact[0].geom, sizeof(dContact));
   if (n == 0) return;
 
   const double mu = std::sqrt(ta->friction * tb->friction);
@@ -651,8 +658,8 @@ void World::collide_pair(dGeomID a, dGeomID b) {
   for (int i = 0; i < n; ++i) {
     dSurfaceParameters& s = contact[i].surface;
     s.mode = dContactApprox1 | dContactSoftERP | dContactSoftCFM;
-    s.soft_erp = physics_.contact_erp;
-    s.soft_cfm = physics_.contact_cfm;
+    s.soft_erp = w.physics_.contact_erp;
+    s.soft_cfm = w.physics_.contact_cfm;
     s.mu = mu;
     if (wheel) {
       // Skid-steer wheels: mu along the rolling direction (axis x normal), a lower mu along the axis.
@@ -664,48 +671,48 @@ void World::collide_pair(dGeomID a, dGeomID b) {
         dir.normalize();
         const GeomTag* other = (wheel == ta) ? tb : ta;
         s.mode |= dContactMu2 | dContactFDir1;
-        s.mu = std::sqrt(robot_->description().wheel_friction * other->friction);
-        s.mu2 = std::sqrt(robot_->description().wheel_lateral_friction * other->friction);
+        s.mu = std::sqrt(w.robot_->description().wheel_friction * other->friction);
+        s.mu2 = std::sqrt(w.robot_->description().wheel_lateral_friction * other->friction);
         contact[i].fdir1[0] = dir.x();
         contact[i].fdir1[1] = dir.y();
         contact[i].fdir1[2] = dir.z();
       }
     }
-    dJointID j = dJointCreateContact(world_, contact_group_, &contact[i]);
+    dJointID j = dJointCreateContact(world, contact_group, &contact[i]);
     dJointAttach(j, ba, bb);
     // Record the contact's force on each object it involves, for contact_wrench().
     const Eigen::Vector3d point(contact[i].geom.pos[0], contact[i].geom.pos[1], contact[i].geom.pos[2]);
     if (ta->kind == GeomTag::Object || tb->kind == GeomTag::Object) {
-      feedback_.emplace_back();
-      dJointFeedback* fb = &feedback_.back();
+      feedback.emplace_back();
+      dJointFeedback* fb = &feedback.back();
       dJointSetFeedback(j, fb);
-      if (ta->kind == GeomTag::Object) contacts_.push_back({fb, ta->index, 1, point});
-      if (tb->kind == GeomTag::Object) contacts_.push_back({fb, tb->index, bb ? 2 : 0, point});
+      if (ta->kind == GeomTag::Object) contacts.push_back({fb, ta->index, 1, point});
+      if (tb->kind == GeomTag::Object) contacts.push_back({fb, tb->index, bb ? 2 : 0, point});
     }
   }
-  if (robot_) {
-    if (ta->kind == GeomTag::Robot && tb->kind == GeomTag::Object) robot_->note_touch(tb->index);
-    if (tb->kind == GeomTag::Robot && ta->kind == GeomTag::Object) robot_->note_touch(ta->index);
+  if (w.robot_) {
+    if (ta->kind == GeomTag::Robot && tb->kind == GeomTag::Object) w.robot_->note_touch(tb->index);
+    if (tb->kind == GeomTag::Robot && ta->kind == GeomTag::Object) w.robot_->note_touch(ta->index);
   }
 }
 
 void World::substep() {
-  contacts_.clear();
-  feedback_.clear();
+  ode_->contacts.clear();
+  ode_->feedback.clear();
   if (robot_) robot_->before_substep();
-  woken_.clear();
-  dSpaceCollide(top_space_, this, &near_callback);     // ground, robot and objects against each other
-  dSpaceCollide(object_space_, this, &near_callback);  // objects among themselves
+  ode_->woken.clear();
+  dSpaceCollide(ode_->top_space, this, &Ode::near_callback);     // ground, robot and objects against each other
+  dSpaceCollide(ode_->object_space, this, &Ode::near_callback);  // objects among themselves
   // Bodies woken by a touch in this pass: awake now, with the contacts that their sleep skipped
   // (ground and fixed objects; sleeping neighbours wake at their own first touch).
-  for (size_t i = 0; i < woken_.size(); ++i) {
-    dBodyEnable(woken_[i]);
-    for (dGeomID g = dBodyGetFirstGeom(woken_[i]); g; g = dBodyGetNextGeom(g))
-      dSpaceCollide2(g, reinterpret_cast<dGeomID>(top_space_), this, &static_callback);
+  for (size_t i = 0; i < ode_->woken.size(); ++i) {
+    dBodyEnable(ode_->woken[i]);
+    for (dGeomID g = dBodyGetFirstGeom(ode_->woken[i]); g; g = dBodyGetNextGeom(g))
+      dSpaceCollide2(g, reinterpret_cast<dGeomID>(ode_->top_space), this, &Ode::static_callback);
   }
   solve();
   // Contact forces the solver found, onto the objects they act on.
-  for (const ContactRecord& c : contacts_) {
+  for (const Ode::ContactRecord& c : ode_->contacts) {
     auto& obj = slots_[c.object];
     if (!obj) continue;
     const dJointFeedback& f = *c.feedback;
@@ -723,7 +730,7 @@ void World::substep() {
     obj->accumulated.force += force;
     obj->accumulated.torque += torque;
   }
-  dJointGroupEmpty(contact_group_);
+  dJointGroupEmpty(ode_->contact_group);
   time_ += physics_.dt();
   check_state();
   if (substep_observer_) substep_observer_();
@@ -745,8 +752,9 @@ void touch_callback(void* data, dGeomID a, dGeomID b) {
 bool World::robot_touches_objects() const {
   bool touched = false;
   // Geom by geom, so that each one's bounding box is brought up to date against the objects' space.
-  for (int i = 0, n = dSpaceGetNumGeoms(robot_space_); i < n && !touched; ++i)
-    dSpaceCollide2(dSpaceGetGeom(robot_space_, i), reinterpret_cast<dGeomID>(object_space_), &touched, &touch_callback);
+  for (int i = 0, n = dSpaceGetNumGeoms(ode_->robot_space); i < n && !touched; ++i)
+    dSpaceCollide2(dSpaceGetGeom(ode_->robot_space, i), reinterpret_cast<dGeomID>(ode_->object_space), &touched,
+                   &touch_callback);
   return touched;
 }
 
@@ -763,7 +771,7 @@ void World::solve() {
   const auto quick_step = [&](std::uint64_t phase) {
     dRandSetSeed(static_cast<unsigned long>(
         mix64(mix64((static_cast<std::uint64_t>(physics_.seed) << 1) | phase) ^ solver_step_) & 0xffffffffULL));
-    dWorldQuickStep(world_, physics_.dt());
+    dWorldQuickStep(ode_->world, physics_.dt());
   };
   ++solver_step_;
   if (!robot_) {
@@ -772,32 +780,35 @@ void World::solve() {
   }
   // The robot's island, as ODE's island search would find it: through enabled joints, whether the
   // body at the other end is awake or not (a joint wakes it).
-  island_.assign(robot_->bodies().begin(), robot_->bodies().end());
-  for (size_t i = 0; i < island_.size(); ++i) {
-    const int n = dBodyGetNumJoints(island_[i]);
+  ode_->island.assign(robot_->ode().bodies.begin(), robot_->ode().bodies.end());
+  for (size_t i = 0; i < ode_->island.size(); ++i) {
+    const int n = dBodyGetNumJoints(ode_->island[i]);
     for (int k = 0; k < n; ++k) {
-      const dJointID j = dBodyGetJoint(island_[i], k);
+      const dJointID j = dBodyGetJoint(ode_->island[i], k);
       if (!dJointIsEnabled(j)) continue;
       for (int end = 0; end < 2; ++end) {
         const dBodyID b = dJointGetBody(j, end);
-        if (b && std::find(island_.begin(), island_.end(), b) == island_.end()) island_.push_back(b);
+        if (b && std::find(ode_->island.begin(), ode_->island.end(), b) == ode_->island.end())
+          ode_->island.push_back(b);
       }
     }
   }
-  others_.clear();
+  ode_->others.clear();
   for (const auto& o : slots_)
-    if (o && o->body && dBodyIsEnabled(o->body) && std::find(island_.begin(), island_.end(), o->body) == island_.end())
-      others_.push_back(o->body);
-  for (dBodyID b : others_) dBodyDisable(b);
+    if (o && o->body && dBodyIsEnabled(o->body) &&
+        std::find(ode_->island.begin(), ode_->island.end(), o->body) == ode_->island.end())
+      ode_->others.push_back(o->body);
+  for (dBodyID b : ode_->others) dBodyDisable(b);
   quick_step(0);
-  for (dBodyID b : others_) dBodyEnable(b);
-  if (others_.empty()) return;
+  for (dBodyID b : ode_->others) dBodyEnable(b);
+  if (ode_->others.empty()) return;
   // The island's awake bodies sit out the second call (the first woke every body it joins).
-  island_.erase(std::remove_if(island_.begin(), island_.end(), [](dBodyID b) { return !dBodyIsEnabled(b); }),
-                island_.end());
-  for (dBodyID b : island_) dBodyDisable(b);
+  ode_->island.erase(
+      std::remove_if(ode_->island.begin(), ode_->island.end(), [](dBodyID b) { return !dBodyIsEnabled(b); }),
+      ode_->island.end());
+  for (dBodyID b : ode_->island) dBodyDisable(b);
   quick_step(1);
-  for (dBodyID b : island_) dBodyEnable(b);
+  for (dBodyID b : ode_->island) dBodyEnable(b);
 }
 
 void World::check_state() {
@@ -818,7 +829,7 @@ void World::check_state() {
                             "; call reset() before stepping again");
   };
   if (robot_)
-    for (dBodyID b : robot_->bodies()) check(b, "the robot");
+    for (dBodyID b : robot_->ode().bodies) check(b, "the robot");
   for (const auto& o : slots_)
     if (o && o->body) check(o->body, "object '" + o->spec.name + "'");
 }
@@ -841,7 +852,7 @@ void World::step(int control_steps) {
       }
     }
   } catch (const std::exception& e) {
-    dJointGroupEmpty(contact_group_);
+    dJointGroupEmpty(ode_->contact_group);
     broken_ = true;
     broken_reason_ = e.what();
     throw;
@@ -902,14 +913,14 @@ void World::restore_state(const WorldState& state) {
   const WorldStateData& d = *state.data_;
   bool same = d.names.size() == slots_.size() && d.robot.has_value() == (robot_ != nullptr);
   for (size_t i = 0; same && i < slots_.size(); ++i) same = d.names[i] == (slots_[i] ? slots_[i]->spec.name : "");
-  if (same && robot_) same = d.robot->bodies.size() == robot_->bodies().size();
+  if (same && robot_) same = d.robot->bodies.size() == robot_->ode().bodies.size();
   if (!same)
     throw std::invalid_argument(
         "the state was taken of another world, or of this one before an object was inserted or removed");
   ensure_ode_ready();
-  dJointGroupEmpty(contact_group_);
-  contacts_.clear();
-  feedback_.clear();
+  dJointGroupEmpty(ode_->contact_group);
+  ode_->contacts.clear();
+  ode_->feedback.clear();
   for (size_t i = 0; i < slots_.size(); ++i)
     if (slots_[i]) restore_motion(*slots_[i], d.motions[i]);
   if (robot_) robot_->restore(*d.robot);
@@ -922,9 +933,9 @@ void World::restore_state(const WorldState& state) {
 void World::reset() {
   WorldEntry entry(*this);
   ensure_ode_ready();
-  dJointGroupEmpty(contact_group_);
-  contacts_.clear();
-  feedback_.clear();
+  dJointGroupEmpty(ode_->contact_group);
+  ode_->contacts.clear();
+  ode_->feedback.clear();
   for (auto& o : slots_)
     if (o) place_object(*o);
   if (robot_) robot_->restore_home();

@@ -6,6 +6,8 @@
 #include <cmath>
 
 #include "afford/world.hpp"
+#include "ode_bodies.hpp"  // the core's own view of the robot's bodies (cpp/src)
+#include "robot_ode.hpp"
 
 using namespace afford;
 
@@ -79,16 +81,16 @@ TEST(Robot, AStateReadAndSetBackStepsExactlyAsBefore) {
   r.set_wheel_speeds(0.1, 0.3);
   w.step(7);
   std::vector<BodyDynamics> then;
-  for (dBodyID b : r.bodies()) then.push_back(body_dynamics(b));
+  for (dBodyID b : r.ode().bodies) then.push_back(body_dynamics(b));
   const std::uint64_t substep = w.solver_step();
   auto run_on = [&] {
     w.step(12);
     std::vector<BodyDynamics> now;
-    for (dBodyID b : r.bodies()) now.push_back(body_dynamics(b));
+    for (dBodyID b : r.ode().bodies) now.push_back(body_dynamics(b));
     return now;
   };
   const std::vector<BodyDynamics> first = run_on();
-  for (size_t i = 0; i < then.size(); ++i) set_body_dynamics(r.bodies()[i], then[i]);
+  for (size_t i = 0; i < then.size(); ++i) set_body_dynamics(r.ode().bodies[i], then[i]);
   w.set_solver_step(substep);
   const std::vector<BodyDynamics> second = run_on();
   for (size_t i = 0; i < first.size(); ++i)

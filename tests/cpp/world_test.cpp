@@ -3,6 +3,7 @@
 #include "afford/world.hpp"
 
 #include <gtest/gtest.h>
+#include <ode/ode.h>  // the ODE error test below calls ODE itself
 
 #include <atomic>
 #include <cmath>

@@ -1,8 +1,8 @@
 #pragma once
-// The simulated robot inside a World: its bodies, joints and motors, and performing behaviours.
-#include <ode/ode.h>
-
+// The simulated robot inside a World: its bodies, joints and motors, and performing behaviours. The
+// physics engine's bodies, joints and geoms live in Robot::Ode (cpp/src/robot_ode.hpp).
 #include <array>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -53,8 +53,6 @@ class Robot {
   Pose scanner_pose() const;
   // The scanner frame a scan sweeps from: the hinge centre, aligned with the robot (pitch 0).
   Pose scanner_frame() const;
-  // The scanner housing's geom, which the beams start inside of and so do not see.
-  dGeomID scanner_housing() const { return scanner_geom_; }
 
   // Runs a whole behaviour open-loop inside the core (b.steps control steps), then stops the wheels.
   // Success is judged from the displacement alone against criterion(b). `shortcuts` may end the
@@ -89,13 +87,14 @@ class Robot {
   void set_success_fraction(double fraction);
 
   // --- for World ---
+  // A body's home pose (position, quaternion w x y z): one per body, in the order they were built.
   struct BodyHome {
-    dBodyID body;
-    dReal position[3];
-    dReal quaternion[4];
+    double position[3];
+    double quaternion[4];
   };
-  const std::vector<dGeomID>& geoms() const { return geoms_; }
-  const std::vector<dBodyID>& bodies() const { return bodies_; }
+  // The robot's ODE bodies, joints and geoms (cpp/src/robot_ode.hpp).
+  struct Ode;
+  Ode& ode() const { return *ode_; }
   // Puts every body at the given start (bodies at rest, wheels stopped) and makes it home.
   void place(const RobotStart& start);
   // Restores every body to its home state bit for bit.
@@ -105,7 +104,7 @@ class Robot {
   struct Snapshot {
     std::vector<BodyDynamics> bodies;
     std::vector<int> enabled;
-    std::vector<std::array<dReal, 2>> motors;  // each hinge's dParamVel and dParamFMax
+    std::vector<std::array<double, 2>> motors;  // each hinge's dParamVel and dParamFMax
     std::vector<BodyHome> home;
     double scanner_target = 0.0;
     bool recording = false;
@@ -141,18 +140,10 @@ class Robot {
   int swept_clear_steps(const Behaviour& b, double clearance);
   // Maps a calibration-frame body state onto a start (robot frame in the world frame).
   BodyState from_calibration(const BodyState& s, const Pose& start) const;
-  void add_prism(const RoundedPrism& p, dMass& total, std::vector<std::pair<dGeomID, Eigen::Vector3d>>& placed);
 
   World& world_;
   RobotDescription description_;
-  dBodyID chassis_ = nullptr;
-  dBodyID scanner_ = nullptr;
-  std::vector<dBodyID> wheels_left_, wheels_right_;
-  std::vector<dJointID> hinges_left_, hinges_right_;
-  dJointID scanner_hinge_ = nullptr;
-  dGeomID scanner_geom_ = nullptr;
-  std::vector<dGeomID> geoms_;
-  std::vector<dBodyID> bodies_;
+  std::unique_ptr<Ode> ode_;
   std::vector<BodyHome> home_;
   std::vector<Pose> placed_local_;                         // each body's pose in the robot frame
   Eigen::Vector3d chassis_com_ = Eigen::Vector3d::Zero();  // robot frame

@@ -1,8 +1,7 @@
 #pragma once
 // The simulated world: ODE world and collision spaces, ground plane, contact model, objects,
-// fixed-step stepping and the supervisor API for changing all of it on the fly.
-#include <ode/ode.h>
-
+// fixed-step stepping and the supervisor API for changing all of it on the fly. The physics
+// engine's own state lives in World::Ode (cpp/src/world_ode.hpp), which only the core's sources see.
 #include <Eigen/Core>
 #include <array>
 #include <atomic>
@@ -208,10 +207,9 @@ class World {
   void set_substep_observer(std::function<void()> observer) { substep_observer_ = std::move(observer); }
   // Whether a robot solid touches an object as they stand now (the contact test of a substep).
   bool robot_touches_objects() const;
-  dWorldID ode_world() const { return world_; }
-  dSpaceID robot_space() const { return robot_space_; }
-  dSpaceID object_space() const { return object_space_; }
-  dSpaceID top_space() const { return top_space_; }
+  // The ODE world, its collision spaces and the contact state of a substep (cpp/src/world_ode.hpp).
+  struct Ode;
+  Ode& ode() const { return *ode_; }
   // What a geom belongs to, set through dGeomSetData on every geom the world creates.
   struct GeomTag {
     enum Kind { Ground, Robot, Object } kind;
@@ -219,8 +217,6 @@ class World {
     bool wheel;       // robot wheels get anisotropic friction
     double friction;  // Coulomb mu of this geom
   };
-  // Name of the object a geom belongs to ("ground", "robot" or the object's name).
-  std::string owner_name(dGeomID geom) const;
   // Name of the object in a slot (GeomTag::index); "?" once it was removed.
   std::string slot_name(int slot) const;
   // Centre of mass of the object in a slot now (world frame, m).
@@ -230,12 +226,6 @@ class World {
 
  private:
   struct Object;
-  struct ContactRecord {
-    const dJointFeedback* feedback;  // filled by the solver
-    int object;                      // object slot receiving the wrench
-    int side;                        // 1 or 2: which end of the joint the object is on (0: fixed object)
-    Eigen::Vector3d point;           // contact point, world frame
-  };
 
   void destroy();
   // Sets mass or density (the other 0) and rebuilds the body.
@@ -250,9 +240,6 @@ class World {
   };
   Motion motion(const Object& obj) const;
   void restore_motion(Object& obj, const Motion& m);
-  static void near_callback(void* data, dGeomID a, dGeomID b);
-  static void static_callback(void* data, dGeomID a, dGeomID b);
-  void collide_pair(dGeomID a, dGeomID b);
   void substep();
   // One solver call per substep for the robot's island and one for every other awake island.
   void solve();
@@ -262,26 +249,15 @@ class World {
   void build_object(Object& obj);
   void destroy_object(Object& obj);
   void place_object(Object& obj);
-  // Throws InterpenetrationError when any geom of `geoms` overlaps a geom not in `geoms` deeper than the tolerance.
-  void check_clear(const std::vector<dGeomID>& geoms, const std::string& what) const;
 
   PhysicsConfig physics_;
-  dWorldID world_ = nullptr;
-  dSpaceID top_space_ = nullptr;
-  dSpaceID robot_space_ = nullptr;
-  dSpaceID object_space_ = nullptr;
-  dJointGroupID contact_group_ = nullptr;
-  dGeomID ground_ = nullptr;
+  std::unique_ptr<Ode> ode_;
   std::deque<GeomTag> tags_;
   std::vector<std::unique_ptr<Object>> slots_;  // insertion order; removed objects leave nullptr
   std::unordered_map<std::string, int> by_name_;
-  std::deque<dJointFeedback> feedback_;  // stable addresses while the solver writes them
-  std::vector<ContactRecord> contacts_;
-  std::vector<dBodyID> woken_;  // sleeping bodies touched in this substep's collision pass
   std::unique_ptr<Robot> robot_;
   RobotStart robot_start_;
-  std::uint64_t solver_step_ = 0;         // substeps numbered for the solver's seeds; see set_solver_step
-  std::vector<dBodyID> island_, others_;  // solve()'s scratch: the robot's island, the other awake bodies
+  std::uint64_t solver_step_ = 0;  // substeps numbered for the solver's seeds; see set_solver_step
   std::function<void()> substep_observer_;
   double time_ = 0.0;
   bool broken_ = false;

@@ -28,8 +28,8 @@ DEFAULT_STORES: tuple[tuple[str, int], ...] = (("data/complex-3000.zarr", 2026),
                                                ("data/complex-3000-s7002.zarr", 7002))
 STORE_TRIALS = 3000
 N_TRAIN, N_TEST = 2000, 1000
-#: Issue 26's goals at 3,000 trials: every behaviour >= 89% and the mean >= 90% held out; the
-#: kernel's learning <= 2x the linear pipeline's; one behaviour decided in <= 2 ms.
+#: The kernel's goals at 3,000 trials: every behaviour >= 89% and the mean >= 90% held out; its
+#: learning <= 2x the linear pipeline's; one behaviour decided in <= 2 ms.
 GOALS = {"every_accuracy": 0.89, "mean_accuracy": 0.90, "time_ratio": 2.0, "decide_ms": 2.0}
 #: The stages of `afford learn` that only the kernel adds (learn_behaviours' stages).
 KERNEL_STAGES = ("kernel_search", "kernel_final_fit")

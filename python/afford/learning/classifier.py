@@ -137,9 +137,8 @@ class AffordanceClassifier(ClassifierMixin, BaseEstimator):  # type: ignore[misc
     --------
     >>> import numpy as np
     >>> from afford.learning import AffordanceClassifier
-    >>> rng = np.random.default_rng(0)
-    >>> X = rng.random((120, 40))
-    >>> y = X[:, 3] + 0.1 * rng.standard_normal(120) > 0.5    # feature 3 decides, with noise
+    >>> X, noise = np.random.default_rng(0).random((120, 40)), np.random.default_rng(1).standard_normal(120)
+    >>> y = X[:, 3] + 0.1 * noise > 0.5                       # feature 3 decides, with noise
     >>> clf = AffordanceClassifier(max_share=0.05, C=0.1).fit(X, y)
     >>> clf.relevant_.size, 3 in clf.relevant_                 # the two best by ReliefF: 3 among them
     (2, True)

@@ -138,8 +138,7 @@ class ReliefF(SelectorMixin, BaseEstimator):  # type: ignore[misc]
     --------
     >>> import numpy as np
     >>> from afford.learning import ReliefF
-    >>> rng = np.random.default_rng(0)
-    >>> X = rng.random((100, 8))
+    >>> X = np.random.default_rng(0).random((100, 8))
     >>> y = X[:, 2] > 0.5                              # only feature 2 tells the classes apart
     >>> relief = ReliefF(n_neighbors=5, n_features_to_select=1).fit(X, y)
     >>> int(relief.top_features_[0]), relief.transform(X).shape
