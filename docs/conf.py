@@ -38,10 +38,6 @@ autodoc_inherit_docstrings = False
 autodoc_member_order = "bysource"
 napoleon_numpy_docstring = True
 napoleon_google_docstring = False
-# An Attributes section as fields of its class, not attribute entries of their own: a class that
-# also annotates those attributes (AffordanceClassifier's fitted state, SearchConfig's fields)
-# would otherwise describe each twice.
-napoleon_use_ivar = True
 
 html_theme = "furo"
 html_title = f"afford {release}"

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import warnings
 from collections.abc import Mapping
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import numpy.typing as npt
@@ -146,22 +146,22 @@ class AffordanceClassifier(ClassifierMixin, BaseEstimator):  # type: ignore[misc
     (2, 2)
     """
 
-    # The fitted state (STATE), set by fit or fitted_from: annotations only, no class attributes.
-    classes_: npt.NDArray[Any]
-    relevant_: npt.NDArray[np.intp]
-    mean_: npt.NDArray[np.float64]
-    scale_: npt.NDArray[np.float64]
-    coef_: npt.NDArray[np.float64]
-    intercept_: float
-    feature_importances_: npt.NDArray[np.float64]
-    calibration_: tuple[float, float] | None
-    cv_curve_: list[dict[str, Any]]
-    support_vectors_: npt.NDArray[np.float64]
-    dual_coef_: npt.NDArray[np.float64]
-    gamma_: float
-    mirror_of_: str | None
-    corrections_: npt.NDArray[np.float64] | None
-    correction_weights_: npt.NDArray[np.float64] | None
+    if TYPE_CHECKING:  # the fitted state (STATE), set by fit or fitted_from; documented under Attributes
+        classes_: npt.NDArray[Any]
+        relevant_: npt.NDArray[np.intp]
+        mean_: npt.NDArray[np.float64]
+        scale_: npt.NDArray[np.float64]
+        coef_: npt.NDArray[np.float64]
+        intercept_: float
+        feature_importances_: npt.NDArray[np.float64]
+        calibration_: tuple[float, float] | None
+        cv_curve_: list[dict[str, Any]]
+        support_vectors_: npt.NDArray[np.float64]
+        dual_coef_: npt.NDArray[np.float64]
+        gamma_: float
+        mirror_of_: str | None
+        corrections_: npt.NDArray[np.float64] | None
+        correction_weights_: npt.NDArray[np.float64] | None
 
     def __init__(self, tau: float | None = None, penalty: str = "l2", C: float = 1.0, n_neighbors: int = 10,
                  n_samples: int | None = None, max_share: float = MAX_SHARE, calibration_cv: int = 3,

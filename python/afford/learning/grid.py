@@ -92,7 +92,7 @@ class SearchConfig:
     """How the search chooses each behaviour's classifier (learn_behaviours, AffordanceLearner):
     the settings of one learning, checked when made.
 
-    Attributes
+    Parameters
     ----------
     n_neighbors
         ReliefF's k.
