@@ -102,7 +102,8 @@ def test_the_strategy_reaches_every_command_and_its_options() -> None:
     assert {"explore", "learn", "navigate", "evaluate", "view", "perceive", "verify"} <= set(spec)
     seen: set[str] = set()
 
-    @settings(max_examples=400, deadline=None, database=None, suppress_health_check=list(HealthCheck))
+    @settings(max_examples=400, deadline=None, database=None, derandomize=True,
+              suppress_health_check=list(HealthCheck))
     @given(cli_fuzz.argv_strategy(spec))
     def draw(argv: list[str]) -> None:
         seen.add(argv[0])
