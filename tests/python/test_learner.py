@@ -22,10 +22,9 @@ DATA = Path(__file__).resolve().parent / "data"
 sys.path.insert(0, str(DATA))
 import learned_reference  # noqa: E402  (the reference's own generator)
 
-#: Why two of scikit-learn's checks cannot pass, and must fail as they do.
+#: Why one of scikit-learn's checks cannot pass, and must fail as it does. (With ReliefF's k = 1 and
+#: two folds, even check_fit2d_1feature's ten trials can be learned from.)
 EXPECTED_FAILURES = {
-    "check_fit2d_1feature": "ten trials are too few for the search: it names the outcome that lacks trials for "
-                            "ReliefF's k and the folds, which this check does not list among its messages",
     "check_classifier_multioutput": "predict is the SVM's sign and predict_proba Platt's sigmoid of it, which "
                                     "may disagree near the boundary (as SVC(probability=True)); and the check "
                                     "indexes the list of (n, 2) arrays predict_proba returns as one array",
@@ -33,16 +32,17 @@ EXPECTED_FAILURES = {
 
 
 @parametrize_with_checks(
-    [AffordanceLearner(n_neighbors=3, cv=2, Cs=(0.1,), max_share=0.5, search_trials=None),
-     AffordanceLearner(n_neighbors=3, cv=2, Cs=(0.1,), max_share=0.5, search_trials=None, kernel="rbf")],
+    [AffordanceLearner(n_neighbors=1, cv=2, Cs=(0.1,), max_share=0.5, search_trials=None),
+     AffordanceLearner(n_neighbors=1, cv=2, Cs=(0.1,), max_share=0.5, search_trials=None, kernel="rbf")],
     expected_failed_checks=lambda est: EXPECTED_FAILURES)
 def test_scikit_learn_estimator_checks(estimator, check) -> None:  # type: ignore[no-untyped-def]
     check(estimator)
 
 
-def test_the_expected_failures_do_fail_for_the_reasons_given() -> None:
-    """Each check marked as failing fails with what its reason says, so a change that makes one
-    pass (or fail otherwise) is seen."""
+def test_the_expected_failure_does_fail_for_the_reason_given() -> None:
+    """The check marked as failing fails as its reason says, so a change that makes it pass (or
+    fail otherwise) is seen; and with ReliefF's k = 3 the ten trials of check_fit2d_1feature are too
+    few, which the learner names."""
     from sklearn.utils.estimator_checks import check_classifier_multioutput, check_fit2d_1feature
 
     learner = AffordanceLearner(n_neighbors=3, cv=2, Cs=(0.1,), max_share=0.5, search_trials=None)

@@ -313,3 +313,11 @@ def test_no_function_is_longer_or_wider_than_the_limits_without_saying_why() -> 
     # The reasons given are few: a limit that every function escapes limits nothing.
     excused = [w for w, n, p, doc in sizes if n > MAX_LINES or p > MAX_PARAMETERS]
     assert len(excused) <= 10, excused
+
+
+def test_no_module_of_the_package_is_over_450_lines() -> None:
+    modules = sorted((ROOT / "python" / "afford").rglob("*.py"))
+    assert len(modules) > 80
+    long = [f"{p.relative_to(ROOT)} ({n} lines)" for p in modules
+            if (n := len(p.read_text(encoding="utf-8").splitlines())) > 450]
+    assert not long, long

@@ -395,14 +395,15 @@ class ObstacleAvoidance:
         # (x, y, yaw) per control step from the origin, robot frame: at most 2.4 cm apart, so the
         # rectangles (45 cm long) overlap and the swept area has no gaps.
         path = robot.free_space_outcome(behaviour).path
-        sweep = SweptFootprint.of(robot.description, path, self.margin)
         # Only points within the sweep's bounding box can lie in it: the path's box widened by the
         # footprint's half-diagonal and the margin.
-        reach = math.hypot(sweep.length / 2, sweep.width / 2) + self.margin
+        length, width = robot.description.footprint()
+        reach = math.hypot(length / 2, width / 2) + self.margin
         lo, hi = path[:, :2].min(axis=0) - reach, path[:, :2].max(axis=0) + reach
         near = points[np.all((points >= lo) & (points <= hi), axis=1)]
         if near.size == 0:
             return True
+        sweep = SweptFootprint.of(robot.description, path, self.margin)
         return not bool(np.any(sweep.holds(np.ascontiguousarray(near))))
 
     def choose(self, robot: Robot, ranked: Sequence[Behaviour], seed: int, heading: float | None = None) -> Decision:

@@ -64,6 +64,26 @@ __getattr__ = moved(__name__, {name: "afford.learning.svm" for name in (
     "PRECOMPUTED_ROWS", "standardisation", "default_taus")})
 
 
+def binary_labels(y: Any, what: str = "y") -> tuple[npt.NDArray[Any], npt.NDArray[np.bool_]]:
+    """y's two classes (sorted; the second is "afforded") and y as booleans of the second.
+
+    Raises
+    ------
+    ValueError
+        Unless y holds exactly two classes (scikit-learn's wording for a binary-only classifier),
+        naming ``what`` holds how many.
+    """
+    from sklearn.utils.multiclass import type_of_target
+
+    check_classification_targets(y)
+    classes, codes = np.unique(y, return_inverse=True)
+    if len(classes) != 2:
+        raise ValueError(f"Only binary classification is supported (afforded or not). The type of the target is "
+                         f"{type_of_target(y, input_name='y')}: {what} has {len(classes)} "
+                         f"class{'es' if len(classes) != 1 else ''}, expected 2")
+    return classes, codes.astype(bool)
+
+
 class AffordanceClassifier(ClassifierMixin, BaseEstimator):  # type: ignore[misc]
     """One behaviour's affordance from range-image features: ReliefF selection, standardisation
     and an SVM, with probabilities calibrated on held-out folds.
@@ -248,18 +268,11 @@ class AffordanceClassifier(ClassifierMixin, BaseEstimator):  # type: ignore[misc
             For NaN or infinite features, labels of other than two classes, or bad parameters.
         """
         from sklearn.model_selection import StratifiedKFold
-        from sklearn.utils.multiclass import type_of_target
 
         X, y = validate_data(self, X, y, dtype=[np.float64, np.float32], ensure_min_samples=2)
-        check_classification_targets(y)
-        self.classes_, codes = np.unique(y, return_inverse=True)
-        if len(self.classes_) != 2:
-            kind = type_of_target(y, input_name="y")
-            raise ValueError(f"Only binary classification is supported (afforded or not). The type of the target is "
-                             f"{kind}: y holds {len(self.classes_)} class{'es' if len(self.classes_) != 1 else ''}, "
-                             "expected 2")
+        self.classes_, labels = binary_labels(y)
         self._check_params()
-        labels = codes.astype(bool)
+        codes = labels.astype(int)
         folds = None
         if np.bincount(codes).min() >= self.calibration_cv:
             folds = list(StratifiedKFold(self.calibration_cv, shuffle=True, random_state=self.random_state)

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import itertools
 from collections.abc import Sequence
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -149,11 +149,6 @@ class SearchConfig:
             raise ValueError(f"kernel must be one of {', '.join(KERNELS)}, got {self.kernel!r}")
         if not isinstance(self.rbf, RBFGrid):
             raise ValueError(f"rbf must be an RBFGrid, got {type(self.rbf).__name__}")
-
-    @classmethod
-    def names(cls) -> tuple[str, ...]:
-        """The settings' names."""
-        return tuple(f.name for f in fields(cls))
 
 
 def candidates(taus: npt.ArrayLike, Cs: Sequence[float], penalties: Sequence[str]) -> list[dict[str, Any]]:

@@ -12,10 +12,9 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import numpy.typing as npt
 from sklearn.base import BaseEstimator, ClassifierMixin, MultiOutputMixin
-from sklearn.utils.multiclass import check_classification_targets, type_of_target
 from sklearn.utils.validation import check_is_fitted, validate_data
 
-from afford.learning.classifier import AffordanceClassifier
+from afford.learning.classifier import AffordanceClassifier, binary_labels
 from afford.learning.grid import DEFAULT_CS, DEFAULT_PENALTIES, DEFAULT_RBF, SEARCH_TRIALS, RBFGrid, SearchConfig
 from afford.learning.search import learn_behaviours
 from afford.learning.svm import MAX_SHARE
@@ -163,13 +162,7 @@ class AffordanceLearner(MultiOutputMixin, ClassifierMixin, BaseEstimator):  # ty
         outcomes: dict[str, npt.NDArray[np.bool_]] = {}
         classes: list[npt.NDArray[Any]] = []
         for name, column in zip(names, columns, strict=True):
-            check_classification_targets(column)
-            labels, codes = np.unique(column, return_inverse=True)
-            if len(labels) != 2:
-                raise ValueError(f"Only binary classification is supported (afforded or not). The type of the target "
-                                 f"is {type_of_target(column, input_name='y')}: behaviour {name!r} has {len(labels)} "
-                                 f"class{'es' if len(labels) != 1 else ''}, expected 2")
-            outcomes[name] = codes.astype(bool)
+            labels, outcomes[name] = binary_labels(column, f"behaviour {name!r}")
             classes.append(labels)
         stages = Stages()
         linear: dict[str, AffordanceClassifier] | None = {} if config.kernel == "rbf" else None
