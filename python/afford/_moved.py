@@ -10,15 +10,17 @@ from typing import Any
 
 
 def moved(old: str, homes: Mapping[str, str]) -> Callable[[str], Any]:
-    """The ``__getattr__`` of module ``old`` whose names ``homes`` maps to the modules they moved to."""
+    """The ``__getattr__`` of module ``old`` whose names ``homes`` maps to the modules they moved to
+    (``"module"``), or to a module and a new name there (``"module:name"``)."""
 
     def __getattr__(name: str) -> Any:
         home = homes.get(name)
         if home is None:
             raise AttributeError(f"module {old!r} has no attribute {name!r}")
-        warnings.warn(f"{old}.{name} has moved to {home}.{name}; the old name goes in the next release",
+        module, _, new = home.partition(":")
+        warnings.warn(f"{old}.{name} has moved to {module}.{new or name}; the old name goes in the next release",
                       DeprecationWarning, stacklevel=2)
-        return getattr(importlib.import_module(home), name)
+        return getattr(importlib.import_module(module), new or name)
 
     return __getattr__
 

@@ -35,11 +35,12 @@ import subprocess
 import sys
 import tempfile
 import time
-import traceback
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
+
+from afford.cli.supervise import exit_child
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent.parent
@@ -120,8 +121,7 @@ def run_case(argv: Sequence[str], folder: Path, seconds: int = TIME_LIMIT_S, mem
     t = time.perf_counter()
     pid = os.fork()
     if pid == 0:  # the child: its own session, its limits, stderr into the pipe
-        code = 97
-        try:
+        def child() -> object:
             os.setsid()
             import faulthandler
 
@@ -142,20 +142,10 @@ def run_case(argv: Sequence[str], folder: Path, seconds: int = TIME_LIMIT_S, mem
             if target is None:  # the afford command itself: supervised (afford.cli.supervise)
                 from afford.cli import main
 
-                code = main(argv, supervise=True)
-            else:
-                code = target(argv)
-            code = code if isinstance(code, int) else 96
-        except SystemExit as e:
-            code = e.code if isinstance(e.code, int) else (0 if e.code is None else 98)
-        except BaseException:
-            traceback.print_exc()
-        finally:
-            try:
-                sys.stdout.flush()
-                sys.stderr.flush()
-            finally:
-                os._exit(code)
+                return main(argv, supervise=True)
+            return target(argv)
+
+        exit_child(child, odd_exit=97)
     os.close(w)
     # Read stderr until the child ends (a worker it left behind may hold the pipe open for ever).
     import select

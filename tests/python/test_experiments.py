@@ -83,6 +83,7 @@ def simple_store(tmp_path_factory: pytest.TempPathFactory) -> Path:
 def test_generalisation_cases_halves_and_one_class_models(simple_store: Path, tmp_path: Path) -> None:
     from afford.experiments import generalisation as g
     from afford.exploration import CATEGORIES, Repository
+    from afford.report.experiments import format_generalisation
 
     cases = g.training_cases()
     assert len(cases) == 16 and cases[0] == () and cases[4] == ("lying-cylinder",)
@@ -101,7 +102,8 @@ def test_generalisation_cases_halves_and_one_class_models(simple_store: Path, tm
     assert by[("sphere",)]["accuracy"]["sphere"] == 1.0 and by[("sphere",)]["accuracy"]["box"] == 0.0
     assert by[()]["n_train"] == 0 and by[()]["model"] == "constant: not afforded"
     assert "linear SVM" in by[CATEGORIES]["model"]
-    assert "1.0 / 100" not in g.format_table(r) and "100.0 / 100" in g.format_table(r)
+    table = format_generalisation(r)
+    assert "1.0 / 100" not in table and "100.0 / 100" in table
     assert main(["experiment", "generalisation", str(simple_store), "--quiet", "--out", str(tmp_path / "g")]) == 0
     assert (tmp_path / "g" / "generalisation.png").is_file()
 

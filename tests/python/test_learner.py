@@ -9,6 +9,7 @@ from __future__ import annotations
 import json
 import sys
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -22,12 +23,14 @@ DATA = Path(__file__).resolve().parent / "data"
 sys.path.insert(0, str(DATA))
 import learned_reference  # noqa: E402  (the reference's own generator)
 
-#: Why one of scikit-learn's checks cannot pass, and must fail as it does. (With ReliefF's k = 1 and
-#: two folds, even check_fit2d_1feature's ten trials can be learned from.)
+#: Why one of scikit-learn's checks cannot pass, and must fail as it does (the test after the checks
+#: shows that nothing else fails). With ReliefF's k = 1 and two folds, even check_fit2d_1feature's ten
+#: trials can be learned from.
 EXPECTED_FAILURES = {
-    "check_classifier_multioutput": "predict is the SVM's sign and predict_proba Platt's sigmoid of it, which "
-                                    "may disagree near the boundary (as SVC(probability=True)); and the check "
-                                    "indexes the list of (n, 2) arrays predict_proba returns as one array",
+    "check_classifier_multioutput": "predict is the SVM's sign (the thesis's rule) and predict_proba Platt's "
+                                    "sigmoid of it, fitted on held-out folds, which may disagree near the "
+                                    "boundary (as SVC(probability=True)); and the check indexes the list of "
+                                    "(n, 2) arrays predict_proba returns for several behaviours as one array",
 }
 
 
@@ -40,16 +43,57 @@ def test_scikit_learn_estimator_checks(estimator, check) -> None:  # type: ignor
 
 
 def test_the_expected_failure_does_fail_for_the_reason_given() -> None:
-    """The check marked as failing fails as its reason says, so a change that makes it pass (or
-    fail otherwise) is seen; and with ReliefF's k = 3 the ten trials of check_fit2d_1feature are too
-    few, which the learner names."""
+    """check_classifier_multioutput fails for its two reasons and no other.
+
+    - It wants round(P) == predict. predict is the SVM's sign, the rule behind every accuracy
+      afford reports, and P Platt's sigmoid 1 / (1 + exp(a f + b)), whose 0.5 lies at f = -b / a,
+      not at 0: they disagree exactly on the trials whose decision lies between.
+    - Its last block indexes ``predict_proba(X)[:, i]``, one (n, k) array, while the learner gives
+      scikit-learn's other form for several outputs, a list of (n, 2) arrays (MultiOutputClassifier's,
+      and AffordanceModel's).
+
+    A learner whose decision were Platt's log-odds fails only the indexing, with the list; with the
+    SVM's sign each form fails on the agreement, on the trials between the two zeros. And with
+    ReliefF's k = 3 the ten trials of check_fit2d_1feature are too few, which the learner names."""
+    from sklearn.datasets import make_multilabel_classification
     from sklearn.utils.estimator_checks import check_classifier_multioutput, check_fit2d_1feature
 
-    learner = AffordanceLearner(n_neighbors=3, cv=2, Cs=(0.1,), max_share=0.5, search_trials=None)
+    from afford.learning.svm import sigmoid_probability
+
+    settings = dict(n_neighbors=1, cv=2, Cs=(0.1,), max_share=0.5, search_trials=None, kernel="rbf")
+
+    class Stacked(AffordanceLearner):  # P(afforded) as one (n, k) array
+        def predict_proba(self, X: Any) -> Any:
+            return np.column_stack([p[:, 1] for p in super().predict_proba(X)])
+
+    class LogOdds(AffordanceLearner):  # predict by Platt's 0.5, not by the SVM's sign
+        def decision_function(self, X: Any) -> Any:
+            return np.column_stack([-(m.calibration_[0] * m.decision_function(X) + m.calibration_[1])
+                                    for m in self.estimators_])
+
+        def predict(self, X: Any) -> Any:
+            return (self.decision_function(X) > 0).astype(int)
+
+    with pytest.raises(TypeError, match="list indices must be integers"):
+        check_classifier_multioutput("LogOdds", LogOdds(**settings))
+    with pytest.raises(AssertionError, match=r"Mismatched elements: [1-9]\d* / 126"):
+        check_classifier_multioutput("Stacked", Stacked(**settings))
+    with pytest.raises(AssertionError, match=r"Mismatched elements: [1-9]\d* / 42"):
+        check_classifier_multioutput("AffordanceLearner", AffordanceLearner(**settings))
+    X, Y = make_multilabel_classification(random_state=42, n_samples=42, n_labels=5, n_classes=3)
+    learner = AffordanceLearner(**settings).fit(X, Y)
+    f, label = learner.decision_function(X), learner.predict(X)
+    for j, est in enumerate(learner.estimators_):
+        a, b = est.calibration_
+        p = sigmoid_probability(f[:, j], a, b)
+        assert np.array_equal(label[:, j], (f[:, j] > 0).astype(int))
+        assert a < 0  # P rises with the decision: the same ranks
+        between = (np.minimum(0, -b / a) < f[:, j]) & (f[:, j] < np.maximum(0, -b / a))
+        assert np.array_equal((p > 0.5) != (f[:, j] > 0), between)
+
+    learner = AffordanceLearner(**{**settings, "n_neighbors": 3, "kernel": "linear"})
     with pytest.raises(AssertionError, match=r"Got 0: only 3 training trials succeeded.*need at least 4 of each"):
         check_fit2d_1feature("AffordanceLearner", clone(learner))
-    with pytest.raises((AssertionError, TypeError)):
-        check_classifier_multioutput("AffordanceLearner", clone(learner))
 
 
 def test_todays_code_learns_what_the_code_before_the_one_type_learned() -> None:

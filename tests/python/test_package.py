@@ -192,22 +192,23 @@ def test_every_generated_block_matches_its_results() -> None:
 
 
 @pytest.mark.parametrize("old", ["afford.learning.runner", "afford.execution.runner", "afford.experiments.runner",
-                                 "afford.reproduce", "afford.execution.evaluation_report"])
+                                 "afford.reproduce", "afford.execution.evaluation_report",
+                                 "afford.experiments.body_scaling", "afford.experiments.generalisation"])
 def test_names_that_moved_to_the_reports_still_import_with_a_warning(old: str) -> None:
-    """Reports moved out of the runners (afford.report); each moved public name is the same object
+    """Reports moved out of the runners (afford.report); each moved public name (some renamed) is the same object
     from its old module for one more release, with a DeprecationWarning naming its new home, and a
     name that never was there is still an AttributeError."""
     import importlib
     import warnings
 
     module = importlib.import_module(old)
-    moved = module._MOVED
+    moved = module._MOVED  # the names, or the old names and the new ones where they were renamed
     assert moved
-    for name in moved:
-        with pytest.warns(DeprecationWarning, match=rf"{old}\.{name} has moved to afford\.report\.\w+\.{name}"):
+    for name, new in (moved.items() if isinstance(moved, dict) else zip(moved, moved, strict=True)):
+        with pytest.warns(DeprecationWarning, match=rf"{old}\.{name} has moved to afford\.report\.\w+\.{new};"):
             obj = getattr(module, name)
         home = importlib.import_module(str(obj.__module__)) if callable(obj) else None
-        assert home is None or home.__name__.startswith("afford.report.") and getattr(home, name) is obj
+        assert home is None or home.__name__.startswith("afford.report.") and getattr(home, new) is obj
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         with pytest.raises(AttributeError, match="no attribute 'not_a_name'"):

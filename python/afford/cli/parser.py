@@ -41,6 +41,13 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _add_outputs(parser: Any, what: str, bars: str = "no progress bar") -> None:
+    """The two options every long-running subcommand shares: ``--quiet`` (no progress bars) and
+    ``--json`` (its ``what`` also written as JSON)."""
+    parser.add_argument("--quiet", action="store_true", help=bars)
+    parser.add_argument("--json", metavar="PATH", help=f"also write the {what} as JSON")
+
+
 def _add_demo(sub: Any) -> None:
     """The options of ``afford demo``."""
     demo = sub.add_parser("demo", help="the seven behaviours in a world, then chapter 6 at a small size, summarised")
@@ -94,8 +101,7 @@ def _add_explore(sub: Any) -> None:
     explore.add_argument("--chunk", type=int, default=16, help="trials written and committed together")
     explore.add_argument("--repair", action="store_true",
                          help="compute a damaged store's damaged chunks again (afford verify lists them)")
-    explore.add_argument("--quiet", action="store_true", help="no progress bar")
-    explore.add_argument("--json", metavar="PATH", help="also write the summary as JSON")
+    _add_outputs(explore, "summary")
     explore.set_defaults(func=cmd_explore)
 
 
@@ -103,8 +109,7 @@ def _add_verify(sub: Any) -> None:
     """The options of ``afford verify``."""
     verify = sub.add_parser("verify", help="check every committed chunk of an exploration store against its digests")
     verify.add_argument("store", help="an exploration store (afford explore --out)")
-    verify.add_argument("--quiet", action="store_true", help="no progress bar")
-    verify.add_argument("--json", metavar="PATH", help="also write the findings as JSON")
+    _add_outputs(verify, "findings")
     verify.set_defaults(func=cmd_verify)
 
 
@@ -152,8 +157,7 @@ def _add_learn(sub: Any) -> None:
                        help="ReliefF samples M trials (Algorithm 2's m; default all, each once)")
     learn.add_argument("--progress", action="store_true",
                        help="show the stages' progress bars with the time left (default: when on a terminal)")
-    learn.add_argument("--quiet", action="store_true", help="no progress bars")
-    learn.add_argument("--json", metavar="PATH", help="also write the results as JSON")
+    _add_outputs(learn, "results", bars="no progress bars")
     learn.set_defaults(func=cmd_learn)
 
 
@@ -185,8 +189,7 @@ def _add_navigate(sub: Any) -> None:
                      help="drive with a model learned for another robot or scanner (the results name what differs)")
     nav.add_argument("--no-online", action="store_true",
                      help="the learned policy does not learn from the behaviours it called afforded that failed")
-    nav.add_argument("--quiet", action="store_true", help="no progress bar")
-    nav.add_argument("--json", metavar="PATH", help="also write the results as JSON")
+    _add_outputs(nav, "results")
     nav.set_defaults(func=cmd_navigate)
 
 
@@ -212,8 +215,7 @@ def _add_evaluate(sub: Any) -> None:
                          "--policies from an earlier results.json of the same steps and preferences; without --seeds "
                          "or --random, its rooms")
     ev.add_argument("--no-pictures", action="store_true", help="skip the per-room pictures")
-    ev.add_argument("--quiet", action="store_true", help="no progress bar")
-    ev.add_argument("--json", metavar="PATH", help="also write the results as JSON")
+    _add_outputs(ev, "results")
     ev.set_defaults(func=cmd_evaluate)
 
 
@@ -234,10 +236,9 @@ def _add_experiment(sub: Any) -> None:
     exp.add_argument("--scales", default="0.7,1,1.4", help="body-scaling: width scales of Kurt3D, comma-separated")
     exp.add_argument("--trials", type=int, default=1000, help="body-scaling: complex trials each robot explores")
     exp.add_argument("--workers", type=int, help="body-scaling: exploration worker processes (default: every core)")
-    exp.add_argument("--quiet", action="store_true", help="no progress bar")
     exp.add_argument("--any-robot", action="store_true",
                      help="systematic, apertures: use a model learned with another robot or scanner than Kurt3D's")
-    exp.add_argument("--json", metavar="PATH", help="also write the results as JSON")
+    _add_outputs(exp, "results")
     exp.set_defaults(func=cmd_experiment)
 
 
@@ -279,8 +280,7 @@ def _add_reproduce(sub: Any) -> None:
     rep.add_argument("--workers", type=int, help="exploration worker processes (default: every core)")
     rep.add_argument("--jobs", type=int, default=-1, help="ReliefF threads (-1: every core)")
     rep.add_argument("--seed", type=int, default=0)
-    rep.add_argument("--quiet", action="store_true", help="no progress bars")
-    rep.add_argument("--json", metavar="PATH", help="also write the stage times as JSON")
+    _add_outputs(rep, "stage times", bars="no progress bars")
     rep.set_defaults(func=cmd_reproduce)
 
 

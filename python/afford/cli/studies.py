@@ -11,7 +11,7 @@ from afford.cli.checks import BODY_SCALES, MAX_BODY_TRIALS, MAX_SYSTEMATIC_SIZE,
 
 def cmd_experiment(args: argparse.Namespace) -> int:
     from afford.experiments import runner
-    from afford.report.experiments import format_apertures, format_systematic
+    from afford.report import experiments as report
 
     if args.name != "body-scaling" and args.source is None:
         raise ValueError(f"experiment {args.name} needs a source: "
@@ -29,23 +29,19 @@ def cmd_experiment(args: argparse.Namespace) -> int:
     if not 1 <= args.trials <= MAX_BODY_TRIALS:
         raise ValueError(f"--trials must be 1 .. {MAX_BODY_TRIALS:,} trials per robot, got {args.trials}")
     if args.name == "body-scaling":
-        from afford.experiments.body_scaling import format_table as body_table
-
         result = runner.body_scaling(args.out, scales, trials=args.trials, workers=args.workers, jobs=args.jobs,
                                      seed=args.seed, progress=not args.quiet)
-        print(body_table(result))
+        print(report.format_body_scaling(result))
     elif args.name == "systematic":
         result = runner.systematic(args.source, args.out, size=args.size, progress=not args.quiet,
                                    any_robot=args.any_robot)
-        print(format_systematic(result))
+        print(report.format_systematic(result))
     elif args.name == "apertures":
         result = runner.apertures(args.source, args.out, progress=not args.quiet, any_robot=args.any_robot)
-        print(format_apertures(result))
+        print(report.format_apertures(result))
     else:
-        from afford.experiments.generalisation import format_table
-
         result = runner.generalisation(args.source, args.out, jobs=args.jobs, seed=args.seed, progress=not args.quiet)
-        print(format_table(result))
+        print(report.format_generalisation(result))
     print(f"pictures and results written to {args.out}")
     write_json(args.json, result)
     return 0

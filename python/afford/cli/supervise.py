@@ -18,6 +18,7 @@ import time
 import traceback
 from collections.abc import Callable
 from types import FrameType
+from typing import NoReturn
 
 #: Seconds the child has to end by itself after an interrupt was passed on (it says what it kept);
 #: a child still running then is in native code that does not return soon, and is killed.
@@ -45,6 +46,28 @@ def _signal(pid: int, signum: int, group: bool = True) -> None:
         pass
 
 
+def exit_child(work: Callable[[], object], odd_exit: int = 1) -> NoReturn:
+    """Ends a forked child with the exit code of ``work()``, never returning: its int, a
+    SystemExit's code, or ``odd_exit`` for anything else. An exception other than SystemExit is
+    printed whole: the commands answer every error in one line themselves, so it is a defect. The
+    child's streams are flushed, then ``os._exit`` (no atexit handler, no buffer of the parent's
+    written twice)."""
+    code = odd_exit
+    try:
+        result = work()
+        code = result if isinstance(result, int) else odd_exit
+    except SystemExit as e:
+        code = e.code if isinstance(e.code, int) else (0 if e.code is None else odd_exit)
+    except BaseException:
+        traceback.print_exc()
+    finally:
+        try:
+            sys.stdout.flush()
+            sys.stderr.flush()
+        finally:
+            os._exit(code)
+
+
 def supervised(work: Callable[[], int], name: str, interrupted: Callable[[], None]) -> int:
     """``work()`` run in a forked child in a process group of its own; returns its exit code.
 
@@ -60,25 +83,16 @@ def supervised(work: Callable[[], int], name: str, interrupted: Callable[[], Non
     parent = os.getpid()
     pid = os.fork()
     if pid == 0:  # the child: the command itself
-        code = 1
-        try:
+        def child() -> object:
             os.setpgid(0, 0)
             # Only the supervisor sends it SIGINT (a terminal's reaches the supervisor's group alone).
             signal.signal(signal.SIGINT, signal.default_int_handler)
             from afford.resources import die_with_parent
 
             die_with_parent(parent)
-            code = work()
-        except SystemExit as e:
-            code = e.code if isinstance(e.code, int) else (0 if e.code is None else 1)
-        except BaseException:  # work answers every error in one line itself: this is a defect, shown whole
-            traceback.print_exc()
-        finally:
-            try:
-                sys.stdout.flush()
-                sys.stderr.flush()
-            finally:
-                os._exit(code)
+            return work()
+
+        exit_child(child)
     try:
         os.setpgid(pid, pid)  # the child does it too: whichever runs first
     except (PermissionError, ProcessLookupError):

@@ -16,7 +16,8 @@ from typing import Any
 import numpy as np
 
 from afford._core import RobotDescription
-from afford.experiments.sweeps import aperture_sweep, centimetres, critical_widths, run_sweep
+from afford._moved import moved
+from afford.experiments.sweeps import aperture_sweep, critical_widths, run_sweep
 from afford.exploration import EnvironmentConfig, Repository, TrialConfig, run_trials
 from afford.learning import AffordanceModel, learn_behaviour
 
@@ -94,39 +95,13 @@ def run(out: str | Path, scales: Sequence[float] = (0.7, 1.0, 1.4), trials: int 
                      "trials_from": source,
                      "predicted": r.predicted[0].astype(int).tolist(), "true": r.true[0].astype(int).tolist()})
     result = {"widths_m": WIDTHS, "trials": trials, "robots": rows}
-    save_picture(folder / "body_scaling.png", result)
+    from afford.report.experiments import save_body_scaling_picture
+
+    save_body_scaling_picture(folder / "body_scaling.png", result)
     return result
 
 
-def format_table(result: dict[str, Any]) -> str:
-    def cm(v: float | None) -> str:
-        return centimetres(v, unit="")
-
-    lines = [f"{'width scale':>11s} {'body (cm)':>10s} {'critical: predicted':>20s} {'true (cm)':>10s} "
-             f"{'ratio pred / true':>18s} {'agreement':>10s}"]
-    for r in result["robots"]:
-        ratio = "/".join("-" if v is None else f"{v:.2f}" for v in (r["ratio_predicted"], r["ratio_true"]))
-        lines.append(f"{r['scale']:>11g} {r['body_width_m'] * 100:>10.1f} {cm(r['critical_width_predicted_m']):>20s} "
-                     f"{cm(r['critical_width_true_m']):>10s} {ratio:>18s} {r['agreement']:>10.0%}")
-    return "\n".join(lines)
-
-
-def save_picture(path: str | Path, result: dict[str, Any]) -> Path:
-    """Critical gap width against body width, predicted and true, beside the line width = body."""
-    from afford.pictures.figures import save_figure, subplots
-
-    rows = result["robots"]
-    body = np.array([r["body_width_m"] for r in rows]) * 100
-    fig, ax = subplots(figsize=(5.5, 4.2), dpi=120)
-    for key, marker, label in (("critical_width_true_m", "o", "true (simulated)"),
-                               ("critical_width_predicted_m", "s", "predicted (learned from scratch)")):
-        vals = np.array([np.nan if r[key] is None else r[key] * 100 for r in rows])
-        ax.plot(body, vals, marker, markersize=8, label=label, markerfacecolor="none" if marker == "o" else None)
-    lo, hi = min(body) * 0.8, max(body) * 1.3
-    ax.plot([lo, hi], [lo, hi], "--", color="0.5", label="gap = body width")
-    ax.set_xlabel("robot width (cm)")
-    ax.set_ylabel("critical gap width (cm)")
-    ax.set_title("Is the perceived aperture body-scaled?", fontsize=10)
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    return save_figure(fig, path)
+#: The reports moved to afford.report.experiments (reports report; this module runs), importable from
+#: here for one more release, with a DeprecationWarning.
+_MOVED = {"format_table": "format_body_scaling", "save_picture": "save_body_scaling_picture"}
+__getattr__ = moved(__name__, {old: f"afford.report.experiments:{new}" for old, new in _MOVED.items()})

@@ -18,6 +18,7 @@ import numpy as np
 import numpy.typing as npt
 
 from afford import thesis
+from afford._moved import moved
 from afford.exploration import CATEGORIES, Repository
 from afford.learning import learn_behaviour
 
@@ -92,40 +93,7 @@ def accuracy_grid(result: dict[str, Any]) -> npt.NDArray[np.float64]:
                      for c in result["cases"]])
 
 
-def format_table(result: dict[str, Any]) -> str:
-    """The accuracy grid beside the thesis's, cell by cell (afford / thesis, %)."""
-    short = {"box": "box", "sphere": "sphere", "upright-cylinder": "upright", "lying-cylinder": "lying"}
-    cats = result["categories"]
-    lines = [f"{'case':>4s}  {'trained on':34s}" + "".join(f"{short[c]:>15s}" for c in cats)]
-    grid = accuracy_grid(result)
-    for k, (case, theirs) in enumerate(zip(result["cases"], result["thesis"], strict=True)):
-        names = ", ".join(short[c] for c in case["train"]) or "(nothing)"
-        ours = [f"{v:.1f}" if np.isfinite(v) else "-" for v in grid[k]]
-        cells = "".join(f"{f'{ours[j]} / {theirs[j]:g}':>15s}" for j in range(len(cats)))
-        lines.append(f"{k + 1:>4d}  {names:34s}{cells}")
-    lines.append("cells: afford / thesis accuracy (%)")
-    return "\n".join(lines)
-
-
-def save_picture(path: Any, result: dict[str, Any]) -> Any:
-    """The accuracy grid as a heat map beside the thesis's Table 6.4."""
-    from afford.pictures.figures import save_figure, subplots
-
-    short = ["box", "sphere", "upright", "lying"]
-    fig, axes = subplots(1, 2, figsize=(9, 6.2), dpi=120, sharey=True)
-    labels = [", ".join(s[:3] for s in c["train"]) or "-" for c in result["cases"]]
-    for ax, grid, title in ((axes[0], accuracy_grid(result), "afford"),
-                            (axes[1], np.asarray(result["thesis"], dtype=float), "thesis, Table 6.4")):
-        ax.imshow(grid, cmap="RdYlGn", vmin=0, vmax=100, aspect="auto")
-        for i in range(grid.shape[0]):
-            for j in range(grid.shape[1]):
-                ax.text(j, i, f"{grid[i, j]:.0f}" if np.isfinite(grid[i, j]) else "-", ha="center", va="center",
-                        fontsize=7)
-        ax.set_xticks(range(4), short, fontsize=8)
-        ax.set_title(title, fontsize=9)
-        ax.set_xlabel("test objects")
-    axes[0].set_yticks(range(len(labels)), [f"{k + 1}: {s}" for k, s in enumerate(labels)], fontsize=7)
-    axes[0].set_ylabel("training objects")
-    fig.suptitle(f"Generalisation of {result['behaviour']}: accuracy (%) on each category", fontsize=10)
-    fig.tight_layout()
-    return save_figure(fig, path)
+#: The reports moved to afford.report.experiments (reports report; this module runs), importable from
+#: here for one more release, with a DeprecationWarning.
+_MOVED = {"format_table": "format_generalisation", "save_picture": "save_generalisation_picture"}
+__getattr__ = moved(__name__, {old: f"afford.report.experiments:{new}" for old, new in _MOVED.items()})

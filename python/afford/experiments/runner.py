@@ -74,7 +74,7 @@ def generalisation(store: str | Path, out: str | Path, jobs: int = 1, seed: int 
     folder = Path(out)
     folder.mkdir(parents=True, exist_ok=True)
     result = g.run(Repository.open(store), seed=seed, n_jobs=jobs, progress=progress)
-    g.save_picture(folder / "generalisation.png", result)
+    report.save_generalisation_picture(folder / "generalisation.png", result)
     (folder / "results.json").write_text(json.dumps(result, indent=1) + "\n")
     return result
 

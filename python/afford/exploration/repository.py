@@ -403,15 +403,8 @@ class Repository:
     def datasets(self, behaviours: Iterable[str] | None = None, trials: Iterable[int] | None = None
                  ) -> tuple[npt.NDArray[np.float32], dict[str, npt.NDArray[np.bool_]]]:
         """The features of the given committed trials, read once and checked, and each behaviour's
-        successes on them (every behaviour of the store by default), in the order asked for.
-
-        Raises
-        ------
-        KeyError
-            When the store holds no such behaviour.
-        ValueError
-            When a trial asked for is not committed; StoreDamageError when a chunk is damaged.
-        """
+        successes on them (every behaviour of the store by default), in the order asked for. Raises
+        KeyError when the store holds no such behaviour, and otherwise as :meth:`read` does."""
         names = list(behaviours) if behaviours is not None else self.behaviour_names
         columns = [self.behaviour_index(b) for b in names]
         X, Y = self._read(["features", "success"], trials)

@@ -20,10 +20,10 @@ import numpy as np
 import numpy.typing as npt
 from sklearn.base import BaseEstimator, ClassifierMixin
 from sklearn.utils.multiclass import check_classification_targets
-from sklearn.utils.validation import check_is_fitted, validate_data
+from sklearn.utils.validation import check_is_fitted
 
 from afford._moved import moved
-from afford.learning.relieff import check_n_neighbors, relieff_folds
+from afford.learning.relieff import check_n_neighbors, checked_features, relieff_folds
 from afford.learning.svm import (
     KERNELS,
     MAX_SHARE,
@@ -269,9 +269,9 @@ class AffordanceClassifier(ClassifierMixin, BaseEstimator):  # type: ignore[misc
         """
         from sklearn.model_selection import StratifiedKFold
 
-        X, y = validate_data(self, X, y, dtype=[np.float64, np.float32], ensure_min_samples=2)
-        self.classes_, labels = binary_labels(y)
         self._check_params()
+        X, y = checked_features(self, X, y)
+        self.classes_, labels = binary_labels(y)
         codes = labels.astype(int)
         folds = None
         if np.bincount(codes).min() >= self.calibration_cv:
@@ -344,7 +344,7 @@ class AffordanceClassifier(ClassifierMixin, BaseEstimator):  # type: ignore[misc
         SVM's distance to its hyperplane, or with the RBF kernel its kernel expansion, plus the
         corrections learned in execution."""
         check_is_fitted(self, "intercept_")
-        X = validate_data(self, X, dtype=[np.float64, np.float32], reset=False)
+        X = checked_features(self, X, reset=False)
         return self._decide(self._standardise(np.asarray(X[:, self.relevant_], dtype=np.float64)))
 
     def predict(self, X: Any) -> npt.NDArray[Any]:
@@ -354,7 +354,8 @@ class AffordanceClassifier(ClassifierMixin, BaseEstimator):  # type: ignore[misc
 
     def predict_proba(self, X: Any) -> npt.NDArray[np.float64]:
         """Calibrated probabilities of the two classes (columns in ``classes_`` order: the second is
-        P(afforded)).
+        P(afforded)): Platt's sigmoid of the decision, whose 0.5 need not lie at the decision's 0, so
+        near the boundary it may disagree with :meth:`predict` (as ``SVC(probability=True)``).
 
         Raises
         ------

@@ -12,10 +12,11 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import numpy.typing as npt
 from sklearn.base import BaseEstimator, ClassifierMixin, MultiOutputMixin
-from sklearn.utils.validation import check_is_fitted, validate_data
+from sklearn.utils.validation import check_is_fitted
 
 from afford.learning.classifier import AffordanceClassifier, binary_labels
 from afford.learning.grid import DEFAULT_CS, DEFAULT_PENALTIES, DEFAULT_RBF, SEARCH_TRIALS, RBFGrid, SearchConfig
+from afford.learning.relieff import checked_features
 from afford.learning.search import learn_behaviours
 from afford.learning.svm import MAX_SHARE
 from afford.resources import Stages
@@ -78,6 +79,15 @@ class AffordanceLearner(MultiOutputMixin, ClassifierMixin, BaseEstimator):  # ty
         The two labels; a list of each behaviour's, when they differ between behaviours.
     stages_ : dict
         The seconds and peak memory of the search's stages (Stages.as_json).
+
+    Notes
+    -----
+    ``predict`` is each SVM's sign, the thesis's rule and the one behind every accuracy afford
+    reports; ``predict_proba`` is Platt's sigmoid of the same decision, fitted on held-out folds.
+    The sigmoid's 0.5 need not lie at decision 0, so the two disagree on the trials between (as
+    scikit-learn's ``SVC(probability=True)`` does): for a decision by probability, threshold
+    ``predict_proba`` yourself. That is why scikit-learn's ``check_classifier_multioutput``, which
+    asks them to agree, is the one estimator check the learner fails.
 
     Examples
     --------
@@ -149,11 +159,11 @@ class AffordanceLearner(MultiOutputMixin, ClassifierMixin, BaseEstimator):  # ty
         config = self.config()
         if isinstance(y, Mapping):
             names = [str(n) for n in y]
-            X = validate_data(self, X, dtype=[np.float64, np.float32], ensure_min_samples=2)
+            X = checked_features(self, X)
             columns = [np.asarray(y[n]) for n in y]
             self._single = False
         else:
-            X, Y = validate_data(self, X, y, dtype=[np.float64, np.float32], ensure_min_samples=2, multi_output=True)
+            X, Y = checked_features(self, X, y, multi_output=True)
             self._single = np.ndim(Y) == 1
             columns = [Y] if self._single else [np.asarray(Y)[:, j] for j in range(np.shape(Y)[1])]
             names = [str(n) for n in behaviours] if behaviours is not None else [str(j) for j in range(len(columns))]

@@ -32,6 +32,16 @@ def check_n_neighbors(k: Any) -> None:
         raise ValueError(f"n_neighbors must be a positive int, got {k!r}")
 
 
+def checked_features(estimator: BaseEstimator, X: Any, y: Any = "no_validation", *, reset: bool = True,
+                     **options: Any) -> Any:
+    """X (with y, unless "no_validation") as afford's estimators take them, through scikit-learn's
+    ``validate_data``: finite features, float64 or float32 (the store's float32 is not copied), and
+    at least two trials to fit on (``reset``: fitting; otherwise X must have the fitted width)."""
+    if reset:
+        options.setdefault("ensure_min_samples", 2)
+    return validate_data(estimator, X, y, dtype=[np.float64, np.float32], reset=reset, **options)
+
+
 def _threads(n_jobs: int | None) -> int:
     jobs = n_jobs if n_jobs is not None else 1
     return (os.cpu_count() or 1) if jobs < 0 else max(1, int(jobs))
@@ -164,9 +174,9 @@ class ReliefF(SelectorMixin, BaseEstimator):  # type: ignore[misc]
         ValueError
             For NaN or infinite features, labels of other than two classes, or bad parameters.
         """
-        X, y = validate_data(self, X, y, dtype=[np.float64, np.float32], ensure_min_samples=2)
-        check_classification_targets(y)
         check_n_neighbors(self.n_neighbors)
+        X, y = checked_features(self, X, y)
+        check_classification_targets(y)
         self.classes_, codes = np.unique(y, return_inverse=True)
         if len(self.classes_) < 2:
             raise ValueError("ReliefF needs at least 2 classes in y, got 1 class")

@@ -1,4 +1,5 @@
-"""The reports of ``afford experiment``: the sweeps' and apertures' pictures and tables."""
+"""The reports of ``afford experiment``: the pictures and tables of the sweeps, the apertures,
+body scaling and generalisation."""
 
 from __future__ import annotations
 
@@ -7,6 +8,7 @@ from typing import Any
 
 import numpy as np
 
+from afford.experiments.generalisation import accuracy_grid
 from afford.experiments.sweeps import (
     SweepResult,
     centimetres,
@@ -63,3 +65,72 @@ def format_apertures(r: dict[str, Any]) -> str:
     return (f"critical gap width: predicted {cm(r['critical_width_predicted_m'])}, "
             f"true {cm(r['critical_width_true_m'])}, robot width {cm(r['robot_width_m'])}; "
             f"agreement {r['agreement']:.0%} over {len(r['x_values'])} widths")
+
+
+def format_body_scaling(result: dict[str, Any]) -> str:
+    """Body scaling's table: each robot's critical gap width, predicted beside true."""
+    def cm(v: float | None) -> str:
+        return centimetres(v, unit="")
+
+    lines = [f"{'width scale':>11s} {'body (cm)':>10s} {'critical: predicted':>20s} {'true (cm)':>10s} "
+             f"{'ratio pred / true':>18s} {'agreement':>10s}"]
+    for r in result["robots"]:
+        ratio = "/".join("-" if v is None else f"{v:.2f}" for v in (r["ratio_predicted"], r["ratio_true"]))
+        lines.append(f"{r['scale']:>11g} {r['body_width_m'] * 100:>10.1f} {cm(r['critical_width_predicted_m']):>20s} "
+                     f"{cm(r['critical_width_true_m']):>10s} {ratio:>18s} {r['agreement']:>10.0%}")
+    return "\n".join(lines)
+
+
+def save_body_scaling_picture(path: str | Path, result: dict[str, Any]) -> Path:
+    """Critical gap width against body width, predicted and true, beside the line width = body."""
+    rows = result["robots"]
+    body = np.array([r["body_width_m"] for r in rows]) * 100
+    fig, ax = subplots(figsize=(5.5, 4.2), dpi=120)
+    for key, marker, label in (("critical_width_true_m", "o", "true (simulated)"),
+                               ("critical_width_predicted_m", "s", "predicted (learned from scratch)")):
+        vals = np.array([np.nan if r[key] is None else r[key] * 100 for r in rows])
+        ax.plot(body, vals, marker, markersize=8, label=label, markerfacecolor="none" if marker == "o" else None)
+    lo, hi = min(body) * 0.8, max(body) * 1.3
+    ax.plot([lo, hi], [lo, hi], "--", color="0.5", label="gap = body width")
+    ax.set(xlabel="robot width (cm)", ylabel="critical gap width (cm)")
+    ax.set_title("Is the perceived aperture body-scaled?", fontsize=10)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    return save_figure(fig, path)
+
+
+def format_generalisation(result: dict[str, Any]) -> str:
+    """The accuracy grid beside the thesis's, cell by cell (afford / thesis, %)."""
+    short = {"box": "box", "sphere": "sphere", "upright-cylinder": "upright", "lying-cylinder": "lying"}
+    cats = result["categories"]
+    lines = [f"{'case':>4s}  {'trained on':34s}" + "".join(f"{short[c]:>15s}" for c in cats)]
+    grid = accuracy_grid(result)
+    for k, (case, theirs) in enumerate(zip(result["cases"], result["thesis"], strict=True)):
+        names = ", ".join(short[c] for c in case["train"]) or "(nothing)"
+        ours = [f"{v:.1f}" if np.isfinite(v) else "-" for v in grid[k]]
+        cells = "".join(f"{f'{ours[j]} / {theirs[j]:g}':>15s}" for j in range(len(cats)))
+        lines.append(f"{k + 1:>4d}  {names:34s}{cells}")
+    lines.append("cells: afford / thesis accuracy (%)")
+    return "\n".join(lines)
+
+
+def save_generalisation_picture(path: str | Path, result: dict[str, Any]) -> Path:
+    """The accuracy grid as a heat map beside the thesis's Table 6.4."""
+    short = ["box", "sphere", "upright", "lying"]
+    fig, axes = subplots(1, 2, figsize=(9, 6.2), dpi=120, sharey=True)
+    labels = [", ".join(s[:3] for s in c["train"]) or "-" for c in result["cases"]]
+    for ax, grid, title in ((axes[0], accuracy_grid(result), "afford"),
+                            (axes[1], np.asarray(result["thesis"], dtype=float), "thesis, Table 6.4")):
+        ax.imshow(grid, cmap="RdYlGn", vmin=0, vmax=100, aspect="auto")
+        for i in range(grid.shape[0]):
+            for j in range(grid.shape[1]):
+                ax.text(j, i, f"{grid[i, j]:.0f}" if np.isfinite(grid[i, j]) else "-", ha="center", va="center",
+                        fontsize=7)
+        ax.set_xticks(range(4), short, fontsize=8)
+        ax.set_title(title, fontsize=9)
+        ax.set_xlabel("test objects")
+    axes[0].set_yticks(range(len(labels)), [f"{k + 1}: {s}" for k, s in enumerate(labels)], fontsize=7)
+    axes[0].set_ylabel("training objects")
+    fig.suptitle(f"Generalisation of {result['behaviour']}: accuracy (%) on each category", fontsize=10)
+    fig.tight_layout()
+    return save_figure(fig, path)
