@@ -296,3 +296,34 @@ def test_a_supervised_command_that_can_answer_says_so_itself_and_a_crash_is_name
     done = subprocess.run([sys.executable, "-c", _command_script(crash)], capture_output=True, text=True, timeout=60)
     assert done.returncode == 128 + signal.SIGSEGV, done.returncode
     assert done.stderr.startswith("afford behaviours: error: the run died of SIGSEGV") and done.stderr.count("\n") == 1
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="the supervisor is Linux's (PR_SET_PDEATHSIG)")
+def test_a_command_that_fitted_on_worker_processes_ends_with_its_work() -> None:
+    """`afford learn --jobs 2 | tail` used to end 5 minutes after its work: joblib's reusable workers
+    idled on for their 300 s timeout holding the pipe open (the child's os._exit skipped what ends
+    them), then its resource tracker warned of leaked semaphores and shared-memory folders. The
+    supervised child now ends its pools and runs the exit handlers it registered (not its parent's):
+    the pipe closes with the work, nothing is said, nothing is left in /dev/shm."""
+    import os
+    import time
+
+    # Arrays over joblib's 1 MB reach the workers memory-mapped from a folder in /dev/shm, as the
+    # SVM fits' do (afford.learning.search.parallel_fits); two Parallel runs, as a search has many.
+    work = ("    import os, numpy as np\n    from joblib import Parallel, delayed\n"
+            "    X = np.ones((400, 1000))\n"
+            "    for _ in range(2):\n"
+            "        Parallel(n_jobs=2, prefer='processes', max_nbytes='1M')(delayed(np.sum)(X) for _ in range(4))\n"
+            "    print('pid', os.getpid(), flush=True)\n    return 0\n")
+    t = time.perf_counter()
+    script = _command_script(work)
+    done = subprocess.run(f"'{sys.executable}' -c \"$SCRIPT\" 2>&1 | cat", shell=True, executable="/bin/bash",
+                          capture_output=True, text=True, timeout=200, env={**os.environ, "SCRIPT": script})
+    seconds = time.perf_counter() - t
+    lines = done.stdout.splitlines()
+    assert len(lines) == 1 and lines[0].startswith("pid "), done.stdout  # no resource_tracker warning
+    assert seconds < 60, seconds  # joblib's workers would have held the pipe for 300 s
+    child = lines[0].split()[1]
+    shm = Path("/dev/shm")
+    if shm.is_dir():
+        assert not [p.name for p in shm.iterdir() if f"_{child}_" in p.name or f"-{child}-" in p.name]

@@ -222,20 +222,33 @@ def _add_evaluate(sub: Any) -> None:
 def _add_experiment(sub: Any) -> None:
     """The options of ``afford experiment``."""
     exp = sub.add_parser("experiment", help="chapter 6's experiments: predicted beside simulated outcomes")
-    exp.add_argument("name", choices=["systematic", "apertures", "generalisation", "body-scaling"],
+    exp.add_argument("name", choices=["systematic", "apertures", "generalisation", "body-scaling", "criterion"],
                      help="systematic: the sweeps of 6.4 (Figures 6.7-6.12); apertures: gap widths (Figure 6.17); "
                           "generalisation: Table 6.4's 16 training cases; body-scaling: robots of other widths "
-                          "learn from scratch and face the gaps")
+                          "learn from scratch and face the gaps; criterion: a store relabelled at other fractions "
+                          "of the free-space displacement, each labelling learned")
     exp.add_argument("source", nargs="?", help="systematic, apertures: a model folder or a shipped model (complex); "
                                                "generalisation: a simple-environment store (afford explore --env "
-                                               "simple); body-scaling: none")
+                                               "simple); criterion: a complex store; body-scaling: none")
     exp.add_argument("--out", required=True, metavar="DIR", help="where the pictures and results go")
     exp.add_argument("--size", type=int, default=9, help="systematic: configurations per side of each grid")
-    exp.add_argument("--jobs", type=int, default=1, help="generalisation: threads of the ReliefF kernel")
+    exp.add_argument("--jobs", type=int, default=1,
+                     help="generalisation, criterion: threads of the ReliefF kernel and processes of the SVM fits "
+                          "(-1: every core)")
     exp.add_argument("--seed", type=int, default=0, help="generalisation, body-scaling: seed of the splits and folds")
     exp.add_argument("--scales", default="0.7,1,1.4", help="body-scaling: width scales of Kurt3D, comma-separated")
     exp.add_argument("--trials", type=int, default=1000, help="body-scaling: complex trials each robot explores")
-    exp.add_argument("--workers", type=int, help="body-scaling: exploration worker processes (default: every core)")
+    exp.add_argument("--workers", type=int,
+                     help="body-scaling: exploration worker processes; criterion: the processes that simulate again "
+                          "what a shortcut cut short (default: every core)")
+    exp.add_argument("--fractions", default="0.5,0.6,0.7,0.8,0.9", metavar="LIST",
+                     help="criterion: the fractions of the free-space displacement relabelled at (the thesis: 0.8)")
+    exp.add_argument("--train", type=int, default=2000, help="criterion: training trials (default 2000)")
+    exp.add_argument("--test", type=int, default=1000, help="criterion: held-out trials (default 1000)")
+    exp.add_argument("--kernel", choices=["linear", "rbf"],
+                     help="criterion: the SVM's kernel (default: afford learn's; with rbf the linear SVMs are "
+                          "tested beside it)")
+    exp.add_argument("--no-mirror", action="store_true", help="criterion: learn from the trials alone")
     exp.add_argument("--any-robot", action="store_true",
                      help="systematic, apertures: use a model learned with another robot or scanner than Kurt3D's")
     _add_outputs(exp, "results")

@@ -14,8 +14,8 @@ def cmd_experiment(args: argparse.Namespace) -> int:
     from afford.report import experiments as report
 
     if args.name != "body-scaling" and args.source is None:
-        raise ValueError(f"experiment {args.name} needs a source: "
-                         f"{'a simple-environment store' if args.name == 'generalisation' else 'a model'}")
+        needed = {"generalisation": "a simple-environment store", "criterion": "an exploration store"}
+        raise ValueError(f"experiment {args.name} needs a source: {needed.get(args.name, 'a model')}")
     # Every option checked, whichever experiment it is for, before any simulation.
     try:
         scales = [float(v) for v in args.scales.split(",")]
@@ -28,7 +28,10 @@ def cmd_experiment(args: argparse.Namespace) -> int:
         raise ValueError(f"--size must be 2 .. {MAX_SYSTEMATIC_SIZE} (size^2 simulations per sweep), got {args.size}")
     if not 1 <= args.trials <= MAX_BODY_TRIALS:
         raise ValueError(f"--trials must be 1 .. {MAX_BODY_TRIALS:,} trials per robot, got {args.trials}")
-    if args.name == "body-scaling":
+    if args.name == "criterion":
+        result = _criterion(args)
+        print(report.format_criterion(result))
+    elif args.name == "body-scaling":
         result = runner.body_scaling(args.out, scales, trials=args.trials, workers=args.workers, jobs=args.jobs,
                                      seed=args.seed, progress=not args.quiet)
         print(report.format_body_scaling(result))
@@ -45,6 +48,24 @@ def cmd_experiment(args: argparse.Namespace) -> int:
     print(f"pictures and results written to {args.out}")
     write_json(args.json, result)
     return 0
+
+
+def _criterion(args: argparse.Namespace) -> dict[str, Any]:
+    """``afford experiment criterion``'s options checked, then the experiment."""
+    from afford.experiments import runner
+
+    try:
+        fractions = [float(v) for v in args.fractions.split(",")]
+    except ValueError:
+        raise ValueError(f"--fractions must be comma-separated numbers, got {args.fractions!r}") from None
+    if not fractions or any(not 0 < f <= 1 for f in fractions):  # NaN fails too
+        raise ValueError(f"--fractions must each be in (0, 1] (of the free-space displacement), got {args.fractions}")
+    if args.train < 2 or args.test < 1:
+        raise ValueError(f"--train must be at least 2 and --test at least 1, got {args.train} and {args.test}")
+    settings = {} if args.kernel is None else {"kernel": args.kernel}
+    return runner.criterion(args.source, args.out, fractions, n_train=args.train, n_test=args.test, seed=args.seed,
+                            mirror=not args.no_mirror, workers=args.workers, n_jobs=args.jobs,
+                            progress=not args.quiet, **settings)
 
 
 def cmd_reproduce(args: argparse.Namespace) -> int:

@@ -10,6 +10,7 @@ dies with the supervisor through PR_SET_PDEATHSIG); elsewhere the command runs i
 
 from __future__ import annotations
 
+import atexit
 import os
 import signal
 import sys
@@ -47,12 +48,14 @@ def _signal(pid: int, signum: int, group: bool = True) -> None:
 
 
 def exit_child(work: Callable[[], object], odd_exit: int = 1) -> NoReturn:
-    """Ends a forked child with the exit code of ``work()``, never returning: its int, a
-    SystemExit's code, or ``odd_exit`` for anything else. An exception other than SystemExit is
-    printed whole: the commands answer every error in one line themselves, so it is a defect. The
-    child's streams are flushed, then ``os._exit`` (no atexit handler, no buffer of the parent's
-    written twice)."""
+    """Runs ``work()`` in a forked child and ends the child with its exit code, never returning:
+    its int, a SystemExit's code, or ``odd_exit`` for anything else. An exception other than
+    SystemExit is printed whole: the commands answer every error in one line themselves, so it is
+    a defect. The child ends as a process of its own would: its worker pools ended, the exit
+    handlers it registered itself run (not the parent's, which stay the parent's), its streams
+    flushed, then ``os._exit`` (no buffer of the parent's written twice)."""
     code = odd_exit
+    atexit._clear()  # the parent's exit handlers are the parent's: the child runs only its own
     try:
         result = work()
         code = result if isinstance(result, int) else odd_exit
@@ -62,10 +65,24 @@ def exit_child(work: Callable[[], object], odd_exit: int = 1) -> NoReturn:
         traceback.print_exc()
     finally:
         try:
+            _end_worker_pools()
+            atexit._run_exitfuncs()  # e.g. joblib's removal of its shared-memory folders
             sys.stdout.flush()
             sys.stderr.flush()
         finally:
             os._exit(code)
+
+
+def _end_worker_pools() -> None:
+    """Ends joblib's reusable worker processes (the SVM fits' loky pool). Left alone, they idle on
+    for joblib's 300 s after their last task, holding the command's output open (a pipe it feeds
+    stays open that long), and then its resource tracker warns of leaked semaphores and folders:
+    ``os._exit`` skips the interpreter's shutdown that would end them."""
+    reusable = sys.modules.get("joblib.externals.loky.reusable_executor")
+    executor = getattr(reusable, "_executor", None)
+    if executor is not None:
+        end = getattr(executor, "terminate", None) or executor.shutdown  # terminate: joblib's, also its folders
+        end()
 
 
 def supervised(work: Callable[[], int], name: str, interrupted: Callable[[], None]) -> int:

@@ -1,5 +1,6 @@
 """What ``afford experiment`` runs: the systematic sweeps (6.4), the apertures (6.6), the
-generalisation cases (Table 6.4) and body scaling, with their pictures and tables."""
+generalisation cases (Table 6.4), body scaling and the success criterion's effect, with their
+pictures and tables."""
 
 from __future__ import annotations
 
@@ -88,6 +89,21 @@ def body_scaling(out: str | Path, scales: list[float], trials: int, workers: int
     result = b.run(out, scales, trials=trials, seed=seed, workers=workers, jobs=jobs, progress=progress,
                    stores=stores)
     (Path(out) / "results.json").write_text(json.dumps(result, indent=1) + "\n")
+    return result
+
+
+def criterion(store: str | Path, out: str | Path, fractions: list[float], progress: bool = True,
+              **options: Any) -> dict[str, Any]:
+    """The store relabelled at each fraction of the free-space displacement and each labelling
+    learned (experiments.criterion.run, with its ``options``): results.json and criterion.png."""
+    from afford.experiments import criterion as c
+    from afford.exploration import Repository
+
+    folder = Path(out)
+    folder.mkdir(parents=True, exist_ok=True)
+    result = c.run(Repository.open(store), fractions, progress=progress, **options)
+    (folder / "results.json").write_text(json.dumps(result, indent=1) + "\n")
+    report.save_criterion_picture(folder / "criterion.png", result)
     return result
 
 

@@ -134,3 +134,80 @@ def save_generalisation_picture(path: str | Path, result: dict[str, Any]) -> Pat
     fig.suptitle(f"Generalisation of {result['behaviour']}: accuracy (%) on each category", fontsize=10)
     fig.tight_layout()
     return save_figure(fig, path)
+
+
+def _criterion_rows(result: dict[str, Any]) -> list[tuple[str, ...]]:
+    """Per fraction: the means over the behaviours of held-out accuracy, balanced accuracy, the
+    base rate and the majority baseline, the linear SVMs' (when tested), and move-forward's."""
+    rows: list[tuple[str, ...]] = []
+    for r in result["fractions"]:
+        b = r["behaviours"]
+        majority = np.mean([v["majority_baseline"] for v in b.values()])
+        linear = (f"{np.mean([v['accuracy'] for v in r['linear'].values()]):.1%} / "
+                  f"{np.mean([v['balanced_accuracy'] for v in r['linear'].values()]):.1%}") if "linear" in r else "-"
+        mf = b.get("move-forward")
+        forward = (f"{mf['accuracy']:.1%} / {mf['balanced_accuracy']:.1%} / {mf['base_rate']:.0%}" if mf else "-")
+        rows.append((f"{r['fraction']:g}" + (" (thesis)" if r["fraction"] == result["store_fraction"] else ""),
+                     f"{r['mean_accuracy']:.1%}", f"{r['mean_balanced_accuracy']:.1%}", f"{r['mean_base_rate']:.0%}",
+                     f"{majority:.1%}", linear, forward))
+    return rows
+
+
+_CRITERION_HEADER = ("success at (of free space)", "accuracy", "balanced accuracy", "succeeded", "majority baseline",
+                     "linear SVM: accuracy / balanced", "move-forward: accuracy / balanced / succeeded")
+
+
+def _criterion_note(result: dict[str, Any]) -> str:
+    a = result["agreement_at_store_fraction"]
+    return (f"{result['train']:,} training and {result['test']:,} held-out trials of {result['store']}, "
+            f"{result['kernel']} SVM{' with mirror images' if result['mirror'] else ''}; means over the "
+            f"{len(result['behaviours'])} behaviours. {result['resimulated']:,} of {result['outcomes']:,} outcomes, "
+            f"cut short by a shortcut, were simulated again in full; relabelled at {result['store_fraction']:g}, "
+            f"{a['all']:.2%} of the stored labels are unchanged.")
+
+
+def format_criterion(result: dict[str, Any]) -> str:
+    """The success criterion's effect as a text table (afford experiment criterion)."""
+    rows: list[tuple[str, ...]] = [_CRITERION_HEADER, *_criterion_rows(result)]
+    widths = [max(len(r[k]) for r in rows) for k in range(len(_CRITERION_HEADER))]
+    lines = ["  ".join(c.rjust(w) for c, w in zip(r, widths, strict=True)) for r in rows]
+    return "\n".join([*lines, _criterion_note(result)])
+
+
+def criterion_markdown(result: dict[str, Any]) -> str:
+    """The success criterion's effect as the documentation's table, beside the thesis's ~94%."""
+    from afford import thesis
+
+    lines = ["| " + " | ".join(_CRITERION_HEADER) + " |", "|" + " --- |" * len(_CRITERION_HEADER)]
+    lines += ["| " + " | ".join(r) + " |" for r in _criterion_rows(result)]
+    lines.append(f"| thesis (0.8) | ~{thesis.ACCURACY:.0%} | - | - | - | - | - |")
+    return "\n".join(lines) + f"\n\n*{_criterion_note(result)}*"
+
+
+def save_criterion_picture(path: str | Path, result: dict[str, Any]) -> Path:
+    """Held-out accuracy and balanced accuracy against the criterion's fraction: each behaviour
+    (thin), their mean (thick) and the majority baseline's mean (dashed), beside the thesis's ~94%
+    at its criterion."""
+    from afford import thesis
+
+    fractions = [r["fraction"] for r in result["fractions"]]
+    fig, axes = subplots(1, 2, figsize=(9.5, 4.0), dpi=120, sharey=True)
+    for ax, key, title in ((axes[0], "accuracy", "held-out accuracy"),
+                           (axes[1], "balanced_accuracy", "balanced accuracy (mean recall of the two outcomes)")):
+        for name in result["behaviours"]:
+            ax.plot(fractions, [r["behaviours"][name][key] * 100 for r in result["fractions"]], "-", color="0.75",
+                    linewidth=0.8)
+        ax.plot(fractions, [r[f"mean_{key}"] * 100 for r in result["fractions"]], "o-", color="C0", linewidth=2,
+                label="mean of the behaviours")
+        if key == "accuracy":
+            ax.plot(fractions, [np.mean([b["majority_baseline"] for b in r["behaviours"].values()]) * 100
+                                for r in result["fractions"]], "--", color="C3", label="majority baseline (mean)")
+        ax.plot([result["store_fraction"]], [thesis.ACCURACY * 100], "*", color="k", markersize=12,
+                label=f"thesis ~{thesis.ACCURACY:.0%} (at {result['store_fraction']:g})")
+        ax.set(xlabel="success: at least this fraction of the free-space displacement")
+        ax.set_title(title, fontsize=9)
+        ax.legend(fontsize=7, loc="lower left")
+    axes[0].set_ylabel("%")
+    fig.suptitle("Is the success criterion the gap? Each labelling learned the same way", fontsize=10)
+    fig.tight_layout()
+    return save_figure(fig, path)
