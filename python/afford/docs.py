@@ -124,6 +124,12 @@ def _evaluation(name: str) -> Callable[[Path], str]:
     return generate
 
 
+def _criterion(root: Path) -> str:
+    from afford.report.experiments import criterion_markdown
+
+    return criterion_markdown(json.loads((root / "docs" / "results" / "criterion.json").read_text()))
+
+
 def _evaluation_tuning(root: Path) -> str:
     from afford.report.evaluation import tuning_table
 
@@ -179,6 +185,12 @@ def _headline(root: Path) -> str:
     n_rooms = len(ev["seeds"])
 
     encounters = all("blocking_encounters_per_10m" in pool[p] for p in ("learned", "baseline", "oracle"))
+    criterion = json.loads((root / "docs" / "results" / "criterion.json").read_text())
+    fr = criterion["fractions"]
+
+    def spread(key: str) -> str:  # the lowest and highest of the fractions' means
+        values = [f[key] for f in fr]
+        return f"{min(values):.1%}–{max(values):.1%}"
 
     def trio(key: str, fmt: str) -> str:
         return " / ".join(format(pool[p][key], fmt) for p in ("learned", "baseline", "oracle"))
@@ -192,6 +204,10 @@ def _headline(root: Path) -> str:
         ("move-forward's perception saved: scan rows / grids / features",
          f"{e['scan_saved']:.1%} / {e['grids_saved']:.1%} / {e['features_saved']:.1%}",
          " / ".join(f"{thesis.ECONOMY[k]:.1%}" for k in ("scan_saved", "grids_saved", "features_saved"))),
+        (f"the success criterion moved from {fr[0]['fraction']:g} to {fr[-1]['fraction']:g} of the free-space "
+         f"displacement: held-out accuracy (balanced accuracy), {criterion['train']:,} training trials "
+         f"(`afford experiment criterion`)",
+         f"{spread('mean_accuracy')} ({spread('mean_balanced_accuracy')})", "0.8 only"),
         ("move-forward's success against a lying cylinder (Table 6.3)", f"{lying:.1%}",
          f"{thesis.TABLE_6_3['lying-cylinder']:.0%}"),
         (f"{n_rooms} rooms never seen, m along the patrol per step: learned (model `{ev['model']}`) / obstacle "
@@ -205,8 +221,9 @@ def _headline(root: Path) -> str:
     ]
     lines = ["| | afford | thesis |", "| --- | --- | --- |"] + [f"| {a} | {b} | {c} |" for a, b, c in rows]
     return "\n".join(lines) + ("\n\n*From the shipped model `complex` (its learning results), "
-                               "`docs/reproduction/results.json` and `docs/results/evaluation.json`; "
-                               "the oracle is the learned policy given perfect perception.*")
+                               "`docs/reproduction/results.json`, `docs/results/criterion.json` and "
+                               "`docs/results/evaluation.json`; the oracle is the learned policy given perfect "
+                               "perception.*")
 
 
 BLOCKS: dict[str, Callable[[Path], str]] = {"headline": _headline, "bench-view": _bench_view, "bench": _bench_all,
@@ -227,19 +244,24 @@ BLOCKS: dict[str, Callable[[Path], str]] = {"headline": _headline, "bench-view":
                                             "body-scaling": _reproduction("body_scaling_table"),
                                             "reproduce-stages": _reproduction("stages_table"),
                                             "table-6-3": _reproduction("table_6_3"), "table-5-1": _behaviours,
-                                            "generalisation": _reproduction("generalisation_sentence")}
+                                            "generalisation": _reproduction("generalisation_sentence"),
+                                            "criterion": _criterion}
 
 
 def draw_pictures(root: Path) -> list[Path]:
-    """The shipped model's pictures in root/docs/images."""
+    """The shipped model's pictures, and the criterion experiment's from its committed results, in
+    root/docs/images."""
     from afford._core import ScannerConfig
     from afford.perception.range_images import save_grid_overlay
+    from afford.report.experiments import save_criterion_picture
     from afford.report.learning import save_relevant_grids, save_tau_curves
     from afford.worlds import load_world
 
     model, images = _shipped(root), root / "docs" / "images"
     image = load_world("complex_arena").robot.scan(ScannerConfig())
+    criterion = json.loads((root / "docs" / "results" / "criterion.json").read_text())
     return [draw_pipeline(images / "pipeline.png"), save_relevant_grids(model, images / "relevant_grids_complex.png"),
+            save_criterion_picture(images / "criterion.png", criterion),
             save_tau_curves(model, images / "tau_curves_complex.png"),
             save_grid_overlay(image, model.relevant_grids("move-forward"), images / "grids_move_forward_learned.png")]
 

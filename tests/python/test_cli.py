@@ -166,6 +166,7 @@ def test_the_command_line_page_states_the_bounds_the_command_line_checks() -> No
     lo, hi = cli.BODY_SCALES
     assert f"`experiment body-scaling --scales` {lo:g} to {hi:g} and its `--trials` 1 to {cli.MAX_BODY_TRIALS:,}" \
         in text
+    assert "`experiment criterion --fractions` each above 0 and at most 1" in text  # afford.cli.studies._criterion
 
 
 def test_options_of_another_experiment_and_pictures_not_png_are_refused_before_work(tmp_path: Path, capsys) -> None:  # type: ignore[no-untyped-def]

@@ -8,13 +8,85 @@ be expected to agree better than that."""
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from afford._core import table_5_1
+from afford._core import RobotDescription, WorldSpec, parse_world_xml, table_5_1
 from afford.exploration import TrialConfig, TrialResult, run_trials
 from afford.resources import default_workers
+
+#: The plain-ODE floor's program (built and run as the anchors are: afford.bench.anchors).
+FLOOR_SOURCE = Path(__file__).with_name("ode_floor.cpp")
+#: The goal for afford's time per trial over its plain-ODE floor's (physics, scan and features).
+GOAL_FLOOR_RATIO = 1.3
+_SHAPE_CODES = {"box": 0, "sphere": 1, "cylinder": 2, "capsule": 3}
+
+
+def floor_input(trials: list[TrialResult], robot: RobotDescription | None = None) -> str:
+    """The floor program's input for these trials: the physics settings, the robot as one box on
+    its wheels, and per trial its objects and the ODE steps afford simulated for it (its behaviours'
+    simulated control steps times the substeps of each)."""
+    r = robot or RobotDescription.kurt3d()
+    ph = parse_world_xml(trials[0].environment_xml, "trial").physics if trials else WorldSpec().physics
+    lines = [f"physics {ph.dt} {ph.solver_iterations} {ph.erp} {ph.cfm} {ph.contact_erp} {ph.contact_cfm} "
+             f"{ph.ground_friction} {ph.max_contacts}",
+             f"robot {r.base.length} {r.base.width} {r.base.height + r.bulk.height} {r.base.bottom} "
+             f"{r.total_mass() - 2 * len(r.wheel_x) * r.wheel_mass} {r.wheel_radius} {r.wheel_width} {r.wheel_mass} "
+             f"{r.wheel_track} {r.max_wheel_speed} {r.max_side_torque / len(r.wheel_x)} {r.wheel_friction} "
+             f"{len(r.wheel_x)} " + " ".join(str(x) for x in r.wheel_x)]
+    for t in trials:
+        spec = parse_world_xml(t.environment_xml, f"trial {t.index}")
+        steps = int(np.sum(t.simulated_steps)) * spec.physics.substeps
+        lines.append(f"scene {steps} {len(spec.objects)}")
+        for o in spec.objects:
+            mass = 0.0 if o.fixed else (o.mass if o.mass > 0 else o.density * o.volume())
+            lines.append(f"object {mass} {o.friction} " + " ".join(map(str, [*o.pose.position, *o.pose.orientation]))
+                         + f" {len(o.shapes)}")
+            lines += [f"shape {_SHAPE_CODES[str(sh.type.name).lower()]} " + " ".join(map(str, [
+                *sh.dims, *sh.offset.position, *sh.offset.orientation])) for sh in o.shapes]
+    return "\n".join(lines) + "\n"
+
+
+def run_floor(text: str) -> tuple[int, float, float]:
+    """The floor program (built on first use, as the anchors are) on ``text`` (floor_input's
+    format), on one thread: the ODE steps it took, their seconds, and the robot's final x (m) in
+    the last scene.
+
+    Raises
+    ------
+    RuntimeError
+        When g++ or ODE's headers are missing (build_anchor's message), or the program refuses
+        its input (its message).
+    """
+    import subprocess
+
+    from afford.bench.anchors import build_anchor
+
+    binary = build_anchor(FLOOR_SOURCE, ["ode"])
+    done = subprocess.run([str(binary)], input=text, capture_output=True, text=True, timeout=1200,
+                          env={"OMP_NUM_THREADS": "1"})
+    if done.returncode != 0:
+        raise RuntimeError(done.stderr.strip() or f"{FLOOR_SOURCE.name} exited {done.returncode}")
+    words = done.stdout.split()
+    return int(words[1]), float(words[3]), float(words[5])
+
+
+def floor(trials: list[TrialResult]) -> dict[str, Any]:
+    """The plain-ODE floor of these trials, on one core: their ODE steps stepped in bare ODE worlds
+    of the same geometry (ode_floor.cpp), plus afford's own scan and features of each trial as
+    measured; beside afford's time per trial in a worker, the ratio of the two."""
+    steps, seconds, _ = run_floor(floor_input(trials))
+    n = len(trials)
+    physics_ms = 1e3 * seconds / n
+    perception_ms = 1e3 * float(np.mean([t.seconds["scan"] + t.seconds["features"] for t in trials]))
+    afford_ms = 1e3 * float(np.mean([sum(t.seconds.values()) for t in trials]))
+    return {"ode_steps_per_trial": steps / n, "physics_ms_per_trial": physics_ms,
+            "us_per_ode_step": 1e6 * seconds / steps if steps else None,
+            "scan_and_features_ms_per_trial": perception_ms, "floor_ms_per_trial": physics_ms + perception_ms,
+            "afford_ms_per_trial": afford_ms, "ratio": afford_ms / (physics_ms + perception_ms),
+            "floor_trials_per_s_per_core": 1e3 / (physics_ms + perception_ms), "goal_ratio": GOAL_FLOOR_RATIO}
 
 
 def _collect(config: TrialConfig, n: int, seed: int, workers: int, progress: bool) -> tuple[list[TrialResult], Any]:
@@ -25,9 +97,10 @@ def _collect(config: TrialConfig, n: int, seed: int, workers: int, progress: boo
 
 
 def run(trials: int = 64, workers: int | None = None, agreement: int = 0, seed: int = 0,
-        progress: bool = False) -> dict[str, Any]:
+        progress: bool = False, with_floor: bool = True) -> dict[str, Any]:
     """Trials per second (complex environment, shortcuts on) and the time per stage; with
-    `agreement` > 0, outcome agreement of the shortcuts over that many trials."""
+    ``with_floor``, the same trials' plain-ODE floor (:func:`floor`) and afford's ratio to it, in
+    the same run; with `agreement` > 0, outcome agreement of the shortcuts over that many trials."""
     workers = workers if workers is not None else default_workers()
     config = TrialConfig()
     results, summary = _collect(config, trials, seed, workers, progress)
@@ -41,6 +114,8 @@ def run(trials: int = 64, workers: int | None = None, agreement: int = 0, seed: 
                                          / sum(b.steps for b in table_5_1())),
         "goal_trials_per_s": 40.0,  # the goal: 10,000 trials in about 4 minutes
     }
+    if with_floor:
+        out["floor"] = floor(results)
     if agreement > 0:
         fast, _ = _collect(config, agreement, seed + 1, workers, progress)
         full, _ = _collect(TrialConfig(shortcuts=False), agreement, seed + 1, workers, progress)
@@ -65,9 +140,17 @@ def format_result(r: dict[str, Any]) -> str:
              f"(goal {r['goal_trials_per_s']:.0f}); {r['simulated_step_fraction']:.0%} of the behaviours' control "
              "steps simulated",
              "ms per trial in a worker: " + ", ".join(f"{k} {v:.1f}" for k, v in r["ms_per_trial_in_a_worker"].items())]
+    f = r.get("floor")
+    if f:
+        lines.append(f"plain-ODE floor of the same trials, one core: {f['floor_ms_per_trial']:.1f} ms per trial "
+                     f"({f['physics_ms_per_trial']:.1f} physics, {f['ode_steps_per_trial']:.0f} ODE steps at "
+                     f"{f['us_per_ode_step']:.0f} us; {f['scan_and_features_ms_per_trial']:.1f} scan and features); "
+                     f"afford {f['afford_ms_per_trial']:.1f} ms: {f['ratio']:.2f}x the floor (goal "
+                     f"<= {f['goal_ratio']:g}x)")
     a = r.get("agreement")
     if a:
         lines.append(f"outcome agreement over {a['trials']} trials ({a['outcomes']} outcomes): shortcuts vs full "
                      f"{a['shortcuts_vs_full']:.2%}; full vs full with another solver seed "
                      f"{a['full_vs_full_other_solver_seed']:.2%} (goal {a['goal']:.1%})")
     return "\n".join(lines)
+

@@ -37,6 +37,11 @@ def rows(results: dict[str, Any]) -> list[tuple[str, str, str, str]]:
         goal = e["goal_trials_per_s"]
         out.append((f"complex exploration trials, {e['workers']} workers", f"{e['trials_per_s']:.1f} trials/s",
                     f"goal {goal:.0f} trials/s", f"{e['trials_per_s'] / goal:.2f}x goal"))
+        f = e.get("floor")
+        if f:
+            out.append(("the same trials, ms per trial in a worker, one core", f"{f['afford_ms_per_trial']:.1f} ms",
+                        f"plain-ODE floor {f['floor_ms_per_trial']:.1f} ms (goal <= {f['goal_ratio']:g}x)",
+                        f"{f['ratio']:.2f}x the floor's time"))
     if "relieff" in results:
         r = results["relieff"]
         out.append((f"ReliefF {r['n']} x {r['d']}, k = {r['k']}, {r['jobs']} threads", f"{r['afford_s']:.2f} s",
