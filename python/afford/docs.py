@@ -200,14 +200,14 @@ def _headline(root: Path) -> str:
          f"{model.info['results']['test']:,} held-out trials)",
          f"{np.mean(accs):.1%}" + (f" (linear SVM {np.mean(linear):.1%})" if linear else ""),
          f"~{thesis.ACCURACY:.0%}"),
-        ("relevant features per behaviour, at most", f"{max(shares):.2%}", f"{thesis.MAX_SHARE:.1%}"),
-        ("move-forward's perception saved: scan rows / grids / features",
-         f"{e['scan_saved']:.1%} / {e['grids_saved']:.1%} / {e['features_saved']:.1%}",
-         " / ".join(f"{thesis.ECONOMY[k]:.1%}" for k in ("scan_saved", "grids_saved", "features_saved"))),
         (f"the success criterion moved from {fr[0]['fraction']:g} to {fr[-1]['fraction']:g} of the free-space "
          f"displacement: held-out accuracy (balanced accuracy), {criterion['train']:,} training trials "
          f"(`afford experiment criterion`)",
          f"{spread('mean_accuracy')} ({spread('mean_balanced_accuracy')})", "0.8 only"),
+        ("relevant features per behaviour, at most", f"{max(shares):.2%}", f"{thesis.MAX_SHARE:.1%}"),
+        ("move-forward's perception saved: scan rows / grids / features",
+         f"{e['scan_saved']:.1%} / {e['grids_saved']:.1%} / {e['features_saved']:.1%}",
+         " / ".join(f"{thesis.ECONOMY[k]:.1%}" for k in ("scan_saved", "grids_saved", "features_saved"))),
         ("move-forward's success against a lying cylinder (Table 6.3)", f"{lying:.1%}",
          f"{thesis.TABLE_6_3['lying-cylinder']:.0%}"),
         (f"{n_rooms} rooms never seen, m along the patrol per step: learned (model `{ev['model']}`) / obstacle "

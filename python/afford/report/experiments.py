@@ -206,7 +206,7 @@ def save_criterion_picture(path: str | Path, result: dict[str, Any]) -> Path:
                 label=f"thesis ~{thesis.ACCURACY:.0%} (at {result['store_fraction']:g})")
         ax.set(xlabel="success: at least this fraction of the free-space displacement")
         ax.set_title(title, fontsize=9)
-        ax.legend(fontsize=7, loc="lower left")
+        ax.legend(fontsize=7, loc="center left")  # the middle of the panel is empty
     axes[0].set_ylabel("%")
     fig.suptitle("Is the success criterion the gap? Each labelling learned the same way", fontsize=10)
     fig.tight_layout()
