@@ -49,10 +49,10 @@ def floor_input(trials: list[TrialResult], robot: RobotDescription | None = None
     return "\n".join(lines) + "\n"
 
 
-def run_floor(text: str) -> tuple[int, float, float]:
-    """The floor program (built on first use, as the anchors are) on ``text`` (floor_input's
-    format), on one thread: the ODE steps it took, their seconds, and the robot's final x (m) in
-    the last scene.
+def run_floor(*texts: str) -> tuple[int, float, float]:
+    """The floor program (built on first use, as the anchors are) on each of ``texts``
+    (floor_input's format), one process each, all at once, each on one thread: the ODE steps they
+    took, their seconds summed, and the robot's final x (m) in the last scene of the last text.
 
     Raises
     ------
@@ -65,28 +65,34 @@ def run_floor(text: str) -> tuple[int, float, float]:
     from afford.bench.anchors import build_anchor
 
     binary = build_anchor(FLOOR_SOURCE, ["ode"])
-    done = subprocess.run([str(binary)], input=text, capture_output=True, text=True, timeout=1200,
-                          env={"OMP_NUM_THREADS": "1"})
-    if done.returncode != 0:
-        raise RuntimeError(done.stderr.strip() or f"{FLOOR_SOURCE.name} exited {done.returncode}")
-    words = done.stdout.split()
-    return int(words[1]), float(words[3]), float(words[5])
+    procs = [subprocess.Popen([str(binary)], stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                              text=True, env={"OMP_NUM_THREADS": "1"}) for _ in texts]
+    outs = [p.communicate(text, timeout=1200) for p, text in zip(procs, texts, strict=True)]
+    steps, seconds, x = 0, 0.0, 0.0
+    for p, (out, err) in zip(procs, outs, strict=True):
+        if p.returncode != 0:
+            raise RuntimeError(err.strip() or f"{FLOOR_SOURCE.name} exited {p.returncode}")
+        words = out.split()
+        steps, seconds, x = steps + int(words[1]), seconds + float(words[3]), float(words[5])
+    return steps, seconds, x
 
 
-def floor(trials: list[TrialResult]) -> dict[str, Any]:
-    """The plain-ODE floor of these trials, on one core: their ODE steps stepped in bare ODE worlds
-    of the same geometry (ode_floor.cpp), plus afford's own scan and features of each trial as
-    measured; beside afford's time per trial in a worker, the ratio of the two."""
-    steps, seconds, _ = run_floor(floor_input(trials))
+def floor(trials: list[TrialResult], workers: int = 1) -> dict[str, Any]:
+    """The plain-ODE floor of these trials: their ODE steps stepped in bare ODE worlds of the same
+    geometry (ode_floor.cpp), on ``workers`` processes at once as the trials ran (so that both
+    share the cores alike), plus afford's own scan and features of each trial as measured; beside
+    afford's time per trial in a worker, the ratio of the two."""
+    parts = [trials[k::workers] for k in range(workers) if trials[k::workers]]
+    steps, seconds, _ = run_floor(*(floor_input(p) for p in parts))
     n = len(trials)
     physics_ms = 1e3 * seconds / n
     perception_ms = 1e3 * float(np.mean([t.seconds["scan"] + t.seconds["features"] for t in trials]))
     afford_ms = 1e3 * float(np.mean([sum(t.seconds.values()) for t in trials]))
-    return {"ode_steps_per_trial": steps / n, "physics_ms_per_trial": physics_ms,
+    return {"ode_steps_per_trial": steps / n, "physics_ms_per_trial": physics_ms, "workers": len(parts),
             "us_per_ode_step": 1e6 * seconds / steps if steps else None,
             "scan_and_features_ms_per_trial": perception_ms, "floor_ms_per_trial": physics_ms + perception_ms,
             "afford_ms_per_trial": afford_ms, "ratio": afford_ms / (physics_ms + perception_ms),
-            "floor_trials_per_s_per_core": 1e3 / (physics_ms + perception_ms), "goal_ratio": GOAL_FLOOR_RATIO}
+            "goal_ratio": GOAL_FLOOR_RATIO}
 
 
 def _collect(config: TrialConfig, n: int, seed: int, workers: int, progress: bool) -> tuple[list[TrialResult], Any]:
@@ -115,7 +121,7 @@ def run(trials: int = 64, workers: int | None = None, agreement: int = 0, seed: 
         "goal_trials_per_s": 40.0,  # the goal: 10,000 trials in about 4 minutes
     }
     if with_floor:
-        out["floor"] = floor(results)
+        out["floor"] = floor(results, workers)
     if agreement > 0:
         fast, _ = _collect(config, agreement, seed + 1, workers, progress)
         full, _ = _collect(TrialConfig(shortcuts=False), agreement, seed + 1, workers, progress)
@@ -142,7 +148,8 @@ def format_result(r: dict[str, Any]) -> str:
              "ms per trial in a worker: " + ", ".join(f"{k} {v:.1f}" for k, v in r["ms_per_trial_in_a_worker"].items())]
     f = r.get("floor")
     if f:
-        lines.append(f"plain-ODE floor of the same trials, one core: {f['floor_ms_per_trial']:.1f} ms per trial "
+        lines.append(f"plain-ODE floor of the same trials on {f.get('workers', 1)} processes: "
+                     f"{f['floor_ms_per_trial']:.1f} ms per trial "
                      f"({f['physics_ms_per_trial']:.1f} physics, {f['ode_steps_per_trial']:.0f} ODE steps at "
                      f"{f['us_per_ode_step']:.0f} us; {f['scan_and_features_ms_per_trial']:.1f} scan and features); "
                      f"afford {f['afford_ms_per_trial']:.1f} ms: {f['ratio']:.2f}x the floor (goal "

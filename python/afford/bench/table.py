@@ -39,7 +39,7 @@ def rows(results: dict[str, Any]) -> list[tuple[str, str, str, str]]:
                     f"goal {goal:.0f} trials/s", f"{e['trials_per_s'] / goal:.2f}x goal"))
         f = e.get("floor")
         if f:
-            out.append(("the same trials, ms per trial in a worker, one core", f"{f['afford_ms_per_trial']:.1f} ms",
+            out.append(("the same trials, ms per trial in a worker", f"{f['afford_ms_per_trial']:.1f} ms",
                         f"plain-ODE floor {f['floor_ms_per_trial']:.1f} ms (goal <= {f['goal_ratio']:g}x)",
                         f"{f['ratio']:.2f}x the floor's time"))
     if "relieff" in results:
