@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from afford._core import RobotDescription
 from afford.cli import main
 from afford.experiments import criterion as c
 from afford.exploration import EnvironmentConfig, Repository, TrialConfig, run_trials
@@ -60,8 +61,12 @@ def test_relabelled_at_its_own_fraction_a_store_keeps_its_labels_and_the_criteri
     for looser, stricter in zip(labels, labels[1:], strict=False):
         assert not np.any(stricter & ~looser)  # what reaches 90% of free space reaches 50% of it
     assert labels[0].sum() > labels[2].sum()  # and the fraction matters on these trials
+    # The store's own robot judges its trials: its recorded description, Kurt3D's here.
+    from afford.exploration.provenance import plain
+
+    assert plain(c.store_robot(full)) == plain(RobotDescription.kurt3d())
     # Free space itself meets every criterion up to the whole of its own displacement.
-    from afford._core import RobotDescription, RobotStart, World, WorldSpec, table_5_1
+    from afford._core import RobotStart, World, WorldSpec, table_5_1
 
     robot = World(WorldSpec(robot=RobotStart()), RobotDescription.kurt3d()).robot
     by_name = {b.name: b for b in table_5_1()}
@@ -72,15 +77,6 @@ def test_relabelled_at_its_own_fraction_a_store_keeps_its_labels_and_the_criteri
         c.relabel(lon[:, :3], lat[:, :3], names, 0.8)
     with pytest.raises(ValueError, match="success fraction must be in"):
         c.relabel(lon, lat, names, 1.5)
-
-
-def test_balanced_accuracy_is_scikit_learns() -> None:
-    from sklearn.metrics import balanced_accuracy_score
-
-    rng = np.random.default_rng(4)
-    y, p = rng.random(200) < 0.3, rng.random(200) < 0.5
-    assert c.balanced_accuracy(y, p) == pytest.approx(balanced_accuracy_score(y, p))
-    assert c.balanced_accuracy(np.ones(5, bool), np.array([1, 1, 0, 1, 1], bool)) == pytest.approx(0.8)
 
 
 def test_the_experiment_learns_each_labelling_and_writes_its_results(stores: tuple[Path, Path],
@@ -121,6 +117,11 @@ def test_bad_fractions_and_a_store_that_cannot_say_what_was_cut_are_refused_in_o
                      fractions, "--quiet"])
         err = capsys.readouterr().err
         assert code == 2 and said in err and len(err.strip().splitlines()) == 1, err
+    # Checked whichever experiment runs, as every experiment's options are (docs/guide/cli.md).
+    assert main(["experiment", "apertures", "complex", "--out", str(tmp_path / "o"), "--fractions", "2",
+                 "--quiet"]) == 2
+    assert "--fractions must each be in (0, 1]" in capsys.readouterr().err
+    assert not (tmp_path / "o").exists()
     assert main(["experiment", "criterion", "--out", str(tmp_path / "o"), "--quiet"]) == 2
     assert "needs a source: an exploration store" in capsys.readouterr().err
     # A store explored with shortcuts before remaining_reach was recorded: which outcomes were cut

@@ -28,8 +28,9 @@ def cmd_experiment(args: argparse.Namespace) -> int:
         raise ValueError(f"--size must be 2 .. {MAX_SYSTEMATIC_SIZE} (size^2 simulations per sweep), got {args.size}")
     if not 1 <= args.trials <= MAX_BODY_TRIALS:
         raise ValueError(f"--trials must be 1 .. {MAX_BODY_TRIALS:,} trials per robot, got {args.trials}")
+    fractions = _fractions(args)
     if args.name == "criterion":
-        result = _criterion(args)
+        result = _criterion(args, fractions)
         print(report.format_criterion(result))
     elif args.name == "body-scaling":
         result = runner.body_scaling(args.out, scales, trials=args.trials, workers=args.workers, jobs=args.jobs,
@@ -50,18 +51,23 @@ def cmd_experiment(args: argparse.Namespace) -> int:
     return 0
 
 
-def _criterion(args: argparse.Namespace) -> dict[str, Any]:
-    """``afford experiment criterion``'s options checked, then the experiment."""
-    from afford.experiments import runner
+def _fractions(args: argparse.Namespace) -> list[float]:
+    """``experiment criterion``'s ``--fractions``, checked whichever experiment runs."""
+    from afford.experiments.criterion import check_fractions
 
     try:
-        fractions = [float(v) for v in args.fractions.split(",")]
+        values = [float(v) for v in args.fractions.split(",")]
     except ValueError:
         raise ValueError(f"--fractions must be comma-separated numbers, got {args.fractions!r}") from None
-    if not fractions or any(not 0 < f <= 1 for f in fractions):  # NaN fails too
-        raise ValueError(f"--fractions must each be in (0, 1] (of the free-space displacement), got {args.fractions}")
     if args.train < 2 or args.test < 1:
         raise ValueError(f"--train must be at least 2 and --test at least 1, got {args.train} and {args.test}")
+    return check_fractions(values, "--fractions")
+
+
+def _criterion(args: argparse.Namespace, fractions: list[float]) -> dict[str, Any]:
+    """``afford experiment criterion``, its options checked."""
+    from afford.experiments import runner
+
     settings = {} if args.kernel is None else {"kernel": args.kernel}
     return runner.criterion(args.source, args.out, fractions, n_train=args.train, n_test=args.test, seed=args.seed,
                             mirror=not args.no_mirror, workers=args.workers, n_jobs=args.jobs,

@@ -30,6 +30,37 @@ FRACTIONS: tuple[float, ...] = (0.5, 0.6, 0.7, 0.8, 0.9)
 TRIALS_PER_TASK = 8
 
 
+def check_fractions(fractions: Sequence[float], what: str = "fractions") -> list[float]:
+    """The fractions as floats, each in (0, 1] of the free-space displacement (NaN is refused).
+
+    Raises
+    ------
+    ValueError
+        For none, or one outside (0, 1], naming ``what`` (the option or argument they came from).
+    """
+    values = [float(f) for f in fractions]
+    if not values or any(not 0 < f <= 1 for f in values):  # NaN fails too
+        raise ValueError(f"{what} must each be in (0, 1] (of the free-space displacement), got {list(fractions)}")
+    return values
+
+
+def store_robot(repo: Repository) -> RobotDescription:
+    """The robot whose trials the store holds (its recorded description), which relabelling and
+    simulating again must use: another robot's free-space displacements are other ones.
+
+    Raises
+    ------
+    ValueError
+        When the store's robot fields do not make a RobotDescription of this afford.
+    """
+    from afford.exploration.provenance import robot_from_plain
+
+    robot = robot_from_plain(repo.attrs.get("robot"))
+    if robot is None:
+        raise ValueError(f"{repo.path}: its robot's fields do not make a RobotDescription of this afford")
+    return robot
+
+
 def _resimulate(environments: Sequence[str], wanted: Sequence[Sequence[int]], behaviours: Sequence[str],
                 robot: RobotDescription, physics_seed: int) -> list[list[tuple[float, float]]]:
     """A worker's task: in each trial's world, the wanted behaviours (indices into ``behaviours``)
@@ -49,10 +80,12 @@ def _resimulate(environments: Sequence[str], wanted: Sequence[Sequence[int]], be
     return out
 
 
-def full_displacements(repo: Repository, trials: npt.ArrayLike, workers: int | None = None, progress: bool = True
+def full_displacements(repo: Repository, trials: npt.ArrayLike, workers: int | None = None, progress: bool = True,
+                       robot: RobotDescription | None = None
                        ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.bool_]]:
     """Every outcome's (longitudinal, lateral) displacement (m), (n, behaviours) each, as the full
-    simulation gives it, and which outcomes were simulated again for it (a shortcut had cut them).
+    simulation gives it, and which outcomes were simulated again for it (a shortcut had cut them),
+    with ``robot`` (default: the store's own, store_robot).
 
     Raises
     ------
@@ -65,7 +98,6 @@ def full_displacements(repo: Repository, trials: npt.ArrayLike, workers: int | N
 
     from tqdm import tqdm
 
-    from afford.exploration.provenance import robot_from_plain
     from afford.resources import die_with_parent
 
     config = repo.attrs["trial_config"]
@@ -82,9 +114,7 @@ def full_displacements(repo: Repository, trials: npt.ArrayLike, workers: int | N
         cut = (np.asarray(repo.read("remaining_reach", idx)) > 0) | (np.asarray(repo.read("remaining_turn", idx)) > 0)
     rows = np.flatnonzero(cut.any(axis=1))
     if rows.size:
-        robot = robot_from_plain(repo.attrs.get("robot"))
-        if robot is None:
-            raise ValueError(f"{repo.path}: its robot's fields do not make a RobotDescription of this afford")
+        robot = robot if robot is not None else store_robot(repo)
         envs = [str(e) for e in repo.read("environments", idx[rows])]
         wanted = [np.flatnonzero(cut[r]).tolist() for r in rows]
         names, seed = repo.behaviour_names, int(config.get("physics_seed", 0))
@@ -127,23 +157,18 @@ def relabel(longitudinal: npt.ArrayLike, lateral: npt.ArrayLike, behaviours: Seq
     return out
 
 
-def balanced_accuracy(y: npt.ArrayLike, predicted: npt.ArrayLike) -> float:
-    """The mean of the recall of each class present in ``y`` (scikit-learn's balanced accuracy;
-    with one class present, that class's recall)."""
-    yy, pp = np.asarray(y, dtype=bool), np.asarray(predicted, dtype=bool)
-    return float(np.mean([np.mean(pp[yy == c] == c) for c in (False, True) if np.any(yy == c)]))
-
-
 def _scores(models: dict[str, Any], Xt: npt.NDArray[Any], yt: npt.NDArray[np.bool_], names: Sequence[str],
             y: npt.NDArray[np.bool_]) -> dict[str, dict[str, float]]:
     """Per behaviour: held-out accuracy, balanced accuracy, the test trials' success rate (the
     base rate), the majority baseline (the training trials' majority) and the features kept."""
+    from sklearn.metrics import balanced_accuracy_score
+
     out = {}
     for k, name in enumerate(names):
         pred = models[name].predict(Xt)
         majority = bool(y[:, k].mean() >= 0.5)
         out[name] = {"accuracy": float(np.mean(pred == yt[:, k])),
-                     "balanced_accuracy": balanced_accuracy(yt[:, k], pred),
+                     "balanced_accuracy": float(balanced_accuracy_score(yt[:, k], pred)),
                      "base_rate": float(yt[:, k].mean()), "majority_baseline": float(np.mean(yt[:, k] == majority)),
                      "n_relevant": int(models[name].relevant_.size)}
     return out
@@ -157,14 +182,11 @@ def run(repo: Repository, fractions: Sequence[float] = FRACTIONS, n_train: int =
     linear SVMs are tested beside it), held-out accuracy and balanced accuracy beside the base
     rates; and how the relabelling at the store's own fraction agrees with its stored labels.
 
-    Why so many parameters: each is an option of ``afford experiment criterion`` with a default,
-    given by name.
-
     Raises
     ------
     ValueError
         For a fraction outside (0, 1], a split the store cannot give, a store full_displacements
-        refuses, or a labelling that cannot be learned (a behaviour that always or never succeeds
+        or store_robot refuses, or a labelling that cannot be learned (a behaviour that always or never succeeds
         on the training trials).
     """
     import time
@@ -173,24 +195,23 @@ def run(repo: Repository, fractions: Sequence[float] = FRACTIONS, n_train: int =
     from afford.learning.search import learn_behaviours
     from afford.learning.symmetry import Mirror
 
-    fractions = [float(f) for f in fractions]
-    if not fractions or any(not 0 < f <= 1 for f in fractions):  # NaN fails too
-        raise ValueError(f"fractions must each be in (0, 1] of the free-space displacement, got {fractions}")
+    fractions = check_fractions(fractions)
     t = time.perf_counter()
-    names = repo.behaviour_names
+    names, robot = repo.behaviour_names, store_robot(repo)
     train, test = repo.split(n_train, n_test, seed=seed)
     split = np.concatenate([train, test])
-    lon, lat, cut = full_displacements(repo, split, workers=workers, progress=progress)
+    lon, lat, cut = full_displacements(repo, split, workers=workers, progress=progress, robot=robot)
     resimulation_s = time.perf_counter() - t
-    X, Xt = repo.read("features", train), repo.read("features", test)
+    features, successes = repo.datasets(names, split)  # one read of the split, checked
+    X, Xt = features[:len(train)], features[len(train):]
+    stored = np.column_stack([successes[n] for n in names])
     config = SearchConfig(**{"kernel": DEFAULT_KERNEL, "seed": seed, **settings,
                              "mirror": Mirror.of(names, scanner=repo.attrs.get("scanner")) if mirror else None})
-    store_fraction = World(WorldSpec(robot=RobotStart()), RobotDescription.kurt3d()).robot.success_fraction
-    stored = np.asarray(repo.read("success", split), dtype=bool)
-    again = relabel(lon, lat, names, store_fraction)
+    store_fraction = World(WorldSpec(robot=RobotStart()), robot).robot.success_fraction
+    again = relabel(lon, lat, names, store_fraction, robot)
     by_fraction = []
     for f in fractions:
-        labels = relabel(lon, lat, names, f)
+        labels = relabel(lon, lat, names, f, robot)
         y, yt = labels[:len(train)], labels[len(train):]
         linear: dict[str, Any] = {}
         models = learn_behaviours(X, {n: y[:, k] for k, n in enumerate(names)}, config, progress=progress,
