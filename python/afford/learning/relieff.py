@@ -172,7 +172,7 @@ class ReliefF(SelectorMixin, BaseEstimator):  # type: ignore[misc]
         Raises
         ------
         ValueError
-            For NaN or infinite features, labels of other than two classes, or bad parameters.
+            For NaN or infinite features, fewer than 2 or more than 255 classes, or bad parameters.
         """
         check_n_neighbors(self.n_neighbors)
         X, y = checked_features(self, X, y)

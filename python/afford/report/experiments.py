@@ -1,5 +1,5 @@
 """The reports of ``afford experiment``: the pictures and tables of the sweeps, the apertures,
-body scaling and generalisation."""
+body scaling, generalisation and the success criterion."""
 
 from __future__ import annotations
 
