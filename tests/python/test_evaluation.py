@@ -188,6 +188,58 @@ def test_the_rule_values_progress_by_its_chances_and_stops_asking_when_nothing_c
         Preferences(min_success=1.0)
 
 
+class Unsure:
+    """Finds nothing worth doing, with these chances (P(success), P(clean)) per behaviour."""
+
+    name = "unsure"
+
+    def __init__(self, chances: dict[str, tuple[float, float]]) -> None:
+        self.chances = chances
+
+    def choose(self, robot: object, ranked: object, seed: int, heading: float | None = None) -> Decision:
+        d = Decision(None)
+        for n, (p, c) in self.chances.items():
+            d.probabilities[n], d.clean[n] = p, c
+        return d
+
+    def learn(self, behaviour: str, succeeded: bool, clean: bool | None = None) -> bool:
+        return False
+
+
+def turned(step: object) -> float:
+    """How far (rad, counter-clockwise positive) a step turned the robot."""
+    yaw = np.unwrap(step.path[:, 2])  # type: ignore[attr-defined]
+    return float(yaw[-1] - yaw[0])
+
+
+def test_a_random_turn_turns_towards_what_was_perceived_most_open() -> None:
+    """With turn_side="perceived" the turn on the spot goes to the side of the behaviour rated most
+    likely afforded and clean (P(success) * P(clean); move-forward has no side); without chances,
+    or with the sides tied, the draw decides, the same draw as turn_side="random"'s, so a policy
+    without chances (the baseline) runs the same either way."""
+    left_open = {"turn-left": (0.4, 0.5), "turn-sharp-right": (0.9, 0.1), "turn-right": (0.6, 0.3),
+                 "move-forward": (0.95, 1.0)}  # left 0.20 against right 0.18; forward has no side
+    right_open = {"turn-smooth-left": (0.3, 1.0), "turn-sharp-right": (0.5, 0.8)}  # 0.30 against 0.40
+    sides = []
+    for seed in range(8):
+        left = Navigator(world_with(), Unsure(left_open), seed=seed, turn_side="perceived").step()
+        right = Navigator(world_with(), Unsure(right_open), seed=seed, turn_side="perceived").step()
+        assert left.random_turn and left.side_perceived and turned(left) > math.radians(55)
+        assert right.random_turn and right.side_perceived and turned(right) < -math.radians(55)
+        # The angle is the draw's whatever the side: the same magnitude both ways.
+        assert abs(turned(left)) == pytest.approx(abs(turned(right)), abs=0.03)
+        at_random = Navigator(world_with(), Unsure(left_open), seed=seed, turn_side="random").step()
+        assert not at_random.side_perceived and abs(turned(at_random)) == pytest.approx(abs(turned(left)), abs=0.03)
+        sides.append(turned(at_random) > 0)
+        for chances in ({}, {"turn-left": (0.5, 1.0), "turn-right": (0.5, 1.0)}):
+            a = Navigator(world_with(), Unsure(chances), seed=seed, turn_side="perceived").step()
+            b = Navigator(world_with(), Unsure(chances), seed=seed, turn_side="random").step()
+            assert not a.side_perceived and np.array_equal(a.path, b.path)
+    assert 0 < sum(sides) < len(sides)  # at random, both sides come up
+    with pytest.raises(ValueError, match="turn_side must be one of perceived, random"):
+        Navigator(world_with(), Unsure({}), turn_side="left")
+
+
 # ---------------------------------------------------------------- the evaluation
 
 
@@ -222,9 +274,15 @@ def test_an_evaluation_pools_its_rooms_and_its_table_says_what_they_did(tmp_path
     assert again["pooled"] == saved["pooled"] and "taken from the evaluation of" in evaluation_table(again)
     for bad, seeds, says in [({**saved, "steps": 7}, [1001], "steps differ"),
                              ({**saved, "preferences": {}}, [1001], "preferences differ"),
+                             ({**saved, "turn_side": "random"}, [1001], "the oracle's turn sides differ"),
                              (saved, [1002], r"rooms \[1002\] missing"), ({"schema": "x"}, [1001], "schema")]:
         with pytest.raises(ValueError, match=says):
             evaluate("complex", seeds, 6, policies=["learned"], reuse=bad, workers=1, progress=False)
+    # The baseline's runs are the same whatever the turn side (its answers carry no chances).
+    assert evaluate("complex", [1001], 6, policies=["learned", "oracle"], reuse={**saved, "turn_side": "random"},
+                    workers=1, progress=False)["rooms"]["1001"]["baseline"] == saved["rooms"]["1001"]["baseline"]
+    with pytest.raises(ValueError, match="turn_side must be one of"):
+        evaluate("complex", [1001], 6, turn_side="left")
     with pytest.raises(ValueError, match="only the runs of baseline, oracle can be reused"):
         evaluate("complex", [1001], 6, policies=["baseline"], reuse=saved, workers=1, progress=False)
 

@@ -374,6 +374,12 @@ def test_the_documented_defaults_are_the_code_defaults() -> None:
     assert f"seeds {EVALUATION_SEEDS[0]}–{EVALUATION_SEEDS[-1]}" in text
     assert f"seeds {TUNING_SEEDS[0]}–{TUNING_SEEDS[-1]}, 100 steps each" in text
     assert f"objects pushed more than {PUSHED_M * 100:g} cm out of the way" in text
+    # The evaluation's random-turn side: the library's default is the CLI's, and the page names the switch back.
+    from afford.execution.evaluation import TURN_SIDE
+
+    evaluate = {a.dest: a for a in build_parser()._subparsers._group_actions[0].choices["evaluate"]._actions}
+    assert evaluate["turn_side"].default == TURN_SIDE == "perceived"
+    assert "`afford evaluate --turn-side random` turns to a random side" in text
 
 
 def test_navigate_over_seeds_checks_the_goals_on_each(tmp_path: Path, capsys) -> None:  # type: ignore[no-untyped-def]

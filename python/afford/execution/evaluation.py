@@ -35,6 +35,10 @@ POLICIES: tuple[str, ...] = ("learned", "baseline", "oracle")
 ROOM_LENGTH_M = 8.0
 #: Where a patrol turns: this far (m) before each end wall.
 PATROL_MARGIN_M = 1.2
+#: How an evaluation's random turns choose their side (afford.execution.navigator.TURN_SIDES): by
+#: what the policy perceived. Chosen on tuning rooms (TUNING_SEEDS, then 2011-2030), never on the
+#: evaluation's: the execution page's tuning table shows both sides there.
+TURN_SIDE = "perceived"
 
 
 def navigation_shortcuts() -> Shortcuts:
@@ -57,9 +61,11 @@ def random_seeds(n: int) -> list[int]:
 
 
 def run_room(model: str, seed: int, policy: str, steps: int, nav_seed: int = 0,
-             preferences: dict[str, float] | None = None, online: bool = True) -> RoomRun:
+             preferences: dict[str, float] | None = None, online: bool = True,
+             turn_side: str = TURN_SIDE) -> RoomRun:
     """``policy`` ("learned", "baseline" or "oracle") for ``steps`` steps through cluttered_room(seed)
-    on a patrol; the learned policy and the oracle back off after a stall, the baseline never stalls."""
+    on a patrol; the learned policy and the oracle back off after a stall, the baseline never stalls.
+    ``turn_side``: how a random turn chooses its side (Navigator's)."""
     import time
 
     from afford._core import World
@@ -84,7 +90,7 @@ def run_room(model: str, seed: int, policy: str, steps: int, nav_seed: int = 0,
     patrol = Patrol.of_room(ROOM_LENGTH_M, PATROL_MARGIN_M)
     nav = Navigator(world, chosen, patrol, seed=nav_seed,
                     back_off_m=0.0 if policy == "baseline" else BACK_OFF_M, turn_around=True,
-                    shortcuts=navigation_shortcuts())
+                    shortcuts=navigation_shortcuts(), turn_side=turn_side)
     run = nav.navigate(steps)
     metrics = run.metrics()
     metrics["reversals"] = patrol.reversals
@@ -155,7 +161,8 @@ def goals(per_room: dict[str, dict[str, RoomRun]], pool: dict[str, dict[str, Any
 def evaluate(model: str | Path, seeds: Sequence[int], steps: int, out: str | Path | None = None,
              policies: Sequence[str] = POLICIES, workers: int | None = None, progress: bool = True,
              pictures: bool = True, preferences: dict[str, float] | None = None, online: bool = True,
-             label: str = "committed", reuse: dict[str, Any] | None = None) -> dict[str, Any]:
+             label: str = "committed", reuse: dict[str, Any] | None = None,
+             turn_side: str = TURN_SIDE) -> dict[str, Any]:
     """``afford evaluate``: every policy through every room (``steps`` steps each) on ``workers``
     processes (default: every core) with a progress bar; per room and pooled metrics, the goals,
     and with ``out`` results.json and (with ``pictures``) room-SEED.png, the policies side by side.
@@ -165,6 +172,11 @@ def evaluate(model: str | Path, seeds: Sequence[int], steps: int, out: str | Pat
     oracle) and are not in ``policies`` are taken as they are instead of being run again (they are
     the same runs: every run is a function of its room, its seed and the code). Their pictures
     are not redrawn (the results keep no paths); ``results["reused"]`` names where they came from.
+    The baseline's runs are the same whatever ``turn_side`` (its answers carry no chances), the
+    oracle's are not (results of before ``turn_side`` was recorded turned at random).
+
+    ``turn_side``: how the random turns of the learned policy and the oracle choose their side
+    (afford.execution.navigator.TURN_SIDES; default TURN_SIDE).
 
     Why so many parameters: each is an option of ``afford evaluate`` with a default, independent of
     the others, given by name (a notebook sets the two or three it changes).
@@ -172,9 +184,9 @@ def evaluate(model: str | Path, seeds: Sequence[int], steps: int, out: str | Pat
     Raises
     ------
     ValueError
-        For no seeds, repeated seeds, an unknown policy, or steps outside 1 .. 100,000; for runs
-        to reuse of other rooms, steps, preferences, online learning or afford version, or of the
-        learned policy.
+        For no seeds, repeated seeds, an unknown policy or turn side, or steps outside 1 .. 100,000;
+        for runs to reuse of other rooms, steps, preferences, online learning or afford version, of
+        the learned policy, or of the oracle with another turn side.
     """
     import json
     import time
@@ -197,8 +209,12 @@ def evaluate(model: str | Path, seeds: Sequence[int], steps: int, out: str | Pat
     resolved = str(AffordanceModel.resolve(model))
     AffordanceModel.load(resolved)  # a bad model is named now, not inside a worker
     chosen_preferences = _preferences_json(preferences)  # refused now, not inside a worker
-    reused = _reusable(reuse, seeds, steps, chosen_preferences, online, policies)
-    jobs = [(resolved, seed, p, steps, 0, preferences, online) for seed in seeds for p in policies]
+    from afford.execution.navigator import TURN_SIDES
+
+    if turn_side not in TURN_SIDES:
+        raise ValueError(f"turn_side must be one of {', '.join(TURN_SIDES)}, got {turn_side!r}")
+    reused = _reusable(reuse, seeds, steps, chosen_preferences, online, policies, turn_side)
+    jobs = [(resolved, seed, p, steps, 0, preferences, online, turn_side) for seed in seeds for p in policies]
     n_workers = max(1, min(workers or os.cpu_count() or 1, len(jobs)))
     t = time.perf_counter()
     runs: list[RoomRun] = []
@@ -235,8 +251,9 @@ def evaluate(model: str | Path, seeds: Sequence[int], steps: int, out: str | Pat
     results: dict[str, Any] = {
         "schema": "afford.evaluation", "schema_version": 1, "label": label, "model": str(model), "steps": steps,
         "afford_version": afford.__version__, "seeds": seeds, "policies": list(policies), "room": ROOM,
-        "preferences": chosen_preferences, "online": online, "seconds": seconds, "workers": n_workers,
-        "machine": machine(), "goals_set": GOALS, "pooled": pool_of, "goals": goals(per_room, pool_of),
+        "preferences": chosen_preferences, "online": online, "turn_side": turn_side, "seconds": seconds,
+        "workers": n_workers, "machine": machine(), "goals_set": GOALS, "pooled": pool_of,
+        "goals": goals(per_room, pool_of),
         "rooms": {seed: {p: {**r.metrics, "seconds": r.seconds} for p, r in by.items()}
                   for seed, by in per_room.items()}}
     if reused["policies"]:
@@ -261,9 +278,10 @@ MODEL_FREE = ("baseline", "oracle")
 
 
 def _reusable(reuse: dict[str, Any] | None, seeds: Sequence[int], steps: int, preferences: dict[str, float],
-              online: bool, policies: Sequence[str]) -> dict[str, Any]:
+              online: bool, policies: Sequence[str], turn_side: str = TURN_SIDE) -> dict[str, Any]:
     """What evaluate takes from ``reuse``: its runs of the model-free policies not run now, checked
-    to be of the same rooms, steps, preferences, online learning and afford version."""
+    to be of the same rooms, steps, preferences, online learning and afford version, and the
+    oracle's of the same turn side (results that do not record one turned at random)."""
     import afford
 
     if reuse is None:
@@ -277,13 +295,16 @@ def _reusable(reuse: dict[str, Any] | None, seeds: Sequence[int], steps: int, pr
     differ = [what for what, mine, theirs in [
         ("steps", steps, reuse.get("steps")), ("preferences", preferences, reuse.get("preferences")),
         ("online", online, reuse.get("online")), ("room", ROOM, reuse.get("room")),
-        ("afford version", afford.__version__, reuse.get("afford_version", afford.__version__))] if mine != theirs]
+        ("afford version", afford.__version__, reuse.get("afford_version", afford.__version__)),
+        *([("the oracle's turn sides", turn_side, reuse.get("turn_side", "random"))] if "oracle" in take else [])]
+        if mine != theirs]
     missing = [s for s in seeds if any(p not in (reuse.get("rooms") or {}).get(str(s), {}) for p in take)]
     if differ or missing:
         raise ValueError("the runs to reuse are not of this evaluation: "
                          + ", ".join(differ + ([f"rooms {missing[:3]}{' ...' if len(missing) > 3 else ''} missing"]
                                                if missing else [])) + " differ")
     return {"policies": take, "label": reuse.get("label"), "seconds": reuse.get("seconds"),
+            "turn_side": reuse.get("turn_side", "random"),
             "machine": reuse.get("machine"), "model": reuse.get("model")}
 
 

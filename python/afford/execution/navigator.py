@@ -34,6 +34,13 @@ PUSHED_M = 0.05  # m an object's end position lies from its start for it to coun
 SPIN_SPEED = 0.15  # m/s at the wheel rims, opposite on the two sides, for the random turn on the spot
 BACK_SPEED = 0.15  # m/s at the wheel rims, both sides backwards, for backing off after a stall
 BACK_OFF_M = 0.15  # m backed off after a stall (see Navigator)
+#: How the turn on the spot, when nothing is worth doing, chooses its side: "perceived", towards
+#: the side of the behaviour the policy rated most likely afforded and clean (where it saw the most
+#: room), at random when it rated no side above the other (the angle is random either way);
+#: "random", at random (the thesis's random turn).
+TURN_SIDES = ("perceived", "random")
+#: A behaviour whose free-space heading change is smaller than this (rad) turns to neither side.
+SIDE_MIN_TURN = 0.1
 #: The goals a navigation over several seeds is held to: never stuck, at most this share
 #: of its steps a failed afforded behaviour, and more progress than the baseline on every seed.
 MAX_STALL_SHARE = 0.10
@@ -52,6 +59,7 @@ class Step:
     moved: dict[str, float]          # objects that moved more than 1 cm in this step, by how much (m)
     object_poses: dict[str, Pose]    # every portable object's pose after the step
     learned: bool = False            # whether the policy learned from what the behaviour did
+    side_perceived: bool = False     # a random turn whose side the policy's chances chose (TURN_SIDES)
     heading: float | None = None     # the motivation's world heading for this step (rad; None: straight on)
     stayed: list[str] = field(default_factory=list)  # touched objects that stayed put (< STAYED_PUT m)
     fixed_touched: list[str] = field(default_factory=list)  # touched objects fixed to the world (walls)
@@ -234,6 +242,7 @@ class NavigationRun:
             "repeated_wrong_predictions": self.repeated_wrong(),
             "online_updates": sum(s.learned for s in self.steps),
             "random_turns": sum(s.random_turn for s in self.steps),
+            "random_turn_sides_perceived": sum(s.side_perceived for s in self.steps),
             "turn_arounds": sum(s.turn_around for s in self.steps),
             "back_offs": sum(s.back_off for s in self.steps),
             "afforded_choices": sum(s.decision.behaviour is not None for s in self.steps),
@@ -274,7 +283,12 @@ class Navigator:
     behaviours
         Those the navigator may choose from (default: Table 5.1's seven).
     turn_deg
-        Range of the random turn's angle when nothing is afforded (degrees; its side is random too).
+        Range of the random turn's angle when nothing is afforded (degrees).
+    turn_side
+        How the random turn chooses its side (TURN_SIDES): "random" (the default, the thesis's) or
+        "perceived", towards the side of the behaviour the decision rated most likely afforded and
+        clean. A decision without chances (the baseline's yes/no answers, all no when nothing is
+        free) leaves the side random, from the same draw, so such a policy's run is the same with either.
     retry_after_stall
         Whether a behaviour that just stalled may be chosen again at the next step. The thesis's
         navigator would (it has no memory), and can then push against the same obstacle step after
@@ -298,7 +312,7 @@ class Navigator:
     def __init__(self, world: World, policy: Policy, motivation: Motivation | Patrol | None = None, seed: int = 0,
                  behaviours: Sequence[Behaviour] | None = None, turn_deg: tuple[float, float] = RANDOM_TURN_DEG,
                  retry_after_stall: bool = False, back_off_m: float = BACK_OFF_M,
-                 turn_around: bool = False, shortcuts: Shortcuts | None = None) -> None:
+                 turn_around: bool = False, shortcuts: Shortcuts | None = None, turn_side: str = "random") -> None:
         if not world.has_robot:
             raise ValueError("the world has no robot: add <robot> to its XML or a RobotStart to its spec")
         lo, hi = turn_deg
@@ -309,6 +323,9 @@ class Navigator:
         self.motivation = motivation if motivation is not None else Motivation.forward()
         self.behaviours = list(behaviours) if behaviours is not None else list(table_5_1())
         self.turn_deg = turn_deg
+        if turn_side not in TURN_SIDES:
+            raise ValueError(f"turn_side must be one of {', '.join(TURN_SIDES)}, got {turn_side!r}")
+        self.turn_side = turn_side
         self.retry_after_stall = retry_after_stall
         if not (math.isfinite(back_off_m) and 0.0 <= back_off_m <= 1.0):
             raise ValueError(f"back_off_m must be in [0, 1] m, got {back_off_m}")
@@ -341,17 +358,38 @@ class Navigator:
         v = SPIN_SPEED if angle > 0 else -SPIN_SPEED
         return Behaviour(name, -v, v, steps)
 
-    def _random_turn(self) -> Behaviour:
+    def perceived_side(self, decision: Decision) -> int:
+        """+1 (left, counter-clockwise) or -1 (right): the side of the behaviour the decision rated
+        most likely afforded and clean (calibrated P(success) times P(clean), a clean chance not
+        asked counting as 1), by its free-space heading change; 0 when no side's best chance
+        beats the other's (no chances asked, or the same on both sides)."""
+        best = {1: 0.0, -1: 0.0}
+        robot = self.world.robot
+        for b in self.behaviours:
+            p = decision.probabilities.get(b.name)
+            change = robot.free_space_outcome(b).heading_change
+            if p is None or abs(change) < SIDE_MIN_TURN:
+                continue
+            side = 1 if change > 0 else -1
+            best[side] = max(best[side], p * decision.clean.get(b.name, 1.0))
+        return 0 if best[1] == best[-1] else (1 if best[1] > best[-1] else -1)
+
+    def _random_turn(self, decision: Decision) -> tuple[Behaviour, bool]:
+        """The turn on the spot when nothing is worth doing, and whether perception chose its side.
+        Both draws are made whatever the side rule, so the rule changes no other draw."""
         angle = math.radians(self.rng.uniform(*self.turn_deg))
         steps = max(1, round(angle / self._spin_rate))
-        v = SPIN_SPEED if self.rng.random() < 0.5 else -SPIN_SPEED
-        return Behaviour("random-turn", -v, v, steps)
+        side = 1 if self.rng.random() < 0.5 else -1
+        perceived = self.perceived_side(decision) if self.turn_side == "perceived" else 0
+        v = SPIN_SPEED * (perceived or side)
+        return Behaviour("random-turn", -v, v, steps), perceived != 0
 
     def step(self) -> Step:
         robot = self.world.robot
         index = len(self.run.steps)
         heading = self.motivation.update(robot)
         before = {n: self.world.pose(n) for n in self._portable}
+        side_perceived = False
         last = self.run.steps[-1] if self.run.steps else None
         if last is not None and last.stalled and self.back_off_m > 0:
             decision = Decision(None)
@@ -370,7 +408,7 @@ class Navigator:
                 ranked = [b for b in ranked if b.name != previous.behaviour]
             decision = self.policy.choose(robot, ranked, seed=self.seed * 1_000_003 + index, heading=heading)
             if decision.behaviour is None:
-                behaviour = self._random_turn()
+                behaviour, side_perceived = self._random_turn(decision)
             else:
                 behaviour = next(b for b in self.behaviours if b.name == decision.behaviour)
         outcome = robot.perform(behaviour, self.shortcuts, record=True)
@@ -386,7 +424,8 @@ class Navigator:
         touched = list(outcome.touched)
         step = Step(index=index, decision=decision, behaviour=behaviour.name, success=success,
                     path=np.array(outcome.path, dtype=np.float64), touched=touched, moved=moved,
-                    object_poses=after, learned=learned, robot_poses=pose_rows(outcome.robot_poses),
+                    object_poses=after, learned=learned, side_perceived=side_perceived,
+                    robot_poses=pose_rows(outcome.robot_poses),
                     object_trace={n: pose_rows(p) for n, p in outcome.object_poses.items()}, heading=heading,
                     stayed=[n for n, m in zip(touched, outcome.touched_moved, strict=True) if m < STAYED_PUT],
                     fixed_touched=[n for n in touched if n in self._fixed],

@@ -110,7 +110,9 @@ def evaluation_table(results: dict[str, Any]) -> str:
     parts = [f"never stuck: {'yes' if g.get('never_stuck') else 'no'}",
              f"stalls {_f(g.get('stall_share'), '.1%')} of the steps (goal at most {GOALS['max_stall_share']:.0%})",
              f"random turns {_f(g.get('random_turn_share'), '.1%')} (goal at most "
-             f"{GOALS['max_random_turn_share']:.0%})"]
+             f"{GOALS['max_random_turn_share']:.0%}; their side "
+             + ("towards what the policy perceived as most open" if results.get("turn_side") == "perceived"
+                else "at random") + ")"]
     if "rooms_with_contacts_at_most_baseline" in g:
         parts.append(f"contacts per 10 m at most the baseline's in {g['rooms_with_contacts_at_most_baseline']} of "
                      f"{len(results['seeds'])} rooms"
@@ -153,9 +155,10 @@ def tuning_table(runs: Sequence[dict[str, Any]]) -> str:
     """The README's tuning block: each evaluation on tuning rooms, one row per model, policy and
     preferences, pooled over its rooms (the learned policy's model and preferences were chosen from
     these)."""
-    lines = ["| rooms | model | policy | failure cost (m) | least P(success) | m along the patrol per step | "
-             "contacts with what stayed put per 10 m | stalls | random turns | pushed | stuck |",
-             "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+    lines = ["| rooms | model | policy | failure cost (m) | least P(success) | random turns' side | "
+             "m along the patrol per step | contacts with what stayed put per 10 m | stalls | random turns | pushed | "
+             "stuck |",
+             "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
     rows = []
     for r in runs:
         pref = r["preferences"]
@@ -163,10 +166,10 @@ def tuning_table(runs: Sequence[dict[str, Any]]) -> str:
             learned = p == "learned"
             rows.append((r["seeds"], r["steps"], p != "learned", str(r.get("model", "")), p,
                          pref["failure_cost"] if learned else -1.0, pref["min_success"] if learned else -1.0,
-                         r["pooled"][p]))
-    for seeds, steps, _, model, p, cost, least, q in sorted(rows, key=lambda t: t[:7]):
+                         r.get("turn_side", "random"), r["pooled"][p]))  # results before turn_side: random
+    for seeds, steps, _, model, p, cost, least, side, q in sorted(rows, key=lambda t: t[:8]):
         lines.append(f"| {_rooms(seeds)} ({steps} steps) | `{model}` | {TITLES.get(p, p)} | "
-                     f"{_f(cost if cost >= 0 else None, 'g')} | {_f(least if least >= 0 else None, 'g')} | "
+                     f"{_f(cost if cost >= 0 else None, 'g')} | {_f(least if least >= 0 else None, 'g')} | {side} | "
                      f"{q['along_per_step_m']:.3f} | {q['blocking_contacts_per_10m']:.2f} | {q['stall_share']:.1%} | "
                      f"{q['random_turn_share']:.1%} | {q['pushed']} | {q['stuck']} |")
     return "\n".join(lines)
