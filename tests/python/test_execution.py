@@ -378,8 +378,8 @@ def test_the_documented_defaults_are_the_code_defaults() -> None:
     from afford.execution.evaluation import TURN_SIDE
 
     evaluate = {a.dest: a for a in build_parser()._subparsers._group_actions[0].choices["evaluate"]._actions}
-    assert evaluate["turn_side"].default == TURN_SIDE == "perceived"
-    assert "`afford evaluate --turn-side random` turns to a random side" in text
+    assert evaluate["turn_side"].default == TURN_SIDE == "random"
+    assert "`afford evaluate --turn-side perceived`" in text
 
 
 def test_navigate_over_seeds_checks_the_goals_on_each(tmp_path: Path, capsys) -> None:  # type: ignore[no-untyped-def]

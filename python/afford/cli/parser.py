@@ -210,9 +210,9 @@ def _add_evaluate(sub: Any) -> None:
     ev.add_argument("--reach", type=float, metavar="M", help="metres facing the heading is worth to the rule")
     ev.add_argument("--min-success", type=float, metavar="P", help="the least P(success) the rule considers")
     ev.add_argument("--no-online", action="store_true", help="the learned policy does not learn from its mistakes")
-    ev.add_argument("--turn-side", choices=("perceived", "random"), default="perceived",
-                    help="how a random turn chooses its side: towards what the policy perceived as most open "
-                         "(default), or at random (the thesis's)")
+    ev.add_argument("--turn-side", choices=("random", "perceived"), default="random",
+                    help="how a random turn chooses its side: at random (default, the thesis's), or towards what "
+                         "the policy perceived as most open")
     ev.add_argument("--reuse", metavar="RESULTS",
                     help="take the runs of the baseline and the oracle (which do not read the model) not named in "
                          "--policies from an earlier results.json of the same steps and preferences; without --seeds "

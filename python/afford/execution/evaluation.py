@@ -35,10 +35,10 @@ POLICIES: tuple[str, ...] = ("learned", "baseline", "oracle")
 ROOM_LENGTH_M = 8.0
 #: Where a patrol turns: this far (m) before each end wall.
 PATROL_MARGIN_M = 1.2
-#: How an evaluation's random turns choose their side (afford.execution.navigator.TURN_SIDES): by
-#: what the policy perceived. Chosen on tuning rooms (TUNING_SEEDS, then 2011-2030), never on the
-#: evaluation's: the execution page's tuning table shows both sides there.
-TURN_SIDE = "perceived"
+#: How an evaluation's random turns choose their side (afford.execution.navigator.TURN_SIDES): at
+#: random, the thesis's. "perceived" was tried on 30 tuning rooms (TUNING_SEEDS and 2011-2030, the
+#: execution page's tuning table) and told apart from it by none of its figures, so the default stays.
+TURN_SIDE = "random"
 
 
 def navigation_shortcuts() -> Shortcuts:
@@ -190,9 +190,6 @@ def evaluate(model: str | Path, seeds: Sequence[int], steps: int, out: str | Pat
     """
     import json
     import time
-    from concurrent.futures import ProcessPoolExecutor, as_completed
-
-    from tqdm import tqdm
 
     import afford
     from afford.learning import AffordanceModel
@@ -217,27 +214,8 @@ def evaluate(model: str | Path, seeds: Sequence[int], steps: int, out: str | Pat
     jobs = [(resolved, seed, p, steps, 0, preferences, online, turn_side) for seed in seeds for p in policies]
     n_workers = max(1, min(workers or os.cpu_count() or 1, len(jobs)))
     t = time.perf_counter()
-    runs: list[RoomRun] = []
-    bar = tqdm(total=len(jobs), desc=f"evaluate: {len(seeds)} rooms x {len(policies)} policies x {steps} steps",
-               unit="run", disable=not progress)
-    if n_workers == 1:
-        for job in jobs:
-            runs.append(run_room(*job))
-            bar.update(1)
-    else:
-        from afford.resources import die_with_parent
-
-        with ProcessPoolExecutor(max_workers=n_workers, initializer=die_with_parent,
-                                 initargs=(os.getpid(),)) as pool:
-            futures = [pool.submit(run_room, *job) for job in jobs]
-            try:
-                for f in as_completed(futures):
-                    runs.append(f.result())
-                    bar.update(1)
-            except BaseException:  # a failed run (or Ctrl-C) ends the evaluation now, not after the rest
-                pool.shutdown(wait=False, cancel_futures=True)
-                raise
-    bar.close()
+    runs = _run_rooms(jobs, n_workers, progress,
+                      f"evaluate: {len(seeds)} rooms x {len(policies)} policies x {steps} steps")
     seconds = time.perf_counter() - t
     ran = list(policies)
     policies = [p for p in POLICIES if p in ran or p in reused["policies"]]
@@ -268,6 +246,34 @@ def evaluate(model: str | Path, seeds: Sequence[int], steps: int, out: str | Pat
             for seed, by in per_room.items():
                 save_room(folder / f"room-{seed}.png", int(seed), [by[p] for p in ran])
     return results
+
+
+def _run_rooms(jobs: Sequence[tuple[Any, ...]], workers: int, progress: bool, desc: str) -> list[RoomRun]:
+    """run_room of every job, on ``workers`` processes (1: in this one), with a progress bar."""
+    from concurrent.futures import ProcessPoolExecutor, as_completed
+
+    from tqdm import tqdm
+
+    runs: list[RoomRun] = []
+    bar = tqdm(total=len(jobs), desc=desc, unit="run", disable=not progress)
+    if workers == 1:
+        for job in jobs:
+            runs.append(run_room(*job))
+            bar.update(1)
+    else:
+        from afford.resources import die_with_parent
+
+        with ProcessPoolExecutor(max_workers=workers, initializer=die_with_parent, initargs=(os.getpid(),)) as pool:
+            futures = [pool.submit(run_room, *job) for job in jobs]
+            try:
+                for f in as_completed(futures):
+                    runs.append(f.result())
+                    bar.update(1)
+            except BaseException:  # a failed run (or Ctrl-C) ends the evaluation now, not after the rest
+                pool.shutdown(wait=False, cancel_futures=True)
+                raise
+    bar.close()
+    return runs
 
 
 #: The rooms an evaluation drives through, as its results record them.
