@@ -10,6 +10,7 @@ block                   results                                              gen
 ``bench-details``       the same                                             each suite's format_result
 ``bench-learn``         ``bench/results/learn.json`` (``afford bench learn``)  afford.bench.learn.markdown
 ``bench-learn-references``  ``bench/results/learn-references.json`` (the same)  afford.bench.learn.references_markdown
+``bench-relieff-sampling``  ``bench/results/relieff-sampling.json``            afford.bench.relieff_sampling.markdown
 ``learning``            the shipped model ``python/afford/models/complex``     report.learning.learning_table
 ``learning-room``       ``docs/results/learn-room.json`` (a model's info)     report.learning.info_learning_table
 ``learning-10k``        ``docs/results/learn-10k-s7010.json`` (the same)      the same
@@ -52,6 +53,12 @@ def _bench_all(root: Path) -> str:
     from afford.bench import table
 
     return table.markdown(json.loads((root / "bench" / "results" / "all.json").read_text()))
+
+
+def _bench_relieff_sampling(root: Path) -> str:
+    from afford.bench import relieff_sampling
+
+    return relieff_sampling.markdown(json.loads((root / "bench" / "results" / "relieff-sampling.json").read_text()))
 
 
 def _bench_learn(root: Path) -> str:
@@ -231,6 +238,7 @@ BLOCKS: dict[str, Callable[[Path], str]] = {"headline": _headline, "bench-view":
                                             "bench-learn": _bench_learn,
                                             "bench-learn-references": _bench_learn_references,
                                             "bench-kernels": _bench_kernels,
+                                            "bench-relieff-sampling": _bench_relieff_sampling,
                                             "learning": _learning, "learning-room": _learning_info("learn-room"),
                                             "learning-10k": _learning_info("learn-10k-s7010"),
                                             "economy": _economy,

@@ -103,16 +103,19 @@ def cmd_bench(args: argparse.Namespace) -> int:
         raise ValueError(f"--agreement must be 0 .. 100,000 trials, got {args.agreement}")
     if not 1 <= args.repeats <= 1000:
         raise ValueError(f"--repeats must be 1 .. 1000, got {args.repeats}")
-    from afford.bench import explore, features, kernels, learn, physics, relieff, scan, table, view
+    from afford.bench import explore, features, kernels, learn, physics, relieff, relieff_sampling, scan, table, view
 
     def one(suite: str) -> dict[str, Any]:
         if suite == "kernels":
             result = kernels.run(progress=args.progress)
             print(kernels.format_result(result))
         elif suite == "learn":
-            result = learn.run(store=args.store, sizes=sizes, unscaled=[n for n in sizes if n <= 4000],
-                               progress=args.progress)
+            result = learn.run(store=args.store or learn.DEFAULT_STORE, sizes=sizes,
+                               unscaled=[n for n in sizes if n <= 4000], progress=args.progress)
             print(learn.format_result(result))
+        elif suite == "relieff-sampling":
+            result = relieff_sampling.run(store=args.store or relieff_sampling.DEFAULT_STORE)
+            print(relieff_sampling.format_result(result))
         elif suite == "relieff":
             result = relieff.run()
             print(relieff.format_result(result))
@@ -148,8 +151,9 @@ def cmd_bench(args: argparse.Namespace) -> int:
         # The tables live on the documentation's pages (afford.docs.home finds each one's page).
         from afford.docs import write_block
 
-        if args.suite == "kernels":
-            written = [write_block(args.readme, "bench-kernels", kernels.markdown(payload))]
+        if args.suite in ("kernels", "relieff-sampling"):
+            markdown = (kernels if args.suite == "kernels" else relieff_sampling).markdown
+            written = [write_block(args.readme, f"bench-{args.suite}", markdown(payload))]
         elif references is not None:
             written = [write_block(args.readme, "bench-learn", learn.markdown(payload)),
                        write_block(args.readme, "bench-learn-references", learn.references_markdown(references))]
