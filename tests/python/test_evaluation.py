@@ -340,6 +340,7 @@ def test_rooms_drawn_at_run_time_are_none_of_the_committed_ones() -> None:
 
 @pytest.mark.parametrize("args, says", [
     (["--seeds", "x"], "--seeds must be comma-separated integers or ranges A-B"),
+    (["--seeds", "0-100000000"], "--seeds names 100,000,001 seeds, at most 10,000"),  # a fuzzer's MemoryError
     (["--rooms", "0"], "--rooms must be 1 .. 20"),
     (["--seeds", "1,2", "--random", "3"], "give --seeds or --random, not both"),
     (["--steps", "0"], "--steps must be an integer 1 .. 100,000"),

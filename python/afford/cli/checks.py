@@ -107,15 +107,24 @@ def check_outputs(args: argparse.Namespace) -> None:
         writable(Path(args.out), "--out", folder=True)
 
 
+#: The most seeds one option may name (each is a room or a run of minutes).
+MAX_SEEDS = 10_000
+
+
 def seed_list(text: str, option: str) -> list[int]:
-    """Seeds as typed: comma-separated integers or ranges A-B (inclusive), e.g. 1001-1010,2001."""
-    seeds: list[int] = []
+    """Seeds as typed: comma-separated integers or ranges A-B (inclusive), e.g. 1001-1010,2001;
+    at most MAX_SEEDS of them (counted before any list is made)."""
+    parts: list[range] = []
     for part in text.split(","):
         lo, sep, hi = part.strip().partition("-")
         try:
-            seeds.extend(range(int(lo), int(hi) + 1) if sep else [int(lo)])
+            parts.append(range(int(lo), int(hi) + 1) if sep else range(int(lo), int(lo) + 1))
         except ValueError:
             raise ValueError(f"{option} must be comma-separated integers or ranges A-B, got {text!r}") from None
+    count = sum(len(r) for r in parts)
+    if count > MAX_SEEDS:
+        raise ValueError(f"{option} names {count:,} seeds, at most {MAX_SEEDS:,}: {text!r}")
+    seeds = [s for r in parts for s in r]
     if not seeds or any(not 0 <= s < 2**31 for s in seeds):
         raise ValueError(f"{option} must name seeds in 0 .. 2^31 - 1, got {text!r}")
     return seeds
