@@ -91,7 +91,7 @@ def _span(kept: dict[str, float]) -> str:
 
 
 def markdown(r: dict[str, Any]) -> str:
-    """The benchmarks page's block: each way's share of the reference's choice, and its time."""
+    """The learning page's block: each way's share of the reference's choice, and its time."""
     lines = [f"| ReliefF on the {r['n_train']:,} training trials of `{r['store']}` | trials | seconds | "
              f"share of the reference's top {r['top']} features kept, over the {len(r['behaviours'])} behaviours |",
              "| --- | --- | --- | --- |",

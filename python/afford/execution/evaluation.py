@@ -23,6 +23,7 @@ from typing import Any
 from afford._core import Shortcuts
 from afford.execution.room_run import GOALS as GOALS
 from afford.execution.room_run import RoomRun as RoomRun
+from afford.execution.room_run import turn_side_of
 
 #: The rooms of the committed evaluation: cluttered_room(seed) for these seeds. None is the shipped
 #: room's (seed 0), none is used by a test, and none was used to choose the policy's preferences.
@@ -206,10 +207,9 @@ def evaluate(model: str | Path, seeds: Sequence[int], steps: int, out: str | Pat
     resolved = str(AffordanceModel.resolve(model))
     AffordanceModel.load(resolved)  # a bad model is named now, not inside a worker
     chosen_preferences = _preferences_json(preferences)  # refused now, not inside a worker
-    from afford.execution.navigator import TURN_SIDES
+    from afford.execution.navigator import check_turn_side
 
-    if turn_side not in TURN_SIDES:
-        raise ValueError(f"turn_side must be one of {', '.join(TURN_SIDES)}, got {turn_side!r}")
+    check_turn_side(turn_side)  # refused now, not inside a worker
     reused = _reusable(reuse, seeds, steps, chosen_preferences, online, policies, turn_side)
     jobs = [(resolved, seed, p, steps, 0, preferences, online, turn_side) for seed in seeds for p in policies]
     n_workers = max(1, min(workers or os.cpu_count() or 1, len(jobs)))
@@ -302,7 +302,7 @@ def _reusable(reuse: dict[str, Any] | None, seeds: Sequence[int], steps: int, pr
         ("steps", steps, reuse.get("steps")), ("preferences", preferences, reuse.get("preferences")),
         ("online", online, reuse.get("online")), ("room", ROOM, reuse.get("room")),
         ("afford version", afford.__version__, reuse.get("afford_version", afford.__version__)),
-        *([("the oracle's turn sides", turn_side, reuse.get("turn_side", "random"))] if "oracle" in take else [])]
+        *([("the oracle's turn sides", turn_side, turn_side_of(reuse))] if "oracle" in take else [])]
         if mine != theirs]
     missing = [s for s in seeds if any(p not in (reuse.get("rooms") or {}).get(str(s), {}) for p in take)]
     if differ or missing:
@@ -310,7 +310,7 @@ def _reusable(reuse: dict[str, Any] | None, seeds: Sequence[int], steps: int, pr
                          + ", ".join(differ + ([f"rooms {missing[:3]}{' ...' if len(missing) > 3 else ''} missing"]
                                                if missing else [])) + " differ")
     return {"policies": take, "label": reuse.get("label"), "seconds": reuse.get("seconds"),
-            "turn_side": reuse.get("turn_side", "random"),
+            "turn_side": turn_side_of(reuse),
             "machine": reuse.get("machine"), "model": reuse.get("model")}
 
 

@@ -34,13 +34,18 @@ PUSHED_M = 0.05  # m an object's end position lies from its start for it to coun
 SPIN_SPEED = 0.15  # m/s at the wheel rims, opposite on the two sides, for the random turn on the spot
 BACK_SPEED = 0.15  # m/s at the wheel rims, both sides backwards, for backing off after a stall
 BACK_OFF_M = 0.15  # m backed off after a stall (see Navigator)
-#: How the turn on the spot, when nothing is worth doing, chooses its side: "perceived", towards
-#: the side of the behaviour the policy rated most likely afforded and clean (where it saw the most
-#: room), at random when it rated no side above the other (the angle is random either way);
-#: "random", at random (the thesis's random turn).
+#: How the random turn on the spot chooses its side: "perceived", towards the behaviour rated most
+#: likely afforded and clean (at random when no side is rated above the other); "random", the thesis's.
 TURN_SIDES = ("perceived", "random")
 #: A behaviour whose free-space heading change is smaller than this (rad) turns to neither side.
 SIDE_MIN_TURN = 0.1
+
+
+def check_turn_side(turn_side: str) -> str:
+    """``turn_side`` if it is one of TURN_SIDES; ValueError otherwise."""
+    if turn_side not in TURN_SIDES:
+        raise ValueError(f"turn_side must be one of {', '.join(TURN_SIDES)}, got {turn_side!r}")
+    return turn_side
 #: The goals a navigation over several seeds is held to: never stuck, at most this share
 #: of its steps a failed afforded behaviour, and more progress than the baseline on every seed.
 MAX_STALL_SHARE = 0.10
@@ -323,9 +328,7 @@ class Navigator:
         self.motivation = motivation if motivation is not None else Motivation.forward()
         self.behaviours = list(behaviours) if behaviours is not None else list(table_5_1())
         self.turn_deg = turn_deg
-        if turn_side not in TURN_SIDES:
-            raise ValueError(f"turn_side must be one of {', '.join(TURN_SIDES)}, got {turn_side!r}")
-        self.turn_side = turn_side
+        self.turn_side = check_turn_side(turn_side)
         self.retry_after_stall = retry_after_stall
         if not (math.isfinite(back_off_m) and 0.0 <= back_off_m <= 1.0):
             raise ValueError(f"back_off_m must be in [0, 1] m, got {back_off_m}")

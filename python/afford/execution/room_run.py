@@ -21,6 +21,12 @@ class RoomRun:
     seconds: float = 0.0
 
 
+def turn_side_of(results: dict[str, Any]) -> str:
+    """The side rule of an evaluation's random turns, as its results record it; results made
+    before the rule was recorded turned at random."""
+    return str(results.get("turn_side", "random"))
+
+
 #: The goals an evaluation is held to (the issue "Acting in rooms never seen").
 GOALS = {"max_stall_share": 0.02, "max_random_turn_share": 0.10, "min_oracle_share": 0.90,
          "min_rooms_with_fewer_contacts": 17 / 20}

@@ -10,7 +10,7 @@ from typing import Any
 import numpy as np
 
 from afford._core import Pose
-from afford.execution.room_run import GOALS, RoomRun
+from afford.execution.room_run import GOALS, RoomRun, turn_side_of
 
 #: How the reports name the policies.
 TITLES = {"learned": "learned affordances", "baseline": "obstacle avoidance", "oracle": "oracle (the physics)"}
@@ -111,7 +111,7 @@ def evaluation_table(results: dict[str, Any]) -> str:
              f"stalls {_f(g.get('stall_share'), '.1%')} of the steps (goal at most {GOALS['max_stall_share']:.0%})",
              f"random turns {_f(g.get('random_turn_share'), '.1%')} (goal at most "
              f"{GOALS['max_random_turn_share']:.0%}; their side "
-             + ("towards what the policy perceived as most open" if results.get("turn_side") == "perceived"
+             + ("towards what the policy perceived as most open" if turn_side_of(results) == "perceived"
                 else "at random") + ")"]
     if "rooms_with_contacts_at_most_baseline" in g:
         parts.append(f"contacts per 10 m at most the baseline's in {g['rooms_with_contacts_at_most_baseline']} of "
@@ -166,7 +166,7 @@ def tuning_table(runs: Sequence[dict[str, Any]]) -> str:
             learned = p == "learned"
             rows.append((r["seeds"], r["steps"], p != "learned", str(r.get("model", "")), p,
                          pref["failure_cost"] if learned else -1.0, pref["min_success"] if learned else -1.0,
-                         r.get("turn_side", "random"), r["pooled"][p]))  # results before turn_side: random
+                         turn_side_of(r), r["pooled"][p]))
     for seeds, steps, _, model, p, cost, least, side, q in sorted(rows, key=lambda t: t[:8]):
         lines.append(f"| {_rooms(seeds)} ({steps} steps) | `{model}` | {TITLES.get(p, p)} | "
                      f"{_f(cost if cost >= 0 else None, 'g')} | {_f(least if least >= 0 else None, 'g')} | {side} | "
