@@ -33,6 +33,20 @@ ReliefFConfig config(int n_neighbors, int n_samples, std::uint64_t seed, int n_t
   return c;
 }
 
+// One chunk of a ReliefFStream's pass: float32, 2-D, row-major, of the stream's d features.
+std::size_t check_chunk(const py::array& X, std::size_t d) {
+  if (!X.dtype().equal(py::dtype::of<float>()))
+    throw std::invalid_argument("a ReliefFStream chunk must be float32 (the store's dtype), got " +
+                                std::string(py::str(X.dtype())));
+  if (X.ndim() != 2 || static_cast<std::size_t>(X.shape(1)) != d)
+    throw std::invalid_argument("a ReliefFStream chunk must be 2-D (rows, " + std::to_string(d) + "), got ndim " +
+                                std::to_string(X.ndim()) +
+                                (X.ndim() == 2 ? " with " + std::to_string(X.shape(1)) + " columns" : std::string()));
+  if (!(X.flags() & py::array::c_style))
+    throw std::invalid_argument("a ReliefFStream chunk must be C-contiguous (row-major); pass numpy.ascontiguousarray");
+  return static_cast<std::size_t>(X.shape(0));
+}
+
 }  // namespace
 
 void BindReliefF(py::module_& m) {
@@ -91,6 +105,66 @@ void BindReliefF(py::module_& m) {
       "(ascending row indices, e.g. cross-validation folds' training parts): (1 + subsets, L, n_features), all\n"
       "rows first. Each subset's weights are those of relieff_weights on its rows alone (to rounding), from one\n"
       "distance pass; a subset samples the sampled rows it holds. `progress` (a ReliefFProgress) counts the work.");
+  using Pass = void (ReliefFStream::*)(const float*, std::size_t, std::size_t);
+  auto chunk = [](Pass pass) {
+    return [pass](ReliefFStream& stream, std::size_t d, const py::array& X, std::size_t first) {
+      const std::size_t rows = check_chunk(X, d);
+      py::gil_scoped_release release;
+      (stream.*pass)(static_cast<const float*>(X.data()), rows, first);
+    };
+  };
+  // The stream with its d, which its chunks are checked against.
+  struct Stream {
+    ReliefFStream stream;
+    std::size_t d, labelings;
+  };
+  py::class_<Stream>(m, "ReliefFStream",
+                     "ReliefF over instances read in chunks (afford.learning.relieff.relieff_stream drives it): "
+                     "three passes over the same chunks in instance order (add_ranges, add_neighbours, "
+                     "add_differences), then weights(): those of relieff_weights with the same m, to rounding.")
+      .def(py::init([](std::size_t n, std::size_t d, const py::array& Y, int n_neighbors, int n_samples,
+                       std::uint64_t seed, int n_threads) {
+             if (!Y.dtype().equal(py::dtype::of<std::uint8_t>()) || !(Y.flags() & py::array::c_style) ||
+                 Y.ndim() != 2 || static_cast<std::size_t>(Y.shape(1)) != n)
+               throw std::invalid_argument("Y must be a contiguous uint8 array (L, n) = (L, " + std::to_string(n) +
+                                           ") of class labels 0 .. C-1, one labeling per row");
+             const auto L = static_cast<std::size_t>(Y.shape(0));
+             return Stream{ReliefFStream(n, d, static_cast<const std::uint8_t*>(Y.data()), L,
+                                         config(n_neighbors, n_samples, seed, n_threads)),
+                           d, L};
+           }),
+           py::arg("n"), py::arg("d"), py::arg("Y"), py::arg("n_neighbors") = 10, py::arg("n_samples") = -1,
+           py::arg("seed") = 0, py::arg("n_threads") = 1)
+      .def_property_readonly("sample",
+                             [](const Stream& s) {
+                               const auto& v = s.stream.sample();
+                               return py::array_t<std::int64_t>(static_cast<py::ssize_t>(v.size()),
+                                                                reinterpret_cast<const std::int64_t*>(v.data()));
+                             })
+      .def_property_readonly("pass_", [](const Stream& s) { return s.stream.pass(); })
+      .def_property_readonly("next_instance", [](const Stream& s) { return s.stream.next_instance(); })
+      .def(
+          "add_ranges",
+          [f = chunk(&ReliefFStream::add_ranges)](Stream& s, const py::array& X, std::size_t first) {
+            f(s.stream, s.d, X, first);
+          },
+          py::arg("X"), py::arg("first"))
+      .def(
+          "add_neighbours",
+          [f = chunk(&ReliefFStream::add_neighbours)](Stream& s, const py::array& X, std::size_t first) {
+            f(s.stream, s.d, X, first);
+          },
+          py::arg("X"), py::arg("first"))
+      .def(
+          "add_differences",
+          [f = chunk(&ReliefFStream::add_differences)](Stream& s, const py::array& X, std::size_t first) {
+            f(s.stream, s.d, X, first);
+          },
+          py::arg("X"), py::arg("first"))
+      .def("weights", [](const Stream& s) {
+        const std::vector<double> w = s.stream.weights();
+        return py::array_t<double>({static_cast<py::ssize_t>(s.labelings), static_cast<py::ssize_t>(s.d)}, w.data());
+      });
 }
 
 }  // namespace afford::bindings

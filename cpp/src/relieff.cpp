@@ -773,6 +773,249 @@ std::vector<std::size_t> relieff_sample(std::size_t n, const ReliefFConfig& c) {
   return idx;
 }
 
+namespace {
+
+// Distances from some rows A (the sampled instances, `ids_a` their instance indices) to the rows B
+// of one chunk (instances first_b ..), both normalised alike (stride, panels, lane sums): na x nb,
+// each pair with the bits distances() gives it in a set holding both (the lower-indexed instance
+// plays the part of a; panels summed in order; a row and itself 0).
+std::vector<double> cross_distances(const float* Za, const float* Sa, const std::vector<std::size_t>& ids_a,
+                                    const float* Zb, const float* Sb, std::size_t first_b, std::size_t nb,
+                                    std::size_t stride, std::size_t panels, int threads) {
+  const std::size_t na = ids_a.size();
+  const std::size_t row_tiles = (na + kTile - 1) / kTile, col_tiles = (nb + kTile - 1) / kTile;
+  std::vector<double> D(na * nb, 0.0);
+  parallel_for(row_tiles * col_tiles, threads, [&](std::size_t t) {
+    const std::size_t i0 = (t / col_tiles) * kTile, j0 = (t % col_tiles) * kTile;
+    const std::size_t i1 = std::min(na, i0 + kTile), j1 = std::min(nb, j0 + kTile);
+    for (std::size_t p = 0; p < stride; p += kPanel) {
+      const std::size_t len = std::min(kPanel, stride - p), panel = p / kPanel;
+      for (std::size_t i = i0; i < i1; i += 4) {
+        const float *a[4], *sa[4];
+        for (std::size_t r = 0; r < 4; ++r) {
+          const std::size_t row = std::min(i + r, i1 - 1);
+          a[r] = &Za[row * stride + p];
+          sa[r] = &Sa[(row * panels + panel) * kMaxLanes];
+        }
+        for (std::size_t j = j0; j < j1; j += 4) {
+          const float *b[4], *sb[4];
+          for (std::size_t q = 0; q < 4; ++q) {
+            const std::size_t row = std::min(j + q, j1 - 1);
+            b[q] = &Zb[row * stride + p];
+            sb[q] = &Sb[(row * panels + panel) * kMaxLanes];
+          }
+          float mx[4][4][kMaxLanes], ab[4][4], ba[4][4];
+          max_lanes_4x4(a, b, len, mx);
+          l1_from_lanes<true>(mx, sa, sb, ab, ba);
+          for (std::size_t r = 0; r < 4 && i + r < i1; ++r)
+            for (std::size_t q = 0; q < 4 && j + q < j1; ++q) {
+              const std::size_t ia = ids_a[i + r], ib = first_b + j + q;
+              if (ia != ib) D[(i + r) * nb + j + q] += ia < ib ? ab[r][q] : ba[r][q];
+            }
+        }
+      }
+    }
+  });
+  return D;
+}
+
+}  // namespace
+
+ReliefFStream::ReliefFStream(std::size_t n, std::size_t d, const std::uint8_t* Y, std::size_t labelings,
+                             const ReliefFConfig& config)
+    : n_(n), d_(d), labelings_(labelings), k_(0), config_(config) {
+  if (n < 2 || d < 1) throw std::invalid_argument("ReliefF needs at least 2 instances and 1 feature");
+  if (labelings < 1) throw std::invalid_argument("ReliefF needs at least one labeling of the instances");
+  if (config.n_neighbors < 1) throw std::invalid_argument("n_neighbors must be >= 1");
+  k_ = static_cast<std::size_t>(config.n_neighbors);
+  config_.progress = nullptr;
+  Y_.assign(Y, Y + labelings * n);
+  for (std::size_t l = 0; l < labelings; ++l)
+    counts_.push_back(
+        class_counts(Y + l * n, n, labelings > 1 ? "labeling " + std::to_string(l) + ": " : std::string()));
+  sample_ = relieff_sample(n, config);
+  sample_of_.assign(n, sample_.size());
+  for (std::size_t s = 0; s < sample_.size(); ++s) sample_of_[sample_[s]] = s;
+  for (std::size_t l = 0; l < labelings; ++l) {
+    classes_at_.push_back(lists_per_sample_);
+    lists_per_sample_ += counts_[l].size();
+  }
+  lo_.assign(d, std::numeric_limits<float>::infinity());
+  hi_.assign(d, -std::numeric_limits<float>::infinity());
+  raw_.assign(sample_.size() * d, 0.0f);
+}
+
+void ReliefFStream::check_chunk(int pass, std::size_t rows, std::size_t first) const {
+  static const char* const names[] = {"", "add_ranges", "add_neighbours", "add_differences"};
+  if (pass_ != pass)
+    throw std::invalid_argument(
+        std::string(names[pass]) + ": the stream is " +
+        (pass_ > 3 ? std::string("done") : "in pass " + std::to_string(pass_) + " (" + names[pass_] + ")"));
+  if (first != next_ || rows == 0 || rows > n_ - next_)
+    throw std::invalid_argument(std::string(names[pass]) + ": expected a chunk of 1 to " + std::to_string(n_ - next_) +
+                                " instances from instance " + std::to_string(next_) + ", got " + std::to_string(rows) +
+                                " from " + std::to_string(first));
+}
+
+void ReliefFStream::advance(std::size_t rows) {
+  next_ += rows;
+  if (next_ < n_) return;
+  next_ = 0;
+  ++pass_;
+  if (pass_ == 2) {
+    // Ranges known: the features that vary, and the sampled rows normalised once.
+    for (std::size_t f = 0; f < d_; ++f)
+      if (hi_[f] > lo_[f]) cols_.push_back(f);
+    scale_.resize(cols_.size());
+    for (std::size_t q = 0; q < cols_.size(); ++q) scale_[q] = 1.0f / (hi_[cols_[q]] - lo_[cols_[q]]);
+    stride_ = std::max(kMaxLanes, (cols_.size() + kMaxLanes - 1) / kMaxLanes * kMaxLanes);
+    panels_ = (stride_ + kPanel - 1) / kPanel;
+    Zs_ = normalised(raw_.data(), sample_.size());
+    std::vector<float>().swap(raw_);
+    sums_s_.assign(sample_.size() * panels_ * kMaxLanes, 0.0f);
+    for (std::size_t s = 0; s < sample_.size(); ++s)
+      for (std::size_t f = 0; f < stride_; ++f)
+        sums_s_[(s * panels_ + f / kPanel) * kMaxLanes + f % kMaxLanes] += Zs_[s * stride_ + f];
+    near_.assign(sample_.size() * lists_per_sample_, {});
+  }
+}
+
+std::vector<float> ReliefFStream::normalised(const float* X, std::size_t rows) const {
+  std::vector<float> Z(rows * stride_, 0.0f);
+  parallel_for(rows, config_.n_threads, [&](std::size_t i) {
+    const float* x = X + i * d_;
+    float* z = &Z[i * stride_];
+    for (std::size_t q = 0; q < cols_.size(); ++q) z[q] = (x[cols_[q]] - lo_[cols_[q]]) * scale_[q];
+  });
+  return Z;
+}
+
+void ReliefFStream::add_ranges(const float* X, std::size_t rows, std::size_t first) {
+  check_chunk(1, rows, first);
+  for (std::size_t i = 0; i < rows; ++i) {
+    const float* x = X + i * d_;
+    for (std::size_t f = 0; f < d_; ++f) {
+      if (!std::isfinite(x[f]))
+        throw std::invalid_argument("feature " + std::to_string(f) + " of instance " + std::to_string(first + i) +
+                                    " is not finite: ReliefF needs finite values");
+      lo_[f] = std::min(lo_[f], x[f]);
+      hi_[f] = std::max(hi_[f], x[f]);
+    }
+    const std::size_t s = sample_of_[first + i];
+    if (s < sample_.size()) std::copy(x, x + d_, &raw_[s * d_]);
+  }
+  advance(rows);
+}
+
+void ReliefFStream::add_neighbours(const float* X, std::size_t rows, std::size_t first) {
+  check_chunk(2, rows, first);
+  if (!cols_.empty()) {
+    const std::vector<float> Z = normalised(X, rows);
+    std::vector<float> sums(rows * panels_ * kMaxLanes, 0.0f);
+    for (std::size_t i = 0; i < rows; ++i)
+      for (std::size_t f = 0; f < stride_; ++f)
+        sums[(i * panels_ + f / kPanel) * kMaxLanes + f % kMaxLanes] += Z[i * stride_ + f];
+    const std::vector<double> D = cross_distances(Zs_.data(), sums_s_.data(), sample_, Z.data(), sums.data(), first,
+                                                  rows, stride_, panels_, config_.n_threads);
+    // Each sampled instance's nearest of every class so far: by distance, then by instance (a
+    // strict order; the chunks come in instance order, so a later tie never displaces).
+    parallel_for(sample_.size(), config_.n_threads, [&](std::size_t s) {
+      const std::size_t self = sample_[s];
+      for (std::size_t j = 0; j < rows; ++j) {
+        const std::size_t inst = first + j;
+        if (inst == self) continue;
+        const Near c{D[s * rows + j], inst};
+        for (std::size_t l = 0; l < labelings_; ++l) {
+          std::vector<Near>& near = near_[s * lists_per_sample_ + classes_at_[l] + Y_[l * n_ + inst]];
+          if (near.size() == k_ && !(c.distance < near.back().distance)) continue;
+          if (near.size() < k_)
+            near.push_back(c);
+          else
+            near.back() = c;
+          for (std::size_t q = near.size() - 1; q > 0 && c.distance < near[q - 1].distance; --q)
+            std::swap(near[q], near[q - 1]);
+        }
+      }
+    });
+  }
+  advance(rows);
+  if (pass_ == 3) {
+    const std::size_t m = sample_.size(), block = std::max<std::size_t>(64, (m + 31) / 32);
+    partial_.assign((m + block - 1) / block, std::vector<double>(cols_.empty() ? 0 : labelings_ * stride_, 0.0));
+  }
+}
+
+void ReliefFStream::add_differences(const float* X, std::size_t rows, std::size_t first) {
+  check_chunk(3, rows, first);
+  if (!cols_.empty()) {
+    const std::vector<float> Z = normalised(X, rows);
+    const std::size_t m = sample_.size(), blocks = partial_.size(), block = (m + blocks - 1) / blocks;
+    parallel_for(blocks, config_.n_threads, [&](std::size_t blk) {
+      std::vector<double>& w = partial_[blk];
+      std::vector<std::size_t> union_rows;
+      std::vector<float> union_w;
+      std::vector<const float*> union_z;
+      for (std::size_t s = blk * block; s < std::min(m, (blk + 1) * block); ++s) {
+        const std::size_t r = sample_[s];
+        for (std::size_t l0 = 0; l0 < labelings_; l0 += 8) {
+          const std::size_t g = std::min<std::size_t>(8, labelings_ - l0);
+          // This chunk's neighbours of the group's labelings, in instance order, each with its weight
+          // in each labeling: hits -1 / k, the misses of class C P(C) / (1 - P(class of r)) / k (k:
+          // the neighbours the class gave), as relieff_weights_many weighs them.
+          union_rows.clear();
+          for (std::size_t l = l0; l < l0 + g; ++l)
+            for (std::size_t c = 0; c < counts_[l].size(); ++c)
+              for (const Near& nb : near_[s * lists_per_sample_ + classes_at_[l] + c])
+                if (nb.instance >= first && nb.instance < first + rows) union_rows.push_back(nb.instance);
+          if (union_rows.empty()) continue;
+          std::sort(union_rows.begin(), union_rows.end());
+          union_rows.erase(std::unique(union_rows.begin(), union_rows.end()), union_rows.end());
+          union_w.assign(union_rows.size() * g, 0.0f);
+          for (std::size_t l = l0; l < l0 + g; ++l) {
+            const std::vector<std::size_t>& count = counts_[l];
+            const std::uint8_t yr = Y_[l * n_ + r];
+            const double p_r = double(count[yr]) / double(n_);
+            for (std::size_t c = 0; c < count.size(); ++c) {
+              const std::vector<Near>& near = near_[s * lists_per_sample_ + classes_at_[l] + c];
+              if (near.empty()) continue;
+              const double kk = double(near.size());
+              const double weight = c == yr ? -1.0 / kk : (double(count[c]) / double(n_)) / (1.0 - p_r) / kk;
+              for (const Near& nb : near)
+                if (nb.instance >= first && nb.instance < first + rows) {
+                  const std::size_t at =
+                      std::lower_bound(union_rows.begin(), union_rows.end(), nb.instance) - union_rows.begin();
+                  union_w[at * g + (l - l0)] = static_cast<float>(weight);
+                }
+            }
+          }
+          union_z.resize(union_rows.size());
+          for (std::size_t u = 0; u < union_rows.size(); ++u) union_z[u] = &Z[(union_rows[u] - first) * stride_];
+          double* out[8];
+          for (std::size_t j = 0; j < g; ++j) out[j] = &w[(l0 + j) * stride_];
+          neighbour_sums_group(g, &Zs_[s * stride_], union_z.data(), union_w.data(), union_rows.size(), stride_, out);
+        }
+      }
+    });
+  }
+  advance(rows);
+}
+
+std::vector<double> ReliefFStream::weights() const {
+  if (pass_ != 4)
+    throw std::logic_error("ReliefFStream::weights: the three passes are not done (in pass " + std::to_string(pass_) +
+                           ", at instance " + std::to_string(next_) + ")");
+  std::vector<double> out(labelings_ * d_, 0.0);
+  if (cols_.empty()) return out;
+  const double norm = 1.0 / double(sample_.size());
+  for (std::size_t l = 0; l < labelings_; ++l)
+    for (std::size_t q = 0; q < cols_.size(); ++q) {
+      double sum = 0.0;
+      for (const std::vector<double>& w : partial_) sum += w[l * stride_ + q];
+      out[l * d_ + cols_[q]] = sum * norm;
+    }
+  return out;
+}
+
 std::vector<double> relieff_weights(const float* X, std::size_t n, std::size_t d, const std::uint8_t* y,
                                     const ReliefFConfig& config) {
   return weights(X, n, d, y, 1, {}, config);

@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['Behaviour', 'FeatureKind', 'FeatureLayout', 'FeatureLocation', 'InterpenetrationError', 'NO_RETURN', 'ObjectInfo', 'ObjectSpec', 'Outcome', 'PhysicsConfig', 'Pose', 'RangeImage', 'ReliefFProgress', 'Robot', 'RobotDescription', 'RobotPart', 'RobotStart', 'RoundedPrism', 'STAYED_PUT', 'ScanBackend', 'ScannerConfig', 'Shape', 'ShapeType', 'Shortcuts', 'SimulationError', 'SuccessCriterion', 'SweptFootprint', 'Twist', 'World', 'WorldFormatError', 'WorldSpec', 'WorldState', 'Wrench', 'XmlLimits', 'behaviour_named', 'downscale_ranges', 'extract_features', 'extract_features_batch', 'extract_grid_features', 'load_world_xml', 'mix64', 'parse_world_xml', 'relieff_weights', 'relieff_weights_subsets', 'save_world_xml', 'scan', 'table_5_1', 'world_to_xml']
+__all__: list[str] = ['Behaviour', 'FeatureKind', 'FeatureLayout', 'FeatureLocation', 'InterpenetrationError', 'NO_RETURN', 'ObjectInfo', 'ObjectSpec', 'Outcome', 'PhysicsConfig', 'Pose', 'RangeImage', 'ReliefFProgress', 'ReliefFStream', 'Robot', 'RobotDescription', 'RobotPart', 'RobotStart', 'RoundedPrism', 'STAYED_PUT', 'ScanBackend', 'ScannerConfig', 'Shape', 'ShapeType', 'Shortcuts', 'SimulationError', 'SuccessCriterion', 'SweptFootprint', 'Twist', 'World', 'WorldFormatError', 'WorldSpec', 'WorldState', 'Wrench', 'XmlLimits', 'behaviour_named', 'downscale_ranges', 'extract_features', 'extract_features_batch', 'extract_grid_features', 'load_world_xml', 'mix64', 'parse_world_xml', 'relieff_weights', 'relieff_weights_subsets', 'save_world_xml', 'scan', 'table_5_1', 'world_to_xml']
 class WorldFormatError(ValueError):
     pass
 class InterpenetrationError(ValueError):
@@ -1492,6 +1492,29 @@ class ReliefFProgress:
         ...
     @property
     def total(self) -> int:
+        ...
+class ReliefFStream:
+    """
+    ReliefF over instances read in chunks (afford.learning.relieff.relieff_stream drives it): three passes over the same chunks in instance order (add_ranges, add_neighbours, add_differences), then weights(): those of relieff_weights with the same m, to rounding.
+    """
+    def __init__(self, n: typing.SupportsInt | typing.SupportsIndex, d: typing.SupportsInt | typing.SupportsIndex, Y: numpy.ndarray[typing.Any, numpy.dtype[typing.Any]], n_neighbors: typing.SupportsInt | typing.SupportsIndex = 10, n_samples: typing.SupportsInt | typing.SupportsIndex = -1, seed: typing.SupportsInt | typing.SupportsIndex = 0, n_threads: typing.SupportsInt | typing.SupportsIndex = 1) -> None:
+        ...
+    def add_differences(self, X: numpy.ndarray[typing.Any, numpy.dtype[typing.Any]], first: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def add_neighbours(self, X: numpy.ndarray[typing.Any, numpy.dtype[typing.Any]], first: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def add_ranges(self, X: numpy.ndarray[typing.Any, numpy.dtype[typing.Any]], first: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def weights(self) -> numpy.typing.NDArray[numpy.float64]:
+        ...
+    @property
+    def next_instance(self) -> int:
+        ...
+    @property
+    def pass_(self) -> int:
+        ...
+    @property
+    def sample(self) -> numpy.typing.NDArray[numpy.int64]:
         ...
 def behaviour_named(name: str) -> Behaviour:
     ...

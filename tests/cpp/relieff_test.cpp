@@ -311,3 +311,63 @@ TEST(ReliefF, ProgressCountsTheWholeWork) {
     EXPECT_EQ(progress.done.load(), progress.total.load()) << "m = " << m;
   }
 }
+
+// The stream, fed in chunks of every size from 1 instance up, against the plain algorithm (two
+// labelings, m sampled) and against relieff_weights_many on the same instances held at once.
+TEST(ReliefFStream, ChunksGiveTheWeightsOfAllAtOnce) {
+  const Data s = make(83, 37, 5);
+  std::vector<float> Xf(s.X.begin(), s.X.end());
+  std::vector<uint8_t> Y(s.y);
+  for (std::size_t i = 0; i < s.n; ++i) Y.push_back(s.X[i * s.d + 2] > 0.4);  // a second labeling
+  ReliefFConfig c;
+  c.n_neighbors = 4;
+  c.n_samples = 29;
+  c.seed = 11;
+  c.n_threads = 2;
+  const std::vector<double> all = relieff_weights_many(Xf.data(), s.n, s.d, Y.data(), 2, c);
+  std::vector<uint8_t> y2(Y.begin() + s.n, Y.end());
+  const std::vector<double> plain0 = reference(s.X, s.n, s.d, s.y, 4, relieff_sample(s.n, c));
+  const std::vector<double> plain1 = reference(s.X, s.n, s.d, y2, 4, relieff_sample(s.n, c));
+  for (std::size_t chunk : {std::size_t{1}, std::size_t{7}, std::size_t{32}, s.n}) {
+    ReliefFStream stream(s.n, s.d, Y.data(), 2, c);
+    EXPECT_EQ(stream.sample(), relieff_sample(s.n, c));
+    for (int pass = 1; pass <= 3; ++pass) {
+      ASSERT_EQ(stream.pass(), pass);
+      for (std::size_t a = 0; a < s.n; a += chunk) {
+        const std::size_t rows = std::min(chunk, s.n - a);
+        if (pass == 1) stream.add_ranges(&Xf[a * s.d], rows, a);
+        if (pass == 2) stream.add_neighbours(&Xf[a * s.d], rows, a);
+        if (pass == 3) stream.add_differences(&Xf[a * s.d], rows, a);
+      }
+    }
+    const std::vector<double> w = stream.weights();
+    for (std::size_t f = 0; f < s.d; ++f) {
+      EXPECT_NEAR(w[f], all[f], 1e-6) << "chunk " << chunk << ", feature " << f;
+      EXPECT_NEAR(w[s.d + f], all[s.d + f], 1e-6) << "chunk " << chunk << ", feature " << f;
+      EXPECT_NEAR(w[f], plain0[f], 1e-5) << "feature " << f;
+      EXPECT_NEAR(w[s.d + f], plain1[f], 1e-5) << "feature " << f;
+    }
+    EXPECT_EQ(w[3], 0.0);  // the constant feature
+  }
+}
+
+TEST(ReliefFStream, ChunksOutOfOrderOrNotFiniteAreNamed) {
+  const Data s = make(20, 6, 2);
+  std::vector<float> Xf(s.X.begin(), s.X.end());
+  ReliefFConfig c;
+  c.n_neighbors = 2;
+  ReliefFStream stream(s.n, s.d, s.y.data(), 1, c);
+  EXPECT_THROW(stream.add_neighbours(Xf.data(), 5, 0), std::invalid_argument);        // pass 1 first
+  EXPECT_THROW(stream.add_ranges(Xf.data() + 5 * s.d, 5, 5), std::invalid_argument);  // instance 0 first
+  EXPECT_THROW(stream.add_ranges(Xf.data(), 21, 0), std::invalid_argument);           // past the end
+  EXPECT_THROW(stream.weights(), std::logic_error);
+  Xf[7 * s.d + 4] = std::nanf("");
+  try {
+    stream.add_ranges(Xf.data(), 20, 0);
+    FAIL() << "a NaN was taken";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("feature 4 of instance 7"), std::string::npos) << e.what();
+  }
+  std::vector<uint8_t> one(s.n, 0);
+  EXPECT_THROW(ReliefFStream(s.n, s.d, one.data(), 1, c), std::invalid_argument);  // one class
+}

@@ -242,3 +242,31 @@ def test_the_estimator_learns_the_ring_with_its_kernel_and_not_without() -> None
         AffordanceClassifier(kernel="poly").fit(X, y)
     with pytest.raises(ValueError, match="gamma_scale must be a positive finite number"):
         AffordanceClassifier(kernel="rbf", gamma_scale=0.0).fit(X, y)
+
+
+def test_nystroem_parts_decide_as_its_own_features_and_come_close_to_the_exact_kernel(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    """fit_nystroem_svm's parts (components as support vectors, K_BB^(-1/2) w as dual
+    coefficients) decide as scikit-learn's Nystroem features with the same components under a
+    linear SVM; on the ring, its held-out accuracy is within 2 points of the exact RBF SVM's; and
+    fit_rbf_svm takes it above EXACT_RBF_ROWS rows."""
+    from sklearn.kernel_approximation import Nystroem
+    from sklearn.svm import LinearSVC
+
+    X, y = ring(3000, 6, 3)
+    Xt, yt = ring(3000, 6, 4)
+    mean, scale, gamma, B, dual, b = parts = svm.fit_nystroem_svm(X, y, 2.0, 1.0, components=600, seed=1)
+    assert B.shape == (600, 6) and dual.shape == (600,) and gamma == pytest.approx(1.0 / 6)
+
+    def decide(p: tuple, A: np.ndarray) -> np.ndarray:  # type: ignore[type-arg]
+        return rbf_kernel((A - p[0]) / p[1], p[3], p[2]) @ p[4] + p[5]
+
+    Z, Zt = (X - mean) / scale, (Xt - mean) / scale
+    features = Nystroem(kernel="rbf", gamma=gamma, n_components=600, random_state=0).fit(B)  # B, reordered
+    ref = LinearSVC(C=2.0, dual=False, intercept_scaling=10.0, tol=1e-6, max_iter=5000).fit(features.transform(Z), y)
+    np.testing.assert_allclose(decide(parts, Xt), ref.decision_function(features.transform(Zt)), atol=2e-2)
+    exact = svm.fit_rbf_svm(X, y, 2.0, 1.0)
+    accuracy = {name: np.mean((decide(p, Xt) > 0) == yt) for name, p in (("nystroem", parts), ("exact", exact))}
+    assert accuracy["exact"] > 0.95 and accuracy["nystroem"] >= accuracy["exact"] - 0.02, accuracy
+    monkeypatch.setattr(svm, "EXACT_RBF_ROWS", 1000)
+    assert svm.fit_rbf_svm(X, y, 2.0, 1.0)[3].shape == (svm.NYSTROEM_COMPONENTS, 6)

@@ -441,3 +441,71 @@ def test_a_model_file_edited_or_damaged_in_any_byte_is_refused_in_one_message(le
     (folder / "model.json").write_text(json.dumps(meta))
     with pytest.raises(ValueError, match="expected 'info', an object"):
         AffordanceModel.load(folder)
+
+
+class _Store:
+    """A store's features in memory, read as Repository.read reads them (for StoredFeatures)."""
+
+    def __init__(self, X: np.ndarray) -> None:
+        self.X, self.path, self.reads = X, Path("memory.zarr"), 0
+
+    def read(self, name: str, trials: np.ndarray) -> np.ndarray:
+        assert name == "features"
+        self.reads += 1
+        return self.X[trials]
+
+
+def test_features_left_in_the_store_learn_as_features_held(monkeypatch) -> None:  # type: ignore[no-untyped-def]
+    """The search on StoredFeatures (ReliefF streamed, the scored trials held, the finals' columns
+    read) chooses what it chooses on the same features held at once: the same tau, C, relevant
+    features and SVM, linear and RBF."""
+    from afford.learning import stored
+    from afford.learning.stored import StoredFeatures
+
+    monkeypatch.setattr(stored, "READ_ROWS", 32)  # several chunks a pass
+    X, y = synthetic(150, 9)
+    X = X[:, :3000].astype(np.float32)
+    store = _Store(X)
+    for kernel in ("linear", "rbf"):
+        kw = dict(cv=3, taus=np.array([0.02, 0.05, 0.1]), search_trials=90, kernel=kernel)
+        held = learn_behaviour(X, y, "move-forward", **kw)
+        left = learn_behaviour(StoredFeatures(store, np.arange(150), head=90), y, "move-forward", **kw)
+        assert (left.tau, left.C, left.relevant_.tolist()) == (held.tau, held.C, held.relevant_.tolist())
+        np.testing.assert_allclose(left.feature_importances_, held.feature_importances_, rtol=1e-5, atol=1e-8)
+        np.testing.assert_allclose(left.decision_function(X), held.decision_function(X), rtol=1e-6, atol=1e-6)
+    # What the stand-in does and refuses.
+    S = StoredFeatures(store, np.arange(150), head=90)
+    with pytest.raises(TypeError, match=r"150 trials are left in memory.zarr .*\(X\[:, columns\]\)"):
+        np.asarray(S)
+    with pytest.raises(IndexError, match="only the first 90 of the 150 trials"):
+        S[100]
+    np.testing.assert_array_equal(S[:, [5, 2999]], X[:, [5, 2999]])
+    np.testing.assert_array_equal(S[10:20], X[10:20])
+    passes = S.passes
+    S[:, [2999, 5]]  # held already: no pass over the store
+    assert S.passes == passes == 1
+    with pytest.raises(ValueError, match="ascending trial indices"):
+        StoredFeatures(store, np.array([3, 1, 2]), head=2)
+
+
+def test_learning_a_store_streamed_equals_learning_it_in_memory(tmp_path: Path) -> None:
+    from afford.learning.runner import learn_repository
+
+    store = tmp_path / "simple.zarr"
+    run_trials(TrialConfig(EnvironmentConfig.simple()), 64, seed=1, out=store, workers=2, chunk=16, progress=False)
+    repo = Repository.open(store)
+    kw = dict(behaviours=["move-forward"], n_train=44, compare=False, n_jobs=1)
+    held, r_held = learn_repository(repo, stream=False, **kw)
+    left, r_left = learn_repository(repo, stream=True, **kw)
+    assert (r_held["streamed"], r_left["streamed"]) == (False, True)
+    a, b = held.behaviours["move-forward"], left.behaviours["move-forward"]
+    assert (b.tau, b.C, b.relevant_.tolist()) == (a.tau, a.C, a.relevant_.tolist())
+    mf_held, mf_left = r_held["behaviours"]["move-forward"], r_left["behaviours"]["move-forward"]
+    assert mf_left["test_accuracy"] == mf_held["test_accuracy"]
+    assert r_left["clean"]["learned"]
+    assert r_left["clean"]["behaviours"] == r_held["clean"]["behaviours"]  # the same clean model's figures
+    # ReliefF streamed once for success and clean (3 reads), and at most one read for each of the
+    # four final fits' columns (linear and RBF, success and clean).
+    assert 3 < r_left["store_passes"] <= 3 + 4
+    with pytest.raises(ValueError, match="the learning curve learns again"):
+        learn_repository(repo, stream=True, curve=(0.5,), **kw)

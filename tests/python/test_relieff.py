@@ -111,3 +111,56 @@ def test_bad_input_is_a_value_error() -> None:
 @parametrize_with_checks([ReliefF(n_neighbors=3)])  # type: ignore[misc]
 def test_scikit_learn_estimator_checks(estimator, check) -> None:  # type: ignore[no-untyped-def]
     check(estimator)
+
+
+def _chunked(X: np.ndarray, rows: int):  # type: ignore[no-untyped-def]
+    return lambda: ((a, X[a:a + rows]) for a in range(0, len(X), rows))
+
+
+@pytest.mark.parametrize("rows", [1, 13, 64, 500])
+def test_streamed_weights_equal_those_of_every_trial_held_at_once(rows: int) -> None:
+    """Algorithm 2's m sampled instances with their neighbours among all, read in chunks, give
+    relieff_many's weights with the same m (the same sample and the same neighbours; the
+    differences are added in another order), for several labelings at once."""
+    from afford._core import relieff_weights
+    from afford.learning.relieff import relieff_many, relieff_stream
+
+    rng = np.random.default_rng(4)
+    X = rng.random((500, 120)).astype(np.float32)
+    X[:, 7] = 0.25  # a constant feature weighs 0
+    Y = np.stack([X[:, 3] + 0.4 * X[:, 11] > 0.6, X[:, 50] > 0.3, rng.random(500) > 0.5])
+    calls = []
+    W = relieff_stream(_chunked(X, rows), (500, 120), Y, n_neighbors=7, n_samples=90, random_state=5, n_jobs=2,
+                       progress=calls.append)
+    ref = relieff_weights(X, Y.astype(np.uint8), 7, 90, 5, 2)  # ReliefF(n_samples=90, random_state=5)'s
+    np.testing.assert_allclose(W, ref, rtol=1e-5, atol=1e-7)
+    assert sum(calls) == 3 * 500  # three passes over every row
+    assert W[:, 7].tolist() == [0.0, 0.0, 0.0]
+    assert np.argmax(W[0]) in (3, 11) and np.argmax(W[1]) == 50  # the deciding features lead
+    # Every trial sampled (m >= n): relieff_many's weights on all of them.
+    np.testing.assert_allclose(relieff_stream(_chunked(X, rows), (500, 120), Y[:1], 7, n_samples=None),
+                               relieff_many(X, Y[:1], 7), rtol=1e-5, atol=1e-7)
+
+
+def test_a_stream_that_misses_trials_or_holds_nan_is_named() -> None:
+    from afford.learning.relieff import relieff_stream
+
+    rng = np.random.default_rng(0)
+    X = rng.random((60, 9)).astype(np.float32)
+    Y = (X[:, :1].T > 0.5)
+    short = lambda: ((a, X[a:a + 10]) for a in range(0, 50, 10))  # noqa: E731 - the last 10 missing
+    with pytest.raises(ValueError, match="ended at instance 50 of 60"):
+        relieff_stream(short, (60, 9), Y, 3)
+    skip = lambda: ((a, X[a:a + 10]) for a in range(0, 60, 20))  # noqa: E731
+    with pytest.raises(ValueError, match="from instance 10, got 10 from 20"):
+        relieff_stream(skip, (60, 9), Y, 3)
+    with pytest.raises(ValueError, match=r"must be float32 .* got float64"):
+        relieff_stream(lambda: [(0, X.astype(np.float64))], (60, 9), Y, 3)
+    with pytest.raises(ValueError, match=r"must be 2-D \(rows, 9\)"):
+        relieff_stream(lambda: [(0, X[:, :8])], (60, 9), Y, 3)
+    bad = X.copy()
+    bad[41, 2] = np.nan
+    with pytest.raises(ValueError, match="feature 2 of instance 41 is not finite"):
+        relieff_stream(_chunked(bad, 16), (60, 9), Y, 3)
+    with pytest.raises(ValueError, match=r"\(L, 60\)"):
+        relieff_stream(_chunked(X, 16), (60, 9), Y[:, :50], 3)

@@ -66,6 +66,66 @@ std::vector<double> relieff_weights_subsets(const double* X, std::size_t n, std:
 // The instances a config samples from n (ascending when all are used), for reports and tests.
 std::vector<std::size_t> relieff_sample(std::size_t n, const ReliefFConfig& config);
 
+// ReliefF over instances too many to hold at once (a store of tens of thousands of trials), read in
+// chunks: the weights of relieff_weights_many with the same config (m sampled instances, their
+// neighbours among all n), to rounding, in memory m x d plus one chunk. The labels (labelings x n,
+// small) are given whole; the features arrive in three passes over the same chunks, each pass's
+// chunks in instance order and together covering 0 .. n-1:
+//   1. add_ranges: every feature's range (and a check that every value is finite), and the sampled
+//      instances' own rows, kept;
+//   2. add_neighbours: the sampled instances' distances to the chunk's instances, and their k
+//      nearest hits and misses so far, in every labeling;
+//   3. add_differences: the differences to those neighbours that the chunk holds, summed.
+// Then weights() (labelings x d). Float input only (the store's dtype). A neighbour's distance
+// has the bits it has in relieff_weights_many (its lower-indexed instance plays the part of a),
+// so both find the same neighbours; the sums of differences are added in another order.
+class ReliefFStream {
+ public:
+  // n instances of d features; Y: labelings x n labels (0 .. C-1, every class present), copied.
+  // Throws std::invalid_argument as relieff_weights_many does for its labels and config.
+  ReliefFStream(std::size_t n, std::size_t d, const std::uint8_t* Y, std::size_t labelings,
+                const ReliefFConfig& config);
+  // The sampled instances, in sampling order (relieff_sample(n, config)).
+  const std::vector<std::size_t>& sample() const { return sample_; }
+  // Which pass the next chunk belongs to (1, 2 or 3; 4 when every pass is done) and the first
+  // instance it must start at.
+  int pass() const { return pass_; }
+  std::size_t next_instance() const { return next_; }
+  // One chunk of `rows` consecutive instances from `first` (row-major rows x d) for the current
+  // pass. Throws std::invalid_argument for a chunk out of order or of the wrong pass, naming the
+  // instance expected, and (pass 1) for a value that is not finite, naming its instance and feature.
+  void add_ranges(const float* X, std::size_t rows, std::size_t first);
+  void add_neighbours(const float* X, std::size_t rows, std::size_t first);
+  void add_differences(const float* X, std::size_t rows, std::size_t first);
+  // labelings x d, once the three passes are done (std::logic_error before).
+  std::vector<double> weights() const;
+
+ private:
+  struct Near {  // a neighbour candidate: its distance and instance, ordered by both
+    double distance;
+    std::size_t instance;
+  };
+  void check_chunk(int pass, std::size_t rows, std::size_t first) const;
+  void advance(std::size_t rows);
+  std::vector<float> normalised(const float* X, std::size_t rows) const;
+  std::size_t n_, d_, labelings_, k_;
+  ReliefFConfig config_;
+  std::vector<std::uint8_t> Y_;
+  std::vector<std::vector<std::size_t>> counts_;  // per labeling, per class
+  std::vector<std::size_t> sample_, sample_of_;   // sampled instances; instance -> its sample index (or m)
+  int pass_ = 1;
+  std::size_t next_ = 0;
+  std::vector<float> lo_, hi_, raw_;  // pass 1: ranges, and the sampled rows as they came (m x d)
+  std::vector<std::size_t> cols_;     // the features that vary
+  std::vector<float> scale_;
+  std::size_t stride_ = 0, panels_ = 0;
+  std::vector<float> Zs_, sums_s_;       // the sampled rows normalised, and their lane sums
+  std::vector<std::vector<Near>> near_;  // per (sample, labeling, class): the nearest so far
+  std::vector<std::size_t> classes_at_;  // where labeling l's classes start in a sample's lists
+  std::size_t lists_per_sample_ = 0;
+  std::vector<std::vector<double>> partial_;  // pass 3: per block of samples, labelings x stride
+};
+
 namespace detail {
 // Which kernels run: 0 portable loops, 1 AVX2, 2 AVX-512 for the distances (AVX2 elsewhere); by
 // default the best the CPU has (relieff_simd_supported). Tests step it down to check that every

@@ -154,7 +154,12 @@ def _add_learn(sub: Any) -> None:
                        help="learn from the trials alone, not also from their mirror images (the robot's left-right "
                             "symmetry: afford.learning.symmetry)")
     learn.add_argument("--samples", type=int, metavar="M",
-                       help="ReliefF samples M trials (Algorithm 2's m; default all, each once)")
+                       help="ReliefF samples M trials (Algorithm 2's m; default all, each once, or with the "
+                            "training trials streamed 2,000, afford.learning.stored.STREAM_SAMPLES)")
+    learn.add_argument("--stream", action="store_true",
+                       help="leave the training trials' features in the store and read them chunk by chunk (ReliefF "
+                            "streamed over them, the fits reading their columns); by default when they would take "
+                            "over 4 GB (afford.learning.runner.STREAM_ABOVE_BYTES)")
     learn.add_argument("--progress", action="store_true",
                        help="show the stages' progress bars with the time left (default: when on a terminal)")
     _add_outputs(learn, "results", bars="no progress bars")

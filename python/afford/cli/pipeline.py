@@ -105,6 +105,7 @@ def cmd_learn(args: argparse.Namespace) -> int:
     try:
         model, results = learn_repository(repo, behaviours, n_train=args.train, n_test=args.test,
                                           mirror=not args.no_mirror, clean=not args.no_clean,
+                                          stream=True if args.stream else None,
                                           progress=not args.quiet and (args.progress or sys.stderr.isatty()),
                                           **_learn_options(args))
     except KeyError as e:

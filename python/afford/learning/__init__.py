@@ -19,7 +19,7 @@ from afford._moved import moved
 from afford.learning.classifier import AffordanceClassifier
 from afford.learning.learner import AffordanceLearner
 from afford.learning.model import AffordanceModel
-from afford.learning.relieff import ReliefF, relieff_folds, relieff_many
+from afford.learning.relieff import ReliefF, relieff_folds, relieff_many, relieff_stream
 from afford.learning.search import DEFAULT_KERNEL, RBFGrid, SearchConfig, learn_behaviour, learn_behaviours
 from afford.learning.symmetry import Mirror
 
@@ -27,4 +27,5 @@ from afford.learning.symmetry import Mirror
 __getattr__ = moved(__name__, {"BehaviourModel": "afford.learning.behaviour_model"})
 
 __all__ = ["DEFAULT_KERNEL", "AffordanceClassifier", "AffordanceLearner", "AffordanceModel", "Mirror", "RBFGrid",
-           "ReliefF", "SearchConfig", "learn_behaviour", "learn_behaviours", "relieff_folds", "relieff_many"]
+           "ReliefF", "SearchConfig", "learn_behaviour", "learn_behaviours", "relieff_folds", "relieff_many",
+           "relieff_stream"]

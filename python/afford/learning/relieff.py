@@ -13,7 +13,7 @@ in AffordanceClassifier; skrebate has none) and ``n_samples`` its m.
 from __future__ import annotations
 
 import os
-from collections.abc import Sequence
+from collections.abc import Callable, Iterable, Sequence
 from typing import Any
 
 import numpy as np
@@ -23,7 +23,7 @@ from sklearn.feature_selection import SelectorMixin
 from sklearn.utils.multiclass import check_classification_targets
 from sklearn.utils.validation import check_is_fitted, validate_data
 
-from afford._core import ReliefFProgress, relieff_weights, relieff_weights_subsets
+from afford._core import ReliefFProgress, ReliefFStream, relieff_weights, relieff_weights_subsets
 
 
 def check_n_neighbors(k: Any) -> None:
@@ -112,6 +112,78 @@ def relieff_folds(X: Any, Y: Any, subsets: Sequence[npt.ArrayLike], n_neighbors:
     W = np.asarray(relieff_weights_subsets(*args) if progress is None else relieff_weights_subsets(*args, progress),
                    dtype=np.float64)
     return W[0], list(W[1:])
+
+
+def relieff_folds_shown(X: npt.NDArray[Any], Y: npt.NDArray[Any], subsets: list[npt.NDArray[np.intp]], cfg: Any,
+                        progress: bool, desc: str) -> tuple[npt.NDArray[np.float64], list[npt.NDArray[np.float64]]]:
+    """relieff_folds with the settings of ``cfg`` (a SearchConfig), with a bar (share of the work
+    done, and the time left) fed by the kernel's own counter from another thread while it runs."""
+    if not progress:
+        return relieff_folds(X, Y, subsets, cfg.n_neighbors, cfg.n_samples, cfg.seed, cfg.n_jobs)
+    import threading
+
+    from tqdm.auto import tqdm
+
+    counter = ReliefFProgress()
+    stop = threading.Event()
+    bar = tqdm(total=1000, desc=desc, leave=False,
+               bar_format="{desc}: {percentage:3.0f}%|{bar}| [{elapsed}<{remaining}]")
+
+    def poll() -> None:
+        while not stop.wait(0.25):
+            if counter.total:
+                bar.n = min(1000, int(1000 * counter.done / counter.total))
+                bar.refresh()
+
+    watcher = threading.Thread(target=poll, daemon=True)
+    watcher.start()
+    try:
+        return relieff_folds(X, Y, subsets, cfg.n_neighbors, cfg.n_samples, cfg.seed, cfg.n_jobs,
+                             progress=counter)
+    finally:
+        stop.set()
+        watcher.join()
+        bar.close()
+
+
+#: What relieff_stream reads: a callable that yields the instances' features chunk by chunk, in
+#: instance order, as (index of the chunk's first instance, float32 array (rows, d)); called once a pass.
+Chunks = Callable[[], Iterable[tuple[int, npt.NDArray[np.float32]]]]
+
+
+def relieff_stream(chunks: Chunks, shape: tuple[int, int], Y: Any, n_neighbors: int = 10,
+                   n_samples: int | None = 2000, random_state: int = 0, n_jobs: int = 1,
+                   progress: Callable[[int], object] | None = None) -> npt.NDArray[np.float64]:
+    """ReliefF weights (L, d) of several labelings Y (L, n) of n instances of d features (``shape``
+    (n, d)) too many to hold at once (a store of tens of thousands of trials), read three times in
+    chunks (``chunks``): Algorithm 2's
+    m = ``n_samples`` sampled instances, their k nearest hits and misses among all n. Equal, to
+    rounding, to :func:`relieff_many` with the same m on the instances held at once (the same
+    instances sampled and the same neighbours found); memory m x d plus a chunk. ``progress(rows)``,
+    if given, is called after each chunk of each pass (3 n rows in all).
+
+    Raises
+    ------
+    ValueError
+        As relieff_many; for chunks out of order, of the wrong width or not float32, or not covering
+        the n instances, naming the instance expected.
+    """
+    n, d = shape
+    Y = np.asarray(Y)
+    if Y.ndim != 2 or Y.shape[1] != n:
+        raise ValueError(f"Y must be (n_labelings, n_samples) = (L, {n}), got shape {Y.shape}")
+    _, codes = _labelings(np.zeros((n, 1)), Y)
+    m = -1 if n_samples is None or n_samples >= n else int(n_samples)
+    stream = ReliefFStream(int(n), int(d), codes, int(n_neighbors), m, int(random_state), _threads(n_jobs))
+    for done, add in enumerate((stream.add_ranges, stream.add_neighbours, stream.add_differences), start=2):
+        for first, X in chunks():
+            add(np.ascontiguousarray(X), int(first))
+            if progress is not None:
+                progress(len(X))
+        if stream.pass_ != done:
+            raise ValueError(f"the chunks of a pass ended at instance {stream.next_instance} of {n}: every pass must "
+                             "read every instance")
+    return np.asarray(stream.weights(), dtype=np.float64)
 
 
 class ReliefF(SelectorMixin, BaseEstimator):  # type: ignore[misc]

@@ -18,6 +18,7 @@ from afford.exploration import Repository
 from afford.exploration.provenance import robot_from_plain
 from afford.learning.model import AffordanceModel
 from afford.learning.search import DEFAULT_KERNEL, SearchConfig, learn_behaviours, parallel_fits
+from afford.learning.stored import StoredFeatures, held_rows, stored_outcomes, stream_weights, streamed
 from afford.learning.symmetry import Mirror, mirror_behaviour
 from afford.perception.feature_layout import layout_json
 from afford.resources import Stages
@@ -41,7 +42,7 @@ class Trials(NamedTuple):
     read: list[str]
     train: np.ndarray
     test: np.ndarray
-    X: np.ndarray
+    X: Any  # the training trials' features: an array, or StoredFeatures left in the store
     ys: dict[str, np.ndarray]
     Xt: np.ndarray
     yts: dict[str, np.ndarray]
@@ -49,9 +50,13 @@ class Trials(NamedTuple):
 
 def learn_repository(repo: Repository, behaviours: Sequence[str] | None = None, *, n_train: int | None = None,
                      n_test: int | None = None, split: tuple[np.ndarray, np.ndarray] | None = None,
-                     mirror: bool = True, clean: bool = True, progress: bool = False, **options: Any
+                     mirror: bool = True, clean: bool = True, progress: bool = False, stream: bool | None = None,
+                     **options: Any
                      ) -> tuple[AffordanceModel, dict[str, Any]]:
     """Learns every (or the named) behaviour on a train split of the store and tests it on the rest.
+
+    Why so many parameters: each is one of ``afford learn``'s choices (the split, the mirror images,
+    the clean models, the bars, streaming), and the search's settings come as keywords besides.
 
     Parameters
     ----------
@@ -66,6 +71,14 @@ def learn_repository(repo: Repository, behaviours: Sequence[str] | None = None, 
         With a store that records ``blocking_contact``, every behaviour also learns whether it
         stays clean (touches nothing that stays put), the same way (ReliefF, tau, C and penalty on
         the same folds, calibrated), tested on the same trials: the model's ``clean``.
+    stream
+        Leave the training trials' features in the store (StoredFeatures) instead of reading them
+        into memory: ReliefF streams them (Algorithm 2's ``n_samples`` m, by default
+        STREAM_SAMPLES, sampled among the training trials, their neighbours among all), the
+        search holds only the trials it scores (the first ``search_trials``), and the final fits
+        read only their columns. None (default): when the features would take more than
+        STREAM_ABOVE_BYTES. The training trials are then taken in store order, and the learning
+        curve (``curve``) is refused.
     options
         The search's settings, SearchConfig's fields by name (``cv``, ``Cs``, ``penalties``,
         ``n_samples``, ``max_share``, ``kernel``, ``rbf``, ``n_jobs``, ``seed``, ...; ``kernel``
@@ -98,8 +111,17 @@ def learn_repository(repo: Repository, behaviours: Sequence[str] | None = None, 
     config = dataclasses.replace(config, mirror=_mirror(repo, names) if mirror else None)
     read = list(config.mirror.twins) if config.mirror is not None else names
     stages = Stages()
+    stream = streamed(stream, len(train) * int(repo.features().shape[1]) * 4, checks, config)
     with stages("read"):
-        trials = Trials(names, read, train, test, *repo.datasets(read, train), *repo.datasets(names, test))
+        if stream:
+            train = np.sort(train)
+            trials = Trials(names, read, train, test, StoredFeatures(repo, train, held_rows(config)),
+                            stored_outcomes(repo, read, train), *repo.datasets(names, test))
+        else:
+            trials = Trials(names, read, train, test, *repo.datasets(read, train), *repo.datasets(names, test))
+    if stream and clean and "blocking_contact" in repo.array_names():
+        with stages("relieff_stream"):  # success and clean outcomes in one stream, kept for the searches
+            stream_weights(repo, trials.X, trials.ys, trials.read, config, progress)
     t = time.perf_counter()
     linear: dict[str, Any] = {}
     models = learn_behaviours(trials.X, trials.ys, config, progress=progress, stages=stages,
@@ -109,7 +131,7 @@ def learn_repository(repo: Repository, behaviours: Sequence[str] | None = None, 
     results: dict[str, Any] = {"trials": len(repo), "train": int(len(train)), "test": int(len(test)),
                                "learning_s": time.perf_counter() - t, "n_samples": config.n_samples,
                                "max_share": config.max_share, "mirror": config.mirror is not None,
-                               "kernel": config.kernel, "behaviours": {}}
+                               "kernel": config.kernel, "streamed": stream, "behaviours": {}}
     with stages("test"):
         predictions = {name: models[name].predict(trials.Xt) if len(test) else np.zeros(0, dtype=bool)
                        for name in names}
@@ -134,6 +156,8 @@ def learn_repository(repo: Repository, behaviours: Sequence[str] | None = None, 
                                            relevant_grids=len(model.relevant_grids(name)),
                                            perceptual_economy=model.perceptual_economy(name),
                                            relevant_angles_deg=model.relevant_angles(name))
+    if stream:  # reads of every training trial's features: ReliefF's three, and the fits' columns
+        results["store_passes"] = trials.X.passes
     model.info["results"] = results_kept(results, config.kernel)
     results["stages"] = stages.as_json()
     results["peak_rss_mb"] = stages.peak_rss_mb()

@@ -35,6 +35,8 @@ from afford.learning.grid import RBFGrid as RBFGrid
 from afford.learning.grid import SearchConfig as SearchConfig
 from afford.learning.grid import candidates as candidates
 from afford.learning.grid import final_fit, fold_scores, kernel_fold_scores
+from afford.learning.relieff import relieff_folds_shown
+from afford.learning.stored import StoredFeatures
 from afford.learning.svm import default_taus, fit_rbf_svm, kept, platt_scaling, svm_parts
 from afford.learning.symmetry import Mirror
 from afford.resources import Stages
@@ -133,7 +135,7 @@ def learn_behaviours(X: npt.NDArray[Any], outcomes: Mapping[str, npt.ArrayLike],
     config = dataclasses.replace(config if config is not None else SearchConfig(), **settings)
     X, ys = _checked(X, outcomes, config)
     names = list(ys)
-    folds, scored = _folds(ys, X.shape[0], config)
+    folds, scored = _folds(ys, X.shape[0], config, X.head_rows if isinstance(X, StoredFeatures) else None)
     # A behaviour left without one outcome in some fold's training part is learned on folds of its own.
     # (With mirror images, a behaviour and its twin together.)
     mirror = config.mirror
@@ -148,7 +150,7 @@ def learn_behaviours(X: npt.NDArray[Any], outcomes: Mapping[str, npt.ArrayLike],
                                            linear_models=linear_models))
     shared = [n for n in names if n not in alone]
     if shared:
-        search = _Search(X, ys, shared, folds, config, stages if stages is not None else Stages(), progress)
+        search = _Search(X, ys, shared, folds, scored, config, stages if stages is not None else Stages(), progress)
         search.run(models, linear_models)
     return {name: models[name] for name in names}
 
@@ -157,7 +159,9 @@ def _checked(X: npt.NDArray[Any], outcomes: Mapping[str, npt.ArrayLike], config:
              ) -> tuple[npt.NDArray[Any], dict[str, npt.NDArray[np.bool_]]]:
     """X, contiguous, and each behaviour's outcomes as booleans, checked against each other and
     the settings."""
-    X = np.ascontiguousarray(X)
+    stored = isinstance(X, StoredFeatures)  # finiteness: checked as ReliefF streams them
+    if not stored:
+        X = np.ascontiguousarray(X)
     if X.ndim != 2:
         raise ValueError(f"X must be 2-D (trials, features), got shape {X.shape}")
     if not outcomes:
@@ -167,7 +171,7 @@ def _checked(X: npt.NDArray[Any], outcomes: Mapping[str, npt.ArrayLike], config:
     for name, y in ys.items():
         if y.shape != (X.shape[0],):
             raise ValueError(f"{name}: outcomes must be one per trial, shape ({X.shape[0]},), got {y.shape}")
-    if not np.isfinite(X).all():
+    if not stored and not np.isfinite(X).all():
         raise ValueError(f"{', '.join(names)}: the features hold NaN or infinite values")
     for name, y in ys.items():
         _check_outcomes(y, name, config.n_neighbors, config.cv)
@@ -183,11 +187,12 @@ def _checked(X: npt.NDArray[Any], outcomes: Mapping[str, npt.ArrayLike], config:
     return X, ys
 
 
-def _folds(ys: dict[str, npt.NDArray[np.bool_]], n: int, config: SearchConfig
+def _folds(ys: dict[str, npt.NDArray[np.bool_]], n: int, config: SearchConfig, held: int | None = None
            ) -> tuple[list[tuple[npt.NDArray[np.intp], npt.NDArray[np.intp]]], int]:
     """The shared folds over the first ``scored`` trials (search_trials, or every trial when too
     few of an outcome are among the first ones), stratified on the behaviour with the fewest
-    trials of its rarer outcome; and ``scored``."""
+    trials of its rarer outcome; and ``scored``, at most ``held`` (the trials in memory, when the
+    rest are left in a store)."""
     from sklearn.model_selection import StratifiedKFold
 
     cv = config.cv
@@ -200,6 +205,9 @@ def _folds(ys: dict[str, npt.NDArray[np.bool_]], n: int, config: SearchConfig
     need = _outcomes_needed(config.n_neighbors, cv)
     if any(min(y[:scored].sum(), (~y[:scored]).sum()) < need for y in ys.values()):
         scored = n  # too few of an outcome among the first ones: the search scores every trial
+    if held is not None and scored > held:
+        raise ValueError(f"the search scores its candidates on the first {scored} trials, and only {held} are held in "
+                         "memory: too few of an outcome among them")
     folds = list(StratifiedKFold(n_splits=cv, shuffle=True, random_state=config.seed).split(np.zeros(scored),
                                                                                             ys[rarest][:scored]))
     return folds, scored
@@ -215,14 +223,21 @@ def _curve(grid: list[dict[str, Any]], sizes: npt.NDArray[np.float64], scores: n
 class _Search:
     """The search over the behaviours that share the folds: their ReliefF weights on all the trials
     and on each fold, the linear candidates (and the kernel's) scored on every fold, and the final
-    SVMs. One instance learns once (run)."""
+    SVMs. One instance learns once (run).
 
-    def __init__(self, X: npt.NDArray[Any], ys: dict[str, npt.NDArray[np.bool_]], shared: list[str],
-                 folds: list[tuple[npt.NDArray[np.intp], npt.NDArray[np.intp]]], config: SearchConfig,
+    The candidates are scored on the first ``scored`` trials (``Xs``, ``Ys``: their features, and
+    their outcomes with their mirror images'); ReliefF's weights and the final SVMs use every
+    trial (``X``, ``Y``), which may be left in a store (StoredFeatures: its weights streamed, its
+    columns read when the finals need them)."""
+
+    def __init__(self, X: npt.NDArray[Any] | StoredFeatures, ys: dict[str, npt.NDArray[np.bool_]], shared: list[str],
+                 folds: list[tuple[npt.NDArray[np.intp], npt.NDArray[np.intp]]], scored: int, config: SearchConfig,
                  stages: Stages, progress: bool) -> None:
         self.X, self.ys, self.shared, self.folds, self.config = X, ys, shared, folds, config
         self.stages, self.progress = stages, progress
         self.mirror = config.mirror
+        self.stored = isinstance(X, StoredFeatures)
+        self.Xs: npt.NDArray[Any] = X.head[:scored] if isinstance(X, StoredFeatures) else X
 
     def run(self, models: dict[str, AffordanceClassifier],
             linear_models: dict[str, AffordanceClassifier] | None) -> None:
@@ -252,11 +267,18 @@ class _Search:
         and their mirror images, their outcomes (2n) and folds (a trial and its image together)."""
         X, shared, mirror, cfg = self.X, self.shared, self.mirror, self.config
         Y = np.stack([self.ys[name] for name in shared])
+        n, ns = X.shape[0], self.Xs.shape[0]
         with self.stages("relieff"):
-            weights, fold_weights = _relieff_with_progress(
-                X, Y, [np.sort(train) for train, _ in self.folds], cfg, self.progress,
-                f"ReliefF: {X.shape[0]} trials and {cfg.cv} folds, {len(shared)} behaviours")
-        n = X.shape[0]
+            subsets = [np.sort(train) for train, _ in self.folds]
+            if isinstance(X, StoredFeatures):  # every trial's weights streamed, the folds' on the scored trials
+                weights = X.relieff(Y, cfg.n_neighbors, cfg.n_samples, cfg.seed, cfg.n_jobs, self.progress,
+                                    f"ReliefF: {n} trials streamed, {len(shared)} behaviours")
+                fold_weights = relieff_folds_shown(self.Xs, Y[:, :ns], subsets, dataclasses.replace(
+                    cfg, n_samples=None), self.progress, f"ReliefF: {cfg.cv} folds of {ns} trials")[1]
+            else:
+                weights, fold_weights = relieff_folds_shown(
+                    X, Y, subsets, cfg, self.progress,
+                    f"ReliefF: {n} trials and {cfg.cv} folds, {len(shared)} behaviours")
         if mirror is not None:
             # Weights from the trials and their mirror images; the search learns one of each pair of
             # twins, on both, a trial and its mirror image in the same fold.
@@ -269,10 +291,13 @@ class _Search:
             rows = [shared.index(name) for name in self.learned]
             weights, fold_weights = weights[rows], [w[rows] for w in fold_weights]
             Y = np.stack([np.concatenate([self.ys[name], self.ys[mirror.twins[name]]]) for name in self.learned])
-            self.folds = [(np.concatenate([tr, tr + n]), np.concatenate([te, te + n])) for tr, te in self.folds]
+            Ys = np.stack([np.concatenate([self.ys[name][:ns], self.ys[mirror.twins[name]][:ns]])
+                           for name in self.learned])
+            self.folds = [(np.concatenate([tr, tr + ns]), np.concatenate([te, te + ns])) for tr, te in self.folds]
         else:
             self.learned = shared
-        self.weights, self.fold_weights, self.Y = weights, fold_weights, Y
+            Ys = Y[:, :ns]
+        self.weights, self.fold_weights, self.Y, self.Ys = weights, fold_weights, Y, Ys
 
     def _grids(self) -> None:
         """Each learned behaviour's taus (descending: fewest features first) and linear candidates;
@@ -304,7 +329,7 @@ class _Search:
         bar = tqdm(total=len(self.tasks), desc=desc, unit="fold", disable=not self.progress, leave=False)
         results = []
         for r in parallel_fits(self.config.n_jobs, len(self.tasks), return_as="generator")(
-                delayed(score)(_columns(self.X, self.columns[i], self.mirror), self.Y[b], self.folds[f][0],
+                delayed(score)(_columns(self.Xs, self.columns[i], self.mirror), self.Ys[b], self.folds[f][0],
                                self.folds[f][1], [np.searchsorted(self.columns[i], k) for k in self.keeps[i]],
                                grids[b], keep_of[b], *extra)
                 for i, (b, f) in enumerate(self.tasks)):
@@ -319,7 +344,7 @@ class _Search:
         held-out decisions, and the grid's curve."""
         cv = self.config.cv
         scores, sizes = np.zeros((cv, len(grid))), np.zeros((cv, len(grid)))
-        held_out = np.zeros((len(grid), self.Y.shape[1]))  # every candidate's held-out decisions
+        held_out = np.zeros((len(grid), self.Ys.shape[1]))  # every candidate's held-out decisions
         for i, (bb, f) in enumerate(self.tasks):
             if bb == b:
                 scores[f], held_out[:, self.folds[f][1]] = results[i]
@@ -327,7 +352,7 @@ class _Search:
         best = int(np.argmax(np.mean(scores, axis=0)))  # the first best, as GridSearchCV's
         c = grid[best]
         rows = self.rows_scored
-        return (c, kept(self.weights[b], c["tau"]), platt_scaling(held_out[best][rows], self.Y[b][rows])), \
+        return (c, kept(self.weights[b], c["tau"]), platt_scaling(held_out[best][rows], self.Ys[b][rows])), \
             _curve(grid, sizes, scores)
 
     def _linear_search(self) -> tuple[list[Choice], list[list[dict[str, Any]]]]:
@@ -359,9 +384,18 @@ class _Search:
             self.curves[b] += curve
         return out
 
+    def _prefetch(self, chosen: list[Choice]) -> None:
+        """With the trials left in a store, every final fit's columns read in one pass."""
+        if isinstance(self.X, StoredFeatures) and chosen:
+            columns = np.concatenate([relevant for _, relevant, _ in chosen])
+            if self.mirror is not None:
+                columns = np.concatenate([columns, self.mirror.permutation[columns]])
+            self.X.prefetch(columns)
+
     def _linear_finals(self, chosen: list[Choice]) -> list[Any]:
         from joblib import delayed
 
+        self._prefetch(chosen)
         with self.stages("final_fit"):
             return [svm_parts(f) for f in parallel_fits(self.config.n_jobs, len(chosen))(
                 delayed(final_fit)(_columns(self.X, relevant, self.mirror), self.Y[b], c["C"], c["penalty"],
@@ -371,6 +405,7 @@ class _Search:
     def _kernel_finals(self, chosen: list[Choice]) -> list[Any]:
         from joblib import delayed
 
+        self._prefetch(chosen)
         with self.stages("kernel_final_fit"):
             return list(parallel_fits(self.config.n_jobs, len(chosen))(
                 delayed(fit_rbf_svm)(_columns(self.X, relevant, self.mirror), self.Y[b], c["C"], c["gamma_scale"])
@@ -397,46 +432,12 @@ class _Search:
                                                 coef_=coef, intercept_=intercept, **state)
 
 
-def _columns(X: npt.NDArray[Any], columns: npt.NDArray[np.intp], mirror: Mirror | None) -> npt.NDArray[Any]:
+def _columns(X: npt.NDArray[Any] | StoredFeatures, columns: npt.NDArray[np.intp], mirror: Mirror | None
+             ) -> npt.NDArray[Any]:
     """The columns of the trials' features, and with a mirror under them the same columns of the
     trials' mirror images (2n rows)."""
     if mirror is None:
         return np.asarray(X[:, columns])
+    if isinstance(X, StoredFeatures):
+        return np.concatenate([X[:, columns], X[:, mirror.permutation[columns]]])
     return np.concatenate([X[:, columns], mirror.features(X, columns)])
-
-
-def _relieff_with_progress(X: npt.NDArray[Any], Y: npt.NDArray[Any],
-                           subsets: list[npt.NDArray[np.intp]], cfg: SearchConfig, progress: bool, desc: str
-                           ) -> tuple[npt.NDArray[np.float64], list[npt.NDArray[np.float64]]]:
-    """relieff_folds, with a bar (share of the work done, and the time left) fed by the kernel's
-    own counter from another thread while it runs."""
-    from afford.learning.relieff import relieff_folds
-
-    if not progress:
-        return relieff_folds(X, Y, subsets, cfg.n_neighbors, cfg.n_samples, cfg.seed, cfg.n_jobs)
-    import threading
-
-    from tqdm.auto import tqdm
-
-    from afford._core import ReliefFProgress
-
-    counter = ReliefFProgress()
-    stop = threading.Event()
-    bar = tqdm(total=1000, desc=desc, leave=False,
-               bar_format="{desc}: {percentage:3.0f}%|{bar}| [{elapsed}<{remaining}]")
-
-    def poll() -> None:
-        while not stop.wait(0.25):
-            if counter.total:
-                bar.n = min(1000, int(1000 * counter.done / counter.total))
-                bar.refresh()
-
-    watcher = threading.Thread(target=poll, daemon=True)
-    watcher.start()
-    try:
-        return relieff_folds(X, Y, subsets, cfg.n_neighbors, cfg.n_samples, cfg.seed, cfg.n_jobs,
-                             progress=counter)
-    finally:
-        stop.set()
-        watcher.join()
-        bar.close()

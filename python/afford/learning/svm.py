@@ -114,8 +114,12 @@ def fit_rbf_svm(A: npt.NDArray[Any], y: npt.NDArray[np.bool_], C: float, gamma_s
                       ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], float, npt.NDArray[np.float64],
                                  npt.NDArray[np.float64], float]:
     """The RBF SVM on all of A (standardised): (mean, scale, gamma, support vectors, dual
-    coefficients, intercept), its decision being dual @ exp(-gamma |z - support|^2) + intercept."""
+    coefficients, intercept), its decision being dual @ exp(-gamma |z - support|^2) + intercept;
+    above EXACT_RBF_ROWS rows, Nystroem's approximation of it (fit_nystroem_svm)."""
     from sklearn.svm import SVC
+
+    if len(A) > EXACT_RBF_ROWS:
+        return fit_nystroem_svm(A, y, C, gamma_scale)
 
     Z = np.asarray(A, dtype=np.float64)
     mean, scale = standardisation(Z)
@@ -129,6 +133,47 @@ def fit_rbf_svm(A: npt.NDArray[Any], y: npt.NDArray[np.bool_], C: float, gamma_s
         support = np.asarray(model.support_vectors_, dtype=np.float64)
     return (mean, scale, gamma, np.ascontiguousarray(support), np.asarray(model.dual_coef_[0], dtype=np.float64),
             float(model.intercept_[0]))
+
+
+#: Above this many training rows (trials and their mirror images) the RBF SVM's final fit is
+#: Nystroem's approximation (fit_nystroem_svm) instead of libsvm's exact one, whose time grows
+#: with the square of the rows and more (96,000 rows: hours per behaviour).
+EXACT_RBF_ROWS = 24_000
+
+#: The Nystroem approximation's components: training rows drawn at random, the kernel's basis.
+#: A decision costs one kernel value per component (as one per support vector of the exact SVM,
+#: which has several thousand at 16,000 rows).
+NYSTROEM_COMPONENTS = 2000
+
+
+def fit_nystroem_svm(A: npt.NDArray[Any], y: npt.NDArray[np.bool_], C: float, gamma_scale: float,
+                     components: int = NYSTROEM_COMPONENTS, seed: int = 0, loss: str = "squared_hinge"
+                     ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], float, npt.NDArray[np.float64],
+                                npt.NDArray[np.float64], float]:
+    """The RBF SVM on all of A (standardised) through Nystroem's approximation of its kernel:
+    ``components`` rows B drawn at random, the features phi(z) = k(z, B) K_BB^(-1/2) (K_BB's
+    pseudo-inverse square root, as scikit-learn's Nystroem), and a linear SVM (hinge loss, the
+    same C) on them. Its decision w . phi(z) + b is k(z, B) (K_BB^(-1/2) w) + b: returned as
+    fit_rbf_svm's parts, with B as the support vectors and K_BB^(-1/2) w as the dual
+    coefficients, so a model stores and decides as an exact one does."""
+    from sklearn.svm import LinearSVC
+
+    Z = np.asarray(A, dtype=np.float64)
+    mean, scale = standardisation(Z)
+    Z = (Z - mean) / scale
+    gamma = gamma_scale / Z.shape[1]
+    rng = np.random.default_rng(seed)
+    B = Z[np.sort(rng.choice(Z.shape[0], size=min(int(components), Z.shape[0]), replace=False))]
+    U, S, Vt = np.linalg.svd(rbf_kernel(B, B, gamma))
+    root = (U / np.sqrt(np.maximum(S, 1e-12))) @ Vt  # K_BB^(-1/2), symmetric
+    b2 = (B * B).sum(axis=1)
+    Phi = np.empty((Z.shape[0], B.shape[0]), dtype=np.float64)
+    for a in range(0, Z.shape[0], 4096):  # in blocks: one block's kernel values at a time
+        Phi[a:a + 4096] = rbf_kernel(Z[a:a + 4096], B, gamma, b2) @ root
+    svm = LinearSVC(C=float(C), loss=loss, dual=False, intercept_scaling=10.0, tol=1e-4, max_iter=1000,
+                    random_state=seed).fit(Phi, y)
+    dual = root @ np.asarray(svm.coef_[0], dtype=np.float64)
+    return mean, scale, gamma, np.ascontiguousarray(B), dual, float(svm.intercept_[0])
 
 
 def default_taus(weights: npt.NDArray[np.float64], count: int = 12, max_features: int | None = None
