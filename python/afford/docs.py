@@ -11,9 +11,11 @@ block                   results                                              gen
 ``bench-learn``         ``bench/results/learn.json`` (``afford bench learn``)  afford.bench.learn.markdown
 ``bench-learn-references``  ``bench/results/learn-references.json`` (the same)  afford.bench.learn.references_markdown
 ``bench-relieff-sampling``  ``bench/results/relieff-sampling.json``            afford.bench.relieff_sampling.markdown
+``bench-nystroem``      ``bench/results/nystroem.json``                      afford.bench.nystroem.markdown
 ``learning``            the shipped model ``python/afford/models/complex``     report.learning.learning_table
 ``learning-room``       ``docs/results/learn-room.json`` (a model's info)     report.learning.info_learning_table
 ``learning-10k``        ``docs/results/learn-10k-s7010.json`` (the same)      the same
+``learning-50k``        ``docs/results/learn-50k-s7050.json`` (the same, and the run's time)  docs._learning_run
 ``economy``             the same                                             report.learning.economy_table
 ``diagnostics``         the same                                             report.learning.diagnostics_table
 ``evaluation``          ``docs/results/evaluation.json`` (``afford evaluate``)  report.evaluation.evaluation_table
@@ -100,6 +102,24 @@ def _learning_info(name: str) -> Callable[[Path], str]:
         from afford.report.learning import info_learning_table
 
         return info_learning_table(json.loads((root / "docs" / "results" / f"{name}.json").read_text())["info"])
+
+    return generate
+
+
+def _bench_nystroem(root: Path) -> str:
+    from afford.bench import nystroem
+
+    return nystroem.markdown(json.loads((root / "bench" / "results" / "nystroem.json").read_text()))
+
+
+def _learning_run(name: str) -> Callable[[Path], str]:
+    """The learning table of a model that is not shipped (as _learning_info), and the run's time,
+    peak memory and reads of the store, from docs/results/NAME.json."""
+    def generate(root: Path) -> str:
+        from afford.report.learning import info_learning_table, run_sentence
+
+        kept = json.loads((root / "docs" / "results" / f"{name}.json").read_text())
+        return info_learning_table(kept["info"]) + "\n\n" + run_sentence(kept["run"])
 
     return generate
 
@@ -241,6 +261,8 @@ BLOCKS: dict[str, Callable[[Path], str]] = {"headline": _headline, "bench-view":
                                             "bench-relieff-sampling": _bench_relieff_sampling,
                                             "learning": _learning, "learning-room": _learning_info("learn-room"),
                                             "learning-10k": _learning_info("learn-10k-s7010"),
+                                            "learning-50k": _learning_run("learn-50k-s7050"),
+                                            "bench-nystroem": _bench_nystroem,
                                             "economy": _economy,
                                             "diagnostics": _diagnostics, "evaluation": _evaluation("evaluation"),
                                             "evaluation-random": _evaluation("evaluation-random"),

@@ -85,6 +85,44 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
     return 0
 
 
+def _suite(suite: str, args: argparse.Namespace, sizes: list[int]) -> dict[str, Any]:
+    """One bench suite run, its figures printed."""
+    from afford.bench import explore, features, kernels, learn, nystroem, physics, relieff, relieff_sampling, scan, view
+
+    if suite == "kernels":
+        result = kernels.run(progress=args.progress)
+        print(kernels.format_result(result))
+    elif suite == "learn":
+        result = learn.run(store=args.store or learn.DEFAULT_STORE, sizes=sizes,
+                           unscaled=[n for n in sizes if n <= 4000], progress=args.progress)
+        print(learn.format_result(result))
+    elif suite == "relieff-sampling":
+        result = relieff_sampling.run(store=args.store or relieff_sampling.DEFAULT_STORE)
+        print(relieff_sampling.format_result(result))
+    elif suite == "nystroem":
+        result = nystroem.run(store=args.store or nystroem.DEFAULT_STORE)
+        print(nystroem.format_result(result))
+    elif suite == "relieff":
+        result = relieff.run()
+        print(relieff.format_result(result))
+    elif suite == "explore":
+        result = explore.run(trials=args.trials, workers=args.workers, agreement=args.agreement, progress=True)
+        print(explore.format_result(result))
+    elif suite == "physics":
+        result = physics.run(repeats=args.repeats, anchors=args.anchors)
+        print(physics.format_result(result))
+    elif suite == "scan":
+        result = scan.run(repeats=args.repeats, anchors=args.anchors)
+        print(scan.format_result(result))
+    elif suite == "view":
+        result = view.run(repeats=args.repeats)
+        print(view.format_result(result))
+    else:
+        result = features.run(repeats=args.repeats)
+        print(features.format_result(result))
+    return result
+
+
 def cmd_bench(args: argparse.Namespace) -> int:
     # Every argument checked before any suite runs (a suite takes minutes).
     if args.readme is not None and not Path(args.readme).is_file():
@@ -103,45 +141,15 @@ def cmd_bench(args: argparse.Namespace) -> int:
         raise ValueError(f"--agreement must be 0 .. 100,000 trials, got {args.agreement}")
     if not 1 <= args.repeats <= 1000:
         raise ValueError(f"--repeats must be 1 .. 1000, got {args.repeats}")
-    from afford.bench import explore, features, kernels, learn, physics, relieff, relieff_sampling, scan, table, view
 
-    def one(suite: str) -> dict[str, Any]:
-        if suite == "kernels":
-            result = kernels.run(progress=args.progress)
-            print(kernels.format_result(result))
-        elif suite == "learn":
-            result = learn.run(store=args.store or learn.DEFAULT_STORE, sizes=sizes,
-                               unscaled=[n for n in sizes if n <= 4000], progress=args.progress)
-            print(learn.format_result(result))
-        elif suite == "relieff-sampling":
-            result = relieff_sampling.run(store=args.store or relieff_sampling.DEFAULT_STORE)
-            print(relieff_sampling.format_result(result))
-        elif suite == "relieff":
-            result = relieff.run()
-            print(relieff.format_result(result))
-        elif suite == "explore":
-            result = explore.run(trials=args.trials, workers=args.workers, agreement=args.agreement, progress=True)
-            print(explore.format_result(result))
-        elif suite == "physics":
-            result = physics.run(repeats=args.repeats, anchors=args.anchors)
-            print(physics.format_result(result))
-        elif suite == "scan":
-            result = scan.run(repeats=args.repeats, anchors=args.anchors)
-            print(scan.format_result(result))
-        elif suite == "view":
-            result = view.run(repeats=args.repeats)
-            print(view.format_result(result))
-        else:
-            result = features.run(repeats=args.repeats)
-            print(features.format_result(result))
-        return result
-
+    from afford.bench import kernels, learn, nystroem, relieff_sampling, table
     from afford.resources import machine
 
     if args.suite == "all":
-        payload: dict[str, Any] = {s: one(s) for s in ("physics", "scan", "features", "explore", "relieff")}
+        suites = ("physics", "scan", "features", "explore", "relieff")
+        payload: dict[str, Any] = {s: _suite(s, args, sizes) for s in suites}
     else:
-        payload = one(args.suite)
+        payload = _suite(args.suite, args, sizes)
     payload.setdefault("machine", machine())  # committed results name what they were measured on
     write_json(args.json, payload)
     references = learn.references_payload(payload) if args.suite == "learn" else None
@@ -151,8 +159,9 @@ def cmd_bench(args: argparse.Namespace) -> int:
         # The tables live on the documentation's pages (afford.docs.home finds each one's page).
         from afford.docs import write_block
 
-        if args.suite in ("kernels", "relieff-sampling"):
-            markdown = (kernels if args.suite == "kernels" else relieff_sampling).markdown
+        if args.suite in ("kernels", "relieff-sampling", "nystroem"):
+            by_name = {"kernels": kernels, "relieff-sampling": relieff_sampling, "nystroem": nystroem}
+            markdown = by_name[args.suite].markdown
             written = [write_block(args.readme, f"bench-{args.suite}", markdown(payload))]
         elif references is not None:
             written = [write_block(args.readme, "bench-learn", learn.markdown(payload)),

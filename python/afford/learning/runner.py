@@ -19,6 +19,7 @@ from afford.exploration.provenance import robot_from_plain
 from afford.learning.model import AffordanceModel
 from afford.learning.search import DEFAULT_KERNEL, SearchConfig, learn_behaviours, parallel_fits
 from afford.learning.stored import StoredFeatures, held_rows, stored_outcomes, stream_weights, streamed
+from afford.learning.svm import kernel_fit
 from afford.learning.symmetry import Mirror, mirror_behaviour
 from afford.perception.feature_layout import layout_json
 from afford.resources import Stages
@@ -135,7 +136,7 @@ def learn_repository(repo: Repository, behaviours: Sequence[str] | None = None, 
     with stages("test"):
         predictions = {name: models[name].predict(trials.Xt) if len(test) else np.zeros(0, dtype=bool)
                        for name in names}
-    held_out(results, trials, models, linear, predictions, seconds)
+    held_out(results, trials, models, linear, predictions, seconds, config.mirror is not None)
     compared = checks["compare"]
     compared = [n for n in names if n in compared] if not isinstance(compared, bool) else names if compared else []
     if compared and len(test):
@@ -211,7 +212,7 @@ def _mirror(repo: Repository, names: Sequence[str]) -> Mirror:
 
 
 def held_out(results: dict[str, Any], trials: Trials, models: dict[str, Any], linear: dict[str, Any],
-             predictions: dict[str, np.ndarray], seconds: float) -> None:
+             predictions: dict[str, np.ndarray], seconds: float, mirrored: bool = True) -> None:
     """Each behaviour's held-out accuracy beside the majority baseline and the thesis's choice,
     its own choices, and with the RBF kernel its linear SVM's accuracy, into results["behaviours"]."""
     X, test = trials.X, trials.test
@@ -224,6 +225,7 @@ def held_out(results: dict[str, Any], trials: Trials, models: dict[str, Any], li
             "majority_baseline": float(np.mean(yt == majority)) if len(test) else None,
             "tau": m.tau, "C": m.C, "penalty": m.penalty, "n_relevant": int(m.relevant_.size),
             "kernel": m.kernel, "gamma": getattr(m, "gamma_", None), "n_support": m.n_support_,
+            "kernel_fit": kernel_fit(m.kernel, len(trials.train) * (2 if mirrored else 1)),
             "share_of_features": float(m.relevant_.size / X.shape[1]),
             "train_success_rate": float(y.mean()), "seconds": seconds,
             "thesis_tau": thesis.TABLE_6_2.get(name, (None, None))[0],
@@ -293,7 +295,7 @@ def results_kept(results: dict[str, Any], kernel: str) -> dict[str, Any]:
     return {"train": results["train"], "test": results["test"], "behaviours": {
         name: {**{k: r[k] for k in ("test_accuracy", "majority_baseline", "tau", "C", "penalty", "n_relevant",
                                     "share_of_features", "relevant_kinds", "perceptual_economy")},
-               **({k: r[k] for k in ("kernel", "gamma", "n_support")} if kernel != "linear" else {}),
+               **({k: r.get(k) for k in ("kernel", "gamma", "n_support", "kernel_fit")} if kernel != "linear" else {}),
                **({"linear": r["linear"]} if "linear" in r else {}),
                # Why the accuracy is what it is (the README's diagnostics table).
                "borderline": r.get("diagnostics", {}).get("borderline"),

@@ -37,7 +37,7 @@ from afford.learning.grid import candidates as candidates
 from afford.learning.grid import final_fit, fold_scores, kernel_fold_scores
 from afford.learning.relieff import relieff_folds_shown
 from afford.learning.stored import StoredFeatures
-from afford.learning.svm import default_taus, fit_rbf_svm, kept, platt_scaling, svm_parts
+from afford.learning.svm import default_taus, fit_rbf_svm, kept, kernel_fit, platt_scaling, svm_parts
 from afford.learning.symmetry import Mirror
 from afford.resources import Stages
 
@@ -406,8 +406,10 @@ class _Search:
         from joblib import delayed
 
         self._prefetch(chosen)
+        # Nystroem's fits hold 2.3 GB each at 96,000 rows (fit_nystroem_svm): one at a time.
+        jobs = 1 if kernel_fit("rbf", self.Y.shape[1]) == "nystroem" else self.config.n_jobs
         with self.stages("kernel_final_fit"):
-            return list(parallel_fits(self.config.n_jobs, len(chosen))(
+            return list(parallel_fits(jobs, len(chosen))(
                 delayed(fit_rbf_svm)(_columns(self.X, relevant, self.mirror), self.Y[b], c["C"], c["gamma_scale"])
                 for b, (c, relevant, _) in enumerate(chosen)))
 

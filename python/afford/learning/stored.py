@@ -25,6 +25,9 @@ STREAM_SAMPLES = 2000
 #: would take more than this (4 GB: some 28,000 trials), so that 50,000 trials learn in 8 GB.
 STREAM_ABOVE_BYTES = 4 * 10**9
 
+#: The goals of learning from 50,000 trials on two cores (48,000 trained on): minutes and memory.
+STREAM_GOALS = {"n_train": 48_000, "seconds": 20 * 60.0, "peak_rss_mb": 8 * 1024.0}
+
 #: Trials read together (rows of features, float32: 1,000 trials are 140 MB).
 READ_ROWS = 1000
 

@@ -142,8 +142,17 @@ EXACT_RBF_ROWS = 24_000
 
 #: The Nystroem approximation's components: training rows drawn at random, the kernel's basis.
 #: A decision costs one kernel value per component (as one per support vector of the exact SVM,
-#: which has several thousand at 16,000 rows).
-NYSTROEM_COMPONENTS = 2000
+#: which has 4,000 to 5,000 at 16,000 rows). Measured at 8,000 training trials of the seed-7050
+#: store (16,000 rows with mirror images, the same search's choices), 1,000 and 2,000 components
+#: came within about a point of the exact fit, neither better on every behaviour; at 96,000 rows a
+#: fit holds the features (8 bytes a value) and liblinear's copy of them (16): 2.3 GB at 1,000.
+NYSTROEM_COMPONENTS = 1000
+
+
+def kernel_fit(kernel: str, rows: int) -> str | None:
+    """How fit_rbf_svm fits a kernel SVM's final model on this many rows: "exact" (libsvm) or
+    "nystroem" (above EXACT_RBF_ROWS); None for the linear SVM."""
+    return None if kernel == "linear" else "nystroem" if rows > EXACT_RBF_ROWS else "exact"
 
 
 def fit_nystroem_svm(A: npt.NDArray[Any], y: npt.NDArray[np.bool_], C: float, gamma_scale: float,

@@ -72,10 +72,24 @@ def diagnostics_table(model: AffordanceModel) -> str:
 
 def svm_label(r: dict[str, Any]) -> str:
     """A behaviour's SVM as the reports name it, from its results: "L2, C = 0.003" (linear) or
-    "RBF, C = 4, γ = 2/n" (gamma per 1/n, n its relevant features)."""
+    "RBF, C = 4, γ = 2/n" (gamma per 1/n, n its relevant features), with ", Nystroem (2,000
+    components)" where the final fit was that approximation."""
     if r.get("kernel", "linear") == "linear":
         return f"{r['penalty'].upper()}, C = {r['C']:g}"
-    return f"RBF, C = {r['C']:g}, γ = {r['gamma'] * r['n_relevant']:.3g}/n"
+    label = f"RBF, C = {r['C']:g}, γ = {r['gamma'] * r['n_relevant']:.3g}/n"
+    return label + (f", Nystroem ({r['n_support']:,} components)" if r.get("kernel_fit") == "nystroem" else "")
+
+
+def run_sentence(run: dict[str, Any]) -> str:
+    """A learning run's time, peak memory and reads of its store beside its goals, from what
+    ``afford learn --json`` wrote (its seconds, peak_rss_mb, stages and store_passes) with the
+    machine it ran on and the goals."""
+    m, g = run["machine"], run["goals"]
+    stages = ", ".join(f"{k.replace('_', ' ')} {v['seconds'] / 60:.1f}" for k, v in run["stages"].items())
+    return (f"*On {m['cores']} cores of an {m['cpu']} ({m['date']}): learned in {run['seconds'] / 60:.1f} min (goal "
+            f"≤ {g['seconds'] / 60:.0f}) with a peak of {run['peak_rss_mb'] / 1024:.1f} GB (goal ≤ "
+            f"{g['peak_rss_mb'] / 1024:.0f}; the process and its workers, their shared pages counted in each), the "
+            f"store's features read {run['store_passes']} times; minutes by stage: {stages}.*")
 
 
 def learning_table(model: AffordanceModel, alone: dict[str, Any] | None = None) -> str:
