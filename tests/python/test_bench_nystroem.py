@@ -55,3 +55,8 @@ def test_the_committed_figures_back_the_shipped_number_of_components() -> None:
     assert svm.NYSTROEM_COMPONENTS in r["components"] and r["n_train"] >= 8000
     assert all(m["exact"] - m[str(c)] <= 0.01 for c in r["components"]), m
     assert 2 * r["n_train"] <= svm.EXACT_RBF_ROWS  # measured where the exact fit is what learn does
+    # The learning page's 50,000-trial model is that approximation, at that number of components.
+    learned = json.loads((ROOT / "docs" / "results" / "learn-50k-s7050.json").read_text())["info"]["results"]
+    assert 2 * learned["train"] > svm.EXACT_RBF_ROWS
+    assert {(b["kernel_fit"], b["n_support"]) for b in learned["behaviours"].values()} == {
+        ("nystroem", svm.NYSTROEM_COMPONENTS)}

@@ -488,7 +488,7 @@ def test_features_left_in_the_store_learn_as_features_held(monkeypatch) -> None:
         StoredFeatures(store, np.array([3, 1, 2]), head=2)
 
 
-def test_learning_a_store_streamed_equals_learning_it_in_memory(tmp_path: Path) -> None:
+def test_learning_a_store_streamed_equals_learning_it_in_memory(tmp_path: Path, capsys) -> None:  # type: ignore[no-untyped-def]
     from afford.learning.runner import learn_repository
 
     store = tmp_path / "simple.zarr"
@@ -509,3 +509,9 @@ def test_learning_a_store_streamed_equals_learning_it_in_memory(tmp_path: Path) 
     assert 3 < r_left["store_passes"] <= 3 + 4
     with pytest.raises(ValueError, match="the learning curve learns again"):
         learn_repository(repo, stream=True, curve=(0.5,), **kw)
+    # The command says so in one line, before anything is learned.
+    assert main(["learn", str(store), "--out", str(tmp_path / "m"), "--behaviours", "move-forward", "--stream",
+                 "--curve", "0.5"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "the learning curve learns again on the first trials" in err, err
+    assert "Traceback" not in err

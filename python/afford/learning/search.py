@@ -236,7 +236,6 @@ class _Search:
         self.X, self.ys, self.shared, self.folds, self.config = X, ys, shared, folds, config
         self.stages, self.progress = stages, progress
         self.mirror = config.mirror
-        self.stored = isinstance(X, StoredFeatures)
         self.Xs: npt.NDArray[Any] = X.head[:scored] if isinstance(X, StoredFeatures) else X
 
     def run(self, models: dict[str, AffordanceClassifier],
