@@ -439,6 +439,15 @@ std::vector<double> distances(const Normalised<T>& N, const std::vector<std::siz
   return D;
 }
 
+// A neighbour's weight in the sums of instance r's differences (Kononenko's ReliefF): a hit -1 / kk,
+// a miss of class `cls` P(cls) / (1 - P(class of r)) / kk (1 / kk for two classes), kk being the
+// neighbours its class gave; `count` holds the labeling's class counts over its n instances.
+double neighbour_weight(const std::vector<std::size_t>& count, std::size_t n, std::size_t cls, std::size_t yr,
+                        std::size_t kk) {
+  const double p_r = double(count[yr]) / double(n);
+  return cls == yr ? -1.0 / double(kk) : (double(count[cls]) / double(n)) / (1.0 - p_r) / double(kk);
+}
+
 // One pass of ReliefF's neighbours and weight updates over some of the instances: the candidates
 // (rows of the full set's normalised matrix, ascending), their labels (labelings x candidates),
 // and the sampled instances as positions among the candidates. `distance_row(s, row)` fills the
@@ -517,14 +526,12 @@ std::vector<double> neighbour_sums(const Normalised<T>& N, const Pass& pass, std
         // Hits count -1, the misses of each other class C count P(C) / (1 - P(class of r)) (Kononenko's
         // ReliefF; 1 for two classes). k of each where there are k; a class with fewer gives all it
         // has, each averaged over its own count, and a class with none adds nothing.
-        const double p_r = double(count[y[r]]) / double(n);
         near_of[l].clear();
         for (std::size_t cls = 0; cls < classes; ++cls) {
           const std::vector<std::size_t>& near = by_class[cls];
           const std::size_t kk = near.size();
           if (kk == 0) continue;
-          const double sign_weight =
-              cls == y[r] ? -1.0 / double(kk) : (double(count[cls]) / double(n)) / (1.0 - p_r) / double(kk);
+          const double sign_weight = neighbour_weight(count, n, cls, y[r], kk);
           for (std::size_t q = 0; q < kk; ++q) near_of[l].emplace_back(pass.candidates[near[q]], sign_weight);
         }
       }
@@ -819,6 +826,15 @@ std::vector<double> cross_distances(const float* Za, const float* Sa, const std:
   return D;
 }
 
+// A chunk's rows 0 .. rows-1 normalised as normalise() does (the stream's varying features, their
+// lows and scales), with their lane sums.
+Normalised<float> normalise_chunk(const float* X, std::size_t rows, std::size_t d, const std::vector<std::size_t>& cols,
+                                  const std::vector<float>& lo, const std::vector<float>& scale, int threads) {
+  std::vector<std::size_t> all(rows);
+  std::iota(all.begin(), all.end(), std::size_t{0});
+  return normalise(X, d, all, cols, lo, scale, threads);
+}
+
 }  // namespace
 
 ReliefFStream::ReliefFStream(std::size_t n, std::size_t d, const std::uint8_t* Y, std::size_t labelings,
@@ -866,28 +882,24 @@ void ReliefFStream::advance(std::size_t rows) {
     // Ranges known: the features that vary, and the sampled rows normalised once.
     for (std::size_t f = 0; f < d_; ++f)
       if (hi_[f] > lo_[f]) cols_.push_back(f);
-    scale_.resize(cols_.size());
-    for (std::size_t q = 0; q < cols_.size(); ++q) scale_[q] = 1.0f / (hi_[cols_[q]] - lo_[cols_[q]]);
-    stride_ = std::max(kMaxLanes, (cols_.size() + kMaxLanes - 1) / kMaxLanes * kMaxLanes);
-    panels_ = (stride_ + kPanel - 1) / kPanel;
-    Zs_ = normalised(raw_.data(), sample_.size());
+    for (std::size_t f : cols_) {
+      shift_.push_back(lo_[f]);
+      scale_.push_back(1.0f / (hi_[f] - lo_[f]));
+    }
+    Normalised<float> N = normalise_chunk(raw_.data(), sample_.size(), d_, cols_, shift_, scale_, config_.n_threads);
     std::vector<float>().swap(raw_);
-    sums_s_.assign(sample_.size() * panels_ * kMaxLanes, 0.0f);
-    for (std::size_t s = 0; s < sample_.size(); ++s)
-      for (std::size_t f = 0; f < stride_; ++f)
-        sums_s_[(s * panels_ + f / kPanel) * kMaxLanes + f % kMaxLanes] += Zs_[s * stride_ + f];
+    stride_ = N.stride;
+    panels_ = N.panels;
+    Zs_ = std::move(N.Z);
+    sums_s_ = std::move(N.lane_sums);
     near_.assign(sample_.size() * lists_per_sample_, {});
   }
-}
-
-std::vector<float> ReliefFStream::normalised(const float* X, std::size_t rows) const {
-  std::vector<float> Z(rows * stride_, 0.0f);
-  parallel_for(rows, config_.n_threads, [&](std::size_t i) {
-    const float* x = X + i * d_;
-    float* z = &Z[i * stride_];
-    for (std::size_t q = 0; q < cols_.size(); ++q) z[q] = (x[cols_[q]] - lo_[cols_[q]]) * scale_[q];
-  });
-  return Z;
+  if (pass_ == 3) {
+    // Pass 3 sums in fixed blocks of sampled instances (at most 32), added in block order: the
+    // weights do not depend on the thread count.
+    const std::size_t m = sample_.size(), block = std::max<std::size_t>(64, (m + 31) / 32);
+    partial_.assign((m + block - 1) / block, std::vector<double>(cols_.empty() ? 0 : labelings_ * stride_, 0.0));
+  }
 }
 
 void ReliefFStream::add_ranges(const float* X, std::size_t rows, std::size_t first) {
@@ -910,13 +922,9 @@ void ReliefFStream::add_ranges(const float* X, std::size_t rows, std::size_t fir
 void ReliefFStream::add_neighbours(const float* X, std::size_t rows, std::size_t first) {
   check_chunk(2, rows, first);
   if (!cols_.empty()) {
-    const std::vector<float> Z = normalised(X, rows);
-    std::vector<float> sums(rows * panels_ * kMaxLanes, 0.0f);
-    for (std::size_t i = 0; i < rows; ++i)
-      for (std::size_t f = 0; f < stride_; ++f)
-        sums[(i * panels_ + f / kPanel) * kMaxLanes + f % kMaxLanes] += Z[i * stride_ + f];
-    const std::vector<double> D = cross_distances(Zs_.data(), sums_s_.data(), sample_, Z.data(), sums.data(), first,
-                                                  rows, stride_, panels_, config_.n_threads);
+    const Normalised<float> N = normalise_chunk(X, rows, d_, cols_, shift_, scale_, config_.n_threads);
+    const std::vector<double> D = cross_distances(Zs_.data(), sums_s_.data(), sample_, N.Z.data(), N.lane_sums.data(),
+                                                  first, rows, stride_, panels_, config_.n_threads);
     // Each sampled instance's nearest of every class so far: by distance, then by instance (a
     // strict order; the chunks come in instance order, so a later tie never displaces).
     parallel_for(sample_.size(), config_.n_threads, [&](std::size_t s) {
@@ -939,16 +947,12 @@ void ReliefFStream::add_neighbours(const float* X, std::size_t rows, std::size_t
     });
   }
   advance(rows);
-  if (pass_ == 3) {
-    const std::size_t m = sample_.size(), block = std::max<std::size_t>(64, (m + 31) / 32);
-    partial_.assign((m + block - 1) / block, std::vector<double>(cols_.empty() ? 0 : labelings_ * stride_, 0.0));
-  }
 }
 
 void ReliefFStream::add_differences(const float* X, std::size_t rows, std::size_t first) {
   check_chunk(3, rows, first);
   if (!cols_.empty()) {
-    const std::vector<float> Z = normalised(X, rows);
+    const std::vector<float> Z = normalise_chunk(X, rows, d_, cols_, shift_, scale_, config_.n_threads).Z;
     const std::size_t m = sample_.size(), blocks = partial_.size(), block = (m + blocks - 1) / blocks;
     parallel_for(blocks, config_.n_threads, [&](std::size_t blk) {
       std::vector<double>& w = partial_[blk];
@@ -960,8 +964,7 @@ void ReliefFStream::add_differences(const float* X, std::size_t rows, std::size_
         for (std::size_t l0 = 0; l0 < labelings_; l0 += 8) {
           const std::size_t g = std::min<std::size_t>(8, labelings_ - l0);
           // This chunk's neighbours of the group's labelings, in instance order, each with its weight
-          // in each labeling: hits -1 / k, the misses of class C P(C) / (1 - P(class of r)) / k (k:
-          // the neighbours the class gave), as relieff_weights_many weighs them.
+          // in each labeling (neighbour_weight, as relieff_weights_many weighs them).
           union_rows.clear();
           for (std::size_t l = l0; l < l0 + g; ++l)
             for (std::size_t c = 0; c < counts_[l].size(); ++c)
@@ -974,12 +977,10 @@ void ReliefFStream::add_differences(const float* X, std::size_t rows, std::size_
           for (std::size_t l = l0; l < l0 + g; ++l) {
             const std::vector<std::size_t>& count = counts_[l];
             const std::uint8_t yr = Y_[l * n_ + r];
-            const double p_r = double(count[yr]) / double(n_);
             for (std::size_t c = 0; c < count.size(); ++c) {
               const std::vector<Near>& near = near_[s * lists_per_sample_ + classes_at_[l] + c];
               if (near.empty()) continue;
-              const double kk = double(near.size());
-              const double weight = c == yr ? -1.0 / kk : (double(count[c]) / double(n_)) / (1.0 - p_r) / kk;
+              const double weight = neighbour_weight(count, n_, c, yr, near.size());
               for (const Near& nb : near)
                 if (nb.instance >= first && nb.instance < first + rows) {
                   const std::size_t at =

@@ -107,7 +107,6 @@ class ReliefFStream {
   };
   void check_chunk(int pass, std::size_t rows, std::size_t first) const;
   void advance(std::size_t rows);
-  std::vector<float> normalised(const float* X, std::size_t rows) const;
   std::size_t n_, d_, labelings_, k_;
   ReliefFConfig config_;
   std::vector<std::uint8_t> Y_;
@@ -117,7 +116,7 @@ class ReliefFStream {
   std::size_t next_ = 0;
   std::vector<float> lo_, hi_, raw_;  // pass 1: ranges, and the sampled rows as they came (m x d)
   std::vector<std::size_t> cols_;     // the features that vary
-  std::vector<float> scale_;
+  std::vector<float> shift_, scale_;  // their lows and 1 / ranges
   std::size_t stride_ = 0, panels_ = 0;
   std::vector<float> Zs_, sums_s_;       // the sampled rows normalised, and their lane sums
   std::vector<std::vector<Near>> near_;  // per (sample, labeling, class): the nearest so far

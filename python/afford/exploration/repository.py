@@ -405,10 +405,18 @@ class Repository:
         """The features of the given committed trials, read once and checked, and each behaviour's
         successes on them (every behaviour of the store by default), in the order asked for. Raises
         KeyError when the store holds no such behaviour, and otherwise as :meth:`read` does."""
-        names = list(behaviours) if behaviours is not None else self.behaviour_names
-        columns = [self.behaviour_index(b) for b in names]
         X, Y = self._read(["features", "success"], trials)
-        return X, {name: np.ascontiguousarray(Y[:, c]) for name, c in zip(names, columns, strict=True)}
+        return X, self._by_behaviour(Y, behaviours)
+
+    def successes(self, behaviours: Iterable[str] | None = None, trials: Iterable[int] | None = None
+                  ) -> dict[str, npt.NDArray[np.bool_]]:
+        """Each behaviour's successes on the given committed trials, as datasets gives them, without
+        reading their features."""
+        return self._by_behaviour(self.read("success", trials), behaviours)
+
+    def _by_behaviour(self, Y: Any, behaviours: Iterable[str] | None) -> dict[str, npt.NDArray[np.bool_]]:
+        names = list(behaviours) if behaviours is not None else self.behaviour_names
+        return {name: np.ascontiguousarray(Y[:, self.behaviour_index(name)]) for name in names}
 
     def split(self, n_train: int, n_test: int | None = None, seed: int = 0
               ) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.int64]]:

@@ -18,7 +18,7 @@ from afford.exploration import Repository
 from afford.exploration.provenance import robot_from_plain
 from afford.learning.model import AffordanceModel
 from afford.learning.search import DEFAULT_KERNEL, SearchConfig, learn_behaviours, parallel_fits
-from afford.learning.stored import StoredFeatures, held_rows, stored_outcomes, stream_weights, streamed
+from afford.learning.stored import StoredFeatures, held_rows, stream_weights, streamed
 from afford.learning.svm import kernel_fit
 from afford.learning.symmetry import Mirror, mirror_behaviour
 from afford.perception.feature_layout import layout_json
@@ -117,7 +117,7 @@ def learn_repository(repo: Repository, behaviours: Sequence[str] | None = None, 
         if stream:
             train = np.sort(train)
             trials = Trials(names, read, train, test, StoredFeatures(repo, train, held_rows(config)),
-                            stored_outcomes(repo, read, train), *repo.datasets(names, test))
+                            repo.successes(read, train), *repo.datasets(names, test))
         else:
             trials = Trials(names, read, train, test, *repo.datasets(read, train), *repo.datasets(names, test))
     if stream and clean and "blocking_contact" in repo.array_names():

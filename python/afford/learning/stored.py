@@ -156,9 +156,3 @@ def stream_weights(repo: Any, X: StoredFeatures, ys: dict[str, npt.NDArray[np.bo
     Y = [y for y in Y if 0 < y.sum() < y.size]
     X.relieff(np.stack(Y), config.n_neighbors, config.n_samples, config.seed, config.n_jobs, progress,
               f"ReliefF: {X.shape[0]} trials streamed, {len(Y)} outcomes")
-
-
-def stored_outcomes(repo: Any, names: Sequence[str], trials: npt.NDArray[np.int64]) -> dict[str, npt.NDArray[np.bool_]]:
-    """Each behaviour's successes on the trials, read without their features."""
-    success = repo.read("success", trials)
-    return {n: np.ascontiguousarray(success[:, repo.behaviour_index(n)]) for n in names}
