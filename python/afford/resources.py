@@ -156,6 +156,19 @@ def die_with_parent(parent: int) -> None:
         os._exit(1)
 
 
+@contextmanager
+def one_blas_thread() -> Iterator[None]:
+    """NumPy's BLAS on one thread while the block runs. For loops of small products (a scan's
+    decisions: one row against some thousand support vectors, a tenth of a millisecond), where
+    more threads only wait on one another; and on a machine whose cores are all taken (the
+    evaluation's worker processes, one per core) they wait on the others' work too: a navigation
+    step took two to three times as long (measured on this project's two-core machines)."""
+    from threadpoolctl import threadpool_limits
+
+    with threadpool_limits(1, user_api="blas"):
+        yield
+
+
 def default_workers() -> int:
     """The cores this process may run on (its CPU affinity; elsewhere every core): the default
     number of worker processes, and the unit of the bounds on --workers and --jobs."""

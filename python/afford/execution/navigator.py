@@ -46,8 +46,8 @@ def check_turn_side(turn_side: str) -> str:
     if turn_side not in TURN_SIDES:
         raise ValueError(f"turn_side must be one of {', '.join(TURN_SIDES)}, got {turn_side!r}")
     return turn_side
-#: The goals a navigation over several seeds is held to: never stuck, at most this share
-#: of its steps a failed afforded behaviour, and more progress than the baseline on every seed.
+#: The goals a navigation over several seeds is held to: never stuck, at most this share of its
+#: steps a failed afforded behaviour, and more progress than the baseline on every seed.
 MAX_STALL_SHARE = 0.10
 
 
@@ -237,8 +237,7 @@ class NavigationRun:
         encounters = self.blocking_encounters()
         return {
             "policy": self.policy,
-            "distance_m": distance,
-            "progress_m": self.progress(),
+            "distance_m": distance, "progress_m": self.progress(),
             "along_m": along,
             "along_per_step_m": along / len(self.steps) if self.steps else 0.0,
             "steps": len(self.steps),
@@ -443,7 +442,9 @@ class Navigator:
             raise ValueError(f"steps must be >= 0, got {steps}")
         from tqdm import tqdm
 
-        for _ in tqdm(range(steps), desc=f"navigate ({self.policy.name})", unit="step", disable=not progress,
-                      position=bar_position):
-            self.step()
+        from afford.resources import one_blas_thread
+        with one_blas_thread():  # a step's products are small: more threads only wait on each other
+            for _ in tqdm(range(steps), desc=f"navigate ({self.policy.name})", unit="step", disable=not progress,
+                          position=bar_position):
+                self.step()
         return self.run
