@@ -310,6 +310,39 @@ def test_the_policy_acts_only_from_its_calibrated_probability(model: AffordanceM
         AffordancePolicy(model, rule="first")
 
 
+def test_each_question_decides_each_model_once_from_the_features_perceive_scan_gives(model: AffordanceModel,
+                                                                                       monkeypatch: pytest.MonkeyPatch
+                                                                                       ) -> None:
+    """A probe of the expected-progress rule asks the success and the clean model one decision each
+    (a third, the sign perceive_scan adds, would be wasted on a scan's hot path), from the vector
+    perceive_scan perceives, and its chances are those models' probabilities of that vector."""
+    from afford.learning.classifier import AffordanceClassifier
+
+    world = alone(afford.box("b", (0.2, 0.3, 0.2), 0.7, 0.1))
+    cfg = afford.ScannerConfig()
+    cfg.seed = 3
+    answers, seen = model.perceive_scan(world.robot, cfg, ["move-forward"], clean=True)
+    np.testing.assert_array_equal(model.scan_features(world.robot, cfg, ["move-forward"], clean=True), seen)
+    calls: list[str | None] = []
+    decide = AffordanceClassifier.decision_function
+
+    def counted(self: AffordanceClassifier, X: object) -> np.ndarray:
+        calls.append(self.behaviour)
+        return decide(self, X)
+
+    monkeypatch.setattr(AffordanceClassifier, "decision_function", counted)
+    policy = AffordancePolicy(model, online=False)
+    p_success, p_clean = policy.probe(world.robot, FORWARD, seed=3)
+    assert len(calls) == 2  # the success model's and the clean model's
+    calls.clear()
+    assert p_success == model.behaviours["move-forward"].predict_proba(seen[None])[0, 1]
+    assert p_clean == model.clean["move-forward"].predict_proba(seen[None])[0, 1]
+    assert answers["move-forward"] == (model.behaviours["move-forward"].decision_function(seen[None])[0] > 0)
+    calls.clear()
+    AffordancePolicy(model, rule="gate", online=False).choose(world.robot, [FORWARD], seed=3)
+    assert len(calls) == 1  # the gate reads the probability alone
+
+
 class _Always:
     """A policy that calls the first behaviour afforded, whatever it sees."""
 

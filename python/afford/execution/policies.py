@@ -248,7 +248,8 @@ class AffordancePolicy(ExpectedProgress):
 
     def probe(self, robot: Robot, behaviour: Behaviour, seed: int) -> tuple[float, float]:
         """P(success) and P(clean) of the behaviour, from one scan of its band and its grids."""
-        _, seen = self.model.perceive_scan(robot, _scanner(self.scanner, seed), [behaviour.name], clean=True)
+        # Probabilities only: the answers of perceive_scan would be a third decision of the same row.
+        seen = self.model.scan_features(robot, _scanner(self.scanner, seed), [behaviour.name], clean=True)
         self._seen[behaviour.name] = seen
         p_success = float(self.model.behaviours[behaviour.name].predict_proba(seen[None])[0, 1])
         clean = self.model.clean.get(behaviour.name)
@@ -265,9 +266,11 @@ class AffordancePolicy(ExpectedProgress):
             return d
         d = Decision(None)
         for b in ranked:
-            answers, seen = self.model.perceive_scan(robot, _scanner(self.scanner, seed), [b.name])
-            afforded = answers[b.name]
-            if self.min_probability is not None:
+            if self.min_probability is None:  # the SVM's sign, as the thesis
+                answers, seen = self.model.perceive_scan(robot, _scanner(self.scanner, seed), [b.name])
+                afforded = answers[b.name]
+            else:  # its probability alone decides: the sign would be a second decision of the same row
+                seen = self.model.scan_features(robot, _scanner(self.scanner, seed), [b.name])
                 p = float(self.model.behaviours[b.name].predict_proba(seen[None])[0, 1])
                 d.probabilities[b.name] = p
                 afforded = p >= self.min_probability

@@ -111,9 +111,16 @@ class Perception:
 
     def perceive_scan(self, robot: Robot, config: ScannerConfig | None = None,
                       behaviours: list[str] | None = None, clean: bool = False) -> tuple[dict[str, bool], Any]:
-        """predict_scan's answers, and the feature vector they came from (full layout size; only
-        the behaviours' grids computed, the rest 0; with ``clean``, the grids of their clean models
-        too, so that the vector serves both)."""
+        """predict_scan's answers, and the feature vector they came from (scan_features)."""
+        names = behaviours if behaviours is not None else list(self.behaviours)
+        full = self.scan_features(robot, config, names, clean)
+        return {name: bool(self.behaviours[name].predict(full[None])[0]) for name in names}, full
+
+    def scan_features(self, robot: Robot, config: ScannerConfig | None = None,
+                      behaviours: list[str] | None = None, clean: bool = False) -> Any:
+        """The feature vector the behaviours decide from, perceiving only their band and grids (full
+        layout size; the other grids 0; with ``clean``, the grids of their clean models too, so that
+        the vector serves both), without deciding: for a caller that wants probabilities."""
         names = behaviours if behaviours is not None else list(self.behaviours)
         cfg = copy.copy(config) if config is not None else ScannerConfig()  # theirs is left as it was
         begin, end = self.scan_band(names, clean)
@@ -125,4 +132,4 @@ class Perception:
         full = np.zeros(self.layout.size, dtype=np.float32)  # only the computed grids are filled
         for k, g in enumerate(grids):
             full[self.layout.grid_slice(g)] = values[k * per:(k + 1) * per]
-        return {name: bool(self.behaviours[name].predict(full[None])[0]) for name in names}, full
+        return full
