@@ -12,6 +12,8 @@ block                   results                                              gen
 ``bench-learn-references``  ``bench/results/learn-references.json`` (the same)  afford.bench.learn.references_markdown
 ``bench-relieff-sampling``  ``bench/results/relieff-sampling.json``            afford.bench.relieff_sampling.markdown
 ``bench-nystroem``      ``bench/results/nystroem.json``                      afford.bench.nystroem.markdown
+``bench-curve``         ``bench/results/curve.json`` (``afford bench curve``)  afford.bench.curve.markdown
+``bench-curve-s7150``   ``bench/results/curve-s7150.json`` (the same, another store)  the same
 ``learning``            the shipped model ``python/afford/models/complex``     report.learning.learning_table
 ``learning-room``       ``docs/results/learn-room.json`` (a model's info)     report.learning.info_learning_table
 ``learning-10k``        ``docs/results/learn-10k-s7010.json`` (the same)      the same
@@ -106,6 +108,17 @@ def _learning_info(name: str) -> Callable[[Path], str]:
     return generate
 
 
+def _bench_curve(name: str) -> Callable[[Path], str]:
+    """The learning curve's table, from bench/results/NAME.json."""
+    def generate(root: Path) -> str:
+        from afford.bench import curve
+
+        results = f"bench/results/{name}.json"
+        return curve.markdown(json.loads((root / results).read_text()), results)
+
+    return generate
+
+
 def _bench_nystroem(root: Path) -> str:
     from afford.bench import nystroem
 
@@ -192,6 +205,21 @@ def _bench_view(root: Path) -> str:
     return view.markdown(json.loads((root / "bench" / "results" / "view.json").read_text()))
 
 
+def _curve_row(root: Path) -> tuple[str, str, str]:
+    """The headline's row of the learning curve: the kernel's mean (move-forward) held-out accuracy
+    at its smallest, a middle and its largest training size."""
+    from afford import thesis
+    from afford.bench import curve
+
+    r = json.loads((root / "bench" / "results" / "curve.json").read_text())
+    sizes = r["sizes"]
+    shown = [sizes[0], sizes[len(sizes) // 2], sizes[-1]]
+    return (" / ".join(f"{s['n_train']:,}" for s in shown) + " training trials, the same "
+            f"{r['n_test']:,} held out: mean held-out accuracy (move-forward), RBF SVM (`afford bench curve`)",
+            " / ".join(f"{curve.means(s, 'rbf'):.1%} ({s['accuracy']['rbf']['move-forward']:.1%})" for s in shown),
+            f"~{thesis.ACCURACY:.0%} at 2,000")
+
+
 def _headline(root: Path) -> str:
     """The README's one table of results: the shipped model's perception, its economy and the
     evaluation's rooms, beside the thesis's figures (afford.thesis), from the committed results."""
@@ -227,6 +255,7 @@ def _headline(root: Path) -> str:
          f"{model.info['results']['test']:,} held-out trials)",
          f"{np.mean(accs):.1%}" + (f" (linear SVM {np.mean(linear):.1%})" if linear else ""),
          f"~{thesis.ACCURACY:.0%}"),
+        _curve_row(root),
         (f"the success criterion moved from {fr[0]['fraction']:g} to {fr[-1]['fraction']:g} of the free-space "
          f"displacement: held-out accuracy (balanced accuracy), {criterion['train']:,} training trials "
          f"(`afford experiment criterion`)",
@@ -248,6 +277,7 @@ def _headline(root: Path) -> str:
     ]
     lines = ["| | afford | thesis |", "| --- | --- | --- |"] + [f"| {a} | {b} | {c} |" for a, b, c in rows]
     return "\n".join(lines) + ("\n\n*From the shipped model `complex` (its learning results), "
+                               "`bench/results/curve.json`, "
                                "`docs/reproduction/results.json`, `docs/results/criterion.json` and "
                                "`docs/results/evaluation.json`; the oracle is the learned policy given perfect "
                                "perception.*")
@@ -262,7 +292,8 @@ BLOCKS: dict[str, Callable[[Path], str]] = {"headline": _headline, "bench-view":
                                             "learning": _learning, "learning-room": _learning_info("learn-room"),
                                             "learning-10k": _learning_info("learn-10k-s7010"),
                                             "learning-50k": _learning_run("learn-50k-s7050"),
-                                            "bench-nystroem": _bench_nystroem,
+                                            "bench-nystroem": _bench_nystroem, "bench-curve": _bench_curve("curve"),
+                                            "bench-curve-s7150": _bench_curve("curve-s7150"),
                                             "economy": _economy,
                                             "diagnostics": _diagnostics, "evaluation": _evaluation("evaluation"),
                                             "evaluation-random": _evaluation("evaluation-random"),
@@ -279,9 +310,10 @@ BLOCKS: dict[str, Callable[[Path], str]] = {"headline": _headline, "bench-view":
 
 
 def draw_pictures(root: Path) -> list[Path]:
-    """The shipped model's pictures, and the criterion experiment's from its committed results, in
-    root/docs/images."""
+    """The shipped model's pictures, and the criterion experiment's and the learning curve's from
+    their committed results, in root/docs/images."""
     from afford._core import ScannerConfig
+    from afford.bench.curve import save_picture as save_curve_picture
     from afford.perception.range_images import save_grid_overlay
     from afford.report.experiments import save_criterion_picture
     from afford.report.learning import save_relevant_grids, save_tau_curves
@@ -290,8 +322,11 @@ def draw_pictures(root: Path) -> list[Path]:
     model, images = _shipped(root), root / "docs" / "images"
     image = load_world("complex_arena").robot.scan(ScannerConfig())
     criterion = json.loads((root / "docs" / "results" / "criterion.json").read_text())
+    learning_curve, check = (json.loads((root / "bench" / "results" / f"{n}.json").read_text())
+                             for n in ("curve", "curve-s7150"))
     return [draw_pipeline(images / "pipeline.png"), save_relevant_grids(model, images / "relevant_grids_complex.png"),
             save_criterion_picture(images / "criterion.png", criterion),
+            save_curve_picture(images / "learning_curve.png", learning_curve, check),
             save_tau_curves(model, images / "tau_curves_complex.png"),
             save_grid_overlay(image, model.relevant_grids("move-forward"), images / "grids_move_forward_learned.png")]
 

@@ -309,7 +309,7 @@ def _add_bench(sub: Any) -> None:
     """The options of ``afford bench``."""
     bench = sub.add_parser("bench", help="benchmarks against the anchors (prints, and writes JSON with --json)")
     bench.add_argument("suite", choices=["all", "physics", "scan", "features", "explore", "relieff", "relieff-sampling",
-                                         "learn", "kernels", "nystroem", "view"],
+                                         "learn", "curve", "kernels", "nystroem", "view"],
                        help="one suite, or all of them into one JSON")
     bench.add_argument("--readme", metavar="PATH",
                        help="the README of a source checkout: regenerate the suite's table wherever in its "
@@ -321,8 +321,10 @@ def _add_bench(sub: Any) -> None:
                        "data/complex-10k.zarr, explored there, seed 2026, if missing); relieff-sampling: a store of at "
                        "least 10,000 trials (default data/complex-10k-s7010.zarr); nystroem: a store of at least "
                        "10,000 trials (default data/complex-50k-s7050.zarr)")
-    bench.add_argument("--sizes", default="2000,4000,8000", help="learn: training sizes (the unscaled "
-                       "computation runs beside those up to 4,000)")
+    bench.add_argument("--sizes", help="learn: training sizes (default 2000,4000,8000; the unscaled "
+                       "computation runs beside those up to 4,000); curve: default 1000,2000,...,48000")
+    bench.add_argument("--checkpoint", metavar="PATH", help="curve: write each size here as it finishes, and go on "
+                       "from the sizes a checkpoint of the same store and split holds")
     bench.add_argument("--progress", action="store_true", help="learn: the stages' progress bars")
     bench.add_argument("--repeats", type=int, default=3, help="timed repetitions per figure (best is kept)")
     bench.add_argument("--anchors", metavar="DIR", help="folder with the anchor programs (default: ../shared/anchors)")

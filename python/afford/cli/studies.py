@@ -85,14 +85,31 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
     return 0
 
 
-def _suite(suite: str, args: argparse.Namespace, sizes: list[int]) -> dict[str, Any]:
+def _suite(suite: str, args: argparse.Namespace, sizes: list[int] | None) -> dict[str, Any]:
     """One bench suite run, its figures printed."""
-    from afford.bench import explore, features, kernels, learn, nystroem, physics, relieff, relieff_sampling, scan, view
+    from afford.bench import (
+        curve,
+        explore,
+        features,
+        kernels,
+        learn,
+        nystroem,
+        physics,
+        relieff,
+        relieff_sampling,
+        scan,
+        view,
+    )
 
-    if suite == "kernels":
+    if suite == "curve":
+        result = curve.run(store=args.store or curve.DEFAULT_STORE, sizes=sizes or curve.SIZES,
+                           checkpoint=args.checkpoint, progress=args.progress)
+        print(curve.format_result(result))
+    elif suite == "kernels":
         result = kernels.run(progress=args.progress)
         print(kernels.format_result(result))
     elif suite == "learn":
+        sizes = sizes or [2000, 4000, 8000]
         result = learn.run(store=args.store or learn.DEFAULT_STORE, sizes=sizes,
                            unscaled=[n for n in sizes if n <= 4000], progress=args.progress)
         print(learn.format_result(result))
@@ -130,10 +147,10 @@ def cmd_bench(args: argparse.Namespace) -> int:
     if args.anchors is not None and not Path(args.anchors).is_dir():
         raise ValueError(f"--anchors {args.anchors}: no such folder (expected the anchors' programs)")
     try:
-        sizes = [int(v) for v in args.sizes.split(",")]
+        sizes = None if args.sizes is None else [int(v) for v in args.sizes.split(",")]
     except ValueError:
         raise ValueError(f"--sizes must be comma-separated integers, got {args.sizes!r}") from None
-    if any(not 1 <= n <= 1_000_000 for n in sizes):
+    if sizes is not None and any(not 1 <= n <= 1_000_000 for n in sizes):
         raise ValueError(f"--sizes must each be 1 .. 1,000,000 training trials, got {args.sizes!r}")
     if not 1 <= args.trials <= 100_000:
         raise ValueError(f"--trials must be 1 .. 100,000, got {args.trials}")
@@ -142,7 +159,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
     if not 1 <= args.repeats <= 1000:
         raise ValueError(f"--repeats must be 1 .. 1000, got {args.repeats}")
 
-    from afford.bench import kernels, learn, nystroem, relieff_sampling, table
+    from afford.bench import curve, kernels, learn, nystroem, relieff_sampling, table
     from afford.resources import machine
 
     if args.suite == "all":
@@ -159,8 +176,8 @@ def cmd_bench(args: argparse.Namespace) -> int:
         # The tables live on the documentation's pages (afford.docs.home finds each one's page).
         from afford.docs import write_block
 
-        if args.suite in ("kernels", "relieff-sampling", "nystroem"):
-            by_name = {"kernels": kernels, "relieff-sampling": relieff_sampling, "nystroem": nystroem}
+        if args.suite in ("kernels", "relieff-sampling", "nystroem", "curve"):
+            by_name = {"kernels": kernels, "relieff-sampling": relieff_sampling, "nystroem": nystroem, "curve": curve}
             markdown = by_name[args.suite].markdown
             written = [write_block(args.readme, f"bench-{args.suite}", markdown(payload))]
         elif references is not None:
