@@ -106,6 +106,12 @@ def test_a_missing_store_is_one_line_naming_the_command_that_makes_it(tmp_path: 
     assert p.returncode != 0 and "Traceback" not in p.stderr
     assert f"{missing}: no such store; explore it first (afford explore" in p.stderr
     assert len(p.stderr.strip().splitlines()) == 1
+    # A checkpoint given to a suite that keeps none is refused rather than ignored.
+    p = subprocess.run([sys.executable, "-m", "afford.cli", "bench", "kernels", "--checkpoint", str(tmp_path / "c")],
+                       capture_output=True, text=True, timeout=120)
+    assert p.returncode != 0 and len(p.stderr.strip().splitlines()) == 1
+    assert p.stderr.strip().endswith("--checkpoint is the curve suite's (afford bench curve); the kernels suite "
+                                     "keeps none")
 
 
 def test_the_committed_curve() -> None:

@@ -152,6 +152,8 @@ def cmd_bench(args: argparse.Namespace) -> int:
         raise ValueError(f"--sizes must be comma-separated integers, got {args.sizes!r}") from None
     if sizes is not None and any(not 1 <= n <= 1_000_000 for n in sizes):
         raise ValueError(f"--sizes must each be 1 .. 1,000,000 training trials, got {args.sizes!r}")
+    if args.checkpoint is not None and args.suite != "curve":
+        raise ValueError(f"--checkpoint is the curve suite's (afford bench curve); the {args.suite} suite keeps none")
     if not 1 <= args.trials <= 100_000:
         raise ValueError(f"--trials must be 1 .. 100,000, got {args.trials}")
     if not 0 <= args.agreement <= 100_000:
