@@ -160,13 +160,14 @@ def test_the_readme_prose_states_no_measured_figure() -> None:
     import re
 
     from afford import thesis
+    from afford.bench.curve import TARGETS
     from afford.learning.diagnostics import BORDERLINE_BANDS
 
     def pct(v: float) -> str:
         return f"{100 * v:.1f}".rstrip("0").rstrip(".") + "%"
 
     allowed = {pct(thesis.ACCURACY), pct(thesis.MAX_SHARE), *map(pct, thesis.ECONOMY.values()),
-               *map(pct, thesis.TABLE_6_3.values()), *map(pct, BORDERLINE_BANDS),
+               *map(pct, thesis.TABLE_6_3.values()), *map(pct, BORDERLINE_BANDS), *map(pct, TARGETS),
                pct(afford.World(afford.WorldSpec(robot=afford.RobotStart())).robot.success_fraction)}
     for path in [*docs.pages(ROOT), ROOT / "docs" / "index.md"]:
         text = re.sub(r"<!-- ([\w-]+):begin -->.*?<!-- \1:end -->", "", path.read_text(), flags=re.S)
