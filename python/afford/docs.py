@@ -17,6 +17,7 @@ block                   results                                              gen
 ``learning``            the shipped model ``python/afford/models/complex``     report.learning.learning_table
 ``learning-room``       ``docs/results/learn-room.json`` (a model's info)     report.learning.info_learning_table
 ``learning-10k``        ``docs/results/learn-10k-s7010.json`` (the same)      the same
+``learning-8k``         ``docs/results/learn-8k-s2026.json`` (the same)       the same
 ``learning-50k``        ``docs/results/learn-50k-s7050.json`` (the same, and the run's time)  docs._learning_run
 ``economy``             the same                                             report.learning.economy_table
 ``diagnostics``         the same                                             report.learning.diagnostics_table
@@ -24,6 +25,7 @@ block                   results                                              gen
 ``evaluation-random``   ``docs/results/evaluation-random.json`` (``--random 20``)  the same
 ``evaluation-room``     ``docs/results/evaluation-room.json`` (model of rooms)  report.evaluation.evaluation_table
 ``evaluation-random-room``  ``docs/results/evaluation-random-room.json``  the same
+``evaluation-models``   each model's evaluations (MODEL_EVALUATIONS)        report.evaluation.models_table
 ``evaluation-tuning``   ``docs/results/evaluation-tuning/*.json`` (``--seeds``)  report.evaluation.tuning_table
 ``systematic``          ``docs/reproduction/results.json`` (``afford reproduce``)  report.reproduction.systematic_table
 ``apertures``           the same                                             report.reproduction.apertures_sentence
@@ -164,6 +166,23 @@ def _evaluation(name: str) -> Callable[[Path], str]:
     return generate
 
 
+#: The evaluations of each model the learned policy drove with, in the same rooms: (results in
+#: docs/results/, the model's info: a docs/results/ file keeping it, or None for the shipped model).
+MODEL_EVALUATIONS = (("evaluation", None), ("evaluation-8k", "learn-8k-s2026"), ("evaluation-random", None),
+                     ("evaluation-random-8k", "learn-8k-s2026"))
+
+
+def _evaluation_models(root: Path) -> str:
+    from afford.report.evaluation import models_table
+
+    results, runs = root / "docs" / "results", []
+    for name, kept in MODEL_EVALUATIONS:
+        info = json.loads((results / f"{kept}.json").read_text())["info"] if kept else _shipped(root).info
+        runs.append((f"{'`complex`' if kept is None else 'not shipped'}: {info['results']['train']:,} training trials "
+                     f"of {info['store_run']['n_trials']:,}", json.loads((results / f"{name}.json").read_text())))
+    return models_table(runs)
+
+
 def _criterion(root: Path) -> str:
     from afford.report.experiments import criterion_markdown
 
@@ -291,11 +310,13 @@ BLOCKS: dict[str, Callable[[Path], str]] = {"headline": _headline, "bench-view":
                                             "bench-relieff-sampling": _bench_relieff_sampling,
                                             "learning": _learning, "learning-room": _learning_info("learn-room"),
                                             "learning-10k": _learning_info("learn-10k-s7010"),
+                                            "learning-8k": _learning_info("learn-8k-s2026"),
                                             "learning-50k": _learning_run("learn-50k-s7050"),
                                             "bench-nystroem": _bench_nystroem, "bench-curve": _bench_curve("curve"),
                                             "bench-curve-s7150": _bench_curve("curve-s7150"),
                                             "economy": _economy,
                                             "diagnostics": _diagnostics, "evaluation": _evaluation("evaluation"),
+                                            "evaluation-models": _evaluation_models,
                                             "evaluation-random": _evaluation("evaluation-random"),
                                             "evaluation-room": _evaluation("evaluation-room"),
                                             "evaluation-random-room": _evaluation("evaluation-random-room"),

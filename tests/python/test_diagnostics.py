@@ -135,3 +135,22 @@ def test_the_reference_learner_finds_what_a_linear_svm_cannot() -> None:
     assert acc["b"] > 0.97
     assert abs(acc["noise"] - 0.5) < 0.1
     assert linear_svm(1.0).fit(X, y).score(Xt, yt) < 0.65
+
+
+def test_the_diagnostics_table_has_a_column_per_curve_size_and_none_without_a_curve() -> None:
+    """Every row has the header's cells: with a learning curve, one more per training size; a
+    learning without one (afford learn --curve none, the shipped model's) adds none and says so."""
+    from afford.learning import AffordanceModel
+    from afford.report.learning import diagnostics_table
+
+    tables = {}
+    for sizes in (0, 2):
+        model = AffordanceModel.load("complex")  # loaded afresh each time: its info is changed below
+        for b in model.info["results"]["behaviours"].values():
+            b["learning_curve"] = [{"train": 500, "test_accuracy": 0.8}, {"train": 1000, "test_accuracy": 0.85}
+                                   ][:sizes] or None
+        tables[sizes] = diagnostics_table(model)
+        rows = [line for line in tables[sizes].splitlines() if line.startswith("|")]
+        assert len(rows) == 9 and {line.count("|") for line in rows} == {8 + sizes}, rows[:3]
+    assert "| 85.0% |" in tables[2] and "500 trials" in tables[2] and "learning curve" in tables[2]
+    assert "trials |" not in tables[0] and "kept no curve" in tables[0]

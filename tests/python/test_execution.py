@@ -235,7 +235,8 @@ def test_the_online_update_changes_the_answer_where_the_robot_failed_and_little_
     assert np.all(shift <= np.exp(-2) * abs(updated.correction_weights_[0]) + 1e-12)
     changed = updated.predict(X[elsewhere]) != before[elsewhere]
     bound = np.exp(-2) * abs(updated.correction_weights_[0])
-    assert np.all(np.abs(m.decision_function(X[elsewhere][changed])) <= bound + 1e-12)
+    if changed.any():  # (none may change: then there is no decision to bound)
+        assert np.all(np.abs(m.decision_function(X[elsewhere][changed])) <= bound + 1e-12)
     assert np.mean(changed) <= 0.1
     assert updated.update(X[failed], afforded=False) == pytest.approx(-1.0)  # already right: nothing added
     assert updated.corrections_ is not None and len(updated.corrections_) == 1

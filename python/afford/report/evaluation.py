@@ -173,3 +173,27 @@ def tuning_table(runs: Sequence[dict[str, Any]]) -> str:
                      f"{q['along_per_step_m']:.3f} | {q['blocking_contacts_per_10m']:.2f} | {q['stall_share']:.1%} | "
                      f"{q['random_turn_share']:.1%} | {q['pushed']} | {q['stuck']} |")
     return "\n".join(lines)
+
+
+def models_table(runs: Sequence[tuple[str, dict[str, Any]]]) -> str:
+    """The learned policy of each model on the same rooms, one row per (model label, evaluation
+    results), each pooled over its rooms beside how many rooms its contacts stayed at most the
+    baseline's: the figures that decided (or did not) which model the evaluation drives with."""
+    lines = ["| rooms | model | m along the patrol per step | of the oracle's | contacts with what stayed put per 10 m "
+             "| rooms with contacts at most the baseline's | stalls | random turns | pushed | stuck |",
+             "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+    for label, r in runs:
+        q, g = r["pooled"]["learned"], r.get("goals", {})
+        oracle = g.get("share_of_oracle_progress")
+        rooms = _rooms(r["seeds"]) if _consecutive(r["seeds"]) else f"{len(r['seeds'])} drawn at run time"
+        lines.append(f"| {rooms} ({r['steps']} steps) | {label} | "
+                     f"{_with_error(q['along_per_step_m'], standard_error(_learned(r), 'along_per_step_m'), '.3f')} | "
+                     f"{_f(oracle, '.0%')} | {q['blocking_contacts_per_10m']:.2f} | "
+                     f"{g.get('rooms_with_contacts_at_most_baseline', '-')} of {len(r['seeds'])} | "
+                     f"{q['stall_share']:.1%} | {q['random_turn_share']:.1%} | {q['pushed']} | {q['stuck']} |")
+    return "\n".join(lines)
+
+
+def _learned(results: dict[str, Any]) -> list[dict[str, Any]]:
+    """The learned policy's metrics in each room of an evaluation's results."""
+    return [room["learned"] for room in results["rooms"].values()]

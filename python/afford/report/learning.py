@@ -55,18 +55,19 @@ def diagnostics_table(model: AffordanceModel) -> str:
         raise ValueError("the model keeps no diagnostics (learned before they were kept): relearn it")
     sizes: list[dict[str, Any]] = next((b["learning_curve"] for b in r["behaviours"].values()
                                         if b.get("learning_curve")), [])
+    # The learning curve's columns, when the learning kept one (afford learn --curve none keeps none).
     lines = ["| behaviour | held-out accuracy | noise ceiling | outcomes within 10% of the threshold | cut short | "
-             "errors near the threshold | calibration error | " + " | ".join(f"{p['train']:,} trials"
-                                                                             for p in sizes) + " |",
+             "errors near the threshold | calibration error |" + "".join(f" {p['train']:,} trials |" for p in sizes),
              "| --- | --- | --- | --- | --- | --- | --- |" + " --- |" * len(sizes)]
     for name, b in r["behaviours"].items():
         ceiling = b.get("noise_ceiling")
-        curve = " | ".join(f"{p['test_accuracy']:.1%}" for p in b.get("learning_curve") or [])
+        curve = "".join(f" {p['test_accuracy']:.1%} |" for p in (b.get("learning_curve") or [] if sizes else []))
         lines.append(f"| {name} | {b['test_accuracy']:.1%} | {f'{ceiling:.1%}' if ceiling is not None else '-'} | "
                      f"{b['borderline']['within_10pct']:.1%} | {b['borderline']['cut_short']:.1%} | "
-                     f"{b['borderline_error_share']:.0%} | {b['calibration_error']:.3f} | {curve} |")
-    lines += ["", f"Noise ceiling over {r.get('noise_trials', 0)} held-out trials; the last columns are the "
-              "learning curve (held-out accuracy against training trials)."]
+                     f"{b['borderline_error_share']:.0%} | {b['calibration_error']:.3f} |{curve}")
+    lines += ["", f"Noise ceiling over {r.get('noise_trials', 0)} held-out trials"
+              + ("; the last columns are the learning curve (held-out accuracy against training trials)." if sizes
+                 else "; the learning kept no curve of its own.")]
     return "\n".join(lines)
 
 
