@@ -255,9 +255,7 @@ def _headline(root: Path) -> str:
     repro = json.loads((root / "docs" / "reproduction" / "results.json").read_text())
     lying = repro["simple_exploration"]["by_category"]["lying-cylinder"]["move_forward_success"]
     ev = json.loads((root / "docs" / "results" / "evaluation.json").read_text())
-    pool = ev["pooled"]
-    n_rooms = len(ev["seeds"])
-
+    pool, n_rooms = ev["pooled"], len(ev["seeds"])
     encounters = all("blocking_encounters_per_10m" in pool[p] for p in ("learned", "baseline", "oracle"))
     criterion = json.loads((root / "docs" / "results" / "criterion.json").read_text())
     fr = criterion["fractions"]
@@ -291,8 +289,10 @@ def _headline(root: Path) -> str:
         ("contacts with what did not move, once per encounter, per 10 m: learned / obstacle avoider / oracle"
          if encounters else "contacts with what did not move, per 10 m: learned / obstacle avoider / oracle",
          trio("blocking_encounters_per_10m" if encounters else "blocking_contacts_per_10m", ".2f"), "-"),
-        ("random turns (nothing worth doing): learned / obstacle avoider / oracle",
-         " / ".join(f"{pool[p]['random_turn_share']:.1%}" for p in ("learned", "baseline", "oracle")), "-"),
+        ("random turns (nothing worth doing): learned (of them, where the physics afforded a way) / obstacle "
+         "avoider / oracle", " / ".join(f"{pool[p]['random_turn_share']:.1%}" + (
+             f" ({pool[p]['random_turn_with_a_way_share']:.1%})" if "random_turn_with_a_way_share" in pool[p] else "")
+             for p in ("learned", "baseline", "oracle")), "-"),
     ]
     lines = ["| | afford | thesis |", "| --- | --- | --- |"] + [f"| {a} | {b} | {c} |" for a, b, c in rows]
     return "\n".join(lines) + ("\n\n*From the shipped model `complex` (its learning results), "

@@ -240,6 +240,59 @@ def test_a_random_turn_turns_towards_what_was_perceived_most_open() -> None:
         Navigator(world_with(), Unsure({}), turn_side="left")
 
 
+def metrics(**over: object) -> dict[str, object]:
+    """A room run's metrics, what pooled reads, with ``over`` set."""
+    return {"steps": 100, "distance_m": 10.0, "along_m": 5.0, "stalls": 0, "random_turns": 0, "turn_arounds": 0,
+            "blocking_contacts": 0, "wall_contacts": 0, "pushed": 0, "back_offs": 0, "stuck": False, **over}
+
+
+def test_the_physics_judges_the_random_turns_and_changes_nothing_the_robot_does() -> None:
+    """A policy that finds nothing worth doing on open floor missed a way (the same rule given
+    perfect perception drives on there); boxed in by fixed walls, no behaviour is worth doing even
+    for the physics; and a judged run is the unjudged run, control step for control step and
+    object for object, in a cluttered room too (the oracle tries the behaviours in a twin)."""
+    from afford.execution.evaluation import JudgedPolicy, judged_turns
+    from afford.execution.rooms import cluttered_room
+
+    floor = world_with()
+    judged = Navigator(floor, JudgedPolicy(Unsure({}), floor), seed=3)
+    steps = [judged.step() for _ in range(3)]
+    plain = Navigator(world_with(), Unsure({}), seed=3)
+    plain_steps = [plain.step() for _ in range(3)]
+    assert all(np.array_equal(a.path, b.path) for a, b in zip(steps, plain_steps, strict=True))
+    # A policy that drives forward unless told nothing is worth doing, among 40 objects.
+    class ForwardThenNothing(Unsure):
+        def choose(self, robot: object, ranked: object, seed: int, heading: float | None = None) -> Decision:
+            return Decision("move-forward" if seed % 2 == 0 else None)
+    runs = []
+    for judge in (False, True):
+        room = World(cluttered_room(1004))
+        policy = ForwardThenNothing({})
+        nav = Navigator(room, JudgedPolicy(policy, room) if judge else policy, seed=5)
+        runs.append(([nav.step() for _ in range(6)], {n: room.pose(n).position for n in room.names()}))
+    (a_steps, a_poses), (b_steps, b_poses) = runs
+    assert all(np.array_equal(a.path, b.path) for a, b in zip(a_steps, b_steps, strict=True))
+    assert all(np.array_equal(a_poses[n], b_poses[n]) for n in a_poses)
+    judged_steps = sum(s.decision.judged for s in b_steps)
+    assert judged_steps >= 1 and judged_steps == sum(s.random_turn for s in b_steps)
+    assert not any(s.decision.judged for s in a_steps)
+    assert all(s.random_turn and s.decision.judged and s.decision.physics is not None for s in steps)
+    assert not any(s.decision.judged for s in plain_steps)
+    assert judged_turns(steps) == {"random_turns_judged": 3, "random_turns_with_a_way": 3}
+    assert judged_turns(plain_steps) == {}
+    boxed = world_with(wall("north", (1.0, 0.1, 0.5), 0.0, 0.40), wall("south", (1.0, 0.1, 0.5), 0.0, -0.40),
+                       wall("east", (0.1, 0.7, 0.5), 0.42, 0.0), wall("west", (0.1, 0.7, 0.5), -0.42, 0.0))
+    step = Navigator(boxed, JudgedPolicy(Unsure({}), boxed), seed=3).step()
+    assert step.random_turn and step.decision.judged and step.decision.physics is None
+    assert judged_turns([step]) == {"random_turns_judged": 1, "random_turns_with_a_way": 0}
+    # Pooled over runs that judge them, beside their steps; runs that do not judge pool none.
+    runs = [RoomRun(1, "learned", {**metrics(steps=10, random_turns=3), **judged_turns(steps)}),
+            RoomRun(2, "learned", {**metrics(steps=10, random_turns=1), **judged_turns([step])})]
+    pool = pooled(runs)
+    assert pool["random_turns_with_a_way"] == 3 and pool["random_turn_with_a_way_share"] == pytest.approx(3 / 20)
+    assert "random_turns_with_a_way" not in pooled([RoomRun(1, "baseline", metrics(steps=10, random_turns=2))])
+
+
 # ---------------------------------------------------------------- the evaluation
 
 

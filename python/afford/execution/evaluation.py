@@ -20,7 +20,9 @@ from dataclasses import asdict
 from pathlib import Path
 from typing import Any
 
-from afford._core import Shortcuts
+from afford._core import Behaviour, Robot, Shortcuts, World
+from afford.execution.navigator import Step
+from afford.execution.policies import Decision, OraclePolicy, Policy, Preferences
 from afford.execution.room_run import GOALS as GOALS
 from afford.execution.room_run import RoomRun as RoomRun
 from afford.execution.room_run import turn_side_of
@@ -61,18 +63,52 @@ def random_seeds(n: int) -> list[int]:
     return sorted(out)
 
 
+class JudgedPolicy:
+    """A policy whose "nothing worth doing" the physics judges: when ``policy`` chooses nothing (so
+    the navigator turns at random), the oracle is asked the same question in a twin of ``world``
+    (built from its spec and put in its state: every behaviour tried there and undone), and the
+    decision keeps its answer (Decision.judged, Decision.physics). A run then tells the random
+    turns that better perception would have spared from those the rule takes with perfect
+    perception too. The world the robot drives in is never touched (World.restore_state puts its
+    bodies back bit for bit, but not everything the simulator keeps: trials undone in it made
+    some runs drift apart), so a judged run is the unjudged run."""
+
+    def __init__(self, policy: Policy, world: World, preferences: Preferences | None = None) -> None:
+        self.policy, self.world, self.preferences, self.name = policy, world, preferences, policy.name
+
+    def choose(self, robot: Robot, ranked: Sequence[Behaviour], seed: int, heading: float | None = None) -> Decision:
+        d = self.policy.choose(robot, ranked, seed, heading)
+        if d.behaviour is None:
+            twin = World(self.world.spec())
+            twin.restore_state(self.world.state())
+            d.judged = True
+            d.physics = OraclePolicy(twin, self.preferences).choose(twin.robot, ranked, seed, heading).behaviour
+        return d
+
+    def learn(self, behaviour: str, succeeded: bool, clean: bool | None = None) -> bool:
+        return self.policy.learn(behaviour, succeeded, clean)
+
+
+def judged_turns(steps: Sequence[Step]) -> dict[str, int]:
+    """Of a run's random turns, how many the physics judged and how many of those it would have
+    spared (the rule given perfect perception chose a behaviour there): {} when none was judged."""
+    turns = [s for s in steps if s.random_turn and s.decision.judged]
+    return {"random_turns_judged": len(turns), "random_turns_with_a_way": sum(s.decision.physics is not None
+                                                                            for s in turns)} if turns else {}
+
+
 def run_room(model: str, seed: int, policy: str, steps: int, nav_seed: int = 0,
              preferences: dict[str, float] | None = None, online: bool = True,
              turn_side: str = TURN_SIDE) -> RoomRun:
     """``policy`` ("learned", "baseline" or "oracle") for ``steps`` steps through cluttered_room(seed)
     on a patrol; the learned policy and the oracle back off after a stall, the baseline never stalls.
+    The learned policy's random turns are judged by the physics (JudgedPolicy).
     ``turn_side``: how a random turn chooses its side (Navigator's)."""
     import time
 
-    from afford._core import World
     from afford.execution.motivation import Patrol
     from afford.execution.navigator import BACK_OFF_M, Navigator
-    from afford.execution.policies import AffordancePolicy, ObstacleAvoidance, OraclePolicy, Policy, Preferences
+    from afford.execution.policies import AffordancePolicy, ObstacleAvoidance, Preferences
     from afford.execution.rooms import cluttered_room
     from afford.learning import AffordanceModel
 
@@ -82,8 +118,10 @@ def run_room(model: str, seed: int, policy: str, steps: int, nav_seed: int = 0,
     world = World(cluttered_room(seed))
     pref = Preferences(**(preferences or {}))
     chosen: Policy
+    learned = None
     if policy == "learned":
-        chosen = AffordancePolicy(AffordanceModel.load(model), online=online, preferences=pref)
+        learned = AffordancePolicy(AffordanceModel.load(model), online=online, preferences=pref)
+        chosen = JudgedPolicy(learned, world, pref)
     elif policy == "oracle":
         chosen = OraclePolicy(world, pref)
     else:
@@ -93,9 +131,9 @@ def run_room(model: str, seed: int, policy: str, steps: int, nav_seed: int = 0,
                     back_off_m=0.0 if policy == "baseline" else BACK_OFF_M, turn_around=True,
                     shortcuts=navigation_shortcuts(), turn_side=turn_side)
     run = nav.navigate(steps)
-    metrics = run.metrics()
+    metrics = {**run.metrics(), **judged_turns(run.steps)}
     metrics["reversals"] = patrol.reversals
-    metrics["clean_models"] = len(chosen.model.clean) if isinstance(chosen, AffordancePolicy) else None
+    metrics["clean_models"] = len(learned.model.clean) if learned is not None else None
     end = run.steps[-1].object_poses if run.steps else {}
     return RoomRun(seed=seed, policy=policy, metrics=metrics, path=run.path().tolist(), events=run.events(),
                    end_poses={n: [*p.position, *p.orientation] for n, p in end.items()},
@@ -111,6 +149,11 @@ def pooled(runs: Sequence[RoomRun]) -> dict[str, Any]:
                                                           "back_offs")}
     # Encounters (NavigationRun.blocking_encounters), in runs that count them (runs made before
     # they were counted, and reused, do not).
+    # The random turns the physics judged, in runs that judge them (the learned policy's).
+    if runs and all("random_turns_judged" in r.metrics or not r.metrics["random_turns"] for r in runs):
+        for k in ("random_turns_judged", "random_turns_with_a_way"):
+            total[k] = sum(r.metrics.get(k, 0) for r in runs)
+        total["random_turn_with_a_way_share"] = total["random_turns_with_a_way"] / steps if steps else 0.0
     if runs and all("blocking_encounters" in r.metrics for r in runs):
         encounters = sum(r.metrics["blocking_encounters"] for r in runs)
         total["blocking_encounters"] = encounters

@@ -45,6 +45,8 @@ class Decision:
     probabilities: dict[str, float] = field(default_factory=dict)  # calibrated P(success), when asked
     clean: dict[str, float] = field(default_factory=dict)  # P(touching nothing that stays put), when asked
     values: dict[str, float] = field(default_factory=dict)  # expected progress (m), when the rule asks it
+    judged: bool = False  # nothing was chosen and the physics was asked the same question (JudgedPolicy)
+    physics: str | None = None  # what the rule chose given perfect perception, when judged (None: nothing)
     rows: int = 0
     grids: int = 0
     features: int = 0

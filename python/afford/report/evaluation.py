@@ -57,7 +57,8 @@ RATIOS = {"along_per_step_m": ("along_m", "steps", 1.0),
           "blocking_contacts_per_10m": ("blocking_contacts", "distance_m", 10.0),
           "blocking_encounters_per_10m": ("blocking_encounters", "distance_m", 10.0),
           "stall_share": ("stalls", "steps", 1.0),
-          "random_turn_share": ("random_turns", "steps", 1.0)}
+          "random_turn_share": ("random_turns", "steps", 1.0),
+          "random_turn_with_a_way_share": ("random_turns_with_a_way", "steps", 1.0)}
 
 
 def standard_error(rooms: Sequence[dict[str, Any]], key: str) -> float | None:
@@ -92,6 +93,8 @@ def evaluation_table(results: dict[str, Any]) -> str:
             ("wall contacts", "wall_contacts", "d"),
             ("stalls (share of the steps)", "stall_share", ".1%"),
             ("random turns (share of the steps)", "random_turn_share", ".1%"),
+            ("of them, where the physics afforded a way (the same rule given perfect perception chose a "
+             "behaviour there; share of the steps)", "random_turn_with_a_way_share", ".1%"),
             ("objects pushed out of the way", "pushed", "d"),
             ("rooms stuck in at the end", "stuck", "d"),
             ("distance driven (m)", "distance_m", ".0f")]
