@@ -3,7 +3,8 @@ checks (success rates, displacements) are visible in every run, CI's included.""
 
 from __future__ import annotations
 
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
+from pathlib import Path
 
 import pytest
 
@@ -15,6 +16,21 @@ def report() -> Iterator[list[str]]:
     lines: list[str] = []
     yield lines
     _REPORT.extend(lines)
+
+
+@pytest.fixture(scope="session")
+def complex_store(tmp_path_factory: pytest.TempPathFactory) -> Callable[[str, int, int], Path]:
+    """Makes a small complex-environment store on demand: complex_store(folder name, trials, run
+    seed) explores it (2 workers, chunks of 20 trials) into a fresh folder and gives its path."""
+    from afford.exploration import EnvironmentConfig, TrialConfig, run_trials
+
+    def make(name: str, trials: int, seed: int) -> Path:
+        out = tmp_path_factory.mktemp(name) / "complex.zarr"
+        run_trials(TrialConfig(EnvironmentConfig.complex()), trials, seed=seed, out=out, workers=2, chunk=20,
+                   progress=False)
+        return out
+
+    return make
 
 
 def pytest_terminal_summary(terminalreporter: pytest.TerminalReporter) -> None:

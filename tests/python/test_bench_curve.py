@@ -7,6 +7,7 @@ from __future__ import annotations
 import json
 import subprocess
 import sys
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -15,7 +16,7 @@ import pytest
 
 from afford import thesis
 from afford.bench import curve
-from afford.exploration import EnvironmentConfig, Repository, TrialConfig, run_trials
+from afford.exploration import Repository
 from afford.learning import svm
 from afford.learning.runner import learn_repository
 
@@ -23,10 +24,8 @@ ROOT = Path(__file__).resolve().parents[2]
 
 
 @pytest.fixture(scope="module")
-def store(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    out = tmp_path_factory.mktemp("curve") / "complex.zarr"
-    run_trials(TrialConfig(EnvironmentConfig.complex()), 80, seed=45, out=out, workers=2, chunk=20, progress=False)
-    return out
+def store(complex_store: Callable[[str, int, int], Path]) -> Path:
+    return complex_store("curve", 80, 45)
 
 
 def test_a_size_gives_what_afford_learn_gives_on_its_split(store: Path) -> None:

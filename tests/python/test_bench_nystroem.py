@@ -5,22 +5,23 @@ learning page's choice of NYSTROEM_COMPONENTS."""
 from __future__ import annotations
 
 import json
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 from afford.bench import nystroem
-from afford.exploration import EnvironmentConfig, Repository, TrialConfig, run_trials
+from afford.exploration import Repository
 from afford.learning import search, svm
 from afford.learning.runner import _mirror
 
 ROOT = Path(__file__).resolve().parents[2]
 
 
-def test_each_accuracy_is_that_of_its_own_fit_and_twins_see_the_mirror(tmp_path: Path) -> None:
-    store = tmp_path / "complex.zarr"
-    run_trials(TrialConfig(EnvironmentConfig.complex()), 80, seed=44, out=store, workers=2, chunk=20, progress=False)
+def test_each_accuracy_is_that_of_its_own_fit_and_twins_see_the_mirror(
+        complex_store: Callable[[str, int, int], Path]) -> None:
+    store = complex_store("nystroem", 80, 44)
     r = nystroem.run(store, n_train=60, n_test=20, components=(15, 60), jobs=1, n_neighbors=3, cv=3)
     repo = Repository.open(store)
     assert list(r["behaviours"]) == repo.behaviour_names and r["components"] == [15, 60]

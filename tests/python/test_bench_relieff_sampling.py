@@ -4,23 +4,22 @@ estimator's own weights, and the committed figures behind the learning page's cl
 from __future__ import annotations
 
 import json
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 from afford.bench import relieff_sampling as rs
-from afford.exploration import EnvironmentConfig, Repository, TrialConfig, run_trials
+from afford.exploration import Repository
 from afford.learning import ReliefF
 
 ROOT = Path(__file__).resolve().parents[2]
 
 
 @pytest.fixture(scope="module")
-def store(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    path = tmp_path_factory.mktemp("relieff-sampling") / "complex.zarr"
-    run_trials(TrialConfig(EnvironmentConfig.complex()), 40, seed=43, out=path, workers=2, chunk=20, progress=False)
-    return path
+def store(complex_store: Callable[[str, int, int], Path]) -> Path:
+    return complex_store("relieff-sampling", 40, 43)
 
 
 def test_the_shares_kept_are_those_of_relieffs_own_weights(store: Path) -> None:

@@ -101,7 +101,7 @@ def evaluation_table(results: dict[str, Any]) -> str:
     lines = [f"| {len(results['seeds'])} rooms x {results['steps']} steps, pooled | "
              + " | ".join(TITLES.get(n, n) for n in names) + " |",
              "| --- |" + " --- |" * len(names)]
-    per_room = {n: [by[n] for by in results["rooms"].values() if n in by] for n in names}
+    per_room = {n: _runs(results, n) for n in names}
     for label, key, fmt in rows:
         if not any(key in pool[n] for n in names):  # encounters: not in results made before they were counted
             continue
@@ -125,7 +125,7 @@ def evaluation_table(results: dict[str, Any]) -> str:
     if "share_of_oracle_progress" in g:
         parts.append(f"progress {g['share_of_oracle_progress']:.0%} of the oracle's (goal at least "
                      f"{GOALS['min_oracle_share']:.0%})")
-    learned = [by["learned"] for by in results["rooms"].values() if "learned" in by]
+    learned = _runs(results, "learned")
     if learned and not any(r.get("clean_models") for r in learned):
         parts.append("the model holds no clean models (learned from a store without blocking_contact), so the rule "
                      "counted every behaviour as clean")
@@ -189,14 +189,14 @@ def models_table(runs: Sequence[tuple[str, dict[str, Any]]]) -> str:
         q, g = r["pooled"]["learned"], r.get("goals", {})
         oracle = g.get("share_of_oracle_progress")
         rooms = _rooms(r["seeds"]) if _consecutive(r["seeds"]) else f"{len(r['seeds'])} drawn at run time"
-        lines.append(f"| {rooms} ({r['steps']} steps) | {label} | "
-                     f"{_with_error(q['along_per_step_m'], standard_error(_learned(r), 'along_per_step_m'), '.3f')} | "
+        along = _with_error(q["along_per_step_m"], standard_error(_runs(r, "learned"), "along_per_step_m"), ".3f")
+        lines.append(f"| {rooms} ({r['steps']} steps) | {label} | {along} | "
                      f"{_f(oracle, '.0%')} | {q['blocking_contacts_per_10m']:.2f} | "
                      f"{g.get('rooms_with_contacts_at_most_baseline', '-')} of {len(r['seeds'])} | "
                      f"{q['stall_share']:.1%} | {q['random_turn_share']:.1%} | {q['pushed']} | {q['stuck']} |")
     return "\n".join(lines)
 
 
-def _learned(results: dict[str, Any]) -> list[dict[str, Any]]:
-    """The learned policy's metrics in each room of an evaluation's results."""
-    return [room["learned"] for room in results["rooms"].values()]
+def _runs(results: dict[str, Any], policy: str) -> list[dict[str, Any]]:
+    """A policy's metrics in each room of an evaluation's results that it ran in."""
+    return [by[policy] for by in results["rooms"].values() if policy in by]
