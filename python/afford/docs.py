@@ -14,6 +14,7 @@ block                   results                                              gen
 ``bench-nystroem``      ``bench/results/nystroem.json``                      afford.bench.nystroem.markdown
 ``bench-curve``         ``bench/results/curve.json`` (``afford bench curve``)  afford.bench.curve.markdown
 ``bench-curve-s7150``   ``bench/results/curve-s7150.json`` (the same, another store)  the same
+``bench-network``       ``bench/results/network-*.json`` (``afford bench network``)  afford.bench.network.markdown
 ``learning``            the shipped model ``python/afford/models/complex``     report.learning.learning_table
 ``learning-room``       ``docs/results/learn-room.json`` (a model's info)     report.learning.info_learning_table
 ``learning-10k``        ``docs/results/learn-10k-s7010.json`` (the same)      the same
@@ -55,28 +56,26 @@ from typing import Any
 from afford.bench.table import block, replace_block
 
 
-def _bench_all(root: Path) -> str:
-    from afford.bench import table
+def _bench_suite(module: str, results: str, generator: str = "markdown") -> Callable[[Path], str]:
+    """A bench suite's table: afford.bench.MODULE's GENERATOR of bench/results/RESULTS.json."""
+    def generate(root: Path) -> str:
+        import importlib
 
-    return table.markdown(json.loads((root / "bench" / "results" / "all.json").read_text()))
+        made = getattr(importlib.import_module(f"afford.bench.{module}"), generator)
+        return str(made(json.loads((root / "bench" / "results" / f"{results}.json").read_text())))
 
-
-def _bench_relieff_sampling(root: Path) -> str:
-    from afford.bench import relieff_sampling
-
-    return relieff_sampling.markdown(json.loads((root / "bench" / "results" / "relieff-sampling.json").read_text()))
-
-
-def _bench_learn(root: Path) -> str:
-    from afford.bench import learn
-
-    return learn.markdown(json.loads((root / "bench" / "results" / "learn.json").read_text()))
+    return generate
 
 
-def _bench_learn_references(root: Path) -> str:
-    from afford.bench import learn
+#: The grid network's runs, each on a model's split (afford bench network --json), in the block's order.
+NETWORK_RUNS = ("network-2k", "network-8k")
 
-    return learn.references_markdown(json.loads((root / "bench" / "results" / "learn-references.json").read_text()))
+
+def _bench_network(root: Path) -> str:
+    from afford.bench import network
+
+    paths = [f"bench/results/{name}.json" for name in NETWORK_RUNS]
+    return network.markdown([json.loads((root / p).read_text()) for p in paths], paths)
 
 
 @functools.lru_cache(maxsize=2)
@@ -86,11 +85,6 @@ def _shipped(root: Path) -> Any:
 
     return AffordanceModel.load(root / "python" / "afford" / "models" / "complex")
 
-
-def _bench_kernels(root: Path) -> str:
-    from afford.bench.kernels import markdown
-
-    return markdown(json.loads((root / "bench" / "results" / "kernels.json").read_text()))
 
 
 def _learning(root: Path) -> str:
@@ -120,11 +114,6 @@ def _bench_curve(name: str) -> Callable[[Path], str]:
 
     return generate
 
-
-def _bench_nystroem(root: Path) -> str:
-    from afford.bench import nystroem
-
-    return nystroem.markdown(json.loads((root / "bench" / "results" / "nystroem.json").read_text()))
 
 
 def _learning_run(name: str) -> Callable[[Path], str]:
@@ -218,12 +207,6 @@ def _bench_details(root: Path) -> str:
     return "```text\n" + "\n\n".join(parts) + "\n```"
 
 
-def _bench_view(root: Path) -> str:
-    from afford.bench import view
-
-    return view.markdown(json.loads((root / "bench" / "results" / "view.json").read_text()))
-
-
 def _curve_row(root: Path) -> tuple[str, str, str]:
     """The headline's row of the learning curve: the kernel's mean (move-forward) held-out accuracy
     at its smallest, a middle and its largest training size."""
@@ -237,6 +220,15 @@ def _curve_row(root: Path) -> tuple[str, str, str]:
             f"{r['n_test']:,} held out: mean held-out accuracy (move-forward), RBF SVM (`afford bench curve`)",
             " / ".join(f"{curve.means(s, 'rbf'):.1%} ({s['accuracy']['rbf']['move-forward']:.1%})" for s in shown),
             f"~{thesis.ACCURACY:.0%} at 2,000")
+
+
+def _network_row(root: Path) -> tuple[str, str, str]:
+    """The headline's row of the grid networks: each committed run's ensemble beside its SVM."""
+    runs = [json.loads((root / "bench" / "results" / f"{n}.json").read_text()) for n in NETWORK_RUNS]
+    return ("grid networks on the same trials as the kernel SVM (`afford bench network`), mean held-out accuracy: "
+            + " / ".join(f"{r['n_train']:,}" for r in runs) + " training trials",
+            " / ".join(f"{r['ensembles'][-1]['test_accuracy']['mean']:.1%} ({len(r['seeds'])} networks; SVM "
+                       f"{r['svm']['mean']:.1%})" for r in runs), "-")
 
 
 def _headline(root: Path) -> str:
@@ -272,7 +264,7 @@ def _headline(root: Path) -> str:
          f"{model.info['results']['test']:,} held-out trials)",
          f"{np.mean(accs):.1%}" + (f" (linear SVM {np.mean(linear):.1%})" if linear else ""),
          f"~{thesis.ACCURACY:.0%}"),
-        _curve_row(root),
+        _curve_row(root), _network_row(root),
         (f"the success criterion moved from {fr[0]['fraction']:g} to {fr[-1]['fraction']:g} of the free-space "
          f"displacement: held-out accuracy (balanced accuracy), {criterion['train']:,} training trials "
          f"(`afford experiment criterion`)",
@@ -296,23 +288,27 @@ def _headline(root: Path) -> str:
     ]
     lines = ["| | afford | thesis |", "| --- | --- | --- |"] + [f"| {a} | {b} | {c} |" for a, b, c in rows]
     return "\n".join(lines) + ("\n\n*From the shipped model `complex` (its learning results), "
-                               "`bench/results/curve.json`, "
+                               "`bench/results/curve.json`, `bench/results/network-*.json`, "
                                "`docs/reproduction/results.json`, `docs/results/criterion.json` and "
                                "`docs/results/evaluation.json`; the oracle is the learned policy given perfect "
                                "perception.*")
 
 
-BLOCKS: dict[str, Callable[[Path], str]] = {"headline": _headline, "bench-view": _bench_view, "bench": _bench_all,
+BLOCKS: dict[str, Callable[[Path], str]] = {"headline": _headline, "bench-view": _bench_suite("view", "view"),
+                                            "bench": _bench_suite("table", "all"),
                                             "bench-details": _bench_details,
-                                            "bench-learn": _bench_learn,
-                                            "bench-learn-references": _bench_learn_references,
-                                            "bench-kernels": _bench_kernels,
-                                            "bench-relieff-sampling": _bench_relieff_sampling,
+                                            "bench-learn": _bench_suite("learn", "learn"),
+                                            "bench-learn-references": _bench_suite("learn", "learn-references",
+                                                                                   "references_markdown"),
+                                            "bench-kernels": _bench_suite("kernels", "kernels"),
+                                            "bench-relieff-sampling": _bench_suite("relieff_sampling",
+                                                                                   "relieff-sampling"),
+                                            "bench-network": _bench_network, "bench-nystroem": _bench_suite(
+                                                "nystroem", "nystroem"), "bench-curve": _bench_curve("curve"),
                                             "learning": _learning, "learning-room": _learning_info("learn-room"),
                                             "learning-10k": _learning_info("learn-10k-s7010"),
                                             "learning-8k": _learning_info("learn-8k-s2026"),
                                             "learning-50k": _learning_run("learn-50k-s7050"),
-                                            "bench-nystroem": _bench_nystroem, "bench-curve": _bench_curve("curve"),
                                             "bench-curve-s7150": _bench_curve("curve-s7150"),
                                             "economy": _economy,
                                             "diagnostics": _diagnostics, "evaluation": _evaluation("evaluation"),

@@ -21,14 +21,20 @@ def report() -> Iterator[list[str]]:
 @pytest.fixture(scope="session")
 def complex_store(tmp_path_factory: pytest.TempPathFactory) -> Callable[[str, int, int], Path]:
     """Makes a small complex-environment store on demand: complex_store(folder name, trials, run
-    seed) explores it (2 workers, chunks of 20 trials) into a fresh folder and gives its path."""
+    seed) explores it (2 workers, chunks of 20 trials) into a fresh folder and gives its path. The
+    same three arguments give the same store, explored once a session: a test reads it, never
+    changes it."""
     from afford.exploration import EnvironmentConfig, TrialConfig, run_trials
 
+    made: dict[tuple[str, int, int], Path] = {}
+
     def make(name: str, trials: int, seed: int) -> Path:
-        out = tmp_path_factory.mktemp(name) / "complex.zarr"
-        run_trials(TrialConfig(EnvironmentConfig.complex()), trials, seed=seed, out=out, workers=2, chunk=20,
-                   progress=False)
-        return out
+        if (name, trials, seed) not in made:
+            out = tmp_path_factory.mktemp(name) / "complex.zarr"
+            run_trials(TrialConfig(EnvironmentConfig.complex()), trials, seed=seed, out=out, workers=2, chunk=20,
+                       progress=False)
+            made[name, trials, seed] = out
+        return made[name, trials, seed]
 
     return make
 

@@ -215,6 +215,8 @@ def _add_evaluate(sub: Any) -> None:
     ev.add_argument("--reach", type=float, metavar="M", help="metres facing the heading is worth to the rule")
     ev.add_argument("--min-success", type=float, metavar="P", help="the least P(success) the rule considers")
     ev.add_argument("--no-online", action="store_true", help="the learned policy does not learn from its mistakes")
+    ev.add_argument("--networks", metavar="DIR", help="the learned policy perceives success through these grid "
+                    "networks (afford bench network --out), with the model's clean models")
     ev.add_argument("--turn-side", choices=("random", "perceived"), default="random",
                     help="how a random turn chooses its side: at random (default, the thesis's), or towards what "
                          "the policy perceived as most open")
@@ -309,7 +311,7 @@ def _add_bench(sub: Any) -> None:
     """The options of ``afford bench``."""
     bench = sub.add_parser("bench", help="benchmarks against the anchors (prints, and writes JSON with --json)")
     bench.add_argument("suite", choices=["all", "physics", "scan", "features", "explore", "relieff", "relieff-sampling",
-                                         "learn", "curve", "kernels", "nystroem", "view"],
+                                         "learn", "curve", "kernels", "nystroem", "network", "view"],
                        help="one suite, or all of them into one JSON")
     bench.add_argument("--readme", metavar="PATH",
                        help="the README of a source checkout: regenerate the suite's table wherever in its "
@@ -321,6 +323,14 @@ def _add_bench(sub: Any) -> None:
                        "data/complex-10k.zarr, explored there, seed 2026, if missing); relieff-sampling: a store of at "
                        "least 10,000 trials (default data/complex-10k-s7010.zarr); nystroem: a store of at least "
                        "10,000 trials (default data/complex-50k-s7050.zarr)")
+    bench.add_argument("--model", metavar="DIR", help="network: the learned SVM model whose training and test trials "
+                       "the networks learn and are tested on (its store: --store), or --curve")
+    bench.add_argument("--curve", metavar="RESULTS", help="network: instead of --model, the split and the kernel "
+                       "SVM's figures of one size (--train) of this learning curve's results (afford bench curve)")
+    bench.add_argument("--train", type=int, metavar="N", help="network: with --curve, the size's training trials")
+    bench.add_argument("--seeds", default="0,1,2,3", help="network: one network per seed (default 0,1,2,3)")
+    bench.add_argument("--epochs", type=int, default=30, help="network: passes over the training trials")
+    bench.add_argument("--out", metavar="DIR", help="network: save each seed's network here (network-SEED.npz)")
     bench.add_argument("--sizes", help="learn: training sizes (default 2000,4000,8000; the unscaled "
                        "computation runs beside those up to 4,000); curve: default 1000,2000,...,48000")
     bench.add_argument("--checkpoint", metavar="PATH", help="curve: write each size here as it finishes, and go on "

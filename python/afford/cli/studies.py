@@ -85,6 +85,16 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
     return 0
 
 
+def _seeds(text: str) -> list[int]:
+    try:
+        seeds = [int(v) for v in text.split(",")]
+    except ValueError:
+        raise ValueError(f"--seeds must be comma-separated integers, got {text!r}") from None
+    if not seeds or len(set(seeds)) != len(seeds):
+        raise ValueError(f"--seeds must name distinct seeds, got {text!r}")
+    return seeds
+
+
 def _suite(suite: str, args: argparse.Namespace, sizes: list[int] | None) -> dict[str, Any]:
     """One bench suite run, its figures printed."""
     from afford.bench import (
@@ -101,7 +111,17 @@ def _suite(suite: str, args: argparse.Namespace, sizes: list[int] | None) -> dic
         view,
     )
 
-    if suite == "curve":
+    if suite == "network":
+        from afford.bench import network
+        from afford.learning.network import NetworkConfig
+
+        if args.store is None or (args.model is None) == (args.curve is None) or (args.curve and not args.train):
+            raise ValueError("afford bench network needs --store and either --model (a learned SVM model of that "
+                             "store) or --curve RESULTS with --train N (a learning curve's size)")
+        result = network.run(args.store, args.model, seeds=_seeds(args.seeds), config=NetworkConfig(epochs=args.epochs),
+                             progress=True, out=args.out, n_train=args.train, curve=args.curve)
+        print(network.format_result(result))
+    elif suite == "curve":
         result = curve.run(store=args.store or curve.DEFAULT_STORE, sizes=sizes or curve.SIZES,
                            checkpoint=args.checkpoint, progress=args.progress)
         print(curve.format_result(result))
@@ -178,7 +198,11 @@ def cmd_bench(args: argparse.Namespace) -> int:
         # The tables live on the documentation's pages (afford.docs.home finds each one's page).
         from afford.docs import write_block
 
-        if args.suite in ("kernels", "relieff-sampling", "nystroem", "curve"):
+        if args.suite == "network":  # the block holds every committed run (afford.docs.NETWORK_RUNS)
+            from afford.docs import BLOCKS
+
+            written = [write_block(args.readme, "bench-network", BLOCKS["bench-network"](Path(args.readme).parent))]
+        elif args.suite in ("kernels", "relieff-sampling", "nystroem", "curve"):
             by_name = {"kernels": kernels, "relieff-sampling": relieff_sampling, "nystroem": nystroem, "curve": curve}
             markdown = by_name[args.suite].markdown
             written = [write_block(args.readme, f"bench-{args.suite}", markdown(payload))]

@@ -5,6 +5,7 @@ many rooms side by side."""
 
 from afford.execution.motivation import Motivation, Patrol
 from afford.execution.navigator import BLOCKING_LABELS, PUSHABLE_LABELS, NavigationRun, Navigator, Step
+from afford.execution.network_policy import NetworkPolicy, load_networks
 from afford.execution.policies import (
     AffordancePolicy,
     Decision,
@@ -23,6 +24,7 @@ __all__ = [
     "Motivation",
     "NavigationRun",
     "Navigator",
+    "NetworkPolicy",
     "ObstacleAvoidance",
     "OraclePolicy",
     "PUSHABLE_LABELS",
@@ -30,4 +32,5 @@ __all__ = [
     "Policy",
     "Preferences",
     "Step",
+    "load_networks",
 ]

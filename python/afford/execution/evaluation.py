@@ -22,6 +22,7 @@ from typing import Any
 
 from afford._core import Behaviour, Robot, Shortcuts, World
 from afford.execution.navigator import Step
+from afford.execution.network_policy import NetworkPolicy, load_networks
 from afford.execution.policies import Decision, OraclePolicy, Policy, Preferences
 from afford.execution.room_run import GOALS as GOALS
 from afford.execution.room_run import RoomRun as RoomRun
@@ -99,11 +100,15 @@ def judged_turns(steps: Sequence[Step]) -> dict[str, int]:
 
 def run_room(model: str, seed: int, policy: str, steps: int, nav_seed: int = 0,
              preferences: dict[str, float] | None = None, online: bool = True,
-             turn_side: str = TURN_SIDE) -> RoomRun:
+             turn_side: str = TURN_SIDE, networks: str | None = None) -> RoomRun:
     """``policy`` ("learned", "baseline" or "oracle") for ``steps`` steps through cluttered_room(seed)
     on a patrol; the learned policy and the oracle back off after a stall, the baseline never stalls.
     The learned policy's random turns are judged by the physics (JudgedPolicy).
-    ``turn_side``: how a random turn chooses its side (Navigator's)."""
+    ``turn_side``: how a random turn chooses its side (Navigator's). ``networks``: a folder of grid
+    networks (afford bench network --out) from which the learned policy perceives success instead of
+    the model's SVMs (NetworkPolicy; the model's clean models stay).
+
+    Why so many parameters: run_room is one job of evaluate, whose options it carries."""
     import time
 
     from afford.execution.motivation import Patrol
@@ -118,8 +123,11 @@ def run_room(model: str, seed: int, policy: str, steps: int, nav_seed: int = 0,
     world = World(cluttered_room(seed))
     pref = Preferences(**(preferences or {}))
     chosen: Policy
-    learned = None
-    if policy == "learned":
+    learned: AffordancePolicy | NetworkPolicy | None = None
+    if policy == "learned" and networks is not None:
+        learned = NetworkPolicy(load_networks(networks), AffordanceModel.load(model), online=online, preferences=pref)
+        chosen = JudgedPolicy(learned, world, pref)
+    elif policy == "learned":
         learned = AffordancePolicy(AffordanceModel.load(model), online=online, preferences=pref)
         chosen = JudgedPolicy(learned, world, pref)
     elif policy == "oracle":
@@ -133,7 +141,8 @@ def run_room(model: str, seed: int, policy: str, steps: int, nav_seed: int = 0,
     run = nav.navigate(steps)
     metrics = {**run.metrics(), **judged_turns(run.steps)}
     metrics["reversals"] = patrol.reversals
-    metrics["clean_models"] = len(learned.model.clean) if learned is not None else None
+    metrics["clean_models"] = len(learned.clean if isinstance(learned, NetworkPolicy) else learned.model.clean
+                                  ) if learned is not None else None
     end = run.steps[-1].object_poses if run.steps else {}
     return RoomRun(seed=seed, policy=policy, metrics=metrics, path=run.path().tolist(), events=run.events(),
                    end_poses={n: [*p.position, *p.orientation] for n, p in end.items()},
@@ -206,7 +215,7 @@ def evaluate(model: str | Path, seeds: Sequence[int], steps: int, out: str | Pat
              policies: Sequence[str] = POLICIES, workers: int | None = None, progress: bool = True,
              pictures: bool = True, preferences: dict[str, float] | None = None, online: bool = True,
              label: str = "committed", reuse: dict[str, Any] | None = None,
-             turn_side: str = TURN_SIDE) -> dict[str, Any]:
+             turn_side: str = TURN_SIDE, networks: str | Path | None = None) -> dict[str, Any]:
     """``afford evaluate``: every policy through every room (``steps`` steps each) on ``workers``
     processes (default: every core) with a progress bar; per room and pooled metrics, the goals,
     and with ``out`` results.json and (with ``pictures``) room-SEED.png, the policies side by side.
@@ -221,6 +230,9 @@ def evaluate(model: str | Path, seeds: Sequence[int], steps: int, out: str | Pat
 
     ``turn_side``: how the random turns of the learned policy and the oracle choose their side
     (afford.execution.navigator.TURN_SIDES; default TURN_SIDE).
+
+    ``networks``: a folder of grid networks the learned policy perceives success from
+    (NetworkPolicy), with the model's clean models; the results name it.
 
     Why so many parameters: each is an option of ``afford evaluate`` with a default, independent of
     the others, given by name (a notebook sets the two or three it changes).
@@ -254,7 +266,11 @@ def evaluate(model: str | Path, seeds: Sequence[int], steps: int, out: str | Pat
 
     check_turn_side(turn_side)  # refused now, not inside a worker
     reused = _reusable(reuse, seeds, steps, chosen_preferences, online, policies, turn_side)
-    jobs = [(resolved, seed, p, steps, 0, preferences, online, turn_side) for seed in seeds for p in policies]
+    if networks is not None:
+        load_networks(networks)  # a bad network is named now, not inside a worker
+        networks = str(networks)
+    jobs = [(resolved, seed, p, steps, 0, preferences, online, turn_side, networks) for seed in seeds
+            for p in policies]
     n_workers = max(1, min(workers or os.cpu_count() or 1, len(jobs)))
     t = time.perf_counter()
     runs = _run_rooms(jobs, n_workers, progress,
@@ -270,7 +286,8 @@ def evaluate(model: str | Path, seeds: Sequence[int], steps: int, out: str | Pat
         per_room.setdefault(str(r.seed), {})[r.policy] = r
     pool_of = {p: pooled([r for r in runs if r.policy == p]) for p in policies}
     results: dict[str, Any] = {
-        "schema": "afford.evaluation", "schema_version": 1, "label": label, "model": str(model), "steps": steps,
+        "schema": "afford.evaluation", "schema_version": 1, "label": label, "model": str(model),
+        **({"networks": networks} if networks is not None else {}), "steps": steps,
         "afford_version": afford.__version__, "seeds": seeds, "policies": list(policies), "room": ROOM,
         "preferences": chosen_preferences, "online": online, "turn_side": turn_side, "seconds": seconds,
         "workers": n_workers, "machine": machine(), "goals_set": GOALS, "pooled": pool_of,

@@ -10,6 +10,8 @@ thesis's linear form, or with a Gaussian kernel).
 * ``learner``: :class:`AffordanceLearner`, that search as a scikit-learn meta-estimator;
 * ``symmetry``: the robot's left-right symmetry, each trial's mirror image as experience (:class:`Mirror`);
 * ``model``: :class:`AffordanceModel`, every behaviour's learned perception, and its file format;
+* ``network``: :class:`GridNetwork`, a convolutional network over the grid tensor answering every
+  behaviour at once (trained with PyTorch, deciding with numpy);
 * ``perception``: what a model perceives, and perceiving only that;
 * ``diagnostics``: why the accuracy is what it is (borderline outcomes, error anatomy, reliability);
 * ``runner``: learning from an exploration store (afford learn), and its report.
@@ -19,6 +21,7 @@ from afford._moved import moved
 from afford.learning.classifier import AffordanceClassifier
 from afford.learning.learner import AffordanceLearner
 from afford.learning.model import AffordanceModel
+from afford.learning.network import GridNetwork, NetworkConfig, train_network
 from afford.learning.relieff import ReliefF, relieff_folds, relieff_many, relieff_stream
 from afford.learning.search import DEFAULT_KERNEL, RBFGrid, SearchConfig, learn_behaviour, learn_behaviours
 from afford.learning.symmetry import Mirror
@@ -26,6 +29,6 @@ from afford.learning.symmetry import Mirror
 # BehaviourModel is AffordanceClassifier now (one release: a function making one, with a warning).
 __getattr__ = moved(__name__, {"BehaviourModel": "afford.learning.behaviour_model"})
 
-__all__ = ["DEFAULT_KERNEL", "AffordanceClassifier", "AffordanceLearner", "AffordanceModel", "Mirror", "RBFGrid",
-           "ReliefF", "SearchConfig", "learn_behaviour", "learn_behaviours", "relieff_folds", "relieff_many",
-           "relieff_stream"]
+__all__ = ["DEFAULT_KERNEL", "AffordanceClassifier", "AffordanceLearner", "AffordanceModel", "GridNetwork", "Mirror",
+           "NetworkConfig", "RBFGrid", "ReliefF", "SearchConfig", "learn_behaviour", "learn_behaviours",
+           "relieff_folds", "relieff_many", "relieff_stream", "train_network"]

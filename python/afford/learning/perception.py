@@ -122,14 +122,20 @@ class Perception:
         layout size; the other grids 0; with ``clean``, the grids of their clean models too, so that
         the vector serves both), without deciding: for a caller that wants probabilities."""
         names = behaviours if behaviours is not None else list(self.behaviours)
-        cfg = copy.copy(config) if config is not None else ScannerConfig()  # theirs is left as it was
-        begin, end = self.scan_band(names, clean)
-        cfg.row_begin, cfg.row_end = begin, end
-        grids = self.grids_needed(names, clean)
-        image = robot.scan(cfg)
-        values = np.asarray(extract_grid_features(image, grids, self.layout))
-        per = self.layout.per_grid
-        full = np.zeros(self.layout.size, dtype=np.float32)  # only the computed grids are filled
-        for k, g in enumerate(grids):
-            full[self.layout.grid_slice(g)] = values[k * per:(k + 1) * per]
-        return full
+        return scan_grids(robot, self.grids_needed(names, clean), self.layout, config)
+
+
+def scan_grids(robot: Robot, grids: list[int], layout: FeatureLayout, config: ScannerConfig | None = None) -> Any:
+    """The features of these grids only (the others 0, full layout size), from a scan of only the
+    beam rows their grid rows span (``config``'s other settings and noise seed; default the
+    scanner's)."""
+    cfg = copy.copy(config) if config is not None else ScannerConfig()  # theirs is left as it was
+    rows = [g // layout.grid_cols for g in grids]
+    cfg.row_begin, cfg.row_end = min(rows) * layout.beams_per_grid, (max(rows) + 1) * layout.beams_per_grid
+    image = robot.scan(cfg)
+    values = np.asarray(extract_grid_features(image, grids, layout))
+    per = layout.per_grid
+    full = np.zeros(layout.size, dtype=np.float32)  # only the computed grids are filled
+    for k, g in enumerate(grids):
+        full[layout.grid_slice(g)] = values[k * per:(k + 1) * per]
+    return full

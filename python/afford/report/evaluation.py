@@ -140,7 +140,10 @@ def evaluation_table(results: dict[str, Any]) -> str:
     lines.append("± one standard error over the rooms (the rooms are the sample, each a run of its own): two "
                  "figures less than about two standard errors apart are not told apart by these rooms.")
     lines.append("")
-    lines.append((f"The learned policy drives with the model `{model}`. " if model else "")
+    nets = results.get("networks")
+    drives = (f"The learned policy perceives success through the grid networks of `{nets}` and staying clean through "
+              f"the clean models of `{model}`. " if nets else f"The learned policy drives with the model `{model}`. ")
+    lines.append((drives if model else "")
                  + goals[0].upper() + goals[1:] + f". {where.capitalize()}; {results['seconds'] / 60:.1f} min for "
                  f"{', '.join(ran)} on {results['workers']} worker processes"
                  + (f" of an {m['cpu']} ({m['date']})" if m else "")

@@ -1,0 +1,239 @@
+"""``afford bench network``: does a network on the grid tensor earn its place beside the kernel SVM?
+
+Networks (afford.learning.network) are trained on exactly the training trials of a learned SVM
+model (its info's ``train``), each seed on its own, and tested on the model's test trials: single
+networks, ensembles of the first k seeds (their chances of success averaged), and each ensemble
+averaged with the SVM model's own calibrated chances. Beside them, the model's held-out accuracy
+on the same trials, and the test set's standard error of an accuracy near it, sqrt(p (1 - p) / n):
+issue 26's rule ships a network only where it beats the kernel SVM at equal trials by more than
+that.
+
+The store must be the model's run (the same environment and run seed; it may hold more trials,
+the run extended), so that its trials are the model's.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import time
+from collections.abc import Sequence
+from dataclasses import asdict
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from afford.resources import machine
+
+DEFAULT_SEEDS = (0, 1, 2, 3)
+
+
+def _check_store(repo: Any, info: dict[str, Any], model: str | Path) -> None:
+    run, made = info.get("store_run") or {}, repo.attrs
+    for key, attr in (("environment", "environment"), ("run_seed", "run_seed")):
+        if key in run and attr in made and run[key] != made[attr]:
+            raise ValueError(f"{repo.path} is not the run {model} learned from: its {attr} is {made[attr]!r}, the "
+                             f"model's store had {run[key]!r}")
+    need = max(max(info["train"]), max(info["test"])) + 1
+    if len(repo) < need:
+        raise ValueError(f"{repo.path} holds {len(repo)} trials; {model} learned and was tested on trials up to "
+                         f"{need - 1}")
+
+
+def run(store: str | Path, model: str | Path | None = None, seeds: Sequence[int] = DEFAULT_SEEDS, config: Any = None,
+        progress: bool = False, out: str | Path | None = None, n_train: int | None = None,
+        curve: str | Path | None = None) -> dict[str, Any]:
+    """Trains one network per seed on the model's training trials and scores everything on its test
+    trials; returns the JSON-ready figures. With ``out``, each network is saved there as
+    ``network-<seed>.npz`` (GridNetwork.save), to drive with.
+
+    Without a model: the first ``n_train`` and the last 2,000 trials of the seeded permutation
+    ``afford bench curve`` uses, and the kernel SVM's figures of the same size and split from that
+    curve's results (``curve``, of this store): a store no model was learned from (no ensemble with
+    the SVM then, its chances not being kept).
+
+    Why so many parameters: the two ways to name a split (a model, or a curve's size) and the
+    network's settings, each with a default.
+    """
+    from afford.exploration import Repository
+    from afford.learning.network import NetworkConfig, band_columns, ensemble_proba, train_network
+    from afford.learning.symmetry import mirror_behaviour
+
+    config = config if config is not None else NetworkConfig()
+    repo = Repository.open(store)
+    svm, train, test, reference = _reference(repo, model, n_train, curve)
+    names = list(svm.behaviours) if svm is not None else list(repo.behaviour_names)
+    twins = [names.index(mirror_behaviour(n)) for n in names]
+    t = time.perf_counter()
+    X, ys = repo.datasets(names, train)
+    Xt, yts = repo.datasets(names, test)
+    Y, Yt = np.stack([ys[n] for n in names], 1), np.stack([yts[n] for n in names], 1)
+    read_s = time.perf_counter() - t
+    p_svm = None
+    if svm is not None:
+        p_svm = np.stack([svm.afforded_proba(Xt)[n] for n in names], 1)
+        svm_pred = np.stack([svm.predict(Xt)[n] for n in names], 1)
+        acc = {n: float(np.mean(svm_pred[:, k] == Yt[:, k])) for k, n in enumerate(names)}
+        reference = {"test_accuracy": acc, "mean": float(np.mean(list(acc.values()))), "kernel": _kernel(svm),
+                     "calibrated": _accuracies(p_svm, Yt, names), "from": str(model)}
+    band = band_columns()
+    networks, per_seed = [], []
+    for seed in seeds:
+        net = train_network(X[:, band], Y, names, twins, config, seed=seed,
+                            progress=_bar(seed, config.epochs) if progress else None)
+        if progress:
+            print()
+        networks.append(net)
+        if out is not None:
+            Path(out).mkdir(parents=True, exist_ok=True)
+            net.info.update(store=str(store), model=str(model) if model is not None else None)
+            net.save(Path(out) / f"network-{seed}.npz")
+        per_seed.append({"seed": int(seed), "seconds": net.info["seconds"], "best_epoch": net.info["best_epoch"],
+                         "test_accuracy": _accuracies(net.predict_proba(Xt[:, band]), Yt, names)})
+    ensembles = []
+    for k in range(1, len(networks) + 1):
+        p = ensemble_proba(networks[:k], Xt[:, band])
+        ensembles.append({"networks": k, "test_accuracy": _accuracies(p, Yt, names),
+                          **({"with_svm": _accuracies(0.5 * (p + p_svm), Yt, names)} if p_svm is not None else {})})
+    mean_svm = reference["mean"]
+    return {"suite": "network", "store": str(store), "store_run_seed": repo.attrs.get("run_seed"),
+            "model": str(model) if model is not None else None, "kernel": reference["kernel"],
+            "n_train": int(len(train)), "n_test": int(len(test)), "behaviours": names,
+            "band_columns": [int(v) for v in band[[0, -1]]], "config": asdict(config), "seeds": [int(s) for s in seeds],
+            "svm": reference, "standard_error": math.sqrt(mean_svm * (1 - mean_svm) / len(test)),
+            "per_seed": per_seed, "ensembles": ensembles, "read_s": read_s,
+            "decide_ms_per_scan": _decide_ms(networks[0], Xt[:1, band]), "machine": machine()}
+
+
+def _reference(repo: Any, model: str | Path | None, n_train: int | None, curve: str | Path | None
+               ) -> tuple[Any, np.ndarray, np.ndarray, dict[str, Any]]:
+    """The SVM model (or None), the train and test trials, and (without a model) the curve's
+    figures of that size."""
+    from afford.learning import AffordanceModel
+
+    if (model is None) == (curve is None):
+        raise ValueError("afford bench network compares with a model (--model) or a learning curve's size "
+                         "(--curve with --train), one of them")
+    if model is not None:
+        svm = AffordanceModel.load(model)
+        info = svm.info
+        if not info.get("train") or not info.get("test"):
+            raise ValueError(f"{model}: the model records no train and test trials (learned before they were kept)")
+        _check_store(repo, info, model)
+        return svm, np.asarray(info["train"], dtype=np.int64), np.asarray(info["test"], dtype=np.int64), {}
+    try:
+        r = json.loads(Path(str(curve)).read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as e:
+        raise ValueError(f"--curve {curve}: not a learning curve's results ({e})") from None
+    if r.get("suite") != "curve" or r.get("store_run_seed") != repo.attrs.get("run_seed") or \
+            r.get("store_trials") != len(repo.committed()):
+        raise ValueError(f"{curve} is not a learning curve of {repo.path} (its run seed and trials: "
+                         f"{r.get('store_run_seed')!r}, {r.get('store_trials')!r})")
+    size = next((s for s in r["sizes"] if s["n_train"] == n_train), None)
+    if size is None:
+        raise ValueError(f"{curve} has no size of {n_train} training trials "
+                         f"(it has {', '.join(str(s['n_train']) for s in r['sizes'])})")
+    trials = np.random.default_rng(r["split_seed"]).permutation(repo.committed())  # the curve's split
+    acc = dict(size["accuracy"]["rbf"])
+    reference = {"test_accuracy": acc, "mean": float(np.mean(list(acc.values()))), "kernel": "rbf", "from": str(curve)}
+    return None, np.sort(trials[:n_train]), np.sort(trials[-r["n_test"]:]), reference
+
+
+def _source(r: dict[str, Any]) -> str:
+    """Where the SVM's figures of a run came from: its model, or a learning curve's results."""
+    return str(r["svm"].get("from") or r["model"])
+
+
+def _kernel(svm: Any) -> str:
+    kinds = {m.kernel for m in svm.behaviours.values()}
+    return kinds.pop() if len(kinds) == 1 else "mixed"
+
+
+def _accuracies(p: np.ndarray, Y: np.ndarray, names: list[str]) -> dict[str, float]:
+    acc = {n: float(np.mean((p[:, k] > 0.5) == Y[:, k])) for k, n in enumerate(names)}
+    return {**acc, "mean": float(np.mean(list(acc.values())))}
+
+
+def _bar(seed: int, epochs: int) -> Any:
+    def show(epoch: int, acc: float) -> None:
+        done = (epoch + 1) * 30 // epochs
+        print(f"\rnetwork seed {seed} [{'#' * done}{'.' * (30 - done)}] epoch {epoch + 1}/{epochs} "
+              f"validation {acc:.3f}", end="", flush=True)
+    return show
+
+
+def _decide_ms(net: Any, x: np.ndarray, repeats: int = 20) -> float:
+    """Milliseconds for every behaviour's chance from one scan's band features, numpy alone on one
+    BLAS thread, as navigation decides (best of ``repeats``)."""
+    from afford.resources import one_blas_thread
+
+    best = math.inf
+    with one_blas_thread():
+        for _ in range(repeats):
+            t = time.perf_counter()
+            net.predict_proba(x)
+            best = min(best, time.perf_counter() - t)
+    return 1000.0 * best
+
+
+def best_ensemble(r: dict[str, Any]) -> dict[str, Any]:
+    """The ensemble of all the seeds (the most networks)."""
+    last: dict[str, Any] = r["ensembles"][-1]
+    return last
+
+
+def earns_place(r: dict[str, Any]) -> bool:
+    """Whether the networks of every seed, together, beat the SVM's mean held-out accuracy on the
+    same trials by more than the test set's standard error (issue 26's rule)."""
+    return bool(best_ensemble(r)["test_accuracy"]["mean"] - r["svm"]["mean"] > r["standard_error"])
+
+
+def format_result(r: dict[str, Any]) -> str:
+    lines = [f"network on {r['n_train']} training trials of {r['store']} (those of {_source(r)}), tested on "
+             f"{r['n_test']}: {r['kernel']} SVM mean {100 * r['svm']['mean']:.2f}% "
+             f"(standard error {100 * r['standard_error']:.2f} points)"]
+    for s in r["per_seed"]:
+        lines.append(f"  seed {s['seed']}: mean {100 * s['test_accuracy']['mean']:.2f}% "
+                     f"({s['seconds']:.0f} s, best epoch {s['best_epoch'] + 1})")
+    for e in r["ensembles"]:
+        lines.append(f"  {e['networks']} network(s): mean {100 * e['test_accuracy']['mean']:.2f}%"
+                     + (f", with the SVM {100 * e['with_svm']['mean']:.2f}%" if "with_svm" in e else ""))
+    lines.append(f"  deciding every behaviour from one scan: {r['decide_ms_per_scan']:.1f} ms (numpy)")
+    lines.append(f"  earns its place: {'yes' if earns_place(r) else 'no'}")
+    return "\n".join(lines)
+
+
+def markdown(results: Sequence[dict[str, Any]], paths: Sequence[str]) -> str:
+    """The table of one or more runs (each a model's split), and what they decide."""
+    rows = ["| split | learner | " + " | ".join(results[0]["behaviours"]) + " | mean |",
+            "| --- | --- | " + " | ".join("---" for _ in results[0]["behaviours"]) + " | --- |"]
+
+    def row(split: str, label: str, acc: dict[str, float]) -> str:
+        return (f"| {split} | {label} | " + " | ".join(f"{100 * acc[n]:.1f}" for n in results[0]["behaviours"])
+                + f" | **{100 * acc['mean']:.2f}** |")
+
+    for r in results:
+        split = f"{r['n_train']:,} / {r['n_test']:,} of `{r['store']}`"
+        rows.append(row(split, f"{r['kernel']} SVM (`{_source(r)}`)",
+                        {**r["svm"]["test_accuracy"], "mean": r["svm"]["mean"]}))
+        for s in r["per_seed"]:
+            rows.append(row(split, f"network, seed {s['seed']}", s["test_accuracy"]))
+        for e in r["ensembles"][1:]:
+            rows.append(row(split, f"{e['networks']} networks", e["test_accuracy"]))
+        last = r["ensembles"][-1]
+        if "with_svm" in last:
+            rows.append(row(split, f"{last['networks']} networks and the SVM", last["with_svm"]))
+    verdicts = []
+    for r, path in zip(results, paths, strict=True):
+        gain = 100 * (best_ensemble(r)["test_accuracy"]["mean"] - r["svm"]["mean"])
+        verdicts.append(f"at {r['n_train']:,} training trials the {len(r['seeds'])} networks together "
+                        f"{'gain' if gain >= 0 else 'lose'} {abs(gain):.2f} points of mean held-out accuracy on the "
+                        f"{r['kernel']} SVM of the same trials, against a standard error of "
+                        f"{100 * r['standard_error']:.2f}: {'more' if earns_place(r) else 'not more'} than it "
+                        f"(`{path}`; {np.median([s['seconds'] for s in r['per_seed']]):.0f} s per network, the "
+                        f"median of the seeds, on {r['machine']['cores']} cores "
+                        f"of an {r['machine']['cpu']}, {r['decide_ms_per_scan']:.1f} ms to decide every behaviour "
+                        "from one scan with numpy)")
+    text = "; ".join(verdicts)
+    return "\n".join(rows) + "\n\n" + "Held-out accuracy (%) of each behaviour. " + text[0].upper() + text[1:] + ".\n"

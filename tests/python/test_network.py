@@ -1,0 +1,296 @@
+"""The grid network (afford.learning.network) and its bench (afford bench network): numpy's answers
+are torch's, the answers are their own mirror image, training learns a local rule of the grids,
+saved files round-trip and foreign or broken ones are refused by name."""
+
+from __future__ import annotations
+
+import json
+import sys
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from afford._core import FeatureLayout
+from afford.learning.network import (
+    BAND,
+    GridNetwork,
+    NetworkConfig,
+    _as_network,
+    _module,
+    band_columns,
+    band_mirror,
+    ensemble_proba,
+    train_network,
+)
+
+torch = pytest.importorskip("torch")  # the test extra installs it; this names the missing dependency
+
+NAMES = ["turn-sharp-left", "turn-left", "turn-smooth-left", "move-forward", "turn-smooth-right", "turn-right",
+         "turn-sharp-right"]
+TWINS = [6, 5, 4, 3, 2, 1, 0]
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def random_network(width: int = 4, hidden: int = 8, seed: int = 0) -> GridNetwork:
+    """A network of random weights (torch's initialisation), channels standardised by 0.5 +- 0.3."""
+    torch.manual_seed(seed)
+    config = NetworkConfig(width=width, hidden=hidden)
+    net = _module(torch, config, len(NAMES))
+    shell = GridNetwork(NAMES, TWINS, np.full(39, 0.5, np.float32), np.full(39, 0.3, np.float32), [], BAND, config)
+    return _as_network(net, shell)
+
+
+def band_features(n: int, seed: int = 0) -> np.ndarray:
+    return np.random.default_rng(seed).random((n, band_columns().size), dtype=np.float32)
+
+
+def test_the_band_is_grid_rows_15_to_29_and_mirroring_keeps_a_grid_in_its_row() -> None:
+    layout = FeatureLayout()
+    cols = band_columns(layout)
+    assert cols[0] == layout.grid_slice(15 * 30).start and cols[-1] == layout.grid_slice(30 * 30 - 1).stop - 1
+    assert cols.size == 15 * 30 * 39
+    P = band_mirror(layout)
+    assert sorted(P.tolist()) == list(range(cols.size)) and (P[P] == np.arange(cols.size)).all()  # an involution
+    full = np.asarray(layout.mirror_permutation())
+    assert (full[cols] - cols[0] == P).all()
+    # The first band grid (row 15, column 0) becomes row 15's last column.
+    assert P[0] // 39 == 29 and P[39 * 29] // 39 == 0
+
+
+def test_numpys_answers_are_torchs() -> None:
+    torch.manual_seed(3)
+    config = NetworkConfig(width=5, hidden=7)
+    module = _module(torch, config, len(NAMES)).eval()
+    mean, std = np.linspace(0.1, 1.0, 39, dtype=np.float32), np.linspace(0.2, 2.0, 39, dtype=np.float32)
+    net = _as_network(module, GridNetwork(NAMES, TWINS, mean, std, [], BAND, config))
+    X = band_features(9, seed=1)
+    T = net.tensor(X)
+    with torch.no_grad():
+        expected = module(torch.from_numpy(T)).numpy()
+    np.testing.assert_allclose(net.logits(T), expected, rtol=1e-4, atol=1e-5)
+    # The standardised tensor: band column k of grid (r, c) channel f is T[:, f, r, c].
+    layout = FeatureLayout()
+    g = 17 * 30 + 4  # grid row 17, column 4: band row 2
+    k = layout.grid_slice(g).start + 2 - band_columns(layout)[0]
+    assert T[3, 2, 2, 4] == pytest.approx((X[3, k] - mean[2]) / std[2], rel=1e-6)
+
+
+def test_the_answers_are_their_own_mirror_image() -> None:
+    net = random_network()
+    X = band_features(6)
+    p = net.predict_proba(X)
+    assert p.shape == (6, 7) and ((p > 0) & (p < 1)).all()
+    np.testing.assert_allclose(net.predict_proba(X[:, band_mirror()])[:, TWINS], p, atol=1e-6)
+    # Full feature vectors are read through the band.
+    full = np.zeros((6, len(FeatureLayout())), np.float32)
+    full[:, band_columns()] = X
+    np.testing.assert_allclose(net.predict_proba(full), p, atol=1e-7)
+
+
+def test_bad_features_are_refused_by_name() -> None:
+    net = random_network()
+    X = band_features(3)
+    X[1, 40] = np.nan
+    with pytest.raises(ValueError, match=r"NaN or infinite values \(row 1, band column 40\)"):
+        net.predict_proba(X)
+    with pytest.raises(ValueError, match=r"features of shape \(n, 35100\) or its band's \(n, 17550\), got \(3, 100\)"):
+        net.tensor(np.zeros((3, 100)))
+
+
+def test_a_saved_network_round_trips_and_foreign_or_broken_files_are_refused(tmp_path: Path) -> None:
+    net = random_network(seed=2)
+    path = net.save(tmp_path / "net.npz")
+    back = GridNetwork.load(path)
+    X = band_features(4)
+    np.testing.assert_array_equal(back.predict_proba(X), net.predict_proba(X))
+    assert back.behaviours == NAMES and back.twins == TWINS and back.config == net.config
+    with pytest.raises(ValueError, match=r"model\.npz: not a grid network saved by afford"):
+        GridNetwork.load(ROOT / "python" / "afford" / "models" / "complex" / "model.npz")
+    torn = tmp_path / "torn.npz"
+    torn.write_bytes(path.read_bytes()[:2000])
+    with pytest.raises(ValueError, match=r"torn\.npz: not a grid network saved by afford"):
+        GridNetwork.load(torn)
+    flipped = bytearray(path.read_bytes())
+    flipped[len(flipped) // 2] ^= 0xFF  # inside a layer's data: the zip's CRC refuses it
+    (tmp_path / "flipped.npz").write_bytes(bytes(flipped))
+    with pytest.raises(ValueError, match=r"flipped\.npz"):
+        GridNetwork.load(tmp_path / "flipped.npz")
+    header = {"format": "something-else", "version": 1}
+    arrays = {f"layer{k}": a for k, a in enumerate(net.layers)}
+    np.savez(tmp_path / "other.npz", header=np.frombuffer(json.dumps(header).encode(), np.uint8), mean=net.mean,
+             std=net.std, **arrays)
+    with pytest.raises(ValueError, match=r"format 'something-else', expected 'afford-grid-network'"):
+        GridNetwork.load(tmp_path / "other.npz")
+    wrong = GridNetwork(NAMES, TWINS, net.mean, net.std, [*net.layers[:3], net.layers[3][:2], *net.layers[4:]])
+    with pytest.raises(ValueError, match=r"layer3 has shape \(2,\), expected \(4,\)"):
+        GridNetwork.load(wrong.save(tmp_path / "wrong.npz"))
+
+
+def _blocks() -> list[list[int]]:
+    """The band columns of the mean range of grid rows 20-22 in four blocks of grid columns: those
+    of sharp-left, left, smooth-left and (the middle ones) move-forward."""
+    layout = FeatureLayout()
+    start = band_columns(layout)[0]
+    return [[layout.grid_slice(r * 30 + c).start + 2 - start for r in (20, 21, 22) for c in cols]
+            for cols in (range(0, 4), range(5, 9), range(9, 13), range(13, 17))]
+
+
+def local_rule(X: np.ndarray) -> np.ndarray:
+    """Successes from the band's mean ranges in blocks of grids: each turn reads its own block of
+    columns (grid rows 20-22), its twin the mirrored block, move-forward the middle columns."""
+    P = band_mirror()
+    Y = np.zeros((len(X), 7), bool)
+    for k, idx in enumerate(_blocks()):
+        Y[:, k] = X[:, idx].mean(axis=1) > 0.5
+        Y[:, TWINS[k]] = X[:, P[idx]].mean(axis=1) > 0.5  # the twin's outcome: the rule on the mirror image
+    return Y
+
+
+def scenes(n: int, seed: int) -> np.ndarray:
+    """Band features that vary only where local_rule reads (one uniform value in [0, 1) over each
+    block), and barely elsewhere."""
+    rng = np.random.default_rng(seed)
+    X = (0.5 + 0.02 * rng.standard_normal((n, band_columns().size))).astype(np.float32)
+    for idx in _blocks():  # each block (and its mirror image) one value a scene, as an obstacle's range
+        for cols in (idx, band_mirror()[idx]):
+            X[:, cols] = rng.random((n, 1), dtype=np.float32)
+    return X
+
+
+def test_training_learns_a_local_rule_of_the_grids_and_keeps_the_best_epoch() -> None:
+    X, Xt = scenes(400, seed=4), scenes(300, seed=5)
+    Y, Yt = local_rule(X), local_rule(Xt)
+    np.testing.assert_array_equal(local_rule(X[:, band_mirror()]), Y[:, TWINS])  # the rule is mirror-consistent
+    seen: list[tuple[int, float]] = []
+    config = NetworkConfig(width=4, hidden=16, epochs=6, batch=40, lr=5e-3, dropout=0.0)
+    net = train_network(X, Y, NAMES, TWINS, config, seed=0, progress=lambda e, a: seen.append((e, a)))
+    accuracy = ((net.predict_proba(Xt) > 0.5) == Yt).mean(axis=0)
+    majority = np.maximum(Yt.mean(axis=0), 1 - Yt.mean(axis=0))
+    assert (accuracy >= 0.8).all() and (accuracy > majority + 0.2).all(), (accuracy, majority)
+    curve = net.info["validation_curve"]
+    assert [e for e, _ in seen] == list(range(6)) and [a for _, a in seen] == curve
+    assert net.info["best_epoch"] == int(np.argmax(curve)) and net.info["validation_trials"] == 40
+    # The same seed trains the same network.
+    once = NetworkConfig(width=4, hidden=16, epochs=1, batch=40)
+    a, b = (train_network(X[:100], Y[:100], NAMES, TWINS, once, seed=1) for _ in range(2))
+    np.testing.assert_array_equal(a.predict_proba(Xt[:20]), b.predict_proba(Xt[:20]))
+    # An ensemble is the mean of its networks.
+    other = random_network(width=4, hidden=16)
+    np.testing.assert_allclose(ensemble_proba([net, other], Xt[:5]),
+                               0.5 * (net.predict_proba(Xt[:5]) + other.predict_proba(Xt[:5])), atol=1e-12)
+
+
+def test_training_refuses_what_it_cannot_learn_from(monkeypatch: pytest.MonkeyPatch) -> None:
+    X = band_features(40)
+    Y = local_rule(X)
+    Y[:, 3] = True
+    with pytest.raises(ValueError, match="move-forward: every training trial succeeded"):
+        train_network(X, Y, NAMES, TWINS, NetworkConfig(epochs=1))
+    bad = X.copy()
+    bad[7, 11] = np.inf
+    with pytest.raises(ValueError, match=r"trial 7, band column 11"):
+        train_network(bad, local_rule(X), NAMES, TWINS)
+    with pytest.raises(ValueError, match="twins must pair the 7 behaviours"):
+        train_network(X, local_rule(X), NAMES, [6, 5, 4, 3, 2, 0, 1])
+    with pytest.raises(ValueError, match=r"successes must be \(trials, behaviours\) = \(40, 7\)"):
+        train_network(X, local_rule(X)[:, :3], NAMES, TWINS)
+    with pytest.raises(ValueError, match="network epochs must be a positive int"):
+        NetworkConfig(epochs=0)
+    monkeypatch.setitem(sys.modules, "torch", None)
+    with pytest.raises(ImportError, match=r"pip install 'afford\[network\]'"):
+        train_network(X, local_rule(X), NAMES, TWINS)
+
+
+def test_the_bench_trains_on_the_models_trials_and_scores_beside_it(
+        complex_store: Callable[[str, int, int], Path], tmp_path: Path) -> None:
+    from afford.bench import network as bench
+    from afford.exploration import Repository
+    from afford.learning import AffordanceModel
+    from afford.learning.runner import learn_repository
+
+    store = complex_store("curve", 80, 45)  # the curve tests' store
+    repo = Repository.open(store)
+    model, learned = learn_repository(repo, n_train=60, n_test=20, kernel="linear", clean=False, n_jobs=1,
+                                      compare=False, noise_trials=0, n_neighbors=3, cv=3, curve=())
+    model.save(tmp_path / "model")
+    r = bench.run(store, tmp_path / "model", seeds=(0, 1), config=NetworkConfig(width=4, hidden=8, epochs=2),
+                  out=tmp_path / "nets")
+    assert r["n_train"] == 60 and r["n_test"] == 20 and r["kernel"] == "linear"
+    for name, b in learned["behaviours"].items():
+        assert r["svm"]["test_accuracy"][name] == b["test_accuracy"]  # the model's own held-out figure
+    assert r["ensembles"][0]["test_accuracy"] == r["per_seed"][0]["test_accuracy"]
+    assert r["standard_error"] == pytest.approx(np.sqrt(r["svm"]["mean"] * (1 - r["svm"]["mean"]) / 20))
+    nets = [GridNetwork.load(tmp_path / "nets" / f"network-{s}.npz") for s in (0, 1)]
+    Xt, yt = repo.datasets(list(model.behaviours), np.asarray(model.info["test"]))
+    p_svm = np.stack([model.afforded_proba(Xt)[n] for n in model.behaviours], 1)
+    p = 0.5 * (ensemble_proba(nets, Xt) + p_svm)
+    for k, name in enumerate(model.behaviours):
+        assert r["ensembles"][1]["with_svm"][name] == pytest.approx(float(np.mean((p[:, k] > 0.5) == yt[name])))
+    assert bench.earns_place(r) == (r["ensembles"][1]["test_accuracy"]["mean"] - r["svm"]["mean"]
+                                    > r["standard_error"])
+    assert "2 networks and the SVM" in bench.markdown([r], ["x.json"])
+    other = complex_store("relieff-sampling", 40, 43)  # the relieff-sampling tests' store: another run
+    with pytest.raises(ValueError, match="is not the run"):
+        bench.run(other, tmp_path / "model", seeds=(0,), config=NetworkConfig(epochs=1))
+    assert AffordanceModel.load(tmp_path / "model").info["train"] == model.info["train"]
+
+
+def test_the_network_policy_scans_the_band_once_a_step_and_answers_what_a_full_scan_would() -> None:
+    import afford
+    from afford._core import RobotStart, World, WorldSpec, extract_features
+    from afford.execution.network_policy import NetworkPolicy, load_networks
+    from afford.learning import AffordanceModel
+
+    model = AffordanceModel.load("complex")  # its clean models answer P(clean)
+    nets = [random_network(seed=5), random_network(seed=6)]
+    world = World(WorldSpec(robot=RobotStart(), objects=[afford.box("b", (0.2, 0.3, 0.2), 0.7, 0.1)]))
+    policy = NetworkPolicy(nets, model, online=False)
+    ranked = list(afford.BEHAVIOURS)
+    d = policy.choose(world.robot, ranked, seed=3)
+    asked = [n for n in ranked if n.name in d.probabilities]
+    assert len(asked) >= 2  # the rule weighed several behaviours ...
+    rows = [g // 30 for g in policy.grids]
+    assert d.rows == (max(rows) + 1 - min(rows)) * 24 and d.grids == len(policy.grids)  # ... from one scan
+    assert set(range(450, 900)) <= set(policy.grids) and d.rows < d.full_rows
+    cfg = afford.ScannerConfig()
+    cfg.seed = 3
+    full = np.asarray(extract_features(world.robot.scan(cfg), FeatureLayout()))[None]
+    expected = ensemble_proba(nets, full)[0]
+    for b in asked:
+        k = NAMES.index(b.name)
+        assert d.probabilities[b.name] == pytest.approx(expected[k], abs=1e-6)
+        clean = model.clean[b.name].predict_proba(full)[0, 1]
+        assert d.clean[b.name] == pytest.approx(clean, abs=1e-9)
+    # Online, a contact with what stays put corrects the clean model; a failure teaches the networks nothing.
+    from afford.execution.policies import Preferences
+
+    online = NetworkPolicy(nets, model, preferences=Preferences(min_success=0.0, failure_cost=0.0))
+    d = online.choose(world.robot, ranked, seed=3)
+    assert d.behaviour is not None
+    before = model.clean[d.behaviour].predict_proba(full)[0, 1]
+    assert online.learn(d.behaviour, succeeded=False, clean=True) is False
+    assert online.learn(d.behaviour, succeeded=True, clean=False) is True and online.updates == 1
+    assert online.clean[d.behaviour].predict_proba(full)[0, 1] < before  # corrected on its own copy
+    assert model.clean[d.behaviour].predict_proba(full)[0, 1] == before  # the caller's model as it was
+    with pytest.raises(ValueError, match="no network-\\*.npz"):
+        load_networks(ROOT / "worlds")
+    with pytest.raises(ValueError, match="same behaviours"):
+        NetworkPolicy([nets[0], GridNetwork(NAMES[::-1], TWINS, nets[0].mean, nets[0].std, nets[0].layers)], model)
+
+
+def test_the_cli_names_what_the_bench_needs_in_one_line(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    from afford.cli import main
+
+    assert main(["bench", "network", "--store", "x"]) == 2
+    assert main(["bench", "network", "--store", "x", "--curve", "c.json"]) == 2  # a curve's size needs --train
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err == ["afford bench: error: afford bench network needs --store and either --model (a learned SVM "
+                   "model of that store) or --curve RESULTS with --train N (a learning curve's size)"] * 2
+    assert main(["bench", "network", "--store", "x", "--model", "complex", "--seeds", "0,0"]) == 2
+    assert capsys.readouterr().err.strip() == "afford bench: error: --seeds must name distinct seeds, got '0,0'"
+    (tmp_path / "empty").mkdir()
+    assert main(["evaluate", "complex", "--networks", str(tmp_path / "empty"), "--rooms", "1", "--steps", "1",
+                 "--out", str(tmp_path / "ev")]) == 2
+    assert "no network-*.npz" in capsys.readouterr().err
