@@ -167,8 +167,10 @@ def _evaluation_models(root: Path) -> str:
     results, runs = root / "docs" / "results", []
     for name, kept in MODEL_EVALUATIONS:
         info = json.loads((results / f"{kept}.json").read_text())["info"] if kept else _shipped(root).info
+        r = json.loads((results / f"{name}.json").read_text())
+        nets = f", success from the grid networks `{r['networks']}`" if r.get("networks") else ""
         runs.append((f"{'`complex`' if kept is None else 'not shipped'}: {info['results']['train']:,} training trials "
-                     f"of {info['store_run']['n_trials']:,}", json.loads((results / f"{name}.json").read_text())))
+                     f"of {info['store_run']['n_trials']:,}{nets}", r))
     return models_table(runs)
 
 

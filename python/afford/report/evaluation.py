@@ -170,7 +170,9 @@ def tuning_table(runs: Sequence[dict[str, Any]]) -> str:
         pref = r["preferences"]
         for p in r["policies"]:
             learned = p == "learned"
-            rows.append((r["seeds"], r["steps"], p != "learned", str(r.get("model", "")), p,
+            nets = r.get("networks") if learned else None
+            model = str(r.get("model", "")) + (f"` + networks `{nets}" if nets else "")
+            rows.append((r["seeds"], r["steps"], p != "learned", model, p,
                          pref["failure_cost"] if learned else -1.0, pref["min_success"] if learned else -1.0,
                          turn_side_of(r), r["pooled"][p]))
     for seeds, steps, _, model, p, cost, least, side, q in sorted(rows, key=lambda t: t[:8]):
