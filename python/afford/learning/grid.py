@@ -182,7 +182,8 @@ def kernel_fold_scores(A: npt.NDArray[Any], y: npt.NDArray[np.bool_], train: npt
                         keep_of: list[int]) -> tuple[list[float], npt.NDArray[np.float64]]:
     """One fold of the RBF search: the held-out accuracy and decisions of the kernel SVM of every
     candidate, trained on the fold's training part. Each feature set's squared distances are
-    computed once (standardised on the training part) and serve every gamma and C."""
+    computed once (standardised on the training part) and serve every gamma, and each gamma's kernel
+    every C."""
     from sklearn.svm import SVC
 
     scores, decisions = [0.0] * len(grid), np.empty((len(grid), test.size))
@@ -192,9 +193,12 @@ def kernel_fold_scores(A: npt.NDArray[Any], y: npt.NDArray[np.bool_], train: npt
         mean, scale = standardisation(Z[train])
         Ztr, Zte = (Z[train] - mean) / scale, (Z[test] - mean) / scale
         D_tr, D_te = squared_distances(Ztr, Ztr), squared_distances(Zte, Ztr)
-        for k in (k for k, c in enumerate(grid) if keep_of[k] == j):
-            gamma = grid[k]["gamma_scale"] / keep.size
-            model = SVC(C=grid[k]["C"], kernel="precomputed", tol=SELECTION_TOL).fit(np.exp(-gamma * D_tr), y[train])
-            decisions[k] = model.decision_function(np.exp(-gamma * D_te))
-            scores[k] = float(np.mean((decisions[k] > 0) == y[test]))
+        mine = [k for k in range(len(grid)) if keep_of[k] == j]
+        for scale in sorted({grid[k]["gamma_scale"] for k in mine}):  # each gamma's kernel once, for every C
+            gamma = scale / keep.size
+            K_tr, K_te = np.exp(-gamma * D_tr), np.exp(-gamma * D_te)
+            for k in (k for k in mine if grid[k]["gamma_scale"] == scale):
+                model = SVC(C=grid[k]["C"], kernel="precomputed", tol=SELECTION_TOL).fit(K_tr, y[train])
+                decisions[k] = model.decision_function(K_te)
+                scores[k] = float(np.mean((decisions[k] > 0) == y[test]))
     return scores, decisions
