@@ -294,3 +294,27 @@ def test_the_cli_names_what_the_bench_needs_in_one_line(tmp_path: Path, capsys: 
     assert main(["evaluate", "complex", "--networks", str(tmp_path / "empty"), "--rooms", "1", "--steps", "1",
                  "--out", str(tmp_path / "ev")]) == 2
     assert "no network-*.npz" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("obj, afforded", [
+    ("sphere", True), ("lying", True), ("box", False), ("cylinder", False), (None, True),
+])
+def test_the_shipped_networks_perceive_what_the_physics_does(obj: str | None, afforded: bool) -> None:
+    """The networks shipped beside `complex` (afford bench network on its own training trials) on
+    the scenes the shipped model's test asks: a sphere and a lying cylinder roll away, a box and an
+    upright cylinder 75 cm ahead do not, the open floor is free; the physics agrees."""
+    import afford
+    from afford._core import RobotStart, World, WorldSpec, extract_features
+    from afford.execution.network_policy import load_networks
+
+    made = {"sphere": lambda: afford.sphere("s", 0.25, 0.65, 0.0),
+            "lying": lambda: afford.lying_cylinder("l", 0.25, 0.35, 0.7, 0.0),
+            "box": lambda: afford.box("b", (0.3, 0.3, 0.3), 0.75, 0.0),
+            "cylinder": lambda: afford.cylinder("c", 0.35, 0.35, 0.7, 0.0)}
+    world = World(WorldSpec(robot=RobotStart(), objects=[made[obj]()] if obj else []))
+    nets = load_networks("complex")
+    assert len(nets) == 4 and all(n.info["trials"] == 2000 for n in nets)
+    features = np.asarray(extract_features(world.robot.scan(afford.ScannerConfig()), FeatureLayout()))[None]
+    p = ensemble_proba(nets, features)[0, nets[0].behaviours.index("move-forward")]
+    assert bool(p > 0.5) is afforded, p
+    assert world.robot.perform(afford.behaviour_named("move-forward")).success is afforded

@@ -29,14 +29,21 @@ from afford.learning.perception import scan_grids
 
 
 def load_networks(folder: str | Path) -> list[GridNetwork]:
-    """Every ``network-*.npz`` of a folder (afford bench network --out), in the order of their names.
+    """Every ``network-*.npz`` of a folder (afford bench network --out), in the order of their names;
+    a model folder or a shipped model's name (``complex``) gives the networks of its ``networks/``.
 
     Raises
     ------
     ValueError
         When the folder holds none, or one is not a grid network (naming the file).
     """
-    files = sorted(Path(folder).glob("network-*.npz"))
+    path = Path(folder)
+    if not path.is_dir() or not any(path.glob("network-*.npz")):
+        try:
+            path = AffordanceModel.resolve(folder) / "networks"
+        except FileNotFoundError:
+            pass
+    files = sorted(path.glob("network-*.npz"))
     if not files:
         raise ValueError(f"{folder}: no network-*.npz (afford bench network --out saves them)")
     return [GridNetwork.load(f) for f in files]
