@@ -236,4 +236,4 @@ def markdown(results: Sequence[dict[str, Any]], paths: Sequence[str]) -> str:
                         f"of an {r['machine']['cpu']}, {r['decide_ms_per_scan']:.1f} ms to decide every behaviour "
                         "from one scan with numpy)")
     text = "; ".join(verdicts)
-    return "\n".join(rows) + "\n\n" + "Held-out accuracy (%) of each behaviour. " + text[0].upper() + text[1:] + ".\n"
+    return "\n".join(rows) + "\n\n" + "Held-out accuracy (%) of each behaviour. " + text[0].upper() + text[1:] + "."

@@ -214,7 +214,10 @@ def _add_evaluate(sub: Any) -> None:
                     help="metres a failed or unclean behaviour costs the expected-progress rule")
     ev.add_argument("--reach", type=float, metavar="M", help="metres facing the heading is worth to the rule")
     ev.add_argument("--min-success", type=float, metavar="P", help="the least P(success) the rule considers")
-    ev.add_argument("--no-online", action="store_true", help="the learned policy does not learn from its mistakes")
+    ev.add_argument("--online", action="store_true", help="the learned policy learns from its mistakes (off by "
+                    "default: afford.execution.evaluation.ONLINE)")
+    ev.add_argument("--no-online", action="store_true", help="the learned policy does not learn from its mistakes "
+                    "(the default; kept for scripts)")
     ev.add_argument("--networks", metavar="DIR", help="the learned policy perceives success through these grid "
                     "networks (afford bench network --out), with the model's clean models")
     ev.add_argument("--turn-side", choices=("random", "perceived"), default="random",

@@ -247,6 +247,8 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
             raise ValueError(f"--rooms must be 1 .. {len(evaluation.EVALUATION_SEEDS)} (the committed rooms; "
                              f"--seeds or --random for others), got {args.rooms}")
         seeds, label = list(evaluation.EVALUATION_SEEDS[:args.rooms]), "committed"
+    if args.online and args.no_online:
+        raise ValueError("give --online or --no-online, not both")
     policies = [p.strip() for p in args.policies.split(",")]
     preferences = {k: v for k, v in (("reach", args.reach), ("failure_cost", args.failure_cost),
                                      ("min_success", args.min_success)) if v is not None}
@@ -262,7 +264,7 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
             label = str(reuse.get("label", label))
     results = evaluation.evaluate(args.model, seeds, args.steps, args.out, policies=policies, workers=args.workers,
                                   progress=not args.quiet, pictures=not args.no_pictures,
-                                  preferences=preferences or None, online=not args.no_online, label=label,
+                                  preferences=preferences or None, online=args.online, label=label,
                                   reuse=reuse, turn_side=args.turn_side, networks=args.networks)
     print(evaluation_table(results))
     print(f"per-room results and pictures written to {args.out}")

@@ -43,6 +43,12 @@ PATROL_MARGIN_M = 1.2
 #: random, the thesis's. "perceived" was tried on 30 tuning rooms (TUNING_SEEDS and 2011-2030, the
 #: execution page's tuning table) and told apart from it by none of its figures, so the default stays.
 TURN_SIDE = "random"
+#: Whether the learned policy learns online in an evaluation (AffordancePolicy's and NetworkPolicy's
+#: ``online``): off. On the 30 tuning rooms (TUNING_SEEDS and 2011-2030, the tuning table's rows
+#: with "learns online" no and yes) the corrections after each mistake made the robot shy of scenes
+#: like it, near walls above all: with them it went less far, turned at random about twice as often
+#: and touched more of what stayed put, in both sets of rooms.
+ONLINE = False
 
 
 def navigation_shortcuts() -> Shortcuts:
@@ -99,7 +105,7 @@ def judged_turns(steps: Sequence[Step]) -> dict[str, int]:
 
 
 def run_room(model: str, seed: int, policy: str, steps: int, nav_seed: int = 0,
-             preferences: dict[str, float] | None = None, online: bool = True,
+             preferences: dict[str, float] | None = None, online: bool = ONLINE,
              turn_side: str = TURN_SIDE, networks: str | None = None) -> RoomRun:
     """``policy`` ("learned", "baseline" or "oracle") for ``steps`` steps through cluttered_room(seed)
     on a patrol; the learned policy and the oracle back off after a stall, the baseline never stalls.
@@ -213,7 +219,7 @@ def goals(per_room: dict[str, dict[str, RoomRun]], pool: dict[str, dict[str, Any
 
 def evaluate(model: str | Path, seeds: Sequence[int], steps: int, out: str | Path | None = None,
              policies: Sequence[str] = POLICIES, workers: int | None = None, progress: bool = True,
-             pictures: bool = True, preferences: dict[str, float] | None = None, online: bool = True,
+             pictures: bool = True, preferences: dict[str, float] | None = None, online: bool = ONLINE,
              label: str = "committed", reuse: dict[str, Any] | None = None,
              turn_side: str = TURN_SIDE, networks: str | Path | None = None) -> dict[str, Any]:
     """``afford evaluate``: every policy through every room (``steps`` steps each) on ``workers``
@@ -241,7 +247,7 @@ def evaluate(model: str | Path, seeds: Sequence[int], steps: int, out: str | Pat
     ------
     ValueError
         For no seeds, repeated seeds, an unknown policy or turn side, or steps outside 1 .. 100,000;
-        for runs to reuse of other rooms, steps, preferences, online learning or afford version, of
+        for runs to reuse of other rooms, steps, preferences or afford version, of
         the learned policy, or of the oracle with another turn side.
     """
     import json
@@ -265,7 +271,7 @@ def evaluate(model: str | Path, seeds: Sequence[int], steps: int, out: str | Pat
     from afford.execution.navigator import check_turn_side
 
     check_turn_side(turn_side)  # refused now, not inside a worker
-    reused = _reusable(reuse, seeds, steps, chosen_preferences, online, policies, turn_side)
+    reused = _reusable(reuse, seeds, steps, chosen_preferences, policies, turn_side)
     if networks is not None:
         load_networks(networks)  # a bad network is named now, not inside a worker
         networks = str(networks)
@@ -344,10 +350,11 @@ MODEL_FREE = ("baseline", "oracle")
 
 
 def _reusable(reuse: dict[str, Any] | None, seeds: Sequence[int], steps: int, preferences: dict[str, float],
-              online: bool, policies: Sequence[str], turn_side: str = TURN_SIDE) -> dict[str, Any]:
+              policies: Sequence[str], turn_side: str = TURN_SIDE) -> dict[str, Any]:
     """What evaluate takes from ``reuse``: its runs of the model-free policies not run now, checked
-    to be of the same rooms, steps, preferences, online learning and afford version, and the
-    oracle's of the same turn side (results that do not record one turned at random)."""
+    to be of the same rooms, steps, preferences and afford version, and the oracle's of the same
+    turn side (results that do not record one turned at random). Online learning is the learned
+    policy's alone (the baseline and the oracle learn nothing), so it need not match."""
     import afford
 
     if reuse is None:
@@ -360,7 +367,7 @@ def _reusable(reuse: dict[str, Any] | None, seeds: Sequence[int], steps: int, pr
                          f"the others in the policies: {', '.join(p for p in take if p not in MODEL_FREE)}")
     differ = [what for what, mine, theirs in [
         ("steps", steps, reuse.get("steps")), ("preferences", preferences, reuse.get("preferences")),
-        ("online", online, reuse.get("online")), ("room", ROOM, reuse.get("room")),
+        ("room", ROOM, reuse.get("room")),
         ("afford version", afford.__version__, reuse.get("afford_version", afford.__version__)),
         *([("the oracle's turn sides", turn_side, turn_side_of(reuse))] if "oracle" in take else [])]
         if mine != theirs]

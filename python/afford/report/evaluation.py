@@ -161,10 +161,10 @@ def tuning_table(runs: Sequence[dict[str, Any]]) -> str:
     """The README's tuning block: each evaluation on tuning rooms, one row per model, policy and
     preferences, pooled over its rooms (the learned policy's model and preferences were chosen from
     these)."""
-    lines = ["| rooms | model | policy | failure cost (m) | least P(success) | random turns' side | "
+    lines = ["| rooms | model | policy | failure cost (m) | least P(success) | random turns' side | learns online | "
              "m along the patrol per step | contacts with what stayed put per 10 m | stalls | random turns | pushed | "
              "stuck |",
-             "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+             "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
     rows = []
     for r in runs:
         pref = r["preferences"]
@@ -174,10 +174,12 @@ def tuning_table(runs: Sequence[dict[str, Any]]) -> str:
             model = str(r.get("model", "")) + (f"` + networks `{nets}" if nets else "")
             rows.append((r["seeds"], r["steps"], p != "learned", model, p,
                          pref["failure_cost"] if learned else -1.0, pref["min_success"] if learned else -1.0,
-                         turn_side_of(r), r["pooled"][p]))
-    for seeds, steps, _, model, p, cost, least, side, q in sorted(rows, key=lambda t: t[:8]):
+                         turn_side_of(r), ("yes" if r.get("online", True) else "no") if learned else "-",
+                         r["pooled"][p]))
+    for seeds, steps, _, model, p, cost, least, side, online, q in sorted(rows, key=lambda t: t[:9]):
         lines.append(f"| {_rooms(seeds)} ({steps} steps) | `{model}` | {TITLES.get(p, p)} | "
                      f"{_f(cost if cost >= 0 else None, 'g')} | {_f(least if least >= 0 else None, 'g')} | {side} | "
+                     f"{online} | "
                      f"{q['along_per_step_m']:.3f} | {q['blocking_contacts_per_10m']:.2f} | {q['stall_share']:.1%} | "
                      f"{q['random_turn_share']:.1%} | {q['pushed']} | {q['stuck']} |")
     return "\n".join(lines)
