@@ -157,7 +157,8 @@ def _evaluation(name: str) -> Callable[[Path], str]:
 
 #: The evaluations of each model the learned policy drove with, in the same rooms: (results in
 #: docs/results/, the model's info: a docs/results/ file keeping it, or None for the shipped model).
-MODEL_EVALUATIONS = (("evaluation", None), ("evaluation-8k", "learn-8k-s2026"), ("evaluation-random", None),
+MODEL_EVALUATIONS = (("evaluation", None), ("evaluation-online", None), ("evaluation-8k", "learn-8k-s2026"),
+                     ("evaluation-random", None), ("evaluation-random-online", None),
                      ("evaluation-random-8k", "learn-8k-s2026"))
 
 
