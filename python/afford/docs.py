@@ -68,7 +68,7 @@ def _bench_suite(module: str, results: str, generator: str = "markdown") -> Call
 
 
 #: The grid network's runs, each on a model's split (afford bench network --json), in the block's order.
-NETWORK_RUNS = ("network-2k", "network-8k")
+NETWORK_RUNS = ("network-2k", "network-8k", "network-8k-s7150")
 
 
 def _bench_network(root: Path) -> str:
@@ -229,7 +229,8 @@ def _network_row(root: Path) -> tuple[str, str, str]:
     """The headline's row of the grid networks: each committed run's ensemble beside its SVM."""
     runs = [json.loads((root / "bench" / "results" / f"{n}.json").read_text()) for n in NETWORK_RUNS]
     return ("grid networks on the same trials as the kernel SVM (`afford bench network`), mean held-out accuracy: "
-            + " / ".join(f"{r['n_train']:,}" for r in runs) + " training trials",
+            + " / ".join(f"{r['n_train']:,}" + (f" (store of seed {r['store_run_seed']})" if r.get("store_run_seed")
+                                                 else "") for r in runs) + " training trials",
             " / ".join(f"{r['ensembles'][-1]['test_accuracy']['mean']:.1%} ({len(r['seeds'])} networks; SVM "
                        f"{r['svm']['mean']:.1%})" for r in runs), "-")
 
