@@ -17,6 +17,7 @@ mirror image, so it is the mirror image of itself by construction (as Mirror.mod
 
 from __future__ import annotations
 
+import functools
 import json
 import math
 import os
@@ -96,6 +97,14 @@ def band_mirror(layout: FeatureLayout | None = None, band: tuple[int, int] = BAN
     return np.asarray(moved, dtype=np.intp)
 
 
+@functools.lru_cache(maxsize=4)
+def _band_of(band: tuple[int, int]) -> tuple[npt.NDArray[np.intp], npt.NDArray[np.intp]]:
+    """band_columns and band_mirror of the default layout, computed once per band (every decision
+    of a network reads them)."""
+    layout = FeatureLayout()
+    return band_columns(layout, band), band_mirror(layout, band)
+
+
 def _conv3(x: npt.NDArray[np.float32], w: npt.NDArray[np.float32], b: npt.NDArray[np.float32]) -> Any:
     """A 3 x 3 convolution with zero padding 1 of (n, c, h, w) by (o, c, 3, 3): torch's Conv2d, as one
     product of the 3 x 3 windows (n h w, c 9) with the weights (c 9, o)."""
@@ -139,12 +148,12 @@ class GridNetwork:
         X = np.asarray(X, dtype=np.float32)
         layout = FeatureLayout()
         rows = self.band[1] - self.band[0]
-        per_row = layout.grid_cols * (len(layout) // (layout.grid_rows * layout.grid_cols))
-        if X.ndim != 2 or X.shape[1] not in (rows * per_row, len(layout)):
+        columns = _band_of(tuple(self.band))[0]
+        if X.ndim != 2 or X.shape[1] not in (columns.size, len(layout)):
             raise ValueError(f"a grid network reads features of shape (n, {len(layout)}) or its band's (n, "
-                             f"{rows * per_row}), got {X.shape}")
+                             f"{columns.size}), got {X.shape}")
         if X.shape[1] == len(layout):
-            X = X[:, band_columns(layout, self.band)]
+            X = X[:, columns]
         if not np.isfinite(X).all():
             bad = np.argwhere(~np.isfinite(X))[0]
             raise ValueError(f"features hold NaN or infinite values (row {bad[0]}, band column {bad[1]})")
@@ -163,10 +172,10 @@ class GridNetwork:
     def predict_proba(self, X: npt.ArrayLike, batch: int = 512) -> npt.NDArray[np.float64]:
         """Each behaviour's chance of success (n, behaviours): the mean of the network's on the scan
         and, read through the twins, on its mirror image."""
-        mirror = band_mirror(FeatureLayout(), self.band)
+        columns, mirror = _band_of(tuple(self.band))
         X = np.asarray(X, dtype=np.float32)
         if X.ndim == 2 and X.shape[1] == len(FeatureLayout()):
-            X = X[:, band_columns(FeatureLayout(), self.band)]
+            X = X[:, columns]
         out = np.empty((len(X), len(self.behaviours)))
         for i in range(0, len(X), batch):
             A = X[i:i + batch]
