@@ -86,7 +86,6 @@ def _shipped(root: Path) -> Any:
     return AffordanceModel.load(root / "python" / "afford" / "models" / "complex")
 
 
-
 def _learning(root: Path) -> str:
     from afford.report.learning import learning_table
 
@@ -113,7 +112,6 @@ def _bench_curve(name: str) -> Callable[[Path], str]:
         return curve.markdown(json.loads((root / results).read_text()), results)
 
     return generate
-
 
 
 def _learning_run(name: str) -> Callable[[Path], str]:
@@ -158,18 +156,20 @@ def _evaluation(name: str) -> Callable[[Path], str]:
 #: The evaluations of each model the learned policy drove with, in the same rooms: (results in
 #: docs/results/, the model's info: a docs/results/ file keeping it, or None for the shipped model).
 MODEL_EVALUATIONS = (("evaluation", None), ("evaluation-online", None), ("evaluation-8k", "learn-8k-s2026"),
-                     ("evaluation-random", None), ("evaluation-random-online", None),
-                     ("evaluation-random-8k", "learn-8k-s2026"))
+                     ("evaluation-networks", None), ("evaluation-random", None), ("evaluation-random-online", None),
+                     ("evaluation-random-8k", "learn-8k-s2026"), ("evaluation-random-networks", None))
 
 
 def _evaluation_models(root: Path) -> str:
+    from afford.execution import load_networks
     from afford.report.evaluation import models_table
 
     results, runs = root / "docs" / "results", []
     for name, kept in MODEL_EVALUATIONS:
         info = json.loads((results / f"{kept}.json").read_text())["info"] if kept else _shipped(root).info
         r = json.loads((results / f"{name}.json").read_text())
-        nets = f", success from the grid networks `{r['networks']}`" if r.get("networks") else ""
+        nets = (f", success from the grid networks `{n}` of {load_networks(root / n)[0].info['trials']:,} training "
+                "trials" if (n := r.get("networks")) else "")
         runs.append((f"{'`complex`' if kept is None else 'not shipped'}: {info['results']['train']:,} training trials "
                      f"of {info['store_run']['n_trials']:,}{nets}", r))
     return models_table(runs)

@@ -326,17 +326,18 @@ def test_an_evaluation_pools_its_rooms_and_its_table_says_what_they_did(tmp_path
             k: v for k, v in saved["rooms"]["1001"][p].items() if k != "seconds"}, p
     assert again["pooled"] == saved["pooled"] and "taken from the evaluation of" in evaluation_table(again)
     for bad, seeds, says in [({**saved, "steps": 7}, [1001], "steps differ"),
-                             ({**saved, "preferences": {}}, [1001], "preferences differ"),
+                             ({**saved, "preferences": {}}, [1001], "the oracle's preferences differ"),
                              ({**saved, "turn_side": "perceived"}, [1001], "the oracle's turn sides differ"),
                              (saved, [1002], r"rooms \[1002\] missing"), ({"schema": "x"}, [1001], "schema")]:
         with pytest.raises(ValueError, match=says):
             evaluate("complex", seeds, 6, policies=["learned"], reuse=bad, workers=1, progress=False)
-    # The baseline's runs are the same whatever the turn side (its answers carry no chances), so they
-    # are reused across sides; a results file of before turn_side was recorded turned at random.
+    # The baseline's runs are the same whatever the turn side and the preferences (its answers carry
+    # no chances and it weighs nothing), so they are reused across both; a results file of before
+    # turn_side was recorded turned at random.
     perceived = evaluate("complex", [1001], 6, policies=["learned", "oracle"], reuse=saved, workers=1,
-                         progress=False, turn_side="perceived")
+                         progress=False, turn_side="perceived", preferences={"failure_cost": 1.0})
     assert perceived["turn_side"] == "perceived" and perceived["rooms"]["1001"]["baseline"] == \
-        saved["rooms"]["1001"]["baseline"]
+        saved["rooms"]["1001"]["baseline"] and perceived["preferences"]["failure_cost"] == 1.0
     with pytest.raises(ValueError, match="the oracle's turn sides differ"):
         evaluate("complex", [1001], 6, policies=["learned"], reuse={k: v for k, v in saved.items() if k != "turn_side"},
                  workers=1, progress=False, turn_side="perceived")

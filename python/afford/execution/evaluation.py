@@ -130,11 +130,10 @@ def run_room(model: str, seed: int, policy: str, steps: int, nav_seed: int = 0,
     pref = Preferences(**(preferences or {}))
     chosen: Policy
     learned: AffordancePolicy | NetworkPolicy | None = None
-    if policy == "learned" and networks is not None:
-        learned = NetworkPolicy(load_networks(networks), AffordanceModel.load(model), online=online, preferences=pref)
-        chosen = JudgedPolicy(learned, world, pref)
-    elif policy == "learned":
-        learned = AffordancePolicy(AffordanceModel.load(model), online=online, preferences=pref)
+    if policy == "learned":
+        svms = AffordanceModel.load(model)
+        learned = (NetworkPolicy(load_networks(networks), svms, online=online, preferences=pref)
+                   if networks is not None else AffordancePolicy(svms, online=online, preferences=pref))
         chosen = JudgedPolicy(learned, world, pref)
     elif policy == "oracle":
         chosen = OraclePolicy(world, pref)
@@ -226,10 +225,11 @@ def evaluate(model: str | Path, seeds: Sequence[int], steps: int, out: str | Pat
     processes (default: every core) with a progress bar; per room and pooled metrics, the goals,
     and with ``out`` results.json and (with ``pictures``) room-SEED.png, the policies side by side.
 
-    ``reuse``: the results of an earlier evaluation of the same rooms, steps, preferences and
-    afford version, whose runs of the policies that do not read the model (the baseline, the
-    oracle) and are not in ``policies`` are taken as they are instead of being run again (they are
-    the same runs: every run is a function of its room, its seed and the code). Their pictures
+    ``reuse``: the results of an earlier evaluation of the same rooms, steps and afford version
+    (and, for the oracle's runs, preferences), whose runs of the policies that do not read the
+    model (the baseline, the oracle) and are not in ``policies`` are taken as they are instead of
+    being run again (they are the same runs: every run is a function of its room, its seed and
+    the code). Their pictures
     are not redrawn (the results keep no paths); ``results["reused"]`` names where they came from.
     The baseline's runs are the same whatever ``turn_side`` (its answers carry no chances), the
     oracle's are not (results of before ``turn_side`` was recorded turned at random).
@@ -247,8 +247,8 @@ def evaluate(model: str | Path, seeds: Sequence[int], steps: int, out: str | Pat
     ------
     ValueError
         For no seeds, repeated seeds, an unknown policy or turn side, or steps outside 1 .. 100,000;
-        for runs to reuse of other rooms, steps, preferences or afford version, of
-        the learned policy, or of the oracle with another turn side.
+        for runs to reuse of other rooms, steps or afford version, of the learned
+        policy, or of the oracle with other preferences or another turn side.
     """
     import json
     import time
@@ -275,7 +275,7 @@ def evaluate(model: str | Path, seeds: Sequence[int], steps: int, out: str | Pat
     if networks is not None:
         load_networks(networks)  # a bad network is named now, not inside a worker
         networks = str(networks)
-    jobs = [(resolved, seed, p, steps, 0, preferences, online, turn_side, networks) for seed in seeds
+    jobs = [(resolved, seed, p, steps, 0, chosen_preferences, online, turn_side, networks) for seed in seeds
             for p in policies]
     n_workers = max(1, min(workers or os.cpu_count() or 1, len(jobs)))
     t = time.perf_counter()
@@ -352,9 +352,10 @@ MODEL_FREE = ("baseline", "oracle")
 def _reusable(reuse: dict[str, Any] | None, seeds: Sequence[int], steps: int, preferences: dict[str, float],
               policies: Sequence[str], turn_side: str = TURN_SIDE) -> dict[str, Any]:
     """What evaluate takes from ``reuse``: its runs of the model-free policies not run now, checked
-    to be of the same rooms, steps, preferences and afford version, and the oracle's of the same
-    turn side (results that do not record one turned at random). Online learning is the learned
-    policy's alone (the baseline and the oracle learn nothing), so it need not match."""
+    to be of the same rooms, steps and afford version, and the oracle's of the same preferences and
+    turn side (results that do not record one turned at random; the baseline reads neither).
+    Online learning is the learned policy's alone (the baseline and the oracle learn nothing), so
+    it need not match."""
     import afford
 
     if reuse is None:
@@ -365,11 +366,12 @@ def _reusable(reuse: dict[str, Any] | None, seeds: Sequence[int], steps: int, pr
     if any(p not in MODEL_FREE for p in take):
         raise ValueError(f"only the runs of {', '.join(MODEL_FREE)} can be reused (they do not read the model); name "
                          f"the others in the policies: {', '.join(p for p in take if p not in MODEL_FREE)}")
+    # The oracle runs the rule, so its runs carry the preferences and turn sides; the baseline reads neither.
     differ = [what for what, mine, theirs in [
-        ("steps", steps, reuse.get("steps")), ("preferences", preferences, reuse.get("preferences")),
-        ("room", ROOM, reuse.get("room")),
+        ("steps", steps, reuse.get("steps")), ("room", ROOM, reuse.get("room")),
         ("afford version", afford.__version__, reuse.get("afford_version", afford.__version__)),
-        *([("the oracle's turn sides", turn_side, turn_side_of(reuse))] if "oracle" in take else [])]
+        *([("the oracle's preferences", preferences, reuse.get("preferences")),
+           ("the oracle's turn sides", turn_side, turn_side_of(reuse))] if "oracle" in take else [])]
         if mine != theirs]
     missing = [s for s in seeds if any(p not in (reuse.get("rooms") or {}).get(str(s), {}) for p in take)]
     if differ or missing:

@@ -189,17 +189,18 @@ def models_table(runs: Sequence[tuple[str, dict[str, Any]]]) -> str:
     """The learned policy of each model on the same rooms, one row per (model label, evaluation
     results), each pooled over its rooms beside how many rooms its contacts stayed at most the
     baseline's: the figures that decided (or did not) which model the evaluation drives with."""
-    lines = ["| rooms | model | learns online | m along the patrol per step | of the oracle's | contacts with what "
-             "stayed put per 10 m | rooms with contacts at most the baseline's | stalls | random turns | pushed "
-             "| stuck |",
-             "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+    lines = ["| rooms | model | learns online | failure cost (m) | m along the patrol per step | of the oracle's | "
+             "contacts with what stayed put per 10 m | rooms with contacts at most the baseline's | stalls | random "
+             "turns | pushed | stuck |",
+             "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
     for label, r in runs:
         q, g = r["pooled"]["learned"], r.get("goals", {})
         oracle = g.get("share_of_oracle_progress")
         rooms = _rooms(r["seeds"]) if _consecutive(r["seeds"]) else f"{len(r['seeds'])} drawn at run time"
         along = _with_error(q["along_per_step_m"], standard_error(_runs(r, "learned"), "along_per_step_m"), ".3f")
         online = "yes" if r.get("online", True) else "no"
-        lines.append(f"| {rooms} ({r['steps']} steps) | {label} | {online} | {along} | "
+        lines.append(f"| {rooms} ({r['steps']} steps) | {label} | {online} | {r['preferences']['failure_cost']:g} | "
+                     f"{along} | "
                      f"{_f(oracle, '.0%')} | {q['blocking_contacts_per_10m']:.2f} | "
                      f"{g.get('rooms_with_contacts_at_most_baseline', '-')} of {len(r['seeds'])} | "
                      f"{q['stall_share']:.1%} | {q['random_turn_share']:.1%} | {q['pushed']} | {q['stuck']} |")
