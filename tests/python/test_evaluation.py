@@ -385,6 +385,23 @@ def test_the_pooled_figures_carry_their_standard_error_over_the_rooms() -> None:
         evaluation_table(results)
 
 
+def test_the_oracles_rooms_with_contacts_at_most_the_baselines_are_counted_per_room() -> None:
+    """The goal's room count, for the oracle too: a tie counts (at most), a room without the
+    oracle's run is not counted, and results without the oracle name no count."""
+    results = json.loads((ROOT / "docs" / "results" / "evaluation.json").read_text())
+    seeds = results["seeds"][:4]
+    results["seeds"], results["rooms"] = seeds, {str(s): results["rooms"][str(s)] for s in seeds}
+    for s, (oracle, base) in zip(seeds, [(1.0, 2.0), (2.0, 2.0), (3.0, 1.0), (0.0, 0.5)], strict=True):
+        results["rooms"][str(s)]["oracle"]["blocking_contacts_per_10m"] = oracle
+        results["rooms"][str(s)]["baseline"]["blocking_contacts_per_10m"] = base
+    del results["rooms"][str(seeds[3])]["oracle"]
+    assert "the oracle's contacts at most the baseline's in 2 of 3" in evaluation_table(results)
+    for by in results["rooms"].values():
+        by.pop("oracle", None)
+    results["policies"] = ["learned", "baseline"]
+    assert "the oracle's contacts" not in evaluation_table(results)
+
+
 def test_rooms_drawn_at_run_time_are_none_of_the_committed_ones() -> None:
     from afford.execution.evaluation import EVALUATION_SEEDS, TUNING_SEEDS
 

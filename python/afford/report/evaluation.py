@@ -121,7 +121,9 @@ def evaluation_table(results: dict[str, Any]) -> str:
                      f"{len(results['seeds'])} rooms"
                      + (f" (once per encounter: in {g['rooms_with_encounters_at_most_baseline']})"
                         if "rooms_with_encounters_at_most_baseline" in g else "")
-                     + f", pushing {'more' if g.get('pushes_more') else 'no more'} objects than it")
+                     + f", pushing {'more' if g.get('pushes_more') else 'no more'} objects than it"
+                     + ("; the oracle's contacts at most the baseline's in {} of {}".format(*oracle_rooms)
+                        if (oracle_rooms := _rooms_at_most_baseline(results, "oracle")) is not None else ""))
     if "share_of_oracle_progress" in g:
         parts.append(f"progress {g['share_of_oracle_progress']:.0%} of the oracle's (goal at least "
                      f"{GOALS['min_oracle_share']:.0%})")
@@ -205,6 +207,17 @@ def models_table(runs: Sequence[tuple[str, dict[str, Any]]]) -> str:
                      f"{g.get('rooms_with_contacts_at_most_baseline', '-')} of {len(r['seeds'])} | "
                      f"{q['stall_share']:.1%} | {q['random_turn_share']:.1%} | {q['pushed']} | {q['stuck']} |")
     return "\n".join(lines)
+
+
+def _rooms_at_most_baseline(results: dict[str, Any], policy: str) -> tuple[int, int] | None:
+    """In how many of the rooms both ran ``policy``'s contacts per 10 m with what stayed put were
+    at most the baseline's (the goal's count, for a policy it does not name), and of how many;
+    None when no room has both."""
+    rooms = [by for by in results["rooms"].values() if policy in by and "baseline" in by]
+    if not rooms:
+        return None
+    key = "blocking_contacts_per_10m"
+    return sum(by[policy][key] <= by["baseline"][key] for by in rooms), len(rooms)
 
 
 def _runs(results: dict[str, Any], policy: str) -> list[dict[str, Any]]:
