@@ -182,6 +182,25 @@ def test_training_learns_a_local_rule_of_the_grids_and_keeps_the_best_epoch() ->
                                0.5 * (net.predict_proba(Xt[:5]) + other.predict_proba(Xt[:5])), atol=1e-12)
 
 
+def test_training_examples_are_the_trials_then_their_mirror_images_gathered_per_batch() -> None:
+    """The training set is never materialised: its channel statistics (chunked, in float64) are
+    numpy's over the trials and their mirror images concatenated, and a batch mixing both halves
+    is those rows of that concatenation as grid tensors."""
+    from afford.learning.network import BAND, _channel_stats, _examples
+
+    X = scenes(50, seed=9)
+    X[:, ::7] *= 3.0  # channels of other scales than the scenes' [0, 1)
+    fit = np.array([1, 4, 5, 9, 13, 20, 31, 40, 47])
+    whole = np.concatenate([X[fit], X[fit][:, band_mirror()]])
+    T = whole.reshape(-1, BAND[1] - BAND[0], 30, whole.shape[1] // ((BAND[1] - BAND[0]) * 30)).astype(np.float64)
+    mean, std = _channel_stats(X, fit, band_mirror(), chunk=4)  # several chunks, the last one short
+    np.testing.assert_allclose(mean, T.mean(axis=(0, 1, 2)), rtol=1e-6)
+    np.testing.assert_allclose(std, T.std(axis=(0, 1, 2)) + 1e-6, rtol=1e-5)
+    shell = GridNetwork(NAMES, TWINS, mean, std, [], BAND, NetworkConfig())
+    batch = np.array([0, 12, 3, 9, 17, 8])  # fit trials and mirror images (>= len(fit)), mixed
+    np.testing.assert_array_equal(_examples(shell, X, fit, band_mirror(), batch).numpy(), shell.tensor(whole[batch]))
+
+
 def test_training_refuses_what_it_cannot_learn_from(monkeypatch: pytest.MonkeyPatch) -> None:
     X = band_features(40)
     Y = local_rule(X)

@@ -66,8 +66,10 @@ def run(store: str | Path, model: str | Path | None = None, seeds: Sequence[int]
     names = list(svm.behaviours) if svm is not None else list(repo.behaviour_names)
     twins = [names.index(mirror_behaviour(n)) for n in names]
     t = time.perf_counter()
-    X, ys = repo.datasets(names, train)
+    band = band_columns()
+    X = _band_features(repo, train, band)  # the band alone: 48,000 trials' whole features would be 6.7 GB
     Xt, yts = repo.datasets(names, test)
+    ys = repo.successes(names, train)
     Y, Yt = np.stack([ys[n] for n in names], 1), np.stack([yts[n] for n in names], 1)
     read_s = time.perf_counter() - t
     p_svm = None
@@ -77,10 +79,9 @@ def run(store: str | Path, model: str | Path | None = None, seeds: Sequence[int]
         acc = {n: float(np.mean(svm_pred[:, k] == Yt[:, k])) for k, n in enumerate(names)}
         reference = {"test_accuracy": acc, "mean": float(np.mean(list(acc.values()))), "kernel": _kernel(svm),
                      "calibrated": _accuracies(p_svm, Yt, names), "from": str(model)}
-    band = band_columns()
     networks, per_seed = [], []
     for seed in seeds:
-        net = train_network(X[:, band], Y, names, twins, config, seed=seed,
+        net = train_network(X, Y, names, twins, config, seed=seed,
                             progress=_bar(seed, config.epochs) if progress else None)
         if progress:
             print()
@@ -104,6 +105,15 @@ def run(store: str | Path, model: str | Path | None = None, seeds: Sequence[int]
             "svm": reference, "standard_error": math.sqrt(mean_svm * (1 - mean_svm) / len(test)),
             "per_seed": per_seed, "ensembles": ensembles, "read_s": read_s,
             "decide_ms_per_scan": _decide_ms(networks[0], Xt[:1, band]), "machine": machine()}
+
+
+def _band_features(repo: Any, trials: np.ndarray, band: np.ndarray, batch: int = 2000) -> np.ndarray:
+    """The band's columns of the trials' features (float32), read ``batch`` trials at a time, each
+    read checked as Repository.read checks it."""
+    out = np.empty((len(trials), band.size), dtype=np.float32)
+    for i in range(0, len(trials), batch):
+        out[i:i + batch] = repo.read("features", trials[i:i + batch])[:, band]
+    return out
 
 
 def _reference(repo: Any, model: str | Path | None, n_train: int | None, curve: str | Path | None

@@ -289,16 +289,16 @@ def train_network(X: npt.ArrayLike, Y: npt.ArrayLike, behaviours: Sequence[str],
     n_val = int(round(len(X) * config.validation))
     val = np.sort(rng.choice(len(X), n_val, replace=False)) if n_val else np.zeros(0, dtype=int)
     fit = np.setdiff1d(np.arange(len(X)), val)
-    Xf = np.concatenate([X[fit], X[fit][:, mirror]])
+    # The training set is the fit trials then their mirror images (2 * len(fit) examples), each
+    # example gathered from X when its batch comes: X is not copied (48,000 trials: 3.4 GB).
     Yf = np.concatenate([Y[fit], Y[fit][:, twins]]).astype(np.float32)
-    rows = BAND[1] - BAND[0]
-    T = Xf.reshape(len(Xf), rows, 30, -1)
-    mean, std = T.mean(axis=(0, 1, 2)).astype(np.float32), (T.std(axis=(0, 1, 2)) + 1e-6).astype(np.float32)
+    mean, std = _channel_stats(X, fit, mirror)
     shell = GridNetwork(names, twins, mean, std, [], BAND, config)
     net = _module(torch, config, len(names))
-    Tf, Yt = torch.from_numpy(shell.tensor(Xf)), torch.from_numpy(Yf)
+    Yt = torch.from_numpy(Yf)
     Tv, Tv_mirror = (torch.from_numpy(shell.tensor(A)) for A in (X[val], X[val][:, mirror]))
-    steps = config.epochs * math.ceil(len(Tf) / config.batch)
+    n_examples = 2 * len(fit)
+    steps = config.epochs * math.ceil(n_examples / config.batch)
     opt = torch.optim.AdamW(net.parameters(), lr=config.lr, weight_decay=config.weight_decay)
     sched = torch.optim.lr_scheduler.OneCycleLR(opt, max_lr=config.lr, total_steps=steps) if config.lr > 0 else None
     loss_of = torch.nn.BCEWithLogitsLoss()
@@ -307,9 +307,9 @@ def train_network(X: npt.ArrayLike, Y: npt.ArrayLike, behaviours: Sequence[str],
     t0 = time.perf_counter()
     for epoch in range(config.epochs):
         net.train()
-        for b in torch.randperm(len(Tf), generator=generator).split(config.batch):
+        for b in torch.randperm(n_examples, generator=generator).split(config.batch):
             opt.zero_grad()
-            loss_of(net(Tf[b]), Yt[b]).backward()
+            loss_of(net(_examples(shell, X, fit, mirror, b.numpy())), Yt[b]).backward()
             opt.step()
             if sched is not None:
                 sched.step()
@@ -324,6 +324,34 @@ def train_network(X: npt.ArrayLike, Y: npt.ArrayLike, behaviours: Sequence[str],
                   "validation_curve": curve, "best_epoch": int(np.argmax(curve)) if curve else None,
                   "seconds": time.perf_counter() - t0}
     return shell
+
+
+def _channel_stats(X: npt.NDArray[np.float32], fit: npt.NDArray[np.intp], mirror: npt.NDArray[np.intp],
+                   chunk: int = 4096) -> tuple[npt.NDArray[np.float32], npt.NDArray[np.float32]]:
+    """Each of the grid tensor's channels' mean and standard deviation (+ 1e-6) over the band's
+    cells of the fit trials and their mirror images, summed in float64 a chunk of trials at a time."""
+    rows, total = BAND[1] - BAND[0], None
+    for i in range(0, len(fit), chunk):
+        A = X[fit[i:i + chunk]]
+        for B in (A, A[:, mirror]):
+            T = B.reshape(-1, B.shape[1] // (rows * 30)).astype(np.float64)  # (trials * cells, channels)
+            part = np.stack([T.sum(axis=0), np.square(T).sum(axis=0)])
+            total = part if total is None else total + part
+    assert total is not None  # fit holds trials (checked by the caller's outcomes)
+    n = 2 * len(fit) * rows * 30
+    mean = total[0] / n
+    std = np.sqrt(np.maximum(total[1] / n - mean ** 2, 0.0))
+    return mean.astype(np.float32), (std + 1e-6).astype(np.float32)
+
+
+def _examples(shell: GridNetwork, X: npt.NDArray[np.float32], fit: npt.NDArray[np.intp],
+              mirror: npt.NDArray[np.intp], batch: npt.NDArray[np.int64]) -> Any:
+    """Training examples ``batch`` (indices into the fit trials then their mirror images) as one
+    torch tensor of standardised grids."""
+    A = X[fit[batch % len(fit)]]
+    flipped = batch >= len(fit)
+    A[flipped] = A[flipped][:, mirror]
+    return _torch().from_numpy(shell.tensor(A))
 
 
 def _check_training(X: npt.NDArray[np.float32], Y: npt.NDArray[np.bool_], names: list[str], twins: list[int]) -> None:
