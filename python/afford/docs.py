@@ -126,16 +126,14 @@ def _learning_run(name: str) -> Callable[[Path], str]:
     return generate
 
 
-def _economy(root: Path) -> str:
-    from afford.report.learning import economy_table
+def _shipped_table(name: str) -> Callable[[Path], str]:
+    """afford.report.learning's table NAME of the shipped model."""
+    def generate(root: Path) -> str:
+        from afford.report import learning
 
-    return economy_table(_shipped(root))
+        return str(getattr(learning, name)(_shipped(root)))
 
-
-def _diagnostics(root: Path) -> str:
-    from afford.report.learning import diagnostics_table
-
-    return diagnostics_table(_shipped(root))
+    return generate
 
 
 def _behaviours(root: Path) -> str:
@@ -314,8 +312,9 @@ BLOCKS: dict[str, Callable[[Path], str]] = {"headline": _headline, "bench-view":
                                             "learning-8k": _learning_info("learn-8k-s2026"),
                                             "learning-50k": _learning_run("learn-50k-s7050"),
                                             "bench-curve-s7150": _bench_curve("curve-s7150"),
-                                            "economy": _economy,
-                                            "diagnostics": _diagnostics, "evaluation": _evaluation("evaluation"),
+                                            "economy": _shipped_table("economy_table"),
+                                            "diagnostics": _shipped_table("diagnostics_table"),
+                                            "evaluation": _evaluation("evaluation"),
                                             "evaluation-models": _evaluation_models,
                                             "evaluation-random": _evaluation("evaluation-random"),
                                             "evaluation-room": _evaluation("evaluation-room"),
@@ -347,7 +346,8 @@ def draw_pictures(root: Path) -> list[Path]:
                              for n in ("curve", "curve-s7150"))
     return [draw_pipeline(images / "pipeline.png"), save_relevant_grids(model, images / "relevant_grids_complex.png"),
             save_criterion_picture(images / "criterion.png", criterion),
-            save_curve_picture(images / "learning_curve.png", learning_curve, check),
+            save_curve_picture(images / "learning_curve.png", learning_curve, check, [json.loads(
+                (root / "bench" / "results" / f"{n}.json").read_text()) for n in NETWORK_RUNS]),
             save_tau_curves(model, images / "tau_curves_complex.png"),
             save_grid_overlay(image, model.relevant_grids("move-forward"), images / "grids_move_forward_learned.png")]
 

@@ -248,10 +248,13 @@ def markdown(r: dict[str, Any], results: str = "bench/results/curve.json") -> st
     return "\n".join(lines)
 
 
-def save_picture(path: str | Path, r: dict[str, Any], check: dict[str, Any] | None = None) -> Path:
+def save_picture(path: str | Path, r: dict[str, Any], check: dict[str, Any] | None = None,
+                 networks: Sequence[dict[str, Any]] = ()) -> Path:
     """Held-out accuracy against training trials (logarithmic): each learner's mean, the kernel's
     move-forward and its band of behaviours, the extrapolated line of the kernel's mean, the noise
-    ceiling and the thesis's ~94%; with ``check`` (the curve of another store), its kernel's mean."""
+    ceiling and the thesis's ~94%; with ``check`` (the curve of another store), its kernel's mean;
+    with ``networks`` (afford bench network results), the ensembles' means of those run on either
+    curve's store (and split: the bench takes the curve's)."""
     from matplotlib.ticker import FuncFormatter
 
     from afford.pictures.figures import save_figure, subplots
@@ -270,6 +273,12 @@ def save_picture(path: str | Path, r: dict[str, Any], check: dict[str, Any] | No
     if check is not None:
         ax.plot(*zip(*[(k, 100 * a) for k, a in series(check)["rbf mean"]], strict=True), "D", color="C2",
                 markerfacecolor="none", label=f"RBF SVM, mean, another store ({check['store']})")
+    for store, fill in ((r["store"], "C4"), *([(check["store"], "none")] if check is not None else [])):
+        runs = sorted((n["n_train"], 100 * n["ensembles"][-1]["test_accuracy"]["mean"]) for n in networks
+                      if n["store"] == store)
+        if runs:
+            ax.plot(*zip(*runs, strict=True), "*", color="C4", markerfacecolor=fill, markersize=10,
+                    label=f"grid networks, ensemble's mean ({store})")
     line = r.get("extrapolation", {}).get("rbf mean")
     top = 1_000_000
     if line:
