@@ -68,7 +68,7 @@ def _bench_suite(module: str, results: str, generator: str = "markdown") -> Call
 
 
 #: The grid network's runs, each on a model's split (afford bench network --json), in the block's order.
-NETWORK_RUNS = ("network-2k", "network-8k", "network-8k-s7150")
+NETWORK_RUNS = ("network-2k", "network-8k", "network-8k-s7150", "network-48k")
 
 
 def _bench_network(root: Path) -> str:
@@ -229,8 +229,8 @@ def _network_row(root: Path) -> tuple[str, str, str]:
     return ("grid networks on the same trials as the kernel SVM (`afford bench network`), mean held-out accuracy: "
             + " / ".join(f"{r['n_train']:,}" + (f" (store of seed {r['store_run_seed']})" if r.get("store_run_seed")
                                                  else "") for r in runs) + " training trials",
-            " / ".join(f"{r['ensembles'][-1]['test_accuracy']['mean']:.1%} ({len(r['seeds'])} networks; SVM "
-                       f"{r['svm']['mean']:.1%})" for r in runs), "-")
+            " / ".join(f"{r['ensembles'][-1]['test_accuracy']['mean']:.1%} ({len(r['seeds'])} network"
+                       f"{'s' * (len(r['seeds']) > 1)}; SVM {r['svm']['mean']:.1%})" for r in runs), "-")
 
 
 def _headline(root: Path) -> str:

@@ -337,3 +337,25 @@ def test_the_shipped_networks_perceive_what_the_physics_does(obj: str | None, af
     p = ensemble_proba(nets, features)[0, nets[0].behaviours.index("move-forward")]
     assert bool(p > 0.5) is afforded, p
     assert world.robot.perform(afford.behaviour_named("move-forward")).success is afforded
+
+
+def test_the_committed_48k_network_is_scored_on_the_curves_split_and_clears_the_issues_bar() -> None:
+    """bench/results/network-48k.json: its SVM figures are the learning curve's at 48,000 trials of
+    the same store (the split the bench took from it), and the network's held-out accuracy is what
+    the learning page says: its mean and move-forward above the thesis's figure, two behaviours
+    under it, move-forward at least the higher target and every behaviour the lower
+    (afford.bench.curve.TARGETS)."""
+    from afford import thesis
+    from afford.bench.curve import TARGETS
+
+    r = json.loads((ROOT / "bench" / "results" / "network-48k.json").read_text())
+    curve = json.loads((ROOT / "bench" / "results" / "curve.json").read_text())
+    size = next(s for s in curve["sizes"] if s["n_train"] == r["n_train"] == 48_000)
+    assert r["svm"]["from"] == "bench/results/curve.json" and r["store_run_seed"] == curve["store_run_seed"]
+    assert r["svm"]["test_accuracy"] == size["accuracy"]["rbf"] and r["n_test"] == curve["n_test"]
+    acc = r["ensembles"][-1]["test_accuracy"]
+    behaviours = {n: acc[n] for n in r["behaviours"]}
+    assert acc["mean"] == pytest.approx(np.mean(list(behaviours.values())))
+    assert acc["mean"] > thesis.ACCURACY and behaviours["move-forward"] > thesis.ACCURACY
+    assert sum(a < thesis.ACCURACY for a in behaviours.values()) == 2
+    assert behaviours["move-forward"] >= max(TARGETS) and min(behaviours.values()) >= min(TARGETS)

@@ -237,8 +237,11 @@ def markdown(results: Sequence[dict[str, Any]], paths: Sequence[str]) -> str:
     verdicts = []
     for r, path in zip(results, paths, strict=True):
         gain = 100 * (best_ensemble(r)["test_accuracy"]["mean"] - r["svm"]["mean"])
-        verdicts.append(f"at {r['n_train']:,} training trials the {len(r['seeds'])} networks together "
-                        f"{'gain' if gain >= 0 else 'lose'} {abs(gain):.2f} points of mean held-out accuracy on the "
+        many = len(r["seeds"]) > 1
+        verdicts.append(f"at {r['n_train']:,} training trials "
+                        + (f"the {len(r['seeds'])} networks together " if many else "the network ")
+                        + ("gain" if gain >= 0 else "lose") + ("" if many else "s")
+                        + f" {abs(gain):.2f} points of mean held-out accuracy on the "
                         f"{r['kernel']} SVM of the same trials, against a standard error of "
                         f"{100 * r['standard_error']:.2f}: {'more' if earns_place(r) else 'not more'} than it "
                         f"(`{path}`; {np.median([s['seconds'] for s in r['per_seed']]):.0f} s per network, the "
