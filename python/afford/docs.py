@@ -153,9 +153,8 @@ def _evaluation(name: str) -> Callable[[Path], str]:
 
 #: The evaluations of each model the learned policy drove with, in the same rooms: (results in
 #: docs/results/, the model's info: a docs/results/ file keeping it, or None for the shipped model).
-MODEL_EVALUATIONS = (("evaluation", None), ("evaluation-online", None), ("evaluation-8k", "learn-8k-s2026"),
-                     ("evaluation-networks", None), ("evaluation-random", None), ("evaluation-random-online", None),
-                     ("evaluation-random-8k", "learn-8k-s2026"), ("evaluation-random-networks", None))
+MODEL_EVALUATIONS = tuple((f"evaluation{rooms}{which}", kept) for rooms in ("", "-random") for which, kept in (
+    ("", None), ("-svm", None), ("-online", None), ("-8k", "learn-8k-s2026"), ("-networks", None)))
 
 
 def _evaluation_models(root: Path) -> str:
@@ -166,8 +165,9 @@ def _evaluation_models(root: Path) -> str:
     for name, kept in MODEL_EVALUATIONS:
         info = json.loads((results / f"{kept}.json").read_text())["info"] if kept else _shipped(root).info
         r = json.loads((results / f"{name}.json").read_text())
-        nets = (f", success from the grid networks `{n}` of {load_networks(root / n)[0].info['trials']:,} training "
-                "trials" if (n := r.get("networks")) else "")
+        n = r.get("networks")
+        trials = load_networks(root / n if (root / n).is_dir() else n)[0].info["trials"] if n else 0
+        nets = f", success from the grid networks `{n}` of {trials:,} training trials" if n else ""
         runs.append((f"{'`complex`' if kept is None else 'not shipped'}: {info['results']['train']:,} training trials "
                      f"of {info['store_run']['n_trials']:,}{nets}", r))
     return models_table(runs)
@@ -277,8 +277,8 @@ def _headline(root: Path) -> str:
          " / ".join(f"{thesis.ECONOMY[k]:.1%}" for k in ("scan_saved", "grids_saved", "features_saved"))),
         ("move-forward's success against a lying cylinder (Table 6.3)", f"{lying:.1%}",
          f"{thesis.TABLE_6_3['lying-cylinder']:.0%}"),
-        (f"{n_rooms} rooms never seen, m along the patrol per step: learned (model `{ev['model']}`) / obstacle "
-         "avoider / oracle",
+        (f"{n_rooms} rooms never seen, m along the patrol per step: learned (model `{ev['model']}`"
+         f"{', success from its grid network' if ev.get('networks') else ''}) / obstacle avoider / oracle",
          trio("along_per_step_m", ".3f"), "one room (Figure 6.13)"),
         ("contacts with what did not move, once per encounter, per 10 m: learned / obstacle avoider / oracle"
          if encounters else "contacts with what did not move, per 10 m: learned / obstacle avoider / oracle",

@@ -300,6 +300,7 @@ def test_an_evaluation_pools_its_rooms_and_its_table_says_what_they_did(tmp_path
     results = evaluate("complex", [1001], 6, tmp_path, workers=1, progress=False)  # type: ignore[arg-type]
     saved = json.loads((tmp_path / "results.json").read_text())  # type: ignore[operator]
     assert saved["seeds"] == [1001] and saved["policies"] == list(POLICIES)
+    assert saved["networks"] == "complex"  # the shipped model's own network perceives success by default
     assert (tmp_path / "room-1001.png").stat().st_size > 10_000  # type: ignore[operator]
     for p in POLICIES:
         room = results["rooms"]["1001"][p]
@@ -419,6 +420,8 @@ def test_rooms_drawn_at_run_time_are_none_of_the_committed_ones() -> None:
     (["--reuse", "/etc/hostname", "--policies", "learned"], "--reuse /etc/hostname is not UTF-8 JSON"),
     (["--policies", "learned,guess"], "policies must be some of learned, baseline, oracle"),
     (["--failure-cost", "nan"], "reach and failure_cost must be finite metres"),
+    (["--networks", "complex", "--no-networks"], "give --networks or --no-networks, not both"),
+    (["--networks", "/nonexistent"], "/nonexistent: no network-"),
 ])
 def test_the_evaluate_command_refuses_in_one_line(args: list[str], says: str, tmp_path: object, capsys) -> None:  # type: ignore[no-untyped-def]
     from afford.cli import main

@@ -319,9 +319,10 @@ def test_the_cli_names_what_the_bench_needs_in_one_line(tmp_path: Path, capsys: 
     ("sphere", True), ("lying", True), ("box", False), ("cylinder", False), (None, True),
 ])
 def test_the_shipped_networks_perceive_what_the_physics_does(obj: str | None, afforded: bool) -> None:
-    """The networks shipped beside `complex` (afford bench network on its own training trials) on
-    the scenes the shipped model's test asks: a sphere and a lying cylinder roll away, a box and an
-    upright cylinder 75 cm ahead do not, the open floor is free; the physics agrees."""
+    """The network shipped beside `complex` (afford bench network on 48,000 trials of the learning
+    curve's store) on the scenes the shipped model's test asks: a sphere and a lying cylinder roll
+    away, a box and an upright cylinder 75 cm ahead do not, the open floor is free; the physics
+    agrees."""
     import afford
     from afford._core import RobotStart, World, WorldSpec, extract_features
     from afford.execution.network_policy import load_networks
@@ -332,7 +333,7 @@ def test_the_shipped_networks_perceive_what_the_physics_does(obj: str | None, af
             "cylinder": lambda: afford.cylinder("c", 0.35, 0.35, 0.7, 0.0)}
     world = World(WorldSpec(robot=RobotStart(), objects=[made[obj]()] if obj else []))
     nets = load_networks("complex")
-    assert len(nets) == 4 and all(n.info["trials"] == 2000 for n in nets)
+    assert len(nets) == 1 and nets[0].info["trials"] == 48_000
     features = np.asarray(extract_features(world.robot.scan(afford.ScannerConfig()), FeatureLayout()))[None]
     p = ensemble_proba(nets, features)[0, nets[0].behaviours.index("move-forward")]
     assert bool(p > 0.5) is afforded, p

@@ -219,7 +219,10 @@ def _add_evaluate(sub: Any) -> None:
     ev.add_argument("--no-online", action="store_true", help="the learned policy does not learn from its mistakes "
                     "(the default; kept for scripts)")
     ev.add_argument("--networks", metavar="DIR", help="the learned policy perceives success through these grid "
-                    "networks (afford bench network --out), with the model's clean models")
+                    "networks (afford bench network --out), with the model's clean models (default: the model's "
+                    "own networks/ when it has some, as complex has)")
+    ev.add_argument("--no-networks", action="store_true", help="the learned policy perceives through the model's "
+                    "SVMs even where the model has networks")
     ev.add_argument("--turn-side", choices=("random", "perceived"), default="random",
                     help="how a random turn chooses its side: at random (default, the thesis's), or towards what "
                          "the policy perceived as most open")

@@ -249,6 +249,9 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
         seeds, label = list(evaluation.EVALUATION_SEEDS[:args.rooms]), "committed"
     if args.online and args.no_online:
         raise ValueError("give --online or --no-online, not both")
+    if args.networks and args.no_networks:
+        raise ValueError("give --networks or --no-networks, not both")
+    networks = None if args.no_networks else (args.networks or "model")
     policies = [p.strip() for p in args.policies.split(",")]
     preferences = {k: v for k, v in (("reach", args.reach), ("failure_cost", args.failure_cost),
                                      ("min_success", args.min_success)) if v is not None}
@@ -265,7 +268,7 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
     results = evaluation.evaluate(args.model, seeds, args.steps, args.out, policies=policies, workers=args.workers,
                                   progress=not args.quiet, pictures=not args.no_pictures,
                                   preferences=preferences or None, online=args.online, label=label,
-                                  reuse=reuse, turn_side=args.turn_side, networks=args.networks)
+                                  reuse=reuse, turn_side=args.turn_side, networks=networks)
     print(evaluation_table(results))
     print(f"per-room results and pictures written to {args.out}")
     write_json(args.json, results)

@@ -22,7 +22,7 @@ from typing import Any
 
 from afford._core import Behaviour, Robot, Shortcuts, World
 from afford.execution.navigator import Step
-from afford.execution.network_policy import NetworkPolicy, load_networks
+from afford.execution.network_policy import NetworkPolicy, load_networks, model_networks
 from afford.execution.policies import Decision, OraclePolicy, Policy, Preferences
 from afford.execution.room_run import GOALS as GOALS
 from afford.execution.room_run import RoomRun as RoomRun
@@ -220,7 +220,7 @@ def evaluate(model: str | Path, seeds: Sequence[int], steps: int, out: str | Pat
              policies: Sequence[str] = POLICIES, workers: int | None = None, progress: bool = True,
              pictures: bool = True, preferences: dict[str, float] | None = None, online: bool = ONLINE,
              label: str = "committed", reuse: dict[str, Any] | None = None,
-             turn_side: str = TURN_SIDE, networks: str | Path | None = None) -> dict[str, Any]:
+             turn_side: str = TURN_SIDE, networks: str | Path | None = "model") -> dict[str, Any]:
     """``afford evaluate``: every policy through every room (``steps`` steps each) on ``workers``
     processes (default: every core) with a progress bar; per room and pooled metrics, the goals,
     and with ``out`` results.json and (with ``pictures``) room-SEED.png, the policies side by side.
@@ -238,7 +238,9 @@ def evaluate(model: str | Path, seeds: Sequence[int], steps: int, out: str | Pat
     (afford.execution.navigator.TURN_SIDES; default TURN_SIDE).
 
     ``networks``: a folder of grid networks the learned policy perceives success from
-    (NetworkPolicy), with the model's clean models; the results name it.
+    (NetworkPolicy), with the model's clean models; "model" (the default): the model's own
+    networks/ when it has some (the shipped ``complex`` has), else its SVMs; None: its SVMs. The
+    results name the networks.
 
     Why so many parameters: each is an option of ``afford evaluate`` with a default, independent of
     the others, given by name (a notebook sets the two or three it changes).
@@ -267,6 +269,8 @@ def evaluate(model: str | Path, seeds: Sequence[int], steps: int, out: str | Pat
         raise ValueError(f"steps must be 1 .. 100,000, got {steps}")
     resolved = str(AffordanceModel.resolve(model))
     AffordanceModel.load(resolved)  # a bad model is named now, not inside a worker
+    if networks == "model":
+        networks = str(model) if model_networks(resolved) is not None else None
     chosen_preferences = _preferences_json(preferences)  # refused now, not inside a worker
     from afford.execution.navigator import check_turn_side
 

@@ -28,6 +28,16 @@ from afford.learning.network import GridNetwork, band_columns, ensemble_proba
 from afford.learning.perception import scan_grids
 
 
+def model_networks(model: str | Path) -> Path | None:
+    """The ``networks/`` folder of a model folder or a shipped model's name, when it holds grid
+    networks (``network-*.npz``); None otherwise (the model perceives through its SVMs)."""
+    try:
+        folder = AffordanceModel.resolve(model) / "networks"
+    except FileNotFoundError:
+        return None
+    return folder if any(folder.glob("network-*.npz")) else None
+
+
 def load_networks(folder: str | Path) -> list[GridNetwork]:
     """Every ``network-*.npz`` of a folder (afford bench network --out), in the order of their names;
     a model folder or a shipped model's name (``complex``) gives the networks of its ``networks/``.
@@ -39,10 +49,7 @@ def load_networks(folder: str | Path) -> list[GridNetwork]:
     """
     path = Path(folder)
     if not path.is_dir() or not any(path.glob("network-*.npz")):
-        try:
-            path = AffordanceModel.resolve(folder) / "networks"
-        except FileNotFoundError:
-            pass
+        path = model_networks(folder) or path
     files = sorted(path.glob("network-*.npz"))
     if not files:
         raise ValueError(f"{folder}: no network-*.npz (afford bench network --out saves them)")
