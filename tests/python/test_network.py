@@ -313,6 +313,9 @@ def test_the_cli_names_what_the_bench_needs_in_one_line(tmp_path: Path, capsys: 
     assert main(["evaluate", "complex", "--networks", str(tmp_path / "empty"), "--rooms", "1", "--steps", "1",
                  "--out", str(tmp_path / "ev")]) == 2
     assert "no network-*.npz" in capsys.readouterr().err
+    assert main(["bench", "network", "--store", "x", "--curve", "/dev/zero", "--train", "8000"]) == 2
+    assert capsys.readouterr().err.strip().splitlines() == [
+        "afford bench: error: --curve /dev/zero is a device: expected a results file (JSON) afford wrote"]
 
 
 @pytest.mark.parametrize("obj, afforded", [

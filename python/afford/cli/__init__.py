@@ -17,6 +17,7 @@ from afford.cli.checks import (
     MAX_STEPS,
     MAX_SYSTEMATIC_SIZE,
     check_counts,
+    check_inputs,
     check_outputs,
     check_text,
 )
@@ -66,6 +67,7 @@ def run(args: Any) -> int:
         check_text(args)
         check_counts(args)
         check_outputs(args)
+        check_inputs(args)
         code: int = args.func(args)
     except KeyboardInterrupt:
         _interrupted(args.command)

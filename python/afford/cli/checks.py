@@ -75,6 +75,33 @@ def check_text(args: argparse.Namespace) -> None:
                              "option out for its default")
 
 
+#: Arguments naming a results file (JSON) a command reads, with the commands they name one in
+#: (learn's --curve is a list of fractions), and the largest such file read (bytes).
+_JSON_INPUTS = {"reuse": None, "curve": ("bench",)}
+MAX_JSON_BYTES = 1 << 30
+
+
+def check_inputs(args: argparse.Namespace) -> None:
+    """Every results file a command reads is a regular file of at most MAX_JSON_BYTES: a device,
+    a FIFO or a folder named there would be read until memory ran out, or forever."""
+    import stat
+
+    for name, commands in _JSON_INPUTS.items():
+        value = getattr(args, name, None)
+        if not isinstance(value, str) or (commands is not None and args.command not in commands):
+            continue
+        try:
+            mode, size = os.stat(value).st_mode, os.stat(value).st_size
+        except OSError:
+            continue  # missing or unreadable: the command's own read names it
+        kind = (None if stat.S_ISREG(mode) else "a folder" if stat.S_ISDIR(mode) else "a FIFO" if stat.S_ISFIFO(mode)
+                else "a device" if stat.S_ISCHR(mode) or stat.S_ISBLK(mode) else "not a regular file")
+        if kind is None and size > MAX_JSON_BYTES:
+            kind = f"{size:,} bytes, more than any results file afford writes"
+        if kind is not None:
+            raise ValueError(f"--{name} {value} is {kind}: expected a results file (JSON) afford wrote")
+
+
 #: Arguments given without a flag (named as such in messages).
 _POSITIONAL = ("model", "name", "scan", "source", "store", "suite", "target")
 
