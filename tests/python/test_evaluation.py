@@ -425,7 +425,7 @@ def test_rooms_drawn_at_run_time_are_none_of_the_committed_ones() -> None:
     # a device or a folder named as the runs to reuse: refused before reading (the CLI fuzzer's
     # finding: /dev/zero was read until memory ran out)
     (["--reuse", "/dev/zero", "--policies", "learned"], "--reuse /dev/zero is a device: expected a results file"),
-    (["--reuse", "/", "--policies", "learned"], "--reuse / is a folder: expected a results file"),
+    (["--reuse", "/", "--policies", "learned"], "--reuse / is a directory: expected a results file"),
 ])
 def test_the_evaluate_command_refuses_in_one_line(args: list[str], says: str, tmp_path: object, capsys) -> None:  # type: ignore[no-untyped-def]
     from afford.cli import main

@@ -83,19 +83,19 @@ MAX_JSON_BYTES = 1 << 30
 
 def check_inputs(args: argparse.Namespace) -> None:
     """Every results file a command reads is a regular file of at most MAX_JSON_BYTES: a device,
-    a FIFO or a folder named there would be read until memory ran out, or forever."""
-    import stat
-
+    a FIFO or a directory named there would be read until memory ran out, or forever. A missing
+    or unreadable file is left to the command's own read, which names it."""
     for name, commands in _JSON_INPUTS.items():
         value = getattr(args, name, None)
         if not isinstance(value, str) or (commands is not None and args.command not in commands):
             continue
+        from afford.exploration.chunks import irregular  # the store's check of its chunk files
+
         try:
-            mode, size = os.stat(value).st_mode, os.stat(value).st_size
+            kind = irregular(Path(value), follow_symlinks=True)
+            size = os.stat(value).st_size if kind is None and os.path.exists(value) else 0
         except OSError:
-            continue  # missing or unreadable: the command's own read names it
-        kind = (None if stat.S_ISREG(mode) else "a folder" if stat.S_ISDIR(mode) else "a FIFO" if stat.S_ISFIFO(mode)
-                else "a device" if stat.S_ISCHR(mode) or stat.S_ISBLK(mode) else "not a regular file")
+            continue
         if kind is None and size > MAX_JSON_BYTES:
             kind = f"{size:,} bytes, more than any results file afford writes"
         if kind is not None:

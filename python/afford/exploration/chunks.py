@@ -13,13 +13,14 @@ import numpy as np
 from afford.exploration.commit_log import Commit, StoreDamageError, digest
 
 
-def irregular(file: Path) -> str | None:
+def irregular(file: Path, follow_symlinks: bool = False) -> str | None:
     """What a chunk's file is when it is neither a regular file nor missing ("a symbolic link", "a
-    directory", "a FIFO", "a device", "not a regular file"); None otherwise."""
+    directory", "a FIFO", "a device", "not a regular file"); None otherwise. With
+    ``follow_symlinks``, what the link leads to (a link to a regular file is one)."""
     import stat
 
     try:
-        mode = os.lstat(file).st_mode
+        mode = (os.stat if follow_symlinks else os.lstat)(file).st_mode
     except FileNotFoundError:
         return None
     if stat.S_ISREG(mode):
