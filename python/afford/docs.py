@@ -154,7 +154,7 @@ def _evaluation(name: str) -> Callable[[Path], str]:
 #: The evaluations of each model the learned policy drove with, in the same rooms: (results in
 #: docs/results/, the model's info: a docs/results/ file keeping it, or None for the shipped model).
 MODEL_EVALUATIONS = tuple((f"evaluation{rooms}{which}", kept) for rooms in ("", "-random") for which, kept in (
-    ("", None), ("-svm", None), ("-online", None), ("-8k", "learn-8k-s2026"), ("-networks", None)))
+    ("", None), ("-tc0", None), ("-svm", None), ("-online", None), ("-8k", "learn-8k-s2026"), ("-networks", None)))
 
 
 def _evaluation_models(root: Path) -> str:

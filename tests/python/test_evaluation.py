@@ -188,6 +188,51 @@ def test_the_rule_values_progress_by_its_chances_and_stops_asking_when_nothing_c
         Preferences(min_success=1.0)
 
 
+def test_a_random_turns_cost_lets_a_clean_step_away_beat_it_but_never_a_sure_failure() -> None:
+    """Facing 120 degrees off the heading a random turn's gain is positive (it turns back on
+    average), so without a turn cost a sure, clean move-forward (gain -0.4 m) loses to it; with a
+    cost of 0.5 m (the default) the step wins. A sure failure (-failure_cost) never beats a random turn, whatever
+    the cost."""
+    world = world_with()
+    robot, forward = world.robot, [behaviour_named("move-forward")]
+    away = 2 * math.pi / 3
+    gain = progress_gain(robot, forward[0], away, 0.8)
+    assert gain == pytest.approx(-0.5 * robot.free_space_outcome(FORWARD).longitudinal, abs=0.02)
+    assert random_turn_gain(robot, away, 0.8) > 0
+    clean = {"move-forward": (1.0, 1.0)}
+    assert Scripted(clean, Preferences(turn_cost=0.0)).choose_by_value(
+        robot, forward, 0, away, Decision(None)).behaviour is None
+    assert Scripted(clean, Preferences(turn_cost=0.3)).choose_by_value(
+        robot, forward, 0, away, Decision(None)).behaviour is None  # -0.4 m does not beat -0.3 m
+    assert Preferences().turn_cost == 0.5 and Scripted(clean).choose_by_value(
+        robot, forward, 0, away, Decision(None)).behaviour == "move-forward"
+    # Facing the heading, a brush that is sure (P(clean) = 0) is worth -failure_cost: never chosen.
+    for cost in (0.0, 0.9, 1.5, 10.0):
+        d = Scripted({"move-forward": (1.0, 0.0)}, Preferences(turn_cost=cost)).choose_by_value(
+            robot, forward, 0, 0.0, Decision(None))
+        assert d.behaviour is None and d.values["move-forward"] == pytest.approx(-2.0)
+    for bad in (-0.1, math.nan, math.inf):
+        with pytest.raises(ValueError, match="turn_cost must be finite metres >= 0"):
+            Preferences(turn_cost=bad)
+
+
+def test_results_made_before_the_turn_cost_ran_without_one() -> None:
+    """An evaluation's results without a recorded turn cost are the rule's of cost 0: reusable by an
+    evaluation at cost 0, refused by one at another cost (the oracle's runs carry the rule)."""
+    import afford
+    from afford.execution.evaluation import ROOM, _reusable
+    from afford.execution.room_run import preferences_of
+
+    old = {"reach": 0.8, "failure_cost": 2.0, "min_success": 0.5}
+    assert preferences_of({"preferences": old}) == {**old, "turn_cost": 0.0}
+    assert preferences_of({}) == {"turn_cost": 0.0}
+    results = {"schema": "afford.evaluation", "policies": ["oracle"], "steps": 5, "preferences": old,
+               "afford_version": afford.__version__, "room": dict(ROOM), "rooms": {"3": {"oracle": {}}}}
+    assert _reusable(results, [3], 5, {**old, "turn_cost": 0.0}, ["learned"])["policies"] == ["oracle"]
+    with pytest.raises(ValueError, match="the oracle's preferences differ"):
+        _reusable(results, [3], 5, {**old, "turn_cost": 0.5}, ["learned"])
+
+
 class Unsure:
     """Finds nothing worth doing, with these chances (P(success), P(clean)) per behaviour."""
 
@@ -419,7 +464,8 @@ def test_rooms_drawn_at_run_time_are_none_of_the_committed_ones() -> None:
     (["--reuse", "/nonexistent/results.json"], "No such file or directory"),
     (["--reuse", "/etc/hostname", "--policies", "learned"], "--reuse /etc/hostname is not UTF-8 JSON"),
     (["--policies", "learned,guess"], "policies must be some of learned, baseline, oracle"),
-    (["--failure-cost", "nan"], "reach and failure_cost must be finite metres"),
+    (["--failure-cost", "nan"], "reach, failure_cost and turn_cost must be finite metres"),
+    (["--turn-cost", "-1"], "reach, failure_cost and turn_cost must be finite metres >= 0"),
     (["--networks", "complex", "--no-networks"], "give --networks or --no-networks, not both"),
     (["--networks", "/nonexistent"], "/nonexistent: no network-"),
     # a device or a folder named as the runs to reuse: refused before reading (the CLI fuzzer's

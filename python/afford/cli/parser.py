@@ -214,6 +214,8 @@ def _add_evaluate(sub: Any) -> None:
                     help="metres a failed or unclean behaviour costs the expected-progress rule")
     ev.add_argument("--reach", type=float, metavar="M", help="metres facing the heading is worth to the rule")
     ev.add_argument("--min-success", type=float, metavar="P", help="the least P(success) the rule considers")
+    ev.add_argument("--turn-cost", type=float, metavar="M", help="metres a random turn costs the rule beyond its "
+                    "change of heading")
     ev.add_argument("--online", action="store_true", help="the learned policy learns from its mistakes (off by "
                     "default: afford.execution.evaluation.ONLINE)")
     ev.add_argument("--no-online", action="store_true", help="the learned policy does not learn from its mistakes "

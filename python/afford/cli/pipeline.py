@@ -254,7 +254,8 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
     networks = None if args.no_networks else (args.networks or "model")
     policies = [p.strip() for p in args.policies.split(",")]
     preferences = {k: v for k, v in (("reach", args.reach), ("failure_cost", args.failure_cost),
-                                     ("min_success", args.min_success)) if v is not None}
+                                     ("min_success", args.min_success), ("turn_cost", args.turn_cost))
+                   if v is not None}
     reuse = None
     if args.reuse:
         try:

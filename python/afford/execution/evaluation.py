@@ -26,7 +26,7 @@ from afford.execution.network_policy import NetworkPolicy, load_networks, model_
 from afford.execution.policies import Decision, OraclePolicy, Policy, Preferences
 from afford.execution.room_run import GOALS as GOALS
 from afford.execution.room_run import RoomRun as RoomRun
-from afford.execution.room_run import turn_side_of
+from afford.execution.room_run import preferences_of, turn_side_of
 
 #: The rooms of the committed evaluation: cluttered_room(seed) for these seeds. None is the shipped
 #: room's (seed 0), none is used by a test, and none was used to choose the policy's preferences.
@@ -374,7 +374,7 @@ def _reusable(reuse: dict[str, Any] | None, seeds: Sequence[int], steps: int, pr
     differ = [what for what, mine, theirs in [
         ("steps", steps, reuse.get("steps")), ("room", ROOM, reuse.get("room")),
         ("afford version", afford.__version__, reuse.get("afford_version", afford.__version__)),
-        *([("the oracle's preferences", preferences, reuse.get("preferences")),
+        *([("the oracle's preferences", preferences, preferences_of(reuse)),
            ("the oracle's turn sides", turn_side, turn_side_of(reuse))] if "oracle" in take else [])]
         if mine != theirs]
     missing = [s for s in seeds if any(p not in (reuse.get("rooms") or {}).get(str(s), {}) for p in take)]

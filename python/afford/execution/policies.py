@@ -77,8 +77,12 @@ class Preferences:
     ``reach`` is what facing the heading is worth (one move-forward's free-space travel: turning
     away costs what a step towards the heading would have gained); ``failure_cost`` what a failed
     or unclean behaviour costs (the step lost, the back-off, a brush with what does not yield);
-    ``min_success`` the chance of success below which a behaviour is not considered at all.
-    ``failure_cost`` and ``min_success`` were chosen on the tuning rooms
+    ``min_success`` the chance of success below which a behaviour is not considered at all;
+    ``turn_cost`` what a random turn costs beyond its change of heading (the step it spends going
+    nowhere, and the next decision made from a view nobody chose): a behaviour is chosen over a
+    random turn when its expected value beats the turn's gain less this (0: the turn's gain alone,
+    the rule as it was first measured), and never when it is a sure failure (-``failure_cost``).
+    ``failure_cost``, ``min_success`` and ``turn_cost`` were chosen on the tuning rooms
     (afford.execution.evaluation.TUNING_SEEDS; the README's evaluation-tuning block shows each
     candidate's figures there), never on the evaluation's rooms.
     """
@@ -86,12 +90,15 @@ class Preferences:
     reach: float = 0.8
     failure_cost: float = 2.0
     min_success: float = 0.5
+    turn_cost: float = 0.5
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.reach) and self.reach >= 0 and math.isfinite(self.failure_cost)
-                and self.failure_cost >= 0 and 0.0 <= self.min_success < 1.0):
-            raise ValueError(f"preferences: reach and failure_cost must be finite metres >= 0 and min_success in "
-                             f"[0, 1), got {self.reach}, {self.failure_cost} and {self.min_success}")
+                and self.failure_cost >= 0 and 0.0 <= self.min_success < 1.0 and math.isfinite(self.turn_cost)
+                and self.turn_cost >= 0):
+            raise ValueError(f"preferences: reach, failure_cost and turn_cost must be finite metres >= 0 and "
+                             f"min_success in [0, 1), got {self.reach}, {self.failure_cost}, {self.turn_cost} and "
+                             f"{self.min_success}")
 
 
 def progress_gain(robot: Robot, behaviour: Behaviour, heading: float | None, reach: float) -> float:
@@ -130,8 +137,8 @@ class ExpectedProgress:
     value so far is at least the next gain (no chance can raise a value above its gain), so a clear
     path ahead costs one question. The best behaviour whose chance of success is at least
     ``min_success`` is chosen when its value beats a random turn's (and, facing away from the
-    heading, when it is positive: a blind spin is not progress); otherwise nothing is (the
-    navigator then turns at random).
+    heading, when it is positive: a blind spin is not progress), less the preferences' turn cost;
+    otherwise nothing is (the navigator then turns at random).
     """
 
     preferences: Preferences
@@ -149,8 +156,10 @@ class ExpectedProgress:
         pref = self.preferences
         gains = {b.name: progress_gain(robot, b, heading, pref.reach) for b in ranked}
         # What a random turn would bring, but never counted as progress: from facing away, a
-        # behaviour that turns towards the heading is worth more than spinning blind.
-        best, best_value = None, min(0.0, random_turn_gain(robot, heading, pref.reach, self.turn_deg))
+        # behaviour that turns towards the heading is worth more than spinning blind. Less the
+        # turn's own cost, but never below a sure failure's value, which must not beat it.
+        turn = min(0.0, random_turn_gain(robot, heading, pref.reach, self.turn_deg)) - pref.turn_cost
+        best, best_value = None, max(turn, -pref.failure_cost)
         for b in sorted(ranked, key=lambda b: -gains[b.name]):  # stable: ties keep the motivation's order
             if best_value >= gains[b.name]:  # nothing further can beat what is in hand
                 break

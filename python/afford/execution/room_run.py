@@ -27,6 +27,12 @@ def turn_side_of(results: dict[str, Any]) -> str:
     return str(results.get("turn_side", "random"))
 
 
+def preferences_of(results: dict[str, Any]) -> dict[str, Any]:
+    """The preferences of an evaluation's rule, as its results record them; results made before
+    the rule had a turn cost ran without one (0 m)."""
+    return {"turn_cost": 0.0, **(results.get("preferences") or {})}
+
+
 #: The goals an evaluation is held to (the issue "Acting in rooms never seen").
 GOALS = {"max_stall_share": 0.02, "max_random_turn_share": 0.10, "min_oracle_share": 0.90,
          "min_rooms_with_fewer_contacts": 17 / 20}

@@ -10,7 +10,7 @@ from typing import Any
 import numpy as np
 
 from afford._core import Pose
-from afford.execution.room_run import GOALS, RoomRun, turn_side_of
+from afford.execution.room_run import GOALS, RoomRun, preferences_of, turn_side_of
 
 #: How the reports name the policies.
 TITLES = {"learned": "learned affordances", "baseline": "obstacle avoidance", "oracle": "oracle (the physics)"}
@@ -163,25 +163,26 @@ def tuning_table(runs: Sequence[dict[str, Any]]) -> str:
     """The README's tuning block: each evaluation on tuning rooms, one row per model, policy and
     preferences, pooled over its rooms (the learned policy's model and preferences were chosen from
     these)."""
-    lines = ["| rooms | model | policy | failure cost (m) | least P(success) | random turns' side | learns online | "
-             "m along the patrol per step | contacts with what stayed put per 10 m | stalls | random turns | pushed | "
-             "stuck |",
-             "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+    lines = ["| rooms | model | policy | failure cost (m) | least P(success) | random turn's cost (m) | "
+             "random turns' side | learns online | m along the patrol per step | contacts with what stayed put per "
+             "10 m | stalls | random turns | pushed | stuck |",
+             "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
     rows = []
     for r in runs:
-        pref = r["preferences"]
+        pref = preferences_of(r)
         for p in r["policies"]:
-            learned = p == "learned"
+            learned, rule = p == "learned", p != "baseline"  # the oracle runs the rule too
             nets = r.get("networks") if learned else None
-            model = str(r.get("model", "")) + (f"` + networks `{nets}" if nets else "")
+            model = str(r.get("model", "")) + (f"` + networks `{nets}" if nets else "") if learned else ""
             rows.append((r["seeds"], r["steps"], p != "learned", model, p,
                          pref["failure_cost"] if learned else -1.0, pref["min_success"] if learned else -1.0,
+                         pref["turn_cost"] if rule else -1.0,
                          turn_side_of(r), ("yes" if r.get("online", True) else "no") if learned else "-",
                          r["pooled"][p]))
-    for seeds, steps, _, model, p, cost, least, side, online, q in sorted(rows, key=lambda t: t[:9]):
-        lines.append(f"| {_rooms(seeds)} ({steps} steps) | `{model}` | {TITLES.get(p, p)} | "
-                     f"{_f(cost if cost >= 0 else None, 'g')} | {_f(least if least >= 0 else None, 'g')} | {side} | "
-                     f"{online} | "
+    for seeds, steps, _, model, p, cost, least, turn, side, online, q in sorted(rows, key=lambda t: t[:10]):
+        lines.append(f"| {_rooms(seeds)} ({steps} steps) | {f'`{model}`' if model else '-'} | {TITLES.get(p, p)} | "
+                     f"{_f(cost if cost >= 0 else None, 'g')} | {_f(least if least >= 0 else None, 'g')} | "
+                     f"{_f(turn if turn >= 0 else None, 'g')} | {side} | {online} | "
                      f"{q['along_per_step_m']:.3f} | {q['blocking_contacts_per_10m']:.2f} | {q['stall_share']:.1%} | "
                      f"{q['random_turn_share']:.1%} | {q['pushed']} | {q['stuck']} |")
     return "\n".join(lines)
@@ -191,18 +192,19 @@ def models_table(runs: Sequence[tuple[str, dict[str, Any]]]) -> str:
     """The learned policy of each model on the same rooms, one row per (model label, evaluation
     results), each pooled over its rooms beside how many rooms its contacts stayed at most the
     baseline's: the figures that decided (or did not) which model the evaluation drives with."""
-    lines = ["| rooms | model | learns online | failure cost (m) | m along the patrol per step | of the oracle's | "
-             "contacts with what stayed put per 10 m | rooms with contacts at most the baseline's | stalls | random "
-             "turns | pushed | stuck |",
-             "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+    lines = ["| rooms | model | learns online | failure cost (m) | random turn's cost (m) | m along the patrol per "
+             "step | of the oracle's | contacts with what stayed put per 10 m | rooms with contacts at most the "
+             "baseline's | stalls | random turns | pushed | stuck |",
+             "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
     for label, r in runs:
         q, g = r["pooled"]["learned"], r.get("goals", {})
         oracle = g.get("share_of_oracle_progress")
         rooms = _rooms(r["seeds"]) if _consecutive(r["seeds"]) else f"{len(r['seeds'])} drawn at run time"
         along = _with_error(q["along_per_step_m"], standard_error(_runs(r, "learned"), "along_per_step_m"), ".3f")
         online = "yes" if r.get("online", True) else "no"
-        lines.append(f"| {rooms} ({r['steps']} steps) | {label} | {online} | {r['preferences']['failure_cost']:g} | "
-                     f"{along} | "
+        pref = preferences_of(r)
+        lines.append(f"| {rooms} ({r['steps']} steps) | {label} | {online} | {pref['failure_cost']:g} | "
+                     f"{pref['turn_cost']:g} | {along} | "
                      f"{_f(oracle, '.0%')} | {q['blocking_contacts_per_10m']:.2f} | "
                      f"{g.get('rooms_with_contacts_at_most_baseline', '-')} of {len(r['seeds'])} | "
                      f"{q['stall_share']:.1%} | {q['random_turn_share']:.1%} | {q['pushed']} | {q['stuck']} |")
