@@ -174,17 +174,36 @@ def test_navigate_command(tmp_path: Path, capsys) -> None:  # type: ignore[no-un
     for key in ("distance_m", "steps", "stalls", "pushed", "blocking_contacts"):
         assert key in r and key in r["baseline"]
     assert r["steps"] == 4 and (out / "trajectory.png").is_file() and (out / "results.json").is_file()
-    assert "obstacle avoidance" in capsys.readouterr().out
+    printed = capsys.readouterr().out
+    assert "obstacle avoidance" in printed
+    # The shipped model drives with its own grid network, as the evaluation does.
+    from afford.execution import model_networks
+    assert r["policy"] == "networks" and r["networks"] == str(model_networks("complex"))
+    assert f"perceived success through the grid networks in {r['networks']}" in printed
     # The two runs went to processes of their own: they are the runs this process makes.
     from afford.execution.runner import _Job, _navigation_run
 
-    alone = _navigation_run(_Job("learned", "complex", "cluttered_room", 4, 0, 0.0, False)).metrics()
+    alone = _navigation_run(_Job("learned", "complex", "cluttered_room", 4, 0, 0.0, False,
+                                 networks=r["networks"])).metrics()
     assert {k: r[k] for k in ("distance_m", "progress_m", "stalls", "random_turns", "questions")} == {
         k: v for k, v in alone.items() if k in ("distance_m", "progress_m", "stalls", "random_turns", "questions")}
     base = _navigation_run(_Job("baseline", "complex", "cluttered_room", 4, 0, 0.0, False)).metrics()
     assert r["baseline"]["distance_m"] == base["distance_m"] and r["baseline"]["random_turns"] == base["random_turns"]
     assert main(["navigate", str(tmp_path / "nothing"), "--steps", "2", "--out", str(out)]) == 2
     assert "shipped models: complex" in capsys.readouterr().err
+    # Its SVMs alone with --no-networks (and always with the thesis's gate, which thresholds them).
+    for extra in (["--no-networks"], ["--rule", "gate"]):
+        assert main(["navigate", "complex", "--steps", "1", "--no-video", "--quiet", "--out", str(out),
+                     "--json", str(tmp_path / "s.json"), *extra]) == 0
+        svms = json.loads((tmp_path / "s.json").read_text())
+        assert svms["policy"] == "affordances" and svms["networks"] is None, extra
+    capsys.readouterr()
+    for bad, says in [(["--networks", "complex", "--no-networks"], "give --networks or --no-networks, not both"),
+                      (["--networks", str(tmp_path)], f"{tmp_path}: no network-"),
+                      (["--networks", "complex", "--rule", "gate"], "--rule gate thresholds the SVMs'")]:
+        assert main(["navigate", "complex", "--steps", "1", "--no-video", "--quiet", "--out", str(out), *bad]) == 2
+        err = capsys.readouterr().err.strip()
+        assert says in err and len(err.splitlines()) == 1, bad
 
 
 def test_the_online_update_changes_the_answer_where_the_robot_failed_and_little_elsewhere(

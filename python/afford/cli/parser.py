@@ -194,6 +194,11 @@ def _add_navigate(sub: Any) -> None:
                      help="drive with a model learned for another robot or scanner (the results name what differs)")
     nav.add_argument("--no-online", action="store_true",
                      help="the learned policy does not learn from the behaviours it called afforded that failed")
+    nav.add_argument("--networks", metavar="DIR", help="the learned policy perceives success through these grid "
+                     "networks (afford bench network --out), with the model's clean models (default: the model's "
+                     "own networks/ when it has some, as complex has)")
+    nav.add_argument("--no-networks", action="store_true", help="the learned policy perceives through the model's "
+                     "SVMs even where the model has networks")
     _add_outputs(nav, "results")
     nav.set_defaults(func=cmd_navigate)
 

@@ -201,7 +201,10 @@ def cmd_navigate(args: argparse.Namespace) -> int:
         min_probability = MIN_PROBABILITY if p is None else None if p.lower() == "none" else float(p)
     except ValueError:
         raise ValueError(f"--min-probability must be a number in (0, 1) or none, got {p!r}") from None
+    if args.networks and args.no_networks:
+        raise ValueError("give --networks or --no-networks, not both")
     options: dict[str, Any] = dict(heading_deg=heading, video=not args.no_video, progress=not args.quiet,
+                                   networks=None if args.no_networks else (args.networks or "model"),
                                    online=not args.no_online, any_robot=args.any_robot,
                                    min_probability=min_probability, rule=args.rule,
                                    back_off_m=BACK_OFF_M if args.back_off is None else args.back_off)

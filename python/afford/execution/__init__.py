@@ -5,7 +5,7 @@ many rooms side by side."""
 
 from afford.execution.motivation import Motivation, Patrol
 from afford.execution.navigator import BLOCKING_LABELS, PUSHABLE_LABELS, NavigationRun, Navigator, Step
-from afford.execution.network_policy import NetworkPolicy, load_networks
+from afford.execution.network_policy import NetworkPolicy, load_networks, model_networks
 from afford.execution.policies import (
     AffordancePolicy,
     Decision,
@@ -33,4 +33,5 @@ __all__ = [
     "Preferences",
     "Step",
     "load_networks",
+    "model_networks",
 ]

@@ -33,6 +33,7 @@ class _Job:
     min_probability: float | None = MIN_PROBABILITY
     back_off_m: float = BACK_OFF_M
     rule: str = "expected"
+    networks: str | None = None  # a folder of grid networks perceiving success (NetworkPolicy), or the SVMs
 
 
 def _navigation_run(job: _Job) -> NavigationRun:
@@ -41,24 +42,47 @@ def _navigation_run(job: _Job) -> NavigationRun:
     from afford._core import World
     from afford.execution.motivation import Motivation
     from afford.execution.navigator import Navigator
+    from afford.execution.network_policy import NetworkPolicy, load_networks
     from afford.execution.policies import AffordancePolicy, ObstacleAvoidance, Policy
     from afford.learning import AffordanceModel
     from afford.worlds import load_world
 
     first = load_world(job.world)
-    chosen: Policy = (AffordancePolicy(AffordanceModel.load(job.model), online=job.online,
-                                       min_probability=job.min_probability, rule=job.rule)
-                      if policy == "learned" else ObstacleAvoidance())
+    chosen: Policy
+    if policy != "learned":
+        chosen = ObstacleAvoidance()
+    elif job.networks is not None:
+        chosen = NetworkPolicy(load_networks(job.networks), AffordanceModel.load(job.model), online=job.online)
+    else:
+        chosen = AffordancePolicy(AffordanceModel.load(job.model), online=job.online,
+                                  min_probability=job.min_probability, rule=job.rule)
     motivation = Motivation.forward() if job.heading_deg is None else Motivation.towards(job.heading_deg)
     nav = Navigator(World(first.spec(), first.robot.description), chosen, motivation, seed=seed,
                     back_off_m=back_off_m if policy == "learned" else 0.0)
     return nav.navigate(job.steps, progress=job.progress, bar_position=job.bar_position)
 
 
+def _networks_folder(model: str | Path, networks: str | Path | None, rule: str) -> str | None:
+    """The folder of grid networks navigate's learned policy perceives success through (None: the
+    SVMs), checked now (a folder without networks is named before any run)."""
+    from afford.execution.network_policy import load_networks, model_networks
+
+    if rule == "gate" and networks not in (None, "model"):
+        raise ValueError("--networks perceives for the expected-progress rule; --rule gate thresholds the SVMs' "
+                         "probabilities (give --no-networks or leave --networks out)")
+    folder = None if rule == "gate" or networks is None else \
+        (model_networks(model) if networks == "model" else Path(networks))
+    if folder is None:
+        return None
+    load_networks(folder)
+    return str(folder)
+
+
 def navigate(model: str | Path, world: str | Path, steps: int, out: str | Path, baseline: bool = False,
              seed: int = 0, heading_deg: float | None = 0.0, video: bool = True, progress: bool = True,
              online: bool = True, any_robot: bool = False, min_probability: float | None = MIN_PROBABILITY,
-             back_off_m: float = BACK_OFF_M, rule: str = "expected") -> dict[str, object]:
+             back_off_m: float = BACK_OFF_M, rule: str = "expected",
+             networks: str | Path | None = "model") -> dict[str, object]:
     """``afford navigate``: the learned policy (and, with ``baseline``, the obstacle-avoidance
     baseline from the same start) for ``steps`` steps in a world; writes trajectory.png,
     navigation.mp4 (and baseline.mp4), results.json and replay.json (what ``afford view`` shows);
@@ -68,7 +92,11 @@ def navigate(model: str | Path, world: str | Path, steps: int, out: str | Path, 
     lets the learned policy learn from its failed choices; ``rule`` is how it chooses (AffordancePolicy:
     "expected" progress, or "gate", the first behaviour whose calibrated probability is at least
     ``min_probability``; None: the SVM's sign) and ``back_off_m`` how far it
-    backs off after a stall (Navigator; the baseline does not). A model learned with
+    backs off after a stall (Navigator; the baseline does not). ``networks``: a folder of grid
+    networks (afford bench network --out) from which the expected-progress rule perceives success,
+    with the model's clean models (NetworkPolicy); "model" (the default) the model's own
+    ``networks/`` when it has some, as ``complex`` has, and its SVMs otherwise; None its SVMs
+    (rule "gate" always asks the SVMs: it thresholds their calibrated probability). A model learned with
     another robot or scanner than the world's is refused unless ``any_robot``; the results then
     name what differs (``robot_mismatch``).
 
@@ -82,6 +110,7 @@ def navigate(model: str | Path, world: str | Path, steps: int, out: str | Path, 
     from afford.worlds import load_world
 
     learned = AffordanceModel.load(model)  # a bad model is named now, not after the baseline's run
+    nets = _networks_folder(model, networks, rule)
     first = load_world(world)
     spec, robot = first.spec(), first.robot.description
     mismatch = learned.check_robot(robot, ScannerConfig(), allow=any_robot)
@@ -89,7 +118,7 @@ def navigate(model: str | Path, world: str | Path, steps: int, out: str | Path, 
     folder.mkdir(parents=True, exist_ok=True)
     policies = ["learned", "baseline"] if baseline else ["learned"]
     jobs = [_Job(p, str(model), str(world), steps, seed, heading_deg, progress, k if baseline else None, online,
-                 min_probability, back_off_m, rule) for k, p in enumerate(policies)]
+                 min_probability, back_off_m, rule, nets) for k, p in enumerate(policies)]
     if len(jobs) > 1 and (os.cpu_count() or 1) > 1:
         # The two runs share nothing: each on a process of its own.
         with ProcessPoolExecutor(max_workers=len(jobs)) as pool:
@@ -100,7 +129,7 @@ def navigate(model: str | Path, world: str | Path, steps: int, out: str | Path, 
     results: dict[str, object] = dict(runs[0].metrics())
     results.update({"model": str(model), "world": str(world), "seed": seed, "heading_deg": heading_deg,
                     "rule": rule, "min_probability": min_probability, "back_off_m": back_off_m,
-                    "robot_mismatch": mismatch})
+                    "networks": nets, "robot_mismatch": mismatch})
     if video:
         report.save_video(folder / "navigation.mp4", spec.objects, runs[0], robot)
     if baseline:

@@ -137,4 +137,6 @@ def format_results(r: dict[str, object]) -> str:
     lines = [f"{'':46s}" + "".join(f"{name:>22s}" for name, _ in cols)]
     for key, label in keys:
         lines.append(f"{label:46s}" + "".join(f"{fmt(key, m.get(key)):>22s}" for _, m in cols))
+    if r.get("networks"):
+        lines.append(f"the learned policy perceived success through the grid networks in {r['networks']}")
     return "\n".join(lines)
