@@ -135,7 +135,7 @@ def run_dir(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 def test_the_replay_holds_what_the_physics_did(run_dir: Path) -> None:
     data = json.loads((run_dir / "replay.json").read_text())
-    assert data["schema"] == "afford.replay" and [r["policy"] for r in data["runs"]] == ["affordances",
+    assert data["schema"] == "afford.replay" and [r["policy"] for r in data["runs"]] == ["networks",
                                                                                       "obstacle-avoidance"]
     results = json.loads((run_dir / "results.json").read_text())
     for run, metrics in zip(data["runs"], [results, results["baseline"]], strict=True):
