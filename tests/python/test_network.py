@@ -237,6 +237,10 @@ def test_the_bench_trains_on_the_models_trials_and_scores_beside_it(
     r = bench.run(store, tmp_path / "model", seeds=(0, 1), config=NetworkConfig(width=4, hidden=8, epochs=2),
                   out=tmp_path / "nets")
     assert r["n_train"] == 60 and r["n_test"] == 20 and r["kernel"] == "linear"
+    # The run's own cost: its wall time holds the reads and every training; its peak memory is the process's.
+    assert r["wall_s"] >= r["read_s"] + sum(s["seconds"] for s in r["per_seed"])
+    from afford.resources import own_peak_mb
+    assert 0 < r["peak_rss_mb"] <= own_peak_mb()
     for name, b in learned["behaviours"].items():
         assert r["svm"]["test_accuracy"][name] == b["test_accuracy"]  # the model's own held-out figure
     assert r["ensembles"][0]["test_accuracy"] == r["per_seed"][0]["test_accuracy"]
@@ -250,6 +254,14 @@ def test_the_bench_trains_on_the_models_trials_and_scores_beside_it(
     assert bench.earns_place(r) == (r["ensembles"][1]["test_accuracy"]["mean"] - r["svm"]["mean"]
                                     > r["standard_error"])
     assert "2 networks and the SVM" in bench.markdown([r], ["x.json"])
+    # The band is read in the store's order, a few trials at a time, and put back in the order asked.
+    shuffled = np.random.default_rng(3).permutation(80)
+    from afford.learning.network import band_columns
+    band = band_columns()
+    assert np.array_equal(bench._band_features(repo, shuffled, band, batch=7),
+                          repo.read("features", shuffled)[:, band])
+    # Repository.read holds one run of chunks at a time and gives the rows in the order asked for.
+    assert np.array_equal(repo.read("features", shuffled[:30]), repo.read("features")[shuffled[:30]])
     other = complex_store("relieff-sampling", 40, 43)  # the relieff-sampling tests' store: another run
     with pytest.raises(ValueError, match="is not the run"):
         bench.run(other, tmp_path / "model", seeds=(0,), config=NetworkConfig(epochs=1))

@@ -24,7 +24,7 @@ from typing import Any
 
 import numpy as np
 
-from afford.resources import machine
+from afford.resources import machine, own_peak_mb
 
 DEFAULT_SEEDS = (0, 1, 2, 3)
 
@@ -104,15 +104,20 @@ def run(store: str | Path, model: str | Path | None = None, seeds: Sequence[int]
             "band_columns": [int(v) for v in band[[0, -1]]], "config": asdict(config), "seeds": [int(s) for s in seeds],
             "svm": reference, "standard_error": math.sqrt(mean_svm * (1 - mean_svm) / len(test)),
             "per_seed": per_seed, "ensembles": ensembles, "read_s": read_s,
-            "decide_ms_per_scan": _decide_ms(networks[0], Xt[:1, band]), "machine": machine()}
+            "decide_ms_per_scan": _decide_ms(networks[0], Xt[:1, band]),
+            "wall_s": time.perf_counter() - t,  # the reads, the trainings and the scores
+            "peak_rss_mb": own_peak_mb(), "machine": machine()}
 
 
 def _band_features(repo: Any, trials: np.ndarray, band: np.ndarray, batch: int = 2000) -> np.ndarray:
-    """The band's columns of the trials' features (float32), read ``batch`` trials at a time, each
-    read checked as Repository.read checks it."""
+    """The band's columns of the trials' features (float32), read ``batch`` trials at a time in
+    the store's order (each chunk decoded once, however the trials are shuffled), each read checked
+    as Repository.read checks it."""
     out = np.empty((len(trials), band.size), dtype=np.float32)
+    order = np.argsort(trials, kind="stable")
     for i in range(0, len(trials), batch):
-        out[i:i + batch] = repo.read("features", trials[i:i + batch])[:, band]
+        at = order[i:i + batch]
+        out[at] = repo.read("features", trials[at])[:, band]
     return out
 
 

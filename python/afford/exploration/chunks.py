@@ -4,7 +4,7 @@ is never read as valid, and the error names the store, array, chunk, trials and 
 from __future__ import annotations
 
 import os
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -89,9 +89,15 @@ class ChunkReader:
             self.checked.add((name, commit.chunk))
 
     def values(self, name: str, commits: Sequence[Commit]) -> dict[int, Any]:
-        """An array's values on each of these committed chunks, checked (raises as :meth:`decode`).
-        Runs of neighbouring chunks are read in one call of up to ~64 MB (Zarr's cost is mostly per
-        call); when a run cannot be decoded, its chunks are read one by one to name the damaged one."""
+        """An array's values on each of these committed chunks, checked (raises as :meth:`decode`),
+        all held at once (:meth:`iter_values` holds one read at a time)."""
+        return dict(self.iter_values(name, commits))
+
+    def iter_values(self, name: str, commits: Sequence[Commit]) -> Iterator[tuple[int, Any]]:
+        """(chunk, values) of an array on each of these committed chunks in chunk order, checked
+        (raises as :meth:`decode`). Runs of neighbouring chunks are read in one call of up to ~64 MB
+        (Zarr's cost is mostly per call), and only that read is held while its chunks are taken;
+        when a run cannot be decoded, its chunks are read one by one to name the damaged one."""
         array = self._group[name]
         row_bytes = max(1, int(np.prod(array.shape[1:], dtype=np.int64)) * max(1, array.dtype.itemsize))
         per_read = max(1, (64 << 20) // (row_bytes * self._chunk))  # chunks per call
@@ -102,7 +108,6 @@ class ChunkReader:
                 runs[-1].append(c)
             else:
                 runs.append([c])
-        out: dict[int, Any] = {}
         for run in runs:
             for c in run:
                 self.check_file_type(name, c)
@@ -110,10 +115,9 @@ class ChunkReader:
                 block = array[run[0].start:run[-1].stop]
             except Exception:  # a damaged chunk in the run: read each to name it
                 for c in run:
-                    out[c.chunk] = self.decode(name, c)
+                    yield c.chunk, self.decode(name, c)
                 continue
             for c in run:
                 values = block[c.start - run[0].start:c.stop - run[0].start]
                 self.check(name, c, values)
-                out[c.chunk] = values
-        return out
+                yield c.chunk, values

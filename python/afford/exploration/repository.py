@@ -379,11 +379,12 @@ class Repository:
             chunks = idx // self.chunk
             order = np.argsort(chunks, kind="stable")
             wanted = np.unique(chunks)
-            blocks = self.chunks.values(name, [commits[int(c)] for c in wanted])
             bounds = np.searchsorted(chunks[order], wanted, side="left").tolist() + [len(idx)]
-            for k, c in enumerate(wanted.tolist()):
-                at = order[bounds[k]:bounds[k + 1]]
-                values[at] = np.asarray(blocks[c], dtype=dtype)[idx[at] - c * self.chunk]
+            position = {c: k for k, c in enumerate(wanted.tolist())}
+            # Each chunk's rows are taken as its read comes, so that only one read (~64 MB) is held.
+            for c, block in self.chunks.iter_values(name, [commits[int(c)] for c in wanted]):
+                at = order[bounds[position[c]]:bounds[position[c] + 1]]
+                values[at] = np.asarray(block, dtype=dtype)[idx[at] - c * self.chunk]
             out.append(values)
         return out
 

@@ -327,7 +327,7 @@ def train_network(X: npt.ArrayLike, Y: npt.ArrayLike, behaviours: Sequence[str],
 
 
 def _channel_stats(X: npt.NDArray[np.float32], fit: npt.NDArray[np.intp], mirror: npt.NDArray[np.intp],
-                   chunk: int = 4096) -> tuple[npt.NDArray[np.float32], npt.NDArray[np.float32]]:
+                   chunk: int = 1024) -> tuple[npt.NDArray[np.float32], npt.NDArray[np.float32]]:
     """Each of the grid tensor's channels' mean and standard deviation (+ 1e-6) over the band's
     cells of the fit trials and their mirror images, summed in float64 a chunk of trials at a time."""
     rows, total = BAND[1] - BAND[0], None
