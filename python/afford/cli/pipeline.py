@@ -185,6 +185,14 @@ def _print_learned(results: dict[str, Any], out: Path) -> None:
     print(f"model, report and figure written to {out}")
 
 
+def _networks_option(args: argparse.Namespace) -> str | None:
+    """What --networks / --no-networks ask of navigate and evaluate: a folder, "model" (the
+    model's own networks where it has some) or None (its SVMs)."""
+    if args.networks and args.no_networks:
+        raise ValueError("give --networks or --no-networks, not both")
+    return None if args.no_networks else str(args.networks or "model")
+
+
 def cmd_navigate(args: argparse.Namespace) -> int:
     from afford.execution.runner import navigate
     from afford.report.navigation import format_results
@@ -201,10 +209,8 @@ def cmd_navigate(args: argparse.Namespace) -> int:
         min_probability = MIN_PROBABILITY if p is None else None if p.lower() == "none" else float(p)
     except ValueError:
         raise ValueError(f"--min-probability must be a number in (0, 1) or none, got {p!r}") from None
-    if args.networks and args.no_networks:
-        raise ValueError("give --networks or --no-networks, not both")
     options: dict[str, Any] = dict(heading_deg=heading, video=not args.no_video, progress=not args.quiet,
-                                   networks=None if args.no_networks else (args.networks or "model"),
+                                   networks=_networks_option(args),
                                    online=not args.no_online, any_robot=args.any_robot,
                                    min_probability=min_probability, rule=args.rule,
                                    back_off_m=BACK_OFF_M if args.back_off is None else args.back_off)
@@ -252,9 +258,7 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
         seeds, label = list(evaluation.EVALUATION_SEEDS[:args.rooms]), "committed"
     if args.online and args.no_online:
         raise ValueError("give --online or --no-online, not both")
-    if args.networks and args.no_networks:
-        raise ValueError("give --networks or --no-networks, not both")
-    networks = None if args.no_networks else (args.networks or "model")
+    networks = _networks_option(args)
     policies = [p.strip() for p in args.policies.split(",")]
     preferences = {k: v for k, v in (("reach", args.reach), ("failure_cost", args.failure_cost),
                                      ("min_success", args.min_success), ("turn_cost", args.turn_cost))
