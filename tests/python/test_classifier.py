@@ -38,23 +38,56 @@ def test_scikit_learn_estimator_checks(estimator, check) -> None:  # type: ignor
 def test_the_fast_search_makes_the_grid_searchs_choice() -> None:
     """learn_behaviours scores every (C, penalty, tau) on shared folds with one ReliefF pass; a
     GridSearchCV over AffordanceClassifier refits ReliefF on each fold's copy. Same folds: the same
-    accuracies for every candidate, so the same choice."""
+    accuracies for every candidate, so the same choice. (The search solves the L2 SVMs to their
+    optimum by Newton's method, and the grid's liblinear runs them to tol 1e-10: at LinearSVC's
+    default tol some accuracies differ by a trial. L1 is liblinear's in both, at SELECTION_TOL.)"""
     X, y = data(180, 1500, 0)
     taus = np.array([0.02, 0.012, 0.008, 0.005])
     Cs, penalties = (0.01, 1.0), ("l2", "l1")
     fast = learn_behaviours(X, {"move-forward": y}, taus=taus, Cs=Cs, penalties=penalties, cv=3, seed=4,
                             n_jobs=2)["move-forward"]
     folds = list(StratifiedKFold(n_splits=3, shuffle=True, random_state=4).split(X, y))
-    grid = GridSearchCV(AffordanceClassifier(tol=SELECTION_TOL, random_state=4),
-                        {"tau": list(taus), "C": list(Cs), "penalty": list(penalties)}, cv=folds).fit(X, y)
+    grids = {p: GridSearchCV(AffordanceClassifier(tol=1e-10 if p == "l2" else SELECTION_TOL, random_state=4),
+                             {"tau": list(taus), "C": list(Cs), "penalty": [p]}, cv=folds).fit(X, y)
+             for p in penalties}
+    scored = {(d["C"], d["penalty"], d["tau"]): a for g in grids.values()
+              for d, a in zip(g.cv_results_["params"], g.cv_results_["mean_test_score"], strict=True)}
     order = candidates(np.sort(taus)[::-1], Cs, penalties)
-    assert [dict(p) for p in grid.cv_results_["params"]] == order  # ParameterGrid's order is ours
-    np.testing.assert_array_equal([c["cv_accuracy"] for c in fast.cv_curve_], grid.cv_results_["mean_test_score"])
-    assert grid.best_params_ == {"C": fast.C, "penalty": fast.penalty, "tau": fast.tau}
+    assert [(c["C"], c["penalty"], c["tau"]) for c in fast.cv_curve_] == [(c["C"], c["penalty"], c["tau"])
+                                                                          for c in order]
+    expected = [scored[(c["C"], c["penalty"], c["tau"])] for c in order]
+    np.testing.assert_array_equal([c["cv_accuracy"] for c in fast.cv_curve_], expected)
+    best = order[int(np.argmax(expected))]  # the first best, as one GridSearchCV over all of them
+    assert best == {"C": fast.C, "penalty": fast.penalty, "tau": fast.tau}
     assert len({round(c["cv_accuracy"], 6) for c in fast.cv_curve_}) > 3  # the candidates do differ
-    # The refitted best estimator is the fast path's final model.
-    best = grid.best_estimator_
-    np.testing.assert_array_equal(best.relevant_, fast.relevant_)
+    # The refitted best estimator keeps the fast path's final features.
+    np.testing.assert_array_equal(AffordanceClassifier(tau=fast.tau, C=fast.C, penalty=fast.penalty)
+                                  .fit(X, y).relevant_, fast.relevant_)
+
+
+@pytest.mark.parametrize("flip, C", [(0.0, 1.0), (0.1, 0.003), (0.3, 0.1)])
+def test_newtons_svm_is_liblinears_optimum(flip: float, C: float) -> None:
+    """squared_hinge_svm's weights are those LinearSVC (squared hinge, L2, its bias penalised as a
+    weight) reaches at tol 1e-10, from a cold start and from another C's solution; separable data
+    (few trials inside the margin) and noisy data (most of them) take both ways of its Gram."""
+    from sklearn.svm import LinearSVC
+
+    from afford.learning.svm import squared_hinge_svm
+
+    X, y = data(900, 40, 3, flip)
+    Z = (X - X.mean(axis=0)) / X.std(axis=0)
+    Zb, signs = np.hstack([Z, np.ones((len(Z), 1))]), np.where(y, 1.0, -1.0)
+    ref = LinearSVC(C=C, dual=False, tol=1e-10, max_iter=100_000).fit(Z, y)
+    expected = np.append(ref.coef_[0], ref.intercept_[0])
+    for start in (None, squared_hinge_svm(Zb, signs, 10 * C)):
+        w = squared_hinge_svm(Zb, signs, C, start, Zb.T @ Zb)
+        np.testing.assert_allclose(w, expected, atol=1e-6 * np.abs(expected).max())
+
+    def objective(v: np.ndarray) -> float:
+        return float(0.5 * v @ v + C * np.sum(np.maximum(0.0, 1.0 - signs * (Zb @ v)) ** 2))
+
+    loose = LinearSVC(C=C, dual=False, tol=SELECTION_TOL).fit(Z, y)  # the search's old fits
+    assert objective(w) <= objective(np.append(loose.coef_[0], loose.intercept_[0]))
 
 
 def test_grid_search_and_cross_validation_work_on_it() -> None:

@@ -98,7 +98,8 @@ def test_the_expected_failure_does_fail_for_the_reason_given() -> None:
 
 def test_todays_code_learns_what_the_code_before_the_one_type_learned() -> None:
     """The reference was written by afford 0.2.0 (commit a13138f), before AffordanceClassifier
-    became the type of a learned behaviour: the same trials give the same choices (taus, C,
+    became the type of a learned behaviour, and again when the search's L2 fits became exact
+    (data/learned_reference.py says what moved): the same trials give the same choices (taus, C,
     penalties, kernels, relevant features, mirror images) and the same numbers; on this machine
     the JSON is identical to the byte, elsewhere BLAS may round the last digits."""
     expected = json.loads((DATA / "learned_reference.json").read_text())

@@ -17,11 +17,13 @@ from afford.learning.relieff import check_n_neighbors
 from afford.learning.svm import (
     KERNELS,
     MAX_SHARE,
+    NEWTON_MAX_FEATURES,
     SELECTION_TOL,
     check_C,
     check_svm_grid,
     linear_svm,
     squared_distances,
+    squared_hinge_svm,
     standardisation,
 )
 
@@ -160,16 +162,46 @@ def candidates(taus: npt.ArrayLike, Cs: Sequence[float], penalties: Sequence[str
 
 
 def fold_scores(A: npt.NDArray[Any], y: npt.NDArray[np.bool_], train: npt.NDArray[np.intp],
-                 test: npt.NDArray[np.intp], keeps: list[npt.NDArray[np.intp]], grid: list[dict[str, Any]],
-                 keep_of: list[int], seed: int) -> tuple[list[float], npt.NDArray[np.float64]]:
+                test: npt.NDArray[np.intp], keeps: list[npt.NDArray[np.intp]], grid: list[dict[str, Any]],
+                keep_of: list[int], seed: int) -> tuple[list[float], npt.NDArray[np.float64]]:
     """One fold: the held-out accuracy and decisions of the SVM of every candidate, trained on the
-    fold's training part; candidate k keeps the columns keeps[keep_of[k]] of A."""
-    scores, decisions = [], np.empty((len(grid), test.size))
+    fold's training part; candidate k keeps the columns keeps[keep_of[k]] of A.
+
+    The L2 candidates are solved to their optimum (svm.squared_hinge_svm, what liblinear solves
+    for linear_svm): the columns standardised once on the training part and their Gram matrix
+    computed once, each feature set's C values in ascending order, each fit starting from the
+    last's weights. L1 candidates, and feature sets beyond NEWTON_MAX_FEATURES, are liblinear's
+    (linear_svm at SELECTION_TOL)."""
+    scores, decisions = [0.0] * len(grid), np.empty((len(grid), test.size))
+    newton = [k for k, c in enumerate(grid) if c["penalty"] == "l2"
+              and keeps[keep_of[k]].size < NEWTON_MAX_FEATURES]
+    if newton:
+        cols = np.unique(np.concatenate([keeps[keep_of[k]] for k in newton]))
+        Z = np.asarray(A[np.ix_(train, cols)], dtype=np.float64)
+        mean, scale = standardisation(Z)
+        Ztr = np.hstack([(Z - mean) / scale, np.ones((train.size, 1))])  # the bias: a column of ones
+        Zte = np.hstack([(np.asarray(A[np.ix_(test, cols)], dtype=np.float64) - mean) / scale,
+                         np.ones((test.size, 1))])
+        G, signs = Ztr.T @ Ztr, np.where(y[train], 1.0, -1.0)
+        last: dict[float, tuple[npt.NDArray[np.intp], npt.NDArray[np.float64]]] = {}  # by C: (columns, w)
+        for j in sorted({keep_of[k] for k in newton}, key=lambda j: keeps[j].size):
+            at = np.append(np.searchsorted(cols, keeps[j]), cols.size)
+            Zj, Gj, w = np.ascontiguousarray(Ztr[:, at]), G[np.ix_(at, at)], None
+            for k in sorted((k for k in newton if keep_of[k] == j), key=lambda k: grid[k]["C"]):
+                C = grid[k]["C"]
+                if C in last and np.isin(last[C][0], at).all():  # this C's last solution on fewer features
+                    w = np.zeros(at.size)
+                    w[np.searchsorted(at[:-1], last[C][0][:-1])], w[-1] = last[C][1][:-1], last[C][1][-1]
+                w = squared_hinge_svm(Zj, signs, C, w, Gj)
+                last[C] = (at, w)
+                decisions[k] = Zte[:, at] @ w
+                scores[k] = float(np.mean((decisions[k] > 0) == y[test]))
     for k, c in enumerate(grid):
-        keep = keeps[keep_of[k]]
-        model = linear_svm(c["C"], c["penalty"], SELECTION_TOL, seed).fit(A[np.ix_(train, keep)], y[train])
-        decisions[k] = model.decision_function(A[np.ix_(test, keep)])
-        scores.append(float(np.mean((decisions[k] > 0) == y[test])))
+        if k not in newton:
+            keep = keeps[keep_of[k]]
+            model = linear_svm(c["C"], c["penalty"], SELECTION_TOL, seed).fit(A[np.ix_(train, keep)], y[train])
+            decisions[k] = model.decision_function(A[np.ix_(test, keep)])
+            scores[k] = float(np.mean((decisions[k] > 0) == y[test]))
     return scores, decisions
 
 

@@ -16,10 +16,11 @@ from afford import thesis
 #: The tau grid stops there, which also bounds the cost of the fits that choose tau.
 MAX_SHARE = thesis.MAX_SHARE
 
-#: Stopping tolerance of the SVMs that only score a candidate on a fold (LinearSVC's default,
-#: 1e-4, for the final model): their accuracies pick the hyper-parameters, and a tenth of the
-#: precision halves their time while leaving the accuracies as they were (a checked fold: the same
-#: to 0.25 points at 214, 548 and 900 features).
+#: Stopping tolerance of liblinear's and libsvm's SVMs that only score a candidate on a fold (the
+#: L1 and kernel candidates; LinearSVC's default, 1e-4, for the final model): their accuracies pick
+#: the hyper-parameters, and a tenth of the precision halves their time while leaving the
+#: accuracies as they were (a checked fold: the same to 0.25 points at 214, 548 and 900 features).
+#: The L2 candidates are solved exactly instead (squared_hinge_svm).
 SELECTION_TOL = 1e-3
 
 #: The linear SVM's penalties.
@@ -71,6 +72,72 @@ def linear_svm(C: float = 1.0, penalty: str = "l2", tol: float = 1e-4, seed: int
     dual: Any = False if penalty == "l1" else "auto"
     return make_pipeline(StandardScaler(), LinearSVC(C=float(C), penalty=penalty, dual=dual, tol=tol, max_iter=20000,
                                                      random_state=seed))
+
+
+#: Above this many features (with the bias), the search's L2 fits fall back to liblinear: Newton's
+#: method factors a (features x features) matrix at every step.
+NEWTON_MAX_FEATURES = 2048
+
+
+def squared_hinge_svm(Z: npt.NDArray[np.float64], y: npt.NDArray[np.float64], C: float,
+                      w: npt.NDArray[np.float64] | None = None, gram: npt.NDArray[np.float64] | None = None,
+                      max_iter: int = 100) -> npt.NDArray[np.float64]:
+    """The weights w minimising 0.5 |w|^2 + C sum_i max(0, 1 - y_i w . z_i)^2: the problem liblinear
+    solves for LinearSVC's L2 penalty and squared hinge loss, whose bias is a last column of ones
+    in Z, penalised as the weights (intercept_scaling 1). Solved to its optimum by the finite
+    Newton method (Keerthi and DeCoste 2005): on the trials inside the margin the objective is a
+    quadratic, whose minimiser is the step, with a backtracking line search; it ends when a full
+    step leaves the trials inside the margin as they were (the quadratic's minimiser is then the
+    objective's). The search's decisions agree with liblinear run to tol 1e-10 to about 1e-7
+    (liblinear at the search's old tol 1e-3: to about 1e-2), in a fraction of its time.
+
+    y holds +-1; ``w`` starts the iteration (e.g. the solution at a smaller C); ``gram`` is Z' Z,
+    when the caller shares it between fits."""
+    from scipy import linalg as scipy_linalg
+
+    n, d = Z.shape
+    w = np.zeros(d) if w is None else np.array(w, dtype=np.float64)
+    G = Z.T @ Z if gram is None else gram
+    o = Z @ w
+    inside = 1.0 - y * o > 0
+
+    def inner(rows: npt.NDArray[np.bool_]) -> npt.NDArray[np.float64]:
+        # Z_I' Z_I of the trials inside the margin, from whichever of them and the rest are fewer.
+        if rows.sum() <= n // 2:
+            return np.asarray(Z[rows].T @ Z[rows])
+        out = np.asarray(Z[~rows].T @ Z[~rows])
+        return np.asarray(G - out)
+
+    H_I = inner(inside)
+    for _ in range(max_iter):
+        m = 1.0 - y * o
+        g = w - 2.0 * C * (Z.T @ np.where(inside, y * m, 0.0))
+        H = 2.0 * C * H_I
+        H.flat[::d + 1] += 1.0
+        step = scipy_linalg.cho_solve(scipy_linalg.cho_factor(H, check_finite=False), -g, check_finite=False)
+        Zs = Z @ step
+        f0, slope, t = _squared_hinge_objective(w, o, y, C), float(g @ step), 1.0
+        if -slope <= 1e-14 * max(1.0, f0):
+            break  # at the optimum already
+        while _squared_hinge_objective(w + t * step, o + t * Zs, y, C) > f0 + 1e-4 * t * slope and t > 1e-12:
+            t *= 0.5
+        w, o = w + t * step, o + t * Zs
+        now = 1.0 - y * o > 0
+        entered, left = now & ~inside, inside & ~now
+        if t == 1.0 and not entered.any() and not left.any():
+            break  # the quadratic's minimiser, with the same trials inside: the optimum
+        if entered.sum() + left.sum() < min(now.sum(), n - now.sum()):
+            H_I = H_I + Z[entered].T @ Z[entered] - Z[left].T @ Z[left]
+        else:
+            H_I = inner(now)
+        inside = now
+    return w
+
+
+def _squared_hinge_objective(w: npt.NDArray[np.float64], o: npt.NDArray[np.float64], y: npt.NDArray[np.float64],
+                             C: float) -> float:
+    """squared_hinge_svm's objective at weights w, whose decisions on the trials are o."""
+    return float(0.5 * w @ w + C * np.sum(np.maximum(0.0, 1.0 - y * o) ** 2))
 
 
 def svm_parts(model: Any) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.float64], float]:
