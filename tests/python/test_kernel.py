@@ -56,7 +56,11 @@ def test_the_fits_on_features_equal_the_precomputed_ones(monkeypatch: pytest.Mon
                                atol=1e-5)
 
 
-def test_a_fold_of_the_kernel_search_scores_as_svc_on_that_fold() -> None:
+@pytest.mark.parametrize("sets", [[[0, 1], [0, 1, 2, 3, 4]],  # nested: the distances grow by the new columns
+                                  [[0, 1, 2, 3, 4], [1], [1, 3]],  # nested, given largest first
+                                  [[0, 1, 2], [1, 3, 4]],  # not nested: each set's distances afresh
+                                  [[0, 1], [0, 1], [0, 1, 2, 3, 4]]])  # two taus keeping the same features
+def test_a_fold_of_the_kernel_search_scores_as_svc_on_that_fold(sets: list[list[int]]) -> None:
     from sklearn.pipeline import make_pipeline
     from sklearn.preprocessing import StandardScaler
     from sklearn.svm import SVC
@@ -65,9 +69,10 @@ def test_a_fold_of_the_kernel_search_scores_as_svc_on_that_fold() -> None:
 
     X, y = ring(240, 5, 3)
     train, test = np.arange(180), np.arange(180, 240)
-    keeps = [np.array([0, 1]), np.array([0, 1, 2, 3, 4])]
-    grid = [{"C": C, "gamma_scale": g, "tau": t} for C in (1.0, 4.0) for g in (0.5, 2.0) for t in (0.2, 0.1)]
-    keep_of = [0 if c["tau"] == 0.2 else 1 for c in grid]
+    keeps = [np.array(k) for k in sets]
+    grid = [{"C": C, "gamma_scale": g, "tau": 0.1 * (j + 1)} for C in (1.0, 4.0) for g in (0.5, 2.0)
+            for j in range(len(keeps))]
+    keep_of = [int(round(c["tau"] / 0.1)) - 1 for c in grid]
     scores, decisions = kernel_fold_scores(X, y, train, test, keeps, grid, keep_of)
     for k, c in enumerate(grid):
         cols = keeps[keep_of[k]]

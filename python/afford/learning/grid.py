@@ -215,20 +215,38 @@ def kernel_fold_scores(A: npt.NDArray[Any], y: npt.NDArray[np.bool_], train: npt
     """One fold of the RBF search: the held-out accuracy and decisions of the kernel SVM of every
     candidate, trained on the fold's training part. Each feature set's squared distances are
     computed once (standardised on the training part) and serve every gamma, and each gamma's kernel
-    every C."""
+    every C.
+
+    The (train x train) matrices are written into buffers made once per fold: a fresh array of
+    that size (80 MB at 3,200 rows) costs more in page faults than the exponentials it holds."""
     from sklearn.svm import SVC
 
     scores, decisions = [0.0] * len(grid), np.empty((len(grid), test.size))
-    for j in sorted(set(keep_of)):
+    D_tr, K_tr = np.empty((train.size, train.size)), np.empty((train.size, train.size))
+    D_te, K_te = np.empty((test.size, train.size)), np.empty((test.size, train.size))
+    previous = np.zeros(0, dtype=np.intp)  # the columns D_tr and D_te hold the distances over
+    for j in sorted(set(keep_of), key=lambda j: keeps[j].size):
         keep = keeps[j]
-        Z = np.asarray(A[:, keep], dtype=np.float64)
-        mean, scale = standardisation(Z[train])
-        Ztr, Zte = (Z[train] - mean) / scale, (Z[test] - mean) / scale
-        D_tr, D_te = squared_distances(Ztr, Ztr), squared_distances(Zte, Ztr)
+        # The feature sets of a fold are nested (ReliefF's weights above each tau): the distances
+        # over the last set, plus those over the columns this one adds (standardised per column).
+        nested = previous.size > 0 and np.isin(previous, keep).all()
+        new = np.setdiff1d(keep, previous) if nested else keep
+        if new.size:  # (a set the same as the last needs nothing more)
+            Z = np.asarray(A[:, new], dtype=np.float64)
+            mean, scale = standardisation(Z[train])
+            Ztr, Zte = (Z[train] - mean) / scale, (Z[test] - mean) / scale
+            for D, K, rows in ((D_tr, K_tr, Ztr), (D_te, K_te, Zte)):
+                if nested:
+                    D += squared_distances(rows, Ztr, out=K)
+                else:
+                    squared_distances(rows, Ztr, out=D)
+        previous = keep
         mine = [k for k in range(len(grid)) if keep_of[k] == j]
         for scale in sorted({grid[k]["gamma_scale"] for k in mine}):  # each gamma's kernel once, for every C
             gamma = scale / keep.size
-            K_tr, K_te = np.exp(-gamma * D_tr), np.exp(-gamma * D_te)
+            for D, K in ((D_tr, K_tr), (D_te, K_te)):
+                np.multiply(D, -gamma, out=K)
+                np.exp(K, out=K)
             for k in (k for k in mine if grid[k]["gamma_scale"] == scale):
                 model = SVC(C=grid[k]["C"], kernel="precomputed", tol=SELECTION_TOL).fit(K_tr, y[train])
                 decisions[k] = model.decision_function(K_te)

@@ -149,12 +149,17 @@ def svm_parts(model: Any) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float
 
 
 def squared_distances(A: npt.NDArray[np.float64], B: npt.NDArray[np.float64],
-                      B_norms: npt.NDArray[np.float64] | None = None) -> npt.NDArray[np.float64]:
+                      B_norms: npt.NDArray[np.float64] | None = None,
+                      out: npt.NDArray[np.float64] | None = None) -> npt.NDArray[np.float64]:
     """|a_i - b_j|^2 of every row of A (n, d) and of B (m, d), as (n, m); never negative.
-    ``B_norms``: the rows' |b_j|^2, when the caller keeps them (a model's support vectors)."""
+    ``B_norms``: the rows' |b_j|^2, when the caller keeps them (a model's support vectors);
+    ``out``: an (n, m) float64 array to write them into (no other (n, m) array is made)."""
     b2 = (B * B).sum(axis=1) if B_norms is None else B_norms
-    d2 = (A * A).sum(axis=1)[:, None] + b2[None, :] - 2.0 * (A @ B.T)
-    return np.asarray(np.maximum(d2, 0.0))
+    d2 = np.matmul(A, B.T, out=out)
+    d2 *= -2.0
+    d2 += (A * A).sum(axis=1)[:, None]
+    d2 += b2[None, :]
+    return np.asarray(np.maximum(d2, 0.0, out=d2))
 
 
 def rbf_kernel(A: npt.NDArray[np.float64], B: npt.NDArray[np.float64], gamma: float,

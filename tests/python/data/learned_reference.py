@@ -3,8 +3,9 @@
 committed file was first written by the afford before the learner became AffordanceClassifier and
 AffordanceLearner (0.2.0, commit a13138f), and written again when the search's L2 fits became exact
 Newton solves instead of liblinear's at tol 1e-3 (every choice the same, 36 of the 636
-cross-validated accuracies one trial of 480 apart, the calibrations about 1e-4 apart); test_learner.py
-checks that today's code learns the same.
+cross-validated accuracies one trial of 480 apart, the calibrations about 1e-4 apart), and when the
+kernel search's distances were summed over the nested feature sets (one pair of twins' calibration
+3.5e-5 apart, the rest the same); test_learner.py checks that today's code learns the same.
 
     python tests/python/data/learned_reference.py > tests/python/data/learned_reference.json
 """
