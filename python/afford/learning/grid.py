@@ -172,9 +172,8 @@ def fold_scores(A: npt.NDArray[Any], y: npt.NDArray[np.bool_], train: npt.NDArra
     computed once, each feature set's C values in ascending order, each fit starting from the
     last's weights. L1 candidates, and feature sets beyond NEWTON_MAX_FEATURES, are liblinear's
     (linear_svm at SELECTION_TOL)."""
-    scores, decisions = [0.0] * len(grid), np.empty((len(grid), test.size))
-    newton = [k for k, c in enumerate(grid) if c["penalty"] == "l2"
-              and keeps[keep_of[k]].size < NEWTON_MAX_FEATURES]
+    decisions = np.empty((len(grid), test.size))
+    newton = {k for k, c in enumerate(grid) if c["penalty"] == "l2" and keeps[keep_of[k]].size < NEWTON_MAX_FEATURES}
     if newton:
         cols = np.unique(np.concatenate([keeps[keep_of[k]] for k in newton]))
         Z = np.asarray(A[np.ix_(train, cols)], dtype=np.float64)
@@ -186,7 +185,7 @@ def fold_scores(A: npt.NDArray[Any], y: npt.NDArray[np.bool_], train: npt.NDArra
         last: dict[float, tuple[npt.NDArray[np.intp], npt.NDArray[np.float64]]] = {}  # by C: (columns, w)
         for j in sorted({keep_of[k] for k in newton}, key=lambda j: keeps[j].size):
             at = np.append(np.searchsorted(cols, keeps[j]), cols.size)
-            Zj, Gj, w = np.ascontiguousarray(Ztr[:, at]), G[np.ix_(at, at)], None
+            Zj, Gj, Tj, w = np.ascontiguousarray(Ztr[:, at]), G[np.ix_(at, at)], Zte[:, at], None
             for k in sorted((k for k in newton if keep_of[k] == j), key=lambda k: grid[k]["C"]):
                 C = grid[k]["C"]
                 if C in last and np.isin(last[C][0], at).all():  # this C's last solution on fewer features
@@ -194,15 +193,13 @@ def fold_scores(A: npt.NDArray[Any], y: npt.NDArray[np.bool_], train: npt.NDArra
                     w[np.searchsorted(at[:-1], last[C][0][:-1])], w[-1] = last[C][1][:-1], last[C][1][-1]
                 w = squared_hinge_svm(Zj, signs, C, w, Gj)
                 last[C] = (at, w)
-                decisions[k] = Zte[:, at] @ w
-                scores[k] = float(np.mean((decisions[k] > 0) == y[test]))
+                decisions[k] = Tj @ w
     for k, c in enumerate(grid):
         if k not in newton:
             keep = keeps[keep_of[k]]
             model = linear_svm(c["C"], c["penalty"], SELECTION_TOL, seed).fit(A[np.ix_(train, keep)], y[train])
             decisions[k] = model.decision_function(A[np.ix_(test, keep)])
-            scores[k] = float(np.mean((decisions[k] > 0) == y[test]))
-    return scores, decisions
+    return [float(np.mean((d > 0) == y[test])) for d in decisions], decisions
 
 
 def final_fit(A: npt.NDArray[Any], y: npt.NDArray[np.bool_], C: float, penalty: str, seed: int) -> Any:

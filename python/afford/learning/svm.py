@@ -97,7 +97,6 @@ def squared_hinge_svm(Z: npt.NDArray[np.float64], y: npt.NDArray[np.float64], C:
 
     n, d = Z.shape
     w = np.zeros(d) if w is None else np.array(w, dtype=np.float64)
-    G = Z.T @ Z if gram is None else gram
     o = Z @ w
     inside = 1.0 - y * o > 0
 
@@ -106,7 +105,7 @@ def squared_hinge_svm(Z: npt.NDArray[np.float64], y: npt.NDArray[np.float64], C:
         if rows.sum() <= n // 2:
             return np.asarray(Z[rows].T @ Z[rows])
         out = np.asarray(Z[~rows].T @ Z[~rows])
-        return np.asarray(G - out)
+        return np.asarray((Z.T @ Z if gram is None else gram) - out)
 
     H_I = inner(inside)
     for _ in range(max_iter):
