@@ -56,6 +56,24 @@ def test_the_fits_on_features_equal_the_precomputed_ones(monkeypatch: pytest.Mon
                                atol=1e-5)
 
 
+def test_the_precomputed_kernel_is_the_fits_one_rows_by_rows_array() -> None:
+    """Up to PRECOMPUTED_ROWS (16,384: 2.1 GB) the final fit holds one (rows x rows) array, the
+    kernel written in place: np.exp(-gamma * d2), as it was at 12,000 rows, doubles the peak (4.3 GB
+    per fit at 16,384 rows)."""
+    import tracemalloc
+
+    X, y = ring(1500, 4, 3)
+    matrix = X.shape[0] ** 2 * 8  # bytes of one (rows x rows) float64 array: 18 MB
+    tracemalloc.start()
+    try:
+        svm.fit_rbf_svm(X, y, C=1.0, gamma_scale=1.0)
+        _, peak = tracemalloc.get_traced_memory()
+    finally:
+        tracemalloc.stop()
+    assert matrix <= peak < 1.3 * matrix
+    assert svm.PRECOMPUTED_ROWS ** 2 * 8 < 2.2e9
+
+
 @pytest.mark.parametrize("sets", [[[0, 1], [0, 1, 2, 3, 4]],  # nested: the distances grow by the new columns
                                   [[0, 1, 2, 3, 4], [1], [1, 3]],  # nested, given largest first
                                   [[0, 1, 2], [1, 3, 4]],  # not nested: each set's distances afresh

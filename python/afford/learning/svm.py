@@ -168,9 +168,11 @@ def rbf_kernel(A: npt.NDArray[np.float64], B: npt.NDArray[np.float64], gamma: fl
 
 
 #: Up to this many training rows (trials, and their mirror images), the RBF SVMs are fitted on a
-#: precomputed kernel matrix (rows^2 doubles: 1.15 GB at 12,000), which libsvm fits several times
-#: faster than computing the kernel itself; above, on the features.
-PRECOMPUTED_ROWS = 12_000
+#: precomputed kernel matrix (rows^2 doubles, written in place: 2.1 GB at 16,384), which BLAS
+#: computes and libsvm then fits several times faster than computing each kernel value itself
+#: (16,000 rows of 386 features, one thread of an AMD EPYC: 8-12 s instead of 32); above, on the
+#: features (the matrix would take 4.6 GB per fit at 24,000 rows).
+PRECOMPUTED_ROWS = 16_384
 
 
 def standardisation(Z: npt.NDArray[np.float64]) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
@@ -197,7 +199,10 @@ def fit_rbf_svm(A: npt.NDArray[Any], y: npt.NDArray[np.bool_], C: float, gamma_s
     Z = (Z - mean) / scale
     gamma = gamma_scale / Z.shape[1]
     if Z.shape[0] <= PRECOMPUTED_ROWS:
-        model = SVC(C=C, kernel="precomputed").fit(np.exp(-gamma * squared_distances(Z, Z)), y)
+        K = squared_distances(Z, Z, out=np.empty((Z.shape[0], Z.shape[0])))  # the one (rows x rows) array
+        K *= -gamma
+        model = SVC(C=C, kernel="precomputed").fit(np.exp(K, out=K), y)
+        del K
         support = Z[model.support_]
     else:
         model = SVC(C=C, kernel="rbf", gamma=gamma, cache_size=1000).fit(Z, y)
