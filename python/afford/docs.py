@@ -168,6 +168,8 @@ def _evaluation_models(root: Path) -> str:
         n = r.get("networks")
         trials = load_networks(root / n if (root / n).is_dir() else n)[0].info["trials"] if n else 0
         nets = f", success from the grid networks `{n}` of {trials:,} training trials" if n else ""
+        clean = r.get("clean_networks")
+        nets += f", staying clean from its {clean['count']} clean network(s) of {clean['trials']:,}" if clean else ""
         runs.append((f"{'`complex`' if kept is None else 'not shipped'}: {info['results']['train']:,} training trials "
                      f"of {info['store_run']['n_trials']:,}{nets}", r))
     return models_table(runs)

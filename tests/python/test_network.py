@@ -128,6 +128,34 @@ def test_a_saved_network_round_trips_and_foreign_or_broken_files_are_refused(tmp
         GridNetwork.load(wrong.save(tmp_path / "wrong.npz"))
 
 
+def test_a_networks_outcome_is_kept_and_networks_of_the_wrong_one_are_refused_by_file(tmp_path: Path) -> None:
+    from afford.execution.network_policy import load_clean_networks, load_networks
+
+    success, clean = random_network(seed=2), random_network(seed=3)
+    clean.info["outcome"] = "clean"
+    assert success.outcome == "success"  # a network saved before outcomes were recorded learned success
+    success.save(tmp_path / "network-0.npz")
+    assert load_clean_networks(tmp_path) == []  # no clean/: P(clean) from the model's SVMs
+    (tmp_path / "clean").mkdir()
+    clean.save(tmp_path / "clean" / "network-0.npz")
+    [back] = load_clean_networks(tmp_path)
+    assert back.outcome == "clean" and load_networks(tmp_path)[0].outcome == "success"
+    np.testing.assert_array_equal(back.predict_proba(band_features(3)), clean.predict_proba(band_features(3)))
+    clean.save(tmp_path / "network-1.npz")  # a clean network among those of success
+    with pytest.raises(ValueError, match=r"network-1\.npz: a network of the clean outcome where those of success"):
+        load_networks(tmp_path)
+    success.save(tmp_path / "clean" / "network-1.npz")
+    with pytest.raises(ValueError, match=r"clean/network-1\.npz: a network of the success outcome where those of "
+                                         r"clean"):
+        load_clean_networks(tmp_path)
+    with pytest.raises(ValueError, match="the same outcome, got clean and success"):
+        ensemble_proba([success, clean], band_features(2))
+    odd = random_network(seed=4)
+    odd.info["outcome"] = "speed"
+    with pytest.raises(ValueError, match=r"odd\.npz: a network of the outcome 'speed'"):
+        GridNetwork.load(odd.save(tmp_path / "odd.npz"))
+
+
 def _blocks() -> list[list[int]]:
     """The band columns of the mean range of grid rows 20-22 in four blocks of grid columns: those
     of sharp-left, left, smooth-left and (the middle ones) move-forward."""
@@ -268,6 +296,37 @@ def test_the_bench_trains_on_the_models_trials_and_scores_beside_it(
     assert AffordanceModel.load(tmp_path / "model").info["train"] == model.info["train"]
 
 
+def test_the_bench_learns_the_clean_outcome_beside_the_models_clean_svms(
+        complex_store: Callable[[str, int, int], Path], tmp_path: Path) -> None:
+    from afford.bench import network as bench
+    from afford.exploration import Repository
+    from afford.learning.runner import learn_repository
+
+    store = complex_store("curve", 80, 45)
+    repo = Repository.open(store)
+    model, learned = learn_repository(repo, n_train=60, n_test=20, kernel="linear", clean=True, n_jobs=1,
+                                      compare=False, noise_trials=0, n_neighbors=3, cv=3, curve=())
+    model.save(tmp_path / "model")
+    r = bench.run(store, tmp_path / "model", seeds=(0,), config=NetworkConfig(width=4, hidden=8, epochs=2),
+                  out=tmp_path / "nets" / "clean", outcome="clean")
+    assert r["outcome"] == "clean"
+    for name, b in learned["clean"]["behaviours"].items():
+        assert r["svm"]["test_accuracy"][name] == b["test_accuracy"]  # the clean SVMs' own held-out figure
+    [net] = [GridNetwork.load(tmp_path / "nets" / "clean" / "network-0.npz")]
+    assert net.outcome == "clean"
+    test = np.asarray(model.info["test"])
+    Xt, _ = repo.datasets(list(model.behaviours), test)
+    clean_t = ~repo.read("blocking_contact", test)[:, [repo.behaviour_index(n) for n in net.behaviours]]
+    p = net.predict_proba(Xt)
+    for k, name in enumerate(net.behaviours):  # scored against staying clean, not against success
+        scored = float(np.mean((p[:, k] > 0.5) == clean_t[:, k]))
+        assert r["per_seed"][0]["test_accuracy"][name] == pytest.approx(scored)
+    with pytest.raises(ValueError, match="compared with a model's clean models"):
+        bench.run(store, curve=tmp_path / "c.json", n_train=60, outcome="clean")
+    with pytest.raises(ValueError, match="outcome must be one of success, clean"):
+        bench.run(store, tmp_path / "model", outcome="speed")
+
+
 def test_the_network_policy_scans_the_band_once_a_step_and_answers_what_a_full_scan_would() -> None:
     import afford
     from afford._core import RobotStart, World, WorldSpec, extract_features
@@ -309,6 +368,39 @@ def test_the_network_policy_scans_the_band_once_a_step_and_answers_what_a_full_s
         load_networks(ROOT / "worlds")
     with pytest.raises(ValueError, match="same behaviours"):
         NetworkPolicy([nets[0], GridNetwork(NAMES[::-1], TWINS, nets[0].mean, nets[0].std, nets[0].layers)], model)
+
+
+def test_clean_networks_answer_p_clean_from_the_band_alone_and_the_svms_are_not_asked() -> None:
+    import afford
+    from afford._core import RobotStart, World, WorldSpec, extract_features
+    from afford.execution.network_policy import NetworkPolicy
+    from afford.learning import AffordanceModel
+    from afford.learning.network import band_columns
+
+    model = AffordanceModel.load("complex")
+    nets, cleans = [random_network(seed=5)], [random_network(seed=7), random_network(seed=8)]
+    for c in cleans:
+        c.info["outcome"] = "clean"
+    world = World(WorldSpec(robot=RobotStart(), objects=[afford.box("b", (0.2, 0.3, 0.2), 0.7, 0.1)]))
+    policy = NetworkPolicy(nets, model, online=False, clean_networks=cleans)
+    assert policy.grids == list(range(450, 900))  # the band's grids only: no clean SVM's grid is scanned
+    ranked = list(afford.BEHAVIOURS)
+    d = policy.choose(world.robot, ranked, seed=3)
+    assert d.features == band_columns().size
+    cfg = afford.ScannerConfig()
+    cfg.seed = 3
+    full = np.asarray(extract_features(world.robot.scan(cfg), FeatureLayout()))[None]
+    expected = ensemble_proba(cleans, full)[0]
+    assert d.clean and all(d.clean[b] == pytest.approx(expected[NAMES.index(b)], abs=1e-6) for b in d.clean)
+    assert any(abs(d.clean[b] - model.clean[b].predict_proba(full)[0, 1]) > 1e-3 for b in d.clean)
+    online = NetworkPolicy(nets, model, clean_networks=cleans)
+    d = online.choose(world.robot, ranked, seed=3)
+    if d.behaviour is not None:  # networks do not learn online: a contact corrects nothing
+        assert online.learn(d.behaviour, succeeded=True, clean=False) is False and online.updates == 0
+    with pytest.raises(ValueError, match="networks learn success, and its clean networks the clean outcome"):
+        NetworkPolicy(cleans, model)
+    with pytest.raises(ValueError, match="networks learn success, and its clean networks the clean outcome"):
+        NetworkPolicy(nets, model, clean_networks=nets)
 
 
 def test_the_cli_names_what_the_bench_needs_in_one_line(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:

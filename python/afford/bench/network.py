@@ -43,10 +43,14 @@ def _check_store(repo: Any, info: dict[str, Any], model: str | Path) -> None:
 
 def run(store: str | Path, model: str | Path | None = None, seeds: Sequence[int] = DEFAULT_SEEDS, config: Any = None,
         progress: bool = False, out: str | Path | None = None, n_train: int | None = None,
-        curve: str | Path | None = None) -> dict[str, Any]:
+        curve: str | Path | None = None, outcome: str = "success") -> dict[str, Any]:
     """Trains one network per seed on the model's training trials and scores everything on its test
     trials; returns the JSON-ready figures. With ``out``, each network is saved there as
     ``network-<seed>.npz`` (GridNetwork.save), to drive with.
+
+    ``outcome`` is what the networks learn: "success" (the thesis's criterion), or "clean" (touching
+    nothing that stays put: the store's ``blocking_contact`` negated), compared then with the
+    model's clean models; a learning curve records success alone, so "clean" needs a model.
 
     Without a model: the first ``n_train`` and the last 2,000 trials of the seeded permutation
     ``afford bench curve`` uses, and the kernel SVM's figures of the same size and split from that
@@ -57,26 +61,33 @@ def run(store: str | Path, model: str | Path | None = None, seeds: Sequence[int]
     network's settings, each with a default.
     """
     from afford.exploration import Repository
-    from afford.learning.network import NetworkConfig, band_columns, ensemble_proba, train_network
+    from afford.learning.network import OUTCOMES, NetworkConfig, band_columns, ensemble_proba, train_network
     from afford.learning.symmetry import mirror_behaviour
 
+    if outcome not in OUTCOMES:
+        raise ValueError(f"outcome must be one of {', '.join(OUTCOMES)}, got {outcome!r}")
+    if outcome == "clean" and model is None:
+        raise ValueError("networks of the clean outcome are compared with a model's clean models (--model): a "
+                         "learning curve records success alone")
     config = config if config is not None else NetworkConfig()
     repo = Repository.open(store)
     svm, train, test, reference = _reference(repo, model, n_train, curve)
     names = list(svm.behaviours) if svm is not None else list(repo.behaviour_names)
+    if outcome == "clean" and (svm is None or sorted(svm.clean) != sorted(names)):
+        raise ValueError(f"{model}: the model has no clean model of every behaviour (learned with --no-clean, or "
+                         "from a store without blocking_contact)")
     twins = [names.index(mirror_behaviour(n)) for n in names]
     t = time.perf_counter()
     band = band_columns()
     X = _band_features(repo, train, band)  # the band alone: 48,000 trials' whole features would be 6.7 GB
     Xt, yts = repo.datasets(names, test)
-    ys = repo.successes(names, train)
-    Y, Yt = np.stack([ys[n] for n in names], 1), np.stack([yts[n] for n in names], 1)
+    Y, Yt = _labels(repo, names, train, test, outcome, yts)
     read_s = time.perf_counter() - t
     p_svm = None
     if svm is not None:
-        p_svm = np.stack([svm.afforded_proba(Xt)[n] for n in names], 1)
-        svm_pred = np.stack([svm.predict(Xt)[n] for n in names], 1)
-        acc = {n: float(np.mean(svm_pred[:, k] == Yt[:, k])) for k, n in enumerate(names)}
+        models = svm.behaviours if outcome == "success" else svm.clean
+        p_svm = np.stack([models[n].predict_proba(Xt)[:, 1] for n in names], 1)
+        acc = {n: float(np.mean(models[n].predict(Xt) == Yt[:, k])) for k, n in enumerate(names)}
         reference = {"test_accuracy": acc, "mean": float(np.mean(list(acc.values()))), "kernel": _kernel(svm),
                      "calibrated": _accuracies(p_svm, Yt, names), "from": str(model)}
     networks, per_seed = [], []
@@ -88,7 +99,7 @@ def run(store: str | Path, model: str | Path | None = None, seeds: Sequence[int]
         networks.append(net)
         if out is not None:
             Path(out).mkdir(parents=True, exist_ok=True)
-            net.info.update(store=str(store), model=str(model) if model is not None else None)
+            net.info.update(store=str(store), model=str(model) if model is not None else None, outcome=outcome)
             net.save(Path(out) / f"network-{seed}.npz")
         per_seed.append({"seed": int(seed), "seconds": net.info["seconds"], "best_epoch": net.info["best_epoch"],
                          "test_accuracy": _accuracies(net.predict_proba(Xt[:, band]), Yt, names)})
@@ -98,7 +109,7 @@ def run(store: str | Path, model: str | Path | None = None, seeds: Sequence[int]
         ensembles.append({"networks": k, "test_accuracy": _accuracies(p, Yt, names),
                           **({"with_svm": _accuracies(0.5 * (p + p_svm), Yt, names)} if p_svm is not None else {})})
     mean_svm = reference["mean"]
-    return {"suite": "network", "store": str(store), "store_run_seed": repo.attrs.get("run_seed"),
+    return {"suite": "network", "outcome": outcome, "store": str(store), "store_run_seed": repo.attrs.get("run_seed"),
             "model": str(model) if model is not None else None, "kernel": reference["kernel"],
             "n_train": int(len(train)), "n_test": int(len(test)), "behaviours": names,
             "band_columns": [int(v) for v in band[[0, -1]]], "config": asdict(config), "seeds": [int(s) for s in seeds],
@@ -107,6 +118,19 @@ def run(store: str | Path, model: str | Path | None = None, seeds: Sequence[int]
             "decide_ms_per_scan": _decide_ms(networks[0], Xt[:1, band]),
             "wall_s": time.perf_counter() - t,  # the reads, the trainings and the scores
             "peak_rss_mb": own_peak_mb(), "machine": machine()}
+
+
+def _labels(repo: Any, names: list[str], train: np.ndarray, test: np.ndarray, outcome: str,
+            test_success: dict[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
+    """The training and test trials' (n, behaviours) labels of the outcome: success, or clean (no
+    touched object stayed put: ``blocking_contact`` negated)."""
+    if outcome == "success":
+        ys = repo.successes(names, train)
+        return np.stack([ys[n] for n in names], 1), np.stack([test_success[n] for n in names], 1)
+    if "blocking_contact" not in repo.array_names():
+        raise ValueError(f"{repo.path} records no blocking_contact: no clean outcome to learn")
+    cols = [repo.behaviour_index(n) for n in names]
+    return ~repo.read("blocking_contact", train)[:, cols], ~repo.read("blocking_contact", test)[:, cols]
 
 
 def _band_features(repo: Any, trials: np.ndarray, band: np.ndarray, batch: int = 2000) -> np.ndarray:

@@ -195,8 +195,9 @@ def _add_navigate(sub: Any) -> None:
     nav.add_argument("--no-online", action="store_true",
                      help="the learned policy does not learn from the behaviours it called afforded that failed")
     nav.add_argument("--networks", metavar="DIR", help="the learned policy perceives success through these grid "
-                     "networks (afford bench network --out), with the model's clean models (default: the model's "
-                     "own networks/ when it has some, as complex has)")
+                     "networks (afford bench network --out), and staying clean through their clean/ networks or "
+                     "else the model's clean models (default: the model's own networks/ when it has some, as "
+                     "complex has)")
     nav.add_argument("--no-networks", action="store_true", help="the learned policy perceives through the model's "
                      "SVMs even where the model has networks")
     _add_outputs(nav, "results")
@@ -226,8 +227,9 @@ def _add_evaluate(sub: Any) -> None:
     ev.add_argument("--no-online", action="store_true", help="the learned policy does not learn from its mistakes "
                     "(the default; kept for scripts)")
     ev.add_argument("--networks", metavar="DIR", help="the learned policy perceives success through these grid "
-                    "networks (afford bench network --out), with the model's clean models (default: the model's "
-                    "own networks/ when it has some, as complex has)")
+                    "networks (afford bench network --out), and staying clean through their clean/ networks or "
+                    "else the model's clean models (default: the model's own networks/ when it has some, as "
+                    "complex has)")
     ev.add_argument("--no-networks", action="store_true", help="the learned policy perceives through the model's "
                     "SVMs even where the model has networks")
     ev.add_argument("--turn-side", choices=("random", "perceived"), default="random",
@@ -344,6 +346,9 @@ def _add_bench(sub: Any) -> None:
     bench.add_argument("--seeds", default="0,1,2,3", help="network: one network per seed (default 0,1,2,3)")
     bench.add_argument("--epochs", type=int, default=30, help="network: passes over the training trials")
     bench.add_argument("--out", metavar="DIR", help="network: save each seed's network here (network-SEED.npz)")
+    bench.add_argument("--outcome", choices=["success", "clean"], default="success",
+                       help="network: what the networks learn: success, or clean (touching nothing that stays put; "
+                            "compared with --model's clean models) (default success)")
     bench.add_argument("--sizes", help="learn: training sizes (default 2000,4000,8000; the unscaled "
                        "computation runs beside those up to 4,000); curve: default 1000,2000,...,48000")
     bench.add_argument("--checkpoint", metavar="PATH", help="curve: write each size here as it finishes, and go on "

@@ -5,7 +5,13 @@ many rooms side by side."""
 
 from afford.execution.motivation import Motivation, Patrol
 from afford.execution.navigator import BLOCKING_LABELS, PUSHABLE_LABELS, NavigationRun, Navigator, Step
-from afford.execution.network_policy import NetworkPolicy, load_networks, model_networks
+from afford.execution.network_policy import (
+    NetworkPolicy,
+    load_clean_networks,
+    load_networks,
+    model_networks,
+    network_policy,
+)
 from afford.execution.policies import (
     AffordancePolicy,
     Decision,
@@ -32,6 +38,8 @@ __all__ = [
     "Policy",
     "Preferences",
     "Step",
+    "load_clean_networks",
     "load_networks",
     "model_networks",
+    "network_policy",
 ]

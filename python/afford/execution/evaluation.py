@@ -22,7 +22,13 @@ from typing import Any
 
 from afford._core import Behaviour, Robot, Shortcuts, World
 from afford.execution.navigator import Step
-from afford.execution.network_policy import NetworkPolicy, load_networks, model_networks
+from afford.execution.network_policy import (
+    NetworkPolicy,
+    load_clean_networks,
+    load_networks,
+    model_networks,
+    network_policy,
+)
 from afford.execution.policies import Decision, OraclePolicy, Policy, Preferences
 from afford.execution.room_run import GOALS as GOALS
 from afford.execution.room_run import RoomRun as RoomRun
@@ -112,7 +118,8 @@ def run_room(model: str, seed: int, policy: str, steps: int, nav_seed: int = 0,
     The learned policy's random turns are judged by the physics (JudgedPolicy).
     ``turn_side``: how a random turn chooses its side (Navigator's). ``networks``: a folder of grid
     networks (afford bench network --out) from which the learned policy perceives success instead of
-    the model's SVMs (NetworkPolicy; the model's clean models stay).
+    the model's SVMs, and staying clean from the folder's clean/ networks when it has them, else from
+    the model's clean models (network_policy).
 
     Why so many parameters: run_room is one job of evaluate, whose options it carries."""
     import time
@@ -132,7 +139,7 @@ def run_room(model: str, seed: int, policy: str, steps: int, nav_seed: int = 0,
     learned: AffordancePolicy | NetworkPolicy | None = None
     if policy == "learned":
         svms = AffordanceModel.load(model)
-        learned = (NetworkPolicy(load_networks(networks), svms, online=online, preferences=pref)
+        learned = (network_policy(networks, svms, online=online, preferences=pref)
                    if networks is not None else AffordancePolicy(svms, online=online, preferences=pref))
         chosen = JudgedPolicy(learned, world, pref)
     elif policy == "oracle":
@@ -276,8 +283,10 @@ def evaluate(model: str | Path, seeds: Sequence[int], steps: int, out: str | Pat
 
     check_turn_side(turn_side)  # refused now, not inside a worker
     reused = _reusable(reuse, seeds, steps, chosen_preferences, policies, turn_side)
+    clean_networks: list[Any] = []
     if networks is not None:
         load_networks(networks)  # a bad network is named now, not inside a worker
+        clean_networks = load_clean_networks(networks)
         networks = str(networks)
     jobs = [(resolved, seed, p, steps, 0, chosen_preferences, online, turn_side, networks) for seed in seeds
             for p in policies]
@@ -297,7 +306,10 @@ def evaluate(model: str | Path, seeds: Sequence[int], steps: int, out: str | Pat
     pool_of = {p: pooled([r for r in runs if r.policy == p]) for p in policies}
     results: dict[str, Any] = {
         "schema": "afford.evaluation", "schema_version": 1, "label": label, "model": str(model),
-        **({"networks": networks} if networks is not None else {}), "steps": steps,
+        **({"networks": networks} if networks is not None else {}),
+        # Where P(clean) came from: the networks' clean/ ensemble (its size and training trials), or the SVMs.
+        **({"clean_networks": {"count": len(clean_networks), "trials": clean_networks[0].info.get("trials")}}
+           if clean_networks else {}), "steps": steps,
         "afford_version": afford.__version__, "seeds": seeds, "policies": list(policies), "room": ROOM,
         "preferences": chosen_preferences, "online": online, "turn_side": turn_side, "seconds": seconds,
         "workers": n_workers, "machine": machine(), "goals_set": GOALS, "pooled": pool_of,

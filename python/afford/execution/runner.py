@@ -42,7 +42,7 @@ def _navigation_run(job: _Job) -> NavigationRun:
     from afford._core import World
     from afford.execution.motivation import Motivation
     from afford.execution.navigator import Navigator
-    from afford.execution.network_policy import NetworkPolicy, load_networks
+    from afford.execution.network_policy import network_policy
     from afford.execution.policies import AffordancePolicy, ObstacleAvoidance, Policy
     from afford.learning import AffordanceModel
     from afford.worlds import load_world
@@ -52,7 +52,7 @@ def _navigation_run(job: _Job) -> NavigationRun:
     if policy != "learned":
         chosen = ObstacleAvoidance()
     elif job.networks is not None:
-        chosen = NetworkPolicy(load_networks(job.networks), AffordanceModel.load(job.model), online=job.online)
+        chosen = network_policy(job.networks, AffordanceModel.load(job.model), online=job.online)
     else:
         chosen = AffordancePolicy(AffordanceModel.load(job.model), online=job.online,
                                   min_probability=job.min_probability, rule=job.rule)
@@ -65,7 +65,7 @@ def _navigation_run(job: _Job) -> NavigationRun:
 def _networks_folder(model: str | Path, networks: str | Path | None, rule: str) -> str | None:
     """The folder of grid networks navigate's learned policy perceives success through (None: the
     SVMs), checked now (a folder without networks is named before any run)."""
-    from afford.execution.network_policy import load_networks, model_networks
+    from afford.execution.network_policy import load_clean_networks, load_networks, model_networks
 
     if rule == "gate" and networks not in (None, "model"):
         raise ValueError("--networks perceives for the expected-progress rule; --rule gate thresholds the SVMs' "
@@ -74,7 +74,7 @@ def _networks_folder(model: str | Path, networks: str | Path | None, rule: str) 
         (model_networks(model) if networks == "model" else Path(networks))
     if folder is None:
         return None
-    load_networks(folder)
+    load_networks(folder), load_clean_networks(folder)
     return str(folder)
 
 

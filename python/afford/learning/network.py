@@ -37,6 +37,10 @@ from afford._core import FeatureLayout
 #: model's relevant grids of every behaviour lie in rows 16-29.
 BAND = (15, 30)
 
+#: What a network's outputs are the chances of: each behaviour's success (the thesis's criterion),
+#: or its staying clean (touching nothing that stays put); ``info["outcome"]``, success when absent.
+OUTCOMES = ("success", "clean")
+
 #: The format's name and version in every saved network (a file without them is refused).
 FORMAT = "afford-grid-network"
 FORMAT_VERSION = 1
@@ -142,6 +146,12 @@ class GridNetwork:
     config: NetworkConfig = field(default_factory=NetworkConfig)
     info: dict[str, Any] = field(default_factory=dict)
 
+    @property
+    def outcome(self) -> str:
+        """What the outputs are the chances of (OUTCOMES): success, unless the network was trained
+        on the clean outcome."""
+        return str(self.info.get("outcome", "success"))
+
     def tensor(self, X: npt.ArrayLike) -> npt.NDArray[np.float32]:
         """Band features (n, band columns) or full features (n, 35,100) as the standardised grid
         tensor (n, 39, band rows, 30)."""
@@ -220,6 +230,9 @@ class GridNetwork:
                   arrays["std"].astype(np.float32), [np.asarray(a, dtype=np.float32) for a in layers],
                   tuple(header["band"]), NetworkConfig(**header["config"]), dict(header.get("info", {})))
         _check_shapes(net, path)
+        if net.outcome not in OUTCOMES:
+            raise ValueError(f"{path}: a network of the outcome {net.outcome!r}; afford's networks learn "
+                             f"{' or '.join(OUTCOMES)}")
         return net
 
 
@@ -251,6 +264,9 @@ def ensemble_proba(networks: Sequence[GridNetwork], X: npt.ArrayLike) -> npt.NDA
     names = networks[0].behaviours
     if any(n.behaviours != names for n in networks):
         raise ValueError("the networks of an ensemble must answer for the same behaviours in the same order")
+    if len({n.outcome for n in networks}) > 1:
+        raise ValueError("the networks of an ensemble must learn the same outcome, got "
+                         + " and ".join(sorted({n.outcome for n in networks})))
     return np.asarray(np.mean([n.predict_proba(X) for n in networks], axis=0), dtype=np.float64)
 
 
