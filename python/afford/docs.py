@@ -15,6 +15,7 @@ block                   results                                              gen
 ``bench-curve``         ``bench/results/curve.json`` (``afford bench curve``)  afford.bench.curve.markdown
 ``bench-curve-s7150``   ``bench/results/curve-s7150.json`` (the same, another store)  the same
 ``bench-network``       ``bench/results/network-*.json`` (``afford bench network``)  afford.bench.network.markdown
+``bench-network-clean``  ``bench/results/network-clean-*.json`` (``--outcome clean``)  the same
 ``learning``            the shipped model ``python/afford/models/complex``     report.learning.learning_table
 ``learning-room``       ``docs/results/learn-room.json`` (a model's info)     report.learning.info_learning_table
 ``learning-10k``        ``docs/results/learn-10k-s7010.json`` (the same)      the same
@@ -49,7 +50,7 @@ from __future__ import annotations
 
 import functools
 import json
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -69,13 +70,17 @@ def _bench_suite(module: str, results: str, generator: str = "markdown") -> Call
 
 #: The grid network's runs, each on a model's split (afford bench network --json), in the block's order.
 NETWORK_RUNS = ("network-2k", "network-8k", "network-8k-s7150", "network-48k")
+#: The runs of networks of the clean outcome (afford bench network --outcome clean --json), in their block's order.
+CLEAN_NETWORK_RUNS = ("network-clean-48k",)
 
 
-def _bench_network(root: Path) -> str:
-    from afford.bench import network
+def _bench_network(runs: Sequence[str]) -> Callable[[Path], str]:
+    def block(root: Path) -> str:
+        from afford.bench import network
 
-    paths = [f"bench/results/{name}.json" for name in NETWORK_RUNS]
-    return network.markdown([json.loads((root / p).read_text()) for p in paths], paths)
+        paths = [f"bench/results/{name}.json" for name in runs]
+        return network.markdown([json.loads((root / p).read_text()) for p in paths], paths)
+    return block
 
 
 @functools.lru_cache(maxsize=2)
@@ -307,7 +312,9 @@ BLOCKS: dict[str, Callable[[Path], str]] = {"headline": _headline, "bench-view":
                                             "bench-kernels": _bench_suite("kernels", "kernels"),
                                             "bench-relieff-sampling": _bench_suite("relieff_sampling",
                                                                                    "relieff-sampling"),
-                                            "bench-network": _bench_network, "bench-nystroem": _bench_suite(
+                                            "bench-network": _bench_network(NETWORK_RUNS),
+                                            "bench-network-clean": _bench_network(CLEAN_NETWORK_RUNS),
+                                            "bench-nystroem": _bench_suite(
                                                 "nystroem", "nystroem"), "bench-curve": _bench_curve("curve"),
                                             "learning": _learning, "learning-room": _learning_info("learn-room"),
                                             "learning-10k": _learning_info("learn-10k-s7010"),

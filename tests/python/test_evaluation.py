@@ -393,6 +393,30 @@ def test_an_evaluation_pools_its_rooms_and_its_table_says_what_they_did(tmp_path
         evaluate("complex", [1001], 6, policies=["baseline"], reuse=saved, workers=1, progress=False)
 
 
+def test_contacts_are_counted_by_the_kind_of_step_that_made_them() -> None:
+    """What a behaviour chose touched, and what the navigator's own moves (turns on the spot,
+    backing off) touched, apart: every contact with what stayed put in exactly one of them."""
+    from afford.execution.evaluation import contacts_by_step
+    from afford.execution.navigator import NavigationRun, Step
+    from afford.execution.policies import Decision
+
+    def step(i: int, chosen: str | None, done: str, stayed: list[str]) -> Step:
+        return Step(i, Decision(chosen), done, True, np.zeros((2, 3)), list(stayed), {}, {}, stayed=list(stayed))
+
+    steps = [step(0, "move-forward", "move-forward", ["box-1", "box-2"]), step(1, None, "random-turn", ["box-2"]),
+             step(2, None, "back-off", ["box-1", "box-3"]), step(3, None, "turn-around", []),
+             step(4, "turn-left", "turn-left", ["box-3"]), step(5, None, "turn-around", ["box-4"])]
+    counted = contacts_by_step(steps)
+    assert counted == {"blocking_contacts_in_behaviours": 3, "blocking_contacts_in_random_turns": 1,
+                       "blocking_contacts_in_turn_arounds": 1, "blocking_contacts_in_back_offs": 2}
+    assert sum(counted.values()) == NavigationRun("learned", steps=steps).metrics()["blocking_contacts"]
+    runs = [RoomRun(1, "learned", {**metrics(blocking_contacts=7), **counted}),
+            RoomRun(2, "learned", {**metrics(blocking_contacts=1), **contacts_by_step(steps[1:2])})]
+    pool = pooled(runs)
+    assert pool["blocking_contacts_in_random_turns"] == 2 and pool["blocking_contacts_in_behaviours"] == 3
+    assert "blocking_contacts_in_behaviours" not in pooled([runs[0], RoomRun(3, "learned", metrics())])  # not counted
+
+
 def test_pooled_figures_are_ratios_of_sums() -> None:
     runs = [RoomRun(1, "learned", {"steps": 100, "distance_m": 30.0, "along_m": 20.0, "stalls": 2, "random_turns": 5,
                                    "turn_arounds": 2, "blocking_contacts": 3, "wall_contacts": 1, "pushed": 4,

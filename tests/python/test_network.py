@@ -467,3 +467,23 @@ def test_the_committed_48k_network_is_scored_on_the_curves_split_and_clears_the_
     assert acc["mean"] > thesis.ACCURACY and behaviours["move-forward"] > thesis.ACCURACY
     assert sum(a < thesis.ACCURACY for a in behaviours.values()) == 2
     assert behaviours["move-forward"] >= max(TARGETS) and min(behaviours.values()) >= min(TARGETS)
+
+
+def test_the_committed_clean_network_is_the_one_its_results_describe_and_beats_the_clean_svms() -> None:
+    """docs/results/networks-clean-48k-s7050: the network of the clean outcome in clean/, beside a
+    copy of the shipped network of success (what `afford evaluate --networks` reads), is the one
+    bench/results/network-clean-48k.json scored; the learning page says it beats the clean SVMs of
+    the same 48,000 trials by more than the test set's standard error."""
+    from afford.bench.network import earns_place
+    from afford.execution.network_policy import load_clean_networks, load_networks
+
+    folder = ROOT / "docs" / "results" / "networks-clean-48k-s7050"
+    r = json.loads((ROOT / "bench" / "results" / "network-clean-48k.json").read_text())
+    [clean] = load_clean_networks(folder)
+    [success] = load_networks(folder)
+    assert clean.outcome == "clean" and r["outcome"] == "clean" and clean.info["trials"] == r["n_train"] == 48_000
+    assert clean.info["seconds"] == r["per_seed"][0]["seconds"] and clean.info["store"] == r["store"]
+    shipped = GridNetwork.load(ROOT / "python" / "afford" / "models" / "complex" / "networks" / "network-0.npz")
+    assert all(np.array_equal(a, b) for a, b in zip(success.layers, shipped.layers, strict=True))
+    assert earns_place(r) and r["ensembles"][0]["test_accuracy"]["mean"] - r["svm"]["mean"] > r["standard_error"]
+    assert not (ROOT / "python" / "afford" / "models" / "complex" / "networks" / "clean").exists()  # not shipped

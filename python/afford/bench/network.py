@@ -184,6 +184,12 @@ def _source(r: dict[str, Any]) -> str:
     return str(r["svm"].get("from") or r["model"])
 
 
+def _of_outcome(r: dict[str, Any]) -> str:
+    """What a run's learners predicted, for its labels: nothing for success (runs before outcomes
+    were recorded learned success), " of staying clean" for the clean outcome."""
+    return " of staying clean" if r.get("outcome", "success") == "clean" else ""
+
+
 def _kernel(svm: Any) -> str:
     kinds = {m.kernel for m in svm.behaviours.values()}
     return kinds.pop() if len(kinds) == 1 else "mixed"
@@ -254,15 +260,17 @@ def markdown(results: Sequence[dict[str, Any]], paths: Sequence[str]) -> str:
 
     for r in results:
         split = f"{r['n_train']:,} / {r['n_test']:,} of `{r['store']}`"
-        rows.append(row(split, f"{r['kernel']} SVM (`{_source(r)}`)",
+        of = _of_outcome(r)
+        rows.append(row(split, f"{r['kernel']} SVM{of} (`{_source(r)}`)",
                         {**r["svm"]["test_accuracy"], "mean": r["svm"]["mean"]}))
         for s in r["per_seed"]:
-            rows.append(row(split, f"network, seed {s['seed']}", s["test_accuracy"]))
+            rows.append(row(split, f"network{of}, seed {s['seed']}", s["test_accuracy"]))
         for e in r["ensembles"][1:]:
-            rows.append(row(split, f"{e['networks']} networks", e["test_accuracy"]))
+            rows.append(row(split, f"{e['networks']} networks{of}", e["test_accuracy"]))
         last = r["ensembles"][-1]
         if "with_svm" in last:
-            rows.append(row(split, f"{last['networks']} networks and the SVM", last["with_svm"]))
+            many = "s" * (last["networks"] > 1)
+            rows.append(row(split, f"{last['networks']} network{many} and the SVM{of}", last["with_svm"]))
     verdicts = []
     for r, path in zip(results, paths, strict=True):
         gain = 100 * (best_ensemble(r)["test_accuracy"]["mean"] - r["svm"]["mean"])
@@ -271,7 +279,7 @@ def markdown(results: Sequence[dict[str, Any]], paths: Sequence[str]) -> str:
                         + (f"the {len(r['seeds'])} networks together " if many else "the network ")
                         + ("gain" if gain >= 0 else "lose") + ("" if many else "s")
                         + f" {abs(gain):.2f} points of mean held-out accuracy on the "
-                        f"{r['kernel']} SVM of the same trials, against a standard error of "
+                        f"{r['kernel']} SVM{_of_outcome(r)} of the same trials, against a standard error of "
                         f"{100 * r['standard_error']:.2f}: {'more' if earns_place(r) else 'not more'} than it "
                         f"(`{path}`; {np.median([s['seconds'] for s in r['per_seed']]):.0f} s per network, the "
                         f"median of the seeds, on {r['machine']['cores']} cores "

@@ -199,10 +199,11 @@ def cmd_bench(args: argparse.Namespace) -> int:
         # The tables live on the documentation's pages (afford.docs.home finds each one's page).
         from afford.docs import write_block
 
-        if args.suite == "network":  # the block holds every committed run (afford.docs.NETWORK_RUNS)
+        if args.suite == "network":  # every committed run of the outcome (afford.docs.NETWORK_RUNS, CLEAN_NETWORK_RUNS)
             from afford.docs import BLOCKS
 
-            written = [write_block(args.readme, "bench-network", BLOCKS["bench-network"](Path(args.readme).parent))]
+            name = "bench-network-clean" if args.outcome == "clean" else "bench-network"
+            written = [write_block(args.readme, name, BLOCKS[name](Path(args.readme).parent))]
         elif args.suite in ("kernels", "relieff-sampling", "nystroem", "curve"):
             by_name = {"kernels": kernels, "relieff-sampling": relieff_sampling, "nystroem": nystroem, "curve": curve}
             markdown = by_name[args.suite].markdown

@@ -110,6 +110,21 @@ def judged_turns(steps: Sequence[Step]) -> dict[str, int]:
                                                                             for s in turns)} if turns else {}
 
 
+#: The kinds of step a run's contacts with what stayed put are counted by (contacts_by_step): the
+#: behaviours the policy chose, and the navigator's own moves: turns on the spot and backing off.
+CONTACT_STEPS = {"behaviour": "blocking_contacts_in_behaviours", "random-turn": "blocking_contacts_in_random_turns",
+                 "turn-around": "blocking_contacts_in_turn_arounds", "back-off": "blocking_contacts_in_back_offs"}
+
+
+def contacts_by_step(steps: Sequence[Step]) -> dict[str, int]:
+    """A run's contacts with objects that stayed put (Step.stayed), by the kind of step that made
+    them (CONTACT_STEPS): where perception of the behaviours can spare them, and where it cannot."""
+    out = dict.fromkeys(CONTACT_STEPS.values(), 0)
+    for s in steps:
+        out[CONTACT_STEPS.get(s.behaviour, CONTACT_STEPS["behaviour"])] += len(s.stayed)
+    return out
+
+
 def run_room(model: str, seed: int, policy: str, steps: int, nav_seed: int = 0,
              preferences: dict[str, float] | None = None, online: bool = ONLINE,
              turn_side: str = TURN_SIDE, networks: str | None = None) -> RoomRun:
@@ -151,7 +166,7 @@ def run_room(model: str, seed: int, policy: str, steps: int, nav_seed: int = 0,
                     back_off_m=0.0 if policy == "baseline" else BACK_OFF_M, turn_around=True,
                     shortcuts=navigation_shortcuts(), turn_side=turn_side)
     run = nav.navigate(steps)
-    metrics = {**run.metrics(), **judged_turns(run.steps)}
+    metrics = {**run.metrics(), **judged_turns(run.steps), **contacts_by_step(run.steps)}
     metrics["reversals"] = patrol.reversals
     metrics["clean_models"] = len(learned.clean if isinstance(learned, NetworkPolicy) else learned.model.clean
                                   ) if learned is not None else None
@@ -175,6 +190,8 @@ def pooled(runs: Sequence[RoomRun]) -> dict[str, Any]:
         for k in ("random_turns_judged", "random_turns_with_a_way"):
             total[k] = sum(r.metrics.get(k, 0) for r in runs)
         total["random_turn_with_a_way_share"] = total["random_turns_with_a_way"] / steps if steps else 0.0
+    if runs and all(k in r.metrics for r in runs for k in CONTACT_STEPS.values()):  # runs made since they are counted
+        total.update({k: sum(r.metrics[k] for r in runs) for k in CONTACT_STEPS.values()})
     if runs and all("blocking_encounters" in r.metrics for r in runs):
         encounters = sum(r.metrics["blocking_encounters"] for r in runs)
         total["blocking_encounters"] = encounters

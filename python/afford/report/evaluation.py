@@ -88,6 +88,10 @@ def evaluation_table(results: dict[str, Any]) -> str:
     names = [p for p in results["policies"] if p in pool]
     rows = [("metres along the patrol per step", "along_per_step_m", ".3f"),
             ("contacts with objects that stayed put, per 10 m", "blocking_contacts_per_10m", ".2f"),
+            ("of them (all, not per 10 m), in the behaviours chosen", "blocking_contacts_in_behaviours", "d"),
+            ("in random turns on the spot", "blocking_contacts_in_random_turns", "d"),
+            ("in turns on the spot towards the patrol's heading", "blocking_contacts_in_turn_arounds", "d"),
+            ("in backing off after a stall", "blocking_contacts_in_back_offs", "d"),
             ("the same once per encounter (a contact going on into the next step: once), per 10 m",
              "blocking_encounters_per_10m", ".2f"),
             ("wall contacts", "wall_contacts", "d"),
@@ -128,7 +132,7 @@ def evaluation_table(results: dict[str, Any]) -> str:
         parts.append(f"progress {g['share_of_oracle_progress']:.0%} of the oracle's (goal at least "
                      f"{GOALS['min_oracle_share']:.0%})")
     learned = _runs(results, "learned")
-    if learned and not any(r.get("clean_models") for r in learned):
+    if learned and not results.get("clean_networks") and not any(r.get("clean_models") for r in learned):
         parts.append("the model holds no clean models (learned from a store without blocking_contact), so the rule "
                      "counted every behaviour as clean")
     m = results.get("machine") or {}
@@ -143,8 +147,10 @@ def evaluation_table(results: dict[str, Any]) -> str:
                  "figures less than about two standard errors apart are not told apart by these rooms.")
     lines.append("")
     nets = results.get("networks")
+    clean = (f"its {results['clean_networks']['count']} clean network(s) (`{nets}`'s clean/)"
+             if results.get("clean_networks") else f"the clean models of `{model}`")
     drives = (f"The learned policy perceives success through the grid networks of `{nets}` and staying clean through "
-              f"the clean models of `{model}`. " if nets else f"The learned policy drives with the model `{model}`. ")
+              f"{clean}. " if nets else f"The learned policy drives with the model `{model}`. ")
     lines.append((drives if model else "")
                  + goals[0].upper() + goals[1:] + f". {where.capitalize()}; {results['seconds'] / 60:.1f} min for "
                  f"{', '.join(ran)} on {results['workers']} worker processes"
@@ -165,8 +171,8 @@ def tuning_table(runs: Sequence[dict[str, Any]]) -> str:
     these)."""
     lines = ["| rooms | model | policy | failure cost (m) | least P(success) | random turn's cost (m) | "
              "random turns' side | learns online | m along the patrol per step | contacts with what stayed put per "
-             "10 m | stalls | random turns | pushed | stuck |",
-             "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+             "10 m | of them, in turns on the spot and backing off | stalls | random turns | pushed | stuck |",
+             "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
     rows = []
     for r in runs:
         pref = preferences_of(r)
@@ -174,6 +180,7 @@ def tuning_table(runs: Sequence[dict[str, Any]]) -> str:
             learned, rule = p == "learned", p != "baseline"  # the oracle runs the rule too
             nets = r.get("networks") if learned else None
             model = str(r.get("model", "")) + (f"` + networks `{nets}" if nets else "") if learned else ""
+            model += f"` + clean networks `{nets}/clean" if learned and nets and r.get("clean_networks") else ""
             rows.append((r["seeds"], r["steps"], p != "learned", model, p,
                          pref["failure_cost"] if learned else -1.0, pref["min_success"] if learned else -1.0,
                          pref["turn_cost"] if rule else -1.0,
@@ -183,9 +190,21 @@ def tuning_table(runs: Sequence[dict[str, Any]]) -> str:
         lines.append(f"| {_rooms(seeds)} ({steps} steps) | {f'`{model}`' if model else '-'} | {TITLES.get(p, p)} | "
                      f"{_f(cost if cost >= 0 else None, 'g')} | {_f(least if least >= 0 else None, 'g')} | "
                      f"{_f(turn if turn >= 0 else None, 'g')} | {side} | {online} | "
-                     f"{q['along_per_step_m']:.3f} | {q['blocking_contacts_per_10m']:.2f} | {q['stall_share']:.1%} | "
+                     f"{q['along_per_step_m']:.3f} | {q['blocking_contacts_per_10m']:.2f} | {_own_moves(q)} | "
+                     f"{q['stall_share']:.1%} | "
                      f"{q['random_turn_share']:.1%} | {q['pushed']} | {q['stuck']} |")
     return "\n".join(lines)
+
+
+def _own_moves(pool: dict[str, Any]) -> str:
+    """The share of a policy's contacts with what stayed put made in the navigator's own moves
+    (random turns, turns towards the heading, backing off), where no perception of the behaviours
+    rates them; "-" for runs made before contacts were counted by step."""
+    if "blocking_contacts_in_behaviours" not in pool or not pool["blocking_contacts"]:
+        return "-"
+    own = sum(pool[k] for k in ("blocking_contacts_in_random_turns", "blocking_contacts_in_turn_arounds",
+                                "blocking_contacts_in_back_offs"))
+    return f"{own / pool['blocking_contacts']:.0%}"
 
 
 def models_table(runs: Sequence[tuple[str, dict[str, Any]]]) -> str:
