@@ -90,9 +90,6 @@ class NetworkPolicy(ExpectedProgress):
     ``clean_networks`` (their mean) when there are some, else from ``model``'s clean models (a
     behaviour without one counts as clean).
 
-    Why so many parameters: the two kinds of network and the model are what it perceives with; the
-    scanner, online learning and the preferences each have a default.
-
     Raises
     ------
     ValueError
