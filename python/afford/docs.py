@@ -303,39 +303,27 @@ def _headline(root: Path) -> str:
                                "perception.*")
 
 
-BLOCKS: dict[str, Callable[[Path], str]] = {"headline": _headline, "bench-view": _bench_suite("view", "view"),
-                                            "bench": _bench_suite("table", "all"),
-                                            "bench-details": _bench_details,
-                                            "bench-learn": _bench_suite("learn", "learn"),
-                                            "bench-learn-references": _bench_suite("learn", "learn-references",
-                                                                                   "references_markdown"),
-                                            "bench-kernels": _bench_suite("kernels", "kernels"),
-                                            "bench-relieff-sampling": _bench_suite("relieff_sampling",
-                                                                                   "relieff-sampling"),
-                                            "bench-network": _bench_network(NETWORK_RUNS),
-                                            "bench-network-clean": _bench_network(CLEAN_NETWORK_RUNS),
-                                            "bench-nystroem": _bench_suite(
-                                                "nystroem", "nystroem"), "bench-curve": _bench_curve("curve"),
-                                            "learning": _learning, "learning-room": _learning_info("learn-room"),
-                                            "learning-10k": _learning_info("learn-10k-s7010"),
-                                            "learning-8k": _learning_info("learn-8k-s2026"),
-                                            "learning-50k": _learning_run("learn-50k-s7050"),
-                                            "bench-curve-s7150": _bench_curve("curve-s7150"),
-                                            "economy": _shipped_table("economy_table"),
-                                            "diagnostics": _shipped_table("diagnostics_table"),
-                                            "evaluation": _evaluation("evaluation"),
-                                            "evaluation-models": _evaluation_models,
-                                            "evaluation-random": _evaluation("evaluation-random"),
-                                            "evaluation-room": _evaluation("evaluation-room"),
-                                            "evaluation-random-room": _evaluation("evaluation-random-room"),
-                                            "evaluation-tuning": _evaluation_tuning,
-                                            "systematic": _reproduction("systematic_table"),
-                                            "apertures": _reproduction("apertures_sentence"),
-                                            "body-scaling": _reproduction("body_scaling_table"),
-                                            "reproduce-stages": _reproduction("stages_table"),
-                                            "table-6-3": _reproduction("table_6_3"), "table-5-1": _behaviours,
-                                            "generalisation": _reproduction("generalisation_sentence"),
-                                            "criterion": _criterion}
+#: Every generated block, by name: the function that writes it from a checkout's committed results.
+BLOCKS: dict[str, Callable[[Path], str]] = {
+    "headline": _headline, "bench-view": _bench_suite("view", "view"), "bench": _bench_suite("table", "all"),
+    "bench-details": _bench_details, "bench-learn": _bench_suite("learn", "learn"),
+    "bench-learn-references": _bench_suite("learn", "learn-references", "references_markdown"),
+    "bench-kernels": _bench_suite("kernels", "kernels"),
+    "bench-relieff-sampling": _bench_suite("relieff_sampling", "relieff-sampling"),
+    "bench-network": _bench_network(NETWORK_RUNS), "bench-network-clean": _bench_network(CLEAN_NETWORK_RUNS),
+    "bench-nystroem": _bench_suite("nystroem", "nystroem"), "bench-curve": _bench_curve("curve"),
+    "bench-curve-s7150": _bench_curve("curve-s7150"),
+    "learning": _learning, "learning-room": _learning_info("learn-room"),
+    "learning-10k": _learning_info("learn-10k-s7010"), "learning-8k": _learning_info("learn-8k-s2026"),
+    "learning-50k": _learning_run("learn-50k-s7050"),
+    "economy": _shipped_table("economy_table"), "diagnostics": _shipped_table("diagnostics_table"),
+    "evaluation": _evaluation("evaluation"), "evaluation-models": _evaluation_models,
+    "evaluation-random": _evaluation("evaluation-random"), "evaluation-room": _evaluation("evaluation-room"),
+    "evaluation-random-room": _evaluation("evaluation-random-room"), "evaluation-tuning": _evaluation_tuning,
+    "systematic": _reproduction("systematic_table"), "apertures": _reproduction("apertures_sentence"),
+    "body-scaling": _reproduction("body_scaling_table"), "reproduce-stages": _reproduction("stages_table"),
+    "table-6-3": _reproduction("table_6_3"), "table-5-1": _behaviours,
+    "generalisation": _reproduction("generalisation_sentence"), "criterion": _criterion}
 
 
 def draw_pictures(root: Path) -> list[Path]:

@@ -322,7 +322,7 @@ def test_the_bench_learns_the_clean_outcome_beside_the_models_clean_svms(
         scored = float(np.mean((p[:, k] > 0.5) == clean_t[:, k]))
         assert r["per_seed"][0]["test_accuracy"][name] == pytest.approx(scored)
     with pytest.raises(ValueError, match="compared with a model's clean models"):
-        bench.run(store, curve=tmp_path / "c.json", n_train=60, outcome="clean")
+        bench.run(store, curve=(tmp_path / "c.json", 60), outcome="clean")
     with pytest.raises(ValueError, match="outcome must be one of success, clean"):
         bench.run(store, tmp_path / "model", outcome="speed")
 

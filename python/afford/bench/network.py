@@ -42,8 +42,8 @@ def _check_store(repo: Any, info: dict[str, Any], model: str | Path) -> None:
 
 
 def run(store: str | Path, model: str | Path | None = None, seeds: Sequence[int] = DEFAULT_SEEDS, config: Any = None,
-        progress: bool = False, out: str | Path | None = None, n_train: int | None = None,
-        curve: str | Path | None = None, outcome: str = "success") -> dict[str, Any]:
+        progress: bool = False, out: str | Path | None = None, curve: tuple[str | Path, int] | None = None,
+        outcome: str = "success") -> dict[str, Any]:
     """Trains one network per seed on the model's training trials and scores everything on its test
     trials; returns the JSON-ready figures. With ``out``, each network is saved there as
     ``network-<seed>.npz`` (GridNetwork.save), to drive with.
@@ -52,13 +52,10 @@ def run(store: str | Path, model: str | Path | None = None, seeds: Sequence[int]
     nothing that stays put: the store's ``blocking_contact`` negated), compared then with the
     model's clean models; a learning curve records success alone, so "clean" needs a model.
 
-    Without a model: the first ``n_train`` and the last 2,000 trials of the seeded permutation
-    ``afford bench curve`` uses, and the kernel SVM's figures of the same size and split from that
-    curve's results (``curve``, of this store): a store no model was learned from (no ensemble with
-    the SVM then, its chances not being kept).
-
-    Why so many parameters: the two ways to name a split (a model, or a curve's size) and the
-    network's settings, each with a default.
+    Without a model, ``curve`` is a learning curve's results (of this store) and one of its sizes
+    (training trials, n_train): the first n_train and the last 2,000 trials of the seeded
+    permutation ``afford bench curve`` uses, and the kernel SVM's figures of that size and split: a
+    store no model was learned from (no ensemble with the SVM then, its chances not being kept).
     """
     from afford.exploration import Repository
     from afford.learning.network import OUTCOMES, NetworkConfig, band_columns, ensemble_proba, train_network
@@ -71,7 +68,7 @@ def run(store: str | Path, model: str | Path | None = None, seeds: Sequence[int]
                          "learning curve records success alone")
     config = config if config is not None else NetworkConfig()
     repo = Repository.open(store)
-    svm, train, test, reference = _reference(repo, model, n_train, curve)
+    svm, train, test, reference = _reference(repo, model, curve)
     names = list(svm.behaviours) if svm is not None else list(repo.behaviour_names)
     if outcome == "clean" and (svm is None or sorted(svm.clean) != sorted(names)):
         raise ValueError(f"{model}: the model has no clean model of every behaviour (learned with --no-clean, or "
@@ -145,13 +142,13 @@ def _band_features(repo: Any, trials: np.ndarray, band: np.ndarray, batch: int =
     return out
 
 
-def _reference(repo: Any, model: str | Path | None, n_train: int | None, curve: str | Path | None
+def _reference(repo: Any, model: str | Path | None, curve_size: tuple[str | Path, int] | None
                ) -> tuple[Any, np.ndarray, np.ndarray, dict[str, Any]]:
     """The SVM model (or None), the train and test trials, and (without a model) the curve's
     figures of that size."""
     from afford.learning import AffordanceModel
 
-    if (model is None) == (curve is None):
+    if (model is None) == (curve_size is None):
         raise ValueError("afford bench network compares with a model (--model) or a learning curve's size "
                          "(--curve with --train), one of them")
     if model is not None:
@@ -161,6 +158,8 @@ def _reference(repo: Any, model: str | Path | None, n_train: int | None, curve: 
             raise ValueError(f"{model}: the model records no train and test trials (learned before they were kept)")
         _check_store(repo, info, model)
         return svm, np.asarray(info["train"], dtype=np.int64), np.asarray(info["test"], dtype=np.int64), {}
+    assert curve_size is not None  # one of the two, checked above
+    curve, n_train = curve_size
     try:
         r = json.loads(Path(str(curve)).read_text(encoding="utf-8"))
     except (OSError, UnicodeDecodeError, json.JSONDecodeError) as e:

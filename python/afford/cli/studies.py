@@ -119,7 +119,8 @@ def _suite(suite: str, args: argparse.Namespace, sizes: list[int] | None) -> dic
             raise ValueError("afford bench network needs --store and either --model (a learned SVM model of that "
                              "store) or --curve RESULTS with --train N (a learning curve's size)")
         result = network.run(args.store, args.model, seeds=_seeds(args.seeds), config=NetworkConfig(epochs=args.epochs),
-                             progress=True, out=args.out, n_train=args.train, curve=args.curve,
+                             progress=True, out=args.out,
+                             curve=(args.curve, args.train) if args.curve is not None else None,
                              outcome=args.outcome)
         print(network.format_result(result))
     elif suite == "curve":
