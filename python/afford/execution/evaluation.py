@@ -30,6 +30,7 @@ from afford.execution.network_policy import (
     network_policy,
 )
 from afford.execution.policies import Decision, OraclePolicy, Policy, Preferences
+from afford.execution.room_run import CONTACT_STEPS as CONTACT_STEPS
 from afford.execution.room_run import GOALS as GOALS
 from afford.execution.room_run import RoomRun as RoomRun
 from afford.execution.room_run import preferences_of, turn_side_of
@@ -108,12 +109,6 @@ def judged_turns(steps: Sequence[Step]) -> dict[str, int]:
     turns = [s for s in steps if s.random_turn and s.decision.judged]
     return {"random_turns_judged": len(turns), "random_turns_with_a_way": sum(s.decision.physics is not None
                                                                             for s in turns)} if turns else {}
-
-
-#: The kinds of step a run's contacts with what stayed put are counted by (contacts_by_step): the
-#: behaviours the policy chose, and the navigator's own moves: turns on the spot and backing off.
-CONTACT_STEPS = {"behaviour": "blocking_contacts_in_behaviours", "random-turn": "blocking_contacts_in_random_turns",
-                 "turn-around": "blocking_contacts_in_turn_arounds", "back-off": "blocking_contacts_in_back_offs"}
 
 
 def contacts_by_step(steps: Sequence[Step]) -> dict[str, int]:

@@ -49,9 +49,7 @@ def load_networks(folder: str | Path) -> list[GridNetwork]:
     ValueError
         When the folder holds none, or one is not a grid network (naming the file).
     """
-    path = Path(folder)
-    if not path.is_dir() or not any(path.glob("network-*.npz")):
-        path = model_networks(folder) or path
+    path = _networks_folder(folder)
     files = sorted(path.glob("network-*.npz"))
     if not files:
         raise ValueError(f"{folder}: no network-*.npz (afford bench network --out saves them)")
@@ -68,10 +66,16 @@ def load_clean_networks(folder: str | Path) -> list[GridNetwork]:
     ValueError
         When one is not a grid network of the clean outcome (naming the file).
     """
+    return _of_outcome(sorted((_networks_folder(folder) / "clean").glob("network-*.npz")), "clean")
+
+
+def _networks_folder(folder: str | Path) -> Path:
+    """The folder of networks a name means: itself when it holds network-*.npz, else a model
+    folder's or a shipped model's networks/ (model_networks), else itself (to be named as empty)."""
     path = Path(folder)
     if not path.is_dir() or not any(path.glob("network-*.npz")):
         path = model_networks(folder) or path
-    return _of_outcome(sorted((path / "clean").glob("network-*.npz")), "clean")
+    return path
 
 
 def _of_outcome(files: Sequence[Path], outcome: str) -> list[GridNetwork]:

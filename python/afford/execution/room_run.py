@@ -34,5 +34,11 @@ def preferences_of(results: dict[str, Any]) -> dict[str, Any]:
 
 
 #: The goals an evaluation is held to (the issue "Acting in rooms never seen").
+#: The kinds of step a run's contacts with what stayed put are counted by (a metric of each kind,
+#: execution.evaluation.contacts_by_step): the behaviours the policy chose, and the navigator's own
+#: moves, turns on the spot and backing off, which no perception of the behaviours rates.
+CONTACT_STEPS = {"behaviour": "blocking_contacts_in_behaviours", "random-turn": "blocking_contacts_in_random_turns",
+                 "turn-around": "blocking_contacts_in_turn_arounds", "back-off": "blocking_contacts_in_back_offs"}
+
 GOALS = {"max_stall_share": 0.02, "max_random_turn_share": 0.10, "min_oracle_share": 0.90,
          "min_rooms_with_fewer_contacts": 17 / 20}

@@ -10,7 +10,7 @@ from typing import Any
 import numpy as np
 
 from afford._core import Pose
-from afford.execution.room_run import GOALS, RoomRun, preferences_of, turn_side_of
+from afford.execution.room_run import CONTACT_STEPS, GOALS, RoomRun, preferences_of, turn_side_of
 
 #: How the reports name the policies.
 TITLES = {"learned": "learned affordances", "baseline": "obstacle avoidance", "oracle": "oracle (the physics)"}
@@ -200,10 +200,9 @@ def _own_moves(pool: dict[str, Any]) -> str:
     """The share of a policy's contacts with what stayed put made in the navigator's own moves
     (random turns, turns towards the heading, backing off), where no perception of the behaviours
     rates them; "-" for runs made before contacts were counted by step."""
-    if "blocking_contacts_in_behaviours" not in pool or not pool["blocking_contacts"]:
+    if CONTACT_STEPS["behaviour"] not in pool or not pool["blocking_contacts"]:
         return "-"
-    own = sum(pool[k] for k in ("blocking_contacts_in_random_turns", "blocking_contacts_in_turn_arounds",
-                                "blocking_contacts_in_back_offs"))
+    own = sum(pool[key] for kind, key in CONTACT_STEPS.items() if kind != "behaviour")
     return f"{own / pool['blocking_contacts']:.0%}"
 
 
