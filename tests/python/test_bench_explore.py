@@ -77,3 +77,20 @@ def test_the_floor_input_holds_each_trials_objects_and_the_steps_afford_simulate
     assert "plain-ODE floor of the same trials" in explore.format_result(
         {"trials": 6, "workers": 1, "trials_per_s": 10.0, "goal_trials_per_s": 40.0, "simulated_step_fraction": 0.3,
          "ms_per_trial_in_a_worker": {"scan": 1.0}, "floor": f})
+
+
+def test_repeated_runs_report_the_fastest_with_its_own_floor() -> None:
+    """--repeats runs the same trials again and keeps the fastest run, with that run's floor ratio;
+    every run's rate is listed, and the table and the printout say how many runs it is the best of."""
+    r = explore.run(trials=3, workers=1, repeats=2)
+    rates = [x["trials_per_s"] for x in r["repeats"]]
+    assert len(rates) == 2 and r["trials_per_s"] == max(rates)
+    best = r["repeats"][rates.index(max(rates))]
+    assert best["floor_ratio"] == pytest.approx(r["floor"]["ratio"])
+    from afford.bench import table
+
+    row = table.markdown({"explore": r, "machine": {"cpu": "x", "cores": 2, "date": "d"}})
+    assert "complex exploration trials, 1 workers, the best of 2 runs of 3 |" in row
+    assert f"the best of 2 runs ({rates[0]:.1f}, {rates[1]:.1f})" in explore.format_result(r)
+    with pytest.raises(ValueError, match="repeats must be at least 1, got 0"):
+        explore.run(trials=3, workers=1, repeats=0)

@@ -93,6 +93,10 @@ def test_the_readme_benchmark_table_is_regenerated_between_its_markers(tmp_path:
             "1.49x the anchor's time |") in table
     assert "| 35,100 features from a scan, one thread | 2.00 ms | numpy 140 ms | 70x faster |" in table
     assert "skrebate 6.5 h (n^2 d from 250 x 3510) | 5850x faster |" in table
+    # A ratio below one reads as slower, not as "0.87x faster".
+    slower = dict(results["scan"]["scenes"]["40"], afford_ms=8.42, anchor_embree16_ms=7.3,
+                  afford_vs_anchor_embree16=7.3 / 8.42)
+    assert "| Embree coherent (anchor) 7.3 ms | 1.15x slower |" in markdown({"scan": {"scenes": {"40": slower}}})
     readme = tmp_path / "README.md"
     readme.write_text(f"# x\n\nbefore\n{BEGIN}\nold table\n{END}\nafter\n")
     update_readme(readme, results)

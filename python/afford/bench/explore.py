@@ -95,6 +95,11 @@ def floor(trials: list[TrialResult], workers: int = 1) -> dict[str, Any]:
             "goal_ratio": GOAL_FLOOR_RATIO}
 
 
+#: Trials timed by default: at 64 the workers' start and a few long trials move the rate by 10-15%
+#: (the same quiet machine: 43 trials/s at 64, 49-50 at 600 and 1,000); 600 take about 15 s on 2 cores.
+TRIALS = 600
+
+
 def _collect(config: TrialConfig, n: int, seed: int, workers: int, progress: bool) -> tuple[list[TrialResult], Any]:
     results: list[TrialResult] = []
     summary = run_trials(config, n, seed=seed, workers=workers, progress=progress, on_result=results.append)
@@ -102,26 +107,37 @@ def _collect(config: TrialConfig, n: int, seed: int, workers: int, progress: boo
     return results, summary
 
 
-def run(trials: int = 64, workers: int | None = None, agreement: int = 0, seed: int = 0,
-        progress: bool = False, with_floor: bool = True) -> dict[str, Any]:
+def run(trials: int = TRIALS, workers: int | None = None, agreement: int = 0, seed: int = 0,
+        progress: bool = False, with_floor: bool = True, repeats: int = 1) -> dict[str, Any]:
     """Trials per second (complex environment, shortcuts on) and the time per stage; with
     ``with_floor``, the same trials' plain-ODE floor (:func:`floor`) and afford's ratio to it, in
-    the same run; with `agreement` > 0, outcome agreement of the shortcuts over that many trials."""
+    the same run; with `agreement` > 0, outcome agreement of the shortcuts over that many trials.
+
+    With ``repeats`` > 1 the same trials run that many times, each followed by its floor, and the
+    fastest is reported (as the other suites keep their best time: on a shared machine a slower
+    run measures the neighbours); every repeat's rate and ratio are kept (``repeats``)."""
+    if repeats < 1:
+        raise ValueError(f"repeats must be at least 1, got {repeats}")
     workers = workers if workers is not None else default_workers()
     config = TrialConfig()
-    results, summary = _collect(config, trials, seed, workers, progress)
+    runs = []
+    for _ in range(repeats):
+        results, summary = _collect(config, trials, seed, workers, progress)
+        runs.append((summary.ran / summary.wall_s, results, summary, floor(results, workers) if with_floor else None))
+    rate, results, summary, best_floor = max(runs, key=lambda r: r[0])
     stages = list(results[0].seconds)
     per_stage = {k: 1e3 * float(np.mean([r.seconds[k] for r in results])) for k in stages}
     out: dict[str, Any] = {
         "suite": "explore", "environment": "complex", "trials": trials, "workers": workers,
-        "trials_per_s": summary.ran / summary.wall_s, "wall_s": summary.wall_s,
+        "trials_per_s": rate, "wall_s": summary.wall_s,
         "ms_per_trial_in_a_worker": per_stage, "ms_per_trial_total": float(sum(per_stage.values())),
         "simulated_step_fraction": float(np.mean([r.simulated_steps.sum() for r in results])
                                          / sum(b.steps for b in table_5_1())),
         "goal_trials_per_s": 40.0,  # the goal: 10,000 trials in about 4 minutes
+        "repeats": [{"trials_per_s": r[0], **({"floor_ratio": r[3]["ratio"]} if r[3] else {})} for r in runs],
     }
-    if with_floor:
-        out["floor"] = floor(results, workers)
+    if best_floor is not None:
+        out["floor"] = best_floor
     if agreement > 0:
         fast, _ = _collect(config, agreement, seed + 1, workers, progress)
         full, _ = _collect(TrialConfig(shortcuts=False), agreement, seed + 1, workers, progress)
@@ -142,7 +158,10 @@ def run(trials: int = 64, workers: int | None = None, agreement: int = 0, seed: 
 
 
 def format_result(r: dict[str, Any]) -> str:
-    lines = [f"explore: {r['trials']} complex trials on {r['workers']} workers: {r['trials_per_s']:.1f} trials/s "
+    reps = r.get("repeats", [])
+    best = f", the best of {len(reps)} runs (" + ", ".join(f"{x['trials_per_s']:.1f}" for x in reps) + ")" \
+        if len(reps) > 1 else ""
+    lines = [f"explore: {r['trials']} complex trials on {r['workers']} workers: {r['trials_per_s']:.1f} trials/s{best} "
              f"(goal {r['goal_trials_per_s']:.0f}); {r['simulated_step_fraction']:.0%} of the behaviours' control "
              "steps simulated",
              "ms per trial in a worker: " + ", ".join(f"{k} {v:.1f}" for k, v in r["ms_per_trial_in_a_worker"].items())]

@@ -10,6 +10,11 @@ from typing import Any
 BEGIN, END = "<!-- bench:begin -->", "<!-- bench:end -->"
 
 
+def _faster(ratio: float, digits: int = 2) -> str:
+    """A speed ratio (the reference's time over afford's) as read: "1.22x faster" or "1.15x slower"."""
+    return f"{ratio:.{digits}f}x faster" if ratio >= 1 else f"{1 / ratio:.{digits}f}x slower"
+
+
 def rows(results: dict[str, Any]) -> list[tuple[str, str, str, str]]:
     """(what, afford, anchor or reference, ratio) per figure of each suite present."""
     out: list[tuple[str, str, str, str]] = []
@@ -18,13 +23,13 @@ def rows(results: dict[str, Any]) -> list[tuple[str, str, str, str]]:
             anchor = s.get("anchor_embree16_ms")
             out.append((f"720 x 720 scan, {n} objects, one thread", f"{s['afford_ms']:.2f} ms",
                         f"Embree coherent (anchor) {anchor:.1f} ms" if anchor else "Embree anchor not built",
-                        f"{s['afford_vs_anchor_embree16']:.2f}x faster" if anchor else "-"))
+                        _faster(s['afford_vs_anchor_embree16']) if anchor else "-"))
             out.append(("the same, ODE's ray collider", f"{s['afford_ms']:.2f} ms", f"{s['ode_ms']:.0f} ms",
-                        f"{s['afford_vs_ode']:.0f}x faster"))
+                        _faster(s['afford_vs_ode'], 0)))
     if "features" in results:
         f = results["features"]
         out.append(("35,100 features from a scan, one thread", f"{f['afford_full_ms']:.2f} ms",
-                    f"numpy {f['numpy_ms']:.0f} ms", f"{f['afford_vs_numpy']:.0f}x faster"))
+                    f"numpy {f['numpy_ms']:.0f} ms", _faster(f['afford_vs_numpy'], 0)))
         out.append((f"{f['relevant_grids']} relevant grids only", f"{f['afford_relevant_ms']:.2f} ms", "-", "-"))
     if "physics" in results:
         p = results["physics"]
@@ -35,7 +40,9 @@ def rows(results: dict[str, Any]) -> list[tuple[str, str, str, str]]:
     if "explore" in results:
         e = results["explore"]
         goal = e["goal_trials_per_s"]
-        out.append((f"complex exploration trials, {e['workers']} workers", f"{e['trials_per_s']:.1f} trials/s",
+        reps = len(e.get("repeats", []))
+        of = f", the best of {reps} runs of {e['trials']}" if reps > 1 else ""
+        out.append((f"complex exploration trials, {e['workers']} workers{of}", f"{e['trials_per_s']:.1f} trials/s",
                     f"goal {goal:.0f} trials/s", f"{e['trials_per_s'] / goal:.2f}x goal"))
         f = e.get("floor")
         if f:
@@ -47,7 +54,7 @@ def rows(results: dict[str, Any]) -> list[tuple[str, str, str, str]]:
         out.append((f"ReliefF {r['n']} x {r['d']}, k = {r['k']}, {r['jobs']} threads", f"{r['afford_s']:.2f} s",
                     f"skrebate {r['skrebate_s_at_full_size'] / 3600:.1f} h (n^2 d from {r['skrebate_n']} x "
                     f"{r['skrebate_d']})" if "skrebate_s" in r else "skrebate not installed",
-                    f"{r['speedup_at_full_size']:.0f}x faster" if "skrebate_s" in r else "-"))
+                    _faster(r['speedup_at_full_size'], 0) if "skrebate_s" in r else "-"))
     return out
 
 

@@ -354,9 +354,12 @@ def _add_bench(sub: Any) -> None:
     bench.add_argument("--checkpoint", metavar="PATH", help="curve: write each size here as it finishes, and go on "
                        "from the sizes a checkpoint of the same store and split holds")
     bench.add_argument("--progress", action="store_true", help="learn: the stages' progress bars")
-    bench.add_argument("--repeats", type=int, default=3, help="timed repetitions per figure (best is kept)")
+    bench.add_argument("--repeats", type=int, default=3,
+                       help="timed repetitions per figure (best is kept; explore: runs of its trials)")
     bench.add_argument("--anchors", metavar="DIR", help="folder with the anchor programs (default: ../shared/anchors)")
-    bench.add_argument("--trials", type=int, default=64, help="explore: trials timed")
+    bench.add_argument("--trials", type=int,
+                       help="explore: trials timed (default: afford.bench.explore.TRIALS, enough to time the "
+                            "trials' sustained rate rather than the workers' start)")
     bench.add_argument("--workers", type=int, help="explore: worker processes (default: every core)")
     bench.add_argument("--agreement", type=int, default=0, metavar="N",
                        help="explore: also check the shortcuts' outcomes against the full simulation over N trials")

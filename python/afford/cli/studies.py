@@ -145,7 +145,8 @@ def _suite(suite: str, args: argparse.Namespace, sizes: list[int] | None) -> dic
         result = relieff.run()
         print(relieff.format_result(result))
     elif suite == "explore":
-        result = explore.run(trials=args.trials, workers=args.workers, agreement=args.agreement, progress=True)
+        result = explore.run(trials=args.trials or explore.TRIALS, workers=args.workers, agreement=args.agreement,
+                             progress=True, repeats=args.repeats)
         print(explore.format_result(result))
     elif suite == "physics":
         result = physics.run(repeats=args.repeats, anchors=args.anchors)
@@ -176,7 +177,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
         raise ValueError(f"--sizes must each be 1 .. 1,000,000 training trials, got {args.sizes!r}")
     if args.checkpoint is not None and args.suite != "curve":
         raise ValueError(f"--checkpoint is the curve suite's (afford bench curve); the {args.suite} suite keeps none")
-    if not 1 <= args.trials <= 100_000:
+    if args.trials is not None and not 1 <= args.trials <= 100_000:
         raise ValueError(f"--trials must be 1 .. 100,000, got {args.trials}")
     if not 0 <= args.agreement <= 100_000:
         raise ValueError(f"--agreement must be 0 .. 100,000 trials, got {args.agreement}")
