@@ -69,7 +69,7 @@ def _bench_suite(module: str, results: str, generator: str = "markdown") -> Call
 
 
 #: The grid network's runs, each on a model's split (afford bench network --json), in the block's order.
-NETWORK_RUNS = ("network-2k", "network-8k", "network-8k-s7150", "network-48k")
+NETWORK_RUNS = ("network-2k", "network-2k-s7250", "network-2k-s7350", "network-8k", "network-8k-s7150", "network-48k")
 #: The runs of networks of the clean outcome (afford bench network --outcome clean --json), in their block's order.
 CLEAN_NETWORK_RUNS = ("network-clean-48k",)
 

@@ -487,3 +487,31 @@ def test_the_committed_clean_network_is_the_one_its_results_describe_and_beats_t
     assert all(np.array_equal(a, b) for a, b in zip(success.layers, shipped.layers, strict=True))
     assert earns_place(r) and r["ensembles"][0]["test_accuracy"]["mean"] - r["svm"]["mean"] > r["standard_error"]
     assert not (ROOT / "python" / "afford" / "models" / "complex" / "networks" / "clean").exists()  # not shipped
+
+
+def test_the_committed_3k_runs_clear_the_issues_small_store_bar_where_the_learning_page_says() -> None:
+    """bench/results/network-2k-s7250.json and -s7350.json: 2,000 / 1,000 splits of two 3,000-trial
+    stores that nothing was settled on. What the learning page says of them: every ensemble of two or
+    more networks clears SMALL_STORE_BAR on both, one network alone of the eight misses it (seed 0 on
+    seed 7350's store, by one behaviour), the SVM misses it on both, and on the store the networks
+    were settled on (network-2k.json) the ensembles miss it by turn-smooth-left alone."""
+    from afford.bench.network import SMALL_STORE_BAR, clears_small_store_bar, lowest
+
+    runs = {seed: json.loads((ROOT / "bench" / "results" / f"network-2k-s{seed}.json").read_text())
+            for seed in (7250, 7350)}
+    missed = []
+    for seed, r in runs.items():
+        assert r["store_run_seed"] == seed and (r["n_train"], r["n_test"]) == (2000, 1000)
+        assert r["store"] == f"data/complex-3k-s{seed}.zarr" and r["seeds"] == [0, 1, 2, 3]
+        for e in r["ensembles"][1:]:
+            assert clears_small_store_bar(e["test_accuracy"], r), (seed, e["networks"])
+        missed += [(seed, s["seed"]) for s in r["per_seed"] if not clears_small_store_bar(s["test_accuracy"], r)]
+        assert not clears_small_store_bar({**r["svm"]["test_accuracy"], "mean": r["svm"]["mean"]}, r)
+    assert missed == [(7350, 0)]
+    [one] = [s["test_accuracy"] for s in runs[7350]["per_seed"] if s["seed"] == 0]
+    assert sum(one[n] < SMALL_STORE_BAR["every"] for n in runs[7350]["behaviours"]) == 1
+    settled = json.loads((ROOT / "bench" / "results" / "network-2k.json").read_text())
+    for e in settled["ensembles"][1:]:
+        acc = e["test_accuracy"]
+        assert [n for n in settled["behaviours"] if acc[n] < SMALL_STORE_BAR["every"]] == ["turn-smooth-left"]
+        assert acc["mean"] >= SMALL_STORE_BAR["mean"] and lowest(acc, settled) == acc["turn-smooth-left"]

@@ -227,6 +227,21 @@ def best_ensemble(r: dict[str, Any]) -> dict[str, Any]:
     return last
 
 
+#: Issue 26's bar at 2,000 training trials of a 3,000-trial store (1,000 held out): every behaviour's
+#: held-out accuracy at least ``every``, their mean at least ``mean``.
+SMALL_STORE_BAR = {"every": 0.89, "mean": 0.90}
+
+
+def clears_small_store_bar(accuracy: dict[str, float], r: dict[str, Any]) -> bool:
+    """Whether one learner's held-out accuracies (``accuracy``, with its "mean") of a run clear SMALL_STORE_BAR."""
+    return lowest(accuracy, r) >= SMALL_STORE_BAR["every"] and accuracy["mean"] >= SMALL_STORE_BAR["mean"]
+
+
+def lowest(accuracy: dict[str, float], r: dict[str, Any]) -> float:
+    """The lowest of a run's behaviours' held-out accuracies in ``accuracy`` (one learner's)."""
+    return min(accuracy[n] for n in r["behaviours"])
+
+
 def earns_place(r: dict[str, Any]) -> bool:
     """Whether the networks of every seed, together, beat the SVM's mean held-out accuracy on the
     same trials by more than the test set's standard error (issue 26's rule)."""
@@ -279,7 +294,8 @@ def markdown(results: Sequence[dict[str, Any]], paths: Sequence[str]) -> str:
                         + ("gain" if gain >= 0 else "lose") + ("" if many else "s")
                         + f" {abs(gain):.2f} points of mean held-out accuracy on the "
                         f"{r['kernel']} SVM{_of_outcome(r)} of the same trials, against a standard error of "
-                        f"{100 * r['standard_error']:.2f}: {'more' if earns_place(r) else 'not more'} than it "
+                        f"{100 * r['standard_error']:.2f}: {'more' if earns_place(r) else 'not more'} than it, "
+                        f"its lowest behaviour {100 * lowest(best_ensemble(r)['test_accuracy'], r):.1f}% "
                         f"(`{path}`; {np.median([s['seconds'] for s in r['per_seed']]):.0f} s per network, the "
                         f"median of the seeds, on {r['machine']['cores']} cores "
                         f"of an {r['machine']['cpu']}, {r['decide_ms_per_scan']:.1f} ms to decide every behaviour "
