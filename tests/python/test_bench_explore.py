@@ -94,3 +94,20 @@ def test_repeated_runs_report_the_fastest_with_its_own_floor() -> None:
     assert f"the best of 2 runs ({rates[0]:.1f}, {rates[1]:.1f})" in explore.format_result(r)
     with pytest.raises(ValueError, match="repeats must be at least 1, got 0"):
         explore.run(trials=3, workers=1, repeats=0)
+
+
+def test_the_committed_exploration_rate_clears_the_issues_goals_as_its_table_says() -> None:
+    """bench/results/all.json's explore suite: the best of at least three runs of TRIALS trials on
+    two workers, at least 40 trials/s and within 1.3x of its own plain-ODE floor (issue 26), as the
+    benchmark page's table says."""
+    import json
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[2]
+    e = json.loads((root / "bench" / "results" / "all.json").read_text())["explore"]
+    assert e["trials"] == explore.TRIALS and e["workers"] == 2 and len(e["repeats"]) >= 3
+    assert e["trials_per_s"] == max(r["trials_per_s"] for r in e["repeats"])
+    assert e["trials_per_s"] >= e["goal_trials_per_s"] == 40.0
+    assert e["floor"]["ratio"] <= e["floor"]["goal_ratio"] == explore.GOAL_FLOOR_RATIO == 1.3
+    page = (root / "docs" / "guide" / "benchmarks.md").read_text()
+    assert f"| {e['trials_per_s']:.1f} trials/s | goal 40 trials/s |" in page
