@@ -255,6 +255,7 @@ def test_the_bench_trains_on_the_models_trials_and_scores_beside_it(
     from afford.bench import network as bench
     from afford.exploration import Repository
     from afford.learning import AffordanceModel
+    from afford.learning import network_runner as runner
     from afford.learning.runner import learn_repository
 
     store = complex_store("curve", 80, 45)  # the curve tests' store
@@ -262,8 +263,8 @@ def test_the_bench_trains_on_the_models_trials_and_scores_beside_it(
     model, learned = learn_repository(repo, n_train=60, n_test=20, kernel="linear", clean=False, n_jobs=1,
                                       compare=False, noise_trials=0, n_neighbors=3, cv=3, curve=())
     model.save(tmp_path / "model")
-    r = bench.run(store, tmp_path / "model", seeds=(0, 1), config=NetworkConfig(width=4, hidden=8, epochs=2),
-                  out=tmp_path / "nets")
+    r = runner.learn_networks(store, tmp_path / "model", seeds=(0, 1),
+                              config=NetworkConfig(width=4, hidden=8, epochs=2), out=tmp_path / "nets")
     assert r["n_train"] == 60 and r["n_test"] == 20 and r["kernel"] == "linear"
     # The run's own cost: its wall time holds the reads and every training; its peak memory is the process's.
     assert r["wall_s"] >= r["read_s"] + sum(s["seconds"] for s in r["per_seed"])
@@ -286,20 +287,20 @@ def test_the_bench_trains_on_the_models_trials_and_scores_beside_it(
     shuffled = np.random.default_rng(3).permutation(80)
     from afford.learning.network import band_columns
     band = band_columns()
-    assert np.array_equal(bench._band_features(repo, shuffled, band, batch=7),
+    assert np.array_equal(runner._band_features(repo, shuffled, band, batch=7),
                           repo.read("features", shuffled)[:, band])
     # Repository.read holds one run of chunks at a time and gives the rows in the order asked for.
     assert np.array_equal(repo.read("features", shuffled[:30]), repo.read("features")[shuffled[:30]])
     other = complex_store("relieff-sampling", 40, 43)  # the relieff-sampling tests' store: another run
     with pytest.raises(ValueError, match="is not the run"):
-        bench.run(other, tmp_path / "model", seeds=(0,), config=NetworkConfig(epochs=1))
+        runner.learn_networks(other, tmp_path / "model", seeds=(0,), config=NetworkConfig(epochs=1))
     assert AffordanceModel.load(tmp_path / "model").info["train"] == model.info["train"]
 
 
 def test_the_bench_learns_the_clean_outcome_beside_the_models_clean_svms(
         complex_store: Callable[[str, int, int], Path], tmp_path: Path) -> None:
-    from afford.bench import network as bench
     from afford.exploration import Repository
+    from afford.learning import network_runner as runner
     from afford.learning.runner import learn_repository
 
     store = complex_store("curve", 80, 45)
@@ -307,8 +308,8 @@ def test_the_bench_learns_the_clean_outcome_beside_the_models_clean_svms(
     model, learned = learn_repository(repo, n_train=60, n_test=20, kernel="linear", clean=True, n_jobs=1,
                                       compare=False, noise_trials=0, n_neighbors=3, cv=3, curve=())
     model.save(tmp_path / "model")
-    r = bench.run(store, tmp_path / "model", seeds=(0,), config=NetworkConfig(width=4, hidden=8, epochs=2),
-                  out=tmp_path / "nets" / "clean", outcome="clean")
+    r = runner.learn_networks(store, tmp_path / "model", seeds=(0,), config=NetworkConfig(width=4, hidden=8, epochs=2),
+                              out=tmp_path / "nets" / "clean", outcome="clean")
     assert r["outcome"] == "clean"
     for name, b in learned["clean"]["behaviours"].items():
         assert r["svm"]["test_accuracy"][name] == b["test_accuracy"]  # the clean SVMs' own held-out figure
@@ -322,9 +323,9 @@ def test_the_bench_learns_the_clean_outcome_beside_the_models_clean_svms(
         scored = float(np.mean((p[:, k] > 0.5) == clean_t[:, k]))
         assert r["per_seed"][0]["test_accuracy"][name] == pytest.approx(scored)
     with pytest.raises(ValueError, match="compared with a model's clean models"):
-        bench.run(store, curve=(tmp_path / "c.json", 60), outcome="clean")
+        runner.learn_networks(store, curve=(tmp_path / "c.json", 60), outcome="clean")
     with pytest.raises(ValueError, match="outcome must be one of success, clean"):
-        bench.run(store, tmp_path / "model", outcome="speed")
+        runner.learn_networks(store, tmp_path / "model", outcome="speed")
 
 
 def test_the_network_policy_scans_the_band_once_a_step_and_answers_what_a_full_scan_would() -> None:
@@ -515,3 +516,55 @@ def test_the_committed_3k_runs_clear_the_issues_small_store_bar_where_the_learni
         acc = e["test_accuracy"]
         assert [n for n in settled["behaviours"] if acc[n] < SMALL_STORE_BAR["every"]] == ["turn-smooth-left"]
         assert acc["mean"] >= SMALL_STORE_BAR["mean"] and lowest(acc, settled) == acc["turn-smooth-left"]
+
+
+def test_afford_learn_networks_puts_them_in_the_model_that_navigation_then_perceives_through(
+        complex_store: Callable[[str, int, int], Path], tmp_path: Path, capsys: pytest.CaptureFixture[str],
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    """afford learn --networks: one network per seed on the model's own training trials, in its
+    networks/ (load_networks of the model finds them), scored beside the SVMs on its test trials in
+    networks/results.json, the report and --json; a model replaced without --networks loses the old
+    model's networks (learned on other trials); bad seeds and a missing PyTorch are refused in one
+    line before anything is learned."""
+    from afford.cli import main
+    from afford.execution.network_policy import load_networks, model_networks
+    from afford.learning import AffordanceModel
+
+    store = complex_store("curve", 80, 45)
+    out = tmp_path / "m"
+    base = ["learn", str(store), "--out", str(out), "--train", "60", "--test", "20", "--kernel", "linear",
+            "--no-clean", "--no-compare", "--noise-trials", "0", "--curve", "none", "--jobs", "1", "--quiet"]
+    assert main([*base, "--networks", "0,3", "--network-epochs", "2", "--json", str(tmp_path / "r.json")]) == 0
+    said = capsys.readouterr().out
+    assert "2 network(s): mean" in said and "networks written to" in said
+    model = AffordanceModel.load(out / "model")
+    nets = load_networks(out / "model")
+    assert [n.info["trials"] for n in nets] == [60, 60] and model_networks(out / "model") == out / "model" / "networks"
+    assert sorted(p.name for p in (out / "model" / "networks").glob("network-*.npz")) == ["network-0.npz",
+                                                                                          "network-3.npz"]
+    r = json.loads((out / "model" / "networks" / "results.json").read_text())
+    assert r["n_train"] == 60 and r["n_test"] == 20 and r["seeds"] == [0, 3]
+    for name, b in model.info["results"]["behaviours"].items():
+        assert r["svm"]["test_accuracy"][name] == b["test_accuracy"]  # scored beside the model's own figure
+    assert json.loads((tmp_path / "r.json").read_text())["networks"]["per_seed"] == r["per_seed"]
+    assert "## Grid networks on the same trials" in (out / "report.md").read_text()
+    # Replaced without --networks: the old networks go with the model they were learned beside.
+    assert main([*base, "--overwrite", "--seed", "1"]) == 0
+    assert "removed the replaced model's 2 network(s)" in capsys.readouterr().out
+    assert model_networks(out / "model") is None and not (out / "model" / "networks" / "results.json").exists()
+    # Refused in one line, before the SVMs are learned.
+    for bad, message in ((["--networks", "0,0"], "--networks must name at most 64 distinct seeds, got '0,0'"),
+                         (["--networks", "x"], "--networks must be comma-separated integers or ranges"),
+                         (["--networks", "0", "--network-epochs", "0"], "--network-epochs must be 1 .. 10,000")):
+        assert main([*base, "--out", str(tmp_path / "bad"), *bad]) == 2
+        assert message in capsys.readouterr().err
+        assert not (tmp_path / "bad").exists()
+
+    def no_torch() -> None:
+        raise ImportError("training a grid network needs PyTorch: pip install 'afford[network]'")
+
+    monkeypatch.setattr("afford.learning.network.require_torch", no_torch)
+    assert main([*base, "--out", str(tmp_path / "bad"), "--networks", "0"]) == 2
+    assert capsys.readouterr().err.strip() == ("afford learn: error: --networks: training a grid network needs "
+                                               "PyTorch: pip install 'afford[network]'")
+    assert not (tmp_path / "bad").exists()

@@ -160,6 +160,13 @@ def _add_learn(sub: Any) -> None:
                        help="leave the training trials' features in the store and read them chunk by chunk (ReliefF "
                             "streamed over them, the fits reading their columns); by default when they would take "
                             "over 4 GB (afford.learning.runner.STREAM_ABOVE_BYTES)")
+    learn.add_argument("--networks", metavar="SEEDS",
+                       help="also learn grid networks on the same training trials, one per seed (e.g. 0,1), into "
+                            "the model's networks/ (what navigate and evaluate then perceive success through), "
+                            "scored beside the SVMs on the test trials; needs PyTorch (pip install "
+                            "'afford[network]')")
+    learn.add_argument("--network-epochs", type=int, default=30, metavar="N",
+                       help="with --networks: passes over the training trials and their mirror images")
     learn.add_argument("--progress", action="store_true",
                        help="show the stages' progress bars with the time left (default: when on a terminal)")
     _add_outputs(learn, "results", bars="no progress bars")

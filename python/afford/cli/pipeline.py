@@ -102,6 +102,7 @@ def cmd_learn(args: argparse.Namespace) -> int:
         raise ValueError(f"{args.out} holds a model already ({held[0]}): pass --overwrite to replace it, or choose "
                          "another --out")
     behaviours = [b.strip() for b in args.behaviours.split(",")] if args.behaviours else None
+    network_seeds = _network_seeds(args)  # refused now, not after the SVMs' minutes
     try:
         model, results = learn_repository(repo, behaviours, n_train=args.train, n_test=args.test,
                                           mirror=not args.no_mirror, clean=not args.no_clean,
@@ -111,10 +112,63 @@ def cmd_learn(args: argparse.Namespace) -> int:
     except KeyError as e:
         raise ValueError(str(e).strip("'\"")) from e
     model.info["command"] = results["command"] = " ".join(["afford", *args.argv])
-    _print_learned(results, write_report(model, results, args.out))
+    stale = _forget_networks(Path(args.out) / "model" / "networks")
+    report = write_report(model, results, args.out)
+    _print_learned(results, report)
+    if stale:
+        print(f"removed the replaced model's {stale} network(s) from {Path(args.out) / 'model' / 'networks'}")
+    if network_seeds:
+        results["networks"] = _learn_networks(args, network_seeds, report)
     if args.json:
         write_json(args.json, results)
     return 0
+
+
+def _network_seeds(args: argparse.Namespace) -> list[int]:
+    """afford learn --networks' seeds (none without it), with PyTorch there to train them."""
+    if args.networks is None:
+        return []
+    seeds = seed_list(args.networks, "--networks")
+    if len(set(seeds)) != len(seeds) or len(seeds) > 64:
+        raise ValueError(f"--networks must name at most 64 distinct seeds, got {args.networks!r}")
+    if not 1 <= args.network_epochs <= 10_000:
+        raise ValueError(f"--network-epochs must be 1 .. 10,000, got {args.network_epochs}")
+    from afford.learning.network import require_torch
+
+    try:
+        require_torch()
+    except ImportError as e:
+        raise ValueError(f"--networks: {e}") from None
+    return seeds
+
+
+def _forget_networks(folder: Path) -> int:
+    """Removes the grid networks of a model being replaced (its networks/, and their results): they
+    were learned on its trials, and navigate would perceive through them. How many there were."""
+    files = [*folder.glob("network-*.npz"), *(folder / "clean").glob("network-*.npz")]
+    for f in [*files, folder / "results.json"]:
+        f.unlink(missing_ok=True)
+    return len(files)
+
+
+def _learn_networks(args: argparse.Namespace, seeds: list[int], report: Path) -> dict[str, Any]:
+    """afford learn --networks: the networks learned on the model's split into its networks/, their
+    figures beside the SVMs' written there (results.json) and added to the report."""
+    from afford.bench.network import markdown
+    from afford.learning.network import NetworkConfig
+    from afford.learning.network_runner import format_result, learn_networks
+
+    model = Path(args.out) / "model"
+    r = learn_networks(args.store, model, seeds=seeds, config=NetworkConfig(epochs=args.network_epochs),
+                       progress=not args.quiet and (args.progress or sys.stderr.isatty()), out=model / "networks")
+    (model / "networks" / "results.json").write_text(json.dumps(r, indent=1))
+    print(format_result(r))
+    print(f"networks written to {model / 'networks'}: navigate and evaluate perceive success through them")
+    page = Path(args.out) / "report.md"
+    if page.is_file():
+        page.write_text(page.read_text(encoding="utf-8") + "\n## Grid networks on the same trials\n\n"
+                        + markdown([r], ["model/networks/results.json"]) + "\n", encoding="utf-8")
+    return r
 
 
 def _learn_options(args: argparse.Namespace) -> dict[str, Any]:

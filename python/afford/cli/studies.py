@@ -112,17 +112,17 @@ def _suite(suite: str, args: argparse.Namespace, sizes: list[int] | None) -> dic
     )
 
     if suite == "network":
-        from afford.bench import network
         from afford.learning.network import NetworkConfig
+        from afford.learning.network_runner import format_result, learn_networks
 
         if args.store is None or (args.model is None) == (args.curve is None) or (args.curve and not args.train):
             raise ValueError("afford bench network needs --store and either --model (a learned SVM model of that "
                              "store) or --curve RESULTS with --train N (a learning curve's size)")
-        result = network.run(args.store, args.model, seeds=_seeds(args.seeds), config=NetworkConfig(epochs=args.epochs),
-                             progress=True, out=args.out,
-                             curve=(args.curve, args.train) if args.curve is not None else None,
-                             outcome=args.outcome)
-        print(network.format_result(result))
+        result = learn_networks(args.store, args.model, seeds=_seeds(args.seeds),
+                                config=NetworkConfig(epochs=args.epochs), progress=True, out=args.out,
+                                curve=(args.curve, args.train) if args.curve is not None else None,
+                                outcome=args.outcome)
+        print(format_result(result))
     elif suite == "curve":
         result = curve.run(store=args.store or curve.DEFAULT_STORE, sizes=sizes or curve.SIZES,
                            checkpoint=args.checkpoint, progress=args.progress)

@@ -270,7 +270,8 @@ def ensemble_proba(networks: Sequence[GridNetwork], X: npt.ArrayLike) -> npt.NDA
     return np.asarray(np.mean([n.predict_proba(X) for n in networks], axis=0), dtype=np.float64)
 
 
-def _torch() -> Any:
+def require_torch() -> Any:
+    """The torch module, or an ImportError that says how to install it (training needs it; deciding does not)."""
     try:
         import torch
     except ImportError:
@@ -293,7 +294,7 @@ def train_network(X: npt.ArrayLike, Y: npt.ArrayLike, behaviours: Sequence[str],
     ImportError
         When PyTorch is not installed.
     """
-    torch = _torch()
+    torch = require_torch()
     config = config if config is not None else NetworkConfig()
     X = np.asarray(X, dtype=np.float32)
     Y = np.asarray(Y, dtype=bool)
@@ -367,7 +368,7 @@ def _examples(shell: GridNetwork, X: npt.NDArray[np.float32], fit: npt.NDArray[n
     A = X[fit[batch % len(fit)]]
     flipped = batch >= len(fit)
     A[flipped] = A[flipped][:, mirror]
-    return _torch().from_numpy(shell.tensor(A))
+    return require_torch().from_numpy(shell.tensor(A))
 
 
 def _check_training(X: npt.NDArray[np.float32], Y: npt.NDArray[np.bool_], names: list[str], twins: list[int]) -> None:
