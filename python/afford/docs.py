@@ -233,8 +233,10 @@ def _curve_row(root: Path) -> tuple[str, str, str]:
 def _network_row(root: Path) -> tuple[str, str, str]:
     """The headline's row of the grid networks: each committed run's ensemble beside its SVM."""
     runs = [json.loads((root / "bench" / "results" / f"{n}.json").read_text()) for n in NETWORK_RUNS]
+    # A run that predates store_run_seed shares its store (the same path) with one that records it.
+    seeds = {r["store"]: r["store_run_seed"] for r in runs if r.get("store_run_seed")}
     return ("grid networks on the same trials as the kernel SVM (`afford bench network`), mean held-out accuracy: "
-            + " / ".join(f"{r['n_train']:,}" + (f" (store of seed {r['store_run_seed']})" if r.get("store_run_seed")
+            + " / ".join(f"{r['n_train']:,}" + (f" (store of seed {seeds[r['store']]})" if r["store"] in seeds
                                                  else "") for r in runs) + " training trials",
             " / ".join(f"{r['ensembles'][-1]['test_accuracy']['mean']:.1%} ({len(r['seeds'])} network"
                        f"{'s' * (len(r['seeds']) > 1)}; SVM {r['svm']['mean']:.1%})" for r in runs), "-")
