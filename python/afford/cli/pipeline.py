@@ -153,7 +153,8 @@ def _forget_networks(folder: Path) -> int:
 
 def _learn_networks(args: argparse.Namespace, seeds: list[int], report: Path) -> dict[str, Any]:
     """afford learn --networks: the networks learned on the model's split into its networks/, their
-    figures beside the SVMs' written there (results.json) and added to the report."""
+    figures beside the SVMs' written there (results.json) and added to the report in ``report``
+    (the folder write_report wrote)."""
     from afford.bench.network import markdown
     from afford.learning.network import NetworkConfig
     from afford.learning.network_runner import format_result, learn_networks
@@ -164,7 +165,7 @@ def _learn_networks(args: argparse.Namespace, seeds: list[int], report: Path) ->
     (model / "networks" / "results.json").write_text(json.dumps(r, indent=1))
     print(format_result(r))
     print(f"networks written to {model / 'networks'}: navigate and evaluate perceive success through them")
-    page = Path(args.out) / "report.md"
+    page = report / "report.md"
     if page.is_file():
         page.write_text(page.read_text(encoding="utf-8") + "\n## Grid networks on the same trials\n\n"
                         + markdown([r], ["model/networks/results.json"]) + "\n", encoding="utf-8")
