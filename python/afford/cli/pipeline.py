@@ -112,11 +112,12 @@ def cmd_learn(args: argparse.Namespace) -> int:
     except KeyError as e:
         raise ValueError(str(e).strip("'\"")) from e
     model.info["command"] = results["command"] = " ".join(["afford", *args.argv])
-    stale = _forget_networks(Path(args.out) / "model" / "networks")
+    networks = Path(args.out) / "model" / "networks"  # where write_report's model keeps its networks
+    stale = _forget_networks(networks)
     report = write_report(model, results, args.out)
     _print_learned(results, report)
     if stale:
-        print(f"removed the replaced model's {stale} network(s) from {Path(args.out) / 'model' / 'networks'}")
+        print(f"removed the replaced model's {stale} network(s) from {networks}")
     if network_seeds:
         results["networks"] = _learn_networks(args, network_seeds, report)
     if args.json:

@@ -134,8 +134,9 @@ class NetworkPolicy(ExpectedProgress):
             read = np.union1d(read, m.relevant_)
         rows = [g // self.layout.grid_cols for g in self.grids]
         self._perceived = ((max(rows) + 1 - min(rows)) * self.layout.beams_per_grid, len(self.grids), int(read.size))
-        # The step's answers: P(success) and P(clean) of every behaviour (NaN: from the SVMs), the scan.
-        self._answers: tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.float32]] | None = None
+        # The step's answers: P(success) and P(clean) of every behaviour (None: from the SVMs), the scan.
+        self._answers: tuple[npt.NDArray[np.float64], npt.NDArray[np.float64] | None,
+                             npt.NDArray[np.float32]] | None = None
         self._pending = (0, 0, 0)
         self._last: tuple[str, npt.NDArray[np.float32]] | None = None
 
@@ -144,8 +145,7 @@ class NetworkPolicy(ExpectedProgress):
         asks the networks about every behaviour at once; the others read those answers."""
         if self._answers is None:
             seen = scan_grids(robot, self.grids, self.layout, _scanner(self.scanner, seed))
-            cleans = (ensemble_proba(self.clean_networks, seen[None])[0] if self.clean_networks
-                      else np.full(len(self.behaviours), np.nan))
+            cleans = ensemble_proba(self.clean_networks, seen[None])[0] if self.clean_networks else None
             self._answers = (ensemble_proba(self.networks, seen[None])[0], cleans, seen)
             self._pending = self._perceived
         else:
@@ -153,7 +153,7 @@ class NetworkPolicy(ExpectedProgress):
         p, cleans, seen = self._answers
         k = self.behaviours.index(behaviour.name)
         clean = self.clean.get(behaviour.name)
-        p_clean = (float(cleans[k]) if self.clean_networks else 1.0 if clean is None
+        p_clean = (float(cleans[k]) if cleans is not None else 1.0 if clean is None
                    else float(clean.predict_proba(seen[None])[0, 1]))
         return float(p[k]), p_clean
 

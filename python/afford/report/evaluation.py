@@ -82,16 +82,20 @@ def _with_error(value: float | None, se: float | None, fmt: str) -> str:
     return _f(value, fmt) + ("" if se is None or value is None else f" ± {format(se, fmt)}")
 
 
+#: The evaluation table's row of each kind of step's contacts (CONTACT_STEPS), in its order.
+_CONTACT_LABELS = {"behaviour": "of them (all, not per 10 m), in the behaviours chosen",
+                   "random-turn": "in random turns on the spot",
+                   "turn-around": "in turns on the spot towards the patrol's heading",
+                   "back-off": "in backing off after a stall"}
+
+
 def evaluation_table(results: dict[str, Any]) -> str:
     """The README's evaluation block: the policies pooled over the rooms, then how the goals stand."""
     pool = results["pooled"]
     names = [p for p in results["policies"] if p in pool]
     rows = [("metres along the patrol per step", "along_per_step_m", ".3f"),
             ("contacts with objects that stayed put, per 10 m", "blocking_contacts_per_10m", ".2f"),
-            ("of them (all, not per 10 m), in the behaviours chosen", "blocking_contacts_in_behaviours", "d"),
-            ("in random turns on the spot", "blocking_contacts_in_random_turns", "d"),
-            ("in turns on the spot towards the patrol's heading", "blocking_contacts_in_turn_arounds", "d"),
-            ("in backing off after a stall", "blocking_contacts_in_back_offs", "d"),
+            *((label, CONTACT_STEPS[kind], "d") for kind, label in _CONTACT_LABELS.items()),
             ("the same once per encounter (a contact going on into the next step: once), per 10 m",
              "blocking_encounters_per_10m", ".2f"),
             ("wall contacts", "wall_contacts", "d"),
