@@ -568,3 +568,29 @@ def test_afford_learn_networks_puts_them_in_the_model_that_navigation_then_perce
     assert capsys.readouterr().err.strip() == ("afford learn: error: --networks: training a grid network needs "
                                                "PyTorch: pip install 'afford[network]'")
     assert not (tmp_path / "bad").exists()
+
+
+def test_issue_26s_other_goals_stand_in_their_committed_results() -> None:
+    """What the stop note calls met, each from its committed results: 8,000 / 2,000 of both
+    10,000-trial stores, the networks' mean and move-forward >= 92%; the shipped network decides
+    every behaviour from one scan in <= 2 ms; the kernel's learning at 8,000 trials <= 2x the linear
+    pipeline's in the same run; 48,000 trials learned in <= 20 min and <= 8 GB; afford reproduce,
+    with the kernel learner, in <= 5 min."""
+    from afford.bench.curve import kernel_time_ratio
+    from afford.bench.network import best_ensemble
+
+    results = ROOT / "bench" / "results"
+    for name in ("network-8k", "network-8k-s7150"):
+        r = json.loads((results / f"{name}.json").read_text())
+        acc = best_ensemble(r)["test_accuracy"]
+        assert r["n_train"] == 8000 and r["n_test"] == 2000
+        assert acc["mean"] >= 0.92 and acc["move-forward"] >= 0.92, name
+    shipped = json.loads((results / "network-48k.json").read_text())
+    assert shipped["decide_ms_per_scan"] <= 2.0
+    curve = json.loads((results / "curve.json").read_text())
+    assert kernel_time_ratio(next(s for s in curve["sizes"] if s["n_train"] == 8000)) <= 2.0
+    run = json.loads((ROOT / "docs" / "results" / "learn-50k-s7050.json").read_text())["run"]
+    assert run["seconds"] <= 20 * 60 and run["peak_rss_mb"] <= 8 * 1024
+    assert (run["goals"]["seconds"], run["goals"]["peak_rss_mb"]) == (1200.0, 8192.0)
+    repro = json.loads((ROOT / "docs" / "reproduction" / "results.json").read_text())
+    assert repro["seconds"]["total"] <= 5 * 60 and repro["learning"]["kernel"] == "rbf"
