@@ -322,6 +322,7 @@ BLOCKS: dict[str, Callable[[Path], str]] = {
     "evaluation": _evaluation("evaluation"), "evaluation-models": _evaluation_models,
     "evaluation-random": _evaluation("evaluation-random"), "evaluation-room": _evaluation("evaluation-room"),
     "evaluation-random-room": _evaluation("evaluation-random-room"), "evaluation-tuning": _evaluation_tuning,
+    **{n: _evaluation(n) for n in ("evaluation-physics-turns", "evaluation-random-physics-turns")},
     "systematic": _reproduction("systematic_table"), "apertures": _reproduction("apertures_sentence"),
     "body-scaling": _reproduction("body_scaling_table"), "reproduce-stages": _reproduction("stages_table"),
     "table-6-3": _reproduction("table_6_3"), "table-5-1": _behaviours,

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from afford import STAYED_PUT, box, sphere
-from afford._core import RobotStart, World, WorldSpec, behaviour_named, parse_world_xml
+from afford._core import Behaviour, RobotStart, World, WorldSpec, behaviour_named, parse_world_xml
 from afford.execution import Decision, ExpectedProgress, Navigator, ObstacleAvoidance, OraclePolicy, Patrol, Preferences
 from afford.execution.evaluation import POLICIES, RoomRun, evaluate, pooled, random_seeds
 from afford.execution.policies import expected_value, progress_gain, random_turn_gain
@@ -285,6 +285,52 @@ def test_a_random_turn_turns_towards_what_was_perceived_most_open() -> None:
         Navigator(world_with(), Unsure({}), turn_side="left")
 
 
+def test_physics_judged_turns_go_the_clean_way_and_back_off_first_where_both_sides_touch() -> None:
+    """turn_side="physics" (a ceiling): a drawn turn that touches nothing that stays put is the
+    random rule's own, bit for bit (judging it in a twin leaves the world driven as it was); one
+    that touches a fixed post is turned the other way; with posts at both front corners, where
+    either spin touches, the robot backs off 15 cm first (a step of its own) and then turns,
+    touching nothing. The baseline's turns are never judged (it is the hand-written avoider)."""
+    def post(name: str, y: float) -> object:
+        return wall(name, (0.08, 0.08, 0.4), 0.21, y)  # fixed, beside a front corner of the body
+
+    drawn = {}
+    for seed in range(12):
+        at_random = Navigator(world_with(post("a", 0.21)), Unsure({}), seed=seed, turn_deg=(85, 90)).step()
+        nav = Navigator(world_with(post("a", 0.21)), Unsure({}), seed=seed, turn_deg=(85, 90), turn_side="physics")
+        judged = nav.step()
+        assert judged.random_turn and not judged.stayed
+        drawn[seed] = turned(at_random) > 0
+        if drawn[seed]:  # the draw turns left, into the post: the physics turns right
+            assert at_random.stayed == ["a"] and judged.side_perceived and turned(judged) < -math.radians(80)
+        else:
+            assert not judged.side_perceived and np.array_equal(judged.path, at_random.path)
+    assert 0 < sum(drawn.values()) < len(drawn)  # both sides were drawn
+    both = (post("a", 0.21), post("b", -0.21))
+    assert all(Navigator(world_with(*both), Unsure({}), seed=s, turn_deg=(85, 90)).step().stayed for s in range(2))
+    for seed in range(2):
+        nav = Navigator(world_with(*both), Unsure({}), seed=seed, turn_deg=(85, 90), turn_side="physics")
+        back, turn = nav.step(), nav.step()
+        assert back.back_off and not back.random_turn and 0.10 < back.path[0, 0] - back.path[-1, 0] < 0.18
+        assert turn.random_turn and abs(turned(turn)) > math.radians(80) and not back.stayed + turn.stayed
+        m = nav.run.metrics()
+        assert m["back_offs"] == 1 and m["random_turns"] == 1 and m["blocking_contacts"] == 0
+    world = world_with(*both)
+    before = [world.robot.pose().position, world.pose("a").position]
+    spin = Behaviour("spin", -0.15, 0.15, 40)  # a turn on the spot to the left: the front-right corner meets b
+    assert not Navigator(world, Unsure({})).clean_in_twin(spin)
+    assert np.array_equal(before[0], world.robot.pose().position)  # judged in a twin: this world is as it was
+    assert np.array_equal(before[1], world.pose("a").position)
+
+
+def test_the_baselines_turns_are_never_judged_by_the_physics() -> None:
+    from afford.execution.evaluation import run_room
+
+    a = run_room("complex", 1001, "baseline", 12, turn_side="random")
+    b = run_room("complex", 1001, "baseline", 12, turn_side="physics")
+    assert a.path == b.path and a.metrics["random_turns"] > 0
+
+
 def metrics(**over: object) -> dict[str, object]:
     """A room run's metrics, what pooled reads, with ``over`` set."""
     return {"steps": 100, "distance_m": 10.0, "along_m": 5.0, "stalls": 0, "random_turns": 0, "turn_arounds": 0,
@@ -503,3 +549,36 @@ def test_the_evaluate_command_refuses_in_one_line(args: list[str], says: str, tm
     assert main(["evaluate", "complex", "--out", str(tmp_path), "--quiet", *args]) == 2
     err = capsys.readouterr().err.strip()
     assert says in err and len(err.splitlines()) == 1 and "Traceback" not in err
+
+
+def test_the_ceiling_of_judged_turns_says_what_its_results_do() -> None:
+    """The execution page's sentences on turns judged by the physics (a ceiling), held to the two
+    committed evaluations with --turn-side physics beside the evaluations they reuse the baseline
+    of: the oracle touches less than the plain oracle in both sets, meets the goal's room count in
+    the rooms drawn at run time and not in the committed ones; the learned policy touches less in
+    the drawn rooms, about as often (within two standard errors) in the committed ones, short of
+    the count in both, its chosen behaviours still touching."""
+    import math as m
+
+    from afford.execution.evaluation import GOALS
+    from afford.report.evaluation import _rooms_at_most_baseline, standard_error
+
+    need = m.ceil(GOALS["min_rooms_with_fewer_contacts"] * 20)
+    key = "blocking_contacts_per_10m"
+    for plain_name, judged_name, oracle_meets in (("evaluation", "evaluation-physics-turns", False),
+                                                 ("evaluation-random", "evaluation-random-physics-turns", True)):
+        plain, judged = (json.loads((ROOT / "docs" / "results" / f"{n}.json").read_text())
+                         for n in (plain_name, judged_name))
+        assert judged["turn_side"] == "physics" and plain["turn_side"] == "random"
+        assert judged["seeds"] == plain["seeds"] and judged["reused"]["policies"] == ["baseline"]
+        assert judged["pooled"]["baseline"] == plain["pooled"]["baseline"]
+        assert judged["pooled"]["oracle"][key] < plain["pooled"]["oracle"][key]
+        rooms, n = _rooms_at_most_baseline(judged, "oracle") or (0, 0)
+        assert n == 20 and (rooms >= need) == oracle_meets, (judged_name, rooms)
+        learned, before = judged["pooled"]["learned"][key], plain["pooled"]["learned"][key]
+        se = standard_error([by["learned"] for by in judged["rooms"].values()], key)
+        assert se is not None
+        assert (learned < before - 2 * se) if oracle_meets else abs(learned - before) < 2 * se, (judged_name, learned)
+        assert judged["goals"]["rooms_with_contacts_at_most_baseline"] < need
+        assert judged["pooled"]["learned"]["blocking_contacts_in_behaviours"] > 0
+        assert judged["pooled"]["oracle"]["blocking_contacts_in_behaviours"] == 0

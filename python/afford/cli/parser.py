@@ -239,9 +239,11 @@ def _add_evaluate(sub: Any) -> None:
                     "complex has)")
     ev.add_argument("--no-networks", action="store_true", help="the learned policy perceives through the model's "
                     "SVMs even where the model has networks")
-    ev.add_argument("--turn-side", choices=("random", "perceived"), default="random",
-                    help="how a random turn chooses its side: at random (default, the thesis's), or towards what "
-                         "the policy perceived as most open")
+    ev.add_argument("--turn-side", choices=("random", "perceived", "physics"), default="random",
+                    help="how a random turn chooses its side: at random (default, the thesis's), towards what "
+                         "the policy perceived as most open, or, as a ceiling, as the physics judges it (the "
+                         "drawn side, the other, or backing off first: what perceiving its own turns would give "
+                         "the learned policy and the oracle; never the baseline's)")
     ev.add_argument("--reuse", metavar="RESULTS",
                     help="take the runs of the baseline and the oracle (which do not read the model) not named in "
                          "--policies from an earlier results.json of the same steps and preferences; without --seeds "

@@ -4,7 +4,8 @@ the oracle that asks the physics) and a navigator that acts on it; ``evaluation`
 many rooms side by side."""
 
 from afford.execution.motivation import Motivation, Patrol
-from afford.execution.navigator import BLOCKING_LABELS, PUSHABLE_LABELS, NavigationRun, Navigator, Step
+from afford.execution.navigation_run import BLOCKING_LABELS, PUSHABLE_LABELS, NavigationRun, Step
+from afford.execution.navigator import Navigator
 from afford.execution.network_policy import (
     NetworkPolicy,
     load_clean_networks,

@@ -21,7 +21,7 @@ from pathlib import Path
 from typing import Any
 
 from afford._core import Behaviour, Robot, Shortcuts, World
-from afford.execution.navigator import Step
+from afford.execution.navigation_run import Step
 from afford.execution.network_policy import (
     NetworkPolicy,
     load_clean_networks,
@@ -126,7 +126,8 @@ def run_room(model: str, seed: int, policy: str, steps: int, nav_seed: int = 0,
     """``policy`` ("learned", "baseline" or "oracle") for ``steps`` steps through cluttered_room(seed)
     on a patrol; the learned policy and the oracle back off after a stall, the baseline never stalls.
     The learned policy's random turns are judged by the physics (JudgedPolicy).
-    ``turn_side``: how a random turn chooses its side (Navigator's). ``networks``: a folder of grid
+    ``turn_side``: how a random turn chooses its side (Navigator's; "physics", a ceiling, judges
+    the learned policy's and the oracle's turns, never the baseline's). ``networks``: a folder of grid
     networks (afford bench network --out) from which the learned policy perceives success instead of
     the model's SVMs, and staying clean from the folder's clean/ networks when it has them, else from
     the model's clean models (network_policy).
@@ -157,9 +158,11 @@ def run_room(model: str, seed: int, policy: str, steps: int, nav_seed: int = 0,
     else:
         chosen = ObstacleAvoidance()
     patrol = Patrol.of_room(ROOM_LENGTH_M, PATROL_MARGIN_M)
+    # The baseline is the hand-written avoider: its turns are never judged by the physics.
     nav = Navigator(world, chosen, patrol, seed=nav_seed,
                     back_off_m=0.0 if policy == "baseline" else BACK_OFF_M, turn_around=True,
-                    shortcuts=navigation_shortcuts(), turn_side=turn_side)
+                    shortcuts=navigation_shortcuts(),
+                    turn_side="random" if policy == "baseline" and turn_side == "physics" else turn_side)
     run = nav.navigate(steps)
     metrics = {**run.metrics(), **judged_turns(run.steps), **contacts_by_step(run.steps)}
     metrics["reversals"] = patrol.reversals
@@ -250,11 +253,13 @@ def evaluate(model: str | Path, seeds: Sequence[int], steps: int, out: str | Pat
     being run again (they are the same runs: every run is a function of its room, its seed and
     the code). Their pictures
     are not redrawn (the results keep no paths); ``results["reused"]`` names where they came from.
-    The baseline's runs are the same whatever ``turn_side`` (its answers carry no chances), the
-    oracle's are not (results of before ``turn_side`` was recorded turned at random).
+    The baseline's runs are the same whatever ``turn_side`` (its answers carry no chances, and
+    the physics never judges its turns), the oracle's are not (results of before ``turn_side`` was
+    recorded turned at random).
 
     ``turn_side``: how the random turns of the learned policy and the oracle choose their side
-    (afford.execution.navigator.TURN_SIDES; default TURN_SIDE).
+    (afford.execution.navigator.TURN_SIDES; default TURN_SIDE). "physics" is a ceiling: what
+    perfect perception of the navigator's own turns would give each.
 
     ``networks``: a folder of grid networks the learned policy perceives success from
     (NetworkPolicy), with the model's clean models; "model" (the default): the model's own

@@ -2,41 +2,37 @@
 surroundings afford, in the motivation's order; perform it; stop and perceive again; turn on the
 spot by a random angle when nothing is worth doing.
 
-Every step is recorded: the robot's path, the heading it was after, what was asked and answered,
-what the robot touched, which touched objects stayed put and which objects moved, so the metrics
-of a run come from what the physics did, not from labels. Object labels (box, sphere, ...) appear
-only in the reports, never in a decision or a metric.
+What a run records, step by step, and its metrics are afford.execution.navigation_run's (Step,
+NavigationRun; importable from here too).
 """
 
 from __future__ import annotations
 
 import math
 import random
-from collections import Counter
 from collections.abc import Sequence
-from dataclasses import dataclass, field
-from typing import Any
 
 import numpy as np
-import numpy.typing as npt
 
-from afford._core import STAYED_PUT, Behaviour, Pose, Shortcuts, World, table_5_1
+from afford._core import STAYED_PUT, Behaviour, Shortcuts, World, table_5_1
 from afford.execution.motivation import Motivation, Patrol, wrap
+from afford.execution.navigation_run import BLOCKING_LABELS as BLOCKING_LABELS
+from afford.execution.navigation_run import PUSHABLE_LABELS as PUSHABLE_LABELS
+from afford.execution.navigation_run import PUSHED_M as PUSHED_M
+from afford.execution.navigation_run import NavigationRun as NavigationRun
+from afford.execution.navigation_run import Step as Step
+from afford.execution.navigation_run import pose_rows as pose_rows
 from afford.execution.policies import RANDOM_TURN_DEG, Decision, Policy
-
-#: Labels whose objects the thesis's robot should drive around (Figure 6.13), and those it may push
-#: out of its way: for the reports' contacts by label only. No decision and no metric reads a label
-#: (blocking contacts are touched objects that stayed put; pushed objects are those that moved).
-BLOCKING_LABELS = ("box", "upright-cylinder", "wall")
-PUSHABLE_LABELS = ("sphere", "lying-cylinder")
-PUSHED_M = 0.05  # m an object's end position lies from its start for it to count as pushed out of the way
 
 SPIN_SPEED = 0.15  # m/s at the wheel rims, opposite on the two sides, for the random turn on the spot
 BACK_SPEED = 0.15  # m/s at the wheel rims, both sides backwards, for backing off after a stall
 BACK_OFF_M = 0.15  # m backed off after a stall (see Navigator)
 #: How the random turn on the spot chooses its side: "perceived", towards the behaviour rated most
-#: likely afforded and clean (at random when no side is rated above the other); "random", the thesis's.
-TURN_SIDES = ("perceived", "random")
+#: likely afforded and clean (at random when no side is rated above the other); "random", the thesis's;
+#: "physics", a ceiling rather than a rule a robot could follow (Navigator): the physics judges the
+#: drawn turn, the other side, and backing off first, so a run tells what perfect perception of the
+#: navigator's own turns would spare.
+TURN_SIDES = ("perceived", "random", "physics")
 #: A behaviour whose free-space heading change is smaller than this (rad) turns to neither side.
 SIDE_MIN_TURN = 0.1
 
@@ -46,226 +42,11 @@ def check_turn_side(turn_side: str) -> str:
     if turn_side not in TURN_SIDES:
         raise ValueError(f"turn_side must be one of {', '.join(TURN_SIDES)}, got {turn_side!r}")
     return turn_side
+
+
 #: The goals a navigation over several seeds is held to: never stuck, at most this share of its
 #: steps a failed afforded behaviour, and more progress than the baseline on every seed.
 MAX_STALL_SHARE = 0.10
-
-
-@dataclass
-class Step:
-    """One decision and what followed (world frame; metres and radians)."""
-
-    index: int
-    decision: Decision
-    behaviour: str                   # performed: a behaviour's name, or "random-turn"
-    success: bool                    # the behaviour's success criterion (a random turn: always True)
-    path: npt.NDArray[np.float64]    # (n, 3) x, y, yaw of the robot per control step
-    touched: list[str]               # objects the robot touched
-    moved: dict[str, float]          # objects that moved more than 1 cm in this step, by how much (m)
-    object_poses: dict[str, Pose]    # every portable object's pose after the step
-    learned: bool = False            # whether the policy learned from what the behaviour did
-    side_perceived: bool = False     # a random turn whose side the policy's chances chose (TURN_SIDES)
-    heading: float | None = None     # the motivation's world heading for this step (rad; None: straight on)
-    stayed: list[str] = field(default_factory=list)  # touched objects that stayed put (< STAYED_PUT m)
-    fixed_touched: list[str] = field(default_factory=list)  # touched objects fixed to the world (walls)
-    touching_at_end: list[str] = field(default_factory=list)  # in contact as the step ended (Outcome's)
-    # What the physics did at each control step, recorded by the core (Outcome.robot_poses and
-    # object_poses): the robot frame's pose, and each object that moved in the step, as (n, 7)
-    # rows of x, y, z, qw, qx, qy, qz from the step's start to its end.
-    robot_poses: npt.NDArray[np.float64] = field(default_factory=lambda: np.zeros((0, 7)))
-    object_trace: dict[str, npt.NDArray[np.float64]] = field(default_factory=dict)
-
-    @property
-    def random_turn(self) -> bool:
-        return self.decision.behaviour is None and self.behaviour == "random-turn"
-
-    @property
-    def back_off(self) -> bool:
-        return self.behaviour == "back-off"
-
-    @property
-    def turn_around(self) -> bool:
-        """A turn on the spot towards the motivation's heading, which the robot faced away from."""
-        return self.behaviour == "turn-around"
-
-    def along(self) -> float:
-        """Metres the step brought the robot along its heading (straight on: along its start yaw)."""
-        (x0, y0, yaw0), (x1, y1, _) = self.path[0], self.path[-1]
-        h = yaw0 if self.heading is None else self.heading
-        return float((x1 - x0) * math.cos(h) + (y1 - y0) * math.sin(h))
-
-    @property
-    def stalled(self) -> bool:
-        """An afforded behaviour chosen, and its success criterion not met."""
-        return self.decision.behaviour is not None and not self.success
-
-
-def pose_rows(poses: Sequence[Pose]) -> npt.NDArray[np.float64]:
-    """Poses as (n, 7) rows of x, y, z, qw, qx, qy, qz (m; unit quaternion)."""
-    return np.array([[*p.position, *p.orientation] for p in poses], dtype=np.float64).reshape(-1, 7)
-
-
-@dataclass
-class NavigationRun:
-    """A whole run: its steps, the objects' labels and start poses, and the summary metrics."""
-
-    policy: str
-    heading: float | None = None  # the motivation's preferred world heading (rad), None = straight on
-    steps: list[Step] = field(default_factory=list)
-    labels: dict[str, str] = field(default_factory=dict)
-    start_poses: dict[str, Pose] = field(default_factory=dict)
-    start: tuple[float, float, float] = (0.0, 0.0, 0.0)
-
-    def path(self) -> npt.NDArray[np.float64]:
-        """The robot's whole path, (n, 3) x, y, yaw."""
-        if not self.steps:
-            return np.array([self.start])
-        return np.concatenate([s.path for s in self.steps])
-
-    def distance(self) -> float:
-        p = self.path()
-        return float(np.sum(np.hypot(np.diff(p[:, 0]), np.diff(p[:, 1]))))
-
-    def progress(self) -> float:
-        """How far the run got (m): along the preferred heading when there is one, else the straight
-        distance from start to end."""
-        p = self.path()
-        d = p[-1, :2] - np.asarray(self.start[:2])
-        if self.heading is None:
-            return float(np.hypot(*d))
-        return float(d[0] * math.cos(self.heading) + d[1] * math.sin(self.heading))
-
-    def pushed(self, threshold: float = PUSHED_M) -> dict[str, float]:
-        """Objects whose end position lies more than ``threshold`` (m) from their start, and how far."""
-        if not self.steps:
-            return {}
-        end = self.steps[-1].object_poses
-        out = {}
-        for name, p in end.items():
-            d = float(np.linalg.norm(np.asarray(p.position)[:2] - np.asarray(self.start_poses[name].position)[:2]))
-            if d > threshold:
-                out[name] = d
-        return out
-
-    def events(self) -> list[tuple[float, float, str]]:
-        """Where (x, y, world frame) the robot turned at random ("random-turn") or a chosen
-        behaviour stalled ("stall"): what the top-down pictures mark."""
-        out = []
-        for s in self.steps:
-            x, y = (float(v) for v in s.path[0, :2])
-            if s.random_turn:
-                out.append((x, y, "random-turn"))
-            elif s.stalled:
-                out.append((x, y, "stall"))
-        return out
-
-    def along(self) -> float:
-        """Metres along the motivation's heading, step by step (each step along the heading it was
-        after: a patrol's runs back count as progress too)."""
-        return float(sum(s.along() for s in self.steps))
-
-    def repeated_wrong(self, radius: float = 0.15, angle: float = math.radians(20)) -> int:
-        """Wrong predictions (stalls) of a behaviour that began within ``radius`` (m) and ``angle``
-        (rad) of where the same behaviour had been wrongly predicted before: the same mistake in
-        the same place."""
-        seen: dict[str, list[npt.NDArray[np.float64]]] = {}
-        repeats = 0
-        for s in self.steps:
-            if not s.stalled:
-                continue
-            start = s.path[0]
-            for other in seen.get(s.behaviour, []):
-                turn = abs((start[2] - other[2] + math.pi) % (2 * math.pi) - math.pi)
-                if math.hypot(*(start[:2] - other[:2])) < radius and turn < angle:
-                    repeats += 1
-                    break
-            seen.setdefault(s.behaviour, []).append(start)
-        return repeats
-
-    def stuck(self, window: int = 10, radius: float = 0.3) -> bool:
-        """Whether the robot ended the run hemmed in: its last ``window`` steps all ended within
-        ``radius`` (m) of where they began."""
-        if len(self.steps) < window:
-            return False
-        ends = np.array([s.path[-1, :2] for s in self.steps[-window:]])
-        origin = self.steps[-window].path[0, :2]
-        return bool(np.all(np.hypot(*(ends - origin).T) < radius))
-
-    def replay(self) -> dict[str, Any]:
-        """What a viewer replays (JSON-able): per step the decision, what was asked and answered,
-        and the per-control-step poses the core recorded (rows of x, y, z, qw, qx, qy, qz, rounded
-        to 10 micrometres and 1e-6)."""
-        def rows(a: npt.NDArray[np.float64]) -> list[list[float]]:
-            return [[round(float(v), 5) for v in r[:3]] + [round(float(v), 6) for v in r[3:]] for r in a]
-
-        return {"policy": self.policy, "start": list(self.start), "labels": dict(self.labels),
-                "steps": [{"index": st.index, "behaviour": st.behaviour, "chosen": st.decision.behaviour,
-                           "answers": dict(st.decision.answers), "success": st.success, "stalled": st.stalled,
-                           "random_turn": st.random_turn, "back_off": st.back_off, "touched": list(st.touched),
-                           "robot": rows(st.robot_poses),
-                           "objects": {n: rows(a) for n, a in sorted(st.object_trace.items())}}
-                          for st in self.steps]}
-
-    def blocking_encounters(self) -> int:
-        """Contacts with objects that stayed put, counted once per encounter: an object in a step's
-        ``stayed`` that was not still in contact when the step before ended (the core's
-        Outcome.touching_at_end). A stall pressed against a box and the back-off from it, whose
-        first instant still touches the box, are one bump; driving into it again later is another."""
-        count, in_contact = 0, set[str]()
-        for s in self.steps:
-            count += len(set(s.stayed) - in_contact)
-            in_contact = set(s.touching_at_end)
-        return count
-
-    def metrics(self) -> dict[str, Any]:
-        """The run's figures: distance, steps, stalls, pushes and contacts, perception spent.
-        ``blocking_contacts`` counts, step by step, the touched objects that stayed put;
-        ``blocking_encounters`` the same once per encounter (a contact that goes on from one step
-        into the next counts once)."""
-        label = self.labels.get
-        contacts = Counter(label(n, "unlabelled") for s in self.steps for n in s.touched)
-        pushed = self.pushed()
-        d = [s.decision for s in self.steps]
-        stalls = sum(s.stalled for s in self.steps)  # an afforded choice that failed: a wrong prediction
-
-        def share(part: str, whole: str) -> float | None:
-            total = sum(getattr(x, whole) for x in d)
-            return None if total == 0 else 1.0 - sum(getattr(x, part) for x in d) / total
-
-        distance, along = self.distance(), self.along()
-        blocking = sum(len(s.stayed) for s in self.steps)
-        encounters = self.blocking_encounters()
-        return {
-            "policy": self.policy,
-            "distance_m": distance, "progress_m": self.progress(),
-            "along_m": along,
-            "along_per_step_m": along / len(self.steps) if self.steps else 0.0,
-            "steps": len(self.steps),
-            "stalls": stalls,
-            "wrong_predictions": stalls,
-            "repeated_wrong_predictions": self.repeated_wrong(),
-            "online_updates": sum(s.learned for s in self.steps),
-            "random_turns": sum(s.random_turn for s in self.steps),
-            "random_turn_sides_perceived": sum(s.side_perceived for s in self.steps),
-            "turn_arounds": sum(s.turn_around for s in self.steps),
-            "back_offs": sum(s.back_off for s in self.steps),
-            "afforded_choices": sum(s.decision.behaviour is not None for s in self.steps),
-            # Decided by physics alone: objects that moved PUSHED_M or more, touched objects that stayed put.
-            "pushed": len(pushed),
-            "pushed_objects": {n: {"label": label(n, "unlabelled"), "moved_m": m} for n, m in sorted(pushed.items())},
-            "blocking_contacts": blocking,
-            "blocking_contacts_per_10m": 10.0 * blocking / distance if distance > 0 else 0.0,
-            "blocking_encounters": encounters,
-            "blocking_encounters_per_10m": 10.0 * encounters / distance if distance > 0 else 0.0,
-            "wall_contacts": sum(len(s.fixed_touched) for s in self.steps),
-            "contacts_by_label": dict(sorted(contacts.items())),
-            "behaviours": dict(Counter(s.behaviour for s in self.steps)),
-            "stuck": self.stuck(),
-            "questions": sum(len(x.answers) for x in d),
-            "scan_rows_saved": share("rows", "full_rows"),
-            "grids_saved": share("grids", "full_grids"),
-            "features_saved": share("features", "full_features"),
-        }
 
 
 class Navigator:
@@ -293,6 +74,12 @@ class Navigator:
         "perceived", towards the side of the behaviour the decision rated most likely afforded and
         clean. A decision without chances (the baseline's yes/no answers, all no when nothing is
         free) leaves the side random, from the same draw, so such a policy's run is the same with either.
+        "physics" asks the physics, in a twin of the world (the world driven is never touched): the
+        drawn turn when it touches nothing that stays put, else the other side when that does not,
+        else, when backing off ``back_off_m`` first and then turning one way stays clean, a back-off
+        (a step of its own) and that turn at the next step; otherwise the drawn turn. No robot
+        perceives that (half of what a turn on the spot touches lies beside and behind it, out of
+        the scanner's sight): it measures what perceiving its own turns would be worth.
     retry_after_stall
         Whether a behaviour that just stalled may be chosen again at the next step. The thesis's
         navigator would (it has no memory), and can then push against the same obstacle step after
@@ -340,6 +127,8 @@ class Navigator:
                              "short")
         self.seed = seed
         self.rng = random.Random(seed)
+        # turn_side "physics": the turn its back-off was for, and whether the physics chose its side.
+        self._pending_turn: tuple[Behaviour, bool] | None = None
         spec = world.spec()
         portable = [o for o in spec.objects if not o.fixed]
         self.run = NavigationRun(
@@ -384,7 +173,36 @@ class Navigator:
         side = 1 if self.rng.random() < 0.5 else -1
         perceived = self.perceived_side(decision) if self.turn_side == "perceived" else 0
         v = SPIN_SPEED * (perceived or side)
-        return Behaviour("random-turn", -v, v, steps), perceived != 0
+        turn = Behaviour("random-turn", -v, v, steps)
+        return self._judged_turn(turn) if self.turn_side == "physics" else (turn, perceived != 0)
+
+    def _back_off(self) -> Behaviour:
+        """Straight back by back_off_m (m) at BACK_SPEED."""
+        steps = max(1, round(self.back_off_m / BACK_SPEED / self.world.physics.control_step))
+        return Behaviour("back-off", -BACK_SPEED, -BACK_SPEED, steps)
+
+    def clean_in_twin(self, *moves: Behaviour) -> bool:
+        """Whether performing ``moves`` one after another from here touches nothing that stays put,
+        tried in a twin of the world (built from its spec and robot, put in its state): the world
+        driven is never touched."""
+        twin = World(self.world.spec(), self.world.robot.description)
+        twin.restore_state(self.world.state())
+        return not any(twin.robot.perform(m, self.shortcuts).blocking_contact for m in moves)
+
+    def _judged_turn(self, drawn: Behaviour) -> tuple[Behaviour, bool]:
+        """turn_side "physics": what to perform for the drawn turn (see Navigator), and whether the
+        physics chose another side than the draw's (a back-off first: False, its turn keeps the flag)."""
+        other = Behaviour(drawn.name, -drawn.v_left, -drawn.v_right, drawn.steps)
+        for turn in (drawn, other):
+            if self.clean_in_twin(turn):
+                return turn, turn is other
+        if self.back_off_m > 0:
+            back = self._back_off()
+            for turn in (drawn, other):
+                if self.clean_in_twin(back, turn):
+                    self._pending_turn = (turn, turn is other)
+                    return back, False
+        return drawn, False
 
     def step(self) -> Step:
         robot = self.world.robot
@@ -393,10 +211,11 @@ class Navigator:
         before = {n: self.world.pose(n) for n in self._portable}
         side_perceived = False
         last = self.run.steps[-1] if self.run.steps else None
-        if last is not None and last.stalled and self.back_off_m > 0:
+        if self._pending_turn is not None:  # turn_side "physics": the turn its back-off was for
+            decision, (behaviour, side_perceived), self._pending_turn = Decision(None), self._pending_turn, None
+        elif last is not None and last.stalled and self.back_off_m > 0:
             decision = Decision(None)
-            steps = max(1, round(self.back_off_m / BACK_SPEED / self.world.physics.control_step))
-            behaviour = Behaviour("back-off", -BACK_SPEED, -BACK_SPEED, steps)
+            behaviour = self._back_off()
         elif self.turn_around and heading is not None and self._heading is not None and heading != self._heading:
             self._heading = heading
             decision = Decision(None)

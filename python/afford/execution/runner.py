@@ -11,7 +11,8 @@ from typing import Any
 
 from afford._core import ScannerConfig
 from afford._moved import moved
-from afford.execution.navigator import BACK_OFF_M, MAX_STALL_SHARE, NavigationRun
+from afford.execution.navigation_run import NavigationRun
+from afford.execution.navigator import BACK_OFF_M, MAX_STALL_SHARE
 from afford.execution.policies import MIN_PROBABILITY
 from afford.report import navigation as report  # the pictures and tables of what runs here
 

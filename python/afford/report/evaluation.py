@@ -122,8 +122,7 @@ def evaluation_table(results: dict[str, Any]) -> str:
              f"stalls {_f(g.get('stall_share'), '.1%')} of the steps (goal at most {GOALS['max_stall_share']:.0%})",
              f"random turns {_f(g.get('random_turn_share'), '.1%')} (goal at most "
              f"{GOALS['max_random_turn_share']:.0%}; their side "
-             + ("towards what the policy perceived as most open" if turn_side_of(results) == "perceived"
-                else "at random") + ")"]
+             + _TURN_SIDE_WORDS.get(turn_side_of(results), "at random") + ")"]
     if "rooms_with_contacts_at_most_baseline" in g:
         parts.append(f"contacts per 10 m at most the baseline's in {g['rooms_with_contacts_at_most_baseline']} of "
                      f"{len(results['seeds'])} rooms"
@@ -163,6 +162,12 @@ def evaluation_table(results: dict[str, Any]) -> str:
                     f"evaluation of {(reused.get('machine') or {}).get('date', 'before')} "
                     f"({reused['seconds'] / 60:.1f} min for all three then)" if reused else "") + ".")
     return "\n".join(lines)
+
+
+#: How the evaluation's sentence names each side rule of the random turns (navigator.TURN_SIDES).
+_TURN_SIDE_WORDS = {"perceived": "towards what the policy perceived as most open", "random": "at random",
+                    "physics": "judged by the physics, backing off first where both sides touch (a ceiling: no "
+                               "robot perceives that)"}
 
 
 def _rooms(seeds: Sequence[int]) -> str:

@@ -10,7 +10,8 @@ from typing import Any
 import numpy as np
 
 from afford._core import ObjectSpec, Pose, RobotDescription
-from afford.execution.navigator import MAX_STALL_SHARE, NavigationRun
+from afford.execution.navigation_run import NavigationRun
+from afford.execution.navigator import MAX_STALL_SHARE
 from afford.pictures.figures import save_figure, subplots
 from afford.pictures.topdown import draw_run, footprint, robot_outline, wheel_trails
 
