@@ -326,9 +326,31 @@ def test_physics_judged_turns_go_the_clean_way_and_back_off_first_where_both_sid
 def test_the_baselines_turns_are_never_judged_by_the_physics() -> None:
     from afford.execution.evaluation import run_room
 
-    a = run_room("complex", 1001, "baseline", 12, turn_side="random")
-    b = run_room("complex", 1001, "baseline", 12, turn_side="physics")
-    assert a.path == b.path and a.metrics["random_turns"] > 0
+    a = run_room("complex", 3, "baseline", 12, turn_side="random")
+    b = run_room("complex", 3, "baseline", 12, turn_side="physics")
+    assert a.path == b.path and a.metrics["random_turns"] > 0 and "random_turns_hemmed_in" not in b.metrics
+
+
+def test_a_turn_the_physics_judged_clean_in_its_twin_is_clean_in_the_world_driven() -> None:
+    """The twin answers for the world driven: among 40 objects, every random turn (and every
+    back-off before one) the physics judged clean touched nothing that stayed put when performed;
+    the turns that touched are the hemmed-in ones (no clean way), which the run counts."""
+    from afford.execution.evaluation import PATROL_MARGIN_M, ROOM_LENGTH_M, navigation_shortcuts
+    from afford.execution.rooms import cluttered_room
+
+    world = World(cluttered_room(4))
+    nav = Navigator(world, OraclePolicy(world), Patrol.of_room(ROOM_LENGTH_M, PATROL_MARGIN_M), seed=1,
+                    turn_around=True, shortcuts=navigation_shortcuts(), turn_side="physics")
+    run = nav.navigate(100)
+    judged = [s for s in run.steps if s.judged_clean is not None]
+    # Turns, back-offs before a turn and a hemmed-in turn all come up in this room.
+    assert sum(s.random_turn for s in judged) >= 10 and any(s.back_off for s in judged)
+    assert any(s.judged_clean is False for s in judged)
+    assert all(not s.stayed for s in judged if s.judged_clean)
+    assert all(s.judged_clean is None for s in run.steps if not (s.random_turn or s.back_off))
+    hemmed = sum(s.random_turn and s.judged_clean is False for s in run.steps)
+    assert run.metrics()["random_turns_hemmed_in"] == hemmed
+    assert all(s.judged_clean is False for s in run.steps if s.random_turn and s.stayed)
 
 
 def metrics(**over: object) -> dict[str, object]:
@@ -582,3 +604,7 @@ def test_the_ceiling_of_judged_turns_says_what_its_results_do() -> None:
         assert judged["goals"]["rooms_with_contacts_at_most_baseline"] < need
         assert judged["pooled"]["learned"]["blocking_contacts_in_behaviours"] > 0
         assert judged["pooled"]["oracle"]["blocking_contacts_in_behaviours"] == 0
+        # The oracle's random turns that touch are hemmed in: at least one contact per hemmed-in turn...
+        oracle = judged["pooled"]["oracle"]
+        assert 0 < oracle["random_turns_hemmed_in"] <= oracle["blocking_contacts_in_random_turns"]
+        assert "random_turns_hemmed_in" not in judged["pooled"]["baseline"]  # ...and the baseline's are not judged

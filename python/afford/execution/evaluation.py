@@ -188,6 +188,8 @@ def pooled(runs: Sequence[RoomRun]) -> dict[str, Any]:
         for k in ("random_turns_judged", "random_turns_with_a_way"):
             total[k] = sum(r.metrics.get(k, 0) for r in runs)
         total["random_turn_with_a_way_share"] = total["random_turns_with_a_way"] / steps if steps else 0.0
+    if runs and all("random_turns_hemmed_in" in r.metrics for r in runs):  # runs whose turns the physics judged
+        total["random_turns_hemmed_in"] = sum(r.metrics["random_turns_hemmed_in"] for r in runs)
     if runs and all(k in r.metrics for r in runs for k in CONTACT_STEPS.values()):  # runs made since they are counted
         total.update({k: sum(r.metrics[k] for r in runs) for k in CONTACT_STEPS.values()})
     if runs and all("blocking_encounters" in r.metrics for r in runs):

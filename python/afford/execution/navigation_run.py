@@ -46,6 +46,9 @@ class Step:
     stayed: list[str] = field(default_factory=list)  # touched objects that stayed put (< STAYED_PUT m)
     fixed_touched: list[str] = field(default_factory=list)  # touched objects fixed to the world (walls)
     touching_at_end: list[str] = field(default_factory=list)  # in contact as the step ended (Outcome's)
+    # turn_side "physics": whether the physics found this turn (or back-off, then turn) clean in a
+    # twin of the world; False: hemmed in, the drawn turn taken; None: not judged.
+    judged_clean: bool | None = None
     # What the physics did at each control step, recorded by the core (Outcome.robot_poses and
     # object_poses): the robot frame's pose, and each object that moved in the step, as (n, 7)
     # rows of x, y, z, qw, qx, qy, qz from the step's start to its end.
@@ -224,6 +227,8 @@ class NavigationRun:
             "online_updates": sum(s.learned for s in self.steps),
             "random_turns": sum(s.random_turn for s in self.steps),
             "random_turn_sides_perceived": sum(s.side_perceived for s in self.steps),
+            **({"random_turns_hemmed_in": sum(s.random_turn and s.judged_clean is False for s in self.steps)}
+               if any(s.judged_clean is not None for s in self.steps) else {}),
             "turn_arounds": sum(s.turn_around for s in self.steps),
             "back_offs": sum(s.back_off for s in self.steps),
             "afforded_choices": sum(s.decision.behaviour is not None for s in self.steps),

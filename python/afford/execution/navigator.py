@@ -129,6 +129,7 @@ class Navigator:
         self.rng = random.Random(seed)
         # turn_side "physics": the turn its back-off was for, and whether the physics chose its side.
         self._pending_turn: tuple[Behaviour, bool] | None = None
+        self._judged_clean: bool | None = None  # the physics' verdict on this step's move (Step.judged_clean)
         spec = world.spec()
         portable = [o for o in spec.objects if not o.fixed]
         self.run = NavigationRun(
@@ -193,6 +194,7 @@ class Navigator:
         """turn_side "physics": what to perform for the drawn turn (see Navigator), and whether the
         physics chose another side than the draw's (a back-off first: False, its turn keeps the flag)."""
         other = Behaviour(drawn.name, -drawn.v_left, -drawn.v_right, drawn.steps)
+        self._judged_clean = True
         for turn in (drawn, other):
             if self.clean_in_twin(turn):
                 return turn, turn is other
@@ -202,6 +204,7 @@ class Navigator:
                 if self.clean_in_twin(back, turn):
                     self._pending_turn = (turn, turn is other)
                     return back, False
+        self._judged_clean = False  # hemmed in: no clean way, to either side, backing off first or not
         return drawn, False
 
     def step(self) -> Step:
@@ -210,9 +213,11 @@ class Navigator:
         heading = self.motivation.update(robot)
         before = {n: self.world.pose(n) for n in self._portable}
         side_perceived = False
+        self._judged_clean = None
         last = self.run.steps[-1] if self.run.steps else None
         if self._pending_turn is not None:  # turn_side "physics": the turn its back-off was for
             decision, (behaviour, side_perceived), self._pending_turn = Decision(None), self._pending_turn, None
+            self._judged_clean = True
         elif last is not None and last.stalled and self.back_off_m > 0:
             decision = Decision(None)
             behaviour = self._back_off()
@@ -250,7 +255,7 @@ class Navigator:
                     object_trace={n: pose_rows(p) for n, p in outcome.object_poses.items()}, heading=heading,
                     stayed=[n for n, m in zip(touched, outcome.touched_moved, strict=True) if m < STAYED_PUT],
                     fixed_touched=[n for n in touched if n in self._fixed],
-                    touching_at_end=list(outcome.touching_at_end))
+                    touching_at_end=list(outcome.touching_at_end), judged_clean=self._judged_clean)
         self.run.steps.append(step)
         return step
 

@@ -103,6 +103,8 @@ def evaluation_table(results: dict[str, Any]) -> str:
             ("random turns (share of the steps)", "random_turn_share", ".1%"),
             ("of them, where the physics afforded a way (the same rule given perfect perception chose a "
              "behaviour there; share of the steps)", "random_turn_with_a_way_share", ".1%"),
+            ("of them (all), hemmed in: turns judged by the physics that found no clean way, to either side, "
+             "backing off first or not", "random_turns_hemmed_in", "d"),
             ("objects pushed out of the way", "pushed", "d"),
             ("rooms stuck in at the end", "stuck", "d"),
             ("distance driven (m)", "distance_m", ".0f")]
