@@ -41,7 +41,7 @@ class Step:
     moved: dict[str, float]          # objects that moved more than 1 cm in this step, by how much (m)
     object_poses: dict[str, Pose]    # every portable object's pose after the step
     learned: bool = False            # whether the policy learned from what the behaviour did
-    side_perceived: bool = False     # a random turn whose side the policy's chances chose (TURN_SIDES)
+    side_perceived: bool = False     # a random turn whose side the policy's chances (or the physics) chose
     heading: float | None = None     # the motivation's world heading for this step (rad; None: straight on)
     stayed: list[str] = field(default_factory=list)  # touched objects that stayed put (< STAYED_PUT m)
     fixed_touched: list[str] = field(default_factory=list)  # touched objects fixed to the world (walls)
