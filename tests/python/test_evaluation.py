@@ -379,7 +379,7 @@ def test_the_physics_judges_the_random_turns_and_changes_nothing_the_robot_does(
             return Decision("move-forward" if seed % 2 == 0 else None)
     runs = []
     for judge in (False, True):
-        room = World(cluttered_room(1004))
+        room = World(cluttered_room(5))
         policy = ForwardThenNothing({})
         nav = Navigator(room, JudgedPolicy(policy, room) if judge else policy, seed=5)
         runs.append(([nav.step() for _ in range(6)], {n: room.pose(n).position for n in room.names()}))
