@@ -29,7 +29,7 @@ from afford.execution.network_policy import (
     model_networks,
     network_policy,
 )
-from afford.execution.policies import Decision, OraclePolicy, Policy, Preferences
+from afford.execution.policies import Decision, OraclePolicy, Policy, Preferences, twin_of
 from afford.execution.room_run import CONTACT_STEPS as CONTACT_STEPS
 from afford.execution.room_run import GOALS as GOALS
 from afford.execution.room_run import RoomRun as RoomRun
@@ -93,8 +93,7 @@ class JudgedPolicy:
     def choose(self, robot: Robot, ranked: Sequence[Behaviour], seed: int, heading: float | None = None) -> Decision:
         d = self.policy.choose(robot, ranked, seed, heading)
         if d.behaviour is None:
-            twin = World(self.world.spec())
-            twin.restore_state(self.world.state())
+            twin = twin_of(self.world)
             d.judged = True
             d.physics = OraclePolicy(twin, self.preferences).choose(twin.robot, ranked, seed, heading).behaviour
         return d

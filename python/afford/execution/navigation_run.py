@@ -28,6 +28,7 @@ BLOCKING_LABELS = ("box", "upright-cylinder", "wall")
 PUSHABLE_LABELS = ("sphere", "lying-cylinder")
 PUSHED_M = 0.05  # m an object's end position lies from its start for it to count as pushed out of the way
 
+
 @dataclass
 class Step:
     """One decision and what followed (world frame; metres and radians)."""

@@ -22,7 +22,7 @@ from afford.execution.navigation_run import PUSHED_M as PUSHED_M
 from afford.execution.navigation_run import NavigationRun as NavigationRun
 from afford.execution.navigation_run import Step as Step
 from afford.execution.navigation_run import pose_rows as pose_rows
-from afford.execution.policies import RANDOM_TURN_DEG, Decision, Policy
+from afford.execution.policies import RANDOM_TURN_DEG, Decision, Policy, twin_of
 
 SPIN_SPEED = 0.15  # m/s at the wheel rims, opposite on the two sides, for the random turn on the spot
 BACK_SPEED = 0.15  # m/s at the wheel rims, both sides backwards, for backing off after a stall
@@ -184,10 +184,8 @@ class Navigator:
 
     def clean_in_twin(self, *moves: Behaviour) -> bool:
         """Whether performing ``moves`` one after another from here touches nothing that stays put,
-        tried in a twin of the world (built from its spec and robot, put in its state): the world
-        driven is never touched."""
-        twin = World(self.world.spec(), self.world.robot.description)
-        twin.restore_state(self.world.state())
+        tried in a twin of the world (twin_of): the world driven is never touched."""
+        twin = twin_of(self.world)
         return not any(twin.robot.perform(m, self.shortcuts).blocking_contact for m in moves)
 
     def _judged_turn(self, drawn: Behaviour) -> tuple[Behaviour, bool]:

@@ -180,6 +180,15 @@ class ExpectedProgress:
         return d
 
 
+def twin_of(world: World) -> World:
+    """A twin of ``world``: built from its spec and its robot's description, put in its state, so
+    behaviours can be tried in it while the world driven is never touched (World.restore_state
+    puts bodies back bit for bit, but not everything the simulator keeps)."""
+    twin = World(world.spec(), world.robot.description)
+    twin.restore_state(world.state())
+    return twin
+
+
 def _scanner(base: ScannerConfig | None, seed: int) -> ScannerConfig:
     """The policy's scanner config (default: Kurt3D's) with the step's noise seed."""
     cfg = copy.copy(base) if base is not None else ScannerConfig()
