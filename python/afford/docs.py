@@ -248,6 +248,7 @@ def _headline(root: Path) -> str:
     import numpy as np
 
     from afford import thesis
+    from afford.report.evaluation import headline_rows
 
     model = _shipped(root)
     r = model.info["results"]["behaviours"]
@@ -258,17 +259,12 @@ def _headline(root: Path) -> str:
     repro = json.loads((root / "docs" / "reproduction" / "results.json").read_text())
     lying = repro["simple_exploration"]["by_category"]["lying-cylinder"]["move_forward_success"]
     ev = json.loads((root / "docs" / "results" / "evaluation.json").read_text())
-    pool, n_rooms = ev["pooled"], len(ev["seeds"])
-    encounters = all("blocking_encounters_per_10m" in pool[p] for p in ("learned", "baseline", "oracle"))
     criterion = json.loads((root / "docs" / "results" / "criterion.json").read_text())
     fr = criterion["fractions"]
 
     def spread(key: str) -> str:  # the lowest and highest of the fractions' means
         values = [f[key] for f in fr]
         return f"{min(values):.1%}–{max(values):.1%}"
-
-    def trio(key: str, fmt: str) -> str:
-        return " / ".join(format(pool[p][key], fmt) for p in ("learned", "baseline", "oracle"))
 
     rows = [
         (f"held-out accuracy, mean of the seven behaviours ({model.info['results']['train']:,} training, "
@@ -286,16 +282,7 @@ def _headline(root: Path) -> str:
          " / ".join(f"{thesis.ECONOMY[k]:.1%}" for k in ("scan_saved", "grids_saved", "features_saved"))),
         ("move-forward's success against a lying cylinder (Table 6.3)", f"{lying:.1%}",
          f"{thesis.TABLE_6_3['lying-cylinder']:.0%}"),
-        (f"{n_rooms} rooms never seen, m along the patrol per step: learned (model `{ev['model']}`"
-         f"{', success from its grid network' if ev.get('networks') else ''}) / obstacle avoider / oracle",
-         trio("along_per_step_m", ".3f"), "one room (Figure 6.13)"),
-        ("contacts with what did not move, once per encounter, per 10 m: learned / obstacle avoider / oracle"
-         if encounters else "contacts with what did not move, per 10 m: learned / obstacle avoider / oracle",
-         trio("blocking_encounters_per_10m" if encounters else "blocking_contacts_per_10m", ".2f"), "-"),
-        ("random turns (nothing worth doing): learned (of them, where the physics afforded a way) / obstacle "
-         "avoider / oracle", " / ".join(f"{pool[p]['random_turn_share']:.1%}" + (
-             f" ({pool[p]['random_turn_with_a_way_share']:.1%})" if "random_turn_with_a_way_share" in pool[p] else "")
-             for p in ("learned", "baseline", "oracle")), "-"),
+        *headline_rows(ev),
     ]
     lines = ["| | afford | thesis |", "| --- | --- | --- |"] + [f"| {a} | {b} | {c} |" for a, b, c in rows]
     return "\n".join(lines) + ("\n\n*From the shipped model `complex` (its learning results), "

@@ -323,12 +323,79 @@ def test_physics_judged_turns_go_the_clean_way_and_back_off_first_where_both_sid
     assert np.array_equal(before[1], world.pose("a").position)
 
 
-def test_the_baselines_turns_are_never_judged_by_the_physics() -> None:
+def test_the_baselines_turns_are_never_judged_by_the_physics_but_it_retraces_as_the_others() -> None:
     from afford.execution.evaluation import run_room
 
-    a = run_room("complex", 3, "baseline", 12, turn_side="random")
-    b = run_room("complex", 3, "baseline", 12, turn_side="physics")
+    a = run_room("complex", 3, "baseline", 12, turn_side="random", retrace=False)
+    b = run_room("complex", 3, "baseline", 12, turn_side="physics", retrace=False)
     assert a.path == b.path and a.metrics["random_turns"] > 0 and "random_turns_hemmed_in" not in b.metrics
+    c = run_room("complex", 3, "baseline", 12, turn_side="random", retrace=True)  # the navigator's move: every policy's
+    assert a.metrics["retraces"] == 0 and c.metrics["retraces"] > 0 and c.metrics["random_turns"] < a.metrics[
+        "random_turns"]
+
+
+class Script:
+    """Chooses the given behaviours, one per decision (when offered), then nothing; keeps what it was offered."""
+
+    name = "script"
+
+    def __init__(self, *choices: str) -> None:
+        self.choices, self.offered = list(choices), []  # type: list[str], list[list[str]]
+
+    def choose(self, robot: object, ranked: list[Behaviour], seed: int, heading: float | None = None) -> Decision:
+        self.offered.append([b.name for b in ranked])
+        choice = self.choices.pop(0) if self.choices else None
+        return Decision(choice if choice in self.offered[-1] else None)
+
+    def learn(self, behaviour: str, succeeded: bool, clean: bool | None = None) -> bool:
+        return False
+
+
+@pytest.mark.parametrize("name", ["move-forward", "turn-sharp-left"])
+def test_a_retrace_drives_the_last_clean_behaviour_back_and_decides_again_without_it(name: str) -> None:
+    """retrace: nothing worth doing right after a clean behaviour, the navigator drives it back
+    (its wheel speeds reversed, for its duration) and ends about where it decided (the physics: within
+    6 cm and 6 degrees of a behaviour that took it 35 cm or more away); the next decision is offered the
+    other six, and finding nothing, turns at random (never two retraces running), with the same draw
+    as the navigator that turned at random instead, so retracing changes no other draw."""
+    policy = Script(name)
+    nav = Navigator(world_with(), policy, seed=2, retrace=True)
+    go, back, turn = nav.step(), nav.step(), nav.step()
+    assert go.behaviour == name and go.success and not go.stayed
+    assert float(np.hypot(*(go.path[-1, :2] - go.path[0, :2]))) > 0.35
+    assert back.retrace and not back.random_turn and back.decision.behaviour is None and not back.touched
+    (x0, y0, yaw0), (x1, y1, yaw1) = go.path[0], back.path[-1]
+    assert math.hypot(x1 - x0, y1 - y0) < 0.06 and abs(math.remainder(yaw1 - yaw0, math.tau)) < math.radians(6)
+    assert name in policy.offered[1] and len(policy.offered[1]) == 7
+    assert name not in policy.offered[2] and len(policy.offered[2]) == 6
+    assert turn.random_turn
+    plain = Navigator(world_with(), Script(name), seed=2)
+    steps = [plain.step() for _ in range(3)]
+    assert steps[1].random_turn and steps[2].random_turn
+    assert turned(turn) == pytest.approx(turned(steps[2]), abs=0.03)
+    m = nav.run.metrics()
+    assert m["retraces"] == 1 and m["random_turns"] == 1 and plain.run.metrics()["retraces"] == 0
+
+
+def test_no_retrace_after_a_stall_or_a_contact_with_what_stayed_put() -> None:
+    """A behaviour that failed, or that touched something that stayed put, is not driven back: the
+    way it came is not known clean. After a stall into a fixed wall (no back-off), a random turn."""
+    from afford.execution.navigator import Step
+
+    ahead = wall("wall-east", (0.1, 2.0, 0.5), 0.6, 0.0)
+    nav = Navigator(world_with(ahead), Script("move-forward"), seed=1, retrace=True, back_off_m=0.0)
+    stall, after = nav.step(), nav.step()
+    assert stall.stalled and after.random_turn and nav.run.metrics()["retraces"] == 0
+
+    def step(success: bool, stayed: list[str]) -> Step:
+        return Step(index=0, decision=Decision("move-forward"), behaviour="move-forward", success=success,
+                    path=np.zeros((2, 3)), touched=list(stayed), moved={}, object_poses={}, stayed=stayed)
+
+    clean = nav._retrace_of(step(True, []))
+    assert clean is not None and (clean.v_left, clean.v_right, clean.steps) == (-FORWARD.v_left, -FORWARD.v_right,
+                                                                                FORWARD.steps)
+    assert nav._retrace_of(step(True, ["wall-east"])) is None and nav._retrace_of(step(False, [])) is None
+    assert nav._retrace_of(None) is None
 
 
 def test_a_turn_the_physics_judged_clean_in_its_twin_is_clean_in_the_world_driven() -> None:
@@ -410,13 +477,13 @@ def test_the_physics_judges_the_random_turns_and_changes_nothing_the_robot_does(
 
 
 def test_an_evaluation_pools_its_rooms_and_its_table_says_what_they_did(tmp_path: object) -> None:
-    results = evaluate("complex", [1001], 6, tmp_path, workers=1, progress=False)  # type: ignore[arg-type]
+    results = evaluate("complex", [6], 6, tmp_path, workers=1, progress=False)  # type: ignore[arg-type]
     saved = json.loads((tmp_path / "results.json").read_text())  # type: ignore[operator]
-    assert saved["seeds"] == [1001] and saved["policies"] == list(POLICIES)
+    assert saved["seeds"] == [6] and saved["policies"] == list(POLICIES)
     assert saved["networks"] == "complex"  # the shipped model's own network perceives success by default
-    assert (tmp_path / "room-1001.png").stat().st_size > 10_000  # type: ignore[operator]
+    assert (tmp_path / "room-6.png").stat().st_size > 10_000  # type: ignore[operator]
     for p in POLICIES:
-        room = results["rooms"]["1001"][p]
+        room = results["rooms"]["6"][p]
         pool = results["pooled"][p]
         assert pool["steps"] == room["steps"] == 6
         assert pool["along_per_step_m"] == pytest.approx(room["along_m"] / 6)
@@ -425,45 +492,46 @@ def test_an_evaluation_pools_its_rooms_and_its_table_says_what_they_did(tmp_path
     along = f"{results['pooled']['oracle']['along_per_step_m']:.3f}"
     assert along in table.splitlines()[2]
     # Rooms drawn at run time lie up to 2^31 apart: named one by one, no range is built.
-    results["seeds"] = [1001, 2**31 - 1]
-    assert "rooms of seeds 1001, 2147483647" in evaluation_table(results).lower()
+    results["seeds"] = [6, 2**31 - 1]
+    assert "rooms of seeds 6, 2147483647" in evaluation_table(results).lower()
     with pytest.raises(ValueError, match="distinct room seeds"):
         evaluate("complex", [3, 3], 5)
     with pytest.raises(ValueError, match="policies must be"):
         evaluate("complex", [3], 5, policies=["random"])
     # The learned policy alone, the model-free runs taken from this evaluation: the same figures,
     # because a run is a function of its room, seed and the code (the oracle run again agrees).
-    again = evaluate("complex", [1001], 6, policies=["learned", "oracle"], reuse=saved, workers=1, progress=False)
+    again = evaluate("complex", [6], 6, policies=["learned", "oracle"], reuse=saved, workers=1, progress=False)
     assert again["reused"]["policies"] == ["baseline"] and again["policies"] == list(POLICIES)
     for p in POLICIES:
-        assert {k: v for k, v in again["rooms"]["1001"][p].items() if k != "seconds"} == {
-            k: v for k, v in saved["rooms"]["1001"][p].items() if k != "seconds"}, p
+        assert {k: v for k, v in again["rooms"]["6"][p].items() if k != "seconds"} == {
+            k: v for k, v in saved["rooms"]["6"][p].items() if k != "seconds"}, p
     assert again["pooled"] == saved["pooled"] and "taken from the evaluation of" in evaluation_table(again)
-    for bad, seeds, says in [({**saved, "steps": 7}, [1001], "steps differ"),
-                             ({**saved, "preferences": {}}, [1001], "the oracle's preferences differ"),
-                             ({**saved, "turn_side": "perceived"}, [1001], "the oracle's turn sides differ"),
-                             (saved, [1002], r"rooms \[1002\] missing"), ({"schema": "x"}, [1001], "schema")]:
+    for bad, seeds, says in [({**saved, "steps": 7}, [6], "steps differ"),
+                             ({**saved, "preferences": {}}, [6], "the oracle's preferences differ"),
+                             ({**saved, "turn_side": "perceived"}, [6], "the oracle's turn sides differ"),
+                             ({**saved, "retrace": True}, [6], "retraces differ"),
+                             (saved, [7], r"rooms \[7\] missing"), ({"schema": "x"}, [6], "schema")]:
         with pytest.raises(ValueError, match=says):
             evaluate("complex", seeds, 6, policies=["learned"], reuse=bad, workers=1, progress=False)
     # The baseline's runs are the same whatever the turn side and the preferences (its answers carry
     # no chances and it weighs nothing), so they are reused across both; a results file of before
     # turn_side was recorded turned at random.
-    perceived = evaluate("complex", [1001], 6, policies=["learned", "oracle"], reuse=saved, workers=1,
+    perceived = evaluate("complex", [6], 6, policies=["learned", "oracle"], reuse=saved, workers=1,
                          progress=False, turn_side="perceived", preferences={"failure_cost": 1.0})
-    assert perceived["turn_side"] == "perceived" and perceived["rooms"]["1001"]["baseline"] == \
-        saved["rooms"]["1001"]["baseline"] and perceived["preferences"]["failure_cost"] == 1.0
+    assert perceived["turn_side"] == "perceived" and perceived["rooms"]["6"]["baseline"] == \
+        saved["rooms"]["6"]["baseline"] and perceived["preferences"]["failure_cost"] == 1.0
     with pytest.raises(ValueError, match="the oracle's turn sides differ"):
-        evaluate("complex", [1001], 6, policies=["learned"], reuse={k: v for k, v in saved.items() if k != "turn_side"},
+        evaluate("complex", [6], 6, policies=["learned"], reuse={k: v for k, v in saved.items() if k != "turn_side"},
                  workers=1, progress=False, turn_side="perceived")
     with pytest.raises(ValueError, match="turn_side must be one of"):
-        evaluate("complex", [1001], 6, turn_side="left")
+        evaluate("complex", [6], 6, turn_side="left")
     with pytest.raises(ValueError, match="only the runs of baseline, oracle can be reused"):
-        evaluate("complex", [1001], 6, policies=["baseline"], reuse=saved, workers=1, progress=False)
+        evaluate("complex", [6], 6, policies=["baseline"], reuse=saved, workers=1, progress=False)
 
 
 def test_contacts_are_counted_by_the_kind_of_step_that_made_them() -> None:
     """What a behaviour chose touched, and what the navigator's own moves (turns on the spot,
-    backing off) touched, apart: every contact with what stayed put in exactly one of them."""
+    backing off, retracing) touched, apart: every contact with what stayed put in exactly one of them."""
     from afford.execution.evaluation import contacts_by_step
     from afford.execution.navigator import NavigationRun, Step
     from afford.execution.policies import Decision
@@ -473,12 +541,14 @@ def test_contacts_are_counted_by_the_kind_of_step_that_made_them() -> None:
 
     steps = [step(0, "move-forward", "move-forward", ["box-1", "box-2"]), step(1, None, "random-turn", ["box-2"]),
              step(2, None, "back-off", ["box-1", "box-3"]), step(3, None, "turn-around", []),
-             step(4, "turn-left", "turn-left", ["box-3"]), step(5, None, "turn-around", ["box-4"])]
+             step(4, "turn-left", "turn-left", ["box-3"]), step(5, None, "turn-around", ["box-4"]),
+             step(6, None, "retrace", ["box-5"])]
     counted = contacts_by_step(steps)
     assert counted == {"blocking_contacts_in_behaviours": 3, "blocking_contacts_in_random_turns": 1,
-                       "blocking_contacts_in_turn_arounds": 1, "blocking_contacts_in_back_offs": 2}
+                       "blocking_contacts_in_turn_arounds": 1, "blocking_contacts_in_back_offs": 2,
+                       "blocking_contacts_in_retraces": 1}
     assert sum(counted.values()) == NavigationRun("learned", steps=steps).metrics()["blocking_contacts"]
-    runs = [RoomRun(1, "learned", {**metrics(blocking_contacts=7), **counted}),
+    runs = [RoomRun(1, "learned", {**metrics(blocking_contacts=8), **counted}),
             RoomRun(2, "learned", {**metrics(blocking_contacts=1), **contacts_by_step(steps[1:2])})]
     pool = pooled(runs)
     assert pool["blocking_contacts_in_random_turns"] == 2 and pool["blocking_contacts_in_behaviours"] == 3
@@ -495,6 +565,35 @@ def test_pooled_figures_are_ratios_of_sums() -> None:
     p = pooled(runs)
     assert p["along_per_step_m"] == pytest.approx(24 / 400) and p["random_turn_share"] == pytest.approx(0.1)
     assert p["blocking_contacts_per_10m"] == pytest.approx(1.0) and p["stuck"] == 1
+    # Per 10 m of progress: 4 contacts over 24 m along the heading, not over the 40 m driven.
+    assert p["blocking_contacts_per_10m_along"] == pytest.approx(10 * 4 / 24)
+    assert "retraces" not in p and "retrace_share" not in p  # runs made before retraces were counted
+    again = pooled([RoomRun(r.seed, r.policy, {**r.metrics, "retraces": n})
+                    for r, n in zip(runs, (6, 14), strict=True)])
+    assert again["retraces"] == 20 and again["retrace_share"] == pytest.approx(20 / 400)
+    nowhere = RoomRun(1, "learned", {**runs[0].metrics, "along_m": 0.0})
+    assert pooled([nowhere])["blocking_contacts_per_10m_along"] is None
+
+
+def test_contacts_per_progress_are_pooled_from_the_rooms_of_results_that_did_not_pool_them() -> None:
+    """Results made before contacts per 10 m along the patrol were pooled: the table pools them
+    from the rooms, and counts the rooms where the learned policy's are at most the baseline's (a
+    room with no progress has no figure to beat the baseline's with)."""
+    from afford.report.evaluation import _rooms_at_most_baseline, pooled_ratio
+
+    def room(contacts: int, along: float) -> dict[str, object]:
+        return metrics(blocking_contacts=contacts, along_m=along, blocking_contacts_per_10m=contacts / 2)
+
+    rooms = {"1": {"learned": room(4, 20.0), "baseline": room(2, 5.0)},   # 2.0 against 4.0 per 10 m along
+             "2": {"learned": room(3, 10.0), "baseline": room(1, 10.0)},  # 3.0 against 1.0
+             "3": {"learned": room(1, 0.0), "baseline": room(5, 2.0)}}    # no progress: not at most
+    results = {"rooms": rooms}
+    assert pooled_ratio([r["learned"] for r in rooms.values()], "blocking_contacts_per_10m_along") == \
+        pytest.approx(10 * 8 / 30)
+    assert _rooms_at_most_baseline(results, "learned", "blocking_contacts_per_10m_along") == (1, 3)
+    assert _rooms_at_most_baseline(results, "learned") == (1, 3)  # per 10 m driven: 2.0, 1.5, 0.5 against 1, 0.5, 2.5
+    assert pooled_ratio([], "blocking_contacts_per_10m_along") is None
+    assert pooled_ratio([{"steps": 3}], "blocking_contacts_per_10m_along") is None
 
 
 def test_the_pooled_figures_carry_their_standard_error_over_the_rooms() -> None:
@@ -576,10 +675,10 @@ def test_the_evaluate_command_refuses_in_one_line(args: list[str], says: str, tm
 def test_the_ceiling_of_judged_turns_says_what_its_results_do() -> None:
     """The execution page's sentences on turns judged by the physics (a ceiling), held to the two
     committed evaluations with --turn-side physics beside the evaluations they reuse the baseline
-    of: the oracle touches less than the plain oracle in both sets, meets the goal's room count in
-    the rooms drawn at run time and not in the committed ones; the learned policy touches less in
-    the drawn rooms, about as often (within two standard errors) in the committed ones, short of
-    the count in both, its chosen behaviours still touching."""
+    of (neither retracing): the oracle touches less than the plain oracle in
+    both sets, meets the goal's room count in the rooms drawn at run time and not in the committed
+    ones; the learned policy touches less in the drawn rooms, about as often (within two standard
+    errors) in the committed ones, short of the count in both, its chosen behaviours still touching."""
     import math as m
 
     from afford.execution.evaluation import GOALS
@@ -592,6 +691,7 @@ def test_the_ceiling_of_judged_turns_says_what_its_results_do() -> None:
         plain, judged = (json.loads((ROOT / "docs" / "results" / f"{n}.json").read_text())
                          for n in (plain_name, judged_name))
         assert judged["turn_side"] == "physics" and plain["turn_side"] == "random"
+        assert not judged.get("retrace") and not plain.get("retrace")  # neither retraced
         assert judged["seeds"] == plain["seeds"] and judged["reused"]["policies"] == ["baseline"]
         assert judged["pooled"]["baseline"] == plain["pooled"]["baseline"]
         assert judged["pooled"]["oracle"][key] < plain["pooled"]["oracle"][key]
@@ -608,3 +708,55 @@ def test_the_ceiling_of_judged_turns_says_what_its_results_do() -> None:
         oracle = judged["pooled"]["oracle"]
         assert 0 < oracle["random_turns_hemmed_in"] <= oracle["blocking_contacts_in_random_turns"]
         assert "random_turns_hemmed_in" not in judged["pooled"]["baseline"]  # ...and the baseline's are not judged
+
+
+def test_the_retrace_measurement_says_what_its_results_do() -> None:
+    """The execution page's account of retracing, held to the four tuning runs of rooms 2001-2030
+    (each policy with retraces and without): the oracle and the baseline touch about half as often
+    per step and turn at random on about a quarter as many steps or fewer, the turns that had made
+    most of their contacts; the learned policy, most of whose contacts its chosen behaviours make, touches only a
+    little less often per step, its chosen behaviours as often as before, turns at random on about a
+    third as many steps but retraces on more steps than that saves, and goes less far per step; for
+    every policy contacts per 10 m driven fall further than per 10 m along the patrol; the baseline
+    retraces on about a fifth of its steps, touches less per 10 m driven than the learned policy in
+    nearly every room, and more per 10 m along the patrol."""
+    from afford.execution.evaluation import RETRACE
+
+    folder = ROOT / "docs" / "results" / "evaluation-tuning"
+    runs = {(p, back): json.loads((folder / f"{name}-fc2.0-ms0.5-tc0.5-2001-2030{suffix}{tail}.json").read_text())
+            for p, name, suffix in (("learned", "complex-networks48k", "-offline"), ("baseline", "baseline-oracle", ""),
+                                    ("oracle", "baseline-oracle", ""))
+            for back, tail in ((False, ""), (True, "-retrace"))}
+    assert not RETRACE  # measured, not adopted
+    pool = {k: r["pooled"][k[0]] for k, r in runs.items()}
+    for k, r in runs.items():
+        assert r["seeds"] == list(range(2001, 2031)) and bool(r.get("retrace")) == k[1], k
+
+    def per_step(p: str, back: bool) -> float:
+        return pool[p, back]["blocking_contacts"] / pool[p, back]["steps"]
+
+    for p in ("oracle", "baseline"):
+        assert 0.4 < per_step(p, True) / per_step(p, False) < 0.6, p
+        assert pool[p, True]["random_turn_share"] <= 0.3 * pool[p, False]["random_turn_share"], p
+        assert pool[p, False]["blocking_contacts_in_random_turns"] > 0.5 * pool[p, False]["blocking_contacts"], p
+    learned, before = pool["learned", True], pool["learned", False]
+    assert 0.8 < per_step("learned", True) / per_step("learned", False) < 1.0
+    behaviours = "blocking_contacts_in_behaviours"
+    assert before[behaviours] > 0.5 * before["blocking_contacts"]  # most of the learned policy's, in its choices
+    assert abs(learned[behaviours] - before[behaviours]) < 0.1 * before[behaviours]
+    assert 0.25 < learned["random_turns"] / before["random_turns"] < 0.45
+    assert learned["retraces"] > before["random_turns"] - learned["random_turns"]
+    assert learned["along_per_step_m"] < before["along_per_step_m"]
+    for p in POLICIES:
+        driven = pool[p, True]["blocking_contacts_per_10m"] / pool[p, False]["blocking_contacts_per_10m"]
+        along = pool[p, True]["blocking_contacts_per_10m_along"] / (
+            10 * pool[p, False]["blocking_contacts"] / pool[p, False]["along_m"])
+        assert driven < along, p
+    base = pool["baseline", True]
+    assert 0.15 < base["retrace_share"] < 0.3
+    rooms = [by for by in runs["baseline", True]["rooms"].values()]
+    learned_rooms = runs["learned", True]["rooms"]
+    fewer = sum(by["baseline"]["blocking_contacts_per_10m"] < learned_rooms[s]["learned"]["blocking_contacts_per_10m"]
+                for s, by in runs["baseline", True]["rooms"].items())
+    assert fewer >= len(rooms) - 4
+    assert base["blocking_contacts_per_10m_along"] > learned["blocking_contacts_per_10m_along"]

@@ -244,6 +244,10 @@ def _add_evaluate(sub: Any) -> None:
                          "the policy perceived as most open, or, as a ceiling, as the physics judges it (the "
                          "drawn side, the other, or backing off first: what perceiving its own turns would give "
                          "the learned policy and the oracle; never the baseline's)")
+    ev.add_argument("--retrace", action="store_true",
+                    help="where nothing is worth doing right after a clean behaviour, drive that behaviour back "
+                         "the way it came instead of turning at random as the thesis's navigator does (every "
+                         "policy alike; off by default: afford.execution.evaluation.RETRACE)")
     ev.add_argument("--reuse", metavar="RESULTS",
                     help="take the runs of the baseline and the oracle (which do not read the model) not named in "
                          "--policies from an earlier results.json of the same steps and preferences; without --seeds "

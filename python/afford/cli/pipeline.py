@@ -332,7 +332,8 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
     results = evaluation.evaluate(args.model, seeds, args.steps, args.out, policies=policies, workers=args.workers,
                                   progress=not args.quiet, pictures=not args.no_pictures,
                                   preferences=preferences or None, online=args.online, label=label,
-                                  reuse=reuse, turn_side=args.turn_side, networks=networks)
+                                  reuse=reuse, turn_side=args.turn_side, networks=networks,
+                                  retrace=args.retrace)
     print(evaluation_table(results))
     print(f"per-room results and pictures written to {args.out}")
     write_json(args.json, results)

@@ -33,7 +33,7 @@ from afford.execution.policies import Decision, OraclePolicy, Policy, Preference
 from afford.execution.room_run import CONTACT_STEPS as CONTACT_STEPS
 from afford.execution.room_run import GOALS as GOALS
 from afford.execution.room_run import RoomRun as RoomRun
-from afford.execution.room_run import preferences_of, turn_side_of
+from afford.execution.room_run import preferences_of, retraces_of, turn_side_of
 
 #: The rooms of the committed evaluation: cluttered_room(seed) for these seeds. None is the shipped
 #: room's (seed 0), none is used by a test, and none was used to choose the policy's preferences.
@@ -56,6 +56,12 @@ TURN_SIDE = "random"
 #: like it, near walls above all: with them it went less far, turned at random about twice as often
 #: and touched more of what stayed put, in both sets of rooms.
 ONLINE = False
+#: Whether the navigator retraces (Navigator's ``retrace``) where nothing is worth doing right after a
+#: clean behaviour, for every policy alike: off, the thesis's random turn. On the 30 tuning rooms (the
+#: tuning table's rows "retraces" yes and no) it halved the oracle's and the baseline's contacts per
+#: step but spared the learned policy's (made mostly by its chosen behaviours) about a tenth, with less
+#: progress; and a retrace adds distance driven, not progress (the execution page's account).
+RETRACE = False
 
 
 def navigation_shortcuts() -> Shortcuts:
@@ -121,7 +127,7 @@ def contacts_by_step(steps: Sequence[Step]) -> dict[str, int]:
 
 def run_room(model: str, seed: int, policy: str, steps: int, nav_seed: int = 0,
              preferences: dict[str, float] | None = None, online: bool = ONLINE,
-             turn_side: str = TURN_SIDE, networks: str | None = None) -> RoomRun:
+             turn_side: str = TURN_SIDE, networks: str | None = None, retrace: bool = RETRACE) -> RoomRun:
     """``policy`` ("learned", "baseline" or "oracle") for ``steps`` steps through cluttered_room(seed)
     on a patrol; the learned policy and the oracle back off after a stall, the baseline never stalls.
     The learned policy's random turns are judged by the physics (JudgedPolicy).
@@ -129,7 +135,8 @@ def run_room(model: str, seed: int, policy: str, steps: int, nav_seed: int = 0,
     the learned policy's and the oracle's turns, never the baseline's). ``networks``: a folder of grid
     networks (afford bench network --out) from which the learned policy perceives success instead of
     the model's SVMs, and staying clean from the folder's clean/ networks when it has them, else from
-    the model's clean models (network_policy).
+    the model's clean models (network_policy). ``retrace``: whether the navigator retraces where
+    nothing is worth doing (Navigator's), whatever the policy.
 
     Why so many parameters: run_room is one job of evaluate, whose options it carries."""
     import time
@@ -160,7 +167,7 @@ def run_room(model: str, seed: int, policy: str, steps: int, nav_seed: int = 0,
     # The baseline is the hand-written avoider: its turns are never judged by the physics.
     nav = Navigator(world, chosen, patrol, seed=nav_seed,
                     back_off_m=0.0 if policy == "baseline" else BACK_OFF_M, turn_around=True,
-                    shortcuts=navigation_shortcuts(),
+                    shortcuts=navigation_shortcuts(), retrace=retrace,
                     turn_side="random" if policy == "baseline" and turn_side == "physics" else turn_side)
     run = nav.navigate(steps)
     metrics = {**run.metrics(), **judged_turns(run.steps), **contacts_by_step(run.steps)}
@@ -180,6 +187,8 @@ def pooled(runs: Sequence[RoomRun]) -> dict[str, Any]:
     total = {k: sum(r.metrics[k] for r in runs) for k in ("along_m", "stalls", "random_turns", "turn_arounds",
                                                           "blocking_contacts", "wall_contacts", "pushed",
                                                           "back_offs")}
+    if runs and all("retraces" in r.metrics for r in runs):  # runs made since retraces are counted
+        total["retraces"] = sum(r.metrics["retraces"] for r in runs)
     # Encounters (NavigationRun.blocking_encounters), in runs that count them (runs made before
     # they were counted, and reused, do not).
     # The random turns the physics judged, in runs that judge them (the learned policy's).
@@ -198,8 +207,12 @@ def pooled(runs: Sequence[RoomRun]) -> dict[str, Any]:
     return {"rooms": len(runs), "steps": steps, "distance_m": distance, **total,
             "along_per_step_m": total["along_m"] / steps if steps else 0.0,
             "blocking_contacts_per_10m": 10 * total["blocking_contacts"] / distance if distance else 0.0,
+            # Per 10 m of progress along the motivation: going back and forth adds to the distance, not to this.
+            "blocking_contacts_per_10m_along": (10 * total["blocking_contacts"] / total["along_m"]
+                                                if total["along_m"] > 0 else None),
             "stall_share": total["stalls"] / steps if steps else 0.0,
             "random_turn_share": total["random_turns"] / steps if steps else 0.0,
+            **({"retrace_share": total["retraces"] / steps if steps else 0.0} if "retraces" in total else {}),
             "stuck": sum(bool(r.metrics["stuck"]) for r in runs)}
 
 
@@ -243,7 +256,8 @@ def evaluate(model: str | Path, seeds: Sequence[int], steps: int, out: str | Pat
              policies: Sequence[str] = POLICIES, workers: int | None = None, progress: bool = True,
              pictures: bool = True, preferences: dict[str, float] | None = None, online: bool = ONLINE,
              label: str = "committed", reuse: dict[str, Any] | None = None,
-             turn_side: str = TURN_SIDE, networks: str | Path | None = "model") -> dict[str, Any]:
+             turn_side: str = TURN_SIDE, networks: str | Path | None = "model",
+             retrace: bool = RETRACE) -> dict[str, Any]:
     """``afford evaluate``: every policy through every room (``steps`` steps each) on ``workers``
     processes (default: every core) with a progress bar; per room and pooled metrics, the goals,
     and with ``out`` results.json and (with ``pictures``) room-SEED.png, the policies side by side.
@@ -262,6 +276,11 @@ def evaluate(model: str | Path, seeds: Sequence[int], steps: int, out: str | Pat
     (afford.execution.navigator.TURN_SIDES; default TURN_SIDE). "physics" is a ceiling: what
     perfect perception of the navigator's own turns would give each.
 
+    ``retrace``: whether the navigator drives the last behaviour back where nothing is worth doing
+    right after it (Navigator's ``retrace``; default RETRACE), for every policy alike. Runs are
+    reused only from results of the same setting (results made before it was recorded did not
+    retrace).
+
     ``networks``: a folder of grid networks the learned policy perceives success from
     (NetworkPolicy), with the model's clean models; "model" (the default): the model's own
     networks/ when it has some (the shipped ``complex`` has), else its SVMs; None: its SVMs. The
@@ -275,7 +294,7 @@ def evaluate(model: str | Path, seeds: Sequence[int], steps: int, out: str | Pat
     ValueError
         For no seeds, repeated seeds, an unknown policy or turn side, or steps outside 1 .. 100,000;
         for runs to reuse of other rooms, steps or afford version, of the learned
-        policy, or of the oracle with other preferences or another turn side.
+        policy, of another retrace setting, or of the oracle with other preferences or another turn side.
     """
     import json
     import time
@@ -300,13 +319,13 @@ def evaluate(model: str | Path, seeds: Sequence[int], steps: int, out: str | Pat
     from afford.execution.navigator import check_turn_side
 
     check_turn_side(turn_side)  # refused now, not inside a worker
-    reused = _reusable(reuse, seeds, steps, chosen_preferences, policies, turn_side)
+    reused = _reusable(reuse, seeds, steps, chosen_preferences, policies, turn_side, retrace)
     clean_networks: list[Any] = []
     if networks is not None:
         load_networks(networks)  # a bad network is named now, not inside a worker
         clean_networks = load_clean_networks(networks)
         networks = str(networks)
-    jobs = [(resolved, seed, p, steps, 0, chosen_preferences, online, turn_side, networks) for seed in seeds
+    jobs = [(resolved, seed, p, steps, 0, chosen_preferences, online, turn_side, networks, retrace) for seed in seeds
             for p in policies]
     n_workers = max(1, min(workers or os.cpu_count() or 1, len(jobs)))
     t = time.perf_counter()
@@ -329,8 +348,8 @@ def evaluate(model: str | Path, seeds: Sequence[int], steps: int, out: str | Pat
         **({"clean_networks": {"count": len(clean_networks), "trials": clean_networks[0].info.get("trials")}}
            if clean_networks else {}), "steps": steps,
         "afford_version": afford.__version__, "seeds": seeds, "policies": list(policies), "room": ROOM,
-        "preferences": chosen_preferences, "online": online, "turn_side": turn_side, "seconds": seconds,
-        "workers": n_workers, "machine": machine(), "goals_set": GOALS, "pooled": pool_of,
+        "preferences": chosen_preferences, "online": online, "turn_side": turn_side, "retrace": retrace,
+        "seconds": seconds, "workers": n_workers, "machine": machine(), "goals_set": GOALS, "pooled": pool_of,
         "goals": goals(per_room, pool_of),
         "rooms": {seed: {p: {**r.metrics, "seconds": r.seconds} for p, r in by.items()}
                   for seed, by in per_room.items()}}
@@ -384,10 +403,11 @@ MODEL_FREE = ("baseline", "oracle")
 
 
 def _reusable(reuse: dict[str, Any] | None, seeds: Sequence[int], steps: int, preferences: dict[str, float],
-              policies: Sequence[str], turn_side: str = TURN_SIDE) -> dict[str, Any]:
+              policies: Sequence[str], turn_side: str = TURN_SIDE, retrace: bool = RETRACE) -> dict[str, Any]:
     """What evaluate takes from ``reuse``: its runs of the model-free policies not run now, checked
-    to be of the same rooms, steps and afford version, and the oracle's of the same preferences and
-    turn side (results that do not record one turned at random; the baseline reads neither).
+    to be of the same rooms, steps, afford version and retrace setting (results that do not record
+    one did not retrace), and the oracle's of the same preferences and turn side (results that do
+    not record one turned at random; the baseline reads neither).
     Online learning is the learned policy's alone (the baseline and the oracle learn nothing), so
     it need not match."""
     import afford
@@ -404,6 +424,7 @@ def _reusable(reuse: dict[str, Any] | None, seeds: Sequence[int], steps: int, pr
     differ = [what for what, mine, theirs in [
         ("steps", steps, reuse.get("steps")), ("room", ROOM, reuse.get("room")),
         ("afford version", afford.__version__, reuse.get("afford_version", afford.__version__)),
+        ("retraces", retrace, retraces_of(reuse)),
         *([("the oracle's preferences", preferences, preferences_of(reuse)),
            ("the oracle's turn sides", turn_side, turn_side_of(reuse))] if "oracle" in take else [])]
         if mine != theirs]

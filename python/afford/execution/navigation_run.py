@@ -35,7 +35,7 @@ class Step:
 
     index: int
     decision: Decision
-    behaviour: str                   # performed: a behaviour's name, or "random-turn"
+    behaviour: str                   # performed: a behaviour's name, or the navigator's own move ("random-turn", ...)
     success: bool                    # the behaviour's success criterion (a random turn: always True)
     path: npt.NDArray[np.float64]    # (n, 3) x, y, yaw of the robot per control step
     touched: list[str]               # objects the robot touched
@@ -63,6 +63,11 @@ class Step:
     @property
     def back_off(self) -> bool:
         return self.behaviour == "back-off"
+
+    @property
+    def retrace(self) -> bool:
+        """Back along the behaviour of the step before, when nothing was worth doing (Navigator's retrace)."""
+        return self.behaviour == "retrace"
 
     @property
     def turn_around(self) -> bool:
@@ -232,6 +237,7 @@ class NavigationRun:
                if any(s.judged_clean is not None for s in self.steps) else {}),
             "turn_arounds": sum(s.turn_around for s in self.steps),
             "back_offs": sum(s.back_off for s in self.steps),
+            "retraces": sum(s.retrace for s in self.steps),
             "afforded_choices": sum(s.decision.behaviour is not None for s in self.steps),
             # Decided by physics alone: objects that moved PUSHED_M or more, touched objects that stayed put.
             "pushed": len(pushed),

@@ -1,6 +1,7 @@
 """Execution mode (thesis 5.4, Figure 5.12; 6.5, Figure 6.13): ask the policy which behaviour the
 surroundings afford, in the motivation's order; perform it; stop and perceive again; turn on the
-spot by a random angle when nothing is worth doing.
+spot by a random angle when nothing is worth doing (or, with ``retrace``, first drive the clean
+behaviour that led there back the way it came).
 
 What a run records, step by step, and its metrics are afford.execution.navigation_run's (Step,
 NavigationRun; importable from here too).
@@ -98,12 +99,21 @@ class Navigator:
         again: a robot pressed against an object sees a scene unlike any it learned from (every
         exploration trial starts touching nothing), and a turn against a box fails. 0: the
         thesis's navigator, which perceives from where it stalled. Backing off is a step of its own.
+    retrace
+        When nothing is worth doing right after a behaviour the policy chose that succeeded and
+        touched nothing that stayed put, drive that behaviour back instead of turning at random:
+        its wheel speeds reversed for its duration, back along the way it just came (the area its
+        body swept clean a step ago), to about where the last decision was made; the next decision
+        is made there without that behaviour. A step of its own, "retrace" (Step.retrace); the
+        random turn's draws are made all the same, so retracing changes no other draw. Off by
+        default (the thesis's navigator turns at random wherever it is).
     """
 
     def __init__(self, world: World, policy: Policy, motivation: Motivation | Patrol | None = None, seed: int = 0,
                  behaviours: Sequence[Behaviour] | None = None, turn_deg: tuple[float, float] = RANDOM_TURN_DEG,
                  retry_after_stall: bool = False, back_off_m: float = BACK_OFF_M,
-                 turn_around: bool = False, shortcuts: Shortcuts | None = None, turn_side: str = "random") -> None:
+                 turn_around: bool = False, shortcuts: Shortcuts | None = None, turn_side: str = "random",
+                 retrace: bool = False) -> None:
         if not world.has_robot:
             raise ValueError("the world has no robot: add <robot> to its XML or a RobotStart to its spec")
         lo, hi = turn_deg
@@ -120,6 +130,7 @@ class Navigator:
             raise ValueError(f"back_off_m must be in [0, 1] m, got {back_off_m}")
         self.back_off_m = back_off_m
         self.turn_around = turn_around
+        self.retrace = retrace
         self.shortcuts = shortcuts if shortcuts is not None else Shortcuts()
         if self.shortcuts.skip_clear_steps or self.shortcuts.stop_when_unreachable:
             raise ValueError("a navigator's shortcuts may only sleep objects and stop stalled behaviours: skipping "
@@ -177,6 +188,14 @@ class Navigator:
         turn = Behaviour("random-turn", -v, v, steps)
         return self._judged_turn(turn) if self.turn_side == "physics" else (turn, perceived != 0)
 
+    def _retrace_of(self, last: Step | None) -> Behaviour | None:
+        """retrace: the way back along ``last`` (the step before this decision) when it was a
+        behaviour the policy chose that succeeded and touched nothing that stayed put; else None."""
+        if last is None or last.decision.behaviour is None or not last.success or last.stayed:
+            return None
+        b = next(b for b in self.behaviours if b.name == last.behaviour)
+        return Behaviour("retrace", -b.v_left, -b.v_right, b.steps)
+
     def _back_off(self) -> Behaviour:
         """Straight back by back_off_m (m) at BACK_SPEED."""
         steps = max(1, round(self.back_off_m / BACK_SPEED / self.world.physics.control_step))
@@ -230,8 +249,15 @@ class Navigator:
             previous = next((s for s in reversed(self.run.steps) if not (s.back_off or s.turn_around)), None)
             if not self.retry_after_stall and previous is not None and previous.stalled:
                 ranked = [b for b in ranked if b.name != previous.behaviour]
+            if last is not None and last.retrace:  # back where it decided: not the behaviour it came back along
+                ranked = [b for b in ranked if b.name != self.run.steps[-2].behaviour]
             decision = self.policy.choose(robot, ranked, seed=self.seed * 1_000_003 + index, heading=heading)
-            if decision.behaviour is None:
+            back = self._retrace_of(last) if self.retrace and decision.behaviour is None else None
+            if back is not None:
+                self.rng.uniform(*self.turn_deg)  # the random turn's two draws, made but unused
+                self.rng.random()
+                behaviour = back
+            elif decision.behaviour is None:
                 behaviour, side_perceived = self._random_turn(decision)
             else:
                 behaviour = next(b for b in self.behaviours if b.name == decision.behaviour)

@@ -27,6 +27,12 @@ def turn_side_of(results: dict[str, Any]) -> str:
     return str(results.get("turn_side", "random"))
 
 
+def retraces_of(results: dict[str, Any]) -> bool:
+    """Whether an evaluation's navigator retraced where nothing was worth doing (Navigator's
+    ``retrace``, every policy alike), as its results record it; results made before it was recorded did not."""
+    return bool(results.get("retrace", False))
+
+
 def preferences_of(results: dict[str, Any]) -> dict[str, Any]:
     """The preferences of an evaluation's rule, as its results record them; results made before
     the rule had a turn cost ran without one (0 m)."""
@@ -36,9 +42,10 @@ def preferences_of(results: dict[str, Any]) -> dict[str, Any]:
 #: The goals an evaluation is held to (the issue "Acting in rooms never seen").
 #: The kinds of step a run's contacts with what stayed put are counted by (a metric of each kind,
 #: execution.evaluation.contacts_by_step): the behaviours the policy chose, and the navigator's own
-#: moves, turns on the spot and backing off, which no perception of the behaviours rates.
+#: moves, turns on the spot, backing off and retracing, which no perception of the behaviours rates.
 CONTACT_STEPS = {"behaviour": "blocking_contacts_in_behaviours", "random-turn": "blocking_contacts_in_random_turns",
-                 "turn-around": "blocking_contacts_in_turn_arounds", "back-off": "blocking_contacts_in_back_offs"}
+                 "turn-around": "blocking_contacts_in_turn_arounds", "back-off": "blocking_contacts_in_back_offs",
+                 "retrace": "blocking_contacts_in_retraces"}
 
 GOALS = {"max_stall_share": 0.02, "max_random_turn_share": 0.10, "min_oracle_share": 0.90,
          "min_rooms_with_fewer_contacts": 17 / 20}

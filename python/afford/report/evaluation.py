@@ -3,6 +3,7 @@ beside the goals, and a picture per room with the policies side by side from abo
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -10,7 +11,7 @@ from typing import Any
 import numpy as np
 
 from afford._core import Pose
-from afford.execution.room_run import CONTACT_STEPS, GOALS, RoomRun, preferences_of, turn_side_of
+from afford.execution.room_run import CONTACT_STEPS, GOALS, RoomRun, preferences_of, retraces_of, turn_side_of
 
 #: How the reports name the policies.
 TITLES = {"learned": "learned affordances", "baseline": "obstacle avoidance", "oracle": "oracle (the physics)"}
@@ -56,8 +57,9 @@ def _f(v: float | None, fmt: str) -> str:
 RATIOS = {"along_per_step_m": ("along_m", "steps", 1.0),
           "blocking_contacts_per_10m": ("blocking_contacts", "distance_m", 10.0),
           "blocking_encounters_per_10m": ("blocking_encounters", "distance_m", 10.0),
+          "blocking_contacts_per_10m_along": ("blocking_contacts", "along_m", 10.0),
           "stall_share": ("stalls", "steps", 1.0),
-          "random_turn_share": ("random_turns", "steps", 1.0),
+          "random_turn_share": ("random_turns", "steps", 1.0), "retrace_share": ("retraces", "steps", 1.0),
           "random_turn_with_a_way_share": ("random_turns_with_a_way", "steps", 1.0)}
 
 
@@ -78,6 +80,16 @@ def standard_error(rooms: Sequence[dict[str, Any]], key: str) -> float | None:
     return float(np.sqrt(np.sum((y - ratio * x) ** 2) / (n * (n - 1))) / x.mean())
 
 
+def pooled_ratio(rooms: Sequence[dict[str, Any]], key: str) -> float | None:
+    """The pooled figure ``key`` (one of RATIOS) from each room's metrics, for results that did not
+    pool it; None without rooms, rooms without the metric or a denominator that sums to 0."""
+    num, den, scale = RATIOS[key]
+    if not rooms or any(num not in r or den not in r for r in rooms):
+        return None
+    total = sum(float(r[den]) for r in rooms)
+    return scale * sum(float(r[num]) for r in rooms) / total if total > 0 else None
+
+
 def _with_error(value: float | None, se: float | None, fmt: str) -> str:
     return _f(value, fmt) + ("" if se is None or value is None else f" ± {format(se, fmt)}")
 
@@ -86,36 +98,46 @@ def _with_error(value: float | None, se: float | None, fmt: str) -> str:
 _CONTACT_LABELS = {"behaviour": "of them (all, not per 10 m), in the behaviours chosen",
                    "random-turn": "in random turns on the spot",
                    "turn-around": "in turns on the spot towards the patrol's heading",
-                   "back-off": "in backing off after a stall"}
+                   "back-off": "in backing off after a stall",
+                   "retrace": "in retraces, back along the behaviour before"}
+
+
+#: The evaluation table's rows: (label, pooled figure, format), skipped where no policy has the figure.
+_ROWS = [("metres along the patrol per step", "along_per_step_m", ".3f"),
+         ("contacts with objects that stayed put, per 10 m", "blocking_contacts_per_10m", ".2f"),
+         *((label, CONTACT_STEPS[kind], "d") for kind, label in _CONTACT_LABELS.items()),
+         ("the same once per encounter (a contact going on into the next step: once), per 10 m",
+          "blocking_encounters_per_10m", ".2f"),
+         ("contacts with objects that stayed put, per 10 m along the patrol (of progress: going back and forth "
+          "adds to the distance driven, not to this)", "blocking_contacts_per_10m_along", ".2f"),
+         ("wall contacts", "wall_contacts", "d"),
+         ("stalls (share of the steps)", "stall_share", ".1%"),
+         ("random turns (share of the steps)", "random_turn_share", ".1%"),
+         ("of them, where the physics afforded a way (the same rule given perfect perception chose a "
+          "behaviour there; share of the steps)", "random_turn_with_a_way_share", ".1%"),
+         ("of them (all), hemmed in: turns judged by the physics that found no clean way, to either side, "
+          "backing off first or not", "random_turns_hemmed_in", "d"),
+         ("retraces, back along the behaviour before where nothing was worth doing (share of the steps)",
+          "retrace_share", ".1%"),
+         ("objects pushed out of the way", "pushed", "d"),
+         ("rooms stuck in at the end", "stuck", "d"),
+         ("distance driven (m)", "distance_m", ".0f")]
 
 
 def evaluation_table(results: dict[str, Any]) -> str:
     """The README's evaluation block: the policies pooled over the rooms, then how the goals stand."""
     pool = results["pooled"]
     names = [p for p in results["policies"] if p in pool]
-    rows = [("metres along the patrol per step", "along_per_step_m", ".3f"),
-            ("contacts with objects that stayed put, per 10 m", "blocking_contacts_per_10m", ".2f"),
-            *((label, CONTACT_STEPS[kind], "d") for kind, label in _CONTACT_LABELS.items()),
-            ("the same once per encounter (a contact going on into the next step: once), per 10 m",
-             "blocking_encounters_per_10m", ".2f"),
-            ("wall contacts", "wall_contacts", "d"),
-            ("stalls (share of the steps)", "stall_share", ".1%"),
-            ("random turns (share of the steps)", "random_turn_share", ".1%"),
-            ("of them, where the physics afforded a way (the same rule given perfect perception chose a "
-             "behaviour there; share of the steps)", "random_turn_with_a_way_share", ".1%"),
-            ("of them (all), hemmed in: turns judged by the physics that found no clean way, to either side, "
-             "backing off first or not", "random_turns_hemmed_in", "d"),
-            ("objects pushed out of the way", "pushed", "d"),
-            ("rooms stuck in at the end", "stuck", "d"),
-            ("distance driven (m)", "distance_m", ".0f")]
     lines = [f"| {len(results['seeds'])} rooms x {results['steps']} steps, pooled | "
              + " | ".join(TITLES.get(n, n) for n in names) + " |",
              "| --- |" + " --- |" * len(names)]
     per_room = {n: _runs(results, n) for n in names}
-    for label, key, fmt in rows:
-        if not any(key in pool[n] for n in names):  # encounters: not in results made before they were counted
+    for label, key, fmt in _ROWS:
+        # A ratio results did not pool (made before it was reported) is pooled from their rooms.
+        value = {n: pool[n].get(key, pooled_ratio(per_room[n], key) if key in RATIOS else None) for n in names}
+        if all(v is None for v in value.values()):  # encounters: not in results made before they were counted
             continue
-        cells = [_with_error(pool[n].get(key), standard_error(per_room[n], key) if key in RATIOS else None, fmt)
+        cells = [_with_error(value[n], standard_error(per_room[n], key) if key in RATIOS else None, fmt)
                  for n in names]
         lines.append(f"| {label} | " + " | ".join(cells) + " |")
     g = results.get("goals", {})
@@ -125,11 +147,17 @@ def evaluation_table(results: dict[str, Any]) -> str:
              f"random turns {_f(g.get('random_turn_share'), '.1%')} (goal at most "
              f"{GOALS['max_random_turn_share']:.0%}; their side "
              + _TURN_SIDE_WORDS.get(turn_side_of(results), "at random") + ")"]
+    if "retrace_share" in results["pooled"].get("learned", {}):
+        parts.append(f"retraces {results['pooled']['learned']['retrace_share']:.1%} (not counted as random turns: "
+                     "each drives the behaviour before back along the way it came)")
     if "rooms_with_contacts_at_most_baseline" in g:
         parts.append(f"contacts per 10 m at most the baseline's in {g['rooms_with_contacts_at_most_baseline']} of "
                      f"{len(results['seeds'])} rooms"
-                     + (f" (once per encounter: in {g['rooms_with_encounters_at_most_baseline']})"
-                        if "rooms_with_encounters_at_most_baseline" in g else "")
+                     + (f" (once per encounter: in {g['rooms_with_encounters_at_most_baseline']}"
+                        if "rooms_with_encounters_at_most_baseline" in g else " (")
+                     + ("; " if "rooms_with_encounters_at_most_baseline" in g else "")
+                     + "per 10 m along the patrol: in {})".format(
+                         (_rooms_at_most_baseline(results, "learned", "blocking_contacts_per_10m_along") or (0,))[0])
                      + f", pushing {'more' if g.get('pushes_more') else 'no more'} objects than it"
                      + ("; the oracle's contacts at most the baseline's in {} of {}".format(*oracle_rooms)
                         if (oracle_rooms := _rooms_at_most_baseline(results, "oracle")) is not None else ""))
@@ -181,10 +209,12 @@ def tuning_table(runs: Sequence[dict[str, Any]]) -> str:
     preferences, pooled over its rooms (the learned policy's model and preferences were chosen from
     these)."""
     lines = ["| rooms | model | policy | failure cost (m) | least P(success) | random turn's cost (m) | "
-             "random turns' side | learns online | m along the patrol per step | contacts with what stayed put per "
-             "10 m | of them, in turns on the spot and backing off | stalls | random turns | pushed | stuck |",
-             "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
-    rows = []
+             "random turns' side | learns online | retraces | m along the patrol per step | contacts with what "
+             "stayed put per 10 m | the same per 10 m along the patrol | of them, in the navigator's own moves | "
+             "stalls | random turns | retraces (share of the steps) | pushed | stuck |",
+             "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- "
+             "| --- |"]
+    rows, along = [], "blocking_contacts_per_10m_along"  # pooled from the rooms of results that did not pool it
     for r in runs:
         pref = preferences_of(r)
         for p in r["policies"]:
@@ -196,24 +226,26 @@ def tuning_table(runs: Sequence[dict[str, Any]]) -> str:
                          pref["failure_cost"] if learned else -1.0, pref["min_success"] if learned else -1.0,
                          pref["turn_cost"] if rule else -1.0,
                          turn_side_of(r), ("yes" if r.get("online", True) else "no") if learned else "-",
-                         r["pooled"][p]))
-    for seeds, steps, _, model, p, cost, least, turn, side, online, q in sorted(rows, key=lambda t: t[:10]):
+                         "yes" if retraces_of(r) else "no",
+                         {"blocking_contacts_per_10m_along": pooled_ratio(_runs(r, p), along), **r["pooled"][p]}))
+    for seeds, steps, _, model, p, cost, least, turn, side, online, back, q in sorted(rows, key=lambda t: t[:11]):
         lines.append(f"| {_rooms(seeds)} ({steps} steps) | {f'`{model}`' if model else '-'} | {TITLES.get(p, p)} | "
                      f"{_f(cost if cost >= 0 else None, 'g')} | {_f(least if least >= 0 else None, 'g')} | "
-                     f"{_f(turn if turn >= 0 else None, 'g')} | {side} | {online} | "
-                     f"{q['along_per_step_m']:.3f} | {q['blocking_contacts_per_10m']:.2f} | {_own_moves(q)} | "
-                     f"{q['stall_share']:.1%} | "
-                     f"{q['random_turn_share']:.1%} | {q['pushed']} | {q['stuck']} |")
+                     f"{_f(turn if turn >= 0 else None, 'g')} | {side} | {online} | {back} | "
+                     f"{q['along_per_step_m']:.3f} | {q['blocking_contacts_per_10m']:.2f} | "
+                     f"{_f(q['blocking_contacts_per_10m_along'], '.2f')} | {_own_moves(q)} | {q['stall_share']:.1%} | "
+                     f"{q['random_turn_share']:.1%} | {_f(q.get('retrace_share'), '.1%')} | {q['pushed']} | "
+                     f"{q['stuck']} |")
     return "\n".join(lines)
 
 
 def _own_moves(pool: dict[str, Any]) -> str:
     """The share of a policy's contacts with what stayed put made in the navigator's own moves
-    (random turns, turns towards the heading, backing off), where no perception of the behaviours
+    (random turns, turns towards the heading, backing off, retracing), where no perception of the behaviours
     rates them; "-" for runs made before contacts were counted by step."""
     if CONTACT_STEPS["behaviour"] not in pool or not pool["blocking_contacts"]:
         return "-"
-    own = sum(pool[key] for kind, key in CONTACT_STEPS.items() if kind != "behaviour")
+    own = sum(pool.get(key, 0) for kind, key in CONTACT_STEPS.items() if kind != "behaviour")  # none retraced before
     return f"{own / pool['blocking_contacts']:.0%}"
 
 
@@ -221,10 +253,10 @@ def models_table(runs: Sequence[tuple[str, dict[str, Any]]]) -> str:
     """The learned policy of each model on the same rooms, one row per (model label, evaluation
     results), each pooled over its rooms beside how many rooms its contacts stayed at most the
     baseline's: the figures that decided (or did not) which model the evaluation drives with."""
-    lines = ["| rooms | model | learns online | failure cost (m) | random turn's cost (m) | m along the patrol per "
-             "step | of the oracle's | contacts with what stayed put per 10 m | rooms with contacts at most the "
-             "baseline's | stalls | random turns | pushed | stuck |",
-             "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+    lines = ["| rooms | model | learns online | failure cost (m) | random turn's cost (m) | retraces | m along the "
+             "patrol per step | of the oracle's | contacts with what stayed put per 10 m | rooms with contacts at "
+             "most the baseline's | stalls | random turns | pushed | stuck |",
+             "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
     for label, r in runs:
         q, g = r["pooled"]["learned"], r.get("goals", {})
         oracle = g.get("share_of_oracle_progress")
@@ -233,24 +265,56 @@ def models_table(runs: Sequence[tuple[str, dict[str, Any]]]) -> str:
         online = "yes" if r.get("online", True) else "no"
         pref = preferences_of(r)
         lines.append(f"| {rooms} ({r['steps']} steps) | {label} | {online} | {pref['failure_cost']:g} | "
-                     f"{pref['turn_cost']:g} | {along} | "
+                     f"{pref['turn_cost']:g} | {'yes' if retraces_of(r) else 'no'} | {along} | "
                      f"{_f(oracle, '.0%')} | {q['blocking_contacts_per_10m']:.2f} | "
                      f"{g.get('rooms_with_contacts_at_most_baseline', '-')} of {len(r['seeds'])} | "
                      f"{q['stall_share']:.1%} | {q['random_turn_share']:.1%} | {q['pushed']} | {q['stuck']} |")
     return "\n".join(lines)
 
 
-def _rooms_at_most_baseline(results: dict[str, Any], policy: str) -> tuple[int, int] | None:
-    """In how many of the rooms both ran ``policy``'s contacts per 10 m with what stayed put were
-    at most the baseline's (the goal's count, for a policy it does not name), and of how many;
-    None when no room has both."""
+def _rooms_at_most_baseline(results: dict[str, Any], policy: str,
+                            key: str = "blocking_contacts_per_10m") -> tuple[int, int] | None:
+    """In how many of the rooms both ran ``policy``'s contacts per 10 m with what stayed put (or
+    ``key``, another of RATIOS, from each room's metrics) were at most the baseline's (the goal's
+    count, for a policy or a figure it does not name), and of how many; None when no room has both."""
     rooms = [by for by in results["rooms"].values() if policy in by and "baseline" in by]
     if not rooms:
         return None
-    key = "blocking_contacts_per_10m"
-    return sum(by[policy][key] <= by["baseline"][key] for by in rooms), len(rooms)
+
+    def figure(m: dict[str, Any]) -> float:
+        value = m[key] if key in m else pooled_ratio([m], key)
+        return math.inf if value is None else value  # no progress: no figure to beat
+
+    return sum(figure(by[policy]) <= figure(by["baseline"]) for by in rooms), len(rooms)
 
 
 def _runs(results: dict[str, Any], policy: str) -> list[dict[str, Any]]:
     """A policy's metrics in each room of an evaluation's results that it ran in."""
     return [by[policy] for by in results["rooms"].values() if policy in by]
+
+
+def headline_rows(results: dict[str, Any]) -> list[tuple[str, str, str]]:
+    """The README headline's rows of an evaluation (afford.docs): progress, contacts and the steps
+    spent going nowhere (random turns, retraces) of the learned policy, the baseline and the oracle,
+    each as (what, afford's figure, the thesis's)."""
+    pool, n_rooms = results["pooled"], len(results["seeds"])
+    names = ("learned", "baseline", "oracle")
+    encounters = all("blocking_encounters_per_10m" in pool[p] for p in names)
+
+    def trio(key: str, fmt: str) -> str:
+        return " / ".join(format(pool[p][key], fmt) for p in names)
+
+    rows = [(f"{n_rooms} rooms never seen, m along the patrol per step: learned (model `{results['model']}`"
+             f"{', success from its grid network' if results.get('networks') else ''}) / obstacle avoider / oracle",
+             trio("along_per_step_m", ".3f"), "one room (Figure 6.13)"),
+            ("contacts with what did not move, once per encounter, per 10 m: learned / obstacle avoider / oracle"
+             if encounters else "contacts with what did not move, per 10 m: learned / obstacle avoider / oracle",
+             trio("blocking_encounters_per_10m" if encounters else "blocking_contacts_per_10m", ".2f"), "-"),
+            ("random turns (nothing worth doing): learned (of them, where the physics afforded a way) / obstacle "
+             "avoider / oracle", " / ".join(f"{pool[p]['random_turn_share']:.1%}" + (
+                 f" ({pool[p]['random_turn_with_a_way_share']:.1%})" if "random_turn_with_a_way_share" in pool[p]
+                 else "") for p in names), "-")]
+    if all("retrace_share" in pool[p] for p in names):
+        rows.append(("retraces (nothing worth doing just after a clean behaviour: driven back the way it came): "
+                     "learned / obstacle avoider / oracle", trio("retrace_share", ".1%"), "-"))
+    return rows
