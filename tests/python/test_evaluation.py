@@ -672,6 +672,20 @@ def test_the_evaluate_command_refuses_in_one_line(args: list[str], says: str, tm
     assert says in err and len(err.splitlines()) == 1 and "Traceback" not in err
 
 
+def test_the_evaluate_command_retraces_when_asked_and_records_it(tmp_path: Path) -> None:
+    """afford evaluate --retrace reaches the navigator (the baseline of room 3 retraces within 12
+    steps) and the results record it; without it, none does."""
+    from afford.cli import main
+
+    for flag, retraces in (["--retrace"], True), ([], False):
+        out = tmp_path / f"r{retraces}.json"
+        assert main(["evaluate", "complex", "--seeds", "3", "--steps", "12", "--policies", "baseline", "--out",
+                     str(tmp_path / str(retraces)), "--no-pictures", "--quiet", "--json", str(out), *flag]) == 0
+        results = json.loads(out.read_text())
+        assert results["retrace"] is retraces
+        assert (results["pooled"]["baseline"]["retraces"] > 0) is retraces
+
+
 def test_the_ceiling_of_judged_turns_says_what_its_results_do() -> None:
     """The execution page's sentences on turns judged by the physics (a ceiling), held to the two
     committed evaluations with --turn-side physics beside the evaluations they reuse the baseline
