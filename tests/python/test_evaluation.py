@@ -30,6 +30,14 @@ def world_with(*objects: object) -> World:
     return World(WorldSpec(robot=RobotStart(), objects=list(objects)))
 
 
+def made_step(i: int, chosen: str | None, done: str, stayed: list[str], success: bool = True) -> object:
+    """A navigator Step without physics: step ``i`` chose ``chosen``, performed ``done`` and touched
+    ``stayed``, all of which stayed put."""
+    from afford.execution.navigator import Step
+
+    return Step(i, Decision(chosen), done, success, np.zeros((2, 3)), list(stayed), {}, {}, stayed=list(stayed))
+
+
 # ---------------------------------------------------------------- blocking contact: physics alone
 
 
@@ -380,16 +388,13 @@ def test_a_retrace_drives_the_last_clean_behaviour_back_and_decides_again_withou
 def test_no_retrace_after_a_stall_or_a_contact_with_what_stayed_put() -> None:
     """A behaviour that failed, or that touched something that stayed put, is not driven back: the
     way it came is not known clean. After a stall into a fixed wall (no back-off), a random turn."""
-    from afford.execution.navigator import Step
-
     ahead = wall("wall-east", (0.1, 2.0, 0.5), 0.6, 0.0)
     nav = Navigator(world_with(ahead), Script("move-forward"), seed=1, retrace=True, back_off_m=0.0)
     stall, after = nav.step(), nav.step()
     assert stall.stalled and after.random_turn and nav.run.metrics()["retraces"] == 0
 
-    def step(success: bool, stayed: list[str]) -> Step:
-        return Step(index=0, decision=Decision("move-forward"), behaviour="move-forward", success=success,
-                    path=np.zeros((2, 3)), touched=list(stayed), moved={}, object_poses={}, stayed=stayed)
+    def step(success: bool, stayed: list[str]) -> object:
+        return made_step(0, "move-forward", "move-forward", stayed, success)
 
     clean = nav._retrace_of(step(True, []))
     assert clean is not None and (clean.v_left, clean.v_right, clean.steps) == (-FORWARD.v_left, -FORWARD.v_right,
@@ -533,12 +538,9 @@ def test_contacts_are_counted_by_the_kind_of_step_that_made_them() -> None:
     """What a behaviour chose touched, and what the navigator's own moves (turns on the spot,
     backing off, retracing) touched, apart: every contact with what stayed put in exactly one of them."""
     from afford.execution.evaluation import contacts_by_step
-    from afford.execution.navigator import NavigationRun, Step
-    from afford.execution.policies import Decision
+    from afford.execution.navigator import NavigationRun
 
-    def step(i: int, chosen: str | None, done: str, stayed: list[str]) -> Step:
-        return Step(i, Decision(chosen), done, True, np.zeros((2, 3)), list(stayed), {}, {}, stayed=list(stayed))
-
+    step = made_step
     steps = [step(0, "move-forward", "move-forward", ["box-1", "box-2"]), step(1, None, "random-turn", ["box-2"]),
              step(2, None, "back-off", ["box-1", "box-3"]), step(3, None, "turn-around", []),
              step(4, "turn-left", "turn-left", ["box-3"]), step(5, None, "turn-around", ["box-4"]),

@@ -134,7 +134,8 @@ def evaluation_table(results: dict[str, Any]) -> str:
     per_room = {n: _runs(results, n) for n in names}
     for label, key, fmt in _ROWS:
         # A ratio results did not pool (made before it was reported) is pooled from their rooms.
-        value = {n: pool[n].get(key, pooled_ratio(per_room[n], key) if key in RATIOS else None) for n in names}
+        value = {n: pool[n][key] if key in pool[n] else pooled_ratio(per_room[n], key) if key in RATIOS else None
+                 for n in names}
         if all(v is None for v in value.values()):  # encounters: not in results made before they were counted
             continue
         cells = [_with_error(value[n], standard_error(per_room[n], key) if key in RATIOS else None, fmt)
@@ -151,13 +152,12 @@ def evaluation_table(results: dict[str, Any]) -> str:
         parts.append(f"retraces {results['pooled']['learned']['retrace_share']:.1%} (not counted as random turns: "
                      "each drives the behaviour before back along the way it came)")
     if "rooms_with_contacts_at_most_baseline" in g:
+        along = _rooms_at_most_baseline(results, "learned", "blocking_contacts_per_10m_along") or (0,)
+        counts = [f"per 10 m along the patrol: in {along[0]}"]
+        if "rooms_with_encounters_at_most_baseline" in g:
+            counts.insert(0, f"once per encounter: in {g['rooms_with_encounters_at_most_baseline']}")
         parts.append(f"contacts per 10 m at most the baseline's in {g['rooms_with_contacts_at_most_baseline']} of "
-                     f"{len(results['seeds'])} rooms"
-                     + (f" (once per encounter: in {g['rooms_with_encounters_at_most_baseline']}"
-                        if "rooms_with_encounters_at_most_baseline" in g else " (")
-                     + ("; " if "rooms_with_encounters_at_most_baseline" in g else "")
-                     + "per 10 m along the patrol: in {})".format(
-                         (_rooms_at_most_baseline(results, "learned", "blocking_contacts_per_10m_along") or (0,))[0])
+                     f"{len(results['seeds'])} rooms ({'; '.join(counts)})"
                      + f", pushing {'more' if g.get('pushes_more') else 'no more'} objects than it"
                      + ("; the oracle's contacts at most the baseline's in {} of {}".format(*oracle_rooms)
                         if (oracle_rooms := _rooms_at_most_baseline(results, "oracle")) is not None else ""))
@@ -227,7 +227,7 @@ def tuning_table(runs: Sequence[dict[str, Any]]) -> str:
                          pref["turn_cost"] if rule else -1.0,
                          turn_side_of(r), ("yes" if r.get("online", True) else "no") if learned else "-",
                          "yes" if retraces_of(r) else "no",
-                         {"blocking_contacts_per_10m_along": pooled_ratio(_runs(r, p), along), **r["pooled"][p]}))
+                         q if along in (q := r["pooled"][p]) else {**q, along: pooled_ratio(_runs(r, p), along)}))
     for seeds, steps, _, model, p, cost, least, turn, side, online, back, q in sorted(rows, key=lambda t: t[:11]):
         lines.append(f"| {_rooms(seeds)} ({steps} steps) | {f'`{model}`' if model else '-'} | {TITLES.get(p, p)} | "
                      f"{_f(cost if cost >= 0 else None, 'g')} | {_f(least if least >= 0 else None, 'g')} | "
